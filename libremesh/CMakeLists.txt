@@ -1,0 +1,24 @@
+add_library(remesh STATIC
+  adjacency.cpp
+  check.cpp
+  comm.cpp
+  field.cpp
+  halo.cpp
+  io.cpp
+  mesh.cpp
+  migrate.cpp
+  msh.cpp
+  partition.cpp
+  predicates.cpp
+  quality.cpp
+  json.cpp
+  stopwatch.cpp
+  tool.cpp
+)
+target_include_directories(remesh PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(remesh PUBLIC REMESH_VERSION="${PROJECT_VERSION}")
+target_link_libraries(remesh
+  PUBLIC MPI::MPI_CXX
+  PRIVATE PTScotch::PTScotch Gmsh::Gmsh CGAL::CGAL CLI11::CLI11
+          VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOXMLParser)
+vtk_module_autoinit(TARGETS remesh MODULES VTK::CommonCore VTK::CommonDataModel VTK::IOXML)

@@ -1,0 +1,39 @@
+#pragma once
+// Local adjacency in O(n): compressed rows, no hash maps of faces (a face is found by looking
+// through the few tets around its lowest node).
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "mesh.hpp"
+
+namespace remesh {
+
+// Compressed sparse rows: row i is items[offset[i] .. offset[i+1]).
+struct Csr {
+  std::vector<std::int64_t> offset;
+  std::vector<LocalId> items;
+  std::size_t rows() const { return offset.empty() ? 0 : offset.size() - 1; }
+  std::span<const LocalId> row(std::size_t i) const {
+    return {items.data() + offset[i], static_cast<std::size_t>(offset[i + 1] - offset[i])};
+  }
+};
+
+// Tets (owned and ghost) around each local node.
+Csr node_to_tets(const Mesh& mesh);
+
+// Distinct nodes sharing an edge with each local node.
+Csr node_neighbours(const Mesh& mesh, const Csr& node_tets);
+
+constexpr LocalId kNoNeighbour = -1;    // a boundary face, or the mesh ends here (ghost layer)
+constexpr LocalId kNonManifold = -2;    // three or more tets share this face
+
+// neighbour[4 t + f]: the tet across face f of tet t. Complete for owned tets, because every
+// tet sharing a face with an owned tet shares its nodes and so is in the ghost layer.
+std::vector<LocalId> face_neighbours(const Mesh& mesh, const Csr& node_tets);
+
+// The tet having the face with these nodes (any order), or -1; the face index goes to *face.
+LocalId find_tet_with_face(const Mesh& mesh, const Csr& node_tets, std::array<LocalId, 3> nodes,
+                           int* face = nullptr, LocalId skip = -1);
+
+}  // namespace remesh

@@ -1,0 +1,298 @@
+#include "check.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <sstream>
+#include <unordered_map>
+
+#include "adjacency.hpp"
+#include "halo.hpp"
+#include "predicates.hpp"
+#include "quality.hpp"
+
+namespace remesh {
+
+void Histogram::add(double value) {
+  if (counts.size() != edges.size()) counts.assign(edges.size(), 0);
+  std::size_t bin = 0;
+  while (bin + 1 < edges.size() && !(value < edges[bin + 1])) ++bin;
+  ++counts[bin];
+}
+
+void Histogram::reduce(const Comm& comm) {
+  if (counts.size() != edges.size()) counts.assign(edges.size(), 0);
+  for (auto& c : counts) c = comm.sum(c);
+}
+
+Json Histogram::to_json() const {
+  Json out;
+  out["bin_lower_edges"] = edges;
+  out["counts"] = counts;
+  return out;
+}
+
+namespace {
+
+std::string where(const Mesh& mesh, LocalId n) {
+  std::ostringstream s;
+  s.precision(9);
+  const auto p = mesh.point(n);
+  s << "(" << p[0] << ", " << p[1] << ", " << p[2] << ")";
+  return s.str();
+}
+
+std::string tet_name(const Mesh& mesh, std::size_t t) {
+  std::ostringstream s;
+  s << "tet " << mesh.tet_gid[t] << " (nodes";
+  for (auto n : mesh.tet(t)) s << " " << mesh.node_gid[n];
+  s << ") at " << where(mesh, mesh.tet(t)[0]);
+  return s.str();
+}
+
+class Problems {
+ public:
+  explicit Problems(std::size_t keep) : keep_(keep) {}
+  void add(const std::string& text) {
+    if (examples_.size() < keep_) examples_.push_back(text);
+    ++count_;
+  }
+  std::int64_t count() const { return count_; }
+  const std::vector<std::string>& examples() const { return examples_; }
+
+ private:
+  std::size_t keep_;
+  std::int64_t count_ = 0;
+  std::vector<std::string> examples_;
+};
+
+void check_faces(const Mesh& mesh, const Csr& around, Problems& problems) {
+  const auto neighbour = face_neighbours(mesh, around);
+  // Which tet face each triangle covers, and how many triangles cover each face.
+  std::vector<std::uint8_t> covered(4 * mesh.num_tets(), 0);
+  for (std::size_t s = 0; s < mesh.num_tris(); ++s) {
+    const auto v = mesh.tri(s);
+    int face = -1;
+    const LocalId t = find_tet_with_face(mesh, around, {v[0], v[1], v[2]}, &face);
+    if (t < 0) {
+      if (mesh.tri_ghost[s] == kOwned)
+        problems.add("triangle " + std::to_string(mesh.tri_gid[s]) + " at " + where(mesh, v[0]) +
+                     " is not a face of any tet");
+      continue;
+    }
+    if (++covered[4 * static_cast<std::size_t>(t) + face] == 2 && mesh.tet_ghost[t] == kOwned)
+      problems.add("boundary face of " + tet_name(mesh, static_cast<std::size_t>(t)) +
+                   " is covered by more than one triangle");
+    if (mesh.tri_ghost[s] == kOwned && neighbour[4 * static_cast<std::size_t>(t) + face] >= 0)
+      problems.add("triangle " + std::to_string(mesh.tri_gid[s]) + " at " + where(mesh, v[0]) +
+                   " lies on an interior face");
+  }
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    if (mesh.tet_ghost[t] != kOwned) continue;
+    for (int f = 0; f < 4; ++f) {
+      const LocalId other = neighbour[4 * t + f];
+      if (other == kNonManifold) {
+        problems.add("face " + std::to_string(f) + " of " + tet_name(mesh, t) + " is shared by three or more tets");
+      } else if (other == kNoNeighbour) {
+        if (covered[4 * t + f] == 0)
+          problems.add("face " + std::to_string(f) + " of " + tet_name(mesh, t) +
+                       " has no neighbour and no boundary triangle");
+      } else {
+        const auto face = tet_face(mesh, t, f);
+        const LocalId mine = mesh.tet(t)[f];
+        LocalId theirs = -1;
+        for (auto n : mesh.tet(static_cast<std::size_t>(other)))
+          if (n != face[0] && n != face[1] && n != face[2]) theirs = n;
+        const auto a = mesh.point(face[0]), b = mesh.point(face[1]), c = mesh.point(face[2]);
+        const int s_mine = orientation(a, b, c, mesh.point(mine));
+        const int s_theirs = orientation(a, b, c, mesh.point(theirs));
+        if (s_mine == 0 || s_theirs == 0 || s_mine == s_theirs)
+          problems.add("face " + std::to_string(f) + " of " + tet_name(mesh, t) + " and tet " +
+                       std::to_string(mesh.tet_gid[other]) + " do not lie on opposite sides of it");
+      }
+    }
+  }
+}
+
+// Every tet around a node of an owned tet must be here: compare the local count of tets
+// around such a node with the number of owners' tets around it, summed at the node's home.
+void check_ghost_layer(const Mesh& mesh, const Csr& around, const Comm& comm, Problems& problems) {
+  struct Note {
+    GlobalId gid;
+    std::int64_t owned;
+  };
+  std::vector<std::int64_t> owned_around(mesh.num_nodes(), 0);
+  std::vector<bool> touches_owned(mesh.num_nodes(), false);
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    if (mesh.tet_ghost[t] == kOwned)
+      for (auto n : mesh.tet(t)) {
+        ++owned_around[n];
+        touches_owned[n] = true;
+      }
+  std::vector<std::vector<Note>> notes(comm.size());
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n)
+    if (owned_around[n] > 0) notes[home_rank(mesh.node_gid[n], comm.size())].push_back({mesh.node_gid[n], owned_around[n]});
+  const auto at_home = comm.exchange(notes);
+  std::unordered_map<GlobalId, std::int64_t> total;
+  for (const auto& note : at_home.data) total[note.gid] += note.owned;
+  std::vector<std::vector<Note>> answers(comm.size());
+  for (int r = 0; r < comm.size(); ++r)
+    for (const auto& note : at_home.from(r)) answers[r].push_back({note.gid, total[note.gid]});
+  const auto back = comm.exchange(answers);
+  std::unordered_map<GlobalId, LocalId> local;
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) local.emplace(mesh.node_gid[n], static_cast<LocalId>(n));
+  for (const auto& note : back.data) {
+    const LocalId n = local.at(note.gid);
+    const auto here = static_cast<std::int64_t>(around.row(n).size());
+    if (here != note.owned)
+      problems.add("ghost layer of piece " + std::to_string(comm.rank()) + " at node " + std::to_string(note.gid) +
+                   " " + where(mesh, n) + ": " + std::to_string(here) + " tets present, " +
+                   std::to_string(note.owned) + " exist");
+  }
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    if (mesh.tet_ghost[t] == kOwned) continue;
+    bool shares = false;
+    for (auto n : mesh.tet(t)) shares = shares || touches_owned[n];
+    if (!shares)
+      problems.add("ghost " + tet_name(mesh, t) + " in piece " + std::to_string(comm.rank()) +
+                   " shares no node with an owned tet");
+  }
+}
+
+QualityStats measure_quality(const Mesh& mesh, const QualityThresholds& limits, const Comm& comm, Problems& problems) {
+  QualityStats q;
+  q.dihedral.edges = {0, 5, 10, 15, 20, 30, 40, 50, 60, 70, 80, 90, 100, 110, 120, 135, 150, 165, 175};
+  q.sliver.edges = {1, 1.25, 1.5, 2, 3, 5, 10, 100, 1e4};
+  q.skewness.edges = {1, 1.25, 1.5, 2, 3, 5, 10, 100, 1e4};
+  q.angle.edges = {0, 1, 5, 10, 20, 30, 40, 50, 60};
+  double min_volume = std::numeric_limits<double>::infinity();
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    if (mesh.tet_ghost[t] != kOwned) continue;
+    const auto v = mesh.tet(t);
+    const auto a = mesh.point(v[0]), b = mesh.point(v[1]), c = mesh.point(v[2]), d = mesh.point(v[3]);
+    ++q.tets;
+    min_volume = std::min(min_volume, signed_volume(a, b, c, d));
+    if (orientation(a, b, c, d) <= 0) {
+      ++q.non_positive;
+      problems.add(tet_name(mesh, t) + " has non-positive volume");
+    }
+    const double lambda = sliver(a, b, c, d), kappa = skewness(a, b, c, d);
+    const auto dihedral = dihedral_angles(a, b, c, d);
+    q.max_sliver = std::max(q.max_sliver, lambda);
+    q.max_skewness = std::max(q.max_skewness, kappa);
+    q.min_dihedral = std::min(q.min_dihedral, dihedral.min);
+    q.max_dihedral = std::max(q.max_dihedral, dihedral.max);
+    q.poor_sliver += lambda > limits.max_sliver;
+    q.poor_skewness += kappa > limits.max_skewness;
+    q.sliver.add(lambda);
+    q.skewness.add(kappa);
+    q.dihedral.add(dihedral.min);
+  }
+  for (std::size_t s = 0; s < mesh.num_tris(); ++s) {
+    if (mesh.tri_ghost[s] != kOwned) continue;
+    const auto v = mesh.tri(s);
+    const double angle = triangle_min_angle(mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2]));
+    ++q.triangles;
+    q.min_angle = std::min(q.min_angle, angle);
+    q.poor_angle += angle < limits.min_angle;
+    q.angle.add(angle);
+  }
+  q.tets = comm.sum(q.tets);
+  q.triangles = comm.sum(q.triangles);
+  q.min_volume = comm.min(min_volume);
+  q.min_dihedral = comm.min(q.min_dihedral);
+  q.max_dihedral = comm.max(q.max_dihedral);
+  q.min_angle = comm.min(q.min_angle);
+  q.max_sliver = comm.max(q.max_sliver);
+  q.max_skewness = comm.max(q.max_skewness);
+  q.poor_angle = comm.sum(q.poor_angle);
+  q.poor_sliver = comm.sum(q.poor_sliver);
+  q.poor_skewness = comm.sum(q.poor_skewness);
+  q.non_positive = comm.sum(q.non_positive);
+  for (Histogram* h : {&q.dihedral, &q.sliver, &q.skewness, &q.angle}) h->reduce(comm);
+  return q;
+}
+
+}  // namespace
+
+CheckReport check_mesh(const Mesh& mesh, const Comm& comm, const QualityThresholds& thresholds,
+                       std::size_t examples_per_rank) {
+  Problems problems(examples_per_rank);
+  const auto around = node_to_tets(mesh);
+  CheckReport report;
+  report.quality = measure_quality(mesh, thresholds, comm, problems);
+  check_faces(mesh, around, problems);
+  check_ghost_layer(mesh, around, comm, problems);
+
+  const Halo nodes = build_node_halo(mesh, comm);
+  std::int64_t owned_nodes = 0;
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) owned_nodes += nodes.owned(n, comm);
+  report.nodes = comm.sum(owned_nodes);
+  report.owned_tets = comm.sum(static_cast<std::int64_t>(mesh.num_owned_tets()));
+  report.ghost_tets = comm.sum(static_cast<std::int64_t>(mesh.num_tets() - mesh.num_owned_tets()));
+  report.owned_triangles = comm.sum(static_cast<std::int64_t>(mesh.num_owned_tris()));
+  report.problems = comm.sum(problems.count());
+
+  std::vector<std::vector<char>> text(comm.size());
+  for (const auto& line : problems.examples()) {
+    text[0].insert(text[0].end(), line.begin(), line.end());
+    text[0].push_back('\n');
+  }
+  const auto gathered = comm.exchange(text);
+  if (comm.rank() == 0) {
+    std::istringstream s(std::string(gathered.data.begin(), gathered.data.end()));
+    for (std::string line; std::getline(s, line);) report.examples.push_back(line);
+  }
+  return report;
+}
+
+Json CheckReport::to_json() const {
+  Json out;
+  out["valid"] = valid();
+  out["problems"] = problems;
+  out["problem_examples"] = examples;
+  out["nodes"] = nodes;
+  out["tets"] = owned_tets;
+  out["ghost_tets"] = ghost_tets;
+  out["boundary_triangles"] = owned_triangles;
+  auto& q = out["quality"];
+  q["min_volume"] = quality.min_volume;
+  q["non_positive_volume"] = quality.non_positive;
+  q["min_dihedral_deg"] = quality.min_dihedral;
+  q["max_dihedral_deg"] = quality.max_dihedral;
+  q["min_triangle_angle_deg"] = quality.min_angle;
+  q["max_sliver"] = quality.max_sliver;
+  q["max_skewness"] = quality.max_skewness;
+  q["triangles_below_min_angle"] = quality.poor_angle;
+  q["tets_above_max_sliver"] = quality.poor_sliver;
+  q["tets_above_max_skewness"] = quality.poor_skewness;
+  auto& h = out["histograms"];
+  h["min_dihedral_deg"] = quality.dihedral.to_json();
+  h["sliver"] = quality.sliver.to_json();
+  h["skewness"] = quality.skewness.to_json();
+  h["triangle_min_angle_deg"] = quality.angle.to_json();
+  return out;
+}
+
+std::int64_t count_inverted(const Mesh& mesh, const Comm& comm) {
+  std::int64_t count = 0;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    if (mesh.tet_ghost[t] != kOwned) continue;
+    const auto v = mesh.tet(t);
+    count += orientation(mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2]), mesh.point(v[3])) <= 0;
+  }
+  return comm.sum(count);
+}
+
+std::int64_t orient_tets(Mesh& mesh) {
+  std::int64_t flipped = 0;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    LocalId* v = mesh.tet_nodes.data() + 4 * t;
+    if (orientation(mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2]), mesh.point(v[3])) < 0) {
+      std::swap(v[2], v[3]);
+      ++flipped;
+    }
+  }
+  return flipped;
+}
+
+}  // namespace remesh

@@ -1,0 +1,88 @@
+#include "comm.hpp"
+
+#include <algorithm>
+#include <limits>
+
+namespace remesh {
+
+MpiSession::MpiSession(int& argc, char**& argv) { MPI_Init(&argc, &argv); }
+
+MpiSession::~MpiSession() {
+  int finalized = 0;
+  MPI_Finalized(&finalized);
+  if (!finalized) MPI_Finalize();
+}
+
+Comm::Comm(MPI_Comm comm) : comm_(comm) {
+  MPI_Comm_rank(comm_, &rank_);
+  MPI_Comm_size(comm_, &size_);
+}
+
+void Comm::barrier() const { MPI_Barrier(comm_); }
+
+std::int64_t Comm::exclusive_scan(std::int64_t value) const {
+  std::int64_t out = 0;
+  MPI_Exscan(&value, &out, 1, MPI_INT64_T, MPI_SUM, comm_);
+  return rank_ == 0 ? 0 : out;
+}
+
+std::vector<std::int64_t> Comm::allgather(std::int64_t value) const {
+  std::vector<std::int64_t> out(size_);
+  MPI_Allgather(&value, 1, MPI_INT64_T, out.data(), 1, MPI_INT64_T, comm_);
+  return out;
+}
+
+std::string Comm::broadcast(const std::string& text, int root) const {
+  std::int64_t length = rank_ == root ? static_cast<std::int64_t>(text.size()) : 0;
+  MPI_Bcast(&length, 1, MPI_INT64_T, root, comm_);
+  std::string out = rank_ == root ? text : std::string(static_cast<std::size_t>(length), '\0');
+  if (length > 0) MPI_Bcast(out.data(), static_cast<int>(length), MPI_CHAR, root, comm_);
+  return out;
+}
+
+void Comm::raise_if_any(const std::string& local_error) const {
+  const int first = min(local_error.empty() ? size_ : rank_);
+  if (first == size_) return;
+  throw CollectiveError(broadcast(local_error, first));
+}
+
+std::size_t Comm::total(const std::vector<std::size_t>& counts) {
+  std::size_t sum = 0;
+  for (auto c : counts) sum += c;
+  return sum;
+}
+
+std::vector<std::byte> Comm::exchange_bytes(const std::vector<std::byte>& send,
+                                            const std::vector<std::size_t>& send_counts,
+                                            std::vector<std::size_t>& recv_counts) const {
+  std::vector<std::uint64_t> sc(send_counts.begin(), send_counts.end()), rc(size_);
+  MPI_Alltoall(sc.data(), 1, MPI_UINT64_T, rc.data(), 1, MPI_UINT64_T, comm_);
+  recv_counts.assign(rc.begin(), rc.end());
+  std::vector<std::byte> recv(total(recv_counts));
+  std::vector<std::size_t> send_at(size_ + 1, 0), recv_at(size_ + 1, 0);
+  for (int r = 0; r < size_; ++r) {
+    send_at[r + 1] = send_at[r] + send_counts[r];
+    recv_at[r + 1] = recv_at[r] + recv_counts[r];
+  }
+  constexpr std::size_t chunk = std::size_t{1} << 30;
+  std::vector<MPI_Request> requests;
+  for (int r = 0; r < size_; ++r) {
+    for (std::size_t at = 0; at < recv_counts[r]; at += chunk) {
+      const int n = static_cast<int>(std::min(chunk, recv_counts[r] - at));
+      requests.emplace_back();
+      MPI_Irecv(recv.data() + recv_at[r] + at, n, MPI_BYTE, r, 7001, comm_, &requests.back());
+    }
+  }
+  for (int k = 0; k < size_; ++k) {
+    const int r = (rank_ + k) % size_;  // staggered, so rank 0 is not everyone's first target
+    for (std::size_t at = 0; at < send_counts[r]; at += chunk) {
+      const int n = static_cast<int>(std::min(chunk, send_counts[r] - at));
+      requests.emplace_back();
+      MPI_Isend(send.data() + send_at[r] + at, n, MPI_BYTE, r, 7001, comm_, &requests.back());
+    }
+  }
+  MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+  return recv;
+}
+
+}  // namespace remesh

@@ -1,0 +1,110 @@
+#pragma once
+// MPI wrapped as values: the communicator is always passed explicitly, never global.
+#include <mpi.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <span>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "error.hpp"
+
+namespace remesh {
+
+// MPI_Init/MPI_Finalize as a scope.
+class MpiSession {
+ public:
+  MpiSession(int& argc, char**& argv);
+  ~MpiSession();
+  MpiSession(const MpiSession&) = delete;
+  MpiSession& operator=(const MpiSession&) = delete;
+};
+
+// What arrives from an all-to-all exchange: one contiguous buffer, sliced per source rank.
+template <class T>
+struct Received {
+  std::vector<T> data;
+  std::vector<std::size_t> offset;  // size ranks + 1
+  std::span<const T> from(int rank) const {
+    return {data.data() + offset[rank], offset[rank + 1] - offset[rank]};
+  }
+};
+
+class Comm {
+ public:
+  explicit Comm(MPI_Comm comm = MPI_COMM_WORLD);
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+  MPI_Comm raw() const { return comm_; }
+
+  void barrier() const;
+  template <class T>
+  T sum(T value) const { return reduce(value, MPI_SUM); }
+  template <class T>
+  T max(T value) const { return reduce(value, MPI_MAX); }
+  template <class T>
+  T min(T value) const { return reduce(value, MPI_MIN); }
+  // Sum of `value` over the ranks below this one.
+  std::int64_t exclusive_scan(std::int64_t value) const;
+  std::vector<std::int64_t> allgather(std::int64_t value) const;
+  std::string broadcast(const std::string& text, int root) const;
+
+  // Collective: if any rank passes a non-empty message, every rank throws CollectiveError with
+  // the message of the lowest such rank. This is how one rank's bad input ends all ranks.
+  void raise_if_any(const std::string& local_error) const;
+
+  // Sends send[r] to rank r, returns what every rank sent here.
+  template <class T>
+  Received<T> exchange(const std::vector<std::vector<T>>& send) const {
+    static_assert(std::is_trivially_copyable_v<T>);
+    std::vector<std::size_t> counts(send.size());
+    for (std::size_t r = 0; r < send.size(); ++r) counts[r] = send[r].size() * sizeof(T);
+    std::vector<std::byte> flat(total(counts));
+    std::size_t at = 0;
+    for (const auto& bucket : send) {
+      if (!bucket.empty()) std::memcpy(flat.data() + at, bucket.data(), bucket.size() * sizeof(T));
+      at += bucket.size() * sizeof(T);
+    }
+    std::vector<std::size_t> recv_counts;
+    std::vector<std::byte> bytes = exchange_bytes(flat, counts, recv_counts);
+    Received<T> out;
+    out.data.resize(bytes.size() / sizeof(T));
+    if (!bytes.empty()) std::memcpy(out.data.data(), bytes.data(), bytes.size());
+    out.offset.assign(size_ + 1, 0);
+    for (int r = 0; r < size_; ++r) out.offset[r + 1] = out.offset[r] + recv_counts[r] / sizeof(T);
+    return out;
+  }
+
+ private:
+  template <class T>
+  T reduce(T value, MPI_Op op) const {
+    static_assert(std::is_arithmetic_v<T>);
+    T out{};
+    MPI_Allreduce(&value, &out, 1, mpi_type<T>(), op, comm_);
+    return out;
+  }
+  template <class T>
+  static MPI_Datatype mpi_type() {
+    if constexpr (std::is_floating_point_v<T>) {
+      static_assert(sizeof(T) == sizeof(double));
+      return MPI_DOUBLE;
+    } else if constexpr (std::is_signed_v<T>) {
+      return sizeof(T) == 8 ? MPI_INT64_T : sizeof(T) == 4 ? MPI_INT32_T : MPI_INT8_T;
+    } else {
+      return sizeof(T) == 8 ? MPI_UINT64_T : sizeof(T) == 4 ? MPI_UINT32_T : MPI_UINT8_T;
+    }
+  }
+  static std::size_t total(const std::vector<std::size_t>& counts);
+  // Byte all-to-all; large messages go in chunks so no MPI count overflows 32 bits.
+  std::vector<std::byte> exchange_bytes(const std::vector<std::byte>& send,
+                                        const std::vector<std::size_t>& send_counts,
+                                        std::vector<std::size_t>& recv_counts) const;
+  MPI_Comm comm_;
+  int rank_ = 0;
+  int size_ = 1;
+};
+
+}  // namespace remesh

@@ -1,0 +1,247 @@
+#include "halo.hpp"
+
+#include <algorithm>
+#include <sstream>
+
+namespace remesh {
+
+namespace {
+
+struct NodeNote {
+  GlobalId gid;
+  double xyz[3];
+  std::int32_t in_owned_tet;
+};
+
+struct Answer {
+  GlobalId gid;
+  std::int32_t rank;
+  std::int32_t kind;  // 0: the owner is `rank`; 1: `rank` holds a copy of a node you own
+};
+
+std::vector<bool> nodes_of_owned_tets(const Mesh& mesh) {
+  std::vector<bool> used(mesh.num_nodes(), false);
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    if (mesh.tet_ghost[t] == kOwned)
+      for (auto n : mesh.tet(t)) used[n] = true;
+  return used;
+}
+
+std::string format_point(const double* p) {
+  std::ostringstream s;
+  s.precision(17);
+  s << "(" << p[0] << ", " << p[1] << ", " << p[2] << ")";
+  return s.str();
+}
+
+// Fills halo.send/recv from the answers: both sides order each list by global id.
+void build_lists(Halo& halo, const std::vector<GlobalId>& gid, const Comm& comm,
+                 const std::vector<std::vector<std::pair<GlobalId, LocalId>>>& send_pairs) {
+  halo.send.assign(comm.size(), {});
+  halo.recv.assign(comm.size(), {});
+  std::vector<std::vector<std::pair<GlobalId, LocalId>>> recv_pairs(comm.size());
+  for (std::size_t i = 0; i < gid.size(); ++i)
+    if (halo.owner[i] != comm.rank())
+      recv_pairs[halo.owner[i]].emplace_back(gid[i], static_cast<LocalId>(i));
+  for (int r = 0; r < comm.size(); ++r) {
+    auto s = send_pairs[r];
+    std::sort(s.begin(), s.end());
+    for (auto& p : s) halo.send[r].push_back(p.second);
+    std::sort(recv_pairs[r].begin(), recv_pairs[r].end());
+    for (auto& p : recv_pairs[r]) halo.recv[r].push_back(p.second);
+  }
+}
+
+std::unordered_map<GlobalId, LocalId> index_of(const std::vector<GlobalId>& gid) {
+  std::unordered_map<GlobalId, LocalId> map;
+  map.reserve(gid.size());
+  for (std::size_t i = 0; i < gid.size(); ++i) map.emplace(gid[i], static_cast<LocalId>(i));
+  return map;
+}
+
+}  // namespace
+
+Halo build_node_halo(const Mesh& mesh, const Comm& comm) {
+  const auto used = nodes_of_owned_tets(mesh);
+  std::vector<std::vector<NodeNote>> notes(comm.size());
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
+    NodeNote note{mesh.node_gid[n], {mesh.coords[3 * n], mesh.coords[3 * n + 1], mesh.coords[3 * n + 2]},
+                  used[n] ? 1 : 0};
+    notes[home_rank(note.gid, comm.size())].push_back(note);
+  }
+  const auto at_home = comm.exchange(notes);
+
+  struct Held {
+    GlobalId gid;
+    int rank;
+    std::size_t index;
+  };
+  std::vector<Held> held;
+  held.reserve(at_home.data.size());
+  for (int r = 0; r < comm.size(); ++r)
+    for (std::size_t k = at_home.offset[r]; k < at_home.offset[r + 1]; ++k)
+      held.push_back({at_home.data[k].gid, r, k});
+  std::sort(held.begin(), held.end(), [](const Held& a, const Held& b) {
+    return a.gid != b.gid ? a.gid < b.gid : a.rank < b.rank;
+  });
+
+  std::string error;
+  std::vector<std::vector<Answer>> answers(comm.size());
+  for (std::size_t begin = 0; begin < held.size();) {
+    std::size_t end = begin;
+    while (end < held.size() && held[end].gid == held[begin].gid) ++end;
+    int owner = -1;
+    for (std::size_t k = begin; k < end; ++k)
+      if (at_home.data[held[k].index].in_owned_tet) {
+        owner = held[k].rank;
+        break;
+      }
+    if (owner < 0) owner = held[begin].rank;
+    const double* first = at_home.data[held[begin].index].xyz;
+    for (std::size_t k = begin; k < end; ++k) {
+      const double* other = at_home.data[held[k].index].xyz;
+      if (error.empty() && std::memcmp(first, other, sizeof(double) * 3) != 0)
+        error = "shared node " + std::to_string(held[begin].gid) + " has coordinates " +
+                format_point(first) + " in piece " + std::to_string(held[begin].rank) + " but " +
+                format_point(other) + " in piece " + std::to_string(held[k].rank);
+      answers[held[k].rank].push_back({held[k].gid, owner, 0});
+      if (held[k].rank != owner) answers[owner].push_back({held[k].gid, held[k].rank, 1});
+    }
+    begin = end;
+  }
+  comm.raise_if_any(error);
+  const auto back = comm.exchange(answers);
+
+  Halo halo;
+  halo.owner.assign(mesh.num_nodes(), comm.rank());
+  const auto local = index_of(mesh.node_gid);
+  std::vector<std::vector<std::pair<GlobalId, LocalId>>> send_pairs(comm.size());
+  for (const auto& a : back.data) {
+    const LocalId n = local.at(a.gid);
+    if (a.kind == 0)
+      halo.owner[n] = a.rank;
+    else
+      send_pairs[a.rank].emplace_back(a.gid, n);
+  }
+  build_lists(halo, mesh.node_gid, comm, send_pairs);
+  return halo;
+}
+
+namespace {
+struct CellNote {
+  GlobalId gid;
+  GlobalId nodes[4];  // global node ids; nodes[3] = -1 for a triangle
+  std::int32_t owned;
+  std::int32_t is_tri;
+};
+}  // namespace
+
+Halo build_tet_halo(const Mesh& mesh, const Comm& comm) {
+  std::vector<std::vector<CellNote>> notes(comm.size());
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    CellNote note{mesh.tet_gid[t], {}, mesh.tet_ghost[t] == kOwned ? 1 : 0, 0};
+    for (int k = 0; k < 4; ++k) note.nodes[k] = mesh.node_gid[mesh.tet(t)[k]];
+    notes[home_rank(note.gid, comm.size())].push_back(note);
+  }
+  for (std::size_t t = 0; t < mesh.num_tris(); ++t) {
+    if (mesh.tri_ghost[t] != kOwned) continue;
+    CellNote note{mesh.tri_gid[t], {}, 1, 1};
+    for (int k = 0; k < 3; ++k) note.nodes[k] = mesh.node_gid[mesh.tri(t)[k]];
+    note.nodes[3] = -1;
+    notes[home_rank(note.gid, comm.size())].push_back(note);
+  }
+  const auto at_home = comm.exchange(notes);
+
+  struct Held {
+    GlobalId gid;
+    int owned_first;  // 0 for owned, so owners sort first
+    int rank;
+    std::size_t index;
+  };
+  std::vector<Held> held;
+  for (int r = 0; r < comm.size(); ++r)
+    for (std::size_t k = at_home.offset[r]; k < at_home.offset[r + 1]; ++k)
+      held.push_back({at_home.data[k].gid, at_home.data[k].owned ? 0 : 1, r, k});
+  std::sort(held.begin(), held.end(), [](const Held& a, const Held& b) {
+    if (a.gid != b.gid) return a.gid < b.gid;
+    if (a.owned_first != b.owned_first) return a.owned_first < b.owned_first;
+    return a.rank < b.rank;
+  });
+
+  std::string error;
+  std::vector<std::vector<Answer>> answers(comm.size());
+  for (std::size_t begin = 0; begin < held.size();) {
+    std::size_t end = begin;
+    while (end < held.size() && held[end].gid == held[begin].gid) ++end;
+    const GlobalId gid = held[begin].gid;
+    const auto& owner_note = at_home.data[held[begin].index];
+    if (held[begin].owned_first != 0) {
+      if (error.empty())
+        error = "ghost cell " + std::to_string(gid) + " in piece " +
+                std::to_string(held[begin].rank) + " is owned by no piece";
+    } else if (end - begin > 1 && held[begin + 1].owned_first == 0) {
+      if (error.empty())
+        error = "duplicate owned GlobalCellIds " + std::to_string(gid) + " in pieces " +
+                std::to_string(held[begin].rank) + " and " + std::to_string(held[begin + 1].rank);
+    } else {
+      const int owner = held[begin].rank;
+      for (std::size_t k = begin + 1; k < end; ++k) {
+        const auto& copy = at_home.data[held[k].index];
+        if (error.empty() && std::memcmp(copy.nodes, owner_note.nodes, sizeof copy.nodes) != 0)
+          error = "ghost cell " + std::to_string(gid) + " in piece " + std::to_string(held[k].rank) +
+                  " has other nodes than in its owner piece " + std::to_string(owner);
+        answers[held[k].rank].push_back({gid, owner, 0});
+        answers[owner].push_back({gid, held[k].rank, 1});
+      }
+    }
+    begin = end;
+  }
+  comm.raise_if_any(error);
+  const auto back = comm.exchange(answers);
+
+  Halo halo;
+  halo.owner.assign(mesh.num_tets(), comm.rank());
+  const auto local = index_of(mesh.tet_gid);
+  std::vector<std::vector<std::pair<GlobalId, LocalId>>> send_pairs(comm.size());
+  for (const auto& a : back.data) {
+    const LocalId t = local.at(a.gid);
+    if (a.kind == 0)
+      halo.owner[t] = a.rank;
+    else
+      send_pairs[a.rank].emplace_back(a.gid, t);
+  }
+  build_lists(halo, mesh.tet_gid, comm, send_pairs);
+  return halo;
+}
+
+std::vector<std::vector<int>> ranks_sharing_nodes(const Mesh& mesh, const Comm& comm) {
+  const auto used = nodes_of_owned_tets(mesh);
+  std::vector<std::vector<GlobalId>> notes(comm.size());
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n)
+    if (used[n]) notes[home_rank(mesh.node_gid[n], comm.size())].push_back(mesh.node_gid[n]);
+  const auto at_home = comm.exchange(notes);
+
+  std::vector<std::pair<GlobalId, int>> held;
+  held.reserve(at_home.data.size());
+  for (int r = 0; r < comm.size(); ++r)
+    for (auto gid : at_home.from(r)) held.emplace_back(gid, r);
+  std::sort(held.begin(), held.end());
+  std::vector<std::vector<Answer>> answers(comm.size());
+  for (std::size_t begin = 0; begin < held.size();) {
+    std::size_t end = begin;
+    while (end < held.size() && held[end].first == held[begin].first) ++end;
+    for (std::size_t a = begin; a < end && end - begin > 1; ++a)
+      for (std::size_t b = begin; b < end; ++b)
+        if (a != b) answers[held[a].second].push_back({held[a].first, held[b].second, 1});
+    begin = end;
+  }
+  const auto back = comm.exchange(answers);
+
+  std::vector<std::vector<int>> sharing(mesh.num_nodes());
+  const auto local = index_of(mesh.node_gid);
+  for (const auto& a : back.data) sharing[local.at(a.gid)].push_back(a.rank);
+  for (auto& s : sharing) std::sort(s.begin(), s.end());
+  return sharing;
+}
+
+}  // namespace remesh

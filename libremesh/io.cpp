@@ -1,0 +1,672 @@
+#include "io.hpp"
+
+#include <vtkAbstractArray.h>
+#include <vtkCellArray.h>
+#include <vtkCellData.h>
+#include <vtkCellType.h>
+#include <vtkCommand.h>
+#include <vtkDataArray.h>
+#include <vtkDataSetAttributes.h>
+#include <vtkDoubleArray.h>
+#include <vtkFieldData.h>
+#include <vtkIdTypeArray.h>
+#include <vtkIntArray.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkSmartPointer.h>
+#include <vtkStringArray.h>
+#include <vtkUnsignedCharArray.h>
+#include <vtkUnstructuredGrid.h>
+#include <vtkXMLDataElement.h>
+#include <vtkXMLUnstructuredGridReader.h>
+#include <vtkXMLUnstructuredGridWriter.h>
+#include <vtkXMLUtilities.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+#include <unordered_map>
+
+#include "halo.hpp"
+#include "migrate.hpp"
+#include "msh.hpp"
+
+namespace fs = std::filesystem;
+
+namespace remesh {
+
+namespace {
+
+const char* const kPointIds = "GlobalPointIds";
+const char* const kCellIds = "GlobalCellIds";
+const char* const kPatch = "Patch";
+const char* const kPatchAliases[] = {"Patch", "gmsh:physical", "medit:ref", "CellEntityIds"};
+const char* const kHistory = "RemeshHistory";
+const char* const kPatchNames = "PatchNames";
+
+// Collects what a VTK object reports, instead of letting it print and carry on.
+class ErrorObserver : public vtkCommand {
+ public:
+  static ErrorObserver* New() { return new ErrorObserver; }  // VTK's factory idiom
+  void Execute(vtkObject*, unsigned long, void* data) override {
+    if (message.empty() && data) message = static_cast<const char*>(data);
+    while (!message.empty() && (message.back() == '\n' || message.back() == ' ')) message.pop_back();
+  }
+  std::string message;
+};
+
+std::string one_line(std::string text) {
+  for (char& c : text)
+    if (c == '\n' || c == '\r') c = ' ';
+  return text;
+}
+
+void require_readable(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw Error(file.string() + ": cannot open (missing or unreadable)");
+}
+
+std::vector<GlobalId> to_int64(vtkDataArray* a, const std::string& what) {
+  if (a->GetNumberOfComponents() != 1) throw Error(what + " must have one component");
+  const vtkIdType n = a->GetNumberOfTuples();
+  std::vector<GlobalId> out(static_cast<std::size_t>(n));
+  switch (a->GetDataType()) {
+    vtkTemplateMacro(
+        if constexpr (std::is_integral_v<VTK_TT>) {
+          const auto* p = static_cast<const VTK_TT*>(a->GetVoidPointer(0));
+          for (vtkIdType i = 0; i < n; ++i) out[i] = static_cast<GlobalId>(p[i]);
+        } else { throw Error(what + " must be an integer array"); });
+    default:
+      throw Error(what + " must be an integer array");
+  }
+  for (auto g : out)
+    if (g < 0) throw Error(what + " has a negative id " + std::to_string(g));
+  return out;
+}
+
+Field to_field(vtkDataArray* a, const std::vector<vtkIdType>& rows) {
+  Field f{a->GetName() ? a->GetName() : "", a->GetDataType(), a->GetNumberOfComponents(), {}};
+  const std::size_t n = f.tuple_bytes();
+  f.bytes.resize(rows.size() * n);
+  const auto* base = static_cast<const std::byte*>(a->GetVoidPointer(0));
+  for (std::size_t k = 0; k < rows.size(); ++k)
+    std::memcpy(f.bytes.data() + k * n, base + static_cast<std::size_t>(rows[k]) * n, n);
+  return f;
+}
+
+std::vector<std::string> strings(vtkFieldData* fd, const char* name) {
+  std::vector<std::string> out;
+  if (!fd) return out;
+  auto* a = vtkStringArray::SafeDownCast(fd->GetAbstractArray(name));
+  if (!a) return out;
+  for (vtkIdType i = 0; i < a->GetNumberOfValues(); ++i) out.push_back(a->GetValue(i));
+  return out;
+}
+
+// Converts one piece. Without ids, nodes and cells are numbered by position from the offsets.
+Mesh to_mesh(vtkUnstructuredGrid* grid, const std::string& file, bool ids_required) {
+  Mesh mesh;
+  const vtkIdType num_points = grid->GetNumberOfPoints();
+  mesh.coords.resize(3 * static_cast<std::size_t>(num_points));
+  for (vtkIdType i = 0; i < num_points; ++i) {
+    grid->GetPoint(i, mesh.coords.data() + 3 * i);
+    for (int k = 0; k < 3; ++k)
+      if (!std::isfinite(mesh.coords[3 * i + k]))
+        throw Error(file + ": point " + std::to_string(i) + " has a non-finite coordinate");
+  }
+  vtkPointData* pd = grid->GetPointData();
+  if (auto* ids = pd->GetArray(kPointIds)) {
+    mesh.node_gid = to_int64(ids, file + ": " + kPointIds);
+  } else if (ids_required) {
+    throw Error(file + ": missing point array " + std::string(kPointIds));
+  } else {
+    mesh.node_gid.resize(static_cast<std::size_t>(num_points));
+    for (vtkIdType i = 0; i < num_points; ++i) mesh.node_gid[i] = i;
+  }
+
+  std::vector<vtkIdType> all_points(static_cast<std::size_t>(num_points));
+  for (vtkIdType i = 0; i < num_points; ++i) all_points[i] = i;
+  for (int k = 0; k < pd->GetNumberOfArrays(); ++k) {
+    vtkAbstractArray* abstract = pd->GetAbstractArray(k);
+    const std::string name = abstract->GetName() ? abstract->GetName() : "";
+    if (name == kPointIds) continue;
+    auto* a = vtkDataArray::SafeDownCast(abstract);
+    if (!a) throw Error(file + ": point array '" + name + "' is not numeric");
+    vtk_type_width(a->GetDataType());
+    mesh.node_fields.fields.push_back(to_field(a, all_points));
+  }
+
+  const vtkIdType num_cells = grid->GetNumberOfCells();
+  std::vector<vtkIdType> tet_rows, tri_rows;
+  for (vtkIdType c = 0; c < num_cells; ++c) {
+    const int type = grid->GetCellType(c);
+    vtkIdType npts = 0;
+    const vtkIdType* pts = nullptr;
+    grid->GetCells()->GetCellAtId(c, npts, pts);
+    const int want = type == VTK_TETRA ? 4 : type == VTK_TRIANGLE ? 3 : -1;
+    if (want < 0)
+      throw Error(file + ": unsupported cell type " + std::to_string(type) + " (cell " +
+                  std::to_string(c) + "); only tetrahedra (10) and triangles (5) are accepted");
+    if (npts != want)
+      throw Error(file + ": cell " + std::to_string(c) + " has " + std::to_string(npts) + " points");
+    for (vtkIdType k = 0; k < npts; ++k)
+      if (pts[k] < 0 || pts[k] >= num_points)
+        throw Error(file + ": cell " + std::to_string(c) + " refers to point " +
+                    std::to_string(pts[k]) + ", out of range [0, " + std::to_string(num_points) + ")");
+    auto& nodes = type == VTK_TETRA ? mesh.tet_nodes : mesh.tri_nodes;
+    for (vtkIdType k = 0; k < npts; ++k) nodes.push_back(static_cast<LocalId>(pts[k]));
+    (type == VTK_TETRA ? tet_rows : tri_rows).push_back(c);
+  }
+
+  vtkCellData* cd = grid->GetCellData();
+  auto split_ids = [&](const std::vector<GlobalId>& all) {
+    for (auto c : tet_rows) mesh.tet_gid.push_back(all[c]);
+    for (auto c : tri_rows) mesh.tri_gid.push_back(all[c]);
+  };
+  if (auto* ids = cd->GetArray(kCellIds)) {
+    split_ids(to_int64(ids, file + ": " + kCellIds));
+  } else if (ids_required) {
+    throw Error(file + ": missing cell array " + std::string(kCellIds));
+  } else {
+    std::vector<GlobalId> all(static_cast<std::size_t>(num_cells));
+    for (vtkIdType c = 0; c < num_cells; ++c) all[c] = c;
+    split_ids(all);
+  }
+  mesh.tet_ghost.assign(tet_rows.size(), kOwned);
+  mesh.tri_ghost.assign(tri_rows.size(), kOwned);
+  if (auto* ghosts = cd->GetArray(vtkDataSetAttributes::GhostArrayName())) {
+    auto* g = vtkUnsignedCharArray::SafeDownCast(ghosts);
+    if (!g) throw Error(file + ": vtkGhostType must be UInt8");
+    for (std::size_t k = 0; k < tet_rows.size(); ++k)
+      mesh.tet_ghost[k] = g->GetValue(tet_rows[k]) ? kGhost : kOwned;
+    for (std::size_t k = 0; k < tri_rows.size(); ++k)
+      mesh.tri_ghost[k] = g->GetValue(tri_rows[k]) ? kGhost : kOwned;
+  }
+  std::string patch_name;
+  for (const char* alias : kPatchAliases)
+    if (cd->GetArray(alias)) {
+      patch_name = alias;
+      break;
+    }
+  mesh.tri_patch.assign(tri_rows.size(), 1);
+  if (!patch_name.empty()) {
+    const auto patch = to_int64(cd->GetArray(patch_name.c_str()), file + ": " + patch_name);
+    for (std::size_t k = 0; k < tri_rows.size(); ++k) mesh.tri_patch[k] = static_cast<std::int32_t>(patch[tri_rows[k]]);
+  }
+  for (int k = 0; k < cd->GetNumberOfArrays(); ++k) {
+    vtkAbstractArray* abstract = cd->GetAbstractArray(k);
+    const std::string name = abstract->GetName() ? abstract->GetName() : "";
+    if (name == kCellIds || name == vtkDataSetAttributes::GhostArrayName() || name == patch_name) continue;
+    auto* a = vtkDataArray::SafeDownCast(abstract);
+    if (!a) throw Error(file + ": cell array '" + name + "' is not numeric");
+    vtk_type_width(a->GetDataType());
+    mesh.tet_fields.fields.push_back(to_field(a, tet_rows));
+    mesh.tri_fields.fields.push_back(to_field(a, tri_rows));
+  }
+  mesh.history = strings(grid->GetFieldData(), kHistory);
+  mesh.patch_names = strings(grid->GetFieldData(), kPatchNames);
+  return mesh;
+}
+
+vtkSmartPointer<vtkUnstructuredGrid> read_vtu(const fs::path& file) {
+  require_readable(file);
+  auto reader = vtkSmartPointer<vtkXMLUnstructuredGridReader>::New();
+  auto observer = vtkSmartPointer<ErrorObserver>::New();
+  reader->AddObserver(vtkCommand::ErrorEvent, observer);
+  reader->GetExecutive();  // errors of the pipeline are reported through the reader too
+  reader->SetFileName(file.c_str());
+  reader->Update();
+  if (!observer->message.empty())
+    throw Error(file.string() + ": " + one_line(observer->message));
+  vtkUnstructuredGrid* grid = reader->GetOutput();
+  if (!grid) throw Error(file.string() + ": not a readable VTK unstructured grid");
+  vtkSmartPointer<vtkUnstructuredGrid> out = grid;
+  return out;
+}
+
+// Appends `piece` (ghosts removed) to `mesh`, sharing nodes by global id.
+void append_owned(Mesh& mesh, Mesh piece, const std::string& file) {
+  piece.remove_ghosts();
+  if (mesh.node_gid.empty() && mesh.tet_gid.empty() && mesh.tri_gid.empty()) {
+    mesh = std::move(piece);
+    return;
+  }
+  if (!mesh.node_fields.same_layout(piece.node_fields) || !mesh.tet_fields.same_layout(piece.tet_fields))
+    throw Error(file + ": has other arrays than the pieces read before it");
+  std::unordered_map<GlobalId, LocalId> index;
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) index.emplace(mesh.node_gid[n], static_cast<LocalId>(n));
+  std::vector<LocalId> map(piece.num_nodes());
+  for (std::size_t n = 0; n < piece.num_nodes(); ++n) {
+    auto [it, added] = index.emplace(piece.node_gid[n], static_cast<LocalId>(mesh.num_nodes()));
+    map[n] = it->second;
+    if (added) {
+      mesh.node_gid.push_back(piece.node_gid[n]);
+      mesh.coords.insert(mesh.coords.end(), piece.coords.begin() + 3 * n, piece.coords.begin() + 3 * n + 3);
+      mesh.node_fields.append_from(piece.node_fields, n);
+    } else if (std::memcmp(&mesh.coords[3 * it->second], &piece.coords[3 * n], 3 * sizeof(double)) != 0) {
+      throw Error(file + ": shared node " + std::to_string(piece.node_gid[n]) +
+                  " has other coordinates than in another piece");
+    }
+  }
+  for (auto n : piece.tet_nodes) mesh.tet_nodes.push_back(map[n]);
+  for (auto n : piece.tri_nodes) mesh.tri_nodes.push_back(map[n]);
+  mesh.tet_gid.insert(mesh.tet_gid.end(), piece.tet_gid.begin(), piece.tet_gid.end());
+  mesh.tet_ghost.insert(mesh.tet_ghost.end(), piece.tet_ghost.begin(), piece.tet_ghost.end());
+  mesh.tri_gid.insert(mesh.tri_gid.end(), piece.tri_gid.begin(), piece.tri_gid.end());
+  mesh.tri_ghost.insert(mesh.tri_ghost.end(), piece.tri_ghost.begin(), piece.tri_ghost.end());
+  mesh.tri_patch.insert(mesh.tri_patch.end(), piece.tri_patch.begin(), piece.tri_patch.end());
+  for (std::size_t k = 0; k < mesh.tet_fields.fields.size(); ++k) {
+    auto& a = mesh.tet_fields.fields[k].bytes;
+    const auto& b = piece.tet_fields.fields[k].bytes;
+    a.insert(a.end(), b.begin(), b.end());
+    auto& c = mesh.tri_fields.fields[k].bytes;
+    const auto& d = piece.tri_fields.fields[k].bytes;
+    c.insert(c.end(), d.begin(), d.end());
+  }
+}
+
+// The arrays (names, types, widths) and field data of rank 0, as one string.
+std::string layout_text(const Mesh& mesh) {
+  std::ostringstream s;
+  auto put = [&](const FieldSet& set) {
+    s << set.fields.size() << "\n";
+    for (const auto& f : set.fields) s << f.vtk_type << " " << f.components << " " << f.name << "\n";
+  };
+  put(mesh.node_fields);
+  put(mesh.tet_fields);
+  s << mesh.history.size() << "\n";
+  for (const auto& h : mesh.history) s << one_line(h) << "\n";
+  s << mesh.patch_names.size() << "\n";
+  for (const auto& p : mesh.patch_names) s << one_line(p) << "\n";
+  return s.str();
+}
+
+void adopt_layout(Mesh& mesh, const std::string& text) {
+  std::istringstream s(text);
+  auto get = [&](FieldSet& set) {
+    std::size_t n = 0;
+    s >> n;
+    set.fields.clear();
+    for (std::size_t k = 0; k < n; ++k) {
+      Field f;
+      s >> f.vtk_type >> f.components;
+      s.get();
+      std::getline(s, f.name);
+      set.fields.push_back(f);
+    }
+  };
+  get(mesh.node_fields);
+  get(mesh.tet_fields);
+  mesh.tri_fields = mesh.tet_fields.empty_like();
+  auto lines = [&](std::vector<std::string>& out) {
+    std::size_t n = 0;
+    s >> n;
+    s.get();
+    out.resize(n);
+    for (auto& line : out) std::getline(s, line);
+  };
+  lines(mesh.history);
+  lines(mesh.patch_names);
+}
+
+// Every rank ends with rank 0's arrays and field data; a rank whose own arrays differ fails.
+void agree_on_layout(Mesh& mesh, bool has_data, const std::string& where, const Comm& comm) {
+  Mesh reference;
+  adopt_layout(reference, comm.broadcast(layout_text(mesh), 0));
+  std::string error;
+  if (!has_data) {
+    mesh.node_fields = reference.node_fields;
+    mesh.tet_fields = reference.tet_fields;
+    mesh.tri_fields = reference.tri_fields;
+  } else if (!mesh.node_fields.same_layout(reference.node_fields) ||
+             !mesh.tet_fields.same_layout(reference.tet_fields)) {
+    error = where + ": the arrays of piece " + std::to_string(comm.rank()) + " (" +
+            mesh.node_fields.describe() + "; " + mesh.tet_fields.describe() +
+            ") differ from those of piece 0";
+  }
+  mesh.history = reference.history;
+  mesh.patch_names = reference.patch_names;
+  comm.raise_if_any(error);
+}
+
+void validate_distributed(const Mesh& mesh, const Comm& comm) {
+  build_node_halo(mesh, comm);
+  build_tet_halo(mesh, comm);
+  std::string error;
+  try {
+    triangle_tets(mesh);
+  } catch (const Error& e) {
+    error = e.what();
+  }
+  comm.raise_if_any(error);
+}
+
+}  // namespace
+
+std::vector<fs::path> pvtu_pieces(const fs::path& pvtu) {
+  require_readable(pvtu);
+  vtkSmartPointer<vtkXMLDataElement> root;
+  root.TakeReference(vtkXMLUtilities::ReadElementFromFile(pvtu.c_str()));
+  if (!root || std::string(root->GetName()) != "VTKFile" || !root->GetAttribute("type") ||
+      std::string(root->GetAttribute("type")) != "PUnstructuredGrid")
+    throw Error(pvtu.string() + ": not a PUnstructuredGrid .pvtu file");
+  vtkXMLDataElement* grid = root->FindNestedElementWithName("PUnstructuredGrid");
+  if (!grid) throw Error(pvtu.string() + ": no PUnstructuredGrid element");
+  std::vector<fs::path> pieces;
+  const fs::path folder = pvtu.parent_path();
+  for (int k = 0; k < grid->GetNumberOfNestedElements(); ++k) {
+    vtkXMLDataElement* e = grid->GetNestedElement(k);
+    if (std::string(e->GetName()) != "Piece") continue;
+    const char* source = e->GetAttribute("Source");
+    if (!source) throw Error(pvtu.string() + ": piece " + std::to_string(pieces.size()) + " has no Source");
+    const fs::path rel(source);
+    bool leaves = rel.is_absolute() || rel.has_root_name() || rel.empty();
+    for (const auto& part : rel.lexically_normal())
+      if (part == "..") leaves = true;
+    if (leaves)
+      throw Error(pvtu.string() + ": piece path '" + source + "' leaves the folder of the .pvtu");
+    pieces.push_back(folder / rel);
+  }
+  if (pieces.empty()) throw Error(pvtu.string() + ": lists no pieces");
+  return pieces;
+}
+
+Mesh read_pvtu(const fs::path& pvtu, const Comm& comm, PieceCount count) {
+  std::vector<fs::path> pieces;
+  std::string error;
+  try {
+    pieces = pvtu_pieces(pvtu);
+    if (count == PieceCount::OnePerRank && pieces.size() != static_cast<std::size_t>(comm.size()))
+      throw Error(pvtu.string() + ": has " + std::to_string(pieces.size()) + " pieces but the tool runs on " +
+                  std::to_string(comm.size()) + " ranks; run it on " + std::to_string(pieces.size()) +
+                  " ranks, or redistribute with remesh-split");
+  } catch (const Error& e) {
+    error = e.what();
+  }
+  comm.raise_if_any(error);
+
+  Mesh mesh;
+  bool has_data = false;
+  try {
+    if (count == PieceCount::OnePerRank) {
+      mesh = to_mesh(read_vtu(pieces[comm.rank()]), pieces[comm.rank()].string(), true);
+      has_data = true;
+    } else {
+      for (std::size_t p = comm.rank(); p < pieces.size(); p += comm.size()) {
+        append_owned(mesh, to_mesh(read_vtu(pieces[p]), pieces[p].string(), true), pieces[p].string());
+        has_data = true;
+      }
+    }
+  } catch (const Error& e) {
+    error = e.what();
+  }
+  comm.raise_if_any(error);
+  agree_on_layout(mesh, has_data, pvtu.string(), comm);
+  try {
+    validate_distributed(mesh, comm);
+  } catch (const CollectiveError& e) {
+    throw CollectiveError(pvtu.string() + ": " + e.what());
+  }
+  return mesh;
+}
+
+Mesh read_serial(const fs::path& file, const Comm& comm) {
+  Mesh mesh;
+  std::string error;
+  if (comm.rank() == 0) {
+    try {
+      const auto ext = file.extension().string();
+      if (ext == ".msh") {
+        require_readable(file);
+        mesh = read_msh(file);
+      } else if (ext == ".vtu") {
+        mesh = to_mesh(read_vtu(file), file.string(), false);
+        mesh.remove_ghosts();
+      } else {
+        throw Error(file.string() + ": unknown mesh format (expected .pvtu, .vtu or .msh)");
+      }
+    } catch (const Error& e) {
+      error = e.what();
+    }
+  }
+  comm.raise_if_any(error);
+  agree_on_layout(mesh, comm.rank() == 0, file.string(), comm);
+  return mesh;
+}
+
+Mesh read_any(const fs::path& file, const Comm& comm) {
+  if (file.extension() == ".pvtu") return read_pvtu(file, comm, PieceCount::Any);
+  return read_serial(file, comm);
+}
+
+namespace {
+
+const char* xml_type_name(int vtk_type) {
+  switch (vtk_type) {
+    case VTK_CHAR:
+    case VTK_SIGNED_CHAR: return "Int8";
+    case VTK_UNSIGNED_CHAR: return "UInt8";
+    case VTK_SHORT: return "Int16";
+    case VTK_UNSIGNED_SHORT: return "UInt16";
+    case VTK_INT: return "Int32";
+    case VTK_UNSIGNED_INT: return "UInt32";
+    case VTK_LONG:
+    case VTK_LONG_LONG:
+    case VTK_ID_TYPE: return "Int64";
+    case VTK_UNSIGNED_LONG:
+    case VTK_UNSIGNED_LONG_LONG: return "UInt64";
+    case VTK_FLOAT: return "Float32";
+    case VTK_DOUBLE: return "Float64";
+    default: throw Error("no XML name for VTK type " + std::to_string(vtk_type));
+  }
+}
+
+vtkSmartPointer<vtkDataArray> make_array(const std::string& name, int type, int components,
+                                         std::size_t tuples) {
+  vtkSmartPointer<vtkDataArray> a;
+  a.TakeReference(vtkDataArray::CreateDataArray(type));
+  a->SetName(name.c_str());
+  a->SetNumberOfComponents(components);
+  a->SetNumberOfTuples(static_cast<vtkIdType>(tuples));
+  return a;
+}
+
+template <class T>
+vtkSmartPointer<vtkDataArray> typed_array(const std::string& name, int type, const std::vector<T>& a,
+                                          const std::vector<T>& b = {}) {
+  auto out = make_array(name, type, 1, a.size() + b.size());
+  auto* p = static_cast<T*>(out->GetVoidPointer(0));
+  std::copy(a.begin(), a.end(), p);
+  std::copy(b.begin(), b.end(), p + a.size());
+  return out;
+}
+
+vtkSmartPointer<vtkStringArray> string_array(const char* name, const std::vector<std::string>& lines) {
+  auto a = vtkSmartPointer<vtkStringArray>::New();
+  a->SetName(name);
+  for (const auto& line : lines) a->InsertNextValue(line);
+  return a;
+}
+
+vtkSmartPointer<vtkUnstructuredGrid> to_grid(const Mesh& mesh) {
+  auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
+  auto xyz = vtkSmartPointer<vtkDoubleArray>::New();
+  xyz->SetNumberOfComponents(3);
+  xyz->SetNumberOfTuples(static_cast<vtkIdType>(mesh.num_nodes()));
+  std::copy(mesh.coords.begin(), mesh.coords.end(), xyz->GetPointer(0));
+  auto points = vtkSmartPointer<vtkPoints>::New();
+  points->SetData(xyz);
+  grid->SetPoints(points);
+
+  const std::size_t tets = mesh.num_tets(), tris = mesh.num_tris();
+  auto offsets = vtkSmartPointer<vtkIdTypeArray>::New();
+  auto connectivity = vtkSmartPointer<vtkIdTypeArray>::New();
+  offsets->SetNumberOfValues(static_cast<vtkIdType>(tets + tris + 1));
+  connectivity->SetNumberOfValues(static_cast<vtkIdType>(4 * tets + 3 * tris));
+  vtkIdType* off = offsets->GetPointer(0);
+  vtkIdType* con = connectivity->GetPointer(0);
+  off[0] = 0;
+  for (std::size_t t = 0; t < tets; ++t) off[t + 1] = off[t] + 4;
+  for (std::size_t t = 0; t < tris; ++t) off[tets + t + 1] = off[tets + t] + 3;
+  std::copy(mesh.tet_nodes.begin(), mesh.tet_nodes.end(), con);
+  std::copy(mesh.tri_nodes.begin(), mesh.tri_nodes.end(), con + 4 * tets);
+  auto cells = vtkSmartPointer<vtkCellArray>::New();
+  cells->SetData(offsets, connectivity);
+  auto types = vtkSmartPointer<vtkUnsignedCharArray>::New();
+  types->SetNumberOfValues(static_cast<vtkIdType>(tets + tris));
+  std::fill_n(types->GetPointer(0), tets, static_cast<unsigned char>(VTK_TETRA));
+  std::fill_n(types->GetPointer(0) + tets, tris, static_cast<unsigned char>(VTK_TRIANGLE));
+  grid->SetCells(types, cells);
+
+  auto* pd = grid->GetPointData();
+  auto pids = typed_array(kPointIds, VTK_ID_TYPE, mesh.node_gid);
+  pd->SetGlobalIds(pids);
+  for (const auto& f : mesh.node_fields.fields) {
+    auto a = make_array(f.name, f.vtk_type, f.components, f.size());
+    if (!f.bytes.empty()) std::memcpy(a->GetVoidPointer(0), f.bytes.data(), f.bytes.size());
+    pd->AddArray(a);
+  }
+  auto* cd = grid->GetCellData();
+  cd->SetGlobalIds(typed_array(kCellIds, VTK_ID_TYPE, mesh.tet_gid, mesh.tri_gid));
+  auto ghost = typed_array(vtkDataSetAttributes::GhostArrayName(), VTK_UNSIGNED_CHAR, mesh.tet_ghost, mesh.tri_ghost);
+  cd->AddArray(ghost);
+  std::vector<std::int32_t> tet_patch(tets, 0);
+  cd->AddArray(typed_array(kPatch, VTK_INT, tet_patch, mesh.tri_patch));
+  for (std::size_t k = 0; k < mesh.tet_fields.fields.size(); ++k) {
+    const auto& a = mesh.tet_fields.fields[k];
+    const auto& b = mesh.tri_fields.fields[k];
+    auto out = make_array(a.name, a.vtk_type, a.components, a.size() + b.size());
+    auto* p = static_cast<std::byte*>(out->GetVoidPointer(0));
+    if (!a.bytes.empty()) std::memcpy(p, a.bytes.data(), a.bytes.size());
+    if (!b.bytes.empty()) std::memcpy(p + a.bytes.size(), b.bytes.data(), b.bytes.size());
+    cd->AddArray(out);
+  }
+  auto fd = vtkSmartPointer<vtkFieldData>::New();
+  fd->AddArray(string_array(kHistory, mesh.history));
+  if (!mesh.patch_names.empty()) fd->AddArray(string_array(kPatchNames, mesh.patch_names));
+  grid->SetFieldData(fd);
+  return grid;
+}
+
+std::string piece_name(const fs::path& pvtu, int piece) {
+  return pvtu.stem().string() + "_" + std::to_string(piece) + ".vtu";
+}
+
+std::string pvtu_text(const Mesh& mesh, const fs::path& pvtu, int pieces) {
+  std::ostringstream s;
+  s << "<?xml version=\"1.0\"?>\n"
+    << "<VTKFile type=\"PUnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
+       "header_type=\"UInt64\">\n"
+    << "  <PUnstructuredGrid GhostLevel=\"1\">\n"
+    << "    <PPointData GlobalIds=\"" << kPointIds << "\">\n"
+    << "      <PDataArray type=\"Int64\" Name=\"" << kPointIds << "\" IdType=\"1\"/>\n";
+  auto declare = [&](const Field& f) {
+    s << "      <PDataArray type=\"" << xml_type_name(f.vtk_type) << "\" Name=\"" << f.name << "\"";
+    if (f.components != 1) s << " NumberOfComponents=\"" << f.components << "\"";
+    s << "/>\n";
+  };
+  for (const auto& f : mesh.node_fields.fields) declare(f);
+  s << "    </PPointData>\n"
+    << "    <PCellData GlobalIds=\"" << kCellIds << "\">\n"
+    << "      <PDataArray type=\"Int64\" Name=\"" << kCellIds << "\" IdType=\"1\"/>\n"
+    << "      <PDataArray type=\"UInt8\" Name=\"" << vtkDataSetAttributes::GhostArrayName() << "\"/>\n"
+    << "      <PDataArray type=\"Int32\" Name=\"" << kPatch << "\"/>\n";
+  for (const auto& f : mesh.tet_fields.fields) declare(f);
+  s << "    </PCellData>\n"
+    << "    <PPoints>\n"
+    << "      <PDataArray type=\"Float64\" Name=\"Points\" NumberOfComponents=\"3\"/>\n"
+    << "    </PPoints>\n";
+  for (int p = 0; p < pieces; ++p) s << "    <Piece Source=\"" << piece_name(pvtu, p) << "\"/>\n";
+  s << "  </PUnstructuredGrid>\n</VTKFile>\n";
+  return s.str();
+}
+
+void rename_or_throw(const fs::path& from, const fs::path& to) {
+  std::error_code ec;
+  fs::rename(from, to, ec);
+  if (ec) throw Error(to.string() + ": cannot move into place: " + ec.message());
+}
+
+}  // namespace
+
+void write_pvtu(const Mesh& mesh, const fs::path& pvtu, const Comm& comm, const WriteOptions& options) {
+  std::string error;
+  if (pvtu.extension() != ".pvtu") error = pvtu.string() + ": output name must end in .pvtu";
+  comm.raise_if_any(error);
+  const fs::path folder = pvtu.parent_path().empty() ? fs::path(".") : pvtu.parent_path();
+  // One tag per run, so two runs writing into one folder never share a temporary name.
+  const std::string tag = comm.broadcast(std::to_string(::getpid()), 0);
+  const fs::path piece = folder / piece_name(pvtu, comm.rank());
+  const fs::path piece_tmp = folder / ("." + piece_name(pvtu, comm.rank()) + "." + tag + ".tmp");
+  try {
+    auto writer = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
+    auto observer = vtkSmartPointer<ErrorObserver>::New();
+    writer->AddObserver(vtkCommand::ErrorEvent, observer);
+    writer->SetInputData(to_grid(mesh));
+    writer->SetFileName(piece_tmp.c_str());
+    writer->SetHeaderTypeToUInt64();
+    writer->SetIdTypeToInt64();
+    writer->SetDataModeToAppended();
+    writer->EncodeAppendedDataOff();
+    if (options.compress)
+      writer->SetCompressorTypeToZLib();
+    else
+      writer->SetCompressorTypeToNone();
+    if (writer->Write() != 1 || !observer->message.empty())
+      throw Error(piece.string() + ": cannot write: " + one_line(observer->message));
+  } catch (const Error& e) {
+    error = e.what();
+  }
+  comm.raise_if_any(error);  // every temporary piece is complete before anything is renamed
+  try {
+    if (comm.rank() == 0 && fs::exists(pvtu)) fs::remove(pvtu);
+  } catch (const std::exception& e) {
+    error = pvtu.string() + ": cannot replace: " + e.what();
+  }
+  comm.raise_if_any(error);
+  try {
+    rename_or_throw(piece_tmp, piece);
+  } catch (const Error& e) {
+    error = e.what();
+  }
+  comm.raise_if_any(error);
+  if (comm.rank() == 0) {
+    const fs::path tmp = folder / ("." + pvtu.filename().string() + "." + tag + ".tmp");
+    try {
+      {
+        std::ofstream out(tmp, std::ios::binary);
+        out << pvtu_text(mesh, pvtu, comm.size());
+        out.flush();
+        if (!out) throw Error(pvtu.string() + ": cannot write");
+      }
+      rename_or_throw(tmp, pvtu);
+    } catch (const Error& e) {
+      error = e.what();
+    }
+  }
+  comm.raise_if_any(error);
+}
+
+void ensure_not_input(const fs::path& input, const fs::path& output, const Comm& comm) {
+  std::string error;
+  auto same = [](const fs::path& a, const fs::path& b) {
+    return fs::weakly_canonical(a) == fs::weakly_canonical(b);
+  };
+  if (same(input, output)) error = output.string() + ": output would overwrite the input";
+  if (error.empty() && input.extension() == ".pvtu" && fs::exists(input)) {
+    try {
+      const fs::path folder = output.parent_path().empty() ? fs::path(".") : output.parent_path();
+      for (const auto& in_piece : pvtu_pieces(input))
+        for (int p = 0; p < comm.size(); ++p)
+          if (same(in_piece, folder / piece_name(output, p)))
+            error = output.string() + ": its piece " + piece_name(output, p) + " would overwrite a piece of the input";
+    } catch (const Error&) {
+      // An unreadable input is reported by the reader, with more detail.
+    }
+  }
+  comm.raise_if_any(error);
+}
+
+}  // namespace remesh

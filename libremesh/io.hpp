@@ -1,0 +1,47 @@
+#pragma once
+// Partitioned VTU files as CONVENTIONS.md lays them out: NAME.pvtu plus NAME_<i>.vtu beside
+// it, appended raw binary, piece i read and written by rank i, output renamed into place with
+// the .pvtu last, so a .pvtu that exists is complete.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "comm.hpp"
+#include "mesh.hpp"
+
+namespace remesh {
+
+enum class PieceCount {
+  OnePerRank,  // the input must have exactly one piece per rank; ghosts are kept
+  Any,         // rank r reads pieces r, r + size, ...; ghosts are dropped (split, balance)
+};
+
+// The piece files a .pvtu names, resolved against its folder; throws (naming the file) if it
+// is not a PUnstructuredGrid, or a piece path is absolute or leaves the folder.
+std::vector<std::filesystem::path> pvtu_pieces(const std::filesystem::path& pvtu);
+
+// Reads a distributed mesh and validates it across pieces (shared nodes, cell ids, ghosts).
+// Collective; every rank throws the same CollectiveError on bad input.
+Mesh read_pvtu(const std::filesystem::path& pvtu, const Comm& comm, PieceCount count);
+
+// Reads a serial mesh (.vtu, Gmsh .msh 2.2/4.1) on rank 0; the other ranks get an empty mesh
+// with the same arrays. Without GlobalPointIds/GlobalCellIds the ids are the file's own node
+// and element tags (msh) or positions (vtu). Collective.
+Mesh read_serial(const std::filesystem::path& file, const Comm& comm);
+
+// Any supported input: .pvtu (with PieceCount::Any), .vtu or .msh.
+Mesh read_any(const std::filesystem::path& file, const Comm& comm);
+
+struct WriteOptions {
+  bool compress = false;  // zlib instead of raw appended data
+};
+
+// Writes every rank's part as one piece. Collective.
+void write_pvtu(const Mesh& mesh, const std::filesystem::path& pvtu, const Comm& comm,
+                const WriteOptions& options = {});
+
+// Throws unless `output` and its pieces are distinct from `input` and its pieces.
+void ensure_not_input(const std::filesystem::path& input, const std::filesystem::path& output,
+                      const Comm& comm);
+
+}  // namespace remesh

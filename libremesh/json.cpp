@@ -1,0 +1,85 @@
+#include "json.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <unistd.h>
+
+#include "error.hpp"
+
+namespace remesh {
+
+Json& Json::operator[](const std::string& key) {
+  if (!std::holds_alternative<Object>(value_)) value_ = Object{};
+  auto& object = std::get<Object>(value_);
+  for (auto& [k, v] : object)
+    if (k == key) return v;
+  object.emplace_back(key, Json());
+  return object.back().second;
+}
+
+namespace {
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      char buffer[8];
+      std::snprintf(buffer, sizeof buffer, "\\u%04x", c);
+      out += buffer;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+}  // namespace
+
+std::string Json::dump(int indent) const {
+  const std::string pad(static_cast<std::size_t>(indent + 2), ' '), end_pad(static_cast<std::size_t>(indent), ' ');
+  std::ostringstream s;
+  if (const auto* d = std::get_if<double>(&value_)) {
+    if (std::isfinite(*d)) {
+      s.precision(10);
+      s << *d;
+    } else {
+      s << "null";  // JSON has no infinity: an inverted tet's sliver value, for instance
+    }
+  } else if (const auto* i = std::get_if<std::int64_t>(&value_)) {
+    s << *i;
+  } else if (const auto* b = std::get_if<bool>(&value_)) {
+    s << (*b ? "true" : "false");
+  } else if (const auto* str = std::get_if<std::string>(&value_)) {
+    s << quoted(*str);
+  } else if (const auto* array = std::get_if<Array>(&value_)) {
+    s << "[";
+    for (std::size_t k = 0; k < array->size(); ++k) s << (k ? ", " : "") << (*array)[k].dump(indent + 2);
+    s << "]";
+  } else {
+    const auto& object = std::get<Object>(value_);
+    if (object.empty()) return "{}";
+    s << "{\n";
+    for (std::size_t k = 0; k < object.size(); ++k)
+      s << pad << quoted(object[k].first) << ": " << object[k].second.dump(indent + 2)
+        << (k + 1 < object.size() ? ",\n" : "\n");
+    s << end_pad << "}";
+  }
+  return s.str();
+}
+
+void write_file_atomically(const std::filesystem::path& file, const std::string& text) {
+  const auto tmp = file.parent_path() / ("." + file.filename().string() + "." + std::to_string(::getpid()) + ".tmp");
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    out.flush();
+    if (!out) throw Error(file.string() + ": cannot write");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, file, ec);
+  if (ec) throw Error(file.string() + ": cannot move into place: " + ec.message());
+}
+
+}  // namespace remesh

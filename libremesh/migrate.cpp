@@ -1,0 +1,209 @@
+#include "migrate.hpp"
+
+#include <algorithm>
+#include <unordered_map>
+
+#include "adjacency.hpp"
+#include "bytes.hpp"
+#include "halo.hpp"
+
+namespace remesh {
+
+std::vector<LocalId> triangle_tets(const Mesh& mesh) {
+  const auto around = node_to_tets(mesh);
+  std::vector<LocalId> out(mesh.num_tris(), -1);
+  for (std::size_t s = 0; s < mesh.num_tris(); ++s) {
+    if (mesh.tri_ghost[s] != kOwned) continue;
+    const auto v = mesh.tri(s);
+    for (auto t : around.row(v[0])) {
+      if (mesh.tet_ghost[t] != kOwned) continue;
+      const auto tv = mesh.tet(t);
+      int found = 0;
+      for (auto n : tv) found += (n == v[0] || n == v[1] || n == v[2]);
+      if (found == 3) {
+        out[s] = t;
+        break;
+      }
+    }
+    if (out[s] < 0)
+      throw Error("boundary triangle " + std::to_string(mesh.tri_gid[s]) +
+                  " is not a face of any owned tet");
+  }
+  return out;
+}
+
+namespace {
+
+// Builds, per destination rank, one message holding the listed tets, the triangles on them
+// and the nodes they use (each node once per message).
+class Outbox {
+ public:
+  Outbox(const Mesh& mesh, int ranks) : mesh_(mesh), messages_(ranks), tets_(ranks), tris_(ranks) {}
+
+  void add_tet(int rank, LocalId t) { tets_[rank].push_back(t); }
+  void add_tri(int rank, LocalId s) { tris_[rank].push_back(s); }
+
+  std::vector<std::vector<std::byte>> pack() {
+    std::vector<LocalId> stamp(mesh_.num_nodes(), -1);
+    const std::size_t node_bytes = mesh_.node_fields.record_bytes();
+    const std::size_t tet_bytes = mesh_.tet_fields.record_bytes();
+    const std::size_t tri_bytes = mesh_.tri_fields.record_bytes();
+    for (std::size_t r = 0; r < messages_.size(); ++r) {
+      std::vector<LocalId> nodes;
+      for (auto t : tets_[r])
+        for (auto n : mesh_.tet(t))
+          if (stamp[n] != static_cast<LocalId>(r)) {
+            stamp[n] = static_cast<LocalId>(r);
+            nodes.push_back(n);
+          }
+      auto& out = messages_[r];
+      out.reserve(nodes.size() * (32 + node_bytes) + tets_[r].size() * (40 + tet_bytes) +
+                  tris_[r].size() * (36 + tri_bytes) + 24);
+      ByteWriter w(out);
+      w.put<std::uint64_t>(nodes.size());
+      w.put<std::uint64_t>(tets_[r].size());
+      w.put<std::uint64_t>(tris_[r].size());
+      for (auto n : nodes) {
+        w.put(mesh_.node_gid[n]);
+        for (int k = 0; k < 3; ++k) w.put(mesh_.coords[3 * n + k]);
+        mesh_.node_fields.write_record(n, w.grow(node_bytes));
+      }
+      for (auto t : tets_[r]) {
+        w.put(mesh_.tet_gid[t]);
+        for (auto n : mesh_.tet(t)) w.put(mesh_.node_gid[n]);
+        mesh_.tet_fields.write_record(t, w.grow(tet_bytes));
+      }
+      for (auto s : tris_[r]) {
+        w.put(mesh_.tri_gid[s]);
+        for (auto n : mesh_.tri(s)) w.put(mesh_.node_gid[n]);
+        w.put(mesh_.tri_patch[s]);
+        mesh_.tri_fields.write_record(s, w.grow(tri_bytes));
+      }
+    }
+    return std::move(messages_);
+  }
+
+ private:
+  const Mesh& mesh_;
+  std::vector<std::vector<std::byte>> messages_;
+  std::vector<std::vector<LocalId>> tets_, tris_;
+};
+
+// Appends received tets, triangles and nodes to `mesh` with the given ghost state, skipping
+// nodes and cells already present.
+class Inbox {
+ public:
+  explicit Inbox(Mesh& mesh) : mesh_(mesh) {
+    node_index_.reserve(mesh.num_nodes());
+    for (std::size_t n = 0; n < mesh.num_nodes(); ++n)
+      node_index_.emplace(mesh.node_gid[n], static_cast<LocalId>(n));
+    for (auto g : mesh.tet_gid) tets_.emplace(g, 0);
+    for (auto g : mesh.tri_gid) tris_.emplace(g, 0);
+  }
+
+  void unpack(std::span<const std::byte> message, std::uint8_t ghost_state) {
+    ByteReader in(message);
+    const auto nodes = in.get<std::uint64_t>();
+    const auto tets = in.get<std::uint64_t>();
+    const auto tris = in.get<std::uint64_t>();
+    const std::size_t node_bytes = mesh_.node_fields.record_bytes();
+    const std::size_t tet_bytes = mesh_.tet_fields.record_bytes();
+    const std::size_t tri_bytes = mesh_.tri_fields.record_bytes();
+    for (std::uint64_t k = 0; k < nodes; ++k) {
+      const auto gid = in.get<GlobalId>();
+      double xyz[3];
+      for (double& x : xyz) x = in.get<double>();
+      const auto record = in.take(node_bytes);
+      if (node_index_.emplace(gid, static_cast<LocalId>(mesh_.num_nodes())).second) {
+        mesh_.node_gid.push_back(gid);
+        mesh_.coords.insert(mesh_.coords.end(), xyz, xyz + 3);
+        mesh_.node_fields.append_record(record);
+      }
+    }
+    for (std::uint64_t k = 0; k < tets; ++k) {
+      const auto gid = in.get<GlobalId>();
+      LocalId v[4];
+      for (auto& n : v) n = node_index_.at(in.get<GlobalId>());
+      const auto record = in.take(tet_bytes);
+      if (!tets_.emplace(gid, 0).second) continue;
+      mesh_.tet_gid.push_back(gid);
+      mesh_.tet_nodes.insert(mesh_.tet_nodes.end(), v, v + 4);
+      mesh_.tet_ghost.push_back(ghost_state);
+      mesh_.tet_fields.append_record(record);
+    }
+    for (std::uint64_t k = 0; k < tris; ++k) {
+      const auto gid = in.get<GlobalId>();
+      LocalId v[3];
+      for (auto& n : v) n = node_index_.at(in.get<GlobalId>());
+      const auto patch = in.get<std::int32_t>();
+      const auto record = in.take(tri_bytes);
+      if (!tris_.emplace(gid, 0).second) continue;
+      mesh_.tri_gid.push_back(gid);
+      mesh_.tri_nodes.insert(mesh_.tri_nodes.end(), v, v + 3);
+      mesh_.tri_ghost.push_back(ghost_state);
+      mesh_.tri_patch.push_back(patch);
+      mesh_.tri_fields.append_record(record);
+    }
+  }
+
+ private:
+  Mesh& mesh_;
+  std::unordered_map<GlobalId, LocalId> node_index_;
+  std::unordered_map<GlobalId, char> tets_, tris_;
+};
+
+Mesh empty_like(const Mesh& mesh) {
+  Mesh out;
+  out.node_fields = mesh.node_fields.empty_like();
+  out.tet_fields = mesh.tet_fields.empty_like();
+  out.tri_fields = mesh.tri_fields.empty_like();
+  out.history = mesh.history;
+  out.patch_names = mesh.patch_names;
+  return out;
+}
+
+}  // namespace
+
+void migrate(Mesh& mesh, const std::vector<int>& dest, const Comm& comm) {
+  const auto tri_tet = triangle_tets(mesh);
+  Outbox outbox(mesh, comm.size());
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    if (mesh.tet_ghost[t] != kOwned) continue;
+    if (dest[t] < 0 || dest[t] >= comm.size())
+      throw Error("migrate: destination rank " + std::to_string(dest[t]) + " out of range");
+    outbox.add_tet(dest[t], static_cast<LocalId>(t));
+  }
+  for (std::size_t s = 0; s < mesh.num_tris(); ++s)
+    if (mesh.tri_ghost[s] == kOwned) outbox.add_tri(dest[tri_tet[s]], static_cast<LocalId>(s));
+  const auto received = comm.exchange(outbox.pack());
+
+  Mesh moved = empty_like(mesh);
+  {
+    Inbox inbox(moved);
+    for (int r = 0; r < comm.size(); ++r) inbox.unpack(received.from(r), kOwned);
+  }
+  mesh = std::move(moved);
+  rebuild_ghosts(mesh, comm);
+}
+
+void rebuild_ghosts(Mesh& mesh, const Comm& comm) {
+  mesh.remove_ghosts();
+  const auto sharing = ranks_sharing_nodes(mesh, comm);
+  const auto tri_tet = triangle_tets(mesh);
+  Outbox outbox(mesh, comm.size());
+  std::vector<std::vector<int>> tet_dests(mesh.num_tets());
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    auto& to = tet_dests[t];
+    for (auto n : mesh.tet(t)) to.insert(to.end(), sharing[n].begin(), sharing[n].end());
+    std::sort(to.begin(), to.end());
+    to.erase(std::unique(to.begin(), to.end()), to.end());
+    for (int r : to) outbox.add_tet(r, static_cast<LocalId>(t));
+  }
+  for (std::size_t s = 0; s < mesh.num_tris(); ++s)
+    for (int r : tet_dests[tri_tet[s]]) outbox.add_tri(r, static_cast<LocalId>(s));
+  const auto received = comm.exchange(outbox.pack());
+  Inbox inbox(mesh);
+  for (int r = 0; r < comm.size(); ++r) inbox.unpack(received.from(r), kGhost);
+}
+
+}  // namespace remesh

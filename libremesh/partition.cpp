@@ -1,0 +1,125 @@
+#include "partition.hpp"
+
+#include <mpi.h>
+// ptscotch.h needs stdio and the MPI types first.
+#include <cstdio>
+#include <ptscotch.h>
+
+#include <algorithm>
+#include <numeric>
+
+#include "adjacency.hpp"
+#include "halo.hpp"
+
+namespace remesh {
+
+namespace {
+
+// RAII for the PT-Scotch graph and strategy handles.
+class ScotchGraph {
+ public:
+  explicit ScotchGraph(MPI_Comm comm) {
+    if (SCOTCH_dgraphInit(&graph_, comm) != 0) throw Error("PT-Scotch: cannot initialise a graph");
+  }
+  ~ScotchGraph() { SCOTCH_dgraphExit(&graph_); }
+  ScotchGraph(const ScotchGraph&) = delete;
+  ScotchGraph& operator=(const ScotchGraph&) = delete;
+  SCOTCH_Dgraph* get() { return &graph_; }
+
+ private:
+  SCOTCH_Dgraph graph_;
+};
+
+class ScotchStrategy {
+ public:
+  ScotchStrategy() { SCOTCH_stratInit(&strategy_); }
+  ~ScotchStrategy() { SCOTCH_stratExit(&strategy_); }
+  ScotchStrategy(const ScotchStrategy&) = delete;
+  ScotchStrategy& operator=(const ScotchStrategy&) = delete;
+  SCOTCH_Strat* get() { return &strategy_; }
+
+ private:
+  SCOTCH_Strat strategy_;
+};
+
+// Deals tets out by global id: independent of the rank count, needs no graph, and is balanced
+// for the tiny meshes it is used on.
+std::vector<int> parts_by_id(const Mesh& mesh, int parts) {
+  std::vector<int> part(mesh.num_tets(), 0);
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    part[t] = static_cast<int>(static_cast<std::uint64_t>(mesh.tet_gid[t]) % static_cast<std::uint64_t>(parts));
+  return part;
+}
+
+}  // namespace
+
+std::vector<int> parts_by_position(const Mesh& mesh, const Comm& comm) {
+  const auto owned = static_cast<std::int64_t>(mesh.num_owned_tets());
+  const std::int64_t total = comm.sum(owned);
+  std::int64_t position = comm.exclusive_scan(owned);
+  std::vector<int> part(mesh.num_tets(), 0);
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    if (mesh.tet_ghost[t] == kOwned) part[t] = static_cast<int>(position++ * comm.size() / total);
+  return part;
+}
+
+double imbalance(const std::vector<std::int64_t>& per_part) {
+  if (per_part.empty()) return 1.0;
+  const double total = static_cast<double>(std::accumulate(per_part.begin(), per_part.end(), std::int64_t{0}));
+  if (total == 0) return 1.0;
+  const double largest = static_cast<double>(*std::max_element(per_part.begin(), per_part.end()));
+  return largest / (total / static_cast<double>(per_part.size()));
+}
+
+std::vector<int> partition_tets(const Mesh& mesh, const Comm& comm, const PartitionOptions& options) {
+  const int parts = options.parts > 0 ? options.parts : comm.size();
+  const auto owned = static_cast<std::int64_t>(mesh.num_owned_tets());
+  const std::int64_t total = comm.sum(owned);
+  if (parts == 1) return std::vector<int>(mesh.num_tets(), 0);
+  if (total < options.min_tets_per_part * parts || comm.min(owned) == 0)
+    return parts_by_id(mesh, parts);
+
+  // Owned tets are the graph's vertices, numbered contiguously rank after rank; ghosts learn
+  // their owner's number through the halo.
+  const std::int64_t first = comm.exclusive_scan(owned);
+  std::vector<std::int64_t> vertex(mesh.num_tets(), -1);
+  std::vector<LocalId> owned_tets;
+  owned_tets.reserve(static_cast<std::size_t>(owned));
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    if (mesh.tet_ghost[t] == kOwned) {
+      vertex[t] = first + static_cast<std::int64_t>(owned_tets.size());
+      owned_tets.push_back(static_cast<LocalId>(t));
+    }
+  const Halo halo = build_tet_halo(mesh, comm);
+  halo.sync(comm, vertex);
+
+  const auto around = node_to_tets(mesh);
+  const auto neighbour = face_neighbours(mesh, around);
+  std::vector<SCOTCH_Num> offsets(owned_tets.size() + 1, 0), edges;
+  edges.reserve(4 * owned_tets.size());
+  for (std::size_t k = 0; k < owned_tets.size(); ++k) {
+    for (int f = 0; f < 4; ++f) {
+      const LocalId other = neighbour[4 * static_cast<std::size_t>(owned_tets[k]) + f];
+      if (other >= 0) edges.push_back(static_cast<SCOTCH_Num>(vertex[other]));
+    }
+    offsets[k + 1] = static_cast<SCOTCH_Num>(edges.size());
+  }
+
+  ScotchGraph graph(comm.raw());
+  const auto n = static_cast<SCOTCH_Num>(owned_tets.size());
+  const auto m = static_cast<SCOTCH_Num>(edges.size());
+  if (SCOTCH_dgraphBuild(graph.get(), 0, n, n, offsets.data(), offsets.data() + 1, nullptr, nullptr, m, m,
+                         edges.data(), nullptr, nullptr) != 0)
+    throw Error("PT-Scotch: cannot build the dual graph");
+  ScotchStrategy strategy;
+  std::vector<SCOTCH_Num> owned_part(owned_tets.size() + 1, 0);
+  if (SCOTCH_dgraphPart(graph.get(), parts, strategy.get(), owned_part.data()) != 0)
+    throw Error("PT-Scotch: partitioning failed");
+
+  std::vector<int> part(mesh.num_tets(), 0);
+  for (std::size_t k = 0; k < owned_tets.size(); ++k) part[owned_tets[k]] = static_cast<int>(owned_part[k]);
+  halo.sync(comm, part);
+  return part;
+}
+
+}  // namespace remesh

@@ -1,0 +1,28 @@
+#pragma once
+// Graph partitioning with PT-Scotch (built against MPICH: see scripts/setup.sh).
+#include <vector>
+
+#include "comm.hpp"
+#include "mesh.hpp"
+
+namespace remesh {
+
+struct PartitionOptions {
+  int parts = 0;  // 0: one part per rank
+  // Below this many tets per part, or with a rank holding no tet, PT-Scotch is not called
+  // (partitioners are fragile on nearly empty graphs): tets are dealt out by global id.
+  std::int64_t min_tets_per_part = 16;
+};
+
+// A part for every local tet (ghosts get their owner's part), balancing owned tets and
+// cutting few faces: PT-Scotch on the distributed dual graph. Collective.
+std::vector<int> partition_tets(const Mesh& mesh, const Comm& comm, const PartitionOptions& options = {});
+
+// Parts by position in the global order of owned tets (rank by rank), as even as counts go:
+// the cheap first spreading of a mesh read on one rank, before the real partitioning.
+std::vector<int> parts_by_position(const Mesh& mesh, const Comm& comm);
+
+// Max over parts of the part's count, divided by the mean: 1 is perfect balance.
+double imbalance(const std::vector<std::int64_t>& per_part);
+
+}  // namespace remesh

@@ -1,0 +1,80 @@
+#include "quality.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace remesh {
+
+namespace {
+using V = std::array<double, 3>;
+V sub(const Point& a, const Point& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+double dot(const V& a, const V& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+V cross(const V& a, const V& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+double norm(const V& a) { return std::sqrt(dot(a, a)); }
+constexpr double kInf = std::numeric_limits<double>::infinity();
+const double kRegularVolumeFactor = std::sqrt(2.0) / 12.0;
+}  // namespace
+
+double signed_volume(const Point& a, const Point& b, const Point& c, const Point& d) {
+  return dot(sub(b, a), cross(sub(c, a), sub(d, a))) / 6.0;
+}
+
+double triangle_min_angle(const Point& a, const Point& b, const Point& c) {
+  const Point* p[3] = {&a, &b, &c};
+  double smallest = 180.0;
+  for (int k = 0; k < 3; ++k) {
+    const V u = sub(*p[(k + 1) % 3], *p[k]), w = sub(*p[(k + 2) % 3], *p[k]);
+    const double nu = norm(u), nw = norm(w);
+    if (nu == 0.0 || nw == 0.0) return 0.0;
+    // atan2 of |u x w| and u.w stays accurate for angles near 0 and 180 degrees.
+    const double angle = std::atan2(norm(cross(u, w)), dot(u, w)) * 180.0 / kPi;
+    smallest = std::min(smallest, angle);
+  }
+  return smallest;
+}
+
+double sliver(const Point& a, const Point& b, const Point& c, const Point& d) {
+  const double volume = signed_volume(a, b, c, d);
+  if (!(volume > 0.0)) return kInf;
+  const double mean = (norm(sub(b, a)) + norm(sub(c, a)) + norm(sub(d, a)) + norm(sub(c, b)) +
+                       norm(sub(d, b)) + norm(sub(d, c))) / 6.0;
+  return kRegularVolumeFactor * mean * mean * mean / volume;
+}
+
+double skewness(const Point& a, const Point& b, const Point& c, const Point& d) {
+  const double volume = signed_volume(a, b, c, d);
+  if (!(volume > 0.0)) return kInf;
+  // Circumcentre relative to a: solves 2 [u w z]^T x = (|u|^2, |w|^2, |z|^2).
+  const V u = sub(b, a), w = sub(c, a), z = sub(d, a);
+  const V wz = cross(w, z), zu = cross(z, u), uw = cross(u, w);
+  const double denominator = 2.0 * dot(u, wz);
+  const double uu = dot(u, u), ww = dot(w, w), zz = dot(z, z);
+  const V centre = {(uu * wz[0] + ww * zu[0] + zz * uw[0]) / denominator,
+                    (uu * wz[1] + ww * zu[1] + zz * uw[1]) / denominator,
+                    (uu * wz[2] + ww * zu[2] + zz * uw[2]) / denominator};
+  const double radius = norm(centre);
+  const double edge = radius / std::sqrt(3.0 / 8.0);
+  return std::cbrt(kRegularVolumeFactor * edge * edge * edge / volume);
+}
+
+DihedralRange dihedral_angles(const Point& a, const Point& b, const Point& c, const Point& d) {
+  const Point* p[4] = {&a, &b, &c, &d};
+  static constexpr int edges[6][4] = {{0, 1, 2, 3}, {0, 2, 1, 3}, {0, 3, 1, 2},
+                                      {1, 2, 0, 3}, {1, 3, 0, 2}, {2, 3, 0, 1}};
+  DihedralRange range;
+  for (const auto& e : edges) {
+    // Angle between the two faces through edge (e0, e1), seen along that edge.
+    const V axis = sub(*p[e[1]], *p[e[0]]);
+    const V s = sub(*p[e[2]], *p[e[0]]), t = sub(*p[e[3]], *p[e[0]]);
+    const V ns = cross(axis, s), nt = cross(axis, t);
+    const double angle = std::atan2(norm(cross(ns, nt)), dot(ns, nt)) * 180.0 / kPi;
+    range.min = std::min(range.min, angle);
+    range.max = std::max(range.max, angle);
+  }
+  return range;
+}
+
+}  // namespace remesh

@@ -1,0 +1,29 @@
+#pragma once
+// The paper's element quality measures (section 3), with the two corrections of DESIGN.md so
+// that the regular tetrahedron scores exactly 1, plus dihedral angles.
+#include "predicates.hpp"
+
+namespace remesh {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double signed_volume(const Point& a, const Point& b, const Point& c, const Point& d);
+
+// Smallest inner angle of a triangle, in degrees (0 for a degenerate one).
+double triangle_min_angle(const Point& a, const Point& b, const Point& c);
+
+// Sliver value lambda = (sqrt(2)/12) lavg^3 / V, lavg the mean edge length. 1 for the regular
+// tet, growing without bound as the tet flattens; infinite for V <= 0.
+double sliver(const Point& a, const Point& b, const Point& c, const Point& d);
+
+// Skewness kappa = cbrt(Videal(l) / V), Videal(l) = (sqrt(2)/12) l^3, l = R / sqrt(3/8) with R
+// the circumradius. 1 for the regular tet; infinite for V <= 0.
+double skewness(const Point& a, const Point& b, const Point& c, const Point& d);
+
+struct DihedralRange {
+  double min = 180.0;  // degrees
+  double max = 0.0;
+};
+DihedralRange dihedral_angles(const Point& a, const Point& b, const Point& c, const Point& d);
+
+}  // namespace remesh

@@ -1,0 +1,38 @@
+#include "stopwatch.hpp"
+
+#include <cstdio>
+
+namespace remesh {
+
+Stopwatch::Stopwatch(const Comm& comm, std::string tool) : comm_(comm), tool_(std::move(tool)) {}
+
+void Stopwatch::phase(const std::string& name) {
+  stop();
+  running_ = name;
+  started_ = Clock::now();
+}
+
+void Stopwatch::stop() {
+  if (running_.empty()) return;
+  const double seconds = std::chrono::duration<double>(Clock::now() - started_).count();
+  Phase p{running_, comm_.min(seconds), comm_.max(seconds)};
+  if (comm_.rank() == 0)
+    std::printf("%s: %-12s %8.3f s  (ranks %.3f-%.3f)\n", tool_.c_str(), p.name.c_str(), p.max_seconds,
+                p.min_seconds, p.max_seconds);
+  std::fflush(stdout);
+  phases_.push_back(p);
+  running_.clear();
+}
+
+double Stopwatch::elapsed() const { return std::chrono::duration<double>(Clock::now() - created_).count(); }
+
+Json Stopwatch::to_json() const {
+  Json out;
+  for (const auto& p : phases_) {
+    out[p.name]["min"] = p.min_seconds;
+    out[p.name]["max"] = p.max_seconds;
+  }
+  return out;
+}
+
+}  // namespace remesh

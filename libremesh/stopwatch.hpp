@@ -1,0 +1,39 @@
+#pragma once
+// Per-phase wall time; each phase ends collectively and reports min and max over ranks, so
+// the slowest rank, not rank 0's view, is what gets printed.
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include "comm.hpp"
+#include "json.hpp"
+
+namespace remesh {
+
+class Stopwatch {
+ public:
+  struct Phase {
+    std::string name;
+    double min_seconds = 0;
+    double max_seconds = 0;
+  };
+
+  Stopwatch(const Comm& comm, std::string tool);
+  // Ends the running phase (collective) and starts the next.
+  void phase(const std::string& name);
+  // Ends the running phase (collective).
+  void stop();
+  double elapsed() const;  // seconds since construction, this rank
+  const std::vector<Phase>& phases() const { return phases_; }
+  Json to_json() const;
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  const Comm& comm_;
+  std::string tool_;
+  Clock::time_point created_ = Clock::now(), started_ = created_;
+  std::string running_;
+  std::vector<Phase> phases_;
+};
+
+}  // namespace remesh

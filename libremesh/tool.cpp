@@ -1,0 +1,88 @@
+#include "tool.hpp"
+
+#include <vtkObject.h>
+
+#include <cstdio>
+#include <ctime>
+
+namespace remesh {
+
+ToolRun::ToolRun(const Comm& comm, const ToolInfo& info, std::string command_line)
+    : comm_(comm), info_(info), command_line_(std::move(command_line)), clock_(comm, info.name) {}
+
+void ToolRun::say(const std::string& line) const {
+  if (comm_.rank() != 0) return;
+  std::printf("%s: %s\n", info_.name.c_str(), line.c_str());
+  std::fflush(stdout);
+}
+
+void ToolRun::record(Mesh& mesh) const {
+  char when[32];
+  const std::time_t now = std::time(nullptr);
+  std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  char seconds[32];
+  std::snprintf(seconds, sizeof seconds, "%.3f", clock_.elapsed());
+  mesh.history.push_back(info_.name + " " + REMESH_VERSION + " | " + command_line_ + " | ranks " +
+                         std::to_string(comm_.size()) + " | " + when + " | " + seconds + " s");
+}
+
+void ToolRun::write_stats(const std::string& path, Json stats) {
+  clock_.stop();
+  stats["tool"] = info_.name;
+  stats["ranks"] = comm_.size();
+  stats["seconds"] = clock_.to_json();
+  std::string error;
+  if (comm_.rank() == 0 && !path.empty()) {
+    try {
+      write_file_atomically(path, stats.dump() + "\n");
+    } catch (const Error& e) {
+      error = e.what();
+    }
+  }
+  comm_.raise_if_any(error);
+}
+
+int run_tool(int argc, char** argv, const ToolInfo& info, const std::function<void(CLI::App&)>& options,
+             const std::function<void(ToolRun&)>& body) {
+  MpiSession session(argc, argv);
+  Comm comm(MPI_COMM_WORLD);
+  // VTK would print its own multi-line reports; the readers' errors are caught and rethrown.
+  vtkObject::GlobalWarningDisplayOff();
+
+  std::string command_line;
+  for (int k = 1; k < argc; ++k) command_line += (k > 1 ? " " : "") + std::string(argv[k]);
+
+  CLI::App app{info.summary, info.name};
+  app.set_version_flag("--version", info.name + " " + REMESH_VERSION);
+  options(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // Every rank parses the same arguments, so every rank takes the same branch here.
+    int status = 0;
+    if (comm.rank() == 0)
+      status = app.exit(e);
+    else
+      status = e.get_exit_code() == 0 ? 0 : 2;
+    return status == 0 ? 0 : 2;
+  }
+
+  try {
+    ToolRun run(comm, info, command_line);
+    body(run);
+    run.clock().stop();
+    return 0;
+  } catch (const CollectiveError& e) {
+    // Every rank holds the same message: one prints it, all end normally.
+    if (comm.rank() == 0) std::fprintf(stderr, "%s: error: %s\n", info.name.c_str(), e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    // Only this rank knows: the others may be waiting in a collective, so end them all.
+    std::fprintf(stderr, "%s: error (rank %d): %s\n", info.name.c_str(), comm.rank(), e.what());
+    std::fflush(stderr);
+    MPI_Abort(comm.raw(), 1);
+    return 1;
+  }
+}
+
+}  // namespace remesh

@@ -1,0 +1,45 @@
+#pragma once
+// The boundary every tool's main goes through: MPI session, command line (CLI11), the
+// one-line error, exit status (0 ok, 1 invalid input or failure, 2 usage) and all ranks ending.
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <string>
+
+#include "comm.hpp"
+#include "json.hpp"
+#include "mesh.hpp"
+#include "stopwatch.hpp"
+
+namespace remesh {
+
+struct ToolInfo {
+  std::string name;     // remesh-split, ...
+  std::string summary;  // one line for --help
+};
+
+class ToolRun {
+ public:
+  ToolRun(const Comm& comm, const ToolInfo& info, std::string command_line);
+  const Comm& comm() const { return comm_; }
+  Stopwatch& clock() { return clock_; }
+  void phase(const std::string& name) { clock_.phase(name); }
+  // Prints on rank 0 only, prefixed by the tool's name.
+  void say(const std::string& line) const;
+  // Appends this run to the mesh's RemeshHistory: tool, version, arguments, ranks, wall time.
+  void record(Mesh& mesh) const;
+  // Writes `stats` (plus timings) as JSON on rank 0 if path is non-empty. Collective.
+  void write_stats(const std::string& path, Json stats);
+
+ private:
+  const Comm& comm_;
+  ToolInfo info_;
+  std::string command_line_;
+  Stopwatch clock_;
+};
+
+// Runs a tool: `options` declares its flags, `body` does the work. Returns the exit status.
+int run_tool(int argc, char** argv, const ToolInfo& info, const std::function<void(CLI::App&)>& options,
+             const std::function<void(ToolRun&)>& body);
+
+}  // namespace remesh

@@ -33,7 +33,8 @@ find_package(CGAL 5.5 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Gmsh REQUIRED)
 
-add_compile_options(-Wall -Wextra -Wpedantic -Wshadow)
+# GCC 12 reports false maybe-uninitialized warnings inside std::variant (GCC bug 105562 and kin).
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-maybe-uninitialized)
 
 add_subdirectory(libremesh)
 add_subdirectory(tools)

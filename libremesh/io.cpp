@@ -51,10 +51,22 @@ class ErrorObserver : public vtkCommand {
  public:
   static ErrorObserver* New() { return new ErrorObserver; }  // VTK's factory idiom
   void Execute(vtkObject*, unsigned long, void* data) override {
-    if (message.empty() && data) message = static_cast<const char*>(data);
+    if (!message.empty() || !data) return;
+    // VTK prefixes "ERROR: In <source file>, line N\n<class> (<address>): ": keep what follows.
+    message = static_cast<const char*>(data);
+    const auto after = message.find("): ");
+    if (after != std::string::npos) message = message.substr(after + 3);
     while (!message.empty() && (message.back() == '\n' || message.back() == ' ')) message.pop_back();
   }
   std::string message;
+};
+
+// The reader, with its own verdict on the data it read: a truncated appended block sets
+// ReadError or DataError even where no error event gets through.
+class CheckedReader : public vtkXMLUnstructuredGridReader {
+ public:
+  static CheckedReader* New() { return new CheckedReader; }  // VTK's factory idiom
+  bool failed() const { return ReadError != 0 || DataError != 0; }
 };
 
 std::string one_line(std::string text) {
@@ -212,14 +224,14 @@ Mesh to_mesh(vtkUnstructuredGrid* grid, const std::string& file, bool ids_requir
 
 vtkSmartPointer<vtkUnstructuredGrid> read_vtu(const fs::path& file) {
   require_readable(file);
-  auto reader = vtkSmartPointer<vtkXMLUnstructuredGridReader>::New();
+  auto reader = vtkSmartPointer<CheckedReader>::New();
   auto observer = vtkSmartPointer<ErrorObserver>::New();
   reader->AddObserver(vtkCommand::ErrorEvent, observer);
-  reader->GetExecutive();  // errors of the pipeline are reported through the reader too
   reader->SetFileName(file.c_str());
   reader->Update();
   if (!observer->message.empty())
     throw Error(file.string() + ": " + one_line(observer->message));
+  if (reader->failed()) throw Error(file.string() + ": cannot read its data (truncated or corrupt file)");
   vtkUnstructuredGrid* grid = reader->GetOutput();
   if (!grid) throw Error(file.string() + ": not a readable VTK unstructured grid");
   vtkSmartPointer<vtkUnstructuredGrid> out = grid;

@@ -33,7 +33,8 @@ std::string quoted(const std::string& s) {
       out += c;
     }
   }
-  return out + "\"";
+  out += '"';
+  return out;
 }
 }  // namespace
 

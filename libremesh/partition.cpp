@@ -6,6 +6,7 @@
 #include <ptscotch.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <numeric>
 
 #include "adjacency.hpp"
@@ -105,6 +106,10 @@ std::vector<int> partition_tets(const Mesh& mesh, const Comm& comm, const Partit
     offsets[k + 1] = static_cast<SCOTCH_Num>(edges.size());
   }
 
+  // PT-Scotch 7 starts worker threads in every rank by default; on a node already running one
+  // rank per core they only compete (measured here: 44k tets on 2 ranks, 1.6 s with threads,
+  // 0.15 s without). A user's own setting wins.
+  ::setenv("SCOTCH_PTHREAD_NUMBER", "1", 0);
   ScotchGraph graph(comm.raw());
   const auto n = static_cast<SCOTCH_Num>(owned_tets.size());
   const auto m = static_cast<SCOTCH_Num>(edges.size());

@@ -1,11 +1,21 @@
 #include "tool.hpp"
 
-#include <vtkObject.h>
+#include <vtkLogger.h>
+#include <vtkOutputWindow.h>
+#include <vtkSmartPointer.h>
 
 #include <cstdio>
 #include <ctime>
 
 namespace remesh {
+
+namespace {
+class QuietOutputWindow : public vtkOutputWindow {
+ public:
+  static QuietOutputWindow* New() { return new QuietOutputWindow; }  // VTK's factory idiom
+  void DisplayText(const char*) override {}
+};
+}  // namespace
 
 ToolRun::ToolRun(const Comm& comm, const ToolInfo& info, std::string command_line)
     : comm_(comm), info_(info), command_line_(std::move(command_line)), clock_(comm, info.name) {}
@@ -46,8 +56,11 @@ int run_tool(int argc, char** argv, const ToolInfo& info, const std::function<vo
              const std::function<void(ToolRun&)>& body) {
   MpiSession session(argc, argv);
   Comm comm(MPI_COMM_WORLD);
-  // VTK would print its own multi-line reports; the readers' errors are caught and rethrown.
-  vtkObject::GlobalWarningDisplayOff();
+  // VTK would print its own multi-line reports; the readers' errors are caught and rethrown
+  // as one line (io.cpp), so its output window stays quiet.
+  auto quiet = vtkSmartPointer<QuietOutputWindow>::New();
+  vtkOutputWindow::SetInstance(quiet);
+  vtkLogger::SetStderrVerbosity(vtkLogger::VERBOSITY_OFF);
 
   std::string command_line;
   for (int k = 1; k < argc; ++k) command_line += (k > 1 ? " " : "") + std::string(argv[k]);

@@ -1,1 +1,31 @@
+# One Catch2 runner for the library, launched under MPICH at 1, 2 and 3 ranks (the [Parallel]
+# cases at 2 and 3); tool-level cases chain the real executables (tools.sh).
+set(MPIEXEC ${MPIEXEC_EXECUTABLE})
 
+add_executable(remesh-tests
+  main.cpp support.cpp
+  adjacency.cpp check.cpp comm.cpp field.cpp halo.cpp io.cpp json.cpp mesh.cpp migrate.cpp msh.cpp
+  partition.cpp predicates.cpp quality.cpp)
+target_link_libraries(remesh-tests PRIVATE remesh)
+target_include_directories(remesh-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(remesh-tests PRIVATE REMESH_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+# vtkType.h for the tests' arrays
+target_link_libraries(remesh-tests PRIVATE VTK::CommonCore)
+
+add_test(NAME unit-1 COMMAND ${MPIEXEC} -n 1 $<TARGET_FILE:remesh-tests>)
+foreach(ranks 2 3)
+  add_test(NAME parallel-${ranks} COMMAND ${MPIEXEC} -n ${ranks} $<TARGET_FILE:remesh-tests> "[Parallel]")
+endforeach()
+
+set(TOOLS_SH ${CMAKE_CURRENT_SOURCE_DIR}/tools.sh)
+set(TOOL_DIR $<TARGET_FILE_DIR:remesh-split>)
+set(TOOL_CASES
+  split-check-1 split-check-2 split-check-3 same-content redistribute empty-rank
+  missing-piece piece-outside truncated no-point-ids bad-connectivity non-finite cell-type
+  shared-node-differs duplicate-cell-ids piece-count help-version usage no-openmpi)
+foreach(case ${TOOL_CASES})
+  add_test(NAME tool-${case} COMMAND sh ${TOOLS_SH} ${case})
+  set_tests_properties(tool-${case} PROPERTIES TIMEOUT 120
+    ENVIRONMENT "REMESH_TOOLS=${TOOL_DIR};REMESH_DATA=${PROJECT_SOURCE_DIR}/data;MPIEXEC=${MPIEXEC}")
+endforeach()
+set_tests_properties(unit-1 parallel-2 parallel-3 PROPERTIES TIMEOUT 300)

@@ -1,0 +1,63 @@
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+
+#include "adjacency.hpp"
+#include "support.hpp"
+
+using namespace remesh;
+
+TEST_CASE("face neighbours of a cube mesh pair up and leave exactly the boundary", "[adjacency]") {
+  Comm comm(MPI_COMM_SELF);
+  const int n = 3;
+  const Mesh mesh = test::cube_mesh(n, comm);
+  const auto around = node_to_tets(mesh);
+  const auto neighbour = face_neighbours(mesh, around);
+  std::size_t open = 0;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    for (int f = 0; f < 4; ++f) {
+      const LocalId other = neighbour[4 * t + f];
+      REQUIRE(other != kNonManifold);
+      if (other == kNoNeighbour) {
+        ++open;
+        continue;
+      }
+      const auto back = std::count(neighbour.begin() + 4 * other, neighbour.begin() + 4 * other + 4, static_cast<LocalId>(t));
+      CHECK(back == 1);
+    }
+  CHECK(open == static_cast<std::size_t>(6 * 2 * n * n));  // two triangles per boundary square
+  CHECK(open == mesh.num_tris());
+}
+
+TEST_CASE("node neighbours are the edges of the mesh, symmetric", "[adjacency]") {
+  Comm comm(MPI_COMM_SELF);
+  const Mesh mesh = test::cube_mesh(2, comm);
+  const auto around = node_to_tets(mesh);
+  const auto neighbours = node_neighbours(mesh, around);
+  REQUIRE(neighbours.rows() == mesh.num_nodes());
+  std::size_t directed = 0;
+  for (std::size_t a = 0; a < neighbours.rows(); ++a)
+    for (auto b : neighbours.row(a)) {
+      ++directed;
+      const auto back = neighbours.row(b);
+      CHECK(std::count(back.begin(), back.end(), static_cast<LocalId>(a)) == 1);
+    }
+  // Kuhn cubes: the edges of a 2x2x2 grid are its 3*2*3*3 axis edges, 3*2*2*3 face diagonals
+  // (one per square) and 8 cube diagonals.
+  CHECK(directed == 2 * (54 + 36 + 8));
+  // Node (1,1,1), the centre, has 14 neighbours in this triangulation.
+  CHECK(neighbours.row(13).size() == 14);
+}
+
+TEST_CASE("a triangle finds the tet it bounds", "[adjacency]") {
+  Comm comm(MPI_COMM_SELF);
+  const Mesh mesh = test::cube_mesh(2, comm);
+  const auto around = node_to_tets(mesh);
+  for (std::size_t s = 0; s < mesh.num_tris(); ++s) {
+    const auto v = mesh.tri(s);
+    int face = -1;
+    const LocalId t = find_tet_with_face(mesh, around, {v[0], v[1], v[2]}, &face);
+    REQUIRE(t >= 0);
+    CHECK(sorted(tet_face(mesh, static_cast<std::size_t>(t), face)) == sorted({v[0], v[1], v[2]}));
+  }
+}

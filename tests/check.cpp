@@ -1,0 +1,82 @@
+#include <catch2/catch.hpp>
+
+#include "check.hpp"
+#include "migrate.hpp"
+#include "partition.hpp"
+#include "support.hpp"
+
+using namespace remesh;
+
+namespace {
+Mesh distributed_cube(int n, const Comm& comm) {
+  Mesh mesh = test::cube_mesh(n, comm);
+  migrate(mesh, parts_by_position(mesh, comm), comm);
+  migrate(mesh, partition_tets(mesh, comm), comm);
+  return mesh;
+}
+bool mentions(const CheckReport& report, const std::string& text) {
+  for (const auto& line : report.examples)
+    if (line.find(text) != std::string::npos) return true;
+  return false;
+}
+}  // namespace
+
+TEST_CASE("a split cube is valid with known quality", "[Parallel][check]") {
+  Comm comm;
+  const auto report = check_mesh(distributed_cube(3, comm), comm);
+  CHECK(report.valid());
+  CHECK(report.owned_tets == 6 * 27);
+  CHECK(report.quality.non_positive == 0);
+  // Kuhn tets: right-angled, dihedral angles 45, 60 and 90 degrees.
+  CHECK(report.quality.min_dihedral == Approx(45.0));
+  CHECK(report.quality.max_dihedral == Approx(90.0));
+  CHECK(report.quality.min_angle == Approx(45.0));
+  CHECK(report.quality.poor_sliver == 0);
+  std::int64_t histogram_total = 0;
+  for (auto c : report.quality.dihedral.counts) histogram_total += c;
+  CHECK(histogram_total == report.owned_tets);
+}
+
+TEST_CASE("an inverted tet is reported with its id", "[Parallel][check]") {
+  Comm comm;
+  Mesh mesh = distributed_cube(2, comm);
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    if (mesh.tet_gid[t] == 7) std::swap(mesh.tet_nodes[4 * t + 2], mesh.tet_nodes[4 * t + 3]);
+  const auto report = check_mesh(mesh, comm);
+  CHECK_FALSE(report.valid());
+  CHECK(report.quality.non_positive == 1);
+  if (comm.rank() == 0) CHECK(mentions(report, "tet 7 "));
+  CHECK(count_inverted(mesh, comm) == 1);
+  orient_tets(mesh);
+  CHECK(count_inverted(mesh, comm) == 0);
+  CHECK(check_mesh(mesh, comm).valid());
+}
+
+TEST_CASE("a missing boundary triangle and a missing ghost are found", "[Parallel][check]") {
+  Comm comm;
+  {
+    Mesh mesh = distributed_cube(2, comm);
+    std::vector<bool> keep_tet(mesh.num_tets(), true), keep_tri(mesh.num_tris(), true);
+    for (std::size_t s = 0; s < mesh.num_tris(); ++s)
+      if (mesh.tri_gid[s] == 48) keep_tri[s] = false;  // the first triangle (after 48 tets)
+    mesh.keep(keep_tet, keep_tri);
+    const auto report = check_mesh(mesh, comm);
+    CHECK_FALSE(report.valid());
+    if (comm.rank() == 0) CHECK(mentions(report, "no neighbour and no boundary triangle"));
+  }
+  if (comm.size() > 1) {
+    Mesh mesh = distributed_cube(2, comm);
+    std::vector<bool> keep_tet(mesh.num_tets(), true), keep_tri(mesh.num_tris(), true);
+    if (comm.rank() == 1)
+      for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+        if (mesh.tet_ghost[t] == kGhost) {
+          keep_tet[t] = false;
+          break;
+        }
+    for (std::size_t s = 0; s < mesh.num_tris(); ++s) keep_tri[s] = mesh.tri_ghost[s] == kOwned;
+    mesh.keep(keep_tet, keep_tri);
+    const auto report = check_mesh(mesh, comm);
+    CHECK_FALSE(report.valid());
+    if (comm.rank() == 0) CHECK(mentions(report, "ghost layer of piece 1"));
+  }
+}

@@ -1,0 +1,50 @@
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+#include "quality.hpp"
+
+using namespace remesh;
+
+namespace {
+// The regular tet of edge 1.
+const Point r0{0, 0, 0}, r1{1, 0, 0}, r2{0.5, std::sqrt(3.0) / 2, 0},
+    r3{0.5, std::sqrt(3.0) / 6, std::sqrt(2.0 / 3.0)};
+}  // namespace
+
+TEST_CASE("the regular tet scores exactly 1", "[quality]") {
+  CHECK(sliver(r0, r1, r2, r3) == Approx(1.0).epsilon(1e-12));
+  CHECK(skewness(r0, r1, r2, r3) == Approx(1.0).epsilon(1e-12));
+  const auto d = dihedral_angles(r0, r1, r2, r3);
+  CHECK(d.min == Approx(std::acos(1.0 / 3.0) * 180 / kPi).epsilon(1e-12));
+  CHECK(d.max == Approx(d.min).epsilon(1e-12));
+  CHECK(triangle_min_angle(r0, r1, r2) == Approx(60.0));
+  // Both are scale invariant.
+  const Point s1{3, 0, 0}, s2{1.5, 3 * std::sqrt(3.0) / 2, 0}, s3{1.5, std::sqrt(3.0) / 2, 3 * std::sqrt(2.0 / 3.0)};
+  CHECK(sliver(r0, s1, s2, s3) == Approx(1.0).epsilon(1e-12));
+  CHECK(skewness(r0, s1, s2, s3) == Approx(1.0).epsilon(1e-12));
+}
+
+TEST_CASE("a sliver, a needle and a flat tet are caught by the paper's thresholds", "[quality]") {
+  // Sliver: four nearly coplanar points on a square, edges all about equal.
+  const Point a{0, 0, 0}, b{1, 0, 0.02}, c{1, 1, 0}, d{0, 1, 0.02};
+  CHECK(sliver(a, b, c, d) > 5);
+  // Skewness alone misses a sliver: its circumsphere stays as small as its edges.
+  CHECK(skewness(a, b, c, d) < 10);
+  // Needle: a long thin tet; its circumsphere is huge compared with its volume.
+  const Point n0{0, 0, 0}, n1{0.05, 0, 0}, n2{0, 0.05, 0}, n3{0.01, 0.01, 10};
+  CHECK(sliver(n0, n1, n2, n3) > 5);
+  CHECK(skewness(n0, n1, n2, n3) > 10);
+  // Flat and inverted tets have no finite quality.
+  CHECK(std::isinf(sliver(r0, r1, r2, {0.2, 0.2, 0})));
+  CHECK(std::isinf(skewness(r0, r2, r1, r3)));
+  CHECK(signed_volume(r0, r2, r1, r3) < 0);
+}
+
+TEST_CASE("triangle angles are accurate when tiny", "[quality]") {
+  const double h = 1e-3;  // apex height over a unit base: the apex angles are ~2h rad
+  const double angle = triangle_min_angle({0, 0, 0}, {1, 0, 0}, {0.5, h, 0});
+  CHECK(angle == Approx(std::atan(2 * h) * 180 / kPi).epsilon(1e-9));
+  CHECK(angle < 1.0);
+  CHECK(triangle_min_angle({0, 0, 0}, {0, 0, 0}, {1, 0, 0}) == 0.0);
+}

@@ -1,0 +1,131 @@
+#include "support.hpp"
+
+#include <vtkType.h>
+
+#include <cstring>
+#include <filesystem>
+#include <unistd.h>
+
+#include "halo.hpp"
+
+namespace remesh::test {
+
+namespace {
+template <class T>
+void append(Field& f, T value) {
+  const auto* p = reinterpret_cast<const std::byte*>(&value);
+  f.bytes.insert(f.bytes.end(), p, p + sizeof(T));
+}
+}  // namespace
+
+Mesh cube_mesh(int n, const Comm& comm) {
+  Mesh mesh;
+  mesh.node_fields.fields.push_back({"Temperature", VTK_DOUBLE, 1, {}});
+  mesh.tet_fields.fields.push_back({"Zone", VTK_INT, 1, {}});
+  mesh.tri_fields = mesh.tet_fields.empty_like();
+  if (comm.rank() != 0) return mesh;
+  const int m = n + 1;
+  auto id = [m](int i, int j, int k) { return static_cast<LocalId>(i + m * (j + m * k)); };
+  for (int k = 0; k < m; ++k)
+    for (int j = 0; j < m; ++j)
+      for (int i = 0; i < m; ++i) {
+        const double x = double(i) / n, y = double(j) / n, z = double(k) / n;
+        mesh.coords.insert(mesh.coords.end(), {x, y, z});
+        mesh.node_gid.push_back(id(i, j, k));
+        append(mesh.node_fields.fields[0], x + 2 * y + 3 * z);
+      }
+  // Kuhn's six tets of a cube: paths from corner 0 to corner 7 through the cube's corners.
+  static constexpr int paths[6][4] = {{0, 1, 3, 7}, {0, 1, 5, 7}, {0, 2, 3, 7},
+                                      {0, 2, 6, 7}, {0, 4, 5, 7}, {0, 4, 6, 7}};
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        auto corner = [&](int c) { return id(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1)); };
+        for (const auto& p : paths) {
+          LocalId v[4] = {corner(p[0]), corner(p[1]), corner(p[2]), corner(p[3])};
+          auto pt = [&](LocalId a) { return mesh.point(a); };
+          const auto a = pt(v[0]), b = pt(v[1]), c = pt(v[2]), d = pt(v[3]);
+          const double det = (b[0] - a[0]) * ((c[1] - a[1]) * (d[2] - a[2]) - (c[2] - a[2]) * (d[1] - a[1])) -
+                             (b[1] - a[1]) * ((c[0] - a[0]) * (d[2] - a[2]) - (c[2] - a[2]) * (d[0] - a[0])) +
+                             (b[2] - a[2]) * ((c[0] - a[0]) * (d[1] - a[1]) - (c[1] - a[1]) * (d[0] - a[0]));
+          if (det < 0) std::swap(v[2], v[3]);
+          mesh.tet_nodes.insert(mesh.tet_nodes.end(), v, v + 4);
+          mesh.tet_gid.push_back(static_cast<GlobalId>(mesh.tet_gid.size()));
+          mesh.tet_ghost.push_back(kOwned);
+          append(mesh.tet_fields.fields[0], static_cast<std::int32_t>(i < n / 2 ? 1 : 2));
+        }
+      }
+  // Boundary triangles: for each side, the faces of boundary tets lying in that side.
+  const auto tets = static_cast<GlobalId>(mesh.num_tets());
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    for (int f = 0; f < 4; ++f) {
+      const auto face = tet_face(mesh, t, f);
+      for (int axis = 0; axis < 3; ++axis)
+        for (int side = 0; side < 2; ++side) {
+          bool on = true;
+          for (auto v : face) on = on && mesh.coords[3 * v + axis] == double(side);
+          if (!on) continue;
+          mesh.tri_nodes.insert(mesh.tri_nodes.end(), face.begin(), face.end());
+          mesh.tri_gid.push_back(tets + static_cast<GlobalId>(mesh.tri_gid.size()));
+          mesh.tri_ghost.push_back(kOwned);
+          mesh.tri_patch.push_back(1 + 2 * axis + side);
+          append(mesh.tri_fields.fields[0], std::int32_t{0});
+        }
+    }
+  return mesh;
+}
+
+namespace {
+std::uint64_t mix(std::uint64_t h, std::uint64_t v) {
+  h ^= v + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
+  return h * 0xff51afd7ed558ccdULL;
+}
+std::uint64_t mix_bytes(std::uint64_t h, const void* p, std::size_t n) {
+  const auto* b = static_cast<const unsigned char*>(p);
+  for (std::size_t k = 0; k < n; ++k) h = mix(h, b[k]);
+  return h;
+}
+}  // namespace
+
+std::uint64_t content_digest(const Mesh& mesh, const Comm& comm) {
+  std::uint64_t sum = 0;
+  auto node_part = [&](std::uint64_t h, LocalId n) {
+    h = mix(h, static_cast<std::uint64_t>(mesh.node_gid[n]));
+    h = mix_bytes(h, &mesh.coords[3 * n], 3 * sizeof(double));
+    for (const auto& f : mesh.node_fields.fields) h = mix_bytes(h, f.tuple(n).data(), f.tuple_bytes());
+    return h;
+  };
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    if (mesh.tet_ghost[t] != kOwned) continue;
+    std::uint64_t h = mix(1, static_cast<std::uint64_t>(mesh.tet_gid[t]));
+    for (auto n : mesh.tet(t)) h = node_part(h, n);
+    for (const auto& f : mesh.tet_fields.fields) h = mix_bytes(h, f.tuple(t).data(), f.tuple_bytes());
+    sum += h;  // a sum: independent of the order and the rank the tet is on
+  }
+  for (std::size_t s = 0; s < mesh.num_tris(); ++s) {
+    if (mesh.tri_ghost[s] != kOwned) continue;
+    std::uint64_t h = mix(2, static_cast<std::uint64_t>(mesh.tri_gid[s]));
+    h = mix(h, static_cast<std::uint64_t>(mesh.tri_patch[s]));
+    for (auto n : mesh.tri(s)) h = node_part(h, n);
+    for (const auto& f : mesh.tri_fields.fields) h = mix_bytes(h, f.tuple(s).data(), f.tuple_bytes());
+    sum += h;
+  }
+  std::uint64_t total = 0;
+  MPI_Allreduce(&sum, &total, 1, MPI_UINT64_T, MPI_SUM, comm.raw());
+  return total;
+}
+
+std::string scratch_folder(const Comm& comm, const std::string& name) {
+  namespace fs = std::filesystem;
+  const fs::path folder = fs::temp_directory_path() /
+                          ("remesh-test-" + name + "-" + std::to_string(comm.size()) + "-" +
+                           comm.broadcast(std::to_string(::getpid()), 0));
+  if (comm.rank() == 0) {
+    fs::remove_all(folder);
+    fs::create_directories(folder);
+  }
+  comm.barrier();
+  return folder.string();
+}
+
+}  // namespace remesh::test

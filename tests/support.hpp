@@ -1,0 +1,26 @@
+#pragma once
+// Meshes with known answers for the tests, built in memory.
+#include <cstdint>
+#include <string>
+
+#include "comm.hpp"
+#include "mesh.hpp"
+
+namespace remesh::test {
+
+// The unit cube split into n^3 small cubes of six tets each (all positive), with the twelve
+// boundary triangles of each side face tagged patch 1..6 (x-, x+, y-, y+, z-, z+). Node ids are
+// i + (n+1) (j + (n+1) k); tets and triangles are numbered 0.. in order, triangles after tets.
+// A point array "Temperature" (x + 2y + 3z) and a cell array "Zone" (Int32) come along. Built
+// on rank 0 only: the other ranks get an empty mesh with the same arrays.
+Mesh cube_mesh(int n, const Comm& comm);
+
+// Order-independent digest of the owned content of a distributed mesh: every owned tet and
+// triangle with its id, its nodes' ids and coordinates, and all arrays' bytes. Equal digests
+// mean the same global mesh, whatever the partition. Collective.
+std::uint64_t content_digest(const Mesh& mesh, const Comm& comm);
+
+// A fresh empty folder for this test run, the same on every rank. Collective.
+std::string scratch_folder(const Comm& comm, const std::string& name);
+
+}  // namespace remesh::test

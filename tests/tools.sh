@@ -1,0 +1,203 @@
+#!/bin/sh
+# Tool-level acceptance cases: the real executables on real files, as a user runs them.
+#   sh tests/tools.sh CASE      (CTest sets REMESH_TOOLS, REMESH_DATA and MPIEXEC)
+# Each case exits 0 when what it checks holds, non-zero with a message otherwise.
+set -eu
+case_name=$1
+tools=${REMESH_TOOLS:?}
+data=${REMESH_DATA:?}
+mpiexec=${MPIEXEC:-mpiexec.mpich}
+work=$(mktemp -d "${TMPDIR:-/tmp}/remesh-tools-$case_name.XXXXXX")
+trap 'rm -rf "$work"' EXIT
+cd "$work"
+
+fail() { echo "FAIL ($case_name): $*" >&2; exit 1; }
+run() { n=$1; shift; tool=$1; shift; "$mpiexec" -n "$n" "$tools/$tool" "$@"; }
+
+# Runs a tool that must fail: exit status 1, the expected text in its error, no output left.
+expect_error() {
+  text=$1; n=$2; shift 2
+  status=0
+  timeout 60 "$mpiexec" -n "$n" "$tools/$@" >out.log 2>err.log || status=$?
+  [ "$status" -eq 1 ] || { cat out.log err.log >&2; fail "exit status $status, expected 1"; }
+  grep -q -- "$text" err.log || { cat err.log >&2; fail "error does not say '$text'"; }
+  [ "$(grep -c 'error' err.log)" -ge 1 ] || fail "no error line"
+  [ ! -e result.pvtu ] || fail "an output was written"
+  head -1 err.log >&2
+}
+
+# An ASCII piece: vtu FILE POINT_IDS CELL_IDS GHOSTS POINTS CONNECTIVITY OFFSETS TYPES
+vtu() {
+  np=$(echo "$2" | wc -w); nc=$(echo "$3" | wc -w)
+  cat >"$1" <<XML
+<?xml version="1.0"?>
+<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64">
+<UnstructuredGrid><Piece NumberOfPoints="$np" NumberOfCells="$nc">
+<PointData GlobalIds="GlobalPointIds"><DataArray type="Int64" Name="GlobalPointIds" format="ascii">$2</DataArray></PointData>
+<CellData GlobalIds="GlobalCellIds"><DataArray type="Int64" Name="GlobalCellIds" format="ascii">$3</DataArray>
+<DataArray type="UInt8" Name="vtkGhostType" format="ascii">$4</DataArray></CellData>
+<Points><DataArray type="Float64" NumberOfComponents="3" format="ascii">$5</DataArray></Points>
+<Cells><DataArray type="Int64" Name="connectivity" format="ascii">$6</DataArray>
+<DataArray type="Int64" Name="offsets" format="ascii">$7</DataArray>
+<DataArray type="UInt8" Name="types" format="ascii">$8</DataArray></Cells>
+</Piece></UnstructuredGrid></VTKFile>
+XML
+}
+
+# pvtu FILE PIECE...
+pvtu() {
+  file=$1; shift
+  {
+    echo '<?xml version="1.0"?>'
+    echo '<VTKFile type="PUnstructuredGrid" version="1.0" byte_order="LittleEndian" header_type="UInt64">'
+    echo '<PUnstructuredGrid GhostLevel="1"><PPointData><PDataArray type="Int64" Name="GlobalPointIds"/></PPointData>'
+    echo '<PPoints><PDataArray type="Float64" NumberOfComponents="3"/></PPoints>'
+    for p in "$@"; do echo "<Piece Source=\"$p\"/>"; done
+    echo '</PUnstructuredGrid></VTKFile>'
+  } >"$file"
+}
+
+# Two tets sharing a face: A = 0 1 2 3 (owned by piece 0), B = 1 2 3 4 (owned by piece 1).
+P5="0 0 0  1 0 0  0 1 0  0 0 1  1 1 1"
+two_pieces() {  # two_pieces GHOST_COORDS_OF_NODE_1_IN_PIECE_1 CELL_ID_OF_B
+  p1=$(echo "$P5" | sed "s/^0 0 0  1 0 0/0 0 0  $1/")
+  vtu a_0.vtu "0 1 2 3 4" "0 $2" "0 1" "$P5" "0 1 2 3 1 2 3 4" "4 8" "10 10"
+  vtu a_1.vtu "0 1 2 3 4" "0 $2" "1 0" "$p1" "0 1 2 3 1 2 3 4" "4 8" "10 10"
+  pvtu a.pvtu a_0.vtu a_1.vtu
+}
+
+split_store() {  # split_store RANKS NAME
+  run "$1" remesh-split -i "$data/store.msh" -o "$2.pvtu" --stats "$2-split.json" >/dev/null
+}
+
+figures() {  # the global figures of a check, one per line
+  grep -E '"(nodes|tets|boundary_triangles|min_dihedral_deg|max_dihedral_deg|max_sliver|max_skewness|min_triangle_angle_deg)"' "$1"
+}
+
+case "$case_name" in
+  split-check-1 | split-check-2 | split-check-3)
+    n=${case_name##*-}
+    split_store "$n" store
+    run "$n" remesh-check -i store.pvtu --stats check.json | tee check.log
+    grep -q '"valid": true' check.json || fail "check.json does not say valid"
+    grep -q "remesh-check: valid" check.log || fail "no 'valid' line"
+    [ "$(ls store_*.vtu | wc -l)" -eq "$n" ] || fail "expected $n pieces"
+    grep -q '"inverted_tets": 0' store-split.json || fail "split reports inverted tets"
+    ;;
+  same-content)
+    for n in 1 2 3; do
+      split_store "$n" s$n
+      run "$n" remesh-check -i s$n.pvtu --stats c$n.json >/dev/null
+      figures c$n.json >f$n.txt
+    done
+    [ -s f1.txt ] || fail "no figures"
+    cmp f1.txt f2.txt || fail "1 and 2 ranks differ"
+    cmp f1.txt f3.txt || fail "1 and 3 ranks differ"
+    ;;
+  redistribute)
+    split_store 2 two
+    run 3 remesh-split -i two.pvtu -o three.pvtu >/dev/null
+    run 3 remesh-check -i three.pvtu --stats c3.json >/dev/null
+    run 2 remesh-check -i two.pvtu --stats c2.json >/dev/null
+    figures c2.json >f2.txt
+    figures c3.json >f3.txt
+    cmp f2.txt f3.txt || fail "content changed on redistribution"
+    grep -c "RemeshHistory" three_0.vtu >/dev/null || fail "no history"
+    ;;
+  empty-rank)
+    vtu tiny.vtu "0 1 2 3 4" "0 1" "0 0" "$P5" "0 1 2 3 1 2 3 4" "4 8" "10 10"
+    # No boundary triangles in this file: the check must say so, on every rank count.
+    run 3 remesh-split -i tiny.vtu -o tiny3.pvtu | tee split.log
+    status=0
+    run 3 remesh-check -i tiny3.pvtu --stats c.json >check.log 2>&1 || status=$?
+    [ "$status" -eq 1 ] || fail "check of a mesh without boundary triangles passed"
+    grep -q "no neighbour and no boundary triangle" check.log || fail "missing triangles not reported"
+    grep -q '"tets": 2' c.json || fail "tets lost"
+    ;;
+  missing-piece)
+    split_store 2 m
+    rm m_1.vtu
+    expect_error "m_1.vtu: cannot open" 2 remesh-check -i m.pvtu
+    expect_error "m_1.vtu: cannot open" 2 remesh-split -i m.pvtu -o result.pvtu
+    ;;
+  piece-outside)
+    split_store 2 o
+    sed 's|Source="o_1.vtu"|Source="../o_1.vtu"|' o.pvtu >outside.pvtu
+    expect_error "leaves the folder" 2 remesh-check -i outside.pvtu
+    expect_error "leaves the folder" 1 remesh-split -i outside.pvtu -o result.pvtu
+    ;;
+  truncated)
+    split_store 2 t
+    size=$(wc -c <t_1.vtu)
+    head -c $((size / 2)) t_1.vtu >cut.vtu && mv cut.vtu t_1.vtu
+    expect_error "t_1.vtu" 2 remesh-check -i t.pvtu
+    expect_error "t_1.vtu" 3 remesh-split -i t.pvtu -o result.pvtu
+    ;;
+  no-point-ids)
+    split_store 2 p
+    sed 's/Name="GlobalPointIds"/Name="GlobalPointIdz"/; s/GlobalIds="GlobalPointIds"/GlobalIds="GlobalPointIdz"/' p_0.vtu >q.vtu
+    mv q.vtu p_0.vtu
+    expect_error "missing point array GlobalPointIds" 2 remesh-check -i p.pvtu
+    ;;
+  bad-connectivity)
+    vtu b_0.vtu "0 1 2 3 4" "0 1" "0 0" "$P5" "0 1 2 3 1 2 3 9" "4 8" "10 10"
+    pvtu b.pvtu b_0.vtu
+    expect_error "refers to point 9, out of range" 1 remesh-check -i b.pvtu
+    expect_error "refers to point 9, out of range" 2 remesh-split -i b.pvtu -o result.pvtu
+    ;;
+  non-finite)
+    vtu n_0.vtu "0 1 2 3 4" "0 1" "0 0" "0 0 0  1 0 0  0 nan 0  0 0 1  1 1 1" "0 1 2 3 1 2 3 4" "4 8" "10 10"
+    pvtu n.pvtu n_0.vtu
+    expect_error "non-finite coordinate" 1 remesh-check -i n.pvtu
+    ;;
+  cell-type)
+    vtu h_0.vtu "0 1 2 3 4 5 6 7" "0" "0" "0 0 0 1 0 0 1 1 0 0 1 0 0 0 1 1 0 1 1 1 1 0 1 1" "0 1 2 3 4 5 6 7" "8" "12"
+    pvtu h.pvtu h_0.vtu
+    expect_error "unsupported cell type 12" 1 remesh-check -i h.pvtu
+    expect_error "unsupported cell type 12" 2 remesh-split -i h_0.vtu -o result.pvtu
+    ;;
+  shared-node-differs)
+    two_pieces "1 0 1e-9" 1
+    expect_error "shared node 1 has coordinates" 2 remesh-check -i a.pvtu
+    expect_error "shared node 1 has" 1 remesh-split -i a.pvtu -o result.pvtu
+    ;;
+  duplicate-cell-ids)
+    vtu d_0.vtu "0 1 2 3 4" "5 5" "0 1" "$P5" "0 1 2 3 1 2 3 4" "4 8" "10 10"
+    vtu d_1.vtu "0 1 2 3 4" "5 5" "1 0" "$P5" "0 1 2 3 1 2 3 4" "4 8" "10 10"
+    pvtu d.pvtu d_0.vtu d_1.vtu
+    expect_error "duplicate owned GlobalCellIds 5" 2 remesh-check -i d.pvtu
+    ;;
+  piece-count)
+    split_store 2 c
+    expect_error "has 2 pieces but the tool runs on 3 ranks" 3 remesh-check -i c.pvtu
+    ;;
+  help-version)
+    for tool in remesh-split remesh-check; do
+      "$tools/$tool" --help | grep -q -- "--input" || fail "$tool --help"
+      "$tools/$tool" --version | grep -q "^$tool [0-9]" || fail "$tool --version"
+    done
+    ;;
+  usage)
+    for tool in remesh-split remesh-check; do
+      status=0
+      "$tools/$tool" >/dev/null 2>&1 || status=$?
+      [ "$status" -eq 2 ] || fail "$tool without arguments exits $status, expected 2"
+    done
+    split_store 1 u
+    expect_error "overwrite the input" 1 remesh-split -i u.pvtu -o u.pvtu
+    ;;
+  no-openmpi)
+    found=0
+    for exe in "$tools"/remesh-*; do
+      [ -x "$exe" ] || continue
+      found=$((found + 1))
+      if ldd "$exe" | grep -qiE 'openmpi|libmpi\.so\.40'; then fail "$exe links OpenMPI"; fi
+      ldd "$exe" | grep -q 'libmpich' || fail "$exe does not link MPICH"
+    done
+    [ "$found" -ge 2 ] || fail "no tools found in $tools"
+    ;;
+  *)
+    fail "unknown case"
+    ;;
+esac
+echo "ok ($case_name)"

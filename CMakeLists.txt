@@ -38,6 +38,7 @@ add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-maybe-uninitialized)
 
 add_subdirectory(libremesh)
 add_subdirectory(tools)
+add_subdirectory(bench)
 
 include(CTest)
 if(BUILD_TESTING)

@@ -3,6 +3,7 @@ add_library(remesh STATIC
   check.cpp
   comm.cpp
   field.cpp
+  global_ids.cpp
   halo.cpp
   io.cpp
   mesh.cpp

@@ -46,43 +46,31 @@ void Comm::raise_if_any(const std::string& local_error) const {
   throw CollectiveError(broadcast(local_error, first));
 }
 
-std::size_t Comm::total(const std::vector<std::size_t>& counts) {
-  std::size_t sum = 0;
-  for (auto c : counts) sum += c;
-  return sum;
-}
-
-std::vector<std::byte> Comm::exchange_bytes(const std::vector<std::byte>& send,
-                                            const std::vector<std::size_t>& send_counts,
-                                            std::vector<std::size_t>& recv_counts) const {
+std::vector<std::size_t> Comm::exchange_counts(const std::vector<std::size_t>& send_counts) const {
   std::vector<std::uint64_t> sc(send_counts.begin(), send_counts.end()), rc(size_);
   MPI_Alltoall(sc.data(), 1, MPI_UINT64_T, rc.data(), 1, MPI_UINT64_T, comm_);
-  recv_counts.assign(rc.begin(), rc.end());
-  std::vector<std::byte> recv(total(recv_counts));
-  std::vector<std::size_t> send_at(size_ + 1, 0), recv_at(size_ + 1, 0);
-  for (int r = 0; r < size_; ++r) {
-    send_at[r + 1] = send_at[r] + send_counts[r];
-    recv_at[r + 1] = recv_at[r] + recv_counts[r];
-  }
+  return {rc.begin(), rc.end()};
+}
+
+void Comm::exchange_bytes(const std::vector<const std::byte*>& send, const std::vector<std::size_t>& send_counts,
+                          const std::vector<std::byte*>& recv, const std::vector<std::size_t>& recv_counts) const {
   constexpr std::size_t chunk = std::size_t{1} << 30;
   std::vector<MPI_Request> requests;
-  for (int r = 0; r < size_; ++r) {
+  for (int r = 0; r < size_; ++r)
     for (std::size_t at = 0; at < recv_counts[r]; at += chunk) {
       const int n = static_cast<int>(std::min(chunk, recv_counts[r] - at));
       requests.emplace_back();
-      MPI_Irecv(recv.data() + recv_at[r] + at, n, MPI_BYTE, r, 7001, comm_, &requests.back());
+      MPI_Irecv(recv[r] + at, n, MPI_BYTE, r, 7001, comm_, &requests.back());
     }
-  }
   for (int k = 0; k < size_; ++k) {
     const int r = (rank_ + k) % size_;  // staggered, so rank 0 is not everyone's first target
     for (std::size_t at = 0; at < send_counts[r]; at += chunk) {
       const int n = static_cast<int>(std::min(chunk, send_counts[r] - at));
       requests.emplace_back();
-      MPI_Isend(send.data() + send_at[r] + at, n, MPI_BYTE, r, 7001, comm_, &requests.back());
+      MPI_Isend(send[r] + at, n, MPI_BYTE, r, 7001, comm_, &requests.back());
     }
   }
   MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
-  return recv;
 }
 
 }  // namespace remesh

@@ -4,7 +4,6 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
 #include <span>
 #include <string>
 #include <type_traits>
@@ -60,21 +59,20 @@ class Comm {
   template <class T>
   Received<T> exchange(const std::vector<std::vector<T>>& send) const {
     static_assert(std::is_trivially_copyable_v<T>);
-    std::vector<std::size_t> counts(send.size());
-    for (std::size_t r = 0; r < send.size(); ++r) counts[r] = send[r].size() * sizeof(T);
-    std::vector<std::byte> flat(total(counts));
-    std::size_t at = 0;
-    for (const auto& bucket : send) {
-      if (!bucket.empty()) std::memcpy(flat.data() + at, bucket.data(), bucket.size() * sizeof(T));
-      at += bucket.size() * sizeof(T);
+    std::vector<std::size_t> counts(size_);
+    std::vector<const std::byte*> from(size_);
+    for (int r = 0; r < size_; ++r) {
+      counts[r] = send[r].size() * sizeof(T);
+      from[r] = reinterpret_cast<const std::byte*>(send[r].data());
     }
-    std::vector<std::size_t> recv_counts;
-    std::vector<std::byte> bytes = exchange_bytes(flat, counts, recv_counts);
+    const std::vector<std::size_t> incoming = exchange_counts(counts);
     Received<T> out;
-    out.data.resize(bytes.size() / sizeof(T));
-    if (!bytes.empty()) std::memcpy(out.data.data(), bytes.data(), bytes.size());
     out.offset.assign(size_ + 1, 0);
-    for (int r = 0; r < size_; ++r) out.offset[r + 1] = out.offset[r] + recv_counts[r] / sizeof(T);
+    for (int r = 0; r < size_; ++r) out.offset[r + 1] = out.offset[r] + incoming[r] / sizeof(T);
+    out.data.resize(out.offset.back());
+    std::vector<std::byte*> into(size_);
+    for (int r = 0; r < size_; ++r) into[r] = reinterpret_cast<std::byte*>(out.data.data() + out.offset[r]);
+    exchange_bytes(from, counts, into, incoming);
     return out;
   }
 
@@ -97,11 +95,11 @@ class Comm {
       return sizeof(T) == 8 ? MPI_UINT64_T : sizeof(T) == 4 ? MPI_UINT32_T : MPI_UINT8_T;
     }
   }
-  static std::size_t total(const std::vector<std::size_t>& counts);
-  // Byte all-to-all; large messages go in chunks so no MPI count overflows 32 bits.
-  std::vector<std::byte> exchange_bytes(const std::vector<std::byte>& send,
-                                        const std::vector<std::size_t>& send_counts,
-                                        std::vector<std::size_t>& recv_counts) const;
+  std::vector<std::size_t> exchange_counts(const std::vector<std::size_t>& send_counts) const;
+  // Byte all-to-all straight between the callers' buffers; large messages go in chunks so no
+  // MPI count overflows 32 bits.
+  void exchange_bytes(const std::vector<const std::byte*>& send, const std::vector<std::size_t>& send_counts,
+                      const std::vector<std::byte*>& recv, const std::vector<std::size_t>& recv_counts) const;
   MPI_Comm comm_;
   int rank_ = 0;
   int size_ = 1;

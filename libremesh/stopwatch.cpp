@@ -1,8 +1,26 @@
 #include "stopwatch.hpp"
 
+#include <sys/resource.h>
+
 #include <cstdio>
+#include <fstream>
+#include <string>
+#include <unistd.h>
 
 namespace remesh {
+
+std::int64_t peak_rss_bytes() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<std::int64_t>(usage.ru_maxrss) * 1024;  // Linux reports kilobytes
+}
+
+std::int64_t current_rss_bytes() {
+  std::ifstream statm("/proc/self/statm");
+  std::int64_t pages = 0, resident = 0;
+  statm >> pages >> resident;
+  return resident * static_cast<std::int64_t>(::sysconf(_SC_PAGESIZE));
+}
 
 Stopwatch::Stopwatch(const Comm& comm, std::string tool) : comm_(comm), tool_(std::move(tool)) {}
 

@@ -2,6 +2,7 @@
 // Per-phase wall time; each phase ends collectively and reports min and max over ranks, so
 // the slowest rank, not rank 0's view, is what gets printed.
 #include <chrono>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -9,6 +10,10 @@
 #include "json.hpp"
 
 namespace remesh {
+
+// This process's peak resident memory so far (getrusage), and its current resident memory.
+std::int64_t peak_rss_bytes();
+std::int64_t current_rss_bytes();
 
 class Stopwatch {
  public:

@@ -41,6 +41,10 @@ void ToolRun::write_stats(const std::string& path, Json stats) {
   stats["tool"] = info_.name;
   stats["ranks"] = comm_.size();
   stats["seconds"] = clock_.to_json();
+  const auto peaks = comm_.allgather(peak_rss_bytes());
+  std::vector<double> megabytes;
+  for (auto b : peaks) megabytes.push_back(static_cast<double>(b) / (1 << 20));
+  stats["peak_rss_mb_per_rank"] = megabytes;
   std::string error;
   if (comm_.rank() == 0 && !path.empty()) {
     try {

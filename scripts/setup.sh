@@ -21,16 +21,19 @@ PACKAGES=(
 
 log() { echo "setup: $*" >&2; }
 
-if [ "$(id -u)" -ne 0 ]; then
-  echo "setup: must run as root (it installs Debian packages)" >&2
-  exit 1
-fi
+need_root() {
+  if [ "$(id -u)" -ne 0 ]; then
+    echo "setup: $1: run scripts/setup.sh as root once" >&2
+    exit 1
+  fi
+}
 
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
 done
 if [ ${#missing[@]} -gt 0 ]; then
+  need_root "packages missing: ${missing[*]}"
   log "installing ${missing[*]}"
   export DEBIAN_FRONTEND=noninteractive
   apt-get update -q
@@ -39,7 +42,7 @@ fi
 
 # VTK pulls OpenMPI in and may make it the default mpicc/mpiexec; the build never relies on
 # the defaults (it names the .mpich binaries), but a user's shell would: point them at MPICH.
-for alt in mpi mpirun; do
+[ "$(id -u)" -eq 0 ] && for alt in mpi mpirun; do
   target=$(update-alternatives --list "$alt" 2>/dev/null | grep -m1 mpich || true)
   [ -n "$target" ] && update-alternatives --set "$alt" "$target" >/dev/null 2>&1 || true
 done
@@ -51,6 +54,7 @@ if [ -f "$SCOTCH_PREFIX/lib/libptscotch.a" ] && [ -f "$SCOTCH_PREFIX/include/pts
   exit 0
 fi
 
+need_root "PT-Scotch $SCOTCH_VERSION (MPICH) is not built in $SCOTCH_PREFIX"
 src_list=/etc/apt/sources.list.d/remesh-deb-src.sources
 if ! grep -rqs '^Types:.*deb-src' /etc/apt/sources.list.d/ && ! grep -qs '^deb-src' /etc/apt/sources.list; then
   log "enabling deb-src for bookworm"

@@ -1,19 +1,11 @@
 #include <catch2/catch.hpp>
 
 #include "check.hpp"
-#include "migrate.hpp"
-#include "partition.hpp"
 #include "support.hpp"
 
 using namespace remesh;
 
 namespace {
-Mesh distributed_cube(int n, const Comm& comm) {
-  Mesh mesh = test::cube_mesh(n, comm);
-  migrate(mesh, parts_by_position(mesh, comm), comm);
-  migrate(mesh, partition_tets(mesh, comm), comm);
-  return mesh;
-}
 bool mentions(const CheckReport& report, const std::string& text) {
   for (const auto& line : report.examples)
     if (line.find(text) != std::string::npos) return true;
@@ -23,7 +15,7 @@ bool mentions(const CheckReport& report, const std::string& text) {
 
 TEST_CASE("a split cube is valid with known quality", "[Parallel][check]") {
   Comm comm;
-  const auto report = check_mesh(distributed_cube(3, comm), comm);
+  const auto report = check_mesh(test::split_cube(3, comm), comm);
   CHECK(report.valid());
   CHECK(report.owned_tets == 6 * 27);
   CHECK(report.quality.non_positive == 0);
@@ -39,7 +31,7 @@ TEST_CASE("a split cube is valid with known quality", "[Parallel][check]") {
 
 TEST_CASE("an inverted tet is reported with its id", "[Parallel][check]") {
   Comm comm;
-  Mesh mesh = distributed_cube(2, comm);
+  Mesh mesh = test::split_cube(2, comm);
   for (std::size_t t = 0; t < mesh.num_tets(); ++t)
     if (mesh.tet_gid[t] == 7) std::swap(mesh.tet_nodes[4 * t + 2], mesh.tet_nodes[4 * t + 3]);
   const auto report = check_mesh(mesh, comm);
@@ -55,7 +47,7 @@ TEST_CASE("an inverted tet is reported with its id", "[Parallel][check]") {
 TEST_CASE("a missing boundary triangle and a missing ghost are found", "[Parallel][check]") {
   Comm comm;
   {
-    Mesh mesh = distributed_cube(2, comm);
+    Mesh mesh = test::split_cube(2, comm);
     std::vector<bool> keep_tet(mesh.num_tets(), true), keep_tri(mesh.num_tris(), true);
     for (std::size_t s = 0; s < mesh.num_tris(); ++s)
       if (mesh.tri_gid[s] == 48) keep_tri[s] = false;  // the first triangle (after 48 tets)
@@ -65,7 +57,7 @@ TEST_CASE("a missing boundary triangle and a missing ghost are found", "[Paralle
     if (comm.rank() == 0) CHECK(mentions(report, "no neighbour and no boundary triangle"));
   }
   if (comm.size() > 1) {
-    Mesh mesh = distributed_cube(2, comm);
+    Mesh mesh = test::split_cube(2, comm);
     std::vector<bool> keep_tet(mesh.num_tets(), true), keep_tri(mesh.num_tris(), true);
     if (comm.rank() == 1)
       for (std::size_t t = 0; t < mesh.num_tets(); ++t)

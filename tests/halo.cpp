@@ -4,24 +4,13 @@
 #include <limits>
 
 #include "halo.hpp"
-#include "migrate.hpp"
-#include "partition.hpp"
 #include "support.hpp"
 
 using namespace remesh;
 
-namespace {
-Mesh distributed_cube(int n, const Comm& comm) {
-  Mesh mesh = test::cube_mesh(n, comm);
-  migrate(mesh, parts_by_position(mesh, comm), comm);
-  migrate(mesh, partition_tets(mesh, comm), comm);
-  return mesh;
-}
-}  // namespace
-
 TEST_CASE("a node is owned by the lowest rank owning a tet around it", "[Parallel][halo]") {
   Comm comm;
-  const Mesh mesh = distributed_cube(4, comm);
+  const Mesh mesh = test::split_cube(4, comm);
   const Halo halo = build_node_halo(mesh, comm);
   std::vector<int> lowest(mesh.num_nodes(), comm.size());
   for (std::size_t t = 0; t < mesh.num_tets(); ++t)
@@ -44,7 +33,7 @@ TEST_CASE("a node is owned by the lowest rank owning a tet around it", "[Paralle
 
 TEST_CASE("ghost tets get their owners' values", "[Parallel][halo]") {
   Comm comm;
-  const Mesh mesh = distributed_cube(4, comm);
+  const Mesh mesh = test::split_cube(4, comm);
   const Halo halo = build_tet_halo(mesh, comm);
   std::vector<std::int64_t> value(2 * mesh.num_tets(), -1);
   for (std::size_t t = 0; t < mesh.num_tets(); ++t)
@@ -65,7 +54,7 @@ TEST_CASE("ghost tets get their owners' values", "[Parallel][halo]") {
 TEST_CASE("copies of a node with different coordinates are caught", "[Parallel][halo]") {
   Comm comm;
   if (comm.size() == 1) return;
-  Mesh mesh = distributed_cube(3, comm);
+  Mesh mesh = test::split_cube(3, comm);
   const auto sharing = ranks_sharing_nodes(mesh, comm);
   // Every rank nudges its first shared node: its copies now disagree.
   for (std::size_t n = 0; n < mesh.num_nodes(); ++n)
@@ -78,7 +67,7 @@ TEST_CASE("copies of a node with different coordinates are caught", "[Parallel][
 
 TEST_CASE("a cell id owned twice is caught", "[Parallel][halo]") {
   Comm comm;
-  Mesh mesh = distributed_cube(2, comm);
+  Mesh mesh = test::split_cube(2, comm);
   // Every copy of rank 0's first owned tet takes the id of its second: that id is now owned
   // twice, and no ghost is left pointing at the vanished one.
   std::vector<GlobalId> owned;

@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include "check.hpp"
+#include "io.hpp"
 #include "migrate.hpp"
 #include "partition.hpp"
 #include "support.hpp"
@@ -54,4 +55,16 @@ TEST_CASE("a triangle on no owned tet cannot be placed", "[migrate]") {
   Mesh mesh = test::cube_mesh(1, comm);
   mesh.tri_nodes[0] = mesh.tri_nodes[1];  // now a degenerate triangle that bounds nothing
   CHECK_THROWS_WITH(triangle_tets(mesh), Catch::Contains("is not a face of any owned tet"));
+}
+
+TEST_CASE("the demo case keeps its content and ids through a split on any rank count", "[Parallel][migrate]") {
+  Comm comm;
+  Mesh mesh = read_serial(std::string(REMESH_DATA_DIR) + "/store.msh", comm);
+  const auto reference = test::content_digest(mesh, comm);
+  migrate(mesh, parts_by_position(mesh, comm), comm);
+  migrate(mesh, partition_tets(mesh, comm), comm);
+  CHECK(test::content_digest(mesh, comm) == reference);
+  const auto report = check_mesh(mesh, comm);
+  for (const auto& line : report.examples) UNSCOPED_INFO(line);
+  CHECK(report.valid());
 }

@@ -6,7 +6,8 @@
 #include <filesystem>
 #include <unistd.h>
 
-#include "halo.hpp"
+#include "migrate.hpp"
+#include "partition.hpp"
 
 namespace remesh::test {
 
@@ -72,6 +73,13 @@ Mesh cube_mesh(int n, const Comm& comm) {
           append(mesh.tri_fields.fields[0], std::int32_t{0});
         }
     }
+  return mesh;
+}
+
+Mesh split_cube(int n, const Comm& comm) {
+  Mesh mesh = cube_mesh(n, comm);
+  migrate(mesh, parts_by_position(mesh, comm), comm);
+  migrate(mesh, partition_tets(mesh, comm), comm);
   return mesh;
 }
 

@@ -15,6 +15,9 @@ namespace remesh::test {
 // on rank 0 only: the other ranks get an empty mesh with the same arrays.
 Mesh cube_mesh(int n, const Comm& comm);
 
+// cube_mesh(n) spread over the ranks and partitioned with PT-Scotch, ghosts built. Collective.
+Mesh split_cube(int n, const Comm& comm);
+
 // Order-independent digest of the owned content of a distributed mesh: every owned tet and
 // triangle with its id, its nodes' ids and coordinates, and all arrays' bytes. Equal digests
 // mean the same global mesh, whatever the partition. Collective.

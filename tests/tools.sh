@@ -105,14 +105,16 @@ case "$case_name" in
     grep -c "RemeshHistory" three_0.vtu >/dev/null || fail "no history"
     ;;
   empty-rank)
-    vtu tiny.vtu "0 1 2 3 4" "0 1" "0 0" "$P5" "0 1 2 3 1 2 3 4" "4 8" "10 10"
-    # No boundary triangles in this file: the check must say so, on every rank count.
-    run 3 remesh-split -i tiny.vtu -o tiny3.pvtu | tee split.log
-    status=0
-    run 3 remesh-check -i tiny3.pvtu --stats c.json >check.log 2>&1 || status=$?
-    [ "$status" -eq 1 ] || fail "check of a mesh without boundary triangles passed"
-    grep -q "no neighbour and no boundary triangle" check.log || fail "missing triangles not reported"
+    # Two tets and their six boundary triangles on three ranks: one rank owns nothing.
+    vtu tiny.vtu "0 1 2 3 4" "0 1 2 3 4 5 6 7" "0 0 0 0 0 0 0 0" "$P5" \
+      "0 1 2 3 1 2 3 4 0 2 3 0 1 3 0 1 2 2 3 4 1 3 4 1 2 4" "4 8 11 14 17 20 23 26" "10 10 5 5 5 5 5 5"
+    run 3 remesh-split -i tiny.vtu -o tiny3.pvtu --stats split.json >/dev/null
+    grep -qE '"tets_per_piece": \[([0-9]+, )*0(, [0-9]+)*\]' split.json || fail "no rank was left empty"
+    run 3 remesh-check -i tiny3.pvtu --stats c.json | tee check.log
+    grep -q "remesh-check: valid" check.log || fail "the tiny mesh is not valid on 3 ranks"
     grep -q '"tets": 2' c.json || fail "tets lost"
+    run 3 remesh-split -i tiny3.pvtu -o again.pvtu >/dev/null
+    run 3 remesh-check -i again.pvtu >/dev/null || fail "resplitting with an empty piece failed"
     ;;
   missing-piece)
     split_store 2 m

@@ -32,6 +32,7 @@ find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOXMLP
 find_package(CGAL 5.5 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Gmsh REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 # GCC 12 reports false maybe-uninitialized warnings inside std::variant (GCC bug 105562 and kin).
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-maybe-uninitialized)

@@ -37,6 +37,29 @@ std::size_t Field::tuple_bytes() const {
   return vtk_type_width(vtk_type) * static_cast<std::size_t>(components);
 }
 
+double Field::value(std::size_t i, int component) const {
+  const std::byte* p = bytes.data() + (i * static_cast<std::size_t>(components) + component) * vtk_type_width(vtk_type);
+  auto as = [p](auto zero) {
+    decltype(zero) v;
+    std::memcpy(&v, p, sizeof v);
+    return static_cast<double>(v);
+  };
+  switch (vtk_type) {
+    case VTK_CHAR:
+    case VTK_SIGNED_CHAR: return as(std::int8_t{});
+    case VTK_UNSIGNED_CHAR: return as(std::uint8_t{});
+    case VTK_SHORT: return as(std::int16_t{});
+    case VTK_UNSIGNED_SHORT: return as(std::uint16_t{});
+    case VTK_INT: return as(std::int32_t{});
+    case VTK_UNSIGNED_INT: return as(std::uint32_t{});
+    case VTK_FLOAT: return as(float{});
+    case VTK_DOUBLE: return as(double{});
+    case VTK_UNSIGNED_LONG:
+    case VTK_UNSIGNED_LONG_LONG: return as(std::uint64_t{});
+    default: return as(std::int64_t{});
+  }
+}
+
 std::size_t FieldSet::record_bytes() const {
   std::size_t sum = 0;
   for (const auto& f : fields) sum += f.tuple_bytes();

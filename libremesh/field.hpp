@@ -17,6 +17,8 @@ struct Field {
 
   std::size_t tuple_bytes() const;
   std::size_t size() const { return tuple_bytes() == 0 ? 0 : bytes.size() / tuple_bytes(); }
+  // One value converted to double, whatever the stored type.
+  double value(std::size_t i, int component = 0) const;
   std::span<const std::byte> tuple(std::size_t i) const {
     return {bytes.data() + i * tuple_bytes(), tuple_bytes()};
   }

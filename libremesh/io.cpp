@@ -434,8 +434,7 @@ Mesh read_serial(const fs::path& file, const Comm& comm) {
         require_readable(file);
         mesh = read_msh(file);
       } else if (ext == ".vtu") {
-        mesh = to_mesh(read_vtu(file), file.string(), false);
-        mesh.remove_ghosts();
+        mesh = read_vtu_here(file);
       } else {
         throw Error(file.string() + ": unknown mesh format (expected .pvtu, .vtu or .msh)");
       }
@@ -445,6 +444,12 @@ Mesh read_serial(const fs::path& file, const Comm& comm) {
   }
   comm.raise_if_any(error);
   agree_on_layout(mesh, comm.rank() == 0, file.string(), comm);
+  return mesh;
+}
+
+Mesh read_vtu_here(const fs::path& file) {
+  Mesh mesh = to_mesh(read_vtu(file), file.string(), false);
+  mesh.remove_ghosts();
   return mesh;
 }
 

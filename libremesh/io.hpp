@@ -29,6 +29,9 @@ Mesh read_pvtu(const std::filesystem::path& pvtu, const Comm& comm, PieceCount c
 // and element tags (msh) or positions (vtu). Collective.
 Mesh read_serial(const std::filesystem::path& file, const Comm& comm);
 
+// A serial .vtu read on this rank alone (a background mesh, replicated on every rank).
+Mesh read_vtu_here(const std::filesystem::path& file);
+
 // Any supported input: .pvtu (with PieceCount::Any), .vtu or .msh.
 Mesh read_any(const std::filesystem::path& file, const Comm& comm);
 

@@ -14,7 +14,7 @@ PACKAGES=(
   mpich libmpich-dev
   libcgal-dev libgmp-dev libmpfr-dev
   libvtk9-dev
-  libcli11-dev catch2
+  libcli11-dev catch2 nlohmann-json3-dev
   gmsh libgmsh-dev
   flex bison zlib1g-dev
 )

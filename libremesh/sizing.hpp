@@ -1,0 +1,71 @@
+#pragma once
+// The prescribed mesh spacing: a size specification file, replicated on every rank as the
+// paper does. The size at a point is the smallest of the default, every source, and the
+// background mesh where it covers the point.
+//
+// Format (JSON):
+//   {
+//     "default": 0.5,
+//     "sources": [
+//       {"type": "point",   "at": [x, y, z],                 "size": 0.05, "inner": 0.2, "outer": 1.5},
+//       {"type": "segment", "from": [x, y, z], "to": [x, y, z], "size": 0.05, "inner": 0.1, "outer": 1.0},
+//       {"type": "box",     "min": [x, y, z], "max": [x, y, z], "size": 0.1,  "inner": 0.0, "outer": 0.5}
+//     ],
+//     "background": {"file": "bg.vtu", "array": "MeshSize"}
+//   }
+// A source gives `size` within distance `inner` of its shape (0 inside a box), the default
+// beyond `outer`, and blends linearly between. The background is a serial .vtu of tets with a
+// point array of sizes, interpolated linearly inside its tets and ignored outside them; a
+// relative path is taken from the spec file's folder.
+#include <array>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "predicates.hpp"
+
+namespace remesh {
+
+struct SizeSource {
+  enum class Shape { Point, Segment, Box };
+  Shape shape = Shape::Point;
+  Point a{}, b{};  // point: a; segment: a to b; box: min a, max b
+  double size = 0, inner = 0, outer = 0;
+
+  double distance(const Point& p) const;
+  // The size this source asks for at p, given the default beyond its reach.
+  double at(const Point& p, double default_size) const;
+};
+
+// A tet mesh with a size per node and a bucket grid to find the tet containing a point.
+class BackgroundMesh {
+ public:
+  BackgroundMesh(std::vector<double> coords, std::vector<std::int32_t> tets, std::vector<double> sizes);
+  // Linear interpolation in the containing tet; nothing outside the mesh.
+  std::optional<double> at(const Point& p) const;
+
+ private:
+  std::vector<double> coords_;
+  std::vector<std::int32_t> tets_;
+  std::vector<double> sizes_;
+  Point lo_{}, hi_{};
+  std::array<int, 3> cells_{1, 1, 1};
+  std::vector<std::int64_t> bucket_offset_;
+  std::vector<std::int32_t> bucket_tets_;
+  std::size_t bucket(int i, int j, int k) const;
+};
+
+struct SizeSpec {
+  double default_size = 0;
+  std::vector<SizeSource> sources;
+  std::optional<BackgroundMesh> background;
+
+  double at(const Point& p) const;
+
+  // Throws Error naming the file and the field at fault.
+  static SizeSpec load(const std::filesystem::path& file);
+  static SizeSpec parse(const std::string& text, const std::filesystem::path& file);
+};
+
+}  // namespace remesh

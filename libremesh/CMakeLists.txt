@@ -5,6 +5,7 @@ add_library(remesh STATIC
   field.cpp
   global_ids.cpp
   halo.cpp
+  intersect.cpp
   io.cpp
   mesh.cpp
   migrate.cpp
@@ -14,6 +15,7 @@ add_library(remesh STATIC
   quality.cpp
   sizing.cpp
   json.cpp
+  mark.cpp
   stopwatch.cpp
   tool.cpp
 )

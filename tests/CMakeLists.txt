@@ -4,8 +4,8 @@ set(MPIEXEC ${MPIEXEC_EXECUTABLE})
 
 add_executable(remesh-tests
   main.cpp support.cpp
-  adjacency.cpp check.cpp comm.cpp field.cpp global_ids.cpp halo.cpp io.cpp json.cpp mesh.cpp migrate.cpp msh.cpp
-  partition.cpp predicates.cpp quality.cpp)
+  adjacency.cpp check.cpp comm.cpp field.cpp global_ids.cpp halo.cpp intersect.cpp io.cpp json.cpp mark.cpp mesh.cpp migrate.cpp msh.cpp
+  partition.cpp predicates.cpp quality.cpp sizing.cpp)
 target_link_libraries(remesh-tests PRIVATE remesh)
 target_include_directories(remesh-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(remesh-tests PRIVATE REMESH_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

@@ -1,6 +1,8 @@
 #pragma once
 // Meshes with known answers for the tests, built in memory.
+#include <array>
 #include <cstdint>
+#include <vector>
 #include <string>
 
 #include "comm.hpp"
@@ -17,6 +19,19 @@ Mesh cube_mesh(int n, const Comm& comm);
 
 // cube_mesh(n) spread over the ranks and partitioned with PT-Scotch, ghosts built. Collective.
 Mesh split_cube(int n, const Comm& comm);
+
+// Separate tets, each with its own four nodes and its four faces as boundary triangles
+// (patch 1), ids in list order. On rank 0; the others get an empty mesh.
+Mesh loose_tets(const std::vector<std::array<std::array<double, 3>, 4>>& tets, const Comm& comm);
+
+// Moves the nodes of one boundary patch rigidly: rotation by `degrees` about the axis through
+// `about` along `axis`, then translation; sets Displacement (zero elsewhere). Consistent on
+// every piece. Collective.
+void move_patch(Mesh& mesh, int patch, std::array<double, 3> translate, double degrees, std::array<double, 3> axis,
+                std::array<double, 3> about, const Comm& comm);
+
+// The global ids of the owned tets flagged, gathered on every rank, sorted. Collective.
+std::vector<GlobalId> flagged_ids(const Mesh& mesh, const std::vector<bool>& flag, const Comm& comm);
 
 // Order-independent digest of the owned content of a distributed mesh: every owned tet and
 // triangle with its id, its nodes' ids and coordinates, and all arrays' bytes. Equal digests

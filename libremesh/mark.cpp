@@ -1,0 +1,306 @@
+#include "mark.hpp"
+
+#include <vtkType.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <deque>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "adjacency.hpp"
+#include "halo.hpp"
+#include "intersect.hpp"
+#include "migrate.hpp"
+#include "quality.hpp"
+
+namespace remesh {
+
+namespace {
+
+const Field* displacement(const Mesh& mesh) {
+  const Field* d = mesh.node_fields.find(kDisplacement);
+  if (d && d->components != 3) throw Error(std::string(kDisplacement) + " must have three components");
+  return d;
+}
+
+// Where a node was in the last valid mesh.
+Point old_point(const Mesh& mesh, const Field* disp, LocalId n) {
+  Point p = mesh.point(n);
+  if (disp)
+    for (int k = 0; k < 3; ++k) p[k] -= disp->value(static_cast<std::size_t>(n), k);
+  return p;
+}
+
+double distance(const Point& a, const Point& b) {
+  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+}
+
+TetPoints tet_points(const Mesh& mesh, std::size_t t) {
+  const auto v = mesh.tet(t);
+  return {mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2]), mesh.point(v[3])};
+}
+
+void store_node_doubles(Mesh& mesh, const char* name, const std::vector<double>& values) {
+  Field* f = mesh.node_fields.find(name);
+  if (!f) {
+    mesh.node_fields.fields.push_back({name, VTK_DOUBLE, 1, {}});
+    f = &mesh.node_fields.fields.back();
+  }
+  f->vtk_type = VTK_DOUBLE;
+  f->components = 1;
+  f->bytes.resize(values.size() * sizeof(double));
+  if (!values.empty()) std::memcpy(f->bytes.data(), values.data(), f->bytes.size());
+}
+
+void store_marks(Mesh& mesh, const std::vector<std::uint8_t>& marks) {
+  auto store = [](FieldSet& set, const std::vector<std::uint8_t>& values) {
+    Field* f = set.find(kRemeshMark);
+    if (!f) {
+      set.fields.push_back({kRemeshMark, VTK_UNSIGNED_CHAR, 1, {}});
+      f = &set.fields.back();
+    }
+    f->vtk_type = VTK_UNSIGNED_CHAR;
+    f->components = 1;
+    f->bytes.resize(values.size());
+    if (!values.empty()) std::memcpy(f->bytes.data(), values.data(), values.size());
+  };
+  store(mesh.tet_fields, marks);
+  store(mesh.tri_fields, std::vector<std::uint8_t>(mesh.num_tris(), 0));
+}
+
+struct PairHash {
+  std::size_t operator()(const std::pair<GlobalId, GlobalId>& p) const {
+    return std::hash<GlobalId>()(p.first * 0x9e3779b97f4a7c15LL ^ p.second);
+  }
+};
+
+// A tet as the walk passes it between ranks: id, owner and the points after the motion.
+struct TetRef {
+  GlobalId gid;
+  std::int32_t owner;
+  std::int32_t pad;
+  TetPoints points;
+};
+
+struct Message {
+  std::int32_t kind;  // 0: expand `tet` against `other`; 1: mark `tet`
+  std::int32_t pad;
+  GlobalId tet;
+  TetRef other;
+};
+
+}  // namespace
+
+std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpec* spec) {
+  std::vector<double> size(mesh.num_nodes(), 0.0);
+  if (spec) {
+    for (std::size_t n = 0; n < mesh.num_nodes(); ++n) size[n] = spec->at(mesh.point(static_cast<LocalId>(n)));
+  } else if (const Field* given = mesh.node_fields.find(kMeshSize)) {
+    if (given->components != 1) throw Error(std::string(kMeshSize) + " must have one component");
+    for (std::size_t n = 0; n < mesh.num_nodes(); ++n) size[n] = given->value(n);
+  } else {
+    // Mean edge length at each node in the last valid mesh, summed in global-id order so every
+    // piece computes the same bits; ghost-only nodes, whose edges are not all here, get the
+    // owner's value.
+    const Field* disp = displacement(mesh);
+    const auto around = node_to_tets(mesh);
+    const auto neighbours = node_neighbours(mesh, around);
+    std::vector<std::pair<GlobalId, double>> edges;
+    for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
+      edges.clear();
+      const Point p = old_point(mesh, disp, static_cast<LocalId>(n));
+      for (auto m : neighbours.row(n)) edges.emplace_back(mesh.node_gid[m], distance(p, old_point(mesh, disp, m)));
+      std::sort(edges.begin(), edges.end());
+      double sum = 0;
+      for (const auto& e : edges) sum += e.second;
+      size[n] = edges.empty() ? 0.0 : sum / static_cast<double>(edges.size());
+    }
+    build_node_halo(mesh, comm).sync(comm, size);
+  }
+  store_node_doubles(mesh, kMeshSize, size);
+  return size;
+}
+
+std::vector<bool> intersecting_tets(const Mesh& mesh, const Comm& comm, MarkCounts* counts) {
+  const Field* disp = displacement(mesh);
+  if (!disp) throw Error(std::string("the intersection check needs the point array ") + kDisplacement);
+  const auto around = node_to_tets(mesh);
+  const auto neighbour = face_neighbours(mesh, around);
+  const Halo halo = build_tet_halo(mesh, comm);
+  std::unordered_map<GlobalId, LocalId> local;
+  local.reserve(mesh.num_tets());
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) local.emplace(mesh.tet_gid[t], static_cast<LocalId>(t));
+
+  std::vector<std::uint8_t> hit(mesh.num_tets(), 0);
+  std::vector<std::vector<Message>> outbox(comm.size());
+  std::deque<std::pair<LocalId, TetRef>> expansions;  // (owned tet, the tet it overlaps)
+  std::unordered_set<std::pair<GlobalId, GlobalId>, PairHash> tested, expanded;
+  std::int64_t tests = 0, pairs = 0;
+
+  auto ref = [&](LocalId t) {
+    return TetRef{mesh.tet_gid[t], halo.owner[t], 0, tet_points(mesh, static_cast<std::size_t>(t))};
+  };
+  auto mark_local = [&](LocalId t) {
+    if (halo.owner[t] == comm.rank())
+      hit[t] = 1;
+    else
+      outbox[halo.owner[t]].push_back({1, 0, mesh.tet_gid[t], {}});
+  };
+  // Every tet of an overlapping pair expands at its owner, against the other one.
+  auto expand = [&](const TetRef& tet, const TetRef& other) {
+    if (tet.owner == comm.rank())
+      expansions.emplace_back(local.at(tet.gid), other);
+    else
+      outbox[tet.owner].push_back({0, 0, tet.gid, other});
+  };
+  // `a` is always here; `b` may be known only by the reference the walk brought along, and was
+  // marked where the pair that brought it was found.
+  auto test = [&](LocalId a, const TetRef& b) {
+    const GlobalId ga = mesh.tet_gid[a];
+    if (ga == b.gid) return;
+    if (!tested.emplace(std::min(ga, b.gid), std::max(ga, b.gid)).second) return;
+    ++tests;
+    if (!tets_overlap(tet_points(mesh, static_cast<std::size_t>(a)), b.points)) return;
+    ++pairs;
+    mark_local(a);
+    if (const auto it = local.find(b.gid); it != local.end()) mark_local(it->second);
+    const TetRef ra = ref(a);
+    expand(ra, b);
+    expand(b, ra);
+  };
+
+  // Seeds: owned tets with a moved node that are inverted or on the boundary.
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    if (mesh.tet_ghost[t] != kOwned) continue;
+    bool moved = false;
+    for (auto n : mesh.tet(t))
+      for (int k = 0; k < 3; ++k) moved = moved || disp->value(static_cast<std::size_t>(n), k) != 0.0;
+    if (!moved) continue;
+    const auto p = tet_points(mesh, t);
+    bool seed = orientation(p[0], p[1], p[2], p[3]) <= 0;
+    for (int f = 0; f < 4; ++f) seed = seed || neighbour[4 * t + f] == kNoNeighbour;
+    if (!seed) continue;
+    for (int f = 0; f < 4; ++f)
+      if (neighbour[4 * t + f] >= 0) test(static_cast<LocalId>(t), ref(neighbour[4 * t + f]));
+  }
+
+  std::int64_t rounds = 0;
+  while (true) {
+    while (!expansions.empty()) {
+      const auto [t, other] = expansions.front();
+      expansions.pop_front();
+      if (!expanded.emplace(mesh.tet_gid[t], other.gid).second) continue;
+      const TetRef self = ref(t);
+      for (int f = 0; f < 4; ++f) {
+        const LocalId n = neighbour[4 * static_cast<std::size_t>(t) + f];
+        if (n < 0) continue;
+        test(n, self);
+        test(n, other);
+      }
+    }
+    std::int64_t sending = 0;
+    for (const auto& box : outbox) sending += static_cast<std::int64_t>(box.size());
+    if (comm.sum(sending) == 0) break;
+    ++rounds;
+    const auto received = comm.exchange(outbox);
+    for (auto& box : outbox) box.clear();
+    for (const auto& m : received.data) {
+      const LocalId t = local.at(m.tet);
+      if (m.kind == 1)
+        hit[t] = 1;
+      else
+        expansions.emplace_back(t, m.other);
+    }
+  }
+  halo.sync(comm, hit);
+  if (counts) {
+    counts->intersection_tests += comm.sum(tests);
+    counts->intersecting_pairs += comm.sum(pairs);
+    counts->rounds += rounds;
+  }
+  return {hit.begin(), hit.end()};
+}
+
+MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec) {
+  const Field* disp = displacement(mesh);
+  if ((options.motion || options.max_volume_change) && !disp)
+    throw Error(std::string("--motion and --max-volume-change need the point array ") + kDisplacement);
+  MarkCounts counts;
+  std::vector<std::uint8_t> marks(mesh.num_tets(), 0);
+  const std::vector<double> size = assign_mesh_size(mesh, comm, spec);
+
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    if (mesh.tet_ghost[t] != kOwned) continue;
+    const auto p = tet_points(mesh, t);
+    const bool positive = orientation(p[0], p[1], p[2], p[3]) > 0;
+    if (options.invalid && !positive) marks[t] |= kMarkInvalid;
+    if (options.quality && positive &&
+        (sliver(p[0], p[1], p[2], p[3]) > options.max_sliver || skewness(p[0], p[1], p[2], p[3]) > options.max_skewness))
+      marks[t] |= kMarkQuality;
+    if (options.size) {
+      const auto v = mesh.tet(t);
+      double mean_edge = 0, h = 0;
+      for (int a = 0; a < 4; ++a) {
+        h += size[v[a]] / 4;
+        for (int b = a + 1; b < 4; ++b) mean_edge += distance(p[a], p[b]) / 6;
+      }
+      if (mean_edge > options.sigma * h || mean_edge * options.sigma < h) marks[t] |= kMarkSize;
+    }
+    if (options.max_volume_change) {
+      const auto v = mesh.tet(t);
+      const Point q[4] = {old_point(mesh, disp, v[0]), old_point(mesh, disp, v[1]), old_point(mesh, disp, v[2]),
+                          old_point(mesh, disp, v[3])};
+      const double before = signed_volume(q[0], q[1], q[2], q[3]);
+      const double after = signed_volume(p[0], p[1], p[2], p[3]);
+      if (before > 0 && std::abs(after - before) > *options.max_volume_change * before) marks[t] |= kMarkMotion;
+    }
+  }
+  if (options.quality) {
+    const auto tri_tet = triangle_tets(mesh);
+    for (std::size_t s = 0; s < mesh.num_tris(); ++s) {
+      if (mesh.tri_ghost[s] != kOwned) continue;
+      const auto v = mesh.tri(s);
+      if (triangle_min_angle(mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2])) < options.min_angle)
+        marks[tri_tet[s]] |= kMarkQuality;
+    }
+  }
+  if (options.motion) {
+    const auto hit = intersecting_tets(mesh, comm, &counts);
+    for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+      if (hit[t] && mesh.tet_ghost[t] == kOwned) marks[t] |= kMarkMotion;
+  }
+  const Halo halo = build_tet_halo(mesh, comm);
+  halo.sync(comm, marks);
+
+  // Growing and smoothing: every tet sharing a node with a marked tet, once per loop.
+  for (int loop = 0; loop < options.grow_loops; ++loop) {
+    std::vector<bool> node_hit(mesh.num_nodes(), false);
+    for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+      if (marks[t] != 0)
+        for (auto n : mesh.tet(t)) node_hit[n] = true;
+    for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+      if (mesh.tet_ghost[t] != kOwned || marks[t] != 0) continue;
+      for (auto n : mesh.tet(t))
+        if (node_hit[n]) marks[t] |= kMarkGrown;
+    }
+    halo.sync(comm, marks);
+  }
+
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    if (mesh.tet_ghost[t] != kOwned) continue;
+    counts.quality += (marks[t] & kMarkQuality) != 0;
+    counts.invalid += (marks[t] & kMarkInvalid) != 0;
+    counts.size += (marks[t] & kMarkSize) != 0;
+    counts.motion += (marks[t] & kMarkMotion) != 0;
+    counts.grown += (marks[t] & kMarkGrown) != 0;
+    counts.marked += marks[t] != 0;
+  }
+  for (auto* c : {&counts.quality, &counts.invalid, &counts.size, &counts.motion, &counts.grown, &counts.marked})
+    *c = comm.sum(*c);
+  store_marks(mesh, marks);
+  return counts;
+}
+
+}  // namespace remesh

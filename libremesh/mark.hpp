@@ -1,0 +1,55 @@
+#pragma once
+// What must be remeshed (paper section 3): the RemeshMark bits of CONVENTIONS.md on every
+// tet, ghost copies equal to their owners'. All results are independent of the rank count.
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "comm.hpp"
+#include "mesh.hpp"
+#include "sizing.hpp"
+
+namespace remesh {
+
+constexpr std::uint8_t kMarkQuality = 1;
+constexpr std::uint8_t kMarkInvalid = 2;
+constexpr std::uint8_t kMarkSize = 4;
+constexpr std::uint8_t kMarkMotion = 8;  // intersection after motion, or too large a volume change
+constexpr std::uint8_t kMarkGrown = 16;
+
+struct MarkOptions {
+  bool quality = true;
+  double min_angle = 1.0;  // degrees, boundary triangles
+  double max_sliver = 5.0;
+  double max_skewness = 10.0;
+  bool invalid = true;
+  bool size = true;
+  double sigma = 1.9;  // a tet is off size outside [h / sigma, sigma h]
+  bool motion = false;  // intersection check; needs Displacement
+  std::optional<double> max_volume_change;  // relative, needs Displacement
+  int grow_loops = 2;
+};
+
+struct MarkCounts {
+  std::int64_t quality = 0, invalid = 0, size = 0, motion = 0, grown = 0, marked = 0;
+  std::int64_t intersection_tests = 0, intersecting_pairs = 0, rounds = 0;
+};
+
+// Point array of motion since the last valid mesh.
+constexpr const char* kDisplacement = "Displacement";
+constexpr const char* kMeshSize = "MeshSize";
+constexpr const char* kRemeshMark = "RemeshMark";
+
+// The target size at every local node: from the spec if given, else the mesh's own MeshSize
+// array, else the mean length of the edges at the node in the last valid mesh (points minus
+// Displacement). Stores it as the Float64 point array MeshSize. Collective.
+std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpec* spec);
+
+// Marks, and stores the result as the UInt8 cell array RemeshMark (0 on triangles). Collective.
+MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec);
+
+// The intersection walk alone: for every local tet, whether it overlaps another after the
+// motion (owners and ghosts agree). Needs Displacement. Collective.
+std::vector<bool> intersecting_tets(const Mesh& mesh, const Comm& comm, MarkCounts* counts = nullptr);
+
+}  // namespace remesh

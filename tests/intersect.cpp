@@ -1,0 +1,52 @@
+#include <catch2/catch.hpp>
+
+#include "intersect.hpp"
+
+using namespace remesh;
+
+namespace {
+const TetPoints unit{{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};
+TetPoints shifted(const TetPoints& t, double dx, double dy, double dz) {
+  TetPoints out = t;
+  for (auto& p : out) p = {p[0] + dx, p[1] + dy, p[2] + dz};
+  return out;
+}
+}  // namespace
+
+TEST_CASE("tets that only touch do not overlap", "[intersect]") {
+  // Sharing a face, on opposite sides of it.
+  const TetPoints across{{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 1}}};
+  CHECK_FALSE(tets_overlap(unit, across));
+  // Sharing an edge, a node; touching a face with a vertex; apart.
+  const TetPoints on_edge{{{0, 0, 0}, {1, 0, 0}, {0.5, -1, 0}, {0.5, -0.5, -1}}};
+  CHECK_FALSE(tets_overlap(unit, on_edge));
+  CHECK_FALSE(tets_overlap(unit, shifted(unit, 1, 0, 0)));
+  const TetPoints vertex_on_face{{{0.2, 0.2, 0}, {0.2, 0.2, -1}, {1, 0.2, -1}, {0.2, 1, -1}}};
+  CHECK_FALSE(tets_overlap(unit, vertex_on_face));
+  CHECK_FALSE(tets_overlap(unit, shifted(unit, 5, 5, 5)));
+  // Two halves of the unit cube's corner region: the plane x = y separates them exactly.
+  const TetPoints lower{{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {1, 1, 1}}};
+  const TetPoints upper{{{0, 0, 0}, {1, 1, 0}, {0, 1, 0}, {1, 1, 1}}};
+  CHECK_FALSE(tets_overlap(lower, upper));
+}
+
+TEST_CASE("tets with a common interior overlap", "[intersect]") {
+  CHECK(tets_overlap(unit, unit));
+  CHECK(tets_overlap(unit, shifted(unit, 0.1, 0.1, 0.1)));
+  // Sharing a face with the fourth vertex folded back to the same side: the moved-mesh case.
+  const TetPoints folded{{{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0.1, 0.1, 0.1}}};
+  CHECK(tets_overlap(unit, folded));
+  // Edge through edge, crossing like a cross: only an edge-edge axis could separate them.
+  const TetPoints cross{{{0.25, 0.25, -0.5}, {0.25, 0.25, 0.5}, {-0.5, 0.3, 0.2}, {0.6, 0.2, 0.2}}};
+  CHECK(tets_overlap(unit, cross));
+  // A hair of overlap, below any floating-point tolerance.
+  CHECK(tets_overlap(unit, shifted(unit, 1 - 1e-15, 0, 0)));
+  CHECK_FALSE(tets_overlap(unit, shifted(unit, 1, 0, 0)));
+}
+
+TEST_CASE("overlap is symmetric and ignores vertex order", "[intersect]") {
+  const TetPoints other{{{0.5, 0.5, 0.5}, {-0.2, 0.1, 0.3}, {0.3, -0.4, 0.2}, {0.1, 0.2, -0.6}}};
+  const TetPoints reordered{{other[2], other[0], other[3], other[1]}};
+  CHECK(tets_overlap(unit, other) == tets_overlap(other, unit));
+  CHECK(tets_overlap(unit, other) == tets_overlap(unit, reordered));
+}

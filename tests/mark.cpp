@@ -1,0 +1,193 @@
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "check.hpp"
+#include "intersect.hpp"
+#include "io.hpp"
+#include "mark.hpp"
+#include "migrate.hpp"
+#include "partition.hpp"
+#include "support.hpp"
+
+using namespace remesh;
+
+namespace {
+
+struct IdMark {
+  GlobalId gid;
+  std::int64_t mark;
+};
+struct IdTet {
+  GlobalId gid;
+  TetPoints points;
+};
+
+void distribute(Mesh& mesh, const Comm& comm) {
+  migrate(mesh, parts_by_position(mesh, comm), comm);
+  migrate(mesh, partition_tets(mesh, comm), comm);
+}
+
+std::vector<std::uint8_t> marks_by_id(const Mesh& mesh, const Comm& comm) {
+  const Field* f = mesh.tet_fields.find(kRemeshMark);
+  REQUIRE(f != nullptr);
+  std::vector<std::vector<IdMark>> send(comm.size());
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    if (mesh.tet_ghost[t] == kOwned)
+      for (int r = 0; r < comm.size(); ++r) send[r].push_back({mesh.tet_gid[t], static_cast<std::int64_t>(f->value(t))});
+  auto all = comm.exchange(send).data;
+  std::sort(all.begin(), all.end(), [](const IdMark& a, const IdMark& b) { return a.gid < b.gid; });
+  std::vector<std::uint8_t> out;
+  for (const auto& e : all) out.push_back(static_cast<std::uint8_t>(e.mark));
+  return out;
+}
+
+using Tet = std::array<std::array<double, 3>, 4>;
+Tet offset(Tet t, double dx) {
+  for (auto& p : t) p[0] += dx;
+  return t;
+}
+
+}  // namespace
+
+TEST_CASE("each criterion marks the tet it is about", "[Parallel][mark]") {
+  Comm comm;
+  const double h = std::sqrt(3.0) / 2, z = std::sqrt(2.0 / 3.0);
+  const Tet regular{{{0, 0, 0}, {1, 0, 0}, {0.5, h, 0}, {0.5, h / 3, z}}};
+  const Tet sliver{{{0, 0, 0}, {1, 0, 0.02}, {1, 1, 0}, {0, 1, 0.02}}};
+  const Tet needle{{{0, 0, 0}, {0.05, 0, 0}, {0, 0.05, 0}, {0.01, 0.01, 3}}};
+  const Tet flat{{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.3, 0.3, 0}}};
+  const Tet inverted{{{0, 0, 0}, {0, 1, 0}, {1, 0, 0}, {0, 0, 1}}};
+  // tets 0-4 as named, 5: a regular tet far too large for the point source placed on it.
+  Mesh mesh = test::loose_tets({offset(regular, 0), offset(sliver, 10), offset(needle, 20), offset(flat, 30),
+                                offset(inverted, 40), offset(regular, 50)},
+                               comm);
+  distribute(mesh, comm);
+  const auto spec = SizeSpec::parse(R"({"default": 1.0, "sources": [
+      {"type": "point", "at": [50.5, 0.3, 0.3], "size": 0.1, "inner": 2, "outer": 3}]})", "spec.json");
+  MarkOptions options;
+  options.grow_loops = 0;
+  const auto counts = mark(mesh, comm, options, &spec);
+  const auto marks = marks_by_id(mesh, comm);
+  REQUIRE(marks.size() == 6);
+  CHECK(marks[0] == 0);
+  CHECK((marks[1] & kMarkQuality) != 0);
+  CHECK((marks[2] & kMarkQuality) != 0);
+  CHECK(marks[3] == (kMarkInvalid | kMarkSize) - kMarkSize + (marks[3] & kMarkSize));
+  CHECK((marks[3] & kMarkInvalid) != 0);
+  CHECK((marks[4] & kMarkInvalid) != 0);
+  CHECK((marks[4] & kMarkQuality) == 0);
+  CHECK(marks[5] == kMarkSize);
+  CHECK(counts.invalid == 2);
+  CHECK(counts.size >= 1);
+  // Every node has its target size.
+  const Field* size = mesh.node_fields.find(kMeshSize);
+  REQUIRE(size != nullptr);
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) CHECK(size->value(n) == Approx(spec.at(mesh.point(static_cast<LocalId>(n)))));
+}
+
+TEST_CASE("a boundary triangle below the minimum angle marks its tet", "[Parallel][mark]") {
+  Comm comm;
+  // Face 3 (nodes 0, 2, 1) has angles of about 0.57 degrees; the tet itself is spared by
+  // switching the tet measures off.
+  Mesh mesh = test::loose_tets({{{{0, 0, 0}, {1, 0, 0}, {0.5, 0.005, 0}, {0.5, 0, 1}}}, {{{5, 0, 0}, {6, 0, 0}, {5, 1, 0}, {5, 0, 1}}}}, comm);
+  distribute(mesh, comm);
+  MarkOptions options;
+  options.max_sliver = options.max_skewness = 1e300;
+  options.size = false;
+  options.grow_loops = 0;
+  mark(mesh, comm, options, nullptr);
+  const auto marks = marks_by_id(mesh, comm);
+  CHECK(marks == std::vector<std::uint8_t>{kMarkQuality, 0});
+}
+
+TEST_CASE("without a spec the mesh's own size is computed, stored and then used", "[Parallel][mark]") {
+  Comm comm;
+  Mesh mesh = test::split_cube(4, comm);
+  MarkOptions options;
+  const auto first = mark(mesh, comm, options, nullptr);
+  CHECK(first.marked == 0);  // Kuhn tets match the size they define
+  const Field* size = mesh.node_fields.find(kMeshSize);
+  REQUIRE(size != nullptr);
+  // The corner node (0,0,0) has three axis edges, three face diagonals and one cube diagonal.
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n)
+    if (mesh.node_gid[n] == 0)
+      CHECK(size->value(n) == Approx((3 * 0.25 + 3 * 0.25 * std::sqrt(2.0) + 0.25 * std::sqrt(3.0)) / 7));
+  // Halve the stored sizes: now every tet is too large for them... by a factor 2 > 1.9.
+  Field* stored = mesh.node_fields.find(kMeshSize);
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
+    const double v = stored->value(n) / 2.05;
+    std::memcpy(stored->bytes.data() + n * sizeof(double), &v, sizeof v);
+  }
+  const auto second = mark(mesh, comm, options, nullptr);
+  CHECK(second.size > 0);
+}
+
+TEST_CASE("growing adds the node neighbours of marked tets, the same on any rank count", "[Parallel][mark]") {
+  Comm comm;
+  const auto spec = SizeSpec::parse(R"({"default": 0.3, "sources": [
+      {"type": "point", "at": [0, 0, 0], "size": 0.01, "inner": 0.26, "outer": 0.27}]})", "spec.json");
+  std::vector<std::int64_t> marked;
+  for (int loops = 0; loops <= 3; ++loops) {
+    Mesh mesh = test::split_cube(4, comm);
+    MarkOptions options;
+    options.grow_loops = loops;
+    const auto counts = mark(mesh, comm, options, &spec);
+    marked.push_back(counts.marked);
+    // The reference: the same marking of the whole cube on one rank.
+    Comm self(MPI_COMM_SELF);
+    std::vector<std::uint8_t> reference;
+    if (comm.rank() == 0) {
+      Mesh whole = test::cube_mesh(4, self);
+      mark(whole, self, options, &spec);
+      reference = marks_by_id(whole, self);
+    }
+    const auto here = marks_by_id(mesh, comm);
+    if (comm.rank() == 0) CHECK(here == reference);
+  }
+  CHECK(marked[0] > 0);
+  CHECK(marked[0] < marked[1]);
+  CHECK(marked[1] < marked[2]);
+  CHECK(marked[2] < marked[3]);
+}
+
+TEST_CASE("the intersection walk finds every overlap that all pairs find, on any rank count", "[Parallel][mark]") {
+  Comm comm;
+  Mesh mesh = read_serial(std::string(REMESH_DATA_DIR) + "/store.msh", comm);
+  distribute(mesh, comm);
+  // Store (patch 3) down by 0.12 and pitched 6 degrees nose down about its middle: more than
+  // two of its cell sizes (0.05) at the nose; only its surface nodes move.
+  test::move_patch(mesh, 3, {0, 0, -0.12}, 6.0, {0, 1, 0}, {1.5, 0, 0}, comm);
+  CHECK(count_inverted(mesh, comm) > 0);
+  MarkCounts counts;
+  const auto hit = intersecting_tets(mesh, comm, &counts);
+  const auto found = test::flagged_ids(mesh, hit, comm);
+
+  // All pairs, test-only: every owned tet on rank 0, boxes swept along x, then the exact test.
+  std::vector<std::vector<IdTet>> send(comm.size());
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    if (mesh.tet_ghost[t] == kOwned) {
+      const auto v = mesh.tet(t);
+      send[0].push_back({mesh.tet_gid[t], {mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2]), mesh.point(v[3])}});
+    }
+  auto all = comm.exchange(send).data;
+  std::vector<GlobalId> brute;
+  if (comm.rank() == 0) {
+    auto lo = [](const TetPoints& p) { return std::min({p[0][0], p[1][0], p[2][0], p[3][0]}); };
+    auto hi = [](const TetPoints& p) { return std::max({p[0][0], p[1][0], p[2][0], p[3][0]}); };
+    std::sort(all.begin(), all.end(), [&](const auto& a, const auto& b) { return lo(a.points) < lo(b.points); });
+    for (std::size_t i = 0; i < all.size(); ++i)
+      for (std::size_t j = i + 1; j < all.size() && lo(all[j].points) < hi(all[i].points); ++j)
+        if (tets_overlap(all[i].points, all[j].points)) {
+          brute.push_back(all[i].gid);
+          brute.push_back(all[j].gid);
+        }
+    std::sort(brute.begin(), brute.end());
+    brute.erase(std::unique(brute.begin(), brute.end()), brute.end());
+    CHECK(brute.size() > 50);
+    CHECK(found == brute);
+  }
+  CHECK(counts.intersecting_pairs > 0);
+}

@@ -1,0 +1,70 @@
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <cstring>
+#include <fstream>
+#include <unistd.h>
+
+#include "io.hpp"
+#include "sizing.hpp"
+#include "support.hpp"
+
+using namespace remesh;
+namespace fs = std::filesystem;
+
+TEST_CASE("sources blend from their size to the default and the smallest wins", "[sizing]") {
+  const auto spec = SizeSpec::parse(R"({"default": 1.0, "sources": [
+      {"type": "point", "at": [0, 0, 0], "size": 0.1, "inner": 1, "outer": 3},
+      {"type": "segment", "from": [10, 0, 0], "to": [10, 10, 0], "size": 0.2, "inner": 0, "outer": 2},
+      {"type": "box", "min": [-1, -1, 20], "max": [1, 1, 22], "size": 0.3, "inner": 0.5, "outer": 1.5}]})",
+                                    "spec.json");
+  REQUIRE(spec.sources.size() == 3);
+  CHECK(spec.at({0.5, 0, 0}) == Approx(0.1));
+  CHECK(spec.at({2, 0, 0}) == Approx(0.55));  // half way from inner 1 to outer 3
+  CHECK(spec.at({0, 0, 3}) == Approx(1.0));
+  CHECK(spec.at({11, 5, 0}) == Approx(0.2 + 0.5 * 0.8));
+  CHECK(spec.at({10, 12, 0}) == Approx(1.0));  // past the segment's end
+  CHECK(spec.at({0, 0, 21}) == Approx(0.3));   // inside the box
+  CHECK(spec.at({0, 1.5, 21}) == Approx(0.3)); // within inner of its face
+  CHECK(spec.at({0, 2.5, 21}) == Approx(1.0));
+  CHECK(spec.at({100, 100, 100}) == Approx(1.0));
+}
+
+TEST_CASE("bad size specifications name the file and the field", "[sizing]") {
+  CHECK_THROWS_WITH(SizeSpec::parse("{}", "s.json"), "s.json: size specification: missing field 'default'");
+  CHECK_THROWS_WITH(SizeSpec::parse(R"({"default": -1})", "s.json"),
+                    Catch::Contains("s.json") && Catch::Contains("'default' must be positive"));
+  CHECK_THROWS_WITH(SizeSpec::parse(R"({"default": 1, "sources": [{"type": "point", "at": [0,0,0], "size": 1, "inner": 0}]})",
+                                    "s.json"),
+                    "s.json: sources[0]: missing field 'outer'");
+  CHECK_THROWS_WITH(SizeSpec::parse(R"({"default": 1, "sources": [{"type": "point", "at": [0,0,0], "size": -2, "inner": 0, "outer": 1}]})",
+                                    "s.json"),
+                    Catch::Contains("sources[0]: 'size' must be positive"));
+  CHECK_THROWS_WITH(SizeSpec::parse(R"({"default": 1, "sources": [{"type": "sphere"}]})", "s.json"),
+                    Catch::Contains("unknown type 'sphere'"));
+  CHECK_THROWS_WITH(SizeSpec::parse("{\"default\": ", "s.json"), Catch::Contains("s.json: not valid JSON"));
+  CHECK_THROWS_WITH(SizeSpec::load("/nonexistent/spec.json"), Catch::Contains("cannot open"));
+}
+
+TEST_CASE("a background mesh is interpolated linearly inside and ignored outside", "[sizing]") {
+  Comm self(MPI_COMM_SELF);
+  const auto folder = fs::temp_directory_path() / ("remesh-test-sizing-" + std::to_string(::getpid()));
+  fs::create_directories(folder);
+  Mesh cube = test::cube_mesh(2, self);
+  // Size 0.1 + 0.2 x: linear, so interpolation must reproduce it exactly.
+  Field& t = cube.node_fields.fields[0];
+  for (std::size_t n = 0; n < cube.num_nodes(); ++n) {
+    const double v = 0.1 + 0.2 * cube.coords[3 * n];
+    std::memcpy(t.bytes.data() + n * sizeof(double), &v, sizeof v);
+  }
+  t.name = "h";
+  write_pvtu(cube, folder / "bg.pvtu", self);
+  std::ofstream(folder / "spec.json") << R"({"default": 5, "background": {"file": "bg_0.vtu", "array": "h"}})";
+  const auto spec = SizeSpec::load(folder / "spec.json");
+  CHECK(spec.at({0.3, 0.7, 0.2}) == Approx(0.16));
+  CHECK(spec.at({1, 1, 1}) == Approx(0.3));
+  CHECK(spec.at({1.5, 0.5, 0.5}) == Approx(5.0));
+  std::ofstream(folder / "bad.json") << R"({"default": 5, "background": {"file": "bg_0.vtu", "array": "nope"}})";
+  CHECK_THROWS_WITH(SizeSpec::load(folder / "bad.json"), Catch::Contains("no point array 'nope'"));
+  fs::remove_all(folder);
+}

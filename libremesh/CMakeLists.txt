@@ -9,6 +9,7 @@ add_library(remesh STATIC
   io.cpp
   mesh.cpp
   migrate.cpp
+  move.cpp
   msh.cpp
   partition.cpp
   predicates.cpp

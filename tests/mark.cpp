@@ -9,6 +9,7 @@
 #include "io.hpp"
 #include "mark.hpp"
 #include "migrate.hpp"
+#include "move.hpp"
 #include "partition.hpp"
 #include "support.hpp"
 
@@ -159,7 +160,7 @@ TEST_CASE("the intersection walk finds every overlap that all pairs find, on any
   distribute(mesh, comm);
   // Store (patch 3) down by 0.12 and pitched 6 degrees nose down about its middle: more than
   // two of its cell sizes (0.05) at the nose; only its surface nodes move.
-  test::move_patch(mesh, 3, {0, 0, -0.12}, 6.0, {0, 1, 0}, {1.5, 0, 0}, comm);
+  move_patch(mesh, RigidMotion{3, {0, 0, -0.12}, 6.0, {0, 1, 0}, {1.5, 0, 0}, 0.0}, comm);
   CHECK(count_inverted(mesh, comm) > 0);
   MarkCounts counts;
   const auto hit = intersecting_tets(mesh, comm, &counts);

@@ -8,7 +8,6 @@
 #include <filesystem>
 #include <unistd.h>
 
-#include "halo.hpp"
 #include "migrate.hpp"
 #include "partition.hpp"
 
@@ -101,34 +100,6 @@ Mesh loose_tets(const std::vector<std::array<std::array<double, 3>, 4>>& tets, c
       mesh.tri_patch.push_back(1);
     }
   return mesh;
-}
-
-void move_patch(Mesh& mesh, int patch, std::array<double, 3> translate, double degrees, std::array<double, 3> axis,
-                std::array<double, 3> about, const Comm& comm) {
-  std::vector<std::uint8_t> moving(mesh.num_nodes(), 0);
-  for (std::size_t s = 0; s < mesh.num_tris(); ++s)
-    if (mesh.tri_patch[s] == patch)
-      for (auto n : mesh.tri(s)) moving[n] = 1;
-  // The owner sees every triangle at its node; copies elsewhere may not.
-  build_node_halo(mesh, comm).sync(comm, moving);
-  const double norm = std::sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]);
-  const double k[3] = {axis[0] / norm, axis[1] / norm, axis[2] / norm};
-  const double c = std::cos(degrees * 3.14159265358979323846 / 180), s = std::sin(degrees * 3.14159265358979323846 / 180);
-  Field disp{"Displacement", VTK_DOUBLE, 3, std::vector<std::byte>(mesh.num_nodes() * 3 * sizeof(double))};
-  auto* d = reinterpret_cast<double*>(disp.bytes.data());
-  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
-    if (!moving[n]) continue;
-    const double v[3] = {mesh.coords[3 * n] - about[0], mesh.coords[3 * n + 1] - about[1], mesh.coords[3 * n + 2] - about[2]};
-    const double kv = k[0] * v[0] + k[1] * v[1] + k[2] * v[2];
-    const double kxv[3] = {k[1] * v[2] - k[2] * v[1], k[2] * v[0] - k[0] * v[2], k[0] * v[1] - k[1] * v[0]};
-    for (int a = 0; a < 3; ++a) {
-      // Rodrigues' rotation, then the translation.
-      const double moved = about[a] + v[a] * c + kxv[a] * s + k[a] * kv * (1 - c) + translate[a];
-      d[3 * n + a] = moved - mesh.coords[3 * n + a];
-      mesh.coords[3 * n + a] = moved;
-    }
-  }
-  mesh.node_fields.fields.push_back(std::move(disp));
 }
 
 std::vector<GlobalId> flagged_ids(const Mesh& mesh, const std::vector<bool>& flag, const Comm& comm) {

@@ -24,12 +24,6 @@ Mesh split_cube(int n, const Comm& comm);
 // (patch 1), ids in list order. On rank 0; the others get an empty mesh.
 Mesh loose_tets(const std::vector<std::array<std::array<double, 3>, 4>>& tets, const Comm& comm);
 
-// Moves the nodes of one boundary patch rigidly: rotation by `degrees` about the axis through
-// `about` along `axis`, then translation; sets Displacement (zero elsewhere). Consistent on
-// every piece. Collective.
-void move_patch(Mesh& mesh, int patch, std::array<double, 3> translate, double degrees, std::array<double, 3> axis,
-                std::array<double, 3> about, const Comm& comm);
-
 // The global ids of the owned tets flagged, gathered on every rank, sorted. Collective.
 std::vector<GlobalId> flagged_ids(const Mesh& mesh, const std::vector<bool>& flag, const Comm& comm);
 

@@ -173,14 +173,49 @@ case "$case_name" in
     split_store 2 c
     expect_error "has 2 pieces but the tool runs on 3 ranks" 3 remesh-check -i c.pvtu
     ;;
+  mark-run)
+    split_store 2 s
+    cat >spec.json <<'JSON'
+{"default": 1.6, "sources": [{"type": "segment", "from": [0, 0, 0], "to": [3, 0, 0], "size": 0.03, "inner": 0.3, "outer": 2.0}]}
+JSON
+    run 2 remesh-mark -i s.pvtu -o marked.pvtu --size-spec spec.json --grow 1 --stats mark.json | tee mark.log
+    grep -q "remesh-mark: marked [1-9][0-9]* of 44591 tets" mark.log || fail "no summary line"
+    grep -q '"size": [1-9]' mark.json || fail "the fine segment source marked nothing for size"
+    grep -q 'Name="RemeshMark"' marked_0.vtu || fail "no RemeshMark array"
+    grep -q 'Name="MeshSize"' marked_1.vtu || fail "no MeshSize array"
+    run 2 remesh-check -i marked.pvtu >/dev/null || fail "the marked mesh does not check"
+    # The same marks on 3 ranks.
+    split_store 3 t
+    run 3 remesh-mark -i t.pvtu -o marked3.pvtu --size-spec spec.json --grow 1 --stats mark3.json >/dev/null
+    for key in marked quality invalid size grown; do
+      [ "$(grep "\"$key\"" mark.json)" = "$(grep "\"$key\"" mark3.json)" ] || fail "$key differs between 2 and 3 ranks"
+    done
+    ;;
+  mark-bad-spec)
+    split_store 2 s
+    echo '{"sources": []}' >nodefault.json
+    expect_error "nodefault.json: size specification: missing field 'default'" 2 remesh-mark -i s.pvtu -o result.pvtu --size-spec nodefault.json
+    echo '{"default": 1, "sources": [{"type": "point", "at": [0, 0, 0], "size": 0.1, "inner": 0.1}]}' >noouter.json
+    expect_error "noouter.json: sources\[0\]: missing field 'outer'" 2 remesh-mark -i s.pvtu -o result.pvtu --size-spec noouter.json
+    expect_error "missing.json: cannot open" 2 remesh-mark -i s.pvtu -o result.pvtu --size-spec missing.json
+    ;;
+  mark-negative-size)
+    split_store 2 s
+    echo '{"default": 1, "sources": [{"type": "box", "min": [0, 0, 0], "max": [1, 1, 1], "size": -0.5, "inner": 0, "outer": 1}]}' >neg.json
+    expect_error "neg.json: sources\[0\]: 'size' must be positive" 2 remesh-mark -i s.pvtu -o result.pvtu --size-spec neg.json
+    ;;
+  mark-no-displacement)
+    split_store 2 s
+    expect_error "s.pvtu: --motion and --max-volume-change need the point array Displacement" 2 remesh-mark -i s.pvtu -o result.pvtu --motion
+    ;;
   help-version)
-    for tool in remesh-split remesh-check; do
+    for tool in remesh-split remesh-check remesh-mark; do
       "$tools/$tool" --help | grep -q -- "--input" || fail "$tool --help"
       "$tools/$tool" --version | grep -q "^$tool [0-9]" || fail "$tool --version"
     done
     ;;
   usage)
-    for tool in remesh-split remesh-check; do
+    for tool in remesh-split remesh-check remesh-mark; do
       status=0
       "$tools/$tool" >/dev/null 2>&1 || status=$?
       [ "$status" -eq 2 ] || fail "$tool without arguments exits $status, expected 2"

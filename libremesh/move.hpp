@@ -1,0 +1,35 @@
+#pragma once
+// A prescribed motion standing in for the flow solver's mesh motion: one boundary patch moves
+// rigidly (rotation about a point, then translation) and the volume nodes near it follow with a
+// weight falling smoothly from 1 at the patch to 0 at distance `decay`:
+//   w(d) = (1 - d/R)^2 (1 + 2 d/R) for d < R, else 0,   d the distance to the nearest patch node.
+// Every node's Displacement is w times its rigid displacement; points move by it. With
+// decay 0 only the patch moves, which tangles the mesh at once for motions larger than a cell.
+#include <array>
+
+#include "comm.hpp"
+#include "mesh.hpp"
+
+namespace remesh {
+
+struct RigidMotion {
+  int patch = 0;
+  std::array<double, 3> translate{0, 0, 0};
+  double degrees = 0;
+  std::array<double, 3> axis{0, 0, 1};
+  std::array<double, 3> about{0, 0, 0};
+  double decay = 0;
+};
+
+struct MoveResult {
+  std::int64_t patch_nodes = 0;  // global count
+  std::int64_t moved_nodes = 0;
+  double max_displacement = 0;
+};
+
+// Applies the motion and sets (replaces) the Float64 x3 point array Displacement, the motion
+// since the input; an existing Displacement is accumulated so it stays the motion since the
+// last valid mesh. Collective; identical on every copy of a node.
+MoveResult move_patch(Mesh& mesh, const RigidMotion& motion, const Comm& comm);
+
+}  // namespace remesh

@@ -1,2 +1,4 @@
-add_executable(remesh-bench-io io.cpp)
-target_link_libraries(remesh-bench-io PRIVATE remesh CLI11::CLI11)
+foreach(bench io mark)
+  add_executable(remesh-bench-${bench} ${bench}.cpp)
+  target_link_libraries(remesh-bench-${bench} PRIVATE remesh CLI11::CLI11)
+endforeach()

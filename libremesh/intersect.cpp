@@ -32,9 +32,9 @@ int side_sign(const Point& p, const Point& q, const Point& u0, const Point& u1, 
   return static_cast<int>(CGAL::sign(det3(a, u, v)));
 }
 
+// Needs the rounding mode that Interval::Protector sets (tets_overlap holds one).
 int side(const Point& p, const Point& q, const Point& u0, const Point& u1, const Point& v0, const Point& v1) {
   {
-    const Interval::Protector protect;
     Interval a[3], u[3], v[3];
     for (int k = 0; k < 3; ++k) {
       a[k] = Interval(p[k]) - Interval(q[k]);
@@ -91,12 +91,36 @@ bool tets_overlap(const TetPoints& a, const TetPoints& b) {
     }
     if (amax <= bmin || bmax <= amin) return false;
   }
+  // Face neighbours, the walk's commonest pair: they overlap exactly when their fourth
+  // vertices lie strictly on the same side of the common face.
+  int shared = 0, a_apex = -1, b_apex = -1;
+  for (int i = 0; i < 4; ++i) {
+    bool common = false;
+    for (int j = 0; j < 4; ++j) common = common || a[i] == b[j];
+    if (common)
+      ++shared;
+    else
+      a_apex = i;
+  }
+  if (shared == 3) {
+    for (int j = 0; j < 4; ++j) {
+      bool common = false;
+      for (int i = 0; i < 4; ++i) common = common || a[i] == b[j];
+      if (!common) b_apex = j;
+    }
+    const Point& f0 = a[kFaces[a_apex][0]];
+    const Point& f1 = a[kFaces[a_apex][1]];
+    const Point& f2 = a[kFaces[a_apex][2]];
+    const int sa = orientation(f0, f1, f2, a[a_apex]), sb = orientation(f0, f1, f2, b[b_apex]);
+    if (sa != 0 && sb != 0) return sa == sb;
+  }
   // A face plane separates when the other tet lies wholly on its outer side (or on it).
   for (const auto& [t, other] : {std::pair{&a, &b}, std::pair{&b, &a}})
     for (int f = 0; f < 4; ++f) {
       const Point &p = (*t)[kFaces[f][0]], &q = (*t)[kFaces[f][1]], &r = (*t)[kFaces[f][2]];
       const int inner = orientation(p, q, r, (*t)[f]);
       if (inner == 0) {  // a flat tet: its plane is still a direction to try
+        const Interval::Protector protect;
         if (separates(a, b, p, q, p, r)) return false;
         continue;
       }
@@ -104,6 +128,7 @@ bool tets_overlap(const TetPoints& a, const TetPoints& b) {
       for (const auto& x : *other) apart = apart && orientation(p, q, r, x) != inner;
       if (apart) return false;
     }
+  const Interval::Protector protect;
   for (const auto& ea : kEdges)
     for (const auto& eb : kEdges)
       if (separates(a, b, a[ea[0]], a[ea[1]], b[eb[0]], b[eb[1]])) return false;

@@ -72,7 +72,11 @@ void store_marks(Mesh& mesh, const std::vector<std::uint8_t>& marks) {
 
 struct PairHash {
   std::size_t operator()(const std::pair<GlobalId, GlobalId>& p) const {
-    return std::hash<GlobalId>()(p.first * 0x9e3779b97f4a7c15LL ^ p.second);
+    // splitmix64 of the two ids: consecutive ids must not crowd into neighbouring buckets.
+    std::uint64_t x = static_cast<std::uint64_t>(p.first) * 0x9e3779b97f4a7c15ULL + static_cast<std::uint64_t>(p.second);
+    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+    return static_cast<std::size_t>(x ^ (x >> 31));
   }
 };
 
@@ -229,7 +233,7 @@ MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const 
     throw Error(std::string("--motion and --max-volume-change need the point array ") + kDisplacement);
   MarkCounts counts;
   std::vector<std::uint8_t> marks(mesh.num_tets(), 0);
-  const std::vector<double> size = assign_mesh_size(mesh, comm, spec);
+  const std::vector<double> size = options.size ? assign_mesh_size(mesh, comm, spec) : std::vector<double>{};
 
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
     if (mesh.tet_ghost[t] != kOwned) continue;

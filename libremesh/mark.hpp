@@ -45,7 +45,8 @@ constexpr const char* kRemeshMark = "RemeshMark";
 // Displacement). Stores it as the Float64 point array MeshSize. Collective.
 std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpec* spec);
 
-// Marks, and stores the result as the UInt8 cell array RemeshMark (0 on triangles). Collective.
+// Marks, and stores the result as the UInt8 cell array RemeshMark (0 on triangles); with the
+// size criterion on, also MeshSize (assign_mesh_size). Collective.
 MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec);
 
 // The intersection walk alone: for every local tet, whether it overlaps another after the

@@ -192,3 +192,21 @@ TEST_CASE("the intersection walk finds every overlap that all pairs find, on any
   }
   CHECK(counts.intersecting_pairs > 0);
 }
+
+TEST_CASE("a relative volume change past the limit is marked as motion", "[Parallel][mark]") {
+  Comm comm;
+  Mesh mesh = test::split_cube(4, comm);
+  // Squeeze the side x = 0 inwards by 0.1, fading out over 0.5: the tets there shrink.
+  move_patch(mesh, RigidMotion{1, {0.1, 0, 0}, 0, {0, 0, 1}, {0, 0, 0}, 0.5}, comm);
+  MarkOptions options;
+  options.quality = options.size = false;
+  options.grow_loops = 0;
+  options.max_volume_change = 0.1;  // the first two layers lose about 20 %
+  const auto some = mark(mesh, comm, options, nullptr);
+  options.max_volume_change = 0.9;
+  const auto none = mark(mesh, comm, options, nullptr);
+  CHECK(some.motion > 0);
+  CHECK(some.motion == 2 * 6 * 16);  // two layers of 16 cubes of 6 tets
+  CHECK(none.motion == 0);
+  CHECK(some.invalid == 0);
+}

@@ -208,14 +208,32 @@ JSON
     split_store 2 s
     expect_error "s.pvtu: --motion and --max-volume-change need the point array Displacement" 2 remesh-mark -i s.pvtu -o result.pvtu --motion
     ;;
+  move-mark-motion)
+    # Tangle the demo case by moving the store, then find the overlaps: same on 1, 2, 3 ranks.
+    for n in 1 2 3; do
+      split_store "$n" s$n
+      run "$n" remesh-move -i s$n.pvtu -o moved$n.pvtu --patch 3 --translate 0 0 -0.12 --rotate 6 0 1 0 --about 1.5 0 0 \
+        --stats move$n.json | tail -n 1
+      grep -q '"inverted_tets": [1-9]' move$n.json || fail "the motion inverted nothing"
+      status=0
+      run "$n" remesh-check -i moved$n.pvtu >/dev/null 2>&1 || status=$?
+      [ "$status" -eq 1 ] || fail "the tangled mesh passes remesh-check"
+      run "$n" remesh-mark -i moved$n.pvtu -o marked$n.pvtu --motion --grow 0 --stats mark$n.json | tail -n 1
+      grep '"motion"\|"invalid"\|"marked"\|"intersecting_pairs"' mark$n.json | grep -v pairs >figures$n.txt
+    done
+    grep -q '"motion": [1-9]' mark1.json || fail "no intersection found"
+    cmp figures1.txt figures2.txt || fail "1 and 2 ranks mark differently"
+    cmp figures1.txt figures3.txt || fail "1 and 3 ranks mark differently"
+    expect_error "no boundary triangle has patch 42" 2 remesh-move -i s2.pvtu -o result.pvtu --patch 42
+    ;;
   help-version)
-    for tool in remesh-split remesh-check remesh-mark; do
+    for tool in remesh-split remesh-check remesh-mark remesh-move; do
       "$tools/$tool" --help | grep -q -- "--input" || fail "$tool --help"
       "$tools/$tool" --version | grep -q "^$tool [0-9]" || fail "$tool --version"
     done
     ;;
   usage)
-    for tool in remesh-split remesh-check remesh-mark; do
+    for tool in remesh-split remesh-check remesh-mark remesh-move; do
       status=0
       "$tools/$tool" >/dev/null 2>&1 || status=$?
       [ "$status" -eq 2 ] || fail "$tool without arguments exits $status, expected 2"

@@ -63,6 +63,8 @@ int main(int argc, char** argv) {
 
         run.phase("mark");
         const auto counts = remesh::mark(mesh, comm, options, spec ? &*spec : nullptr);
+        // MeshSize travels with the mesh whatever criteria ran.
+        if (!options.size) remesh::assign_mesh_size(mesh, comm, spec ? &*spec : nullptr);
         run.phase("write");
         run.record(mesh);
         remesh::write_pvtu(mesh, output, comm, {compress});

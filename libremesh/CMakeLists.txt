@@ -1,6 +1,7 @@
 add_library(remesh STATIC
   adjacency.cpp
   check.cpp
+  colour.cpp
   comm.cpp
   field.cpp
   global_ids.cpp

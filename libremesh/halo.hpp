@@ -40,6 +40,23 @@ struct Halo {
                   values.begin() + recv[r][k] * width);
     }
   }
+
+  // Combines every copy's value into its owner's with `op`, then gives all copies the result.
+  template <class T, class Op>
+  void reduce(const Comm& comm, std::vector<T>& values, Op op) const {
+    std::vector<std::vector<T>> out(comm.size());
+    for (int r = 0; r < comm.size(); ++r)
+      for (auto i : recv[r]) out[r].push_back(values[i]);
+    const auto in = comm.exchange(out);
+    for (int r = 0; r < comm.size(); ++r) {
+      const auto from = in.from(r);
+      if (from.size() != send[r].size())
+        throw Error("halo reduction: rank " + std::to_string(r) + " sent " + std::to_string(from.size()) +
+                    " values, expected " + std::to_string(send[r].size()));
+      for (std::size_t k = 0; k < send[r].size(); ++k) values[send[r][k]] = op(values[send[r][k]], from[k]);
+    }
+    sync(comm, values);
+  }
 };
 
 // Node ownership: the lowest rank owning a tet that uses the node. Collective. Throws

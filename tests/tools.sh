@@ -226,14 +226,29 @@ JSON
     cmp figures1.txt figures3.txt || fail "1 and 3 ranks mark differently"
     expect_error "no boundary triangle has patch 42" 2 remesh-move -i s2.pvtu -o result.pvtu --patch 42
     ;;
+  colour-run)
+    # The demo mesh's few slivers, grown by two layers: a handful of separate regions.
+    for n in 1 2 3; do
+      split_store "$n" s$n
+      run "$n" remesh-mark -i s$n.pvtu -o m$n.pvtu >/dev/null
+      run "$n" remesh-colour -i m$n.pvtu -o c$n.pvtu --stats c$n.json | tail -n 1
+      run "$n" remesh-check -i c$n.pvtu >/dev/null || fail "coloured mesh invalid on $n ranks"
+      sed -n '/"regions"/,/"tool"/p' c$n.json | grep -v '"rounds"' >regions$n.txt
+    done
+    grep -q '"regions": [2-9]' c1.json || fail "expected several regions"
+    cmp regions1.txt regions2.txt || fail "regions differ between 1 and 2 ranks"
+    cmp regions1.txt regions3.txt || fail "regions differ between 1 and 3 ranks"
+    grep -q 'Name="Region"' c2_0.vtu || fail "no Region array"
+    expect_error "no cell array RemeshMark" 1 remesh-colour -i s1.pvtu -o result.pvtu
+    ;;
   help-version)
-    for tool in remesh-split remesh-check remesh-mark remesh-move; do
+    for tool in remesh-split remesh-check remesh-mark remesh-move remesh-colour; do
       "$tools/$tool" --help | grep -q -- "--input" || fail "$tool --help"
       "$tools/$tool" --version | grep -q "^$tool [0-9]" || fail "$tool --version"
     done
     ;;
   usage)
-    for tool in remesh-split remesh-check remesh-mark remesh-move; do
+    for tool in remesh-split remesh-check remesh-mark remesh-move remesh-colour; do
       status=0
       "$tools/$tool" >/dev/null 2>&1 || status=$?
       [ "$status" -eq 2 ] || fail "$tool without arguments exits $status, expected 2"

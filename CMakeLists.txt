@@ -24,6 +24,10 @@ if(CCACHE_PROGRAM)
   set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 
+# Before any find_package: a package's config (seen with this stack) can otherwise put
+# BUILD_TESTING=OFF into a fresh cache first.
+include(CTest)
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 
 find_package(MPI REQUIRED COMPONENTS C CXX)
@@ -41,7 +45,6 @@ add_subdirectory(libremesh)
 add_subdirectory(tools)
 add_subdirectory(bench)
 
-include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()

@@ -6,6 +6,7 @@
 #include <ptscotch.h>
 
 #include <algorithm>
+#include <limits>
 #include <cstdlib>
 #include <numeric>
 
@@ -43,6 +44,18 @@ class ScotchStrategy {
   SCOTCH_Strat strategy_;
 };
 
+class ScotchArch {
+ public:
+  ScotchArch() { SCOTCH_archInit(&arch_); }
+  ~ScotchArch() { SCOTCH_archExit(&arch_); }
+  ScotchArch(const ScotchArch&) = delete;
+  ScotchArch& operator=(const ScotchArch&) = delete;
+  SCOTCH_Arch* get() { return &arch_; }
+
+ private:
+  SCOTCH_Arch arch_;
+};
+
 // Deals tets out by global id: independent of the rank count, needs no graph, and is balanced
 // for the tiny meshes it is used on.
 std::vector<int> parts_by_id(const Mesh& mesh, int parts) {
@@ -72,6 +85,40 @@ double imbalance(const std::vector<std::int64_t>& per_part) {
   return largest / (total / static_cast<double>(per_part.size()));
 }
 
+std::vector<int> partition_graph(const DistributedGraph& graph, const Comm& comm, int parts,
+                                 const std::vector<std::int64_t>& capacities) {
+  auto narrow = [](const std::vector<std::int64_t>& v) {
+    std::vector<SCOTCH_Num> out(v.size());
+    for (std::size_t k = 0; k < v.size(); ++k) {
+      if (v[k] > std::numeric_limits<SCOTCH_Num>::max()) throw Error("PT-Scotch: graph too large for its 32-bit numbers");
+      out[k] = static_cast<SCOTCH_Num>(v[k]);
+    }
+    return out;
+  };
+  std::vector<SCOTCH_Num> offsets = narrow(graph.offsets), edges = narrow(graph.edges), weights = narrow(graph.weights);
+  // PT-Scotch 7 starts worker threads in every rank by default; on a node already running one
+  // rank per core they only compete (measured here: 44k tets on 2 ranks, 1.6 s with threads,
+  // 0.15 s without). A user's own setting wins.
+  ::setenv("SCOTCH_PTHREAD_NUMBER", "1", 0);
+  ScotchGraph scotch(comm.raw());
+  const auto n = static_cast<SCOTCH_Num>(graph.vertices());
+  const auto m = static_cast<SCOTCH_Num>(edges.size());
+  if (SCOTCH_dgraphBuild(scotch.get(), 0, n, n, offsets.data(), offsets.data() + 1, weights.empty() ? nullptr : weights.data(),
+                         nullptr, m, m, edges.data(), nullptr, nullptr) != 0)
+    throw Error("PT-Scotch: cannot build the distributed graph");
+  ScotchStrategy strategy;
+  std::vector<SCOTCH_Num> part(graph.vertices() + 1, 0);
+  if (capacities.empty()) {
+    if (SCOTCH_dgraphPart(scotch.get(), parts, strategy.get(), part.data()) != 0) throw Error("PT-Scotch: partitioning failed");
+  } else {
+    ScotchArch arch;
+    const auto sizes = narrow(capacities);
+    if (SCOTCH_archCmpltw(arch.get(), parts, sizes.data()) != 0) throw Error("PT-Scotch: cannot build the weighted target");
+    if (SCOTCH_dgraphMap(scotch.get(), arch.get(), strategy.get(), part.data()) != 0) throw Error("PT-Scotch: mapping failed");
+  }
+  return {part.begin(), part.end() - 1};
+}
+
 std::vector<int> partition_tets(const Mesh& mesh, const Comm& comm, const PartitionOptions& options) {
   const int parts = options.parts > 0 ? options.parts : comm.size();
   const auto owned = static_cast<std::int64_t>(mesh.num_owned_tets());
@@ -96,31 +143,16 @@ std::vector<int> partition_tets(const Mesh& mesh, const Comm& comm, const Partit
 
   const auto around = node_to_tets(mesh);
   const auto neighbour = face_neighbours(mesh, around);
-  std::vector<SCOTCH_Num> offsets(owned_tets.size() + 1, 0), edges;
-  edges.reserve(4 * owned_tets.size());
-  for (std::size_t k = 0; k < owned_tets.size(); ++k) {
+  DistributedGraph graph;
+  graph.edges.reserve(4 * owned_tets.size());
+  for (const LocalId t : owned_tets) {
     for (int f = 0; f < 4; ++f) {
-      const LocalId other = neighbour[4 * static_cast<std::size_t>(owned_tets[k]) + f];
-      if (other >= 0) edges.push_back(static_cast<SCOTCH_Num>(vertex[other]));
+      const LocalId other = neighbour[4 * static_cast<std::size_t>(t) + f];
+      if (other >= 0) graph.edges.push_back(vertex[other]);
     }
-    offsets[k + 1] = static_cast<SCOTCH_Num>(edges.size());
+    graph.offsets.push_back(static_cast<std::int64_t>(graph.edges.size()));
   }
-
-  // PT-Scotch 7 starts worker threads in every rank by default; on a node already running one
-  // rank per core they only compete (measured here: 44k tets on 2 ranks, 1.6 s with threads,
-  // 0.15 s without). A user's own setting wins.
-  ::setenv("SCOTCH_PTHREAD_NUMBER", "1", 0);
-  ScotchGraph graph(comm.raw());
-  const auto n = static_cast<SCOTCH_Num>(owned_tets.size());
-  const auto m = static_cast<SCOTCH_Num>(edges.size());
-  if (SCOTCH_dgraphBuild(graph.get(), 0, n, n, offsets.data(), offsets.data() + 1, nullptr, nullptr, m, m,
-                         edges.data(), nullptr, nullptr) != 0)
-    throw Error("PT-Scotch: cannot build the dual graph");
-  ScotchStrategy strategy;
-  std::vector<SCOTCH_Num> owned_part(owned_tets.size() + 1, 0);
-  if (SCOTCH_dgraphPart(graph.get(), parts, strategy.get(), owned_part.data()) != 0)
-    throw Error("PT-Scotch: partitioning failed");
-
+  const auto owned_part = partition_graph(graph, comm, parts);
   std::vector<int> part(mesh.num_tets(), 0);
   for (std::size_t k = 0; k < owned_tets.size(); ++k) part[owned_tets[k]] = static_cast<int>(owned_part[k]);
   halo.sync(comm, part);

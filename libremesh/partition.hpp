@@ -14,6 +14,22 @@ struct PartitionOptions {
   std::int64_t min_tets_per_part = 16;
 };
 
+// This rank's share of a distributed graph: vertices numbered contiguously rank after rank
+// (this rank's first is the sum of the counts below it), edges by those global numbers, and
+// symmetric.
+struct DistributedGraph {
+  std::vector<std::int64_t> offsets{0};  // compressed rows over the local vertices
+  std::vector<std::int64_t> edges;
+  std::vector<std::int64_t> weights;  // per local vertex; empty: all 1
+  std::size_t vertices() const { return offsets.size() - 1; }
+};
+
+// A part for each local vertex, from PT-Scotch. `capacities` (one per part; empty: equal
+// parts) are the relative weights the parts should receive. Collective; every rank must hold
+// at least one vertex.
+std::vector<int> partition_graph(const DistributedGraph& graph, const Comm& comm, int parts,
+                                 const std::vector<std::int64_t>& capacities = {});
+
 // A part for every local tet (ghosts get their owner's part), balancing owned tets and
 // cutting few faces: PT-Scotch on the distributed dual graph. Collective.
 std::vector<int> partition_tets(const Mesh& mesh, const Comm& comm, const PartitionOptions& options = {});

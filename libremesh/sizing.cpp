@@ -18,7 +18,7 @@ double length(double x, double y, double z) { return std::sqrt(x * x + y * y + z
 
 double SizeSource::distance(const Point& p) const {
   switch (shape) {
-    case Shape::Point:
+    case Shape::Spot:
       return length(p[0] - a[0], p[1] - a[1], p[2] - a[2]);
     case Shape::Segment: {
       const double d[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
@@ -115,9 +115,9 @@ std::optional<double> BackgroundMesh::at(const Point& p) const {
     const double* v[4];
     for (int k = 0; k < 4; ++k) v[k] = &coords_[3 * tets_[4 * t + k]];
     // Barycentric coordinates from the sub-volumes; a point on a shared face takes either tet.
-    auto det = [](const double* a, const double* b, const double* c, const double* d) {
-      const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]},
-                   z[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
+    auto det = [](const double* p0, const double* p1, const double* p2, const double* p3) {
+      const double u[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]}, w[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]},
+                   z[3] = {p3[0] - p0[0], p3[1] - p0[1], p3[2] - p0[2]};
       return u[0] * (w[1] * z[2] - w[2] * z[1]) - u[1] * (w[0] * z[2] - w[2] * z[0]) + u[2] * (w[0] * z[1] - w[1] * z[0]);
     };
     const double total = det(v[0], v[1], v[2], v[3]);
@@ -224,7 +224,7 @@ SizeSpec SizeSpec::parse(const std::string& text, const std::filesystem::path& f
       SizeSource s;
       const std::string type = f.text("type");
       if (type == "point") {
-        s.shape = SizeSource::Shape::Point;
+        s.shape = SizeSource::Shape::Spot;
         s.a = f.point("at");
       } else if (type == "segment" || type == "line") {
         s.shape = SizeSource::Shape::Segment;

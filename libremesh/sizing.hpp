@@ -28,8 +28,8 @@
 namespace remesh {
 
 struct SizeSource {
-  enum class Shape { Point, Segment, Box };
-  Shape shape = Shape::Point;
+  enum class Shape { Spot, Segment, Box };  // Spot: a point source
+  Shape shape = Shape::Spot;
   Point a{}, b{};  // point: a; segment: a to b; box: min a, max b
   double size = 0, inner = 0, outer = 0;
 

@@ -6,4 +6,4 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 build=${BUILD_DIR:-$root/build}
 "$root/scripts/build.sh"
 cd "$build"
-ctest --output-on-failure -j"$(nproc)"
+ctest --output-on-failure --no-tests=error -j"$(nproc)"

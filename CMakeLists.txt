@@ -38,8 +38,9 @@ find_package(CLI11 REQUIRED)
 find_package(Gmsh REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
-# GCC 12 reports false maybe-uninitialized warnings inside std::variant (GCC bug 105562 and kin).
-add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-maybe-uninitialized)
+# GCC 12 reports false maybe-uninitialized warnings inside std::variant (GCC bug 105562) and
+# false restrict warnings on string concatenation (GCC bug 105329).
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-maybe-uninitialized -Wno-restrict)
 
 add_subdirectory(libremesh)
 add_subdirectory(tools)

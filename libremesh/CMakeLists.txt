@@ -15,6 +15,7 @@ add_library(remesh STATIC
   partition.cpp
   predicates.cpp
   quality.cpp
+  repartition.cpp
   sizing.cpp
   json.cpp
   mark.cpp

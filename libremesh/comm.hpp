@@ -46,6 +46,11 @@ class Comm {
   T max(T value) const { return reduce(value, MPI_MAX); }
   template <class T>
   T min(T value) const { return reduce(value, MPI_MIN); }
+  // Element-wise sum over the ranks; every rank passes the same length.
+  std::vector<std::int64_t> sum(std::vector<std::int64_t> values) const {
+    MPI_Allreduce(MPI_IN_PLACE, values.data(), static_cast<int>(values.size()), MPI_INT64_T, MPI_SUM, comm_);
+    return values;
+  }
   // Sum of `value` over the ranks below this one.
   std::int64_t exclusive_scan(std::int64_t value) const;
   std::vector<std::int64_t> allgather(std::int64_t value) const;

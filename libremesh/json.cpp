@@ -71,10 +71,7 @@ std::string Json::dump(int indent) const {
 }
 
 void write_file_atomically(const std::filesystem::path& file, const std::string& text) {
-  std::string name = file.filename().string();  // built by appending: GCC 12 warns falsely on "." + string
-  name.insert(0, 1, '.');
-  name += "." + std::to_string(::getpid()) + ".tmp";
-  const auto tmp = file.parent_path() / name;
+  const auto tmp = file.parent_path() / ("." + file.filename().string() + "." + std::to_string(::getpid()) + ".tmp");
   {
     std::ofstream out(tmp, std::ios::binary);
     out << text;

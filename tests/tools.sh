@@ -241,14 +241,33 @@ JSON
     grep -q 'Name="Region"' c2_0.vtu || fail "no Region array"
     expect_error "no cell array RemeshMark" 1 remesh-colour -i s1.pvtu -o result.pvtu
     ;;
+  repartition-run)
+    for n in 2 3; do
+      split_store "$n" s$n
+      run "$n" remesh-mark -i s$n.pvtu -o m$n.pvtu >/dev/null
+      run "$n" remesh-colour -i m$n.pvtu -o c$n.pvtu --stats c$n.json >/dev/null
+      run "$n" remesh-repartition -i c$n.pvtu -o r$n.pvtu --stats r$n.json | tail -n 2
+      grep -q '"tet_imbalance": 1\.0' r$n.json || fail "tets not balanced on $n ranks"
+      run "$n" remesh-check -i r$n.pvtu --stats k$n.json >/dev/null || fail "repartitioned mesh invalid"
+      run "$n" remesh-check -i c$n.pvtu --stats kc$n.json >/dev/null
+      figures kc$n.json >before.txt
+      figures k$n.json >after.txt
+      cmp before.txt after.txt || fail "repartitioning changed the mesh"
+      run "$n" remesh-colour -i r$n.pvtu -o again$n.pvtu --stats again$n.json >/dev/null
+      [ "$(grep '"regions"' c$n.json)" = "$(grep '"regions"' again$n.json)" ] || fail "regions changed"
+    done
+    run 2 remesh-repartition -i s2.pvtu -o result.pvtu 2>err.log && fail "accepted a mesh without Region" || true
+    grep -q "no cell array Region" err.log || fail "no clear error for a missing Region"
+    rm -f result.pvtu
+    ;;
   help-version)
-    for tool in remesh-split remesh-check remesh-mark remesh-move remesh-colour; do
+    for tool in remesh-split remesh-check remesh-mark remesh-move remesh-colour remesh-repartition; do
       "$tools/$tool" --help | grep -q -- "--input" || fail "$tool --help"
       "$tools/$tool" --version | grep -q "^$tool [0-9]" || fail "$tool --version"
     done
     ;;
   usage)
-    for tool in remesh-split remesh-check remesh-mark remesh-move remesh-colour; do
+    for tool in remesh-split remesh-check remesh-mark remesh-move remesh-colour remesh-repartition; do
       status=0
       "$tools/$tool" >/dev/null 2>&1 || status=$?
       [ "$status" -eq 2 ] || fail "$tool without arguments exits $status, expected 2"

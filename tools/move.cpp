@@ -4,8 +4,8 @@
 // Displacement. Large motions tangle the mesh on purpose: that is what the cycle repairs.
 //
 // Sample run (CI runs it, tests/tools.sh):
-//   mpiexec.mpich -n 2 remesh-move -i store.pvtu -o moved.pvtu --patch 3 --translate 0 0 -0.12 \
-//       --rotate 6 0 1 0 --about 1.5 0 0
+//   mpiexec.mpich -n 2 remesh-move -i store.pvtu -o moved.pvtu --patch 3 --translate 0 0 -0.12
+//     --rotate 6 0 1 0 --about 1.5 0 0   (one line)
 #include <cstdio>
 
 #include "check.hpp"

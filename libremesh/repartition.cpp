@@ -1,0 +1,316 @@
+// Constrained repartitioning with PT-Scotch's single vertex weight.
+//
+// The paper agglomerates each region into one vertex of the node graph and asks ParMETIS for
+// a two-constraint partition (nodes, and region vertices weighted 1000 so they spread). PT-Scotch
+// balances one weight and its distributed API has no fixed vertices, so the two balances are
+// reached as "partition, then repair if needed":
+//
+// 1. graph: the tet dual graph with every region collapsed into one vertex (weight: its tet
+//    count; every other tet weight 1), hosted on the lowest rank owning part of the region.
+//    PT-Scotch balances the tets and keeps each region whole (it is one vertex) and next to
+//    its surroundings. If work (the regions' tets per part) is balanced too, this is the plan.
+// 2. repaired: otherwise the regions are dealt to parts first, largest first to the part with
+//    the least work so far (LPT, ties by id, so the deal is the same on any rank count); then
+//    the unmarked tets alone are partitioned with PT-Scotch onto a weighted complete-graph
+//    target whose part capacities are what each part still needs to reach the mean tet count.
+//    Work is then as even as the region sizes allow and tets even by construction; the price
+//    is that a region may land away from its surroundings.
+// The plan with the smaller worst imbalance (tets, nodes or work) wins. A region larger than a
+// fair share of the work goes to one part whatever is done (reported, not an error); with no
+// region at all the plan is plain balancing of the tets.
+#include "repartition.hpp"
+
+#include <algorithm>
+#include <map>
+#include <unordered_map>
+
+#include "adjacency.hpp"
+#include "halo.hpp"
+#include "partition.hpp"
+
+namespace remesh {
+
+namespace {
+
+struct RegionInfo {
+  GlobalId id;
+  std::int64_t tets;
+  int host;  // lowest rank owning one of its tets
+};
+
+struct IdRank {
+  GlobalId id;
+  std::int64_t tets;
+  std::int32_t rank;
+  std::int32_t pad;
+};
+
+// Every region with its size and host, on every rank, sorted by id.
+std::vector<RegionInfo> region_infos(const Mesh& mesh, const std::vector<GlobalId>& region, const Comm& comm) {
+  std::map<GlobalId, std::int64_t> mine;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    if (mesh.tet_ghost[t] == kOwned && region[t] >= 0) ++mine[region[t]];
+  std::vector<std::vector<IdRank>> send(comm.size());
+  for (const auto& [id, tets] : mine)
+    for (int r = 0; r < comm.size(); ++r) send[r].push_back({id, tets, comm.rank(), 0});
+  std::map<GlobalId, RegionInfo> all;
+  for (const auto& e : comm.exchange(send).data) {
+    auto [it, added] = all.emplace(e.id, RegionInfo{e.id, e.tets, e.rank});
+    if (!added) {
+      it->second.tets += e.tets;
+      it->second.host = std::min(it->second.host, static_cast<int>(e.rank));
+    }
+  }
+  std::vector<RegionInfo> out;
+  for (const auto& [id, info] : all) out.push_back(info);
+  return out;
+}
+
+double worst(const RepartitionPlan& p) { return std::max({p.tet_imbalance, p.node_imbalance, p.work_imbalance}); }
+
+// Plan 1: regions agglomerated into single vertices of the dual graph.
+std::vector<int> graph_plan(const Mesh& mesh, const std::vector<GlobalId>& region, const std::vector<RegionInfo>& regions,
+                            const Halo& halo, const std::vector<LocalId>& neighbour, const Comm& comm, int parts) {
+  std::int64_t unmarked = 0;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) unmarked += mesh.tet_ghost[t] == kOwned && region[t] < 0;
+  std::int64_t hosted = 0;
+  for (const auto& r : regions) hosted += r.host == comm.rank();
+  const auto counts = comm.allgather(unmarked + hosted);
+  const auto unmarked_counts = comm.allgather(unmarked);
+  std::vector<std::int64_t> first(comm.size() + 1, 0);
+  for (int r = 0; r < comm.size(); ++r) first[r + 1] = first[r] + counts[r];
+
+  std::unordered_map<GlobalId, std::int64_t> region_vertex;
+  {
+    std::vector<std::int64_t> next(comm.size());
+    for (int r = 0; r < comm.size(); ++r) next[r] = first[r] + unmarked_counts[r];
+    for (const auto& r : regions) region_vertex[r.id] = next[r.host]++;
+  }
+  std::vector<std::int64_t> vertex(mesh.num_tets(), -1);
+  std::int64_t k = first[comm.rank()];
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    if (region[t] >= 0)
+      vertex[t] = region_vertex.at(region[t]);
+    else if (mesh.tet_ghost[t] == kOwned)
+      vertex[t] = k++;
+  halo.sync(comm, vertex);
+
+  // Edges of region vertices gathered at their hosts, each neighbour once.
+  std::vector<std::vector<std::int64_t>> to_host(comm.size());  // pairs (region vertex, neighbour)
+  DistributedGraph graph;
+  std::vector<std::int64_t> row;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    if (mesh.tet_ghost[t] != kOwned) continue;
+    row.clear();
+    for (int f = 0; f < 4; ++f) {
+      const LocalId n = neighbour[4 * t + f];
+      if (n >= 0) row.push_back(vertex[n]);
+    }
+    if (region[t] >= 0) {
+      const int host = std::lower_bound(regions.begin(), regions.end(), region[t],
+                                        [](const RegionInfo& r, GlobalId id) { return r.id < id; })->host;
+      for (auto v : row)
+        if (v != vertex[t]) to_host[host].insert(to_host[host].end(), {vertex[t], v});
+      continue;
+    }
+    std::sort(row.begin(), row.end());
+    row.erase(std::unique(row.begin(), row.end()), row.end());
+    graph.edges.insert(graph.edges.end(), row.begin(), row.end());
+    graph.offsets.push_back(static_cast<std::int64_t>(graph.edges.size()));
+    graph.weights.push_back(1);
+  }
+  const auto at_host = comm.exchange(to_host).data;
+  std::map<std::int64_t, std::vector<std::int64_t>> region_edges;
+  for (std::size_t e = 0; e + 1 < at_host.size(); e += 2) region_edges[at_host[e]].push_back(at_host[e + 1]);
+  std::vector<GlobalId> hosted_ids;
+  for (const auto& r : regions)
+    if (r.host == comm.rank()) {
+      hosted_ids.push_back(r.id);
+      auto& edges = region_edges[region_vertex.at(r.id)];
+      std::sort(edges.begin(), edges.end());
+      edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+      graph.edges.insert(graph.edges.end(), edges.begin(), edges.end());
+      graph.offsets.push_back(static_cast<std::int64_t>(graph.edges.size()));
+      graph.weights.push_back(r.tets);
+    }
+  const auto vertex_part = partition_graph(graph, comm, parts);
+
+  // Hosts tell every rank where their regions go.
+  std::vector<std::vector<std::int64_t>> announce(comm.size());
+  for (std::size_t h = 0; h < hosted_ids.size(); ++h)
+    for (int r = 0; r < comm.size(); ++r)
+      announce[r].insert(announce[r].end(), {hosted_ids[h], vertex_part[static_cast<std::size_t>(unmarked) + h]});
+  const auto announced = comm.exchange(announce).data;
+  std::unordered_map<GlobalId, int> region_part;
+  for (std::size_t e = 0; e + 1 < announced.size(); e += 2) region_part[announced[e]] = static_cast<int>(announced[e + 1]);
+
+  std::vector<int> part(mesh.num_tets(), 0);
+  std::size_t next = 0;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    if (region[t] >= 0)
+      part[t] = region_part.at(region[t]);
+    else if (mesh.tet_ghost[t] == kOwned)
+      part[t] = vertex_part[next++];
+  halo.sync(comm, part);
+  return part;
+}
+
+// Plan 2: regions dealt by work, then the unmarked tets fitted around them.
+std::vector<int> repaired_plan(const Mesh& mesh, const std::vector<GlobalId>& region, const std::vector<RegionInfo>& regions,
+                               const Halo& halo, const std::vector<LocalId>& neighbour, const Comm& comm, int parts) {
+  std::vector<RegionInfo> by_size = regions;
+  std::sort(by_size.begin(), by_size.end(),
+            [](const RegionInfo& a, const RegionInfo& b) { return a.tets != b.tets ? a.tets > b.tets : a.id < b.id; });
+  std::vector<std::int64_t> work(parts, 0);
+  std::unordered_map<GlobalId, int> region_part;
+  for (const auto& r : by_size) {
+    const int p = static_cast<int>(std::min_element(work.begin(), work.end()) - work.begin());
+    work[p] += r.tets;
+    region_part[r.id] = p;
+  }
+  const std::int64_t total = comm.sum(static_cast<std::int64_t>(mesh.num_owned_tets()));
+  std::vector<std::int64_t> capacity(parts);
+  for (int p = 0; p < parts; ++p) capacity[p] = std::max<std::int64_t>(1, total / parts - work[p]);
+
+  std::vector<std::int64_t> vertex(mesh.num_tets(), -1);
+  std::int64_t unmarked = 0;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) unmarked += mesh.tet_ghost[t] == kOwned && region[t] < 0;
+  std::int64_t k = comm.exclusive_scan(unmarked);
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    if (mesh.tet_ghost[t] == kOwned && region[t] < 0) vertex[t] = k++;
+  halo.sync(comm, vertex);
+
+  std::vector<int> part(mesh.num_tets(), 0);
+  std::vector<int> unmarked_part;
+  if (comm.min(unmarked) > 0) {
+    DistributedGraph graph;
+    for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+      if (vertex[t] < 0 || mesh.tet_ghost[t] != kOwned) continue;
+      for (int f = 0; f < 4; ++f) {
+        const LocalId n = neighbour[4 * t + f];
+        if (n >= 0 && vertex[n] >= 0) graph.edges.push_back(vertex[n]);
+      }
+      graph.offsets.push_back(static_cast<std::int64_t>(graph.edges.size()));
+    }
+    unmarked_part = partition_graph(graph, comm, parts, capacity);
+  } else {
+    // A rank without unmarked tets: PT-Scotch would get an empty piece. Fill the capacities in
+    // global order instead.
+    std::int64_t position = comm.exclusive_scan(unmarked);
+    std::vector<std::int64_t> end(parts);
+    std::int64_t sum = 0, all = 0;
+    for (auto c : capacity) all += c;
+    const std::int64_t total_unmarked = comm.sum(unmarked);
+    for (int p = 0; p < parts; ++p) end[p] = (sum += capacity[p]) * total_unmarked / all;
+    for (std::int64_t u = 0; u < unmarked; ++u, ++position)
+      unmarked_part.push_back(static_cast<int>(std::upper_bound(end.begin(), end.end(), position) - end.begin()));
+  }
+  std::size_t next = 0;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    if (region[t] >= 0)
+      part[t] = region_part.at(region[t]);
+    else if (mesh.tet_ghost[t] == kOwned)
+      part[t] = std::min(unmarked_part[next++], parts - 1);
+  halo.sync(comm, part);
+  return part;
+}
+
+}  // namespace
+
+std::vector<GlobalId> region_ids(const Mesh& mesh) {
+  const Field* f = mesh.tet_fields.find(kRegion);
+  if (!f) throw Error(std::string("no cell array ") + kRegion + " (run remesh-colour first)");
+  std::vector<GlobalId> out(mesh.num_tets());
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) out[t] = static_cast<GlobalId>(f->value(t));
+  return out;
+}
+
+void measure_plan(const Mesh& mesh, const std::vector<GlobalId>& region, const Comm& comm, RepartitionPlan& plan,
+                  int parts) {
+  std::vector<std::int64_t> tets(parts, 0), nodes(parts, 0), work(parts, 0);
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    if (mesh.tet_ghost[t] != kOwned) continue;
+    ++tets[plan.part[t]];
+    if (region[t] >= 0) ++work[plan.part[t]];
+  }
+  // A node counts once in every part that will hold it; its owner sees all its tets.
+  const Halo node_halo = build_node_halo(mesh, comm);
+  const auto around = node_to_tets(mesh);
+  std::vector<int> seen(parts, -1);
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
+    if (!node_halo.owned(n, comm)) continue;
+    for (auto t : around.row(n))
+      if (seen[plan.part[t]] != static_cast<int>(n)) {
+        seen[plan.part[t]] = static_cast<int>(n);
+        ++nodes[plan.part[t]];
+      }
+  }
+  plan.tets = comm.sum(tets);
+  plan.nodes = comm.sum(nodes);
+  plan.work = comm.sum(work);
+  plan.tet_imbalance = imbalance(plan.tets);
+  plan.node_imbalance = imbalance(plan.nodes);
+  plan.work_imbalance = imbalance(plan.work);
+}
+
+RepartitionPlan plan_repartition(const Mesh& mesh, const std::vector<GlobalId>& region, const Comm& comm,
+                                 const RepartitionOptions& options) {
+  const int parts = options.parts > 0 ? options.parts : comm.size();
+  const auto regions = region_infos(mesh, region, comm);
+  const Halo halo = build_tet_halo(mesh, comm);
+  const auto around = node_to_tets(mesh);
+  const auto neighbour = face_neighbours(mesh, around);
+
+  std::int64_t total_work = 0;
+  for (const auto& r : regions) total_work += r.tets;
+  RepartitionPlan best;
+  for (const auto& r : regions)
+    if (parts > 1 && r.tets * parts > total_work * options.tolerance) best.oversized.push_back(r.id);
+
+  const std::int64_t total = comm.sum(static_cast<std::int64_t>(mesh.num_owned_tets()));
+  std::int64_t vertices = static_cast<std::int64_t>(mesh.num_owned_tets());
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) vertices -= mesh.tet_ghost[t] == kOwned && region[t] >= 0;
+  for (const auto& r : regions) vertices += r.host == comm.rank();
+  const bool graph_possible = parts > 1 && comm.min(vertices) > 0 && total >= 16 * parts;
+  if (graph_possible) {
+    best.part = graph_plan(mesh, region, regions, halo, neighbour, comm, parts);
+    best.method = "graph";
+    measure_plan(mesh, region, comm, best, parts);
+    if (worst(best) <= options.tolerance || regions.empty()) return best;
+  }
+  if (parts == 1) {
+    best.part.assign(mesh.num_tets(), 0);
+    best.method = "graph";
+    measure_plan(mesh, region, comm, best, parts);
+    return best;
+  }
+  RepartitionPlan repaired;
+  repaired.oversized = best.oversized;
+  repaired.part = repaired_plan(mesh, region, regions, halo, neighbour, comm, parts);
+  repaired.method = "repaired";
+  measure_plan(mesh, region, comm, repaired, parts);
+  if (!graph_possible || worst(repaired) < worst(best)) return repaired;
+  return best;
+}
+
+void verify_regions_local(const Mesh& mesh, const std::vector<GlobalId>& region, const Comm& comm) {
+  std::vector<std::vector<std::int64_t>> to_home(comm.size());
+  std::vector<GlobalId> mine;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    if (mesh.tet_ghost[t] == kOwned && region[t] >= 0) mine.push_back(region[t]);
+  std::sort(mine.begin(), mine.end());
+  mine.erase(std::unique(mine.begin(), mine.end()), mine.end());
+  for (auto id : mine) to_home[static_cast<std::size_t>(id % comm.size())].insert(to_home[static_cast<std::size_t>(id % comm.size())].end(), {id, comm.rank()});
+  const auto at_home = comm.exchange(to_home).data;
+  std::unordered_map<GlobalId, std::int64_t> first_rank;
+  std::string error;
+  for (std::size_t e = 0; e + 1 < at_home.size() && error.empty(); e += 2) {
+    auto [it, added] = first_rank.emplace(at_home[e], at_home[e + 1]);
+    if (!added)
+      error = "region " + std::to_string(at_home[e]) + " is split between ranks " + std::to_string(it->second) +
+              " and " + std::to_string(at_home[e + 1]);
+  }
+  comm.raise_if_any(error);
+}
+
+}  // namespace remesh

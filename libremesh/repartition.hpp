@@ -1,0 +1,43 @@
+#pragma once
+// Constrained repartitioning (paper section 5): afterwards every region lies wholly on one
+// rank, and ranks are balanced both in mesh size and in remeshing work. See repartition.cpp
+// for how that is reached with PT-Scotch's single vertex weight.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "colour.hpp"
+#include "comm.hpp"
+#include "mesh.hpp"
+
+namespace remesh {
+
+struct RepartitionOptions {
+  int parts = 0;              // 0: one per rank
+  double tolerance = 1.05;    // an imbalance (max / mean) this good needs no repair
+};
+
+struct RepartitionPlan {
+  std::vector<int> part;  // per local tet (ghosts agree with owners)
+  std::string method;     // "graph" (regions agglomerated) or "repaired" (regions dealt, rest fitted)
+  double tet_imbalance = 1, node_imbalance = 1, work_imbalance = 1;
+  std::vector<std::int64_t> tets, nodes, work;  // per part
+  std::vector<GlobalId> oversized;              // regions larger than a fair share of the work
+};
+
+// Work of a region: its tet count (what the fill will remove; the size spec's estimate of what
+// it creates is not used yet). `region` per local tet as colour_regions gives it. Collective.
+RepartitionPlan plan_repartition(const Mesh& mesh, const std::vector<GlobalId>& region, const Comm& comm,
+                                 const RepartitionOptions& options = {});
+
+// The per-part tet, node and work counts of a part assignment, and their imbalances. Collective.
+void measure_plan(const Mesh& mesh, const std::vector<GlobalId>& region, const Comm& comm, RepartitionPlan& plan,
+                  int parts);
+
+// Throws unless every region's tets are owned by one rank. Collective.
+void verify_regions_local(const Mesh& mesh, const std::vector<GlobalId>& region, const Comm& comm);
+
+// The Region array as ids per local tet; throws if the mesh has none.
+std::vector<GlobalId> region_ids(const Mesh& mesh);
+
+}  // namespace remesh

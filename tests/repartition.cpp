@@ -1,0 +1,108 @@
+#include <catch2/catch.hpp>
+
+#include <map>
+
+#include "check.hpp"
+#include "colour.hpp"
+#include "mark.hpp"
+#include "migrate.hpp"
+#include "repartition.hpp"
+#include "support.hpp"
+
+using namespace remesh;
+
+namespace {
+
+struct IdRegion {
+  GlobalId tet;
+  GlobalId region;
+};
+
+std::map<GlobalId, GlobalId> region_map(const Mesh& mesh, const Comm& comm) {
+  const auto region = region_ids(mesh);
+  std::vector<std::vector<IdRegion>> send(comm.size());
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    if (mesh.tet_ghost[t] == kOwned)
+      for (int r = 0; r < comm.size(); ++r) send[r].push_back({mesh.tet_gid[t], region[t]});
+  std::map<GlobalId, GlobalId> out;
+  for (const auto& e : comm.exchange(send).data) out[e.tet] = e.region;
+  return out;
+}
+
+Mesh coloured_cube(int n, const std::string& spec_text, const Comm& comm) {
+  Mesh mesh = test::split_cube(n, comm);
+  const auto spec = SizeSpec::parse(spec_text, "spec.json");
+  MarkOptions options;
+  options.grow_loops = 0;
+  mark(mesh, comm, options, &spec);
+  store_regions(mesh, colour_regions(mesh, marked_tets(mesh), comm).region);
+  return mesh;
+}
+
+// Small off-size spots at 27 points spread through the cube: many small regions.
+std::string many_spots() {
+  std::string s = R"({"default": 0.13, "sources": [)";  // 0.13: the mean edge of cube_mesh(10)
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k)
+        s += std::string(i + j + k ? ", " : "") + R"({"type": "point", "at": [)" + std::to_string(0.2 + 0.3 * i) + ", " +
+             std::to_string(0.2 + 0.3 * j) + ", " + std::to_string(0.2 + 0.3 * k) +
+             R"(], "size": 0.01, "inner": 0.12, "outer": 0.13})";
+  return s + "]}";
+}
+
+}  // namespace
+
+TEST_CASE("after repartitioning every region is on one rank and nothing else changed", "[Parallel][repartition]") {
+  Comm comm;
+  Mesh mesh = coloured_cube(10, many_spots(), comm);
+  const auto digest = test::content_digest(mesh, comm);
+  const auto regions_before = region_map(mesh, comm);
+  const auto plan = plan_repartition(mesh, region_ids(mesh), comm);
+  migrate(mesh, plan.part, comm);
+  CHECK_NOTHROW(verify_regions_local(mesh, region_ids(mesh), comm));
+  CHECK(test::content_digest(mesh, comm) == digest);  // every array travelled with its cells
+  CHECK(region_map(mesh, comm) == regions_before);
+  CHECK(check_mesh(mesh, comm).valid());
+  CHECK(plan.tet_imbalance < 1.1);
+  CHECK(plan.node_imbalance < 1.15);
+  if (comm.size() > 1) CHECK(plan.work_imbalance < 1.3);
+  std::int64_t regions = 0;
+  for (const auto& [tet, r] : regions_before) regions += r == tet;
+  CHECK(regions >= 20);
+}
+
+TEST_CASE("a region split across every piece is gathered on one rank", "[Parallel][repartition]") {
+  Comm comm;
+  Mesh mesh = coloured_cube(6, R"({"default": 0.3, "sources": [
+      {"type": "box", "min": [0.3, -1, -1], "max": [0.7, 2, 2], "size": 0.01, "inner": 0.02, "outer": 0.03}]})", comm);
+  const auto plan = plan_repartition(mesh, region_ids(mesh), comm);
+  if (comm.size() > 1) CHECK(plan.oversized.size() == 1);  // one region: all the work on one rank
+  migrate(mesh, plan.part, comm);
+  CHECK_NOTHROW(verify_regions_local(mesh, region_ids(mesh), comm));
+  CHECK(check_mesh(mesh, comm).valid());
+}
+
+TEST_CASE("a split region is caught by the verification", "[Parallel][repartition]") {
+  Comm comm;
+  if (comm.size() == 1) return;
+  Mesh mesh = coloured_cube(6, R"({"default": 0.3, "sources": [
+      {"type": "box", "min": [0.3, -1, -1], "max": [0.7, 2, 2], "size": 0.01, "inner": 0.02, "outer": 0.03}]})", comm);
+  // Deal the tets out by id: the slab is all over the ranks.
+  std::vector<int> scatter(mesh.num_tets());
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) scatter[t] = static_cast<int>(mesh.tet_gid[t] % comm.size());
+  migrate(mesh, scatter, comm);
+  CHECK_THROWS_WITH(verify_regions_local(mesh, region_ids(mesh), comm), Catch::Contains("is split between ranks"));
+}
+
+TEST_CASE("planning for more parts than ranks", "[Parallel][repartition]") {
+  Comm comm;
+  const Mesh mesh = coloured_cube(10, many_spots(), comm);
+  RepartitionOptions options;
+  options.parts = 8;
+  const auto plan = plan_repartition(mesh, region_ids(mesh), comm, options);
+  REQUIRE(plan.tets.size() == 8);
+  for (auto t : plan.tets) CHECK(t > 0);
+  CHECK(plan.tet_imbalance < 1.15);
+  CHECK(plan.work_imbalance < 1.6);
+}

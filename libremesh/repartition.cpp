@@ -15,7 +15,7 @@
 //    target whose part capacities are what each part still needs to reach the mean tet count.
 //    Work is then as even as the region sizes allow and tets even by construction; the price
 //    is that a region may land away from its surroundings.
-// The plan with the smaller worst imbalance (tets, nodes or work) wins. A region larger than a
+// The plan with the smaller worst imbalance (tets, nodes or work) wins, the smaller sum on a tie. A region larger than a
 // fair share of the work goes to one part whatever is done (reported, not an error); with no
 // region at all the plan is plain balancing of the tets.
 #include "repartition.hpp"
@@ -67,6 +67,13 @@ std::vector<RegionInfo> region_infos(const Mesh& mesh, const std::vector<GlobalI
 }
 
 double worst(const RepartitionPlan& p) { return std::max({p.tet_imbalance, p.node_imbalance, p.work_imbalance}); }
+
+// Better: a smaller worst imbalance; on a tie (one big region bounds the work either way) the
+// smaller total.
+bool better(const RepartitionPlan& a, const RepartitionPlan& b) {
+  if (worst(a) != worst(b)) return worst(a) < worst(b);
+  return a.tet_imbalance + a.node_imbalance + a.work_imbalance < b.tet_imbalance + b.node_imbalance + b.work_imbalance;
+}
 
 // Plan 1: regions agglomerated into single vertices of the dual graph.
 std::vector<int> graph_plan(const Mesh& mesh, const std::vector<GlobalId>& region, const std::vector<RegionInfo>& regions,
@@ -289,7 +296,12 @@ RepartitionPlan plan_repartition(const Mesh& mesh, const std::vector<GlobalId>& 
   repaired.part = repaired_plan(mesh, region, regions, halo, neighbour, comm, parts);
   repaired.method = "repaired";
   measure_plan(mesh, region, comm, repaired, parts);
-  if (!graph_possible || worst(repaired) < worst(best)) return repaired;
+  if (!graph_possible) return repaired;
+  if (better(repaired, best)) {
+    repaired.other_worst = worst(best);
+    return repaired;
+  }
+  best.other_worst = worst(repaired);
   return best;
 }
 

@@ -23,6 +23,7 @@ struct RepartitionPlan {
   double tet_imbalance = 1, node_imbalance = 1, work_imbalance = 1;
   std::vector<std::int64_t> tets, nodes, work;  // per part
   std::vector<GlobalId> oversized;              // regions larger than a fair share of the work
+  double other_worst = 0;  // worst imbalance of the plan not taken (0: only one was tried)
 };
 
 // Work of a region: its tet count (what the fill will remove; the size spec's estimate of what

@@ -38,25 +38,16 @@ Csr node_neighbours(const Mesh& mesh, const Csr& node_tets) {
   return csr;
 }
 
-LocalId find_tet_with_face(const Mesh& mesh, const Csr& node_tets, std::array<LocalId, 3> nodes,
-                           int* face, LocalId skip) {
-  nodes = sorted(nodes);
-  for (auto t : node_tets.row(nodes[0])) {
-    if (t == skip) continue;
-    const auto v = mesh.tet(t);
-    int missing = -1, found = 0;
-    for (int k = 0; k < 4; ++k) {
-      if (v[k] == nodes[0] || v[k] == nodes[1] || v[k] == nodes[2])
-        ++found;
-      else
-        missing = k;
-    }
-    if (found == 3) {
-      if (face) *face = missing;
-      return t;
-    }
+int face_index(const Mesh& mesh, std::size_t t, const std::array<LocalId, 3>& nodes) {
+  const auto v = mesh.tet(t);
+  int missing = -1, found = 0;
+  for (int k = 0; k < 4; ++k) {
+    if (v[k] == nodes[0] || v[k] == nodes[1] || v[k] == nodes[2])
+      ++found;
+    else
+      missing = k;
   }
-  return -1;
+  return found == 3 ? missing : -1;
 }
 
 std::vector<LocalId> face_neighbours(const Mesh& mesh, const Csr& node_tets) {
@@ -69,18 +60,11 @@ std::vector<LocalId> face_neighbours(const Mesh& mesh, const Csr& node_tets) {
       int other_face = -1, matches = 0;
       for (auto s : node_tets.row(key[0])) {
         if (s == static_cast<LocalId>(t)) continue;
-        const auto v = mesh.tet(s);
-        int found = 0, missing = -1;
-        for (int k = 0; k < 4; ++k) {
-          if (v[k] == key[0] || v[k] == key[1] || v[k] == key[2])
-            ++found;
-          else
-            missing = k;
-        }
-        if (found == 3) {
+        const int f_other = face_index(mesh, static_cast<std::size_t>(s), key);
+        if (f_other >= 0) {
           ++matches;
           other = s;
-          other_face = missing;
+          other_face = f_other;
         }
       }
       if (matches == 1) {

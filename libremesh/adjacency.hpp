@@ -1,6 +1,7 @@
 #pragma once
 // Local adjacency in O(n): compressed rows, no hash maps of faces (a face is found by looking
 // through the few tets around its lowest node).
+#include <algorithm>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -32,8 +33,29 @@ constexpr LocalId kNonManifold = -2;    // three or more tets share this face
 // tet sharing a face with an owned tet shares its nodes and so is in the ghost layer.
 std::vector<LocalId> face_neighbours(const Mesh& mesh, const Csr& node_tets);
 
-// The tet having the face with these nodes (any order), or -1; the face index goes to *face.
-LocalId find_tet_with_face(const Mesh& mesh, const Csr& node_tets, std::array<LocalId, 3> nodes,
-                           int* face = nullptr, LocalId skip = -1);
+// Which face of tet t has these three nodes (any order): the index of the vertex opposite
+// it, or -1 if t has no such face.
+int face_index(const Mesh& mesh, std::size_t t, const std::array<LocalId, 3>& nodes);
+
+// The first tet that `accept`s and has the face with these nodes, or -1; the face index goes
+// to *face.
+template <class Accept>
+LocalId find_tet_with_face(const Mesh& mesh, const Csr& node_tets, const std::array<LocalId, 3>& nodes, int* face,
+                           Accept accept) {
+  for (auto t : node_tets.row(std::min({nodes[0], nodes[1], nodes[2]}))) {
+    if (!accept(t)) continue;
+    const int f = face_index(mesh, static_cast<std::size_t>(t), nodes);
+    if (f >= 0) {
+      if (face) *face = f;
+      return t;
+    }
+  }
+  return -1;
+}
+
+inline LocalId find_tet_with_face(const Mesh& mesh, const Csr& node_tets, const std::array<LocalId, 3>& nodes,
+                                  int* face = nullptr) {
+  return find_tet_with_face(mesh, node_tets, nodes, face, [](LocalId) { return true; });
+}
 
 }  // namespace remesh

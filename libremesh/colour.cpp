@@ -3,7 +3,6 @@
 #include <vtkType.h>
 
 #include <algorithm>
-#include <cstring>
 #include <numeric>
 #include <unordered_map>
 
@@ -127,19 +126,8 @@ std::vector<RegionSummary> summarise_regions(const Mesh& mesh, const std::vector
 }
 
 void store_regions(Mesh& mesh, const std::vector<GlobalId>& region) {
-  auto store = [](FieldSet& set, const std::vector<GlobalId>& values) {
-    Field* f = set.find(kRegion);
-    if (!f) {
-      set.fields.push_back({kRegion, VTK_LONG_LONG, 1, {}});
-      f = &set.fields.back();
-    }
-    f->vtk_type = VTK_LONG_LONG;
-    f->components = 1;
-    f->bytes.resize(values.size() * sizeof(GlobalId));
-    if (!values.empty()) std::memcpy(f->bytes.data(), values.data(), f->bytes.size());
-  };
-  store(mesh.tet_fields, region);
-  store(mesh.tri_fields, std::vector<GlobalId>(mesh.num_tris(), -1));
+  mesh.tet_fields.assign(kRegion, VTK_LONG_LONG, 1, region);
+  mesh.tri_fields.assign(kRegion, VTK_LONG_LONG, 1, std::vector<GlobalId>(mesh.num_tris(), -1));
 }
 
 }  // namespace remesh

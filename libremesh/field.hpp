@@ -3,6 +3,7 @@
 // component count and raw bytes, so every value round-trips bitwise whatever its type.
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <span>
 #include <string>
 #include <vector>
@@ -41,6 +42,19 @@ struct FieldSet {
   void select(std::span<const std::int32_t> order);
   // Appends tuple i of `other`, which has the same layout.
   void append_from(const FieldSet& other, std::size_t i);
+  // Sets the array `name` (added at the end if missing) to `values`, `components` per entity.
+  template <class T>
+  void assign(const std::string& name, int vtk_type, int components, const std::vector<T>& values) {
+    Field* f = find(name);
+    if (!f) {
+      fields.push_back(Field{name, vtk_type, components, {}});
+      f = &fields.back();
+    }
+    f->vtk_type = vtk_type;
+    f->components = components;
+    f->bytes.resize(values.size() * sizeof(T));
+    if (!values.empty()) std::memcpy(f->bytes.data(), values.data(), f->bytes.size());
+  }
   const Field* find(const std::string& name) const;
   Field* find(const std::string& name);
   bool same_layout(const FieldSet& other) const;

@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <deque>
 #include <unordered_map>
 #include <unordered_set>
@@ -42,32 +41,9 @@ TetPoints tet_points(const Mesh& mesh, std::size_t t) {
   return {mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2]), mesh.point(v[3])};
 }
 
-void store_node_doubles(Mesh& mesh, const char* name, const std::vector<double>& values) {
-  Field* f = mesh.node_fields.find(name);
-  if (!f) {
-    mesh.node_fields.fields.push_back({name, VTK_DOUBLE, 1, {}});
-    f = &mesh.node_fields.fields.back();
-  }
-  f->vtk_type = VTK_DOUBLE;
-  f->components = 1;
-  f->bytes.resize(values.size() * sizeof(double));
-  if (!values.empty()) std::memcpy(f->bytes.data(), values.data(), f->bytes.size());
-}
-
 void store_marks(Mesh& mesh, const std::vector<std::uint8_t>& marks) {
-  auto store = [](FieldSet& set, const std::vector<std::uint8_t>& values) {
-    Field* f = set.find(kRemeshMark);
-    if (!f) {
-      set.fields.push_back({kRemeshMark, VTK_UNSIGNED_CHAR, 1, {}});
-      f = &set.fields.back();
-    }
-    f->vtk_type = VTK_UNSIGNED_CHAR;
-    f->components = 1;
-    f->bytes.resize(values.size());
-    if (!values.empty()) std::memcpy(f->bytes.data(), values.data(), values.size());
-  };
-  store(mesh.tet_fields, marks);
-  store(mesh.tri_fields, std::vector<std::uint8_t>(mesh.num_tris(), 0));
+  mesh.tet_fields.assign(kRemeshMark, VTK_UNSIGNED_CHAR, 1, marks);
+  mesh.tri_fields.assign(kRemeshMark, VTK_UNSIGNED_CHAR, 1, std::vector<std::uint8_t>(mesh.num_tris(), 0));
 }
 
 struct PairHash {
@@ -123,7 +99,7 @@ std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpe
     }
     build_node_halo(mesh, comm).sync(comm, size);
   }
-  store_node_doubles(mesh, kMeshSize, size);
+  mesh.node_fields.assign(kMeshSize, VTK_DOUBLE, 1, size);
   return size;
 }
 

@@ -15,16 +15,8 @@ std::vector<LocalId> triangle_tets(const Mesh& mesh) {
   for (std::size_t s = 0; s < mesh.num_tris(); ++s) {
     if (mesh.tri_ghost[s] != kOwned) continue;
     const auto v = mesh.tri(s);
-    for (auto t : around.row(v[0])) {
-      if (mesh.tet_ghost[t] != kOwned) continue;
-      const auto tv = mesh.tet(t);
-      int found = 0;
-      for (auto n : tv) found += (n == v[0] || n == v[1] || n == v[2]);
-      if (found == 3) {
-        out[s] = t;
-        break;
-      }
-    }
+    out[s] = find_tet_with_face(mesh, around, {v[0], v[1], v[2]}, nullptr,
+                                [&](LocalId t) { return mesh.tet_ghost[t] == kOwned; });
     if (out[s] < 0)
       throw Error("boundary triangle " + std::to_string(mesh.tri_gid[s]) +
                   " is not a face of any owned tet");

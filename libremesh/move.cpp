@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <optional>
 #include <unordered_map>
 
@@ -106,12 +105,8 @@ MoveResult move_patch(Mesh& mesh, const RigidMotion& motion, const Comm& comm) {
     for (int k = 0; k < 3; ++k) move[3 * n + k] = w * (q[k] - p[k]);
   }
 
-  Field* disp = mesh.node_fields.find(kDisplacement);
-  if (!disp) {
-    mesh.node_fields.fields.push_back({kDisplacement, VTK_DOUBLE, 3, std::vector<std::byte>(move.size() * sizeof(double))});
-    disp = &mesh.node_fields.fields.back();
-  }
-  if (disp->components != 3) throw Error(std::string(kDisplacement) + " must have three components");
+  const Field* before_disp = mesh.node_fields.find(kDisplacement);
+  if (before_disp && before_disp->components != 3) throw Error(std::string(kDisplacement) + " must have three components");
   std::vector<double> total(move.size());
   for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
     double length = 0;
@@ -119,15 +114,13 @@ MoveResult move_patch(Mesh& mesh, const RigidMotion& motion, const Comm& comm) {
       const double before = mesh.coords[3 * n + k];
       mesh.coords[3 * n + k] = before + move[3 * n + k];
       // Accumulate what the points really moved by, so points - Displacement is exact.
-      total[3 * n + k] = disp->value(n, k) + (mesh.coords[3 * n + k] - before);
+      total[3 * n + k] = (before_disp ? before_disp->value(n, k) : 0.0) + (mesh.coords[3 * n + k] - before);
       length += move[3 * n + k] * move[3 * n + k];
     }
     if (length > 0 && halo.owned(n, comm)) ++result.moved_nodes;
     result.max_displacement = std::max(result.max_displacement, std::sqrt(length));
   }
-  disp->vtk_type = VTK_DOUBLE;
-  disp->bytes.resize(total.size() * sizeof(double));
-  if (!total.empty()) std::memcpy(disp->bytes.data(), total.data(), disp->bytes.size());
+  mesh.node_fields.assign(kDisplacement, VTK_DOUBLE, 3, total);
   result.moved_nodes = comm.sum(result.moved_nodes);
   result.max_displacement = comm.max(result.max_displacement);
   return result;

@@ -11,23 +11,7 @@ using namespace remesh;
 
 namespace {
 
-struct IdRegion {
-  GlobalId tet;
-  GlobalId region;
-};
-
-// tet id -> region id over the whole mesh, on every rank.
-std::map<GlobalId, GlobalId> regions_by_tet(const Mesh& mesh, const std::vector<GlobalId>& region, const Comm& comm) {
-  std::vector<std::vector<IdRegion>> send(comm.size());
-  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
-    if (mesh.tet_ghost[t] == kOwned)
-      for (int r = 0; r < comm.size(); ++r) send[r].push_back({mesh.tet_gid[t], region[t]});
-  std::map<GlobalId, GlobalId> out;
-  for (const auto& e : comm.exchange(send).data) out[e.tet] = e.region;
-  return out;
-}
-
-std::map<GlobalId, GlobalId> colour_with(const char* spec_text, const Comm& comm, int n, Mesh* keep = nullptr) {
+std::map<GlobalId, std::int64_t> colour_with(const char* spec_text, const Comm& comm, int n, Mesh* keep = nullptr) {
   const auto spec = SizeSpec::parse(spec_text, "spec.json");
   Mesh mesh = comm.size() == 1 && keep == nullptr ? test::cube_mesh(n, comm) : test::split_cube(n, comm);
   MarkOptions options;
@@ -37,7 +21,7 @@ std::map<GlobalId, GlobalId> colour_with(const char* spec_text, const Comm& comm
   // Ghost copies carry their owner's colour.
   const Field* marks = mesh.tet_fields.find(kRemeshMark);
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) CHECK((colouring.region[t] >= 0) == (marks->value(t) != 0));
-  auto out = regions_by_tet(mesh, colouring.region, comm);
+  auto out = test::by_global_id(mesh, comm, [&](std::size_t t) { return colouring.region[t]; });
   if (keep) *keep = std::move(mesh);
   return out;
 }
@@ -56,11 +40,11 @@ TEST_CASE("regions are the same sets with the same ids on any rank count", "[Par
   Comm self(MPI_COMM_SELF);
   for (const char* spec : {kCorners, kSlab}) {
     const auto here = colour_with(spec, comm, 6);
-    std::map<GlobalId, GlobalId> reference;
+    std::map<GlobalId, std::int64_t> reference;
     if (comm.rank() == 0) reference = colour_with(spec, self, 6);
     if (comm.rank() == 0) CHECK(here == reference);
     // Each id is the smallest tet id of its region.
-    std::map<GlobalId, GlobalId> smallest;
+    std::map<std::int64_t, GlobalId> smallest;
     for (const auto& [tet, region] : here)
       if (region >= 0 && !smallest.count(region)) smallest[region] = tet;
     for (const auto& [region, tet] : smallest) CHECK(region == tet);

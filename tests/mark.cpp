@@ -17,10 +17,6 @@ using namespace remesh;
 
 namespace {
 
-struct IdMark {
-  GlobalId gid;
-  std::int64_t mark;
-};
 struct IdTet {
   GlobalId gid;
   TetPoints points;
@@ -34,14 +30,9 @@ void distribute(Mesh& mesh, const Comm& comm) {
 std::vector<std::uint8_t> marks_by_id(const Mesh& mesh, const Comm& comm) {
   const Field* f = mesh.tet_fields.find(kRemeshMark);
   REQUIRE(f != nullptr);
-  std::vector<std::vector<IdMark>> send(comm.size());
-  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
-    if (mesh.tet_ghost[t] == kOwned)
-      for (int r = 0; r < comm.size(); ++r) send[r].push_back({mesh.tet_gid[t], static_cast<std::int64_t>(f->value(t))});
-  auto all = comm.exchange(send).data;
-  std::sort(all.begin(), all.end(), [](const IdMark& a, const IdMark& b) { return a.gid < b.gid; });
   std::vector<std::uint8_t> out;
-  for (const auto& e : all) out.push_back(static_cast<std::uint8_t>(e.mark));
+  for (const auto& [gid, mark] : test::by_global_id(mesh, comm, [&](std::size_t t) { return static_cast<std::int64_t>(f->value(t)); }))
+    out.push_back(static_cast<std::uint8_t>(mark));
   return out;
 }
 

@@ -13,20 +13,9 @@ using namespace remesh;
 
 namespace {
 
-struct IdRegion {
-  GlobalId tet;
-  GlobalId region;
-};
-
-std::map<GlobalId, GlobalId> region_map(const Mesh& mesh, const Comm& comm) {
+std::map<GlobalId, std::int64_t> region_map(const Mesh& mesh, const Comm& comm) {
   const auto region = region_ids(mesh);
-  std::vector<std::vector<IdRegion>> send(comm.size());
-  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
-    if (mesh.tet_ghost[t] == kOwned)
-      for (int r = 0; r < comm.size(); ++r) send[r].push_back({mesh.tet_gid[t], region[t]});
-  std::map<GlobalId, GlobalId> out;
-  for (const auto& e : comm.exchange(send).data) out[e.tet] = e.region;
-  return out;
+  return test::by_global_id(mesh, comm, [&](std::size_t t) { return region[t]; });
 }
 
 Mesh coloured_cube(int n, const std::string& spec_text, const Comm& comm) {

@@ -102,6 +102,21 @@ Mesh loose_tets(const std::vector<std::array<std::array<double, 3>, 4>>& tets, c
   return mesh;
 }
 
+std::map<GlobalId, std::int64_t> by_global_id(const Mesh& mesh, const Comm& comm,
+                                              const std::function<std::int64_t(std::size_t)>& value_of) {
+  struct Entry {
+    GlobalId tet;
+    std::int64_t value;
+  };
+  std::vector<std::vector<Entry>> send(comm.size());
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    if (mesh.tet_ghost[t] == kOwned)
+      for (int r = 0; r < comm.size(); ++r) send[r].push_back({mesh.tet_gid[t], value_of(t)});
+  std::map<GlobalId, std::int64_t> out;
+  for (const auto& e : comm.exchange(send).data) out[e.tet] = e.value;
+  return out;
+}
+
 std::vector<GlobalId> flagged_ids(const Mesh& mesh, const std::vector<bool>& flag, const Comm& comm) {
   std::vector<std::vector<GlobalId>> send(comm.size());
   for (std::size_t t = 0; t < mesh.num_tets(); ++t)

@@ -2,6 +2,8 @@
 // Meshes with known answers for the tests, built in memory.
 #include <array>
 #include <cstdint>
+#include <functional>
+#include <map>
 #include <vector>
 #include <string>
 
@@ -23,6 +25,10 @@ Mesh split_cube(int n, const Comm& comm);
 // Separate tets, each with its own four nodes and its four faces as boundary triangles
 // (patch 1), ids in list order. On rank 0; the others get an empty mesh.
 Mesh loose_tets(const std::vector<std::array<std::array<double, 3>, 4>>& tets, const Comm& comm);
+
+// value_of(t) for every owned tet t of the whole mesh, by global id, on every rank. Collective.
+std::map<GlobalId, std::int64_t> by_global_id(const Mesh& mesh, const Comm& comm,
+                                              const std::function<std::int64_t(std::size_t)>& value_of);
 
 // The global ids of the owned tets flagged, gathered on every rank, sorted. Collective.
 std::vector<GlobalId> flagged_ids(const Mesh& mesh, const std::vector<bool>& flag, const Comm& comm);

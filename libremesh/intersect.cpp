@@ -13,40 +13,27 @@ using Interval = CGAL::Interval_nt<false>;
 // Sums and products of doubles, exactly: all a determinant of coordinate differences needs.
 using Exact = CGAL::Mpzf;
 
-// sign(det(p - q, u1 - u0, v1 - v0)): which side of the plane through q with normal
-// (u1 - u0) x (v1 - v0) the point p lies on. Interval arithmetic first, exact rationals when
-// the interval straddles zero.
+// det(p - q, u1 - u0, v1 - v0) in the number type T: its sign says on which side of the plane
+// through q with normal (u1 - u0) x (v1 - v0) the point p lies.
 template <class T>
-T det3(const T (&a)[3], const T (&u)[3], const T (&v)[3]) {
-  return a[0] * (u[1] * v[2] - u[2] * v[1]) - a[1] * (u[0] * v[2] - u[2] * v[0]) + a[2] * (u[0] * v[1] - u[1] * v[0]);
-}
-
-template <class T>
-int side_sign(const Point& p, const Point& q, const Point& u0, const Point& u1, const Point& v0, const Point& v1) {
+T side_determinant(const Point& p, const Point& q, const Point& u0, const Point& u1, const Point& v0, const Point& v1) {
   T a[3], u[3], v[3];
   for (int k = 0; k < 3; ++k) {
     a[k] = T(p[k]) - T(q[k]);
     u[k] = T(u1[k]) - T(u0[k]);
     v[k] = T(v1[k]) - T(v0[k]);
   }
-  return static_cast<int>(CGAL::sign(det3(a, u, v)));
+  return a[0] * (u[1] * v[2] - u[2] * v[1]) - a[1] * (u[0] * v[2] - u[2] * v[0]) + a[2] * (u[0] * v[1] - u[1] * v[0]);
 }
 
-// Needs the rounding mode that Interval::Protector sets (tets_overlap holds one).
+// The sign of that determinant: interval arithmetic first, exact arithmetic when the interval
+// straddles zero. Needs the rounding mode Interval::Protector sets (tets_overlap holds one).
 int side(const Point& p, const Point& q, const Point& u0, const Point& u1, const Point& v0, const Point& v1) {
-  {
-    Interval a[3], u[3], v[3];
-    for (int k = 0; k < 3; ++k) {
-      a[k] = Interval(p[k]) - Interval(q[k]);
-      u[k] = Interval(u1[k]) - Interval(u0[k]);
-      v[k] = Interval(v1[k]) - Interval(v0[k]);
-    }
-    const Interval d = det3(a, u, v);
-    if (d.inf() > 0) return 1;
-    if (d.sup() < 0) return -1;
-    if (d.inf() == 0 && d.sup() == 0) return 0;  // a shared vertex: exactly zero
-  }
-  return side_sign<Exact>(p, q, u0, u1, v0, v1);
+  const Interval d = side_determinant<Interval>(p, q, u0, u1, v0, v1);
+  if (d.inf() > 0) return 1;
+  if (d.sup() < 0) return -1;
+  if (d.inf() == 0 && d.sup() == 0) return 0;  // a shared vertex: exactly zero
+  return static_cast<int>(CGAL::sign(side_determinant<Exact>(p, q, u0, u1, v0, v1)));
 }
 
 // Is (u1 - u0) x (v1 - v0) exactly the zero vector (parallel edges)? Then it is no direction.

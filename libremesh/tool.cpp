@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <ctime>
 
+#include "io.hpp"
+
 namespace remesh {
 
 namespace {
@@ -54,6 +56,25 @@ void ToolRun::write_stats(const std::string& path, Json stats) {
     }
   }
   comm_.raise_if_any(error);
+}
+
+void StageFiles::declare(CLI::App& app, const std::string& input_help, const std::string& output_help) {
+  app.add_option("-i,--input", input, input_help)->required();
+  app.add_option("-o,--output", output, output_help)->required();
+  app.add_option("--stats", stats, "write figures as JSON");
+  app.add_flag("--compress", compress, "zlib-compress the pieces");
+}
+
+Mesh StageFiles::read(ToolRun& run) const {
+  ensure_not_input(input, output, run.comm());
+  run.phase("read");
+  return read_pvtu(input, run.comm(), PieceCount::OnePerRank);
+}
+
+void StageFiles::write(ToolRun& run, Mesh& mesh) const {
+  run.phase("write");
+  run.record(mesh);
+  write_pvtu(mesh, output, run.comm(), {compress});
 }
 
 int run_tool(int argc, char** argv, const ToolInfo& info, const std::function<void(CLI::App&)>& options,

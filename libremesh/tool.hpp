@@ -38,6 +38,19 @@ class ToolRun {
   Stopwatch clock_;
 };
 
+// The files of a stage that turns one distributed mesh into another: -i, -o, --stats and
+// --compress, the check that the output is not the input, and the read and write phases.
+struct StageFiles {
+  std::string input, output, stats;
+  bool compress = false;
+
+  void declare(CLI::App& app, const std::string& input_help, const std::string& output_help);
+  // One piece per rank. Collective.
+  Mesh read(ToolRun& run) const;
+  // Records the run in RemeshHistory and writes atomically. Collective.
+  void write(ToolRun& run, Mesh& mesh) const;
+};
+
 // Runs a tool: `options` declares its flags, `body` does the work. Returns the exit status.
 int run_tool(int argc, char** argv, const ToolInfo& info, const std::function<void(CLI::App&)>& options,
              const std::function<void(ToolRun&)>& body);

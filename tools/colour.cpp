@@ -7,35 +7,26 @@
 #include <cstdio>
 
 #include "colour.hpp"
-#include "io.hpp"
 #include "mark.hpp"
 #include "tool.hpp"
 
 int main(int argc, char** argv) {
-  std::string input, output, stats_path;
-  bool compress = false;
+  remesh::StageFiles files;
   return remesh::run_tool(
       argc, argv, {"remesh-colour", "Find the connected regions of marked tets"},
       [&](CLI::App& app) {
-        app.add_option("-i,--input", input, "marked mesh (.pvtu, with RemeshMark), one piece per rank")->required();
-        app.add_option("-o,--output", output, "coloured mesh to write (.pvtu)")->required();
-        app.add_option("--stats", stats_path, "write every region's size and bounding box as JSON");
-        app.add_flag("--compress", compress, "zlib-compress the pieces");
+        files.declare(app, "marked mesh (.pvtu, with RemeshMark), one piece per rank", "coloured mesh to write (.pvtu)");
       },
       [&](remesh::ToolRun& run) {
         const auto& comm = run.comm();
-        remesh::ensure_not_input(input, output, comm);
-        run.phase("read");
-        remesh::Mesh mesh = remesh::read_pvtu(input, comm, remesh::PieceCount::OnePerRank);
+        remesh::Mesh mesh = files.read(run);
         if (!mesh.tet_fields.find(remesh::kRemeshMark))
-          throw remesh::CollectiveError(input + ": no cell array RemeshMark (run remesh-mark first)");
+          throw remesh::CollectiveError(files.input + ": no cell array RemeshMark (run remesh-mark first)");
         run.phase("colour");
         const auto colouring = remesh::colour_regions(mesh, remesh::marked_tets(mesh), comm);
         remesh::store_regions(mesh, colouring.region);
         const auto regions = remesh::summarise_regions(mesh, colouring.region, comm);
-        run.phase("write");
-        run.record(mesh);
-        remesh::write_pvtu(mesh, output, comm, {compress});
+        files.write(run, mesh);
 
         std::int64_t largest = 0, marked = 0;
         std::vector<remesh::Json> items;
@@ -55,7 +46,7 @@ int main(int argc, char** argv) {
         stats["largest_region_tets"] = largest;
         stats["rounds"] = colouring.rounds;
         stats["region_list"] = items;
-        run.write_stats(stats_path, stats);
+        run.write_stats(files.stats, stats);
         char line[200];
         std::snprintf(line, sizeof line, "%zu regions, %lld marked tets, largest region %lld tets (%lld rounds)",
                       regions.size(), static_cast<long long>(marked), static_cast<long long>(largest),

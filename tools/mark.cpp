@@ -7,20 +7,19 @@
 #include <cstdio>
 #include <optional>
 
-#include "io.hpp"
 #include "mark.hpp"
 #include "tool.hpp"
 
 int main(int argc, char** argv) {
-  std::string input, output, spec_path, stats_path;
+  remesh::StageFiles files;
+  std::string spec_path;
   remesh::MarkOptions options;
-  bool no_quality = false, no_invalid = false, no_size = false, compress = false;
+  bool no_quality = false, no_invalid = false, no_size = false;
   double volume_change = 0;
   return remesh::run_tool(
       argc, argv, {"remesh-mark", "Mark the tets to remesh: quality, validity, size, motion"},
       [&](CLI::App& app) {
-        app.add_option("-i,--input", input, "distributed mesh (.pvtu), one piece per rank")->required();
-        app.add_option("-o,--output", output, "marked mesh to write (.pvtu)")->required();
+        files.declare(app, "distributed mesh (.pvtu), one piece per rank", "marked mesh to write (.pvtu)");
         app.add_option("--size-spec", spec_path, "size specification (JSON); default: the mesh's MeshSize");
         app.add_flag("--motion", options.motion, "check for tets intersecting after the motion (needs Displacement)");
         app.add_option("--max-volume-change", volume_change, "mark tets whose volume changed by more than this fraction")
@@ -33,8 +32,6 @@ int main(int argc, char** argv) {
         app.add_option("--max-skewness", options.max_skewness, "skewness kappa threshold")->capture_default_str();
         app.add_option("--sigma", options.sigma, "size relaxation factor")->capture_default_str()->check(CLI::Range(1.0, 100.0));
         app.add_option("--grow", options.grow_loops, "growing/smoothing loops")->capture_default_str()->check(CLI::Range(0, 3));
-        app.add_option("--stats", stats_path, "write figures as JSON");
-        app.add_flag("--compress", compress, "zlib-compress the pieces");
       },
       [&](remesh::ToolRun& run) {
         const auto& comm = run.comm();
@@ -42,9 +39,7 @@ int main(int argc, char** argv) {
         options.invalid = !no_invalid;
         options.size = !no_size;
         if (volume_change > 0) options.max_volume_change = volume_change;
-        remesh::ensure_not_input(input, output, comm);
 
-        run.phase("read");
         std::optional<remesh::SizeSpec> spec;
         std::string error;
         if (!spec_path.empty()) {
@@ -55,19 +50,17 @@ int main(int argc, char** argv) {
           }
         }
         comm.raise_if_any(error);
-        remesh::Mesh mesh = remesh::read_pvtu(input, comm, remesh::PieceCount::OnePerRank);
+        remesh::Mesh mesh = files.read(run);
         if ((options.motion || options.max_volume_change) && !mesh.node_fields.find(remesh::kDisplacement))
-          error = input + ": --motion and --max-volume-change need the point array Displacement (motion since the "
-                          "last valid mesh)";
+          error = files.input + ": --motion and --max-volume-change need the point array Displacement (motion "
+                                "since the last valid mesh)";
         comm.raise_if_any(error);
 
         run.phase("mark");
         const auto counts = remesh::mark(mesh, comm, options, spec ? &*spec : nullptr);
         // MeshSize travels with the mesh whatever criteria ran.
         if (!options.size) remesh::assign_mesh_size(mesh, comm, spec ? &*spec : nullptr);
-        run.phase("write");
-        run.record(mesh);
-        remesh::write_pvtu(mesh, output, comm, {compress});
+        files.write(run, mesh);
 
         const std::int64_t tets = comm.sum(static_cast<std::int64_t>(mesh.num_owned_tets()));
         remesh::Json stats;
@@ -81,7 +74,7 @@ int main(int argc, char** argv) {
         stats["intersection_tests"] = counts.intersection_tests;
         stats["intersecting_pairs"] = counts.intersecting_pairs;
         stats["intersection_rounds"] = counts.rounds;
-        run.write_stats(stats_path, stats);
+        run.write_stats(files.stats, stats);
         char line[320];
         std::snprintf(line, sizeof line,
                       "marked %lld of %lld tets: quality %lld, invalid %lld, size %lld, motion %lld, grown %lld "

@@ -9,20 +9,17 @@
 #include <cstdio>
 
 #include "check.hpp"
-#include "io.hpp"
 #include "move.hpp"
 #include "tool.hpp"
 
 int main(int argc, char** argv) {
-  std::string input, output, stats_path;
+  remesh::StageFiles files;
   remesh::RigidMotion motion;
   std::vector<double> translate, rotate, about;
-  bool compress = false;
   return remesh::run_tool(
       argc, argv, {"remesh-move", "Move a boundary patch and the volume near it"},
       [&](CLI::App& app) {
-        app.add_option("-i,--input", input, "distributed mesh (.pvtu), one piece per rank")->required();
-        app.add_option("-o,--output", output, "moved mesh to write (.pvtu)")->required();
+        files.declare(app, "distributed mesh (.pvtu), one piece per rank", "moved mesh to write (.pvtu)");
         app.add_option("--patch", motion.patch, "boundary patch id to move")->required();
         app.add_option("--translate", translate, "DX DY DZ")->expected(3);
         app.add_option("--rotate", rotate, "DEG AX AY AZ: degrees about the axis (AX, AY, AZ)")->expected(4);
@@ -30,8 +27,6 @@ int main(int argc, char** argv) {
         app.add_option("--decay", motion.decay, "distance over which the volume's motion fades to 0")
             ->capture_default_str()
             ->check(CLI::NonNegativeNumber);
-        app.add_option("--stats", stats_path, "write figures as JSON");
-        app.add_flag("--compress", compress, "zlib-compress the pieces");
       },
       [&](remesh::ToolRun& run) {
         const auto& comm = run.comm();
@@ -43,25 +38,21 @@ int main(int argc, char** argv) {
             throw remesh::CollectiveError("--rotate: the axis must not be zero");
         }
         if (!about.empty()) motion.about = {about[0], about[1], about[2]};
-        remesh::ensure_not_input(input, output, comm);
-        run.phase("read");
-        remesh::Mesh mesh = remesh::read_pvtu(input, comm, remesh::PieceCount::OnePerRank);
+        remesh::Mesh mesh = files.read(run);
         std::int64_t on_patch = 0;
         for (std::size_t s = 0; s < mesh.num_tris(); ++s) on_patch += mesh.tri_patch[s] == motion.patch;
         if (comm.sum(on_patch) == 0)
-          throw remesh::CollectiveError(input + ": no boundary triangle has patch " + std::to_string(motion.patch));
+          throw remesh::CollectiveError(files.input + ": no boundary triangle has patch " + std::to_string(motion.patch));
         run.phase("move");
         const auto result = remesh::move_patch(mesh, motion, comm);
         const std::int64_t inverted = remesh::count_inverted(mesh, comm);
-        run.phase("write");
-        run.record(mesh);
-        remesh::write_pvtu(mesh, output, comm, {compress});
+        files.write(run, mesh);
         remesh::Json stats;
         stats["patch_nodes"] = result.patch_nodes;
         stats["moved_nodes"] = result.moved_nodes;
         stats["max_displacement"] = result.max_displacement;
         stats["inverted_tets"] = inverted;
-        run.write_stats(stats_path, stats);
+        run.write_stats(files.stats, stats);
         char line[256];
         std::snprintf(line, sizeof line, "moved %lld nodes (%lld on patch %d), max displacement %.4g, %lld inverted tets",
                       static_cast<long long>(result.moved_nodes), static_cast<long long>(result.patch_nodes),

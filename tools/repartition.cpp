@@ -8,43 +8,34 @@
 #include <cstdio>
 
 #include "colour.hpp"
-#include "io.hpp"
 #include "migrate.hpp"
 #include "repartition.hpp"
 #include "tool.hpp"
 
 int main(int argc, char** argv) {
-  std::string input, output, stats_path;
+  remesh::StageFiles files;
   remesh::RepartitionOptions options;
-  bool compress = false;
   return remesh::run_tool(
       argc, argv, {"remesh-repartition", "Put every region on one rank, balanced"},
       [&](CLI::App& app) {
-        app.add_option("-i,--input", input, "coloured mesh (.pvtu, with Region), one piece per rank")->required();
-        app.add_option("-o,--output", output, "repartitioned mesh to write (.pvtu)")->required();
+        files.declare(app, "coloured mesh (.pvtu, with Region), one piece per rank", "repartitioned mesh to write (.pvtu)");
         app.add_option("--tolerance", options.tolerance, "imbalance (max/mean) accepted without repair")
             ->capture_default_str()
             ->check(CLI::Range(1.0, 10.0));
-        app.add_option("--stats", stats_path, "write figures as JSON");
-        app.add_flag("--compress", compress, "zlib-compress the pieces");
       },
       [&](remesh::ToolRun& run) {
         const auto& comm = run.comm();
-        remesh::ensure_not_input(input, output, comm);
-        run.phase("read");
-        remesh::Mesh mesh = remesh::read_pvtu(input, comm, remesh::PieceCount::OnePerRank);
+        remesh::Mesh mesh = files.read(run);
         if (!mesh.tet_fields.find(remesh::kRegion))
-          throw remesh::CollectiveError(input + ": no cell array Region (run remesh-colour first)");
+          throw remesh::CollectiveError(files.input + ": no cell array Region (run remesh-colour first)");
         auto region = remesh::region_ids(mesh);
         std::int64_t marked = 0;
         for (std::size_t t = 0; t < mesh.num_tets(); ++t) marked += mesh.tet_ghost[t] == remesh::kOwned && region[t] >= 0;
         remesh::Json stats;
         if (comm.sum(marked) == 0) {
-          run.phase("write");
-          run.record(mesh);
-          remesh::write_pvtu(mesh, output, comm, {compress});
+          files.write(run, mesh);
           stats["regions"] = 0;
-          run.write_stats(stats_path, stats);
+          run.write_stats(files.stats, stats);
           run.say("no region: mesh passed through unchanged");
           return;
         }
@@ -54,9 +45,7 @@ int main(int argc, char** argv) {
         remesh::migrate(mesh, plan.part, comm);
         region = remesh::region_ids(mesh);
         remesh::verify_regions_local(mesh, region, comm);
-        run.phase("write");
-        run.record(mesh);
-        remesh::write_pvtu(mesh, output, comm, {compress});
+        files.write(run, mesh);
 
         stats["method"] = plan.method;
         stats["tets_per_rank"] = plan.tets;
@@ -66,7 +55,7 @@ int main(int argc, char** argv) {
         stats["node_imbalance"] = plan.node_imbalance;
         stats["work_imbalance"] = plan.work_imbalance;
         stats["oversized_regions"] = plan.oversized;
-        run.write_stats(stats_path, stats);
+        run.write_stats(files.stats, stats);
         for (auto id : plan.oversized)
           run.say("region " + std::to_string(id) + " is larger than a fair share of the work: one rank remeshes it");
         char line[256];

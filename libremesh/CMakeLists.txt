@@ -1,5 +1,6 @@
 add_library(remesh STATIC
   adjacency.cpp
+  balance.cpp
   check.cpp
   colour.cpp
   comm.cpp

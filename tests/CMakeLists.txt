@@ -4,7 +4,7 @@ set(MPIEXEC ${MPIEXEC_EXECUTABLE})
 
 add_executable(remesh-tests
   main.cpp support.cpp
-  adjacency.cpp check.cpp colour.cpp comm.cpp field.cpp global_ids.cpp halo.cpp intersect.cpp io.cpp json.cpp mark.cpp mesh.cpp migrate.cpp move.cpp msh.cpp
+  adjacency.cpp balance.cpp check.cpp colour.cpp comm.cpp field.cpp global_ids.cpp halo.cpp intersect.cpp io.cpp json.cpp mark.cpp mesh.cpp migrate.cpp move.cpp msh.cpp
   partition.cpp predicates.cpp quality.cpp repartition.cpp sizing.cpp)
 target_link_libraries(remesh-tests PRIVATE remesh)
 target_include_directories(remesh-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -23,7 +23,7 @@ set(TOOL_CASES
   split-check-1 split-check-2 split-check-3 same-content redistribute empty-rank
   missing-piece piece-outside truncated no-point-ids bad-connectivity non-finite cell-type
   shared-node-differs duplicate-cell-ids piece-count mark-run mark-bad-spec mark-negative-size
-  mark-no-displacement move-mark-motion colour-run repartition-run help-version usage no-openmpi)
+  mark-no-displacement move-mark-motion colour-run repartition-run balance-run help-version usage no-openmpi)
 foreach(case ${TOOL_CASES})
   add_test(NAME tool-${case} COMMAND sh ${TOOLS_SH} ${case})
   set_tests_properties(tool-${case} PROPERTIES TIMEOUT 120

@@ -260,14 +260,31 @@ JSON
     grep -q "no cell array Region" err.log || fail "no clear error for a missing Region"
     rm -f result.pvtu
     ;;
+  balance-run)
+    split_store 2 s
+    run 2 remesh-check -i s.pvtu --stats k.json >/dev/null
+    figures k.json >reference.txt
+    run 2 remesh-balance -i s.pvtu -o same.pvtu --threshold 1.5 --stats same.json | tail -n 1
+    grep -q '"repartitioned": false' same.json || fail "a balanced mesh was repartitioned"
+    run 2 remesh-balance -i s.pvtu -o forced.pvtu --threshold 1.0 --stats forced.json | tail -n 1
+    grep -q '"repartitioned": true' forced.json || fail "threshold 1.0 did not repartition"
+    run 3 remesh-balance -i s.pvtu -o three.pvtu --stats three.json | tail -n 1
+    grep -q '"tet_imbalance_after": 1\.0' three.json || fail "3 ranks not balanced"
+    for out in same forced; do
+      run 2 remesh-check -i $out.pvtu --stats k$out.json >/dev/null || fail "$out.pvtu invalid"
+      figures k$out.json | cmp - reference.txt || fail "$out.pvtu has other content"
+    done
+    run 3 remesh-check -i three.pvtu --stats kthree.json >/dev/null || fail "three.pvtu invalid"
+    figures kthree.json | cmp - reference.txt || fail "three.pvtu has other content"
+    ;;
   help-version)
-    for tool in remesh-split remesh-check remesh-mark remesh-move remesh-colour remesh-repartition; do
+    for tool in remesh-split remesh-check remesh-mark remesh-move remesh-colour remesh-repartition remesh-balance; do
       "$tools/$tool" --help | grep -q -- "--input" || fail "$tool --help"
       "$tools/$tool" --version | grep -q "^$tool [0-9]" || fail "$tool --version"
     done
     ;;
   usage)
-    for tool in remesh-split remesh-check remesh-mark remesh-move remesh-colour remesh-repartition; do
+    for tool in remesh-split remesh-check remesh-mark remesh-move remesh-colour remesh-repartition remesh-balance; do
       status=0
       "$tools/$tool" >/dev/null 2>&1 || status=$?
       [ "$status" -eq 2 ] || fail "$tool without arguments exits $status, expected 2"

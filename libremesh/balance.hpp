@@ -1,0 +1,25 @@
+#pragma once
+// Load balance of a distributed mesh (paper section 2, step 4): owned tets and owned nodes per
+// rank, and rebalancing with PT-Scotch when either is too uneven.
+#include <cstdint>
+#include <vector>
+
+#include "comm.hpp"
+#include "mesh.hpp"
+
+namespace remesh {
+
+struct MeshBalance {
+  std::vector<std::int64_t> tets, nodes;  // per rank
+  double tet_imbalance = 1, node_imbalance = 1;  // max / mean
+  double worst() const { return tet_imbalance > node_imbalance ? tet_imbalance : node_imbalance; }
+};
+
+// Collective.
+MeshBalance measure_balance(const Mesh& mesh, const Comm& comm);
+
+// Repartitions (PT-Scotch on the dual graph) and migrates; spreads the tets first when a rank
+// owns none. Collective.
+void rebalance(Mesh& mesh, const Comm& comm);
+
+}  // namespace remesh

@@ -103,12 +103,13 @@ std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpe
   return size;
 }
 
-std::vector<bool> intersecting_tets(const Mesh& mesh, const Comm& comm, MarkCounts* counts) {
+namespace {
+
+std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, const Halo& halo, MarkCounts* counts) {
   const Field* disp = displacement(mesh);
   if (!disp) throw Error(std::string("the intersection check needs the point array ") + kDisplacement);
   const auto around = node_to_tets(mesh);
   const auto neighbour = face_neighbours(mesh, around);
-  const Halo halo = build_tet_halo(mesh, comm);
   std::unordered_map<GlobalId, LocalId> local;
   local.reserve(mesh.num_tets());
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) local.emplace(mesh.tet_gid[t], static_cast<LocalId>(t));
@@ -203,11 +204,18 @@ std::vector<bool> intersecting_tets(const Mesh& mesh, const Comm& comm, MarkCoun
   return {hit.begin(), hit.end()};
 }
 
+}  // namespace
+
+std::vector<bool> intersecting_tets(const Mesh& mesh, const Comm& comm, MarkCounts* counts) {
+  return walk_intersections(mesh, comm, build_tet_halo(mesh, comm), counts);
+}
+
 MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec) {
   const Field* disp = displacement(mesh);
   if ((options.motion || options.max_volume_change) && !disp)
     throw Error(std::string("--motion and --max-volume-change need the point array ") + kDisplacement);
   MarkCounts counts;
+  const Halo halo = build_tet_halo(mesh, comm);
   std::vector<std::uint8_t> marks(mesh.num_tets(), 0);
   const std::vector<double> size = options.size ? assign_mesh_size(mesh, comm, spec) : std::vector<double>{};
 
@@ -247,11 +255,10 @@ MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const 
     }
   }
   if (options.motion) {
-    const auto hit = intersecting_tets(mesh, comm, &counts);
+    const auto hit = walk_intersections(mesh, comm, halo, &counts);
     for (std::size_t t = 0; t < mesh.num_tets(); ++t)
       if (hit[t] && mesh.tet_ghost[t] == kOwned) marks[t] |= kMarkMotion;
   }
-  const Halo halo = build_tet_halo(mesh, comm);
   halo.sync(comm, marks);
 
   // Growing and smoothing: every tet sharing a node with a marked tet, once per loop.

@@ -18,12 +18,6 @@ namespace remesh {
 
 namespace {
 
-const Field* displacement(const Mesh& mesh) {
-  const Field* d = mesh.node_fields.find(kDisplacement);
-  if (d && d->components != 3) throw Error(std::string(kDisplacement) + " must have three components");
-  return d;
-}
-
 // Where a node was in the last valid mesh.
 Point old_point(const Mesh& mesh, const Field* disp, LocalId n) {
   Point p = mesh.point(n);
@@ -73,6 +67,12 @@ struct Message {
 
 }  // namespace
 
+const Field* displacement_field(const Mesh& mesh) {
+  const Field* d = mesh.node_fields.find(kDisplacement);
+  if (d && d->components != 3) throw Error(std::string(kDisplacement) + " must have three components");
+  return d;
+}
+
 std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpec* spec) {
   std::vector<double> size(mesh.num_nodes(), 0.0);
   if (spec) {
@@ -84,7 +84,7 @@ std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpe
     // Mean edge length at each node in the last valid mesh, summed in global-id order so every
     // piece computes the same bits; ghost-only nodes, whose edges are not all here, get the
     // owner's value.
-    const Field* disp = displacement(mesh);
+    const Field* disp = displacement_field(mesh);
     const auto around = node_to_tets(mesh);
     const auto neighbours = node_neighbours(mesh, around);
     std::vector<std::pair<GlobalId, double>> edges;
@@ -106,7 +106,7 @@ std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpe
 namespace {
 
 std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, const Halo& halo, MarkCounts* counts) {
-  const Field* disp = displacement(mesh);
+  const Field* disp = displacement_field(mesh);
   if (!disp) throw Error(std::string("the intersection check needs the point array ") + kDisplacement);
   const auto around = node_to_tets(mesh);
   const auto neighbour = face_neighbours(mesh, around);
@@ -211,7 +211,7 @@ std::vector<bool> intersecting_tets(const Mesh& mesh, const Comm& comm, MarkCoun
 }
 
 MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec) {
-  const Field* disp = displacement(mesh);
+  const Field* disp = displacement_field(mesh);
   if ((options.motion || options.max_volume_change) && !disp)
     throw Error(std::string("--motion and --max-volume-change need the point array ") + kDisplacement);
   MarkCounts counts;

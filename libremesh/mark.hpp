@@ -40,6 +40,9 @@ constexpr const char* kDisplacement = "Displacement";
 constexpr const char* kMeshSize = "MeshSize";
 constexpr const char* kRemeshMark = "RemeshMark";
 
+// The Displacement array, or null; throws if it has not three components.
+const Field* displacement_field(const Mesh& mesh);
+
 // The target size at every local node: from the spec if given, else the mesh's own MeshSize
 // array, else the mean length of the edges at the node in the last valid mesh (points minus
 // Displacement). Stores it as the Float64 point array MeshSize. Collective.

@@ -105,8 +105,7 @@ MoveResult move_patch(Mesh& mesh, const RigidMotion& motion, const Comm& comm) {
     for (int k = 0; k < 3; ++k) move[3 * n + k] = w * (q[k] - p[k]);
   }
 
-  const Field* before_disp = mesh.node_fields.find(kDisplacement);
-  if (before_disp && before_disp->components != 3) throw Error(std::string(kDisplacement) + " must have three components");
+  const Field* before_disp = displacement_field(mesh);
   std::vector<double> total(move.size());
   for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
     double length = 0;

@@ -7,8 +7,6 @@
 #include <cstdio>
 #include <ctime>
 
-#include "io.hpp"
-
 namespace remesh {
 
 namespace {
@@ -65,10 +63,10 @@ void StageFiles::declare(CLI::App& app, const std::string& input_help, const std
   app.add_flag("--compress", compress, "zlib-compress the pieces");
 }
 
-Mesh StageFiles::read(ToolRun& run) const {
+Mesh StageFiles::read(ToolRun& run, PieceCount count) const {
   ensure_not_input(input, output, run.comm());
   run.phase("read");
-  return read_pvtu(input, run.comm(), PieceCount::OnePerRank);
+  return read_pvtu(input, run.comm(), count);
 }
 
 void StageFiles::write(ToolRun& run, Mesh& mesh) const {

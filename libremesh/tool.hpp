@@ -7,6 +7,7 @@
 #include <string>
 
 #include "comm.hpp"
+#include "io.hpp"
 #include "json.hpp"
 #include "mesh.hpp"
 #include "stopwatch.hpp"
@@ -45,8 +46,8 @@ struct StageFiles {
   bool compress = false;
 
   void declare(CLI::App& app, const std::string& input_help, const std::string& output_help);
-  // One piece per rank. Collective.
-  Mesh read(ToolRun& run) const;
+  // One piece per rank unless told otherwise. Collective.
+  Mesh read(ToolRun& run, PieceCount count = PieceCount::OnePerRank) const;
   // Records the run in RemeshHistory and writes atomically. Collective.
   void write(ToolRun& run, Mesh& mesh) const;
 };

@@ -24,8 +24,6 @@ int main(int argc, char** argv) {
       },
       [&](remesh::ToolRun& run) {
         const auto& comm = run.comm();
-        remesh::ensure_not_input(files.input, files.output, comm);
-        run.phase("read");
         std::string error;
         std::size_t pieces = 0;
         try {
@@ -35,8 +33,7 @@ int main(int argc, char** argv) {
         }
         comm.raise_if_any(error);
         const bool same_count = pieces == static_cast<std::size_t>(comm.size());
-        remesh::Mesh mesh = remesh::read_pvtu(files.input, comm,
-                                              same_count ? remesh::PieceCount::OnePerRank : remesh::PieceCount::Any);
+        remesh::Mesh mesh = files.read(run, same_count ? remesh::PieceCount::OnePerRank : remesh::PieceCount::Any);
         if (!same_count) remesh::rebuild_ghosts(mesh, comm);
         const remesh::MeshBalance before = remesh::measure_balance(mesh, comm);
         const bool repartition = !same_count || before.worst() > threshold;

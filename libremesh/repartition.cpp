@@ -66,6 +66,12 @@ std::vector<RegionInfo> region_infos(const Mesh& mesh, const std::vector<GlobalI
   return out;
 }
 
+std::int64_t owned_unmarked(const Mesh& mesh, const std::vector<GlobalId>& region) {
+  std::int64_t count = 0;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) count += mesh.tet_ghost[t] == kOwned && region[t] < 0;
+  return count;
+}
+
 double worst(const RepartitionPlan& p) { return std::max({p.tet_imbalance, p.node_imbalance, p.work_imbalance}); }
 
 // Better: a smaller worst imbalance; on a tie (one big region bounds the work either way) the
@@ -78,8 +84,7 @@ bool better(const RepartitionPlan& a, const RepartitionPlan& b) {
 // Plan 1: regions agglomerated into single vertices of the dual graph.
 std::vector<int> graph_plan(const Mesh& mesh, const std::vector<GlobalId>& region, const std::vector<RegionInfo>& regions,
                             const Halo& halo, const std::vector<LocalId>& neighbour, const Comm& comm, int parts) {
-  std::int64_t unmarked = 0;
-  for (std::size_t t = 0; t < mesh.num_tets(); ++t) unmarked += mesh.tet_ghost[t] == kOwned && region[t] < 0;
+  const std::int64_t unmarked = owned_unmarked(mesh, region);
   std::int64_t hosted = 0;
   for (const auto& r : regions) hosted += r.host == comm.rank();
   const auto counts = comm.allgather(unmarked + hosted);
@@ -180,8 +185,7 @@ std::vector<int> repaired_plan(const Mesh& mesh, const std::vector<GlobalId>& re
   for (int p = 0; p < parts; ++p) capacity[p] = std::max<std::int64_t>(1, total / parts - work[p]);
 
   std::vector<std::int64_t> vertex(mesh.num_tets(), -1);
-  std::int64_t unmarked = 0;
-  for (std::size_t t = 0; t < mesh.num_tets(); ++t) unmarked += mesh.tet_ghost[t] == kOwned && region[t] < 0;
+  const std::int64_t unmarked = owned_unmarked(mesh, region);
   std::int64_t k = comm.exclusive_scan(unmarked);
   for (std::size_t t = 0; t < mesh.num_tets(); ++t)
     if (mesh.tet_ghost[t] == kOwned && region[t] < 0) vertex[t] = k++;
@@ -275,8 +279,7 @@ RepartitionPlan plan_repartition(const Mesh& mesh, const std::vector<GlobalId>& 
     if (parts > 1 && r.tets * parts > total_work * options.tolerance) best.oversized.push_back(r.id);
 
   const std::int64_t total = comm.sum(static_cast<std::int64_t>(mesh.num_owned_tets()));
-  std::int64_t vertices = static_cast<std::int64_t>(mesh.num_owned_tets());
-  for (std::size_t t = 0; t < mesh.num_tets(); ++t) vertices -= mesh.tet_ghost[t] == kOwned && region[t] >= 0;
+  std::int64_t vertices = owned_unmarked(mesh, region);
   for (const auto& r : regions) vertices += r.host == comm.rank();
   const bool graph_possible = parts > 1 && comm.min(vertices) > 0 && total >= 16 * parts;
   if (graph_possible) {

@@ -69,8 +69,9 @@ Box(far) = {-6, -6, -7, 16, 12, 11};
 fluid[] = BooleanDifference{ Volume{far}; Delete; }{ Volume{aircraft[], store[]}; Delete; };
 
 e = 1e-3;
-store_faces[] = Surface In BoundingBox{x0 - e, -0.6, -0.6, x0 + store_length + 0.1, 0.6, r + 0.5 * gap};
-aircraft_faces[] = Surface In BoundingBox{-1.0 - e, -3.5 - e, r + 0.5 * gap, 2.6 + e, 3.5 + e, wing_z + 0.16 + e};
+// The fins reach z = 0.34 (just below the pylon at r + gap): the box must take their tips too.
+store_faces[] = Surface In BoundingBox{x0 - e, -0.6, -0.6, x0 + store_length + 0.1, 0.6, r + gap - 0.005};
+aircraft_faces[] = Surface In BoundingBox{-1.0 - e, -3.5 - e, r + gap - e, 2.6 + e, 3.5 + e, wing_z + 0.16 + e};
 all_faces[] = Boundary{ Volume{fluid[]}; };
 far_faces[] = all_faces[];
 far_faces[] -= store_faces[];

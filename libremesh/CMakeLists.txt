@@ -5,10 +5,15 @@ add_library(remesh STATIC
   colour.cpp
   comm.cpp
   field.cpp
+  fill.cpp
   global_ids.cpp
   halo.cpp
+  hole.cpp
+  interpolate.cpp
   intersect.cpp
   io.cpp
+  locate.cpp
+  merge.cpp
   mesh.cpp
   migrate.cpp
   move.cpp
@@ -16,6 +21,7 @@ add_library(remesh STATIC
   partition.cpp
   predicates.cpp
   quality.cpp
+  remesh_regions.cpp
   repartition.cpp
   sizing.cpp
   json.cpp

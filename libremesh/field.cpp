@@ -60,6 +60,30 @@ double Field::value(std::size_t i, int component) const {
   }
 }
 
+void Field::set(std::size_t i, int component, double v) {
+  std::byte* p = bytes.data() + (i * static_cast<std::size_t>(components) + component) * vtk_type_width(vtk_type);
+  auto put = [p, v](auto zero) {
+    const auto converted = static_cast<decltype(zero)>(v);
+    std::memcpy(p, &converted, sizeof converted);
+  };
+  switch (vtk_type) {
+    case VTK_CHAR:
+    case VTK_SIGNED_CHAR: return put(std::int8_t{});
+    case VTK_UNSIGNED_CHAR: return put(std::uint8_t{});
+    case VTK_SHORT: return put(std::int16_t{});
+    case VTK_UNSIGNED_SHORT: return put(std::uint16_t{});
+    case VTK_INT: return put(std::int32_t{});
+    case VTK_UNSIGNED_INT: return put(std::uint32_t{});
+    case VTK_FLOAT: return put(float{});
+    case VTK_DOUBLE: return put(double{});
+    case VTK_UNSIGNED_LONG:
+    case VTK_UNSIGNED_LONG_LONG: return put(std::uint64_t{});
+    default: return put(std::int64_t{});
+  }
+}
+
+bool Field::floating() const { return vtk_type == VTK_FLOAT || vtk_type == VTK_DOUBLE; }
+
 std::size_t FieldSet::record_bytes() const {
   std::size_t sum = 0;
   for (const auto& f : fields) sum += f.tuple_bytes();

@@ -20,6 +20,9 @@ struct Field {
   std::size_t size() const { return tuple_bytes() == 0 ? 0 : bytes.size() / tuple_bytes(); }
   // One value converted to double, whatever the stored type.
   double value(std::size_t i, int component = 0) const;
+  // Stores v converted to the stored type (integer types truncate).
+  void set(std::size_t i, int component, double v);
+  bool floating() const;  // Float32 or Float64: values that can be blended
   std::span<const std::byte> tuple(std::size_t i) const {
     return {bytes.data() + i * tuple_bytes(), tuple_bytes()};
   }

@@ -1,7 +1,9 @@
 #include "intersect.hpp"
 
-#include <CGAL/Mpzf.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Interval_nt.h>
+#include <CGAL/Mpzf.h>
+#include <CGAL/box_intersection_d.h>
 
 #include <algorithm>
 
@@ -120,6 +122,81 @@ bool tets_overlap(const TetPoints& a, const TetPoints& b) {
     for (const auto& eb : kEdges)
       if (separates(a, b, a[ea[0]], a[ea[1]], b[eb[0]], b[eb[1]])) return false;
   return true;
+}
+
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::int32_t>;
+
+Kernel::Point_3 cgal(const Point& p) { return {p[0], p[1], p[2]}; }
+
+// Two triangles of a surface given by their corners' indices: do they meet beyond what they
+// share? Sharing an edge, they overlap only if coplanar with the free corners on one side.
+// Sharing one corner v, the intersection (if more than v) is a segment from v that ends on an
+// edge opposite v of one of them, so testing each opposite edge against the other triangle
+// decides. Sharing nothing, any contact counts.
+bool improper_contact(std::span<const Point> points, const std::int32_t* a, const std::int32_t* b) {
+  int shared = 0, a_shared[3] = {0, 0, 0}, b_shared[3] = {0, 0, 0};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      if (a[i] == b[j]) {
+        ++shared;
+        a_shared[i] = 1;
+        b_shared[j] = 1;
+      }
+  auto p = [&](std::int32_t i) { return cgal(points[static_cast<std::size_t>(i)]); };
+  if (shared == 3) return true;
+  if (shared == 2) {
+    int free_a = 0, free_b = 0, e0 = -1, e1 = -1;
+    for (int i = 0; i < 3; ++i) {
+      if (!a_shared[i]) free_a = i;
+      if (!b_shared[i]) free_b = i;
+    }
+    for (int i = 0; i < 3; ++i)
+      if (a_shared[i]) (e0 < 0 ? e0 : e1) = i;
+    const auto q0 = p(a[e0]), q1 = p(a[e1]), fa = p(a[free_a]), fb = p(b[free_b]);
+    if (CGAL::orientation(q0, q1, fa, fb) != CGAL::COPLANAR) return false;
+    return CGAL::coplanar_orientation(q0, q1, fa, fb) == CGAL::POSITIVE;
+  }
+  if (shared == 1) {
+    std::int32_t ra[2], rb[2];
+    for (int i = 0, ka = 0, kb = 0; i < 3; ++i) {
+      if (!a_shared[i]) ra[ka++] = a[i];
+      if (!b_shared[i]) rb[kb++] = b[i];
+    }
+    const Kernel::Triangle_3 ta(p(a[0]), p(a[1]), p(a[2])), tb(p(b[0]), p(b[1]), p(b[2]));
+    return CGAL::do_intersect(Kernel::Segment_3(p(ra[0]), p(ra[1])), tb) ||
+           CGAL::do_intersect(Kernel::Segment_3(p(rb[0]), p(rb[1])), ta);
+  }
+  return CGAL::do_intersect(Kernel::Triangle_3(p(a[0]), p(a[1]), p(a[2])),
+                            Kernel::Triangle_3(p(b[0]), p(b[1]), p(b[2])));
+}
+
+}  // namespace
+
+std::vector<std::pair<std::int32_t, std::int32_t>> surface_self_intersections(std::span<const Point> points,
+                                                                            std::span<const std::int32_t> triangles,
+                                                                            std::size_t limit) {
+  std::vector<std::pair<std::int32_t, std::int32_t>> found;
+  const std::size_t count = triangles.size() / 3;
+  std::vector<Box> boxes;
+  boxes.reserve(count);
+  for (std::size_t t = 0; t < count && found.size() < limit; ++t) {
+    const auto* v = &triangles[3 * t];
+    const auto a = cgal(points[v[0]]), b = cgal(points[v[1]]), c = cgal(points[v[2]]);
+    if (CGAL::collinear(a, b, c)) found.emplace_back(static_cast<std::int32_t>(t), static_cast<std::int32_t>(t));
+    boxes.emplace_back(a.bbox() + b.bbox() + c.bbox(), static_cast<std::int32_t>(t));
+  }
+  if (found.size() >= limit) return found;
+  CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), [&](const Box& x, const Box& y) {
+    if (found.size() >= limit) return;
+    const std::int32_t i = std::min(x.info(), y.info()), j = std::max(x.info(), y.info());
+    if (improper_contact(points, &triangles[3 * static_cast<std::size_t>(i)], &triangles[3 * static_cast<std::size_t>(j)]))
+      found.emplace_back(i, j);
+  });
+  std::sort(found.begin(), found.end());
+  return found;
 }
 
 }  // namespace remesh

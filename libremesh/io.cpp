@@ -80,7 +80,8 @@ void require_readable(const fs::path& file) {
   if (!in) throw Error(file.string() + ": cannot open (missing or unreadable)");
 }
 
-std::vector<GlobalId> to_int64(vtkDataArray* a, const std::string& what) {
+// `lowest`: the smallest value allowed (-1 where an id may be still unassigned).
+std::vector<GlobalId> to_int64(vtkDataArray* a, const std::string& what, GlobalId lowest = 0) {
   if (a->GetNumberOfComponents() != 1) throw Error(what + " must have one component");
   const vtkIdType n = a->GetNumberOfTuples();
   std::vector<GlobalId> out(static_cast<std::size_t>(n));
@@ -94,7 +95,7 @@ std::vector<GlobalId> to_int64(vtkDataArray* a, const std::string& what) {
       throw Error(what + " must be an integer array");
   }
   for (auto g : out)
-    if (g < 0) throw Error(what + " has a negative id " + std::to_string(g));
+    if (g < lowest) throw Error(what + " has a negative id " + std::to_string(g));
   return out;
 }
 
@@ -118,7 +119,9 @@ std::vector<std::string> strings(vtkFieldData* fd, const char* name) {
 }
 
 // Converts one piece. Without ids, nodes and cells are numbered by position from the offsets.
-Mesh to_mesh(vtkUnstructuredGrid* grid, const std::string& file, bool ids_required) {
+Mesh to_mesh(vtkUnstructuredGrid* grid, const std::string& file, bool ids_required,
+             Validation validation = Validation::Full) {
+  const GlobalId lowest_id = validation == Validation::Unnumbered ? -1 : 0;
   Mesh mesh;
   const vtkIdType num_points = grid->GetNumberOfPoints();
   mesh.coords.resize(3 * static_cast<std::size_t>(num_points));
@@ -130,7 +133,7 @@ Mesh to_mesh(vtkUnstructuredGrid* grid, const std::string& file, bool ids_requir
   }
   vtkPointData* pd = grid->GetPointData();
   if (auto* ids = pd->GetArray(kPointIds)) {
-    mesh.node_gid = to_int64(ids, file + ": " + kPointIds);
+    mesh.node_gid = to_int64(ids, file + ": " + kPointIds, lowest_id);
   } else if (ids_required) {
     throw Error(file + ": missing point array " + std::string(kPointIds));
   } else {
@@ -178,7 +181,7 @@ Mesh to_mesh(vtkUnstructuredGrid* grid, const std::string& file, bool ids_requir
     for (auto c : tri_rows) mesh.tri_gid.push_back(all[c]);
   };
   if (auto* ids = cd->GetArray(kCellIds)) {
-    split_ids(to_int64(ids, file + ": " + kCellIds));
+    split_ids(to_int64(ids, file + ": " + kCellIds, lowest_id));
   } else if (ids_required) {
     throw Error(file + ": missing cell array " + std::string(kCellIds));
   } else {
@@ -343,6 +346,8 @@ void agree_on_layout(Mesh& mesh, bool has_data, const std::string& where, const 
   comm.raise_if_any(error);
 }
 
+}  // namespace
+
 void validate_distributed(const Mesh& mesh, const Comm& comm) {
   build_node_halo(mesh, comm);
   build_tet_halo(mesh, comm);
@@ -354,8 +359,6 @@ void validate_distributed(const Mesh& mesh, const Comm& comm) {
   }
   comm.raise_if_any(error);
 }
-
-}  // namespace
 
 std::vector<fs::path> pvtu_pieces(const fs::path& pvtu) {
   require_readable(pvtu);
@@ -385,7 +388,7 @@ std::vector<fs::path> pvtu_pieces(const fs::path& pvtu) {
   return pieces;
 }
 
-Mesh read_pvtu(const fs::path& pvtu, const Comm& comm, PieceCount count) {
+Mesh read_pvtu(const fs::path& pvtu, const Comm& comm, PieceCount count, Validation validation) {
   std::vector<fs::path> pieces;
   std::string error;
   try {
@@ -403,7 +406,7 @@ Mesh read_pvtu(const fs::path& pvtu, const Comm& comm, PieceCount count) {
   bool has_data = false;
   try {
     if (count == PieceCount::OnePerRank) {
-      mesh = to_mesh(read_vtu(pieces[comm.rank()]), pieces[comm.rank()].string(), true);
+      mesh = to_mesh(read_vtu(pieces[comm.rank()]), pieces[comm.rank()].string(), true, validation);
       has_data = true;
     } else {
       for (std::size_t p = comm.rank(); p < pieces.size(); p += comm.size()) {
@@ -416,6 +419,7 @@ Mesh read_pvtu(const fs::path& pvtu, const Comm& comm, PieceCount count) {
   }
   comm.raise_if_any(error);
   agree_on_layout(mesh, has_data, pvtu.string(), comm);
+  if (validation == Validation::Unnumbered) return mesh;
   try {
     validate_distributed(mesh, comm);
   } catch (const CollectiveError& e) {

@@ -20,9 +20,19 @@ enum class PieceCount {
 // is not a PUnstructuredGrid, or a piece path is absolute or leaves the folder.
 std::vector<std::filesystem::path> pvtu_pieces(const std::filesystem::path& pvtu);
 
-// Reads a distributed mesh and validates it across pieces (shared nodes, cell ids, ghosts).
-// Collective; every rank throws the same CollectiveError on bad input.
-Mesh read_pvtu(const std::filesystem::path& pvtu, const Comm& comm, PieceCount count);
+enum class Validation {
+  Full,        // shared nodes, cell ids and ghosts checked across pieces
+  Unnumbered,  // remesh-fill's output: new entities have id -1, no ghosts; the reader checks them later
+};
+
+// Reads a distributed mesh and validates it across pieces. Collective; every rank throws the
+// same CollectiveError on bad input.
+Mesh read_pvtu(const std::filesystem::path& pvtu, const Comm& comm, PieceCount count,
+               Validation validation = Validation::Full);
+
+// The cross-piece checks read_pvtu makes: shared nodes' coordinates, cell ids owned once,
+// ghosts matching their owners, every triangle on a tet. Collective.
+void validate_distributed(const Mesh& mesh, const Comm& comm);
 
 // Reads a serial mesh (.vtu, Gmsh .msh 2.2/4.1) on rank 0; the other ranks get an empty mesh
 // with the same arrays. Without GlobalPointIds/GlobalCellIds the ids are the file's own node

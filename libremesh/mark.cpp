@@ -210,6 +210,22 @@ std::vector<bool> intersecting_tets(const Mesh& mesh, const Comm& comm, MarkCoun
   return walk_intersections(mesh, comm, build_tet_halo(mesh, comm), counts);
 }
 
+void grow_marks(const Mesh& mesh, const Halo& tet_halo, std::vector<std::uint8_t>& marks, std::uint8_t added,
+                int layers, const Comm& comm) {
+  for (int layer = 0; layer < layers; ++layer) {
+    std::vector<bool> node_hit(mesh.num_nodes(), false);
+    for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+      if (marks[t] != 0)
+        for (auto n : mesh.tet(t)) node_hit[n] = true;
+    for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+      if (mesh.tet_ghost[t] != kOwned || marks[t] != 0) continue;
+      for (auto n : mesh.tet(t))
+        if (node_hit[n]) marks[t] |= added;
+    }
+    tet_halo.sync(comm, marks);
+  }
+}
+
 MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec) {
   const Field* disp = displacement_field(mesh);
   if ((options.motion || options.max_volume_change) && !disp)
@@ -261,19 +277,7 @@ MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const 
   }
   halo.sync(comm, marks);
 
-  // Growing and smoothing: every tet sharing a node with a marked tet, once per loop.
-  for (int loop = 0; loop < options.grow_loops; ++loop) {
-    std::vector<bool> node_hit(mesh.num_nodes(), false);
-    for (std::size_t t = 0; t < mesh.num_tets(); ++t)
-      if (marks[t] != 0)
-        for (auto n : mesh.tet(t)) node_hit[n] = true;
-    for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
-      if (mesh.tet_ghost[t] != kOwned || marks[t] != 0) continue;
-      for (auto n : mesh.tet(t))
-        if (node_hit[n]) marks[t] |= kMarkGrown;
-    }
-    halo.sync(comm, marks);
-  }
+  grow_marks(mesh, halo, marks, kMarkGrown, options.grow_loops, comm);
 
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
     if (mesh.tet_ghost[t] != kOwned) continue;

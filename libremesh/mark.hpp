@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "comm.hpp"
+#include "halo.hpp"
 #include "mesh.hpp"
 #include "sizing.hpp"
 
@@ -51,6 +52,12 @@ std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpe
 // Marks, and stores the result as the UInt8 cell array RemeshMark (0 on triangles); with the
 // size criterion on, also MeshSize (assign_mesh_size). Collective.
 MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec);
+
+// Growing: every tet sharing a node with a marked tet gets the bits `added`, `layers` times
+// (the paper's region growing, and repartition's margin). Ghosts follow their owners through
+// `tet_halo` (build_tet_halo). Collective.
+void grow_marks(const Mesh& mesh, const Halo& tet_halo, std::vector<std::uint8_t>& marks, std::uint8_t added,
+                int layers, const Comm& comm);
 
 // The intersection walk alone: for every local tet, whether it overlaps another after the
 // motion (owners and ghosts agree). Needs Displacement. Collective.

@@ -1,30 +1,13 @@
 #include "msh.hpp"
 
-#include <gmsh.h>
-
 #include <unordered_map>
 
 #include "error.hpp"
+#include "gmsh_session.hpp"
 
 namespace remesh {
 
 namespace {
-
-// Gmsh keeps one global model per process: initialise it for one import and always finalise.
-class GmshScope {
- public:
-  GmshScope() {
-    gmsh::initialize(0, nullptr, false);
-    gmsh::option::setNumber("General.Terminal", 0);
-    gmsh::logger::start();
-  }
-  ~GmshScope() {
-    gmsh::logger::stop();
-    gmsh::finalize();
-  }
-  GmshScope(const GmshScope&) = delete;
-  GmshScope& operator=(const GmshScope&) = delete;
-};
 
 constexpr int kGmshTriangle = 2;
 constexpr int kGmshTetrahedron = 4;
@@ -35,7 +18,7 @@ constexpr int kGmshPoint = 15;
 
 Mesh read_msh(const std::filesystem::path& file) {
   const std::string name = file.string();
-  GmshScope scope;
+  GmshSession session;
   try {
     gmsh::open(name);
   } catch (const std::string& e) {
@@ -43,9 +26,7 @@ Mesh read_msh(const std::filesystem::path& file) {
   } catch (const std::exception& e) {
     throw Error(name + ": " + e.what());
   }
-  std::string last;
-  gmsh::logger::getLastError(last);
-  if (!last.empty()) throw Error(name + ": " + last);
+  if (const auto last = GmshSession::last_error(); !last.empty()) throw Error(name + ": " + last);
 
   std::vector<std::size_t> node_tags;
   std::vector<double> xyz, parametric;

@@ -26,6 +26,7 @@
 
 #include "adjacency.hpp"
 #include "halo.hpp"
+#include "mark.hpp"
 #include "partition.hpp"
 
 namespace remesh {
@@ -227,6 +228,14 @@ std::vector<int> repaired_plan(const Mesh& mesh, const std::vector<GlobalId>& re
 }
 
 }  // namespace
+
+std::vector<GlobalId> regions_with_margin(const Mesh& mesh, const std::vector<GlobalId>& region, int layers,
+                                          const Comm& comm) {
+  std::vector<std::uint8_t> marks(mesh.num_tets());
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) marks[t] = region[t] >= 0;
+  grow_marks(mesh, build_tet_halo(mesh, comm), marks, 1, layers, comm);
+  return colour_regions(mesh, std::vector<bool>(marks.begin(), marks.end()), comm).region;
+}
 
 std::vector<GlobalId> region_ids(const Mesh& mesh) {
   const Field* f = mesh.tet_fields.find(kRegion);

@@ -38,6 +38,12 @@ void measure_plan(const Mesh& mesh, const std::vector<GlobalId>& region, const C
 // Throws unless every region's tets are owned by one rank. Collective.
 void verify_regions_local(const Mesh& mesh, const std::vector<GlobalId>& region, const Comm& comm);
 
+// Regions grown by `layers` node layers and coloured again (grown regions that touch become
+// one): planning with these keeps that margin around each region on its rank, so the fill can
+// enlarge a failing region without reaching another rank. Collective.
+std::vector<GlobalId> regions_with_margin(const Mesh& mesh, const std::vector<GlobalId>& region, int layers,
+                                          const Comm& comm);
+
 // The Region array as ids per local tet; throws if the mesh has none.
 std::vector<GlobalId> region_ids(const Mesh& mesh);
 

@@ -44,94 +44,27 @@ double SizeSource::at(const Point& p, double default_size) const {
   return size + t * (default_size - size);
 }
 
-BackgroundMesh::BackgroundMesh(std::vector<double> coords, std::vector<std::int32_t> tets, std::vector<double> sizes)
-    : coords_(std::move(coords)), tets_(std::move(tets)), sizes_(std::move(sizes)) {
-  lo_ = {coords_[0], coords_[1], coords_[2]};
-  hi_ = lo_;
-  for (std::size_t n = 0; n < coords_.size() / 3; ++n)
-    for (int k = 0; k < 3; ++k) {
-      lo_[k] = std::min(lo_[k], coords_[3 * n + k]);
-      hi_[k] = std::max(hi_[k], coords_[3 * n + k]);
+namespace {
+std::vector<TetCorners> corners(const std::vector<double>& coords, const std::vector<std::int32_t>& tets) {
+  std::vector<TetCorners> out(tets.size() / 4);
+  for (std::size_t t = 0; t < out.size(); ++t)
+    for (int v = 0; v < 4; ++v) {
+      const auto n = static_cast<std::size_t>(tets[4 * t + v]);
+      out[t][v] = {coords[3 * n], coords[3 * n + 1], coords[3 * n + 2]};
     }
-  // About one tet per bucket, buckets as cubic as the box allows.
-  const std::size_t count = tets_.size() / 4;
-  const double extent[3] = {hi_[0] - lo_[0], hi_[1] - lo_[1], hi_[2] - lo_[2]};
-  const double volume = std::max(extent[0] * extent[1] * extent[2], 1e-300);
-  const double side = std::cbrt(volume / static_cast<double>(std::max<std::size_t>(count, 1)));
-  for (int k = 0; k < 3; ++k) cells_[k] = std::clamp(static_cast<int>(extent[k] / side), 1, 512);
-  auto cell_of = [&](double x, int k) {
-    const double t = extent[k] > 0 ? (x - lo_[k]) / extent[k] : 0.0;
-    return std::clamp(static_cast<int>(t * cells_[k]), 0, cells_[k] - 1);
-  };
-  std::vector<std::array<int, 6>> range(count);
-  bucket_offset_.assign(static_cast<std::size_t>(cells_[0]) * cells_[1] * cells_[2] + 1, 0);
-  for (int pass = 0; pass < 2; ++pass) {
-    std::vector<std::int64_t> fill(bucket_offset_.begin(), bucket_offset_.end() - 1);
-    for (std::size_t t = 0; t < count; ++t) {
-      if (pass == 0) {
-        std::array<int, 6> r{};
-        for (int k = 0; k < 3; ++k) {
-          double mn = coords_[3 * tets_[4 * t] + k], mx = mn;
-          for (int v = 1; v < 4; ++v) {
-            mn = std::min(mn, coords_[3 * tets_[4 * t + v] + k]);
-            mx = std::max(mx, coords_[3 * tets_[4 * t + v] + k]);
-          }
-          r[k] = cell_of(mn, k);
-          r[3 + k] = cell_of(mx, k);
-        }
-        range[t] = r;
-      }
-      const auto& r = range[t];
-      for (int i = r[0]; i <= r[3]; ++i)
-        for (int j = r[1]; j <= r[4]; ++j)
-          for (int k = r[2]; k <= r[5]; ++k) {
-            if (pass == 0)
-              ++bucket_offset_[bucket(i, j, k) + 1];
-            else
-              bucket_tets_[fill[bucket(i, j, k)]++] = static_cast<std::int32_t>(t);
-          }
-    }
-    if (pass == 0) {
-      for (std::size_t b = 1; b < bucket_offset_.size(); ++b) bucket_offset_[b] += bucket_offset_[b - 1];
-      bucket_tets_.resize(bucket_offset_.back());
-    }
-  }
+  return out;
 }
+}  // namespace
 
-std::size_t BackgroundMesh::bucket(int i, int j, int k) const {
-  return (static_cast<std::size_t>(k) * cells_[1] + j) * cells_[0] + i;
-}
+BackgroundMesh::BackgroundMesh(std::vector<double> coords, std::vector<std::int32_t> tets, std::vector<double> sizes)
+    : tets_(std::move(tets)), sizes_(std::move(sizes)), locator_(corners(coords, tets_)) {}
 
 std::optional<double> BackgroundMesh::at(const Point& p) const {
-  int c[3];
-  for (int k = 0; k < 3; ++k) {
-    if (p[k] < lo_[k] || p[k] > hi_[k]) return std::nullopt;
-    const double extent = hi_[k] - lo_[k];
-    c[k] = std::clamp(static_cast<int>(extent > 0 ? (p[k] - lo_[k]) / extent * cells_[k] : 0.0), 0, cells_[k] - 1);
-  }
-  const std::size_t b = bucket(c[0], c[1], c[2]);
-  for (std::int64_t e = bucket_offset_[b]; e < bucket_offset_[b + 1]; ++e) {
-    const std::size_t t = static_cast<std::size_t>(bucket_tets_[e]);
-    const double* v[4];
-    for (int k = 0; k < 4; ++k) v[k] = &coords_[3 * tets_[4 * t + k]];
-    // Barycentric coordinates from the sub-volumes; a point on a shared face takes either tet.
-    auto det = [](const double* p0, const double* p1, const double* p2, const double* p3) {
-      const double u[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]}, w[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]},
-                   z[3] = {p3[0] - p0[0], p3[1] - p0[1], p3[2] - p0[2]};
-      return u[0] * (w[1] * z[2] - w[2] * z[1]) - u[1] * (w[0] * z[2] - w[2] * z[0]) + u[2] * (w[0] * z[1] - w[1] * z[0]);
-    };
-    const double total = det(v[0], v[1], v[2], v[3]);
-    if (total == 0) continue;
-    const double* q = p.data();
-    const double l[4] = {det(q, v[1], v[2], v[3]) / total, det(v[0], q, v[2], v[3]) / total,
-                         det(v[0], v[1], q, v[3]) / total, det(v[0], v[1], v[2], q) / total};
-    const double tolerance = -1e-12;
-    if (l[0] < tolerance || l[1] < tolerance || l[2] < tolerance || l[3] < tolerance) continue;
-    double size = 0;
-    for (int k = 0; k < 4; ++k) size += l[k] * sizes_[tets_[4 * t + k]];
-    return size;
-  }
-  return std::nullopt;
+  const auto at = locator_.find(p);
+  if (!at) return std::nullopt;
+  double size = 0;
+  for (int k = 0; k < 4; ++k) size += at->weights[k] * sizes_[tets_[4 * static_cast<std::size_t>(at->tet) + k]];
+  return size;
 }
 
 double SizeSpec::at(const Point& p) const {

@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "locate.hpp"
 #include "predicates.hpp"
 
 namespace remesh {
@@ -38,7 +39,7 @@ struct SizeSource {
   double at(const Point& p, double default_size) const;
 };
 
-// A tet mesh with a size per node and a bucket grid to find the tet containing a point.
+// A tet mesh with a size per node.
 class BackgroundMesh {
  public:
   BackgroundMesh(std::vector<double> coords, std::vector<std::int32_t> tets, std::vector<double> sizes);
@@ -46,14 +47,9 @@ class BackgroundMesh {
   std::optional<double> at(const Point& p) const;
 
  private:
-  std::vector<double> coords_;
   std::vector<std::int32_t> tets_;
   std::vector<double> sizes_;
-  Point lo_{}, hi_{};
-  std::array<int, 3> cells_{1, 1, 1};
-  std::vector<std::int64_t> bucket_offset_;
-  std::vector<std::int32_t> bucket_tets_;
-  std::size_t bucket(int i, int j, int k) const;
+  TetLocator locator_;
 };
 
 struct SizeSpec {

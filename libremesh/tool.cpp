@@ -63,10 +63,10 @@ void StageFiles::declare(CLI::App& app, const std::string& input_help, const std
   app.add_flag("--compress", compress, "zlib-compress the pieces");
 }
 
-Mesh StageFiles::read(ToolRun& run, PieceCount count) const {
+Mesh StageFiles::read(ToolRun& run, PieceCount count, Validation validation) const {
   ensure_not_input(input, output, run.comm());
   run.phase("read");
-  return read_pvtu(input, run.comm(), count);
+  return read_pvtu(input, run.comm(), count, validation);
 }
 
 void StageFiles::write(ToolRun& run, Mesh& mesh) const {

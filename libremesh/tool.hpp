@@ -47,7 +47,7 @@ struct StageFiles {
 
   void declare(CLI::App& app, const std::string& input_help, const std::string& output_help);
   // One piece per rank unless told otherwise. Collective.
-  Mesh read(ToolRun& run, PieceCount count = PieceCount::OnePerRank) const;
+  Mesh read(ToolRun& run, PieceCount count = PieceCount::OnePerRank, Validation validation = Validation::Full) const;
   // Records the run in RemeshHistory and writes atomically. Collective.
   void write(ToolRun& run, Mesh& mesh) const;
 };

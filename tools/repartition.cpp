@@ -1,7 +1,9 @@
 // remesh-repartition: afterwards every region lies wholly on one rank (verified before
 // writing) and the ranks are balanced in tets, nodes and remeshing work (libremesh/
 // repartition.cpp says how, with PT-Scotch). A region larger than a fair share of the work
-// goes to one rank and is reported; a mesh without regions is passed through.
+// goes to one rank and is reported; a mesh without regions is passed through. Each region is
+// planned with a margin of --margin node layers around it, so that remesh-fill can enlarge it
+// on the same rank (regions whose margins touch go to one rank together).
 //
 // Sample run (CI runs it, tests/tools.sh):
 //   mpiexec.mpich -n 2 remesh-repartition -i coloured.pvtu -o local.pvtu --stats repartition.json
@@ -15,6 +17,7 @@
 int main(int argc, char** argv) {
   remesh::StageFiles files;
   remesh::RepartitionOptions options;
+  int margin = 4;
   return remesh::run_tool(
       argc, argv, {"remesh-repartition", "Put every region on one rank, balanced"},
       [&](CLI::App& app) {
@@ -22,6 +25,11 @@ int main(int argc, char** argv) {
         app.add_option("--tolerance", options.tolerance, "imbalance (max/mean) accepted without repair")
             ->capture_default_str()
             ->check(CLI::Range(1.0, 10.0));
+        app.add_option("--margin", margin,
+                       "node layers kept around each region on its rank, for remesh-fill's enlargements "
+                       "(at least its --max-enlarge plus one)")
+            ->capture_default_str()
+            ->check(CLI::Range(0, 20));
       },
       [&](remesh::ToolRun& run) {
         const auto& comm = run.comm();
@@ -40,7 +48,8 @@ int main(int argc, char** argv) {
           return;
         }
         run.phase("plan");
-        const auto plan = remesh::plan_repartition(mesh, region, comm, options);
+        const auto planned = margin > 0 ? remesh::regions_with_margin(mesh, region, margin, comm) : region;
+        const auto plan = remesh::plan_repartition(mesh, planned, comm, options);
         run.phase("migrate");
         remesh::migrate(mesh, plan.part, comm);
         region = remesh::region_ids(mesh);

@@ -1,0 +1,197 @@
+#include "fill.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <tuple>
+
+#include "gmsh_session.hpp"
+#include "quality.hpp"
+
+namespace remesh {
+
+namespace {
+
+constexpr int kGmshTriangle = 2;
+constexpr int kGmshTetrahedron = 4;
+constexpr int kFaces[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};  // as tet_face: outward
+
+// A face as its sorted corners and whether its orientation is an even permutation of them.
+std::tuple<std::int32_t, std::int32_t, std::int32_t, bool> face_key(std::int32_t a, std::int32_t b, std::int32_t c) {
+  bool even = true;
+  if (a > b) std::swap(a, b), even = !even;
+  if (b > c) std::swap(b, c), even = !even;
+  if (a > b) std::swap(a, b), even = !even;
+  return {a, b, c, even};
+}
+
+// Throws the model away whatever happens, so a failed attempt leaves nothing behind.
+struct ModelScope {
+  ModelScope() { gmsh::model::add("hole"); }
+  ~ModelScope() {
+    try {
+      gmsh::model::mesh::removeSizeCallback();
+      gmsh::clear();
+    } catch (...) {
+    }
+  }
+};
+
+}  // namespace
+
+std::string fill_defect(const HoleBoundary& boundary, std::span<const Point> points, const FilledHole& filled) {
+  const std::size_t boundary_nodes = boundary.nodes.size();
+  auto point = [&](std::int32_t i) -> const Point& {
+    return i < static_cast<std::int32_t>(boundary_nodes) ? points[i] : filled.new_points[i - boundary_nodes];
+  };
+  const auto limit = static_cast<std::int32_t>(boundary_nodes + filled.new_points.size());
+  if (filled.tets.empty()) return "no tets";
+  double volume = 0;
+  std::vector<std::tuple<std::int32_t, std::int32_t, std::int32_t, bool>> faces;
+  faces.reserve(filled.tets.size());
+  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+    const auto* v = &filled.tets[4 * t];
+    for (int k = 0; k < 4; ++k)
+      if (v[k] < 0 || v[k] >= limit) return "a tet refers to a node that does not exist";
+    if (orientation(point(v[0]), point(v[1]), point(v[2]), point(v[3])) <= 0)
+      return "tet " + std::to_string(t) + " of the fill is not positive";
+    volume += signed_volume(point(v[0]), point(v[1]), point(v[2]), point(v[3]));
+    for (const auto& f : kFaces) faces.push_back(face_key(v[f[0]], v[f[1]], v[f[2]]));
+  }
+  std::sort(faces.begin(), faces.end());
+  std::vector<std::tuple<std::int32_t, std::int32_t, std::int32_t, bool>> open;
+  for (std::size_t k = 0; k < faces.size();) {
+    const auto [a, b, c, even] = faces[k];
+    std::size_t end = k + 1;
+    while (end < faces.size() && std::get<0>(faces[end]) == a && std::get<1>(faces[end]) == b &&
+           std::get<2>(faces[end]) == c)
+      ++end;
+    if (end - k == 1)
+      open.push_back(faces[k]);
+    else if (end - k != 2 || std::get<3>(faces[k]) == std::get<3>(faces[k + 1]))
+      return "a face of the fill is not shared by exactly two tets of opposite orientation";
+    k = end;
+  }
+  std::vector<std::tuple<std::int32_t, std::int32_t, std::int32_t, bool>> expected;
+  for (std::size_t t = 0; t < boundary.num_triangles(); ++t)
+    expected.push_back(face_key(boundary.triangles[3 * t], boundary.triangles[3 * t + 1], boundary.triangles[3 * t + 2]));
+  std::sort(expected.begin(), expected.end());
+  if (open != expected) return "the fill's outer faces are not the hole's boundary triangles";
+  const double hole = boundary.volume();
+  if (!(std::abs(volume - hole) <= 1e-9 * std::abs(hole)))
+    return "the fill's volume differs from the hole's by " + std::to_string(std::abs(volume - hole) / hole) +
+           " relative";
+  return "";
+}
+
+HoleFiller::HoleFiller(FillOptions options) : options_(options), session_(std::make_unique<GmshSession>()) {
+  gmsh::option::setNumber("Mesh.Algorithm3D", options_.algorithm == FillAlgorithm::Hxt ? 10 : 1);
+  gmsh::option::setNumber("Mesh.Optimize", 1);
+  gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
+  gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
+  gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 1);
+}
+
+HoleFiller::~HoleFiller() = default;
+
+FilledHole HoleFiller::fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size) const {
+  const std::size_t boundary_nodes = boundary.nodes.size();
+  std::vector<std::size_t> tet_tags, tet_node_tags, node_tags;
+  std::vector<double> xyz;
+  {
+    ModelScope model;
+    try {
+      // Each shell its own discrete surface and surface loop, the outer one first: with all
+      // shells in one loop Gmsh's Delaunay meshes the inside of an inner body. A node goes to
+      // the first shell that uses it; triangles of other shells may refer to it.
+      std::vector<int> owner(boundary_nodes, -1), loops;
+      for (std::size_t s = 0; s < boundary.num_shells(); ++s) {
+        const int surface = static_cast<int>(s) + 1;
+        gmsh::model::addDiscreteEntity(2, surface);
+        std::vector<std::size_t> tags, triangle_nodes;
+        std::vector<double> coord;
+        for (std::size_t t = 0; t < boundary.num_triangles(); ++t) {
+          if (boundary.shell[t] != static_cast<std::int32_t>(s)) continue;
+          for (int k = 0; k < 3; ++k) {
+            const auto n = boundary.triangles[3 * t + k];
+            triangle_nodes.push_back(static_cast<std::size_t>(n) + 1);
+            if (owner[n] >= 0) continue;
+            owner[n] = surface;
+            tags.push_back(static_cast<std::size_t>(n) + 1);
+            coord.insert(coord.end(), points[n].begin(), points[n].end());
+          }
+        }
+        gmsh::model::mesh::addNodes(2, surface, tags, coord);
+        gmsh::model::mesh::addElementsByType(surface, kGmshTriangle, {}, triangle_nodes);
+        loops.push_back(gmsh::model::geo::addSurfaceLoop({surface}));
+      }
+      gmsh::model::geo::addVolume(loops);
+      gmsh::model::geo::synchronize();
+      const double factor = options_.size_factor;
+      gmsh::model::mesh::setSizeCallback(
+          [&size, factor](int, int, double x, double y, double z) { return factor * size(Point{x, y, z}); });
+      gmsh::model::mesh::generate(3);
+      gmsh::model::mesh::getElementsByType(kGmshTetrahedron, tet_tags, tet_node_tags, -1);
+      std::vector<double> parametric;
+      gmsh::model::mesh::getNodes(node_tags, xyz, parametric, -1, -1, false, false);
+    } catch (const std::string& e) {
+      throw FillFailure("Gmsh: " + e);
+    } catch (const std::exception& e) {
+      throw FillFailure(std::string("Gmsh: ") + e.what());
+    }
+  }
+  if (tet_tags.empty()) {
+    const auto last = GmshSession::last_error();
+    throw FillFailure("Gmsh made no tets" + (last.empty() ? std::string() : ": " + last));
+  }
+
+  // Gmsh may renumber nodes: boundary nodes are recognised by their coordinates, bitwise.
+  std::vector<std::int32_t> by_position(boundary_nodes);
+  for (std::size_t i = 0; i < boundary_nodes; ++i) by_position[i] = static_cast<std::int32_t>(i);
+  std::sort(by_position.begin(), by_position.end(), [&](auto a, auto b) { return points[a] < points[b]; });
+  FilledHole filled;
+  std::size_t max_tag = 0;
+  for (auto tag : node_tags) max_tag = std::max(max_tag, tag);
+  std::vector<std::int32_t> index_of_tag(max_tag + 1, -1);
+  for (std::size_t k = 0; k < node_tags.size(); ++k) {
+    const Point p{xyz[3 * k], xyz[3 * k + 1], xyz[3 * k + 2]};
+    const auto it = std::lower_bound(by_position.begin(), by_position.end(), p,
+                                     [&](std::int32_t i, const Point& q) { return points[i] < q; });
+    if (it != by_position.end() && points[*it] == p) {
+      index_of_tag[node_tags[k]] = *it;
+    } else {
+      index_of_tag[node_tags[k]] = static_cast<std::int32_t>(boundary_nodes + filled.new_points.size());
+      filled.new_points.push_back(p);
+    }
+  }
+  filled.tets.reserve(tet_node_tags.size());
+  for (auto tag : tet_node_tags) {
+    if (tag > max_tag || index_of_tag[tag] < 0) throw FillFailure("Gmsh returned a tet on an unknown node");
+    filled.tets.push_back(index_of_tag[tag]);
+  }
+  // Gmsh's tets all have one orientation; make it ours.
+  auto point = [&](std::int32_t i) -> const Point& {
+    return i < static_cast<std::int32_t>(boundary_nodes) ? points[i] : filled.new_points[i - boundary_nodes];
+  };
+  if (orientation(point(filled.tets[0]), point(filled.tets[1]), point(filled.tets[2]), point(filled.tets[3])) < 0)
+    for (std::size_t t = 0; t < filled.num_tets(); ++t) std::swap(filled.tets[4 * t + 2], filled.tets[4 * t + 3]);
+
+  if (const auto defect = fill_defect(boundary, points, filled); !defect.empty())
+    throw FillFailure("verification: " + defect);
+  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+    const auto* v = &filled.tets[4 * t];
+    const Point &a = point(v[0]), &b = point(v[1]), &c = point(v[2]), &d = point(v[3]);
+    filled.min_dihedral = std::min(filled.min_dihedral, dihedral_angles(a, b, c, d).min);
+    filled.max_sliver = std::max(filled.max_sliver, sliver(a, b, c, d));
+    filled.max_skewness = std::max(filled.max_skewness, skewness(a, b, c, d));
+  }
+  if (filled.max_sliver > options_.max_sliver || filled.max_skewness > options_.max_skewness) {
+    char text[160];
+    std::snprintf(text, sizeof text, "quality: worst tet of the fill has lambda %.3g, kappa %.3g (limits %g, %g)",
+                  filled.max_sliver, filled.max_skewness, options_.max_sliver, options_.max_skewness);
+    throw FillFailure(text);
+  }
+  return filled;
+}
+
+}  // namespace remesh

@@ -1,0 +1,73 @@
+#pragma once
+// Filling one hole with tets by the Gmsh library, the boundary kept exactly: every boundary
+// triangle becomes a face of one new tet and no boundary node moves or is added. Every fill
+// is verified here before anyone uses it; a fill that fails verification is a failure.
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "error.hpp"
+#include "hole.hpp"
+#include "predicates.hpp"
+
+namespace remesh {
+
+enum class FillAlgorithm {
+  Hxt,       // Gmsh's Mesh.Algorithm3D = 10: fast; results may vary from run to run
+  Delaunay,  // Mesh.Algorithm3D = 1: slower, deterministic
+};
+
+struct FillOptions {
+  FillAlgorithm algorithm = FillAlgorithm::Hxt;
+  // Gmsh makes edges longer than its size callback asks; the callback is asked for this
+  // fraction of the target so the inner edges come out near it (see fill.cpp).
+  double size_factor = 0.75;
+  double max_sliver = 5.0;  // a fill with a worse tet fails (lambda, DESIGN.md)
+  double max_skewness = 10.0;
+};
+
+struct FilledHole {
+  std::vector<Point> new_points;   // inside the hole
+  std::vector<std::int32_t> tets;  // 4 per tet, positive: index i < boundary nodes is boundary node i,
+                                   // otherwise new_points[i - boundary nodes]
+  double min_dihedral = 180, max_sliver = 1, max_skewness = 1;
+  std::size_t num_tets() const { return tets.size() / 4; }
+};
+
+// Why the fill failed: the message says what (Gmsh's error, the check that did not pass).
+struct FillFailure : Error {
+  using Error::Error;
+};
+
+using SizeAt = std::function<double(const Point&)>;
+
+// Why `filled` is not an exact fill of `boundary`, or "": all tets positive (exact), every
+// boundary triangle the face of exactly one tet with the same orientation, every other face
+// shared by two tets in opposite orientation, and the volume equal to the hole's.
+std::string fill_defect(const HoleBoundary& boundary, std::span<const Point> points, const FilledHole& filled);
+
+class GmshSession;
+
+// One Gmsh session for the holes of a rank (Gmsh is a process-wide singleton: one filler at
+// a time).
+class HoleFiller {
+ public:
+  explicit HoleFiller(FillOptions options);
+  ~HoleFiller();
+  HoleFiller(const HoleFiller&) = delete;
+  HoleFiller& operator=(const HoleFiller&) = delete;
+
+  // Fills a hole whose boundary passed boundary_defect(); `size` is the target edge length.
+  // Throws FillFailure when Gmsh fails, the result fails fill_defect(), or a tet is worse
+  // than the options' quality limits.
+  FilledHole fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size) const;
+
+ private:
+  FillOptions options_;
+  std::unique_ptr<GmshSession> session_;
+};
+
+}  // namespace remesh

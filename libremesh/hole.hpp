@@ -1,0 +1,52 @@
+#pragma once
+// The hole a region leaves when its tets are cut out (paper section 5): the boundary the fill
+// must reproduce exactly, split into closed shells, the checks it must pass before it is worth
+// meshing, and the enlargement that is tried when a fill fails.
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "adjacency.hpp"
+#include "mesh.hpp"
+#include "predicates.hpp"
+
+namespace remesh {
+
+struct HoleBoundary {
+  std::vector<LocalId> nodes;           // the mesh nodes on the boundary, ascending
+  std::vector<std::int32_t> triangles;  // 3 per triangle, indices into `nodes`, normal out of the hole
+  std::vector<std::int32_t> shell;      // per triangle: its shell, 0 the outer one
+  std::vector<double> shell_volume;     // volume enclosed by each shell (an inner shell's is negative)
+
+  std::size_t num_triangles() const { return triangles.size() / 3; }
+  std::size_t num_shells() const { return shell_volume.size(); }
+  double volume() const;  // of the hole: what the fill must conserve
+};
+
+// The faces of the hole tets that no other hole tet shares: faces towards the tets that stay
+// and faces on the domain boundary (the wall triangles, which the fill keeps). `in_hole` per
+// local tet; every hole tet must be owned. Throws Error if a hole face is shared by three tets.
+HoleBoundary hole_boundary(const Mesh& mesh, std::span<const LocalId> hole, const std::vector<bool>& in_hole,
+                           const std::vector<LocalId>& face_neighbour);
+
+// Coordinates of the boundary nodes, in the order of `boundary.nodes`.
+std::vector<Point> boundary_points(const Mesh& mesh, const HoleBoundary& boundary);
+
+// Why the boundary cannot be filled as it is, or "" when it can: it must be closed and
+// consistently oriented (every edge used as often in each direction), have exactly one outer
+// shell enclosing positive volume, and not intersect itself (exact).
+std::string boundary_defect(const HoleBoundary& boundary, std::span<const Point> points);
+
+// The tets outside the hole around the pinches of its boundary: edges shared by more than two
+// boundary triangles, and nodes where the triangles around them form more than one fan. A
+// pinch makes the mesher see two volumes that touch (a pocket of the untouched mesh held by
+// an edge, measured to make HXT fail); taking these tets into the hole removes it. Ascending.
+std::vector<LocalId> pinch_tets(const Mesh& mesh, const Csr& node_tets, const HoleBoundary& boundary,
+                                const std::vector<bool>& in_hole);
+
+// One node-neighbour layer: the tets outside the hole that share a node with it, ascending.
+std::vector<LocalId> hole_layer(const Mesh& mesh, const Csr& node_tets, std::span<const LocalId> hole,
+                                const std::vector<bool>& in_hole);
+
+}  // namespace remesh

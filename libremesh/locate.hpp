@@ -1,0 +1,38 @@
+#pragma once
+// Which tet of a set contains a point, and where inside it: a bucket grid over the tets'
+// boxes. Serves the background size mesh and the interpolation of data onto new nodes.
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "predicates.hpp"
+
+namespace remesh {
+
+using TetCorners = std::array<Point, 4>;
+
+struct Location {
+  std::int32_t tet = -1;            // index into the locator's tets
+  std::array<double, 4> weights{};  // barycentric, summing to 1
+};
+
+class TetLocator {
+ public:
+  explicit TetLocator(std::vector<TetCorners> tets);
+  // The first tet (in the order given) that contains p, faces included; flat tets are never
+  // found. Tets need not be positive nor disjoint.
+  std::optional<Location> find(const Point& p) const;
+  std::size_t size() const { return tets_.size(); }
+
+ private:
+  std::vector<TetCorners> tets_;
+  Point lo_{}, hi_{};
+  std::array<int, 3> cells_{1, 1, 1};
+  std::vector<std::int64_t> bucket_offset_;
+  std::vector<std::int32_t> bucket_tets_;
+  int cell(double x, int axis) const;
+  std::size_t bucket(int i, int j, int k) const;
+};
+
+}  // namespace remesh

@@ -1,0 +1,21 @@
+#pragma once
+// Stitching filled pieces back into one consistent distributed mesh (the paper's "merge"):
+// the nodes and cells a fill created (global id -1) get ids above every id in use, ranges
+// claimed by prefix sums in rank order; the ghost layer is rebuilt from ownership; the pieces
+// are validated against each other.
+#include <cstdint>
+
+#include "comm.hpp"
+#include "mesh.hpp"
+
+namespace remesh {
+
+struct MergeCounts {
+  std::int64_t new_nodes = 0, new_cells = 0;  // global
+};
+
+// Collective. Deterministic for a given input and rank count. Throws CollectiveError if the
+// pieces do not fit together.
+MergeCounts merge_filled(Mesh& mesh, const Comm& comm);
+
+}  // namespace remesh

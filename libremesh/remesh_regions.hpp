@@ -1,0 +1,55 @@
+#pragma once
+// The remesh stage on one piece (paper section 5): every region's tets are cut out and the
+// hole filled with the boundary kept exactly; a hole that cannot be filled (boundary defect,
+// Gmsh failure, failed verification, poor quality) grows by one node-neighbour layer and is
+// tried again, up to a limit. No communication: remesh-repartition put every region, with a
+// margin of layers for enlargement, on one rank.
+#include <array>
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "comm.hpp"
+#include "error.hpp"
+#include "fill.hpp"
+#include "mesh.hpp"
+#include "sizing.hpp"
+
+namespace remesh {
+
+struct RemeshOptions {
+  FillOptions fill;
+  int max_enlarge = 3;
+};
+
+struct RegionReport {
+  GlobalId id = -1;
+  std::vector<GlobalId> absorbed;  // regions an enlargement reached and filled with this one
+  std::int64_t tets_in = 0;        // removed, enlargement included
+  std::int64_t tets_out = 0, new_nodes = 0;
+  int enlargements = 0;
+  std::vector<std::string> failures;  // why each failed attempt failed
+  double seconds = 0;
+  double min_dihedral = 180, max_sliver = 1, max_skewness = 1;
+  std::array<double, 3> lo{}, hi{};  // box of the filled hole
+};
+
+// Every rank's reports on rank 0 (with the rank that filled each), sorted by region id; empty
+// elsewhere. Collective.
+std::vector<std::pair<int, RegionReport>> gather_reports(const std::vector<RegionReport>& reports, const Comm& comm);
+
+// A region that could not be filled: the message names it, its size and where it is.
+struct RegionFailure : Error {
+  using Error::Error;
+};
+
+// Replaces every region owned here by its fill. `region` per local tet (Region). The target
+// size is the spec's if given, else the MeshSize point array interpolated in the removed tets.
+// Afterwards the piece has no ghosts (they are stale: merge rebuilds them); the nodes and tets
+// it created have global id -1 (merge numbers them), RemeshMark 0 and Region -1, and
+// Displacement is zero. Throws RegionFailure, and leaves `mesh` unchanged, if a region fails.
+std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>& region, const RemeshOptions& options,
+                                         const SizeSpec* spec);
+
+}  // namespace remesh

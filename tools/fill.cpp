@@ -1,0 +1,135 @@
+// remesh-fill: the remesh stage. Every rank cuts its regions out and fills the holes with the
+// Gmsh library, keeping each hole's boundary exactly; a hole that fails (defective boundary,
+// Gmsh error, failed verification, a tet past the quality limits) grows by one node layer and
+// is tried again, up to --max-enlarge times. No communication while filling: repartition put
+// each region with a margin of --margin layers on one rank. A region that still fails stops the
+// run with its id, size and place, and nothing is written.
+//
+// The output is the one intermediate mesh of the cycle: new nodes and tets carry global id -1
+// and the ghost layer is gone; remesh-merge numbers them and rebuilds the ghosts.
+//
+// Sample run (CI runs it, tests/tools.sh):
+//   mpiexec.mpich -n 2 remesh-fill -i local.pvtu -o filled.pvtu --max-enlarge 3 --stats fill.json
+#include <cstdio>
+#include <optional>
+
+#include "colour.hpp"
+#include "mark.hpp"
+#include "remesh_regions.hpp"
+#include "repartition.hpp"
+#include "tool.hpp"
+
+int main(int argc, char** argv) {
+  remesh::StageFiles files;
+  remesh::RemeshOptions options;
+  std::string spec_path, algorithm = "hxt";
+  return remesh::run_tool(
+      argc, argv, {"remesh-fill", "Cut every region out and fill the hole, boundary kept exactly"},
+      [&](CLI::App& app) {
+        files.declare(app, "repartitioned mesh (.pvtu, with Region), one piece per rank",
+                      "filled mesh to write (.pvtu; input of remesh-merge)");
+        app.add_option("--size-spec", spec_path, "size specification (JSON); default: the mesh's MeshSize");
+        app.add_option("--max-enlarge", options.max_enlarge, "node layers a failing region may grow by")
+            ->capture_default_str()
+            ->check(CLI::Range(0, 20));
+        app.add_option("--algorithm", algorithm, "Gmsh 3D algorithm: hxt (fast) or delaunay (deterministic)")
+            ->capture_default_str()
+            ->check(CLI::IsMember({"hxt", "delaunay"}));
+        app.add_option("--max-sliver", options.fill.max_sliver, "worst sliver value lambda a fill may have")
+            ->capture_default_str()
+            ->check(CLI::Range(1.0, 1e6));
+        app.add_option("--max-skewness", options.fill.max_skewness, "worst skewness kappa a fill may have")
+            ->capture_default_str()
+            ->check(CLI::Range(1.0, 1e6));
+        app.add_option("--size-factor", options.fill.size_factor,
+                       "fraction of the target size asked of Gmsh (it makes longer edges than asked)")
+            ->capture_default_str()
+            ->check(CLI::Range(0.1, 2.0));
+      },
+      [&](remesh::ToolRun& run) {
+        const auto& comm = run.comm();
+        options.fill.algorithm = algorithm == "hxt" ? remesh::FillAlgorithm::Hxt : remesh::FillAlgorithm::Delaunay;
+        std::optional<remesh::SizeSpec> spec;
+        std::string error;
+        if (!spec_path.empty()) {
+          try {
+            spec = remesh::SizeSpec::load(spec_path);
+          } catch (const remesh::Error& e) {
+            error = e.what();
+          }
+        }
+        comm.raise_if_any(error);
+        remesh::Mesh mesh = files.read(run);
+        if (!mesh.tet_fields.find(remesh::kRegion))
+          throw remesh::CollectiveError(files.input + ": no cell array Region (run remesh-colour first)");
+        const auto region = remesh::region_ids(mesh);
+        remesh::verify_regions_local(mesh, region, comm);
+        if (spec || !mesh.node_fields.find(remesh::kMeshSize)) {
+          run.phase("size");
+          remesh::assign_mesh_size(mesh, comm, spec ? &*spec : nullptr);
+        }
+
+        run.phase("fill");
+        std::vector<remesh::RegionReport> reports;
+        try {
+          reports = remesh::remesh_regions(mesh, region, options, spec ? &*spec : nullptr);
+        } catch (const remesh::Error& e) {
+          error = files.input + ": " + e.what();
+        }
+        comm.raise_if_any(error);
+        files.write(run, mesh);
+
+        std::int64_t tets_in = 0, tets_out = 0, new_nodes = 0, enlargements = 0;
+        double seconds = 0, min_dihedral = 180, max_sliver = 1, max_skewness = 1;
+        for (const auto& r : reports) seconds += r.seconds;
+        std::vector<remesh::Json> items;
+        for (const auto& [rank, r] : remesh::gather_reports(reports, comm)) {
+          tets_in += r.tets_in;
+          tets_out += r.tets_out;
+          new_nodes += r.new_nodes;
+          enlargements += r.enlargements;
+          min_dihedral = std::min(min_dihedral, r.min_dihedral);
+          max_sliver = std::max(max_sliver, r.max_sliver);
+          max_skewness = std::max(max_skewness, r.max_skewness);
+          remesh::Json item;
+          item["id"] = r.id;
+          item["rank"] = rank;
+          item["absorbed"] = r.absorbed;
+          item["tets_in"] = r.tets_in;
+          item["tets_out"] = r.tets_out;
+          item["new_nodes"] = r.new_nodes;
+          item["retries"] = r.enlargements;
+          item["failures"] = r.failures;
+          item["seconds"] = r.seconds;
+          item["min_dihedral_deg"] = r.min_dihedral;
+          item["max_lambda"] = r.max_sliver;
+          item["max_kappa"] = r.max_skewness;
+          item["min"] = std::vector<double>(r.lo.begin(), r.lo.end());
+          item["max"] = std::vector<double>(r.hi.begin(), r.hi.end());
+          items.push_back(item);
+        }
+        const double busiest = comm.max(seconds);
+        remesh::Json stats;
+        stats["algorithm"] = algorithm;
+        stats["regions"] = static_cast<std::int64_t>(items.size());
+        stats["tets_in"] = tets_in;
+        stats["tets_out"] = tets_out;
+        stats["new_nodes"] = new_nodes;
+        stats["retries"] = enlargements;
+        stats["fill_seconds_busiest_rank"] = busiest;
+        stats["new_tets_per_second_per_rank"] = busiest > 0 ? static_cast<double>(tets_out) / comm.size() / busiest : 0.0;
+        stats["min_dihedral_deg"] = min_dihedral;
+        stats["max_lambda"] = max_sliver;
+        stats["max_kappa"] = max_skewness;
+        stats["region_list"] = items;
+        run.write_stats(files.stats, stats);
+        char line[300];
+        std::snprintf(line, sizeof line,
+                      "%zu regions filled: %lld tets removed, %lld created, %lld new nodes, %lld retries; "
+                      "min dihedral %.1f deg, max lambda %.2f, max kappa %.2f",
+                      items.size(), static_cast<long long>(tets_in), static_cast<long long>(tets_out),
+                      static_cast<long long>(new_nodes), static_cast<long long>(enlargements), min_dihedral,
+                      max_sliver, max_skewness);
+        run.say(line);
+      });
+}

@@ -171,6 +171,7 @@ QualityStats measure_quality(const Mesh& mesh, const QualityThresholds& limits, 
     const auto a = mesh.point(v[0]), b = mesh.point(v[1]), c = mesh.point(v[2]), d = mesh.point(v[3]);
     ++q.tets;
     min_volume = std::min(min_volume, signed_volume(a, b, c, d));
+    q.volume += signed_volume(a, b, c, d);
     if (orientation(a, b, c, d) <= 0) {
       ++q.non_positive;
       problems.add(tet_name(mesh, t) + " has non-positive volume");
@@ -199,6 +200,7 @@ QualityStats measure_quality(const Mesh& mesh, const QualityThresholds& limits, 
   q.tets = comm.sum(q.tets);
   q.triangles = comm.sum(q.triangles);
   q.min_volume = comm.min(min_volume);
+  q.volume = comm.sum(q.volume);
   q.min_dihedral = comm.min(q.min_dihedral);
   q.max_dihedral = comm.max(q.max_dihedral);
   q.min_angle = comm.min(q.min_angle);
@@ -256,6 +258,7 @@ Json CheckReport::to_json() const {
   out["boundary_triangles"] = owned_triangles;
   auto& q = out["quality"];
   q["min_volume"] = quality.min_volume;
+  q["volume"] = quality.volume;
   q["non_positive_volume"] = quality.non_positive;
   q["min_dihedral_deg"] = quality.min_dihedral;
   q["max_dihedral_deg"] = quality.max_dihedral;

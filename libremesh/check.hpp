@@ -29,6 +29,7 @@ struct Histogram {
 
 struct QualityStats {
   std::int64_t tets = 0, triangles = 0;
+  double volume = 0;  // sum of the owned tets' signed volumes
   double min_volume = 0, min_dihedral = 180, max_dihedral = 0;
   double min_angle = 180, max_sliver = 1, max_skewness = 1;
   std::int64_t poor_angle = 0, poor_sliver = 0, poor_skewness = 0, non_positive = 0;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <tuple>
 
@@ -85,7 +86,6 @@ std::string fill_defect(const HoleBoundary& boundary, std::span<const Point> poi
 }
 
 HoleFiller::HoleFiller(FillOptions options) : options_(options), session_(std::make_unique<GmshSession>()) {
-  gmsh::option::setNumber("Mesh.Algorithm3D", options_.algorithm == FillAlgorithm::Hxt ? 10 : 1);
   gmsh::option::setNumber("Mesh.Optimize", 1);
   gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
   gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
@@ -94,10 +94,153 @@ HoleFiller::HoleFiller(FillOptions options) : options_(options), session_(std::m
 
 HoleFiller::~HoleFiller() = default;
 
-FilledHole HoleFiller::fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size) const {
-  const std::size_t boundary_nodes = boundary.nodes.size();
+namespace {
+
+// The volume mesh Gmsh holds now, in the boundary's numbering, with its quality.
+FilledHole extract(const HoleBoundary& boundary, std::span<const Point> points) {
   std::vector<std::size_t> tet_tags, tet_node_tags, node_tags;
-  std::vector<double> xyz;
+  std::vector<double> xyz, parametric;
+  gmsh::model::mesh::getElementsByType(kGmshTetrahedron, tet_tags, tet_node_tags, -1);
+  gmsh::model::mesh::getNodes(node_tags, xyz, parametric, -1, -1, false, false);
+  if (tet_tags.empty()) {
+    const auto last = GmshSession::last_error();
+    throw FillFailure("Gmsh made no tets" + (last.empty() ? std::string() : ": " + last));
+  }
+  // Gmsh may renumber nodes: boundary nodes are recognised by their coordinates, bitwise.
+  const std::size_t boundary_nodes = boundary.nodes.size();
+  std::vector<std::int32_t> by_position(boundary_nodes);
+  for (std::size_t i = 0; i < boundary_nodes; ++i) by_position[i] = static_cast<std::int32_t>(i);
+  std::sort(by_position.begin(), by_position.end(), [&](auto a, auto b) { return points[a] < points[b]; });
+  FilledHole filled;
+  std::size_t max_tag = 0;
+  for (auto tag : node_tags) max_tag = std::max(max_tag, tag);
+  std::vector<std::int32_t> index_of_tag(max_tag + 1, -1);
+  for (std::size_t k = 0; k < node_tags.size(); ++k) {
+    const Point p{xyz[3 * k], xyz[3 * k + 1], xyz[3 * k + 2]};
+    const auto it = std::lower_bound(by_position.begin(), by_position.end(), p,
+                                     [&](std::int32_t i, const Point& q) { return points[i] < q; });
+    if (it != by_position.end() && points[*it] == p) {
+      index_of_tag[node_tags[k]] = *it;
+    } else {
+      index_of_tag[node_tags[k]] = static_cast<std::int32_t>(boundary_nodes + filled.new_points.size());
+      filled.new_points.push_back(p);
+    }
+  }
+  filled.tets.reserve(tet_node_tags.size());
+  for (auto tag : tet_node_tags) {
+    if (tag > max_tag || index_of_tag[tag] < 0) throw FillFailure("Gmsh returned a tet on an unknown node");
+    filled.tets.push_back(index_of_tag[tag]);
+  }
+  auto point = [&](std::int32_t i) -> const Point& {
+    return i < static_cast<std::int32_t>(boundary_nodes) ? points[i] : filled.new_points[i - boundary_nodes];
+  };
+  // Gmsh's tets all have one orientation; make it ours.
+  if (orientation(point(filled.tets[0]), point(filled.tets[1]), point(filled.tets[2]), point(filled.tets[3])) < 0)
+    for (std::size_t t = 0; t < filled.num_tets(); ++t) std::swap(filled.tets[4 * t + 2], filled.tets[4 * t + 3]);
+  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+    const auto* v = &filled.tets[4 * t];
+    const Point &a = point(v[0]), &b = point(v[1]), &c = point(v[2]), &d = point(v[3]);
+    filled.min_dihedral = std::min(filled.min_dihedral, dihedral_angles(a, b, c, d).min);
+    filled.max_sliver = std::max(filled.max_sliver, sliver(a, b, c, d));
+    filled.max_skewness = std::max(filled.max_skewness, skewness(a, b, c, d));
+  }
+  return filled;
+}
+
+// The worst sliver value of the tets around each new node of a poor tet is lowered by moving
+// that node towards the centroid of its neighbours, where every tet around it stays positive
+// (exact). Measured on the demo: what Gmsh's optimisers leave are tets with three corners on a
+// thin part of the boundary (the fins) and a new node too close; moving that node cures them.
+void relax_poor_nodes(FilledHole& filled, std::span<const Point> points, double max_sliver, double max_skewness) {
+  const auto boundary_nodes = static_cast<std::int32_t>(points.size());
+  auto point = [&](std::int32_t i) -> const Point& {
+    return i < boundary_nodes ? points[i] : filled.new_points[i - boundary_nodes];
+  };
+  const std::size_t nodes = points.size() + filled.new_points.size();
+  std::vector<std::vector<std::int32_t>> around(nodes);
+  for (std::size_t t = 0; t < filled.num_tets(); ++t)
+    for (int v = 0; v < 4; ++v) around[filled.tets[4 * t + v]].push_back(static_cast<std::int32_t>(t));
+  auto tet_points = [&](std::size_t t) {
+    const auto* v = &filled.tets[4 * t];
+    return std::array<Point, 4>{point(v[0]), point(v[1]), point(v[2]), point(v[3])};
+  };
+  auto badness = [&](std::size_t t) {
+    const auto p = tet_points(t);
+    return std::max(sliver(p[0], p[1], p[2], p[3]), skewness(p[0], p[1], p[2], p[3]) * max_sliver / max_skewness);
+  };
+  auto worst_around = [&](std::int32_t n) {
+    double worst = 0;
+    for (auto t : around[n]) {
+      const auto p = tet_points(static_cast<std::size_t>(t));
+      if (orientation(p[0], p[1], p[2], p[3]) <= 0) return std::numeric_limits<double>::infinity();
+      worst = std::max(worst, badness(static_cast<std::size_t>(t)));
+    }
+    return worst;
+  };
+  for (int pass = 0; pass < 4; ++pass) {
+    bool moved = false;
+    for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+      if (badness(t) <= max_sliver) continue;
+      for (int v = 0; v < 4; ++v) {
+        const std::int32_t n = filled.tets[4 * t + v];
+        if (n < boundary_nodes) continue;
+        Point centroid{0, 0, 0};
+        std::size_t count = 0;
+        for (auto u : around[n])
+          for (int w = 0; w < 4; ++w)
+            if (const auto m = filled.tets[4 * static_cast<std::size_t>(u) + w]; m != n) {
+              for (int k = 0; k < 3; ++k) centroid[k] += point(m)[k];
+              ++count;
+            }
+        for (auto& c : centroid) c /= static_cast<double>(count);
+        Point& p = filled.new_points[static_cast<std::size_t>(n - boundary_nodes)];
+        const Point start = p;
+        double best = worst_around(n);
+        Point best_at = start;
+        for (double step : {1.0, 0.5, 0.25}) {
+          for (int k = 0; k < 3; ++k) p[k] = start[k] + step * (centroid[k] - start[k]);
+          if (const double w = worst_around(n); w < best) best = w, best_at = p;
+        }
+        moved = moved || best_at != start;
+        p = best_at;
+      }
+    }
+    if (!moved) break;
+  }
+  filled.min_dihedral = 180;
+  filled.max_sliver = filled.max_skewness = 1;
+  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+    const auto p = tet_points(t);
+    filled.min_dihedral = std::min(filled.min_dihedral, dihedral_angles(p[0], p[1], p[2], p[3]).min);
+    filled.max_sliver = std::max(filled.max_sliver, sliver(p[0], p[1], p[2], p[3]));
+    filled.max_skewness = std::max(filled.max_skewness, skewness(p[0], p[1], p[2], p[3]));
+  }
+}
+
+// Gmsh's optimiser threshold (its quality measure) for the second, slower pass.
+constexpr double kThoroughThreshold = 0.5;
+
+}  // namespace
+
+FilledHole HoleFiller::fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size) const {
+  try {
+    return attempt(boundary, points, size, options_.algorithm);
+  } catch (const FillFailure& e) {
+    // HXT's fills vary from run to run and Delaunay's differ from them: a hole whose HXT fill
+    // was poor often fills well by Delaunay (measured on the demo), cheaper than enlarging.
+    if (options_.algorithm != FillAlgorithm::Hxt || std::string(e.what()).rfind("quality", 0) != 0) throw;
+    return attempt(boundary, points, size, FillAlgorithm::Delaunay);
+  }
+}
+
+FilledHole HoleFiller::attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
+                               FillAlgorithm algorithm) const {
+  const std::size_t boundary_nodes = boundary.nodes.size();
+  gmsh::option::setNumber("Mesh.Algorithm3D", algorithm == FillAlgorithm::Hxt ? 10 : 1);
+  FilledHole filled;
+  auto poor = [&](const FilledHole& f) {
+    return f.max_sliver > options_.max_sliver || f.max_skewness > options_.max_skewness;
+  };
   {
     ModelScope model;
     try {
@@ -131,61 +274,32 @@ FilledHole HoleFiller::fill(const HoleBoundary& boundary, std::span<const Point>
       gmsh::model::mesh::setSizeCallback(
           [&size, factor](int, int, double x, double y, double z) { return factor * size(Point{x, y, z}); });
       gmsh::model::mesh::generate(3);
-      gmsh::model::mesh::getElementsByType(kGmshTetrahedron, tet_tags, tet_node_tags, -1);
-      std::vector<double> parametric;
-      gmsh::model::mesh::getNodes(node_tags, xyz, parametric, -1, -1, false, false);
+      filled = extract(boundary, points);
+      // Poor tets left by the default optimisation (measured: slivers where the target size is
+      // much finer than the boundary): first relocate nodes (cheap), then optimise with a
+      // higher threshold (about ten times slower, so only where needed).
+      if (poor(filled)) {
+        gmsh::model::mesh::optimize("Relocate3D");
+        filled = extract(boundary, points);
+      }
+      if (poor(filled)) {
+        double threshold = 0;
+        gmsh::option::getNumber("Mesh.OptimizeThreshold", threshold);
+        gmsh::option::setNumber("Mesh.OptimizeThreshold", kThoroughThreshold);
+        gmsh::model::mesh::optimize("");
+        gmsh::option::setNumber("Mesh.OptimizeThreshold", threshold);
+        filled = extract(boundary, points);
+      }
     } catch (const std::string& e) {
       throw FillFailure("Gmsh: " + e);
     } catch (const std::exception& e) {
       throw FillFailure(std::string("Gmsh: ") + e.what());
     }
   }
-  if (tet_tags.empty()) {
-    const auto last = GmshSession::last_error();
-    throw FillFailure("Gmsh made no tets" + (last.empty() ? std::string() : ": " + last));
-  }
-
-  // Gmsh may renumber nodes: boundary nodes are recognised by their coordinates, bitwise.
-  std::vector<std::int32_t> by_position(boundary_nodes);
-  for (std::size_t i = 0; i < boundary_nodes; ++i) by_position[i] = static_cast<std::int32_t>(i);
-  std::sort(by_position.begin(), by_position.end(), [&](auto a, auto b) { return points[a] < points[b]; });
-  FilledHole filled;
-  std::size_t max_tag = 0;
-  for (auto tag : node_tags) max_tag = std::max(max_tag, tag);
-  std::vector<std::int32_t> index_of_tag(max_tag + 1, -1);
-  for (std::size_t k = 0; k < node_tags.size(); ++k) {
-    const Point p{xyz[3 * k], xyz[3 * k + 1], xyz[3 * k + 2]};
-    const auto it = std::lower_bound(by_position.begin(), by_position.end(), p,
-                                     [&](std::int32_t i, const Point& q) { return points[i] < q; });
-    if (it != by_position.end() && points[*it] == p) {
-      index_of_tag[node_tags[k]] = *it;
-    } else {
-      index_of_tag[node_tags[k]] = static_cast<std::int32_t>(boundary_nodes + filled.new_points.size());
-      filled.new_points.push_back(p);
-    }
-  }
-  filled.tets.reserve(tet_node_tags.size());
-  for (auto tag : tet_node_tags) {
-    if (tag > max_tag || index_of_tag[tag] < 0) throw FillFailure("Gmsh returned a tet on an unknown node");
-    filled.tets.push_back(index_of_tag[tag]);
-  }
-  // Gmsh's tets all have one orientation; make it ours.
-  auto point = [&](std::int32_t i) -> const Point& {
-    return i < static_cast<std::int32_t>(boundary_nodes) ? points[i] : filled.new_points[i - boundary_nodes];
-  };
-  if (orientation(point(filled.tets[0]), point(filled.tets[1]), point(filled.tets[2]), point(filled.tets[3])) < 0)
-    for (std::size_t t = 0; t < filled.num_tets(); ++t) std::swap(filled.tets[4 * t + 2], filled.tets[4 * t + 3]);
-
+  if (poor(filled)) relax_poor_nodes(filled, points, options_.max_sliver, options_.max_skewness);
   if (const auto defect = fill_defect(boundary, points, filled); !defect.empty())
     throw FillFailure("verification: " + defect);
-  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
-    const auto* v = &filled.tets[4 * t];
-    const Point &a = point(v[0]), &b = point(v[1]), &c = point(v[2]), &d = point(v[3]);
-    filled.min_dihedral = std::min(filled.min_dihedral, dihedral_angles(a, b, c, d).min);
-    filled.max_sliver = std::max(filled.max_sliver, sliver(a, b, c, d));
-    filled.max_skewness = std::max(filled.max_skewness, skewness(a, b, c, d));
-  }
-  if (filled.max_sliver > options_.max_sliver || filled.max_skewness > options_.max_skewness) {
+  if (poor(filled)) {
     char text[160];
     std::snprintf(text, sizeof text, "quality: worst tet of the fill has lambda %.3g, kappa %.3g (limits %g, %g)",
                   filled.max_sliver, filled.max_skewness, options_.max_sliver, options_.max_skewness);

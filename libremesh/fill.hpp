@@ -24,7 +24,7 @@ struct FillOptions {
   FillAlgorithm algorithm = FillAlgorithm::Hxt;
   // Gmsh makes edges longer than its size callback asks; the callback is asked for this
   // fraction of the target so the inner edges come out near it (see fill.cpp).
-  double size_factor = 0.75;
+  double size_factor = 0.7;
   double max_sliver = 5.0;  // a fill with a worse tet fails (lambda, DESIGN.md)
   double max_skewness = 10.0;
 };
@@ -62,10 +62,12 @@ class HoleFiller {
 
   // Fills a hole whose boundary passed boundary_defect(); `size` is the target edge length.
   // Throws FillFailure when Gmsh fails, the result fails fill_defect(), or a tet is worse
-  // than the options' quality limits.
+  // than the options' quality limits (with HXT, after Delaunay was tried as well).
   FilledHole fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size) const;
 
  private:
+  FilledHole attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
+                     FillAlgorithm algorithm) const;
   FillOptions options_;
   std::unique_ptr<GmshSession> session_;
 };

@@ -66,7 +66,7 @@ void grow(const Mesh& mesh, std::vector<Hole>& holes, std::size_t index, const s
   for (auto t : tets) {
     if (mesh.tet_ghost[t] != kOwned)
       throw RegionFailure(describe(mesh, hole) + ": " + why + " reaches tets owned by another rank (run "
-                          "remesh-repartition with a --margin of at least the fill's --max-enlarge, plus one)");
+                          "remesh-repartition with a larger --margin)");
     const auto other = hole_of[t];
     if (other == static_cast<std::int32_t>(index)) continue;
     if (other < 0) {

@@ -50,3 +50,28 @@ TEST_CASE("overlap is symmetric and ignores vertex order", "[intersect]") {
   CHECK(tets_overlap(unit, other) == tets_overlap(other, unit));
   CHECK(tets_overlap(unit, other) == tets_overlap(unit, reordered));
 }
+
+TEST_CASE("a closed surface meets itself only where its triangles share corners", "[intersect]") {
+  // The four faces of a tet: every pair shares an edge, nothing crosses.
+  const std::vector<Point> corners{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  const std::vector<std::int32_t> faces{1, 2, 3, 0, 3, 2, 0, 1, 3, 0, 2, 1};
+  CHECK(surface_self_intersections(corners, faces, 10).empty());
+
+  // Disjoint triangles that cross; triangles sharing a corner whose opposite edge pierces the
+  // other; a fold: sharing an edge, coplanar, on the same side.
+  const std::vector<Point> p{{0, 0, 0}, {2, 0, 0}, {0, 2, 0}, {0.5, 0.5, -1}, {0.5, 0.5, 1}, {0.6, 0.4, 1}};
+  const std::vector<std::int32_t> crossing{0, 1, 2, 3, 4, 5};
+  CHECK(surface_self_intersections(p, crossing) == std::vector<std::pair<std::int32_t, std::int32_t>>{{0, 1}});
+  const std::vector<Point> q{{0, 0, 0}, {2, 0, 0}, {0, 2, 0}, {1, 0.5, -1}, {0.5, 1, 1}};
+  CHECK(surface_self_intersections(q, std::vector<std::int32_t>{0, 1, 2, 0, 3, 4}).size() == 1);
+  const std::vector<Point> fold{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.3, 0.5, 0}};
+  CHECK(surface_self_intersections(fold, std::vector<std::int32_t>{0, 1, 2, 0, 1, 3}).size() == 1);
+  // The same edge folded open (not coplanar), and coplanar on opposite sides: proper.
+  const std::vector<Point> open{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.3, 0.5, 0.2}, {0.3, -0.5, 0}};
+  CHECK(surface_self_intersections(open, std::vector<std::int32_t>{0, 1, 2, 0, 1, 3}).empty());
+  CHECK(surface_self_intersections(open, std::vector<std::int32_t>{0, 1, 2, 0, 4, 1}).empty());
+  // A triangle with collinear corners is reported with itself.
+  const std::vector<Point> flat{{0, 0, 0}, {1, 0, 0}, {2, 0, 0}};
+  CHECK(surface_self_intersections(flat, std::vector<std::int32_t>{0, 1, 2}) ==
+        std::vector<std::pair<std::int32_t, std::int32_t>>{{0, 0}});
+}

@@ -127,6 +127,18 @@ std::vector<GlobalId> flagged_ids(const Mesh& mesh, const std::vector<bool>& fla
   return ids;
 }
 
+std::vector<LocalId> tets_around_centre(const Mesh& mesh, double r_in, double r_out) {
+  std::vector<LocalId> tets;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    double c[3] = {0, 0, 0};
+    for (auto n : mesh.tet(t))
+      for (int k = 0; k < 3; ++k) c[k] += mesh.coords[3 * n + k] / 4;
+    const double r = std::hypot(c[0] - 0.5, c[1] - 0.5, c[2] - 0.5);
+    if (r >= r_in && r < r_out) tets.push_back(static_cast<LocalId>(t));
+  }
+  return tets;
+}
+
 Mesh split_cube(int n, const Comm& comm) {
   Mesh mesh = cube_mesh(n, comm);
   migrate(mesh, parts_by_position(mesh, comm), comm);

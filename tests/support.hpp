@@ -22,6 +22,10 @@ Mesh cube_mesh(int n, const Comm& comm);
 // cube_mesh(n) spread over the ranks and partitioned with PT-Scotch, ghosts built. Collective.
 Mesh split_cube(int n, const Comm& comm);
 
+// The local tets whose centroid lies at a distance in [r_in, r_out) from (0.5, 0.5, 0.5), the
+// centre of cube_mesh: a ball, or a hollow ball.
+std::vector<LocalId> tets_around_centre(const Mesh& mesh, double r_in, double r_out);
+
 // Separate tets, each with its own four nodes and its four faces as boundary triangles
 // (patch 1), ids in list order. On rank 0; the others get an empty mesh.
 Mesh loose_tets(const std::vector<std::array<std::array<double, 3>, 4>>& tets, const Comm& comm);

@@ -70,6 +70,8 @@ split_store() {  # split_store RANKS NAME
   run "$1" remesh-split -i "$data/store.msh" -o "$2.pvtu" --stats "$2-split.json" >/dev/null
 }
 
+few_regions="--max-sliver 3.5 --no-size --grow 1"  # remesh-mark options: a few dozen small regions
+
 figures() {  # the global figures of a check, one per line
   grep -E '"(nodes|tets|boundary_triangles|min_dihedral_deg|max_dihedral_deg|max_sliver|max_skewness|min_triangle_angle_deg)"' "$1"
 }
@@ -179,7 +181,7 @@ case "$case_name" in
 {"default": 1.6, "sources": [{"type": "segment", "from": [0, 0, 0], "to": [3, 0, 0], "size": 0.03, "inner": 0.3, "outer": 2.0}]}
 JSON
     run 2 remesh-mark -i s.pvtu -o marked.pvtu --size-spec spec.json --grow 1 --stats mark.json | tee mark.log
-    grep -q "remesh-mark: marked [1-9][0-9]* of 44591 tets" mark.log || fail "no summary line"
+    grep -q "remesh-mark: marked [1-9][0-9]* of [1-9][0-9]* tets" mark.log || fail "no summary line"
     grep -q '"size": [1-9]' mark.json || fail "the fine segment source marked nothing for size"
     grep -q 'Name="RemeshMark"' marked_0.vtu || fail "no RemeshMark array"
     grep -q 'Name="MeshSize"' marked_1.vtu || fail "no MeshSize array"
@@ -227,10 +229,10 @@ JSON
     expect_error "no boundary triangle has patch 42" 2 remesh-move -i s2.pvtu -o result.pvtu --patch 42
     ;;
   colour-run)
-    # The demo mesh's few slivers, grown by two layers: a handful of separate regions.
+    # The demo mesh's tets with lambda > 3.5, grown by one layer: a few dozen separate regions.
     for n in 1 2 3; do
       split_store "$n" s$n
-      run "$n" remesh-mark -i s$n.pvtu -o m$n.pvtu >/dev/null
+      run "$n" remesh-mark -i s$n.pvtu -o m$n.pvtu $few_regions >/dev/null
       run "$n" remesh-colour -i m$n.pvtu -o c$n.pvtu --stats c$n.json | tail -n 1
       run "$n" remesh-check -i c$n.pvtu >/dev/null || fail "coloured mesh invalid on $n ranks"
       sed -n '/"regions"/,/"tool"/p' c$n.json | grep -v '"rounds"' >regions$n.txt
@@ -244,9 +246,10 @@ JSON
   repartition-run)
     for n in 2 3; do
       split_store "$n" s$n
-      run "$n" remesh-mark -i s$n.pvtu -o m$n.pvtu >/dev/null
+      run "$n" remesh-mark -i s$n.pvtu -o m$n.pvtu $few_regions >/dev/null
       run "$n" remesh-colour -i m$n.pvtu -o c$n.pvtu --stats c$n.json >/dev/null
-      run "$n" remesh-repartition -i c$n.pvtu -o r$n.pvtu --stats r$n.json | tail -n 2
+      # Without a margin: dozens of small regions, free to spread.
+      run "$n" remesh-repartition -i c$n.pvtu -o r$n.pvtu --margin 0 --stats r$n.json | tail -n 2
       grep -q '"tet_imbalance": 1\.0' r$n.json || fail "tets not balanced on $n ranks"
       run "$n" remesh-check -i r$n.pvtu --stats k$n.json >/dev/null || fail "repartitioned mesh invalid"
       run "$n" remesh-check -i c$n.pvtu --stats kc$n.json >/dev/null

@@ -17,7 +17,7 @@
 int main(int argc, char** argv) {
   remesh::StageFiles files;
   remesh::RepartitionOptions options;
-  int margin = 4;
+  int margin = 3;
   return remesh::run_tool(
       argc, argv, {"remesh-repartition", "Put every region on one rank, balanced"},
       [&](CLI::App& app) {
@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
             ->check(CLI::Range(1.0, 10.0));
         app.add_option("--margin", margin,
                        "node layers kept around each region on its rank, for remesh-fill's enlargements "
-                       "(at least its --max-enlarge plus one)")
+                       "(as many as the enlargements a region may need)")
             ->capture_default_str()
             ->check(CLI::Range(0, 20));
       },

@@ -1,0 +1,246 @@
+#include <catch2/catch.hpp>
+
+#include <vtkType.h>
+
+#include <cmath>
+#include <map>
+
+#include "check.hpp"
+#include "colour.hpp"
+#include "global_ids.hpp"
+#include "io.hpp"
+#include "mark.hpp"
+#include "merge.hpp"
+#include "migrate.hpp"
+#include "move.hpp"
+#include "partition.hpp"
+#include "quality.hpp"
+#include "remesh_regions.hpp"
+#include "repartition.hpp"
+#include "support.hpp"
+
+using namespace remesh;
+
+namespace {
+
+double linear(const Point& p) { return 1 + 2 * p[0] - 3 * p[1] + 0.5 * p[2]; }
+
+void add_linear_field(Mesh& mesh) {
+  std::vector<double> values(mesh.num_nodes());
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) values[n] = linear(mesh.point(static_cast<LocalId>(n)));
+  mesh.node_fields.assign("Linear", VTK_DOUBLE, 1, values);
+}
+
+void set_regions(Mesh& mesh, const std::vector<LocalId>& tets) {
+  std::vector<GlobalId> region(mesh.num_tets(), -1);
+  for (auto t : tets) region[t] = 0;
+  store_regions(mesh, region);
+}
+
+// An owned cell as ids and coordinates, bitwise.
+using CellKey = std::vector<double>;
+CellKey cell_key(const Mesh& mesh, std::span<const LocalId> nodes) {
+  CellKey key;
+  for (auto n : nodes) {
+    key.push_back(static_cast<double>(mesh.node_gid[n]));
+    for (int k = 0; k < 3; ++k) key.push_back(mesh.coords[3 * n + k]);
+  }
+  return key;
+}
+
+std::map<GlobalId, CellKey> owned_tets(const Mesh& mesh) {
+  std::map<GlobalId, CellKey> out;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    if (mesh.tet_ghost[t] == kOwned) out[mesh.tet_gid[t]] = cell_key(mesh, mesh.tet(t));
+  return out;
+}
+
+std::map<GlobalId, CellKey> owned_triangles(const Mesh& mesh) {
+  std::map<GlobalId, CellKey> out;
+  for (std::size_t s = 0; s < mesh.num_tris(); ++s)
+    if (mesh.tri_ghost[s] == kOwned) {
+      auto key = cell_key(mesh, mesh.tri(s));
+      key.push_back(mesh.tri_patch[s]);
+      out[mesh.tri_gid[s]] = key;
+    }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("a region is cut out and filled: valid, same volume, the rest untouched", "[remesh_regions]") {
+  const Comm comm;
+  if (comm.size() > 1) return;
+  Mesh mesh = test::cube_mesh(6, comm);
+  add_linear_field(mesh);
+  mesh.node_fields.assign(kMeshSize, VTK_DOUBLE, 1, std::vector<double>(mesh.num_nodes(), 0.08));
+  mesh.node_fields.assign(kDisplacement, VTK_DOUBLE, 3, std::vector<double>(3 * mesh.num_nodes(), 0.01));
+  mesh.tet_fields.assign(kRemeshMark, VTK_UNSIGNED_CHAR, 1, std::vector<std::uint8_t>(mesh.num_tets(), 0));
+  mesh.tri_fields.assign(kRemeshMark, VTK_UNSIGNED_CHAR, 1, std::vector<std::uint8_t>(mesh.num_tris(), 0));
+  const auto ball = test::tets_around_centre(mesh, 0, 0.35);
+  set_regions(mesh, ball);
+  std::vector<bool> in_ball(mesh.num_tets(), false);
+  for (auto t : ball) in_ball[t] = true;
+  std::map<GlobalId, CellKey> kept;
+  for (const auto& [id, key] : owned_tets(mesh)) kept[id] = key;
+  for (auto t : ball) kept.erase(mesh.tet_gid[t]);
+  const auto triangles = owned_triangles(mesh);
+
+  const auto reports = remesh_regions(mesh, region_ids(mesh), RemeshOptions{}, nullptr);
+  REQUIRE(reports.size() == 1);
+  CHECK(reports[0].tets_in == static_cast<std::int64_t>(ball.size()));
+  CHECK(reports[0].new_nodes > 0);
+  CHECK(reports[0].enlargements == 0);
+  const std::size_t old_nodes = mesh.num_nodes() - static_cast<std::size_t>(reports[0].new_nodes);
+  std::size_t unnumbered = 0;
+  for (auto g : mesh.node_gid) unnumbered += g < 0;
+  CHECK(unnumbered == static_cast<std::size_t>(reports[0].new_nodes));
+
+  const auto counts = merge_filled(mesh, comm);
+  CHECK(counts.new_nodes == reports[0].new_nodes);
+  const auto report = check_mesh(mesh, comm);
+  CHECK(report.valid());
+  CHECK(report.quality.volume == Approx(1.0).epsilon(1e-12));
+  CHECK(report.quality.max_sliver <= 5);
+  CHECK(report.quality.max_skewness <= 10);
+  // Untouched tets and all triangles bitwise as before.
+  const auto after = owned_tets(mesh);
+  for (const auto& [id, key] : kept) {
+    REQUIRE(after.count(id));
+    CHECK(after.at(id) == key);
+  }
+  CHECK(owned_triangles(mesh) == triangles);
+  // The linear field is reproduced on the new nodes, Displacement is zero, marks are cleared.
+  const Field* f = mesh.node_fields.find("Linear");
+  const Field* d = mesh.node_fields.find(kDisplacement);
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
+    CHECK(f->value(n) == Approx(linear(mesh.point(static_cast<LocalId>(n)))).margin(1e-12));
+    for (int k = 0; k < 3; ++k) CHECK(d->value(n, k) == 0.0);
+  }
+  CHECK(mesh.num_nodes() > old_nodes);
+  const auto region = region_ids(mesh);
+  const Field* marks = mesh.tet_fields.find(kRemeshMark);
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    CHECK(region[t] == -1);
+    CHECK(marks->value(t) == 0);
+  }
+}
+
+TEST_CASE("a hole whose boundary crosses itself is repaired by enlargement, or fails cleanly", "[remesh_regions]") {
+  const Comm comm;
+  if (comm.size() > 1) return;
+  Mesh mesh = test::cube_mesh(6, comm);
+  mesh.node_fields.assign(kMeshSize, VTK_DOUBLE, 1, std::vector<double>(mesh.num_nodes(), 0.15));
+  // The star of the node at the centre; one of its neighbours pushed through to the far side,
+  // so the star's boundary crosses itself and the tets around the neighbour turn over.
+  LocalId centre = -1;
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n)
+    if (mesh.point(static_cast<LocalId>(n)) == Point{0.5, 0.5, 0.5}) centre = static_cast<LocalId>(n);
+  REQUIRE(centre >= 0);
+  std::vector<LocalId> star;
+  LocalId pushed = -1;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    const auto v = mesh.tet(t);
+    if (std::find(v.begin(), v.end(), centre) == v.end()) continue;
+    star.push_back(static_cast<LocalId>(t));
+    for (auto n : v)
+      if (n != centre) pushed = n;
+  }
+  for (int k = 0; k < 3; ++k)
+    mesh.coords[3 * pushed + k] = 0.5 + 1.6 * (0.5 - mesh.coords[3 * pushed + k]);
+  CHECK(count_inverted(mesh, comm) > 0);
+  set_regions(mesh, star);
+  const Mesh before = mesh;
+
+  RemeshOptions none;
+  none.max_enlarge = 0;
+  try {
+    remesh_regions(mesh, region_ids(mesh), none, nullptr);
+    FAIL("a self-intersecting hole was filled without enlargement");
+  } catch (const RegionFailure& e) {
+    const std::string text = e.what();
+    CHECK(text.find("region 0 (") != std::string::npos);
+    CHECK(text.find("intersects itself") != std::string::npos);
+    CHECK(text.find("box [") != std::string::npos);
+  }
+  CHECK(mesh.tet_nodes == before.tet_nodes);
+  CHECK(mesh.coords == before.coords);
+
+  RemeshOptions one;
+  one.max_enlarge = 1;
+  const auto reports = remesh_regions(mesh, region_ids(mesh), one, nullptr);
+  REQUIRE(reports.size() == 1);
+  CHECK(reports[0].enlargements == 1);
+  REQUIRE(reports[0].failures.size() == 1);
+  CHECK(reports[0].failures[0].find("intersects itself") != std::string::npos);
+  CHECK(reports[0].tets_in > static_cast<std::int64_t>(star.size()));
+  merge_filled(mesh, comm);
+  const auto report = check_mesh(mesh, comm);
+  CHECK(report.valid());
+  CHECK(report.quality.volume == Approx(1.0).epsilon(1e-12));
+}
+
+TEST_CASE("the tangled demo case comes out valid on any rank count", "[Parallel][remesh_regions]") {
+  Comm comm;
+  Mesh mesh = read_serial(std::string(REMESH_DATA_DIR) + "/store.msh", comm);
+  migrate(mesh, parts_by_position(mesh, comm), comm);
+  migrate(mesh, partition_tets(mesh, comm), comm);
+  move_patch(mesh, RigidMotion{3, {0, 0, -0.12}, 6.0, {0, 1, 0}, {1.5, 0, 0}, 0.0}, comm);
+  REQUIRE(count_inverted(mesh, comm) > 0);
+  const double input_volume = check_mesh(mesh, comm).quality.volume;
+  add_linear_field(mesh);
+  MarkOptions marking;
+  marking.motion = true;
+  const auto marks = mark(mesh, comm, marking, nullptr);
+  REQUIRE(marks.motion > 0);
+  store_regions(mesh, colour_regions(mesh, marked_tets(mesh), comm).region);
+  // HXT's fills vary from run to run: room for five enlargements, so the test does not depend
+  // on luck (the demo's region needs up to three, see the closing note of issue 5).
+  RemeshOptions options;
+  options.max_enlarge = 5;
+  const auto plan = plan_repartition(mesh, regions_with_margin(mesh, region_ids(mesh), 6, comm), comm);
+  migrate(mesh, plan.part, comm);
+  const auto region = region_ids(mesh);
+  std::map<GlobalId, CellKey> outside;
+  std::int64_t marked = 0;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    if (mesh.tet_ghost[t] == kOwned) {
+      if (region[t] < 0)
+        outside[mesh.tet_gid[t]] = cell_key(mesh, mesh.tet(t));
+      else
+        ++marked;
+    }
+  const auto triangles = owned_triangles(mesh);
+  const GlobalId first_new_cell = first_free_ids(mesh, comm).cell;
+
+  const auto reports = remesh_regions(mesh, region, options, nullptr);
+  std::int64_t removed = 0;
+  for (const auto& r : reports) removed += r.tets_in;
+  merge_filled(mesh, comm);
+  const auto report = check_mesh(mesh, comm);
+  CHECK(report.valid());
+  CHECK(std::abs(report.quality.volume - input_volume) <= 1e-9 * std::abs(input_volume));
+
+  // Every tet that survived is bitwise what it was; what is gone is the regions plus their
+  // enlargements; triangles all stay.
+  std::int64_t survived = 0;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    if (mesh.tet_ghost[t] != kOwned) continue;
+    const GlobalId id = mesh.tet_gid[t];
+    const auto v = mesh.tet(t);
+    const Point a = mesh.point(v[0]), b = mesh.point(v[1]), c = mesh.point(v[2]), d = mesh.point(v[3]);
+    if (id >= first_new_cell) {
+      CHECK(sliver(a, b, c, d) <= 5);
+      CHECK(skewness(a, b, c, d) <= 10);
+      continue;
+    }
+    REQUIRE(outside.count(id));
+    CHECK(outside.at(id) == cell_key(mesh, v));
+    ++survived;
+  }
+  CHECK(comm.sum(survived) + comm.sum(removed) == comm.sum(static_cast<std::int64_t>(outside.size())) + comm.sum(marked));
+  CHECK(owned_triangles(mesh) == triangles);
+  const Field* f = mesh.node_fields.find("Linear");
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n)
+    CHECK(f->value(n) == Approx(linear(mesh.point(static_cast<LocalId>(n)))).margin(1e-12));
+}

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# Sets up, builds and runs the main job on the embedded demo case (data/store.msh), as far as
-# the cycle exists today: split into one piece per rank and check; then move the store (a drop
-# with nose-down pitch that tangles the mesh), mark what must be remeshed (quality, validity,
-# size, intersections after the motion), colour the regions and repartition so that each lies
-# on one rank. Outputs go to out/demo/ (or $OUT_DIR), each stage's .pvtu ready for ParaView.
+# Sets up, builds and runs the main job on the embedded demo case (data/store.msh): split into
+# one piece per rank and check; move the store (a drop with nose-down pitch that tangles the
+# mesh); mark what must be remeshed (quality, validity, size, intersections after the motion),
+# colour the regions, repartition so that each lies on one rank with room to grow, cut the
+# holes out and fill them (Gmsh, boundary kept exactly), merge, and check that the result is
+# valid. Outputs go to out/demo/ (or $OUT_DIR), each stage's .pvtu ready for ParaView.
 #   scripts/demo.sh [RANKS]     (default 2)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -20,6 +21,9 @@ run "$tools/remesh-move" -i "$out/store.pvtu" -o "$out/moved.pvtu" --patch 3 --t
   --rotate 6 0 1 0 --about 1.5 0 0 --stats "$out/move.json"
 run "$tools/remesh-mark" -i "$out/moved.pvtu" -o "$out/marked.pvtu" --motion --stats "$out/mark.json"
 run "$tools/remesh-colour" -i "$out/marked.pvtu" -o "$out/coloured.pvtu" --stats "$out/colour.json"
-run "$tools/remesh-repartition" -i "$out/coloured.pvtu" -o "$out/local.pvtu" --stats "$out/repartition.json"
-echo "demo: outputs in $out (store, moved, marked, coloured, local .pvtu; figures in the .json files)"
-echo "demo: remesh-fill and remesh-merge, which repair the tangled mesh, are not built yet"
+# HXT's fills vary from run to run; the store's region needs up to three enlargements: room for five.
+run "$tools/remesh-repartition" -i "$out/coloured.pvtu" -o "$out/local.pvtu" --margin 6 --stats "$out/repartition.json"
+run "$tools/remesh-fill" -i "$out/local.pvtu" -o "$out/filled.pvtu" --max-enlarge 5 --stats "$out/fill.json"
+run "$tools/remesh-merge" -i "$out/filled.pvtu" -o "$out/merged.pvtu" --stats "$out/merge.json"
+run "$tools/remesh-check" -i "$out/merged.pvtu" --stats "$out/check-merged.json"
+echo "demo: outputs in $out (store, moved, marked, coloured, local, filled, merged .pvtu; figures in the .json files)"

@@ -280,14 +280,51 @@ JSON
     run 3 remesh-check -i three.pvtu --stats kthree.json >/dev/null || fail "three.pvtu invalid"
     figures kthree.json | cmp - reference.txt || fail "three.pvtu has other content"
     ;;
+  fill-merge-1 | fill-merge-2 | fill-merge-3)
+    # The tangled demo through the whole cycle: valid, same volume, quality bounds on every tet.
+    n=${case_name##*-}
+    split_store "$n" s
+    run "$n" remesh-move -i s.pvtu -o moved.pvtu --patch 3 --translate 0 0 -0.12 --rotate 6 0 1 0 --about 1.5 0 0 >/dev/null
+    run "$n" remesh-check -i moved.pvtu --stats before.json >/dev/null 2>&1 && fail "the moved mesh is not tangled"
+    run "$n" remesh-mark -i moved.pvtu -o marked.pvtu --motion >/dev/null
+    run "$n" remesh-colour -i marked.pvtu -o coloured.pvtu >/dev/null
+    run "$n" remesh-repartition -i coloured.pvtu -o local.pvtu --margin 6 >/dev/null
+    run "$n" remesh-fill -i local.pvtu -o filled.pvtu --max-enlarge 5 --stats fill.json | tail -n 1
+    grep -q '"regions": [1-9]' fill.json || fail "nothing filled"
+    run "$n" remesh-merge -i filled.pvtu -o merged.pvtu --stats merge.json | tail -n 1
+    run "$n" remesh-check -i merged.pvtu --stats after.json | tail -n 1
+    grep -q '"valid": true' after.json || fail "the merged mesh is not valid"
+    python3 - before.json after.json fill.json <<'PY' || fail "volume or quality off"
+import json, sys
+before, after, fill = (json.load(open(f)) for f in sys.argv[1:4])
+v0, v1 = before["quality"]["volume"], after["quality"]["volume"]
+assert abs(v1 - v0) <= 1e-9 * abs(v0), (v0, v1)
+assert fill["max_lambda"] <= 5 and fill["max_kappa"] <= 10, fill
+assert after["quality"]["max_sliver"] <= 5 and after["quality"]["max_skewness"] <= 10, after["quality"]
+PY
+    grep -q 'Name="Displacement"' merged_0.vtu || fail "Displacement dropped"
+    # The filled mesh is an intermediate: only remesh-merge takes it.
+    expect_error "negative id -1" "$n" remesh-check -i filled.pvtu
+    ;;
+  fill-fails)
+    # No fill can reach lambda <= 1.01: the region fails after its enlargements, nothing is written.
+    split_store 2 s
+    run 2 remesh-move -i s.pvtu -o moved.pvtu --patch 3 --translate 0 0 -0.05 >/dev/null
+    run 2 remesh-mark -i moved.pvtu -o marked.pvtu --motion >/dev/null
+    run 2 remesh-colour -i marked.pvtu -o coloured.pvtu >/dev/null
+    run 2 remesh-repartition -i coloured.pvtu -o local.pvtu >/dev/null
+    expect_error "no valid fill after 1 enlargements" 2 remesh-fill -i local.pvtu -o result.pvtu --max-enlarge 1 --max-sliver 1.01
+    grep -q "region [0-9]* ([0-9]* tets, box \[" err.log || fail "the error does not name the region, its size and place"
+    expect_error "no cell array Region" 2 remesh-fill -i s.pvtu -o result.pvtu
+    ;;
   help-version)
-    for tool in remesh-split remesh-check remesh-mark remesh-move remesh-colour remesh-repartition remesh-balance; do
+    for tool in remesh-split remesh-check remesh-mark remesh-move remesh-colour remesh-repartition remesh-fill remesh-merge remesh-balance; do
       "$tools/$tool" --help | grep -q -- "--input" || fail "$tool --help"
       "$tools/$tool" --version | grep -q "^$tool [0-9]" || fail "$tool --version"
     done
     ;;
   usage)
-    for tool in remesh-split remesh-check remesh-mark remesh-move remesh-colour remesh-repartition remesh-balance; do
+    for tool in remesh-split remesh-check remesh-mark remesh-move remesh-colour remesh-repartition remesh-fill remesh-merge remesh-balance; do
       status=0
       "$tools/$tool" >/dev/null 2>&1 || status=$?
       [ "$status" -eq 2 ] || fail "$tool without arguments exits $status, expected 2"

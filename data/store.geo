@@ -9,6 +9,7 @@ SetFactory("OpenCASCADE");
 
 DefineConstant[
   refine = {1, Name "Parameters/refine (sizes divided by this)"},
+  algorithm3d = {1, Name "Parameters/Gmsh 3D algorithm (1 Delaunay, 10 HXT)"},
   h_far = {1.6, Name "Parameters/far-field size"},
   h_aircraft = {0.2, Name "Parameters/aircraft size"},
   h_store = {0.05, Name "Parameters/store size"},
@@ -19,7 +20,7 @@ DefineConstant[
 
 General.Terminal = 1;
 Mesh.Algorithm = 6;     // Frontal-Delaunay on surfaces
-Mesh.Algorithm3D = 1;   // Delaunay: deterministic
+Mesh.Algorithm3D = algorithm3d;  // 1 Delaunay (deterministic), 10 HXT
 Mesh.Optimize = 1;
 
 nose = 0.8;   // ogive length

@@ -148,8 +148,8 @@ FilledHole extract(const HoleBoundary& boundary, std::span<const Point> points) 
 }
 
 // The worst sliver value of the tets around each new node of a poor tet is lowered by moving
-// that node towards the centroid of its neighbours, where every tet around it stays positive
-// (exact). Measured on the demo: what Gmsh's optimisers leave are tets with three corners on a
+// that node towards the centroid of its neighbours or towards the apex of the regular tet on
+// the poor tet's opposite face, where every tet around it stays positive (exact). Measured on the demo: what Gmsh's optimisers leave are tets with three corners on a
 // thin part of the boundary (the fins) and a new node too close; moving that node cures them.
 void relax_poor_nodes(FilledHole& filled, std::span<const Point> points, double max_sliver, double max_skewness) {
   const auto boundary_nodes = static_cast<std::int32_t>(points.size());
@@ -193,14 +193,31 @@ void relax_poor_nodes(FilledHole& filled, std::span<const Point> points, double 
               ++count;
             }
         for (auto& c : centroid) c /= static_cast<double>(count);
+        // Targets: the centroid, and the apex of the regular tet on the face opposite n.
+        std::array<Point, 2> targets{centroid, centroid};
+        {
+          const auto q = tet_points(t);
+          const Point &a = q[(v + 1) % 4], &b = q[(v + 2) % 4], &c = q[(v + 3) % 4];
+          const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+          double normal[3] = {u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+          const double length = std::sqrt(normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2]);
+          const Point& here = q[v];
+          const double side = normal[0] * (here[0] - a[0]) + normal[1] * (here[1] - a[1]) + normal[2] * (here[2] - a[2]);
+          const double edge = (std::hypot(u[0], u[1], u[2]) + std::hypot(w[0], w[1], w[2]) +
+                               std::hypot(c[0] - b[0], c[1] - b[1], c[2] - b[2])) / 3;
+          if (length > 0)
+            for (int k = 0; k < 3; ++k)
+              targets[1][k] = (a[k] + b[k] + c[k]) / 3 + (side < 0 ? -1 : 1) * normal[k] / length * edge * std::sqrt(2.0 / 3.0);
+        }
         Point& p = filled.new_points[static_cast<std::size_t>(n - boundary_nodes)];
         const Point start = p;
         double best = worst_around(n);
         Point best_at = start;
-        for (double step : {1.0, 0.5, 0.25}) {
-          for (int k = 0; k < 3; ++k) p[k] = start[k] + step * (centroid[k] - start[k]);
-          if (const double w = worst_around(n); w < best) best = w, best_at = p;
-        }
+        for (const auto& target : targets)
+          for (double step : {1.0, 0.5, 0.25, 0.1}) {
+            for (int k = 0; k < 3; ++k) p[k] = start[k] + step * (target[k] - start[k]);
+            if (const double worst = worst_around(n); worst < best) best = worst, best_at = p;
+          }
         moved = moved || best_at != start;
         p = best_at;
       }

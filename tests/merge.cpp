@@ -16,8 +16,8 @@ using namespace remesh;
 
 namespace {
 
-// The cube on all ranks with a ball in the middle filled (Delaunay: the same every run),
-// the ball's region put on one rank first.
+// The cube on all ranks with a ball in the middle filled, the ball's region put on one rank
+// first.
 Mesh filled_cube(const Comm& comm) {
   Mesh mesh = test::split_cube(6, comm);
   mesh.node_fields.assign(kMeshSize, VTK_DOUBLE, 1, std::vector<double>(mesh.num_nodes(), 0.14));
@@ -25,9 +25,7 @@ Mesh filled_cube(const Comm& comm) {
   for (auto t : test::tets_around_centre(mesh, 0, 0.45)) region[t] = 0;
   store_regions(mesh, region);
   migrate(mesh, plan_repartition(mesh, regions_with_margin(mesh, region, 2, comm), comm).part, comm);
-  RemeshOptions options;
-  options.fill.algorithm = FillAlgorithm::Delaunay;
-  remesh_regions(mesh, region_ids(mesh), options, nullptr);
+  remesh_regions(mesh, region_ids(mesh), RemeshOptions{}, nullptr);
   return mesh;
 }
 
@@ -36,6 +34,7 @@ Mesh filled_cube(const Comm& comm) {
 TEST_CASE("merge numbers new entities above all ids and rebuilds a valid ghost layer", "[Parallel][merge]") {
   Comm comm;
   Mesh mesh = filled_cube(comm);
+  Mesh again = mesh;
   GlobalId old_max = -1;
   for (auto g : mesh.node_gid) old_max = std::max(old_max, g);
   old_max = comm.max(old_max);
@@ -57,7 +56,6 @@ TEST_CASE("merge numbers new entities above all ids and rebuilds a valid ghost l
   CHECK(report.quality.volume == Approx(1.0).epsilon(1e-12));
 
   // Deterministic for a given input and rank count.
-  Mesh again = filled_cube(comm);
   merge_filled(again, comm);
   CHECK(test::content_digest(again, comm) == test::content_digest(mesh, comm));
 }

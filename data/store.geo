@@ -71,7 +71,10 @@ fluid[] = BooleanDifference{ Volume{far}; Delete; }{ Volume{aircraft[], store[]}
 
 e = 1e-3;
 // The fins reach z = 0.34 (just below the pylon at r + gap): the box must take their tips too.
-store_faces[] = Surface In BoundingBox{x0 - e, -0.6, -0.6, x0 + store_length + 0.1, 0.6, r + gap - 0.005};
+// OpenCASCADE's box of the dilated-sphere nose is its whole untrimmed surface, x from -0.8 to
+// 1.6 (a box from x0 - 1e-3 left the nose in the far-field patch, so a moved store tore its
+// surface): the box starts at x0 - 0.9, where nothing else is below the pylon.
+store_faces[] = Surface In BoundingBox{x0 - 0.9, -0.6, -0.6, x0 + store_length + 0.1, 0.6, r + gap - 0.005};
 aircraft_faces[] = Surface In BoundingBox{-1.0 - e, -3.5 - e, r + gap - e, 2.6 + e, 3.5 + e, wing_z + 0.16 + e};
 all_faces[] = Boundary{ Volume{fluid[]}; };
 far_faces[] = all_faces[];

@@ -317,10 +317,20 @@ FilledHole HoleFiller::attempt(const HoleBoundary& boundary, std::span<const Poi
   if (const auto defect = fill_defect(boundary, points, filled); !defect.empty())
     throw FillFailure("verification: " + defect);
   if (poor(filled)) {
+    std::vector<std::int32_t> near;
+    const auto limit = static_cast<std::int32_t>(boundary_nodes);
+    auto point = [&](std::int32_t i) -> const Point& { return i < limit ? points[i] : filled.new_points[i - limit]; };
+    for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+      const auto* v = &filled.tets[4 * t];
+      const Point &a = point(v[0]), &b = point(v[1]), &c = point(v[2]), &d = point(v[3]);
+      if (sliver(a, b, c, d) <= options_.max_sliver && skewness(a, b, c, d) <= options_.max_skewness) continue;
+      for (int k = 0; k < 4; ++k)
+        if (v[k] < limit) near.push_back(v[k]);
+    }
     char text[160];
     std::snprintf(text, sizeof text, "quality: worst tet of the fill has lambda %.3g, kappa %.3g (limits %g, %g)",
                   filled.max_sliver, filled.max_skewness, options_.max_sliver, options_.max_skewness);
-    throw FillFailure(text);
+    throw FillFailure(text, std::move(near));
   }
   return filled;
 }

@@ -37,9 +37,13 @@ struct FilledHole {
   std::size_t num_tets() const { return tets.size() / 4; }
 };
 
-// Why the fill failed: the message says what (Gmsh's error, the check that did not pass).
+// Why the fill failed: the message says what (Gmsh's error, the check that did not pass);
+// `near` the boundary nodes (indices into HoleBoundary::nodes) of the tets that were too
+// poor, when those are what failed: where an enlargement helps most.
 struct FillFailure : Error {
-  using Error::Error;
+  explicit FillFailure(const std::string& what, std::vector<std::int32_t> near_nodes = {})
+      : Error(what), near(std::move(near_nodes)) {}
+  std::vector<std::int32_t> near;
 };
 
 using SizeAt = std::function<double(const Point&)>;

@@ -7,6 +7,7 @@
 
 #include "error.hpp"
 #include "intersect.hpp"
+#include "quality.hpp"
 
 namespace remesh {
 
@@ -42,6 +43,7 @@ HoleBoundary hole_boundary(const Mesh& mesh, std::span<const LocalId> hole, cons
       if (other >= 0 && in_hole[other]) continue;
       const auto face = tet_face(mesh, static_cast<std::size_t>(t), f);
       corners.insert(corners.end(), face.begin(), face.end());
+      b.across.push_back(other >= 0 ? other : -1);
     }
   b.nodes = corners;
   std::sort(b.nodes.begin(), b.nodes.end());
@@ -182,6 +184,19 @@ std::vector<LocalId> pinch_tets(const Mesh& mesh, const Csr& node_tets, const Ho
       const auto nodes = mesh.tet(static_cast<std::size_t>(t));
       if (std::find(nodes.begin(), nodes.end(), v) != nodes.end()) tets.push_back(t);
     }
+  std::sort(tets.begin(), tets.end());
+  tets.erase(std::unique(tets.begin(), tets.end()), tets.end());
+  return tets;
+}
+
+std::vector<LocalId> tets_behind_thin_faces(const HoleBoundary& boundary, std::span<const Point> points,
+                                            double min_angle) {
+  std::vector<LocalId> tets;
+  for (std::size_t t = 0; t < boundary.num_triangles(); ++t) {
+    if (boundary.across[t] < 0) continue;
+    const auto* v = &boundary.triangles[3 * t];
+    if (triangle_min_angle(points[v[0]], points[v[1]], points[v[2]]) < min_angle) tets.push_back(boundary.across[t]);
+  }
   std::sort(tets.begin(), tets.end());
   tets.erase(std::unique(tets.begin(), tets.end()), tets.end());
   return tets;

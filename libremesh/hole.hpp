@@ -17,6 +17,7 @@ struct HoleBoundary {
   std::vector<LocalId> nodes;           // the mesh nodes on the boundary, ascending
   std::vector<std::int32_t> triangles;  // 3 per triangle, indices into `nodes`, normal out of the hole
   std::vector<std::int32_t> shell;      // per triangle: its shell, 0 the outer one
+  std::vector<LocalId> across;          // per triangle: the tet that stays behind it, -1 on a wall
   std::vector<double> shell_volume;     // volume enclosed by each shell (an inner shell's is negative)
 
   std::size_t num_triangles() const { return triangles.size() / 3; }
@@ -44,6 +45,13 @@ std::string boundary_defect(const HoleBoundary& boundary, std::span<const Point>
 // an edge, measured to make HXT fail); taking these tets into the hole removes it. Ascending.
 std::vector<LocalId> pinch_tets(const Mesh& mesh, const Csr& node_tets, const HoleBoundary& boundary,
                                 const std::vector<bool>& in_hole);
+
+// The tets behind the boundary triangles (not walls) with an angle below `min_angle` degrees.
+// A fill keeps such a triangle and must put a tet on it, which is then poor too (measured:
+// faces of tets squashed by a moving body, 1.8 degrees, gave new tets with lambda 18);
+// taking the tet behind into the hole moves the boundary past it. Ascending.
+std::vector<LocalId> tets_behind_thin_faces(const HoleBoundary& boundary, std::span<const Point> points,
+                                            double min_angle);
 
 // One node-neighbour layer: the tets outside the hole that share a node with it, ascending.
 std::vector<LocalId> hole_layer(const Mesh& mesh, const Csr& node_tets, std::span<const LocalId> hole,

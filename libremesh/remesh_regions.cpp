@@ -87,8 +87,22 @@ void grow(const Mesh& mesh, std::vector<Hole>& holes, std::size_t index, const s
   std::sort(hole.tets.begin(), hole.tets.end());
 }
 
-// Rounds of pinch removal before a fill is tried anyway (each round takes a few tets).
+// The tets outside the hole that use one of `nodes`, ascending.
+std::vector<LocalId> tets_around(const Csr& node_tets, const std::vector<LocalId>& nodes, const std::vector<bool>& in_hole) {
+  std::vector<LocalId> tets;
+  for (auto n : nodes)
+    for (auto t : node_tets.row(static_cast<std::size_t>(n)))
+      if (!in_hole[t]) tets.push_back(t);
+  std::sort(tets.begin(), tets.end());
+  tets.erase(std::unique(tets.begin(), tets.end()), tets.end());
+  return tets;
+}
+
+// Rounds of removing pinches and thin faces before a fill is tried anyway (each round takes
+// a few tets).
 constexpr int kPinchRounds = 8;
+// Boundary triangles (not walls) with a smaller angle are moved out of the way (degrees).
+constexpr double kMinInterfaceAngle = 12.0;
 
 // Tries the hole until a fill is accepted or the enlargements run out; grows it in between.
 void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId>& neighbour, std::vector<Hole>& holes,
@@ -100,12 +114,15 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
     Hole& hole = holes[index];
     for (auto t : hole.tets) in_hole[t] = true;
     std::string failure;
-    std::vector<LocalId> pinched;
+    std::vector<LocalId> pinched, near;  // near: mesh nodes where the fill was poor
     try {
       hole.boundary = hole_boundary(mesh, hole.tets, in_hole, neighbour);
-      if (pinch_rounds < kPinchRounds) pinched = pinch_tets(mesh, node_tets, hole.boundary, in_hole);
+      const auto points = boundary_points(mesh, hole.boundary);
+      if (pinch_rounds < kPinchRounds) {
+        pinched = pinch_tets(mesh, node_tets, hole.boundary, in_hole);
+        if (pinched.empty()) pinched = tets_behind_thin_faces(hole.boundary, points, kMinInterfaceAngle);
+      }
       if (pinched.empty()) {
-        const auto points = boundary_points(mesh, hole.boundary);
         failure = boundary_defect(hole.boundary, points);
         if (failure.empty()) {
           const OldCells old(mesh, hole.tets, hole.boundary.nodes);
@@ -114,6 +131,7 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
       }
     } catch (const FillFailure& e) {
       failure = e.what();
+      for (auto i : e.near) near.push_back(hole.boundary.nodes[static_cast<std::size_t>(i)]);
     } catch (const Error& e) {
       for (auto t : hole.tets) in_hole[t] = false;
       throw RegionFailure(describe(mesh, hole) + ": " + e.what());
@@ -121,7 +139,7 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
     for (auto t : hole.tets) in_hole[t] = false;
     if (!pinched.empty()) {
       ++pinch_rounds;
-      grow(mesh, holes, index, pinched, hole_of, "taking in the tets at a pinch of its boundary");
+      grow(mesh, holes, index, pinched, hole_of, "taking in the tets at a pinch or a thin face of its boundary");
       continue;
     }
     if (failure.empty()) break;
@@ -130,7 +148,10 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
       throw RegionFailure(describe(mesh, hole) + ": no valid fill after " + std::to_string(hole.enlargements) +
                           " enlargements; last attempt: " + failure);
     for (auto t : hole.tets) in_hole[t] = true;
-    const auto layer = hole_layer(mesh, node_tets, hole.tets, in_hole);
+    // Where only a few tets were poor, the tets around their boundary corners go in (the
+    // trouble is local: a thin gap of the hole); otherwise a whole layer.
+    const auto layer = near.empty() ? hole_layer(mesh, node_tets, hole.tets, in_hole)
+                                    : tets_around(node_tets, near, in_hole);
     for (auto t : hole.tets) in_hole[t] = false;
     ++hole.enlargements;
     pinch_rounds = 0;

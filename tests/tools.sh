@@ -217,6 +217,12 @@ JSON
       run "$n" remesh-move -i s$n.pvtu -o moved$n.pvtu --patch 3 --translate 0 0 -0.12 --rotate 6 0 1 0 --about 1.5 0 0 \
         --stats move$n.json | tail -n 1
       grep -q '"inverted_tets": [1-9]' move$n.json || fail "the motion inverted nothing"
+      # A rigid motion of the whole store keeps its triangles' angles: no store face is left
+      # in another patch (store.geo's patch selection).
+      run "$n" remesh-check -i s$n.pvtu --stats ks$n.json >/dev/null
+      run "$n" remesh-check -i moved$n.pvtu --stats km$n.json >/dev/null 2>&1 || true
+      python3 -c 'import json, sys; a, b = (json.load(open(f))["quality"]["min_triangle_angle_deg"] for f in sys.argv[1:]); assert abs(a - b) < 1e-6, (a, b)' \
+        ks$n.json km$n.json || fail "the store's motion distorted a boundary triangle"
       status=0
       run "$n" remesh-check -i moved$n.pvtu >/dev/null 2>&1 || status=$?
       [ "$status" -eq 1 ] || fail "the tangled mesh passes remesh-check"

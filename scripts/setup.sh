@@ -17,6 +17,7 @@ PACKAGES=(
   libcli11-dev catch2 nlohmann-json3-dev
   gmsh libgmsh-dev
   flex bison zlib1g-dev
+  python3
 )
 
 log() { echo "setup: $*" >&2; }

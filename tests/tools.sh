@@ -256,7 +256,8 @@ JSON
       run "$n" remesh-colour -i m$n.pvtu -o c$n.pvtu --stats c$n.json >/dev/null
       # Without a margin: dozens of small regions, free to spread.
       run "$n" remesh-repartition -i c$n.pvtu -o r$n.pvtu --margin 0 --stats r$n.json | tail -n 2
-      grep -q '"tet_imbalance": 1\.0' r$n.json || fail "tets not balanced on $n ranks"
+      python3 -c 'import json, sys; assert json.load(open(sys.argv[1]))["tet_imbalance"] < 1.1' r$n.json ||
+        fail "tets not balanced on $n ranks"
       run "$n" remesh-check -i r$n.pvtu --stats k$n.json >/dev/null || fail "repartitioned mesh invalid"
       run "$n" remesh-check -i c$n.pvtu --stats kc$n.json >/dev/null
       figures kc$n.json >before.txt
@@ -278,7 +279,8 @@ JSON
     run 2 remesh-balance -i s.pvtu -o forced.pvtu --threshold 1.0 --stats forced.json | tail -n 1
     grep -q '"repartitioned": true' forced.json || fail "threshold 1.0 did not repartition"
     run 3 remesh-balance -i s.pvtu -o three.pvtu --stats three.json | tail -n 1
-    grep -q '"tet_imbalance_after": 1\.0' three.json || fail "3 ranks not balanced"
+    python3 -c 'import json, sys; assert json.load(open(sys.argv[1]))["tet_imbalance_after"] < 1.1' three.json ||
+      fail "3 ranks not balanced"
     for out in same forced; do
       run 2 remesh-check -i $out.pvtu --stats k$out.json >/dev/null || fail "$out.pvtu invalid"
       figures k$out.json | cmp - reference.txt || fail "$out.pvtu has other content"

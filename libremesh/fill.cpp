@@ -313,6 +313,7 @@ FilledHole HoleFiller::attempt(const HoleBoundary& boundary, std::span<const Poi
       throw FillFailure(std::string("Gmsh: ") + e.what());
     }
   }
+  filled.algorithm = algorithm;
   if (poor(filled)) relax_poor_nodes(filled, points, options_.max_sliver, options_.max_skewness);
   if (const auto defect = fill_defect(boundary, points, filled); !defect.empty())
     throw FillFailure("verification: " + defect);

@@ -34,6 +34,7 @@ struct FilledHole {
   std::vector<std::int32_t> tets;  // 4 per tet, positive: index i < boundary nodes is boundary node i,
                                    // otherwise new_points[i - boundary nodes]
   double min_dihedral = 180, max_sliver = 1, max_skewness = 1;
+  FillAlgorithm algorithm = FillAlgorithm::Hxt;  // the one that made this fill
   std::size_t num_tets() const { return tets.size() / 4; }
 };
 

@@ -100,7 +100,7 @@ std::vector<LocalId> tets_around(const Csr& node_tets, const std::vector<LocalId
 
 // Rounds of removing pinches and thin faces before a fill is tried anyway (each round takes
 // a few tets).
-constexpr int kPinchRounds = 8;
+constexpr int kClearingRounds = 8;
 // Boundary triangles (not walls) with a smaller angle are moved out of the way (degrees).
 constexpr double kMinInterfaceAngle = 12.0;
 
@@ -109,20 +109,20 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
                std::size_t index, std::vector<std::int32_t>& hole_of, std::vector<bool>& in_hole,
                const HoleFiller& filler, const RemeshOptions& options, const SizeSpec* spec, const Field* mesh_size) {
   const auto start = std::chrono::steady_clock::now();
-  int pinch_rounds = 0;
+  int clearing_rounds = 0;
   while (true) {
     Hole& hole = holes[index];
     for (auto t : hole.tets) in_hole[t] = true;
     std::string failure;
-    std::vector<LocalId> pinched, near;  // near: mesh nodes where the fill was poor
+    std::vector<LocalId> in_the_way, near;  // near: mesh nodes where the fill was poor
     try {
       hole.boundary = hole_boundary(mesh, hole.tets, in_hole, neighbour);
       const auto points = boundary_points(mesh, hole.boundary);
-      if (pinch_rounds < kPinchRounds) {
-        pinched = pinch_tets(mesh, node_tets, hole.boundary, in_hole);
-        if (pinched.empty()) pinched = tets_behind_thin_faces(hole.boundary, points, kMinInterfaceAngle);
+      if (clearing_rounds < kClearingRounds) {
+        in_the_way = pinch_tets(mesh, node_tets, hole.boundary, in_hole);
+        if (in_the_way.empty()) in_the_way = tets_behind_thin_faces(hole.boundary, points, kMinInterfaceAngle);
       }
-      if (pinched.empty()) {
+      if (in_the_way.empty()) {
         failure = boundary_defect(hole.boundary, points);
         if (failure.empty()) {
           const OldCells old(mesh, hole.tets, hole.boundary.nodes);
@@ -137,9 +137,9 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
       throw RegionFailure(describe(mesh, hole) + ": " + e.what());
     }
     for (auto t : hole.tets) in_hole[t] = false;
-    if (!pinched.empty()) {
-      ++pinch_rounds;
-      grow(mesh, holes, index, pinched, hole_of, "taking in the tets at a pinch or a thin face of its boundary");
+    if (!in_the_way.empty()) {
+      ++clearing_rounds;
+      grow(mesh, holes, index, in_the_way, hole_of, "taking in the tets at a pinch or a thin face of its boundary");
       continue;
     }
     if (failure.empty()) break;
@@ -148,13 +148,13 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
       throw RegionFailure(describe(mesh, hole) + ": no valid fill after " + std::to_string(hole.enlargements) +
                           " enlargements; last attempt: " + failure);
     for (auto t : hole.tets) in_hole[t] = true;
-    // Where only a few tets were poor, the tets around their boundary corners go in (the
-    // trouble is local: a thin gap of the hole); otherwise a whole layer.
-    const auto layer = near.empty() ? hole_layer(mesh, node_tets, hole.tets, in_hole)
-                                    : tets_around(node_tets, near, in_hole);
+    // Where a few tets were poor, the tets around their boundary corners go in (the trouble is
+    // local); otherwise, or if there are none left there, a whole layer.
+    auto layer = tets_around(node_tets, near, in_hole);
+    if (layer.empty()) layer = hole_layer(mesh, node_tets, hole.tets, in_hole);
     for (auto t : hole.tets) in_hole[t] = false;
     ++hole.enlargements;
-    pinch_rounds = 0;
+    clearing_rounds = 0;
     grow(mesh, holes, index, layer, hole_of, "enlargement " + std::to_string(hole.enlargements));
   }
   holes[index].seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -250,6 +250,7 @@ std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>
     r.min_dihedral = hole.filled.min_dihedral;
     r.max_sliver = hole.filled.max_sliver;
     r.max_skewness = hole.filled.max_skewness;
+    r.algorithm = hole.filled.algorithm;
     const auto [lo, hi] = box(mesh, hole.tets);
     r.lo = lo;
     r.hi = hi;
@@ -285,6 +286,7 @@ std::vector<std::pair<int, RegionReport>> gather_reports(const std::vector<Regio
     w.put(r.min_dihedral);
     w.put(r.max_sliver);
     w.put(r.max_skewness);
+    w.put(r.algorithm);
     w.put(r.lo);
     w.put(r.hi);
     w.put(static_cast<std::uint64_t>(r.absorbed.size()));
@@ -309,6 +311,7 @@ std::vector<std::pair<int, RegionReport>> gather_reports(const std::vector<Regio
       r.min_dihedral = reader.get<double>();
       r.max_sliver = reader.get<double>();
       r.max_skewness = reader.get<double>();
+      r.algorithm = reader.get<FillAlgorithm>();
       r.lo = reader.get<std::array<double, 3>>();
       r.hi = reader.get<std::array<double, 3>>();
       r.absorbed.resize(reader.get<std::uint64_t>());

@@ -32,6 +32,7 @@ struct RegionReport {
   std::vector<std::string> failures;  // why each failed attempt failed
   double seconds = 0;
   double min_dihedral = 180, max_sliver = 1, max_skewness = 1;
+  FillAlgorithm algorithm = FillAlgorithm::Hxt;  // the Gmsh algorithm of the accepted fill
   std::array<double, 3> lo{}, hi{};  // box of the filled hole
 };
 

@@ -21,9 +21,8 @@ run "$tools/remesh-move" -i "$out/store.pvtu" -o "$out/moved.pvtu" --patch 3 --t
   --rotate 6 0 1 0 --about 1.5 0 0 --stats "$out/move.json"
 run "$tools/remesh-mark" -i "$out/moved.pvtu" -o "$out/marked.pvtu" --motion --stats "$out/mark.json"
 run "$tools/remesh-colour" -i "$out/marked.pvtu" -o "$out/coloured.pvtu" --stats "$out/colour.json"
-# HXT's fills vary from run to run; the store's region needs up to three enlargements: room for five.
-run "$tools/remesh-repartition" -i "$out/coloured.pvtu" -o "$out/local.pvtu" --margin 6 --stats "$out/repartition.json"
-run "$tools/remesh-fill" -i "$out/local.pvtu" -o "$out/filled.pvtu" --max-enlarge 5 --stats "$out/fill.json"
+run "$tools/remesh-repartition" -i "$out/coloured.pvtu" -o "$out/local.pvtu" --stats "$out/repartition.json"
+run "$tools/remesh-fill" -i "$out/local.pvtu" -o "$out/filled.pvtu" --stats "$out/fill.json"
 run "$tools/remesh-merge" -i "$out/filled.pvtu" -o "$out/merged.pvtu" --stats "$out/merge.json"
 run "$tools/remesh-check" -i "$out/merged.pvtu" --stats "$out/check-merged.json"
 echo "demo: outputs in $out (store, moved, marked, coloured, local, filled, merged .pvtu; figures in the .json files)"

@@ -194,11 +194,8 @@ TEST_CASE("the tangled demo case comes out valid on any rank count", "[Parallel]
   const auto marks = mark(mesh, comm, marking, nullptr);
   REQUIRE(marks.motion > 0);
   store_regions(mesh, colour_regions(mesh, marked_tets(mesh), comm).region);
-  // HXT's fills vary from run to run: room for five enlargements, so the test does not depend
-  // on luck (the demo's region needs up to three, see the closing note of issue 5).
-  RemeshOptions options;
-  options.max_enlarge = 5;
-  const auto plan = plan_repartition(mesh, regions_with_margin(mesh, region_ids(mesh), 6, comm), comm);
+  const RemeshOptions options;  // the tools' defaults: up to 3 enlargements, a margin of 3
+  const auto plan = plan_repartition(mesh, regions_with_margin(mesh, region_ids(mesh), 3, comm), comm);
   migrate(mesh, plan.part, comm);
   const auto region = region_ids(mesh);
   std::map<GlobalId, CellKey> outside;

@@ -296,8 +296,8 @@ JSON
     run "$n" remesh-check -i moved.pvtu --stats before.json >/dev/null 2>&1 && fail "the moved mesh is not tangled"
     run "$n" remesh-mark -i moved.pvtu -o marked.pvtu --motion >/dev/null
     run "$n" remesh-colour -i marked.pvtu -o coloured.pvtu >/dev/null
-    run "$n" remesh-repartition -i coloured.pvtu -o local.pvtu --margin 6 >/dev/null
-    run "$n" remesh-fill -i local.pvtu -o filled.pvtu --max-enlarge 5 --stats fill.json | tail -n 1
+    run "$n" remesh-repartition -i coloured.pvtu -o local.pvtu >/dev/null
+    run "$n" remesh-fill -i local.pvtu -o filled.pvtu --stats fill.json | tail -n 1
     grep -q '"regions": [1-9]' fill.json || fail "nothing filled"
     run "$n" remesh-merge -i filled.pvtu -o merged.pvtu --stats merge.json | tail -n 1
     run "$n" remesh-check -i merged.pvtu --stats after.json | tail -n 1

@@ -104,6 +104,7 @@ int main(int argc, char** argv) {
           item["min_dihedral_deg"] = r.min_dihedral;
           item["max_lambda"] = r.max_sliver;
           item["max_kappa"] = r.max_skewness;
+          item["algorithm"] = r.algorithm == remesh::FillAlgorithm::Hxt ? "hxt" : "delaunay";
           item["min"] = std::vector<double>(r.lo.begin(), r.lo.end());
           item["max"] = std::vector<double>(r.hi.begin(), r.hi.end());
           items.push_back(item);

@@ -325,6 +325,24 @@ PY
     grep -q "region [0-9]* ([0-9]* tets, box \[" err.log || fail "the error does not name the region, its size and place"
     expect_error "no cell array Region" 2 remesh-fill -i s.pvtu -o result.pvtu
     ;;
+  pipelines)
+    # One cycle by the pipeline, then two steps of the store separation: valid after each.
+    pipelines=$data/../pipelines
+    split_store 2 s
+    run 2 remesh-move -i s.pvtu -o moved.pvtu --patch 3 --translate 0 0 -0.12 --rotate 6 0 1 0 --about 1.5 0 0 >/dev/null
+    REMESH_BIN=$tools "$pipelines/remesh-cycle.sh" moved.pvtu cycled.pvtu -n 2 | tee cycle.log
+    for stage in mark colour repartition fill merge balance; do
+      grep -q "^$stage " cycle.log || fail "no line for $stage"
+    done
+    run 2 remesh-check -i cycled.pvtu >/dev/null || fail "the cycle's output is not valid"
+    [ -z "$(ls -A . | grep '^\.remesh-cycle')" ] || fail "intermediates left behind"
+    status=0
+    REMESH_BIN=$tools "$pipelines/remesh-cycle.sh" missing.pvtu result.pvtu 2>err.log || status=$?
+    [ "$status" -eq 1 ] && grep -q "missing.pvtu: cannot open" err.log || fail "a missing input is not reported"
+    REMESH_BIN=$tools "$pipelines/store-separation.sh" -n 2 --steps 2 --out sep | tee sep.log
+    grep -q "store-separation: 2 steps" sep.log || fail "no summary"
+    grep -q 'file="step_2.pvtu"' sep/separation.pvd || fail "no time series"
+    ;;
   help-version)
     for tool in remesh-split remesh-check remesh-mark remesh-move remesh-colour remesh-repartition remesh-fill remesh-merge remesh-balance; do
       "$tools/$tool" --help | grep -q -- "--input" || fail "$tool --help"

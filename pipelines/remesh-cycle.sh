@@ -1,0 +1,73 @@
+#!/bin/sh
+# One remeshing cycle on a moved mesh: mark -> colour -> repartition -> fill -> merge -> balance.
+# Each stage is a separate MPI run that reads the previous stage's files; the input is never
+# touched, and OUT appears only when every stage has succeeded. When mark finds nothing to
+# remesh the cycle goes straight to balance (mesh motion alone).
+#
+#   remesh-cycle.sh IN.pvtu OUT.pvtu [-n RANKS] [--keep DIR] [--size-spec SPEC]
+#
+# RANKS must equal IN's piece count (default: that count). --keep DIR leaves every stage's
+# output and --stats file in DIR for ParaView; otherwise they go to a temporary folder beside
+# OUT that is removed. The tools are taken from $REMESH_BIN, else from build/tools beside this
+# script. Prints one line per stage (what it did, seconds); stops at the first failing stage
+# with that stage's message and exit status.
+set -eu
+usage() { echo "usage: remesh-cycle.sh IN.pvtu OUT.pvtu [-n RANKS] [--keep DIR] [--size-spec SPEC]" >&2; exit 2; }
+[ $# -ge 2 ] || usage
+in=$1 out=$2
+shift 2
+ranks= keep= spec=
+while [ $# -gt 0 ]; do
+  case $1 in
+    -n) [ $# -ge 2 ] || usage; ranks=$2; shift 2 ;;
+    --keep) [ $# -ge 2 ] || usage; keep=$2; shift 2 ;;
+    --size-spec) [ $# -ge 2 ] || usage; spec=$2; shift 2 ;;
+    *) usage ;;
+  esac
+done
+here=$(cd "$(dirname "$0")" && pwd)
+bin=${REMESH_BIN:-$here/../build/tools}
+[ -f "$in" ] || { echo "remesh-cycle: $in: cannot open (missing or unreadable)" >&2; exit 1; }
+pieces=$(grep -c '<Piece ' "$in" || true)
+[ -n "$ranks" ] || ranks=$pieces
+if [ -n "$keep" ]; then
+  mkdir -p "$keep"
+  work=$keep
+else
+  work=$(mktemp -d "$(dirname "$out")/.remesh-cycle.XXXXXX")
+  trap 'rm -rf "$work"' EXIT
+fi
+
+# stage NAME TOOL ARGS...: runs one tool, prints its summary line and the seconds it took.
+stage() {
+  name=$1 tool=$2
+  shift 2
+  start=$(date +%s.%N)
+  status=0
+  mpiexec.mpich -n "$ranks" "$bin/$tool" "$@" >"$work/$name.log" 2>&1 || status=$?
+  if [ "$status" -ne 0 ]; then
+    grep -h 'error' "$work/$name.log" >&2 || cat "$work/$name.log" >&2
+    echo "remesh-cycle: stopped at $name" >&2
+    exit "$status"
+  fi
+  seconds=$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN { printf "%.2f", b - a }')
+  summary=$(grep "^$tool: " "$work/$name.log" | grep -v "^$tool: [a-z]* *[0-9.]* s " | tail -n 1 | sed "s/^$tool: //")
+  printf '%-12s %7s s  %s\n' "$name" "$seconds" "$summary"
+}
+
+spec_option=
+[ -z "$spec" ] || spec_option="--size-spec $spec"
+motion=
+grep -q 'Name="Displacement"' "$in" && motion=--motion
+# shellcheck disable=SC2086 # the options are words
+stage mark remesh-mark -i "$in" -o "$work/marked.pvtu" $motion $spec_option --stats "$work/mark.json"
+if grep -q '"marked": 0,' "$work/mark.json"; then
+  stage balance remesh-balance -i "$work/marked.pvtu" -o "$out" --stats "$work/balance.json"
+  exit 0
+fi
+stage colour remesh-colour -i "$work/marked.pvtu" -o "$work/coloured.pvtu" --stats "$work/colour.json"
+stage repartition remesh-repartition -i "$work/coloured.pvtu" -o "$work/local.pvtu" --stats "$work/repartition.json"
+# shellcheck disable=SC2086
+stage fill remesh-fill -i "$work/local.pvtu" -o "$work/filled.pvtu" $spec_option --stats "$work/fill.json"
+stage merge remesh-merge -i "$work/filled.pvtu" -o "$work/merged.pvtu" --stats "$work/merge.json"
+stage balance remesh-balance -i "$work/merged.pvtu" -o "$out" --stats "$work/balance.json"

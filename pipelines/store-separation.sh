@@ -1,0 +1,91 @@
+#!/bin/sh
+# The demo: a store released from under a pylon drops and pitches along a prescribed
+# trajectory. Every time step moves the store (remesh-move, standing in for the flow solver)
+# and runs one remeshing cycle (remesh-cycle.sh), which remeshes only where remesh-mark finds
+# something and otherwise leaves the moved mesh as it is (mesh motion alone). After every step
+# the mesh is checked (remesh-check); one line per step, a summary at the end, and a ParaView
+# time series OUT/separation.pvd of all steps.
+#
+#   store-separation.sh [-n RANKS] [--steps K] [--trajectory FILE] [--out DIR]
+#
+# Defaults: 2 ranks, 20 steps, data/store-trajectory.txt (one line per step: dx dy dz pitch;
+# a trajectory shorter than K is repeated from its start), out/separation. The tools come from
+# $REMESH_BIN, else build/tools beside this script.
+set -eu
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/.." && pwd)
+bin=${REMESH_BIN:-$root/build/tools}
+ranks=2 steps=20 trajectory=$root/data/store-trajectory.txt out=$root/out/separation
+usage() { echo "usage: store-separation.sh [-n RANKS] [--steps K] [--trajectory FILE] [--out DIR]" >&2; exit 2; }
+while [ $# -gt 0 ]; do
+  case $1 in
+    -n) [ $# -ge 2 ] || usage; ranks=$2; shift 2 ;;
+    --steps) [ $# -ge 2 ] || usage; steps=$2; shift 2 ;;
+    --trajectory) [ $# -ge 2 ] || usage; trajectory=$2; shift 2 ;;
+    --out) [ $# -ge 2 ] || usage; out=$2; shift 2 ;;
+    *) usage ;;
+  esac
+done
+[ -f "$trajectory" ] || { echo "store-separation: $trajectory: cannot open (missing or unreadable)" >&2; exit 1; }
+motions=$(grep -v '^[[:space:]]*#' "$trajectory" | grep -c '[0-9]' || true)
+[ "$motions" -gt 0 ] || { echo "store-separation: $trajectory: no motion lines (dx dy dz pitch)" >&2; exit 1; }
+mkdir -p "$out"
+run() { mpiexec.mpich -n "$ranks" "$@"; }
+figure() { python3 -c 'import json, sys
+d = json.load(open(sys.argv[1]))
+for key in sys.argv[2].split("."):
+    d = d[key]
+print(d)' "$1" "$2"; }
+
+run "$bin/remesh-split" -i "$root/data/store.msh" -o "$out/step_0.pvtu" --stats "$out/split.json" >/dev/null
+run "$bin/remesh-check" -i "$out/step_0.pvtu" --stats "$out/check_0.json" >/dev/null
+centre_x=1.5 centre_z=0.0  # the store's pitch axis moves with it
+table=$out/steps.txt
+printf '%4s %8s %7s %9s %8s %8s %8s %8s %6s\n' step marked regions imbalance remesh_s min_dih nodes tets valid | tee "$table"
+printf '%4s %8s %7s %9s %8s %8.2f %8s %8s %6s\n' 0 - - - - "$(figure "$out/check_0.json" quality.min_dihedral_deg)" \
+  "$(figure "$out/check_0.json" nodes)" "$(figure "$out/check_0.json" tets)" yes | tee -a "$table"
+step=1
+while [ "$step" -le "$steps" ]; do
+  line=$(grep -v '^[[:space:]]*#' "$trajectory" | grep '[0-9]' | sed -n "$(( (step - 1) % motions + 1 ))p")
+  set -- $line
+  dx=$1 dy=$2 dz=$3 pitch=$4
+  previous=$out/step_$((step - 1)).pvtu
+  run "$bin/remesh-move" -i "$previous" -o "$out/moved.pvtu" --patch 3 --translate "$dx" "$dy" "$dz" \
+    --rotate "$pitch" 0 1 0 --about "$centre_x" 0 "$centre_z" >/dev/null
+  start=$(date +%s.%N)
+  "$here/remesh-cycle.sh" "$out/moved.pvtu" "$out/step_$step.pvtu" -n "$ranks" --keep "$out/cycle" >"$out/cycle_$step.log"
+  seconds=$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN { printf "%.2f", b - a }')
+  run "$bin/remesh-check" -i "$out/step_$step.pvtu" --stats "$out/check_$step.json" >/dev/null ||
+    { echo "store-separation: step $step: the mesh is not valid (see $out/check_$step.json)" >&2; exit 1; }
+  marked=$(figure "$out/cycle/mark.json" marked)
+  regions=0
+  [ "$marked" = 0 ] || regions=$(figure "$out/cycle/colour.json" regions)
+  imbalance=$(figure "$out/cycle/balance.json" tet_imbalance_after)
+  printf '%4s %8s %7s %9.3f %8s %8.2f %8s %8s %6s\n' "$step" "$marked" "$regions" "$imbalance" "$seconds" \
+    "$(figure "$out/check_$step.json" quality.min_dihedral_deg)" "$(figure "$out/check_$step.json" nodes)" \
+    "$(figure "$out/check_$step.json" tets)" yes | tee -a "$table"
+  rm -f "$out/cycle"/*.vtu "$out/cycle"/*.pvtu
+  [ "$step" -le 1 ] || rm -f "$out"/moved_*.vtu
+  centre_x=$(awk -v a="$centre_x" -v b="$dx" 'BEGIN { print a + b }')
+  centre_z=$(awk -v a="$centre_z" -v b="$dz" 'BEGIN { print a + b }')
+  step=$((step + 1))
+done
+rm -f "$out/moved.pvtu" "$out"/moved_*.vtu
+{
+  echo '<?xml version="1.0"?>'
+  echo '<VTKFile type="Collection" version="0.1"><Collection>'
+  s=0
+  while [ "$s" -le "$steps" ]; do echo "<DataSet timestep=\"$s\" part=\"0\" file=\"step_$s.pvtu\"/>"; s=$((s + 1)); done
+  echo '</Collection></VTKFile>'
+} >"$out/separation.pvd.tmp"
+mv "$out/separation.pvd.tmp" "$out/separation.pvd"
+python3 - "$table" <<'PY'
+import sys
+rows = [line.split() for line in open(sys.argv[1])][1:]
+first, last = rows[0], rows[-1]
+remeshed = [r for r in rows[1:] if r[1] != "0"]
+print(f"store-separation: {len(rows) - 1} steps, {len(remeshed)} remeshed, all valid; nodes {first[6]} -> {last[6]}, "
+      f"tets {first[7]} -> {last[7]}; min dihedral at the end {last[5]} deg; "
+      f"remesh time {sum(float(r[4]) for r in rows[1:]):.1f} s")
+PY
+echo "store-separation: time series in $out/separation.pvd"

@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
-# Sets up, builds and runs the main job on the embedded demo case (data/store.msh): split into
-# one piece per rank and check; move the store (a drop with nose-down pitch that tangles the
+# Sets up, builds and runs the embedded demo case (data/store.msh): first one cycle by hand, split into
+# one piece per rank and check; move the store (a drop with pitch that tangles the
 # mesh); mark what must be remeshed (quality, validity, size, intersections after the motion),
 # colour the regions, repartition so that each lies on one rank with room to grow, cut the
 # holes out and fill them (Gmsh, boundary kept exactly), merge, and check that the result is
-# valid. Outputs go to out/demo/ (or $OUT_DIR), each stage's .pvtu ready for ParaView.
+# valid. Outputs go to out/demo/ (or $OUT_DIR), each stage's .pvtu ready for ParaView. Then
+# the main job: pipelines/store-separation.sh, 20 time steps into out/separation/ (or
+# $SEPARATION_DIR), with separation.pvd for ParaView.
 #   scripts/demo.sh [RANKS]     (default 2)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -26,3 +28,5 @@ run "$tools/remesh-fill" -i "$out/local.pvtu" -o "$out/filled.pvtu" --stats "$ou
 run "$tools/remesh-merge" -i "$out/filled.pvtu" -o "$out/merged.pvtu" --stats "$out/merge.json"
 run "$tools/remesh-check" -i "$out/merged.pvtu" --stats "$out/check-merged.json"
 echo "demo: outputs in $out (store, moved, marked, coloured, local, filled, merged .pvtu; figures in the .json files)"
+# The main job: the store separation, a motion and a cycle per time step.
+REMESH_BIN=$tools "$root/pipelines/store-separation.sh" -n "$ranks" --out "${SEPARATION_DIR:-$root/out/separation}"

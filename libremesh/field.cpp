@@ -37,49 +37,42 @@ std::size_t Field::tuple_bytes() const {
   return vtk_type_width(vtk_type) * static_cast<std::size_t>(components);
 }
 
+namespace {
+// Calls f with a value of the C++ type in which a VTK scalar type is stored.
+template <class F>
+decltype(auto) with_stored_type(int vtk_type, F&& f) {
+  switch (vtk_type) {
+    case VTK_CHAR:
+    case VTK_SIGNED_CHAR: return f(std::int8_t{});
+    case VTK_UNSIGNED_CHAR: return f(std::uint8_t{});
+    case VTK_SHORT: return f(std::int16_t{});
+    case VTK_UNSIGNED_SHORT: return f(std::uint16_t{});
+    case VTK_INT: return f(std::int32_t{});
+    case VTK_UNSIGNED_INT: return f(std::uint32_t{});
+    case VTK_FLOAT: return f(float{});
+    case VTK_DOUBLE: return f(double{});
+    case VTK_UNSIGNED_LONG:
+    case VTK_UNSIGNED_LONG_LONG: return f(std::uint64_t{});
+    default: return f(std::int64_t{});
+  }
+}
+}  // namespace
+
 double Field::value(std::size_t i, int component) const {
   const std::byte* p = bytes.data() + (i * static_cast<std::size_t>(components) + component) * vtk_type_width(vtk_type);
-  auto as = [p](auto zero) {
+  return with_stored_type(vtk_type, [p](auto zero) {
     decltype(zero) v;
     std::memcpy(&v, p, sizeof v);
     return static_cast<double>(v);
-  };
-  switch (vtk_type) {
-    case VTK_CHAR:
-    case VTK_SIGNED_CHAR: return as(std::int8_t{});
-    case VTK_UNSIGNED_CHAR: return as(std::uint8_t{});
-    case VTK_SHORT: return as(std::int16_t{});
-    case VTK_UNSIGNED_SHORT: return as(std::uint16_t{});
-    case VTK_INT: return as(std::int32_t{});
-    case VTK_UNSIGNED_INT: return as(std::uint32_t{});
-    case VTK_FLOAT: return as(float{});
-    case VTK_DOUBLE: return as(double{});
-    case VTK_UNSIGNED_LONG:
-    case VTK_UNSIGNED_LONG_LONG: return as(std::uint64_t{});
-    default: return as(std::int64_t{});
-  }
+  });
 }
 
 void Field::set(std::size_t i, int component, double v) {
   std::byte* p = bytes.data() + (i * static_cast<std::size_t>(components) + component) * vtk_type_width(vtk_type);
-  auto put = [p, v](auto zero) {
+  with_stored_type(vtk_type, [p, v](auto zero) {
     const auto converted = static_cast<decltype(zero)>(v);
     std::memcpy(p, &converted, sizeof converted);
-  };
-  switch (vtk_type) {
-    case VTK_CHAR:
-    case VTK_SIGNED_CHAR: return put(std::int8_t{});
-    case VTK_UNSIGNED_CHAR: return put(std::uint8_t{});
-    case VTK_SHORT: return put(std::int16_t{});
-    case VTK_UNSIGNED_SHORT: return put(std::uint16_t{});
-    case VTK_INT: return put(std::int32_t{});
-    case VTK_UNSIGNED_INT: return put(std::uint32_t{});
-    case VTK_FLOAT: return put(float{});
-    case VTK_DOUBLE: return put(double{});
-    case VTK_UNSIGNED_LONG:
-    case VTK_UNSIGNED_LONG_LONG: return put(std::uint64_t{});
-    default: return put(std::int64_t{});
-  }
+  });
 }
 
 bool Field::floating() const { return vtk_type == VTK_FLOAT || vtk_type == VTK_DOUBLE; }

@@ -96,6 +96,23 @@ HoleFiller::~HoleFiller() = default;
 
 namespace {
 
+// The fill's worst dihedral angle, sliver value and skewness.
+void measure(FilledHole& filled, std::span<const Point> points) {
+  const auto boundary_nodes = static_cast<std::int32_t>(points.size());
+  auto point = [&](std::int32_t i) -> const Point& {
+    return i < boundary_nodes ? points[i] : filled.new_points[i - boundary_nodes];
+  };
+  filled.min_dihedral = 180;
+  filled.max_sliver = filled.max_skewness = 1;
+  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+    const auto* v = &filled.tets[4 * t];
+    const Point &a = point(v[0]), &b = point(v[1]), &c = point(v[2]), &d = point(v[3]);
+    filled.min_dihedral = std::min(filled.min_dihedral, dihedral_angles(a, b, c, d).min);
+    filled.max_sliver = std::max(filled.max_sliver, sliver(a, b, c, d));
+    filled.max_skewness = std::max(filled.max_skewness, skewness(a, b, c, d));
+  }
+}
+
 // The volume mesh Gmsh holds now, in the boundary's numbering, with its quality.
 FilledHole extract(const HoleBoundary& boundary, std::span<const Point> points) {
   std::vector<std::size_t> tet_tags, tet_node_tags, node_tags;
@@ -137,20 +154,15 @@ FilledHole extract(const HoleBoundary& boundary, std::span<const Point> points) 
   // Gmsh's tets all have one orientation; make it ours.
   if (orientation(point(filled.tets[0]), point(filled.tets[1]), point(filled.tets[2]), point(filled.tets[3])) < 0)
     for (std::size_t t = 0; t < filled.num_tets(); ++t) std::swap(filled.tets[4 * t + 2], filled.tets[4 * t + 3]);
-  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
-    const auto* v = &filled.tets[4 * t];
-    const Point &a = point(v[0]), &b = point(v[1]), &c = point(v[2]), &d = point(v[3]);
-    filled.min_dihedral = std::min(filled.min_dihedral, dihedral_angles(a, b, c, d).min);
-    filled.max_sliver = std::max(filled.max_sliver, sliver(a, b, c, d));
-    filled.max_skewness = std::max(filled.max_skewness, skewness(a, b, c, d));
-  }
+  measure(filled, points);
   return filled;
 }
 
 // The worst sliver value of the tets around each new node of a poor tet is lowered by moving
 // that node towards the centroid of its neighbours or towards the apex of the regular tet on
-// the poor tet's opposite face, where every tet around it stays positive (exact). Measured on the demo: what Gmsh's optimisers leave are tets with three corners on a
-// thin part of the boundary (the fins) and a new node too close; moving that node cures them.
+// the poor tet's opposite face, where every tet around it stays positive (exact). Measured on
+// the demo: what Gmsh's optimisers leave are mostly tets with three corners on the boundary
+// and a new node too close to it.
 void relax_poor_nodes(FilledHole& filled, std::span<const Point> points, double max_sliver, double max_skewness) {
   const auto boundary_nodes = static_cast<std::int32_t>(points.size());
   auto point = [&](std::int32_t i) -> const Point& {
@@ -224,14 +236,7 @@ void relax_poor_nodes(FilledHole& filled, std::span<const Point> points, double 
     }
     if (!moved) break;
   }
-  filled.min_dihedral = 180;
-  filled.max_sliver = filled.max_skewness = 1;
-  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
-    const auto p = tet_points(t);
-    filled.min_dihedral = std::min(filled.min_dihedral, dihedral_angles(p[0], p[1], p[2], p[3]).min);
-    filled.max_sliver = std::max(filled.max_sliver, sliver(p[0], p[1], p[2], p[3]));
-    filled.max_skewness = std::max(filled.max_skewness, skewness(p[0], p[1], p[2], p[3]));
-  }
+  measure(filled, points);
 }
 
 // Gmsh's optimiser threshold (its quality measure) for the second, slower pass.

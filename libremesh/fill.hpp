@@ -22,9 +22,10 @@ enum class FillAlgorithm {
 
 struct FillOptions {
   FillAlgorithm algorithm = FillAlgorithm::Hxt;
-  // Gmsh makes edges longer than its size callback asks; the callback is asked for this
-  // fraction of the target so the inner edges come out near it (see fill.cpp).
-  double size_factor = 0.7;
+  // Gmsh makes edges longer than its size callback asks (31-59% on test holes); asked for this
+  // fraction of the target, refilling the demo's holes at their own MeshSize gives about as
+  // many tets as were removed (0.7: +30%, 0.85: -9%, 1.0: -26%).
+  double size_factor = 0.8;
   double max_sliver = 5.0;  // a fill with a worse tet fails (lambda, DESIGN.md)
   double max_skewness = 10.0;
 };

@@ -75,6 +75,20 @@ void StageFiles::write(ToolRun& run, Mesh& mesh) const {
   write_pvtu(mesh, output, run.comm(), {compress});
 }
 
+std::optional<SizeSpec> load_size_spec(const std::string& path, const Comm& comm) {
+  std::optional<SizeSpec> spec;
+  std::string error;
+  if (!path.empty()) {
+    try {
+      spec = SizeSpec::load(path);
+    } catch (const Error& e) {
+      error = e.what();
+    }
+  }
+  comm.raise_if_any(error);
+  return spec;
+}
+
 int run_tool(int argc, char** argv, const ToolInfo& info, const std::function<void(CLI::App&)>& options,
              const std::function<void(ToolRun&)>& body) {
   MpiSession session(argc, argv);

@@ -4,12 +4,14 @@
 #include <CLI/CLI.hpp>
 
 #include <functional>
+#include <optional>
 #include <string>
 
 #include "comm.hpp"
 #include "io.hpp"
 #include "json.hpp"
 #include "mesh.hpp"
+#include "sizing.hpp"
 #include "stopwatch.hpp"
 
 namespace remesh {
@@ -51,6 +53,10 @@ struct StageFiles {
   // Records the run in RemeshHistory and writes atomically. Collective.
   void write(ToolRun& run, Mesh& mesh) const;
 };
+
+// The size specification at `path` on every rank, or none for an empty path. Collective:
+// a bad spec ends every rank with the same error.
+std::optional<SizeSpec> load_size_spec(const std::string& path, const Comm& comm);
 
 // Runs a tool: `options` declares its flags, `body` does the work. Returns the exit status.
 int run_tool(int argc, char** argv, const ToolInfo& info, const std::function<void(CLI::App&)>& options,

@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+
 #include "hole.hpp"
 #include "quality.hpp"
 #include "support.hpp"
@@ -110,4 +112,29 @@ TEST_CASE("two tets that share only an edge pinch the boundary there", "[hole]")
   const auto pinched = pinch_tets(mesh, node_tets, boundary, in_hole);
   REQUIRE_FALSE(pinched.empty());
   for (auto t : pinched) CHECK_FALSE(in_hole[t]);
+}
+
+TEST_CASE("a thin interface face brings the tet behind it; walls stay", "[hole]") {
+  const Comm comm;
+  if (comm.size() > 1) return;
+  const auto c = cut(6, 0, 0.3, comm);
+  auto points = boundary_points(c.mesh, c.boundary);
+  CHECK(tets_behind_thin_faces(c.boundary, points, 12.0).empty());  // Kuhn cubes: 45 degrees and up
+  for (auto behind : c.boundary.across) CHECK(behind >= 0);         // an inner ball has no walls
+  // Squash triangle 0: its first corner onto the middle of the opposite edge (almost).
+  const auto* v = &c.boundary.triangles[0];
+  for (int k = 0; k < 3; ++k)
+    points[v[0]][k] = 0.5 * (points[v[1]][k] + points[v[2]][k]) + 1e-3 * (points[v[0]][k] - points[v[1]][k]);
+  const auto behind = tets_behind_thin_faces(c.boundary, points, 12.0);
+  CHECK(std::find(behind.begin(), behind.end(), c.boundary.across[0]) != behind.end());
+  // A hole at a corner of the cube has wall triangles, which no angle brings anything behind.
+  Mesh mesh = test::cube_mesh(3, comm);
+  const auto node_tets = node_to_tets(mesh);
+  std::vector<bool> in_hole(mesh.num_tets(), false);
+  in_hole[0] = true;
+  const std::vector<LocalId> hole{0};
+  const auto corner = hole_boundary(mesh, hole, in_hole, face_neighbours(mesh, node_tets));
+  CHECK(std::count(corner.across.begin(), corner.across.end(), -1) > 0);
+  CHECK(tets_behind_thin_faces(corner, boundary_points(mesh, corner), 90.0).size() ==
+        static_cast<std::size_t>(std::count_if(corner.across.begin(), corner.across.end(), [](LocalId t) { return t >= 0; })));
 }

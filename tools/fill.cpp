@@ -49,16 +49,8 @@ int main(int argc, char** argv) {
       [&](remesh::ToolRun& run) {
         const auto& comm = run.comm();
         options.fill.algorithm = algorithm == "hxt" ? remesh::FillAlgorithm::Hxt : remesh::FillAlgorithm::Delaunay;
-        std::optional<remesh::SizeSpec> spec;
+        const auto spec = remesh::load_size_spec(spec_path, comm);
         std::string error;
-        if (!spec_path.empty()) {
-          try {
-            spec = remesh::SizeSpec::load(spec_path);
-          } catch (const remesh::Error& e) {
-            error = e.what();
-          }
-        }
-        comm.raise_if_any(error);
         remesh::Mesh mesh = files.read(run);
         if (!mesh.tet_fields.find(remesh::kRegion))
           throw remesh::CollectiveError(files.input + ": no cell array Region (run remesh-colour first)");

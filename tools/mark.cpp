@@ -40,16 +40,8 @@ int main(int argc, char** argv) {
         options.size = !no_size;
         if (volume_change > 0) options.max_volume_change = volume_change;
 
-        std::optional<remesh::SizeSpec> spec;
+        const auto spec = remesh::load_size_spec(spec_path, comm);
         std::string error;
-        if (!spec_path.empty()) {
-          try {
-            spec = remesh::SizeSpec::load(spec_path);
-          } catch (const remesh::Error& e) {
-            error = e.what();
-          }
-        }
-        comm.raise_if_any(error);
         remesh::Mesh mesh = files.read(run);
         if ((options.motion || options.max_volume_change) && !mesh.node_fields.find(remesh::kDisplacement))
           error = files.input + ": --motion and --max-volume-change need the point array Displacement (motion "

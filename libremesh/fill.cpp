@@ -324,19 +324,30 @@ FilledHole HoleFiller::attempt(const HoleBoundary& boundary, std::span<const Poi
     throw FillFailure("verification: " + defect);
   if (poor(filled)) {
     std::vector<std::int32_t> near;
+    std::vector<PoorSpot> spots;
     const auto limit = static_cast<std::int32_t>(boundary_nodes);
     auto point = [&](std::int32_t i) -> const Point& { return i < limit ? points[i] : filled.new_points[i - limit]; };
     for (std::size_t t = 0; t < filled.num_tets(); ++t) {
       const auto* v = &filled.tets[4 * t];
-      const Point &a = point(v[0]), &b = point(v[1]), &c = point(v[2]), &d = point(v[3]);
-      if (sliver(a, b, c, d) <= options_.max_sliver && skewness(a, b, c, d) <= options_.max_skewness) continue;
+      const std::array<Point, 4> p{point(v[0]), point(v[1]), point(v[2]), point(v[3])};
+      if (sliver(p[0], p[1], p[2], p[3]) <= options_.max_sliver && skewness(p[0], p[1], p[2], p[3]) <= options_.max_skewness)
+        continue;
+      int on_boundary = 0;
       for (int k = 0; k < 4; ++k)
-        if (v[k] < limit) near.push_back(v[k]);
+        if (v[k] < limit) near.push_back(v[k]), ++on_boundary;
+      if (on_boundary < 4) continue;
+      PoorSpot spot;
+      for (int i = 0; i < 4; ++i) {
+        for (int k = 0; k < 3; ++k) spot.at[k] += p[i][k] / 4;
+        for (int j = i + 1; j < 4; ++j)
+          spot.edge += std::hypot(p[i][0] - p[j][0], p[i][1] - p[j][1], p[i][2] - p[j][2]) / 6;
+      }
+      spots.push_back(spot);
     }
     char text[160];
     std::snprintf(text, sizeof text, "quality: worst tet of the fill has lambda %.3g, kappa %.3g (limits %g, %g)",
                   filled.max_sliver, filled.max_skewness, options_.max_sliver, options_.max_skewness);
-    throw FillFailure(text, std::move(near));
+    throw FillFailure(text, std::move(near), std::move(spots));
   }
   return filled;
 }

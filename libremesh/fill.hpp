@@ -39,13 +39,22 @@ struct FilledHole {
   std::size_t num_tets() const { return tets.size() / 4; }
 };
 
-// Why the fill failed: the message says what (Gmsh's error, the check that did not pass);
-// `near` the boundary nodes (indices into HoleBoundary::nodes) of the tets that were too
-// poor, when those are what failed: where an enlargement helps most.
+// A place where a fill was poor: a poor tet's centroid and its mean edge length.
+struct PoorSpot {
+  Point at{};
+  double edge = 0;
+};
+
+// Why the fill failed: the message says what (Gmsh's error, the check that did not pass).
+// When poor tets are what failed: `near`, their corners on the boundary (indices into
+// HoleBoundary::nodes), where an enlargement helps most, and `spots`, where a finer target
+// size helps (tets with all four corners on the boundary, which no optimiser can mend).
 struct FillFailure : Error {
-  explicit FillFailure(const std::string& what, std::vector<std::int32_t> near_nodes = {})
-      : Error(what), near(std::move(near_nodes)) {}
+  explicit FillFailure(const std::string& what, std::vector<std::int32_t> near_nodes = {},
+                       std::vector<PoorSpot> poor_spots = {})
+      : Error(what), near(std::move(near_nodes)), spots(std::move(poor_spots)) {}
   std::vector<std::int32_t> near;
+  std::vector<PoorSpot> spots;
 };
 
 using SizeAt = std::function<double(const Point&)>;

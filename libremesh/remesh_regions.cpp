@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <cstdio>
 #include <map>
@@ -28,6 +29,7 @@ struct Hole {
   double seconds = 0;
   HoleBoundary boundary;  // of the accepted fill
   FilledHole filled;
+  std::vector<PoorSpot> finer;  // where earlier attempts were poor: the target size is halved there
 };
 
 std::array<std::array<double, 3>, 2> box(const Mesh& mesh, const std::vector<LocalId>& tets) {
@@ -49,12 +51,19 @@ std::string describe(const Mesh& mesh, const Hole& hole) {
   return text;
 }
 
-// The target edge length inside a hole: the spec's, or MeshSize blended like any point data.
-SizeAt target_size(const SizeSpec* spec, const Field* mesh_size, const OldCells& old) {
-  if (spec) return [spec](const Point& p) { return spec->at(p); };
-  return [mesh_size, &old](const Point& p) {
+// The target edge length inside a hole: the spec's, or MeshSize blended like any point data;
+// half the poor tet's edge within two edges of a spot where an earlier attempt was poor.
+SizeAt target_size(const SizeSpec* spec, const Field* mesh_size, const OldCells& old,
+                   const std::vector<PoorSpot>& finer) {
+  return [spec, mesh_size, &old, &finer](const Point& p) {
     double h = 0;
-    for (const auto& [node, w] : old.node_weights(p)) h += w * mesh_size->value(static_cast<std::size_t>(node));
+    if (spec) {
+      h = spec->at(p);
+    } else {
+      for (const auto& [node, w] : old.node_weights(p)) h += w * mesh_size->value(static_cast<std::size_t>(node));
+    }
+    for (const auto& s : finer)
+      if (std::hypot(p[0] - s.at[0], p[1] - s.at[1], p[2] - s.at[2]) < 2 * s.edge) h = std::min(h, s.edge / 2);
     return h;
   };
 }
@@ -81,6 +90,7 @@ void grow(const Mesh& mesh, std::vector<Hole>& holes, std::size_t index, const s
     hole.absorbed.push_back(absorbed.id);
     hole.absorbed.insert(hole.absorbed.end(), absorbed.absorbed.begin(), absorbed.absorbed.end());
     hole.failures.insert(hole.failures.end(), absorbed.failures.begin(), absorbed.failures.end());
+    hole.finer.insert(hole.finer.end(), absorbed.finer.begin(), absorbed.finer.end());
     hole.enlargements = std::max(hole.enlargements, absorbed.enlargements);
     hole.seconds += absorbed.seconds;
   }
@@ -126,12 +136,13 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
         failure = boundary_defect(hole.boundary, points);
         if (failure.empty()) {
           const OldCells old(mesh, hole.tets, hole.boundary.nodes);
-          hole.filled = filler.fill(hole.boundary, points, target_size(spec, mesh_size, old));
+          hole.filled = filler.fill(hole.boundary, points, target_size(spec, mesh_size, old, hole.finer));
         }
       }
     } catch (const FillFailure& e) {
       failure = e.what();
       for (auto i : e.near) near.push_back(hole.boundary.nodes[static_cast<std::size_t>(i)]);
+      hole.finer.insert(hole.finer.end(), e.spots.begin(), e.spots.end());
     } catch (const Error& e) {
       for (auto t : hole.tets) in_hole[t] = false;
       throw RegionFailure(describe(mesh, hole) + ": " + e.what());

@@ -24,6 +24,27 @@ double enclosed_volume_times_six(std::span<const Point> points, const std::int32
   return a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0]);
 }
 
+// One use of an edge by a boundary triangle; sorted, the uses of each edge are consecutive.
+struct EdgeUse {
+  std::int32_t low, high;  // boundary node indices
+  std::int32_t triangle;
+  int direction;  // +1 when the triangle runs low -> high
+  bool same_edge(const EdgeUse& o) const { return low == o.low && high == o.high; }
+  bool operator<(const EdgeUse& o) const { return std::tie(low, high, triangle) < std::tie(o.low, o.high, o.triangle); }
+};
+
+std::vector<EdgeUse> edge_uses(const std::vector<std::int32_t>& triangles) {
+  std::vector<EdgeUse> uses;
+  uses.reserve(triangles.size());
+  for (std::size_t t = 0; t < triangles.size() / 3; ++t)
+    for (int k = 0; k < 3; ++k) {
+      const auto u = triangles[3 * t + k], v = triangles[3 * t + (k + 1) % 3];
+      uses.push_back({std::min(u, v), std::max(u, v), static_cast<std::int32_t>(t), u < v ? 1 : -1});
+    }
+  std::sort(uses.begin(), uses.end());
+  return uses;
+}
+
 std::int32_t find_root(std::vector<std::int32_t>& parent, std::int32_t i) {
   while (parent[i] != i) i = parent[i] = parent[parent[i]];
   return i;
@@ -56,17 +77,10 @@ HoleBoundary hole_boundary(const Mesh& mesh, std::span<const LocalId> hole, cons
   const std::size_t count = b.num_triangles();
   std::vector<std::int32_t> parent(count);
   std::iota(parent.begin(), parent.end(), 0);
-  std::vector<std::tuple<std::int32_t, std::int32_t, std::int32_t>> edges;  // (low, high, triangle)
-  edges.reserve(3 * count);
-  for (std::size_t t = 0; t < count; ++t)
-    for (int k = 0; k < 3; ++k) {
-      const auto u = b.triangles[3 * t + k], v = b.triangles[3 * t + (k + 1) % 3];
-      edges.emplace_back(std::min(u, v), std::max(u, v), static_cast<std::int32_t>(t));
-    }
-  std::sort(edges.begin(), edges.end());
+  const auto edges = edge_uses(b.triangles);
   for (std::size_t e = 1; e < edges.size(); ++e)
-    if (std::get<0>(edges[e]) == std::get<0>(edges[e - 1]) && std::get<1>(edges[e]) == std::get<1>(edges[e - 1]))
-      parent[find_root(parent, std::get<2>(edges[e]))] = find_root(parent, std::get<2>(edges[e - 1]));
+    if (edges[e].same_edge(edges[e - 1]))
+      parent[find_root(parent, edges[e].triangle)] = find_root(parent, edges[e - 1].triangle);
 
   const auto points = boundary_points(mesh, b);
   std::vector<std::int32_t> component(count, -1), root_shell(count, -1);
@@ -100,20 +114,11 @@ std::vector<Point> boundary_points(const Mesh& mesh, const HoleBoundary& boundar
 }
 
 std::string boundary_defect(const HoleBoundary& boundary, std::span<const Point> points) {
-  std::vector<std::tuple<std::int32_t, std::int32_t, int>> edges;  // (low, high, +1 low->high / -1)
-  edges.reserve(boundary.triangles.size());
-  for (std::size_t t = 0; t < boundary.num_triangles(); ++t)
-    for (int k = 0; k < 3; ++k) {
-      const auto u = boundary.triangles[3 * t + k], v = boundary.triangles[3 * t + (k + 1) % 3];
-      edges.emplace_back(std::min(u, v), std::max(u, v), u < v ? 1 : -1);
-    }
-  std::sort(edges.begin(), edges.end());
+  const auto edges = edge_uses(boundary.triangles);
   for (std::size_t e = 0; e < edges.size();) {
     std::size_t end = e;
     int balance = 0;
-    while (end < edges.size() && std::get<0>(edges[end]) == std::get<0>(edges[e]) &&
-           std::get<1>(edges[end]) == std::get<1>(edges[e]))
-      balance += std::get<2>(edges[end++]);
+    while (end < edges.size() && edges[end].same_edge(edges[e])) balance += edges[end++].direction;
     if (end - e < 2 || balance != 0) return "the boundary is open or not consistently oriented";
     e = end;
   }
@@ -138,20 +143,11 @@ std::vector<LocalId> pinch_tets(const Mesh& mesh, const Csr& node_tets, const Ho
   std::vector<LocalId> pinched_nodes;  // mesh nodes; an edge adds both ends' shared tets below
   std::vector<std::pair<LocalId, LocalId>> pinched_edges;
   const std::size_t count = boundary.num_triangles();
-  std::vector<std::tuple<std::int32_t, std::int32_t, std::int32_t>> edges;  // (low, high, triangle)
-  for (std::size_t t = 0; t < count; ++t)
-    for (int k = 0; k < 3; ++k) {
-      const auto u = boundary.triangles[3 * t + k], v = boundary.triangles[3 * t + (k + 1) % 3];
-      edges.emplace_back(std::min(u, v), std::max(u, v), static_cast<std::int32_t>(t));
-    }
-  std::sort(edges.begin(), edges.end());
+  const auto edges = edge_uses(boundary.triangles);
   for (std::size_t e = 0; e < edges.size();) {
     std::size_t end = e + 1;
-    while (end < edges.size() && std::get<0>(edges[end]) == std::get<0>(edges[e]) &&
-           std::get<1>(edges[end]) == std::get<1>(edges[e]))
-      ++end;
-    if (end - e > 2)
-      pinched_edges.emplace_back(boundary.nodes[std::get<0>(edges[e])], boundary.nodes[std::get<1>(edges[e])]);
+    while (end < edges.size() && edges[end].same_edge(edges[e])) ++end;
+    if (end - e > 2) pinched_edges.emplace_back(boundary.nodes[edges[e].low], boundary.nodes[edges[e].high]);
     e = end;
   }
   // Fans: the triangles around a node, joined where they share an edge at that node.

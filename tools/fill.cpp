@@ -50,7 +50,6 @@ int main(int argc, char** argv) {
         const auto& comm = run.comm();
         options.fill.algorithm = algorithm == "hxt" ? remesh::FillAlgorithm::Hxt : remesh::FillAlgorithm::Delaunay;
         const auto spec = remesh::load_size_spec(spec_path, comm);
-        std::string error;
         remesh::Mesh mesh = files.read(run);
         if (!mesh.tet_fields.find(remesh::kRegion))
           throw remesh::CollectiveError(files.input + ": no cell array Region (run remesh-colour first)");
@@ -63,6 +62,7 @@ int main(int argc, char** argv) {
 
         run.phase("fill");
         std::vector<remesh::RegionReport> reports;
+        std::string error;
         try {
           reports = remesh::remesh_regions(mesh, region, options, spec ? &*spec : nullptr);
         } catch (const remesh::Error& e) {

@@ -111,6 +111,8 @@ std::vector<LocalId> tets_around(const Csr& node_tets, const std::vector<LocalId
 // Rounds of removing pinches and thin faces before a fill is tried anyway (each round takes
 // a few tets).
 constexpr int kClearingRounds = 8;
+// Most places of a hole where the target size is halved after poor fills.
+constexpr std::size_t kMaxFinerSpots = 64;
 // Boundary triangles (not walls) with a smaller angle are moved out of the way (degrees).
 constexpr double kMinInterfaceAngle = 12.0;
 
@@ -142,7 +144,9 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
     } catch (const FillFailure& e) {
       failure = e.what();
       for (auto i : e.near) near.push_back(hole.boundary.nodes[static_cast<std::size_t>(i)]);
-      hole.finer.insert(hole.finer.end(), e.spots.begin(), e.spots.end());
+      // The size callback looks at every spot: a few dozen are what a real fill needs.
+      for (const auto& spot : e.spots)
+        if (hole.finer.size() < kMaxFinerSpots) hole.finer.push_back(spot);
     } catch (const Error& e) {
       for (auto t : hole.tets) in_hole[t] = false;
       throw RegionFailure(describe(mesh, hole) + ": " + e.what());

@@ -5,23 +5,31 @@
 # remesh the cycle goes straight to balance (mesh motion alone).
 #
 #   remesh-cycle.sh IN.pvtu OUT.pvtu [-n RANKS] [--keep DIR] [--size-spec SPEC]
+#                   [--max-enlarge N] [--margin N]
 #
+# --max-enlarge goes to remesh-fill, --margin to remesh-repartition (defaults: theirs, 3 and 3;
+# a margin below the enlargements can make a fill fail where it reaches another rank).
 # RANKS must equal IN's piece count (default: that count). --keep DIR leaves every stage's
 # output and --stats file in DIR for ParaView; otherwise they go to a temporary folder beside
 # OUT that is removed. The tools are taken from $REMESH_BIN, else from build/tools beside this
 # script. Prints one line per stage (what it did, seconds); stops at the first failing stage
 # with that stage's message and exit status.
 set -eu
-usage() { echo "usage: remesh-cycle.sh IN.pvtu OUT.pvtu [-n RANKS] [--keep DIR] [--size-spec SPEC]" >&2; exit 2; }
+usage() {
+  echo "usage: remesh-cycle.sh IN.pvtu OUT.pvtu [-n RANKS] [--keep DIR] [--size-spec SPEC] [--max-enlarge N] [--margin N]" >&2
+  exit 2
+}
 [ $# -ge 2 ] || usage
 in=$1 out=$2
 shift 2
-ranks= keep= spec=
+ranks= keep= spec= fill_options= repartition_options=
 while [ $# -gt 0 ]; do
   case $1 in
     -n) [ $# -ge 2 ] || usage; ranks=$2; shift 2 ;;
     --keep) [ $# -ge 2 ] || usage; keep=$2; shift 2 ;;
     --size-spec) [ $# -ge 2 ] || usage; spec=$2; shift 2 ;;
+    --max-enlarge) [ $# -ge 2 ] || usage; fill_options="--max-enlarge $2"; shift 2 ;;
+    --margin) [ $# -ge 2 ] || usage; repartition_options="--margin $2"; shift 2 ;;
     *) usage ;;
   esac
 done
@@ -66,8 +74,10 @@ if grep -q '"marked": 0,' "$work/mark.json"; then
   exit 0
 fi
 stage colour remesh-colour -i "$work/marked.pvtu" -o "$work/coloured.pvtu" --stats "$work/colour.json"
-stage repartition remesh-repartition -i "$work/coloured.pvtu" -o "$work/local.pvtu" --stats "$work/repartition.json"
 # shellcheck disable=SC2086
-stage fill remesh-fill -i "$work/local.pvtu" -o "$work/filled.pvtu" $spec_option --stats "$work/fill.json"
+stage repartition remesh-repartition -i "$work/coloured.pvtu" -o "$work/local.pvtu" $repartition_options \
+  --stats "$work/repartition.json"
+# shellcheck disable=SC2086
+stage fill remesh-fill -i "$work/local.pvtu" -o "$work/filled.pvtu" $spec_option $fill_options --stats "$work/fill.json"
 stage merge remesh-merge -i "$work/filled.pvtu" -o "$work/merged.pvtu" --stats "$work/merge.json"
 stage balance remesh-balance -i "$work/merged.pvtu" -o "$out" --stats "$work/balance.json"

@@ -7,6 +7,7 @@
 # time series OUT/separation.pvd of all steps.
 #
 #   store-separation.sh [-n RANKS] [--steps K] [--trajectory FILE] [--out DIR]
+#                       [--max-enlarge N] [--margin N]      (passed to remesh-cycle.sh)
 #
 # Defaults: 2 ranks, 20 steps, data/store-trajectory.txt (one line per step: dx dy dz pitch;
 # a trajectory shorter than K is repeated from its start), out/separation. The tools come from
@@ -16,13 +17,18 @@ here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/.." && pwd)
 bin=${REMESH_BIN:-$root/build/tools}
 ranks=2 steps=20 trajectory=$root/data/store-trajectory.txt out=$root/out/separation
-usage() { echo "usage: store-separation.sh [-n RANKS] [--steps K] [--trajectory FILE] [--out DIR]" >&2; exit 2; }
+usage() {
+  echo "usage: store-separation.sh [-n RANKS] [--steps K] [--trajectory FILE] [--out DIR] [--max-enlarge N] [--margin N]" >&2
+  exit 2
+}
+cycle_options=
 while [ $# -gt 0 ]; do
   case $1 in
     -n) [ $# -ge 2 ] || usage; ranks=$2; shift 2 ;;
     --steps) [ $# -ge 2 ] || usage; steps=$2; shift 2 ;;
     --trajectory) [ $# -ge 2 ] || usage; trajectory=$2; shift 2 ;;
     --out) [ $# -ge 2 ] || usage; out=$2; shift 2 ;;
+    --max-enlarge | --margin) [ $# -ge 2 ] || usage; cycle_options="$cycle_options $1 $2"; shift 2 ;;
     *) usage ;;
   esac
 done
@@ -53,7 +59,9 @@ while [ "$step" -le "$steps" ]; do
   run "$bin/remesh-move" -i "$previous" -o "$out/moved.pvtu" --patch 3 --translate "$dx" "$dy" "$dz" \
     --rotate "$pitch" 0 1 0 --about "$centre_x" 0 "$centre_z" >/dev/null
   start=$(date +%s.%N)
-  "$here/remesh-cycle.sh" "$out/moved.pvtu" "$out/step_$step.pvtu" -n "$ranks" --keep "$out/cycle" >"$out/cycle_$step.log"
+  # shellcheck disable=SC2086 # the options are words
+  "$here/remesh-cycle.sh" "$out/moved.pvtu" "$out/step_$step.pvtu" -n "$ranks" --keep "$out/cycle" $cycle_options \
+    >"$out/cycle_$step.log"
   seconds=$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN { printf "%.2f", b - a }')
   run "$bin/remesh-check" -i "$out/step_$step.pvtu" --stats "$out/check_$step.json" >/dev/null ||
     { echo "store-separation: step $step: the mesh is not valid (see $out/check_$step.json)" >&2; exit 1; }

@@ -331,7 +331,7 @@ PY
     pipelines=$data/../pipelines
     split_store 2 s
     run 2 remesh-move -i s.pvtu -o moved.pvtu --patch 3 --translate 0 0 -0.12 --rotate 6 0 1 0 --about 1.5 0 0 >/dev/null
-    REMESH_BIN=$tools "$pipelines/remesh-cycle.sh" moved.pvtu cycled.pvtu -n 2 | tee cycle.log
+    REMESH_BIN=$tools "$pipelines/remesh-cycle.sh" moved.pvtu cycled.pvtu -n 2 --margin 4 --max-enlarge 3 | tee cycle.log
     for stage in mark colour repartition fill merge balance; do
       grep -q "^$stage " cycle.log || fail "no line for $stage"
     done

@@ -170,10 +170,7 @@ std::vector<LocalId> pinch_tets(const Mesh& mesh, const Csr& node_tets, const Ho
     for (std::size_t i = 0; i < tris.size(); ++i) fans += find_root(parent, static_cast<std::int32_t>(i)) == static_cast<std::int32_t>(i);
     if (fans > 1) pinched_nodes.push_back(boundary.nodes[n]);
   }
-  std::vector<LocalId> tets;
-  for (auto n : pinched_nodes)
-    for (auto t : node_tets.row(static_cast<std::size_t>(n)))
-      if (!in_hole[t]) tets.push_back(t);
+  auto tets = tets_around_nodes(node_tets, pinched_nodes, in_hole);
   for (const auto& [u, v] : pinched_edges)
     for (auto t : node_tets.row(static_cast<std::size_t>(u))) {
       if (in_hole[t]) continue;
@@ -193,6 +190,17 @@ std::vector<LocalId> tets_behind_thin_faces(const HoleBoundary& boundary, std::s
     const auto* v = &boundary.triangles[3 * t];
     if (triangle_min_angle(points[v[0]], points[v[1]], points[v[2]]) < min_angle) tets.push_back(boundary.across[t]);
   }
+  std::sort(tets.begin(), tets.end());
+  tets.erase(std::unique(tets.begin(), tets.end()), tets.end());
+  return tets;
+}
+
+std::vector<LocalId> tets_around_nodes(const Csr& node_tets, std::span<const LocalId> nodes,
+                                       const std::vector<bool>& in_hole) {
+  std::vector<LocalId> tets;
+  for (auto n : nodes)
+    for (auto t : node_tets.row(static_cast<std::size_t>(n)))
+      if (!in_hole[t]) tets.push_back(t);
   std::sort(tets.begin(), tets.end());
   tets.erase(std::unique(tets.begin(), tets.end()), tets.end());
   return tets;

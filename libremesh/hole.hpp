@@ -53,6 +53,10 @@ std::vector<LocalId> pinch_tets(const Mesh& mesh, const Csr& node_tets, const Ho
 std::vector<LocalId> tets_behind_thin_faces(const HoleBoundary& boundary, std::span<const Point> points,
                                             double min_angle);
 
+// The tets outside the hole that use one of `nodes` (mesh nodes), ascending.
+std::vector<LocalId> tets_around_nodes(const Csr& node_tets, std::span<const LocalId> nodes,
+                                       const std::vector<bool>& in_hole);
+
 // One node-neighbour layer: the tets outside the hole that share a node with it, ascending.
 std::vector<LocalId> hole_layer(const Mesh& mesh, const Csr& node_tets, std::span<const LocalId> hole,
                                 const std::vector<bool>& in_hole);

@@ -97,17 +97,6 @@ void grow(const Mesh& mesh, std::vector<Hole>& holes, std::size_t index, const s
   std::sort(hole.tets.begin(), hole.tets.end());
 }
 
-// The tets outside the hole that use one of `nodes`, ascending.
-std::vector<LocalId> tets_around(const Csr& node_tets, const std::vector<LocalId>& nodes, const std::vector<bool>& in_hole) {
-  std::vector<LocalId> tets;
-  for (auto n : nodes)
-    for (auto t : node_tets.row(static_cast<std::size_t>(n)))
-      if (!in_hole[t]) tets.push_back(t);
-  std::sort(tets.begin(), tets.end());
-  tets.erase(std::unique(tets.begin(), tets.end()), tets.end());
-  return tets;
-}
-
 // Rounds of removing pinches and thin faces before a fill is tried anyway (each round takes
 // a few tets).
 constexpr int kClearingRounds = 8;
@@ -165,7 +154,7 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
     for (auto t : hole.tets) in_hole[t] = true;
     // Where a few tets were poor, the tets around their boundary corners go in (the trouble is
     // local); otherwise, or if there are none left there, a whole layer.
-    auto layer = tets_around(node_tets, near, in_hole);
+    auto layer = tets_around_nodes(node_tets, near, in_hole);
     if (layer.empty()) layer = hole_layer(mesh, node_tets, hole.tets, in_hole);
     for (auto t : hole.tets) in_hole[t] = false;
     ++hole.enlargements;

@@ -44,10 +44,9 @@ double sliver(const Point& a, const Point& b, const Point& c, const Point& d) {
   return kRegularVolumeFactor * mean * mean * mean / volume;
 }
 
-double skewness(const Point& a, const Point& b, const Point& c, const Point& d) {
-  const double volume = signed_volume(a, b, c, d);
-  if (!(volume > 0.0)) return kInf;
-  // Circumcentre relative to a: solves 2 [u w z]^T x = (|u|^2, |w|^2, |z|^2).
+namespace {
+// Circumcentre relative to a: solves 2 [u w z]^T x = (|u|^2, |w|^2, |z|^2).
+double circumradius(const Point& a, const Point& b, const Point& c, const Point& d) {
   const V u = sub(b, a), w = sub(c, a), z = sub(d, a);
   const V wz = cross(w, z), zu = cross(z, u), uw = cross(u, w);
   const double denominator = 2.0 * dot(u, wz);
@@ -55,9 +54,24 @@ double skewness(const Point& a, const Point& b, const Point& c, const Point& d) 
   const V centre = {(uu * wz[0] + ww * zu[0] + zz * uw[0]) / denominator,
                     (uu * wz[1] + ww * zu[1] + zz * uw[1]) / denominator,
                     (uu * wz[2] + ww * zu[2] + zz * uw[2]) / denominator};
-  const double radius = norm(centre);
-  const double edge = radius / std::sqrt(3.0 / 8.0);
+  return norm(centre);
+}
+}  // namespace
+
+double skewness(const Point& a, const Point& b, const Point& c, const Point& d) {
+  const double volume = signed_volume(a, b, c, d);
+  if (!(volume > 0.0)) return kInf;
+  const double edge = circumradius(a, b, c, d) / std::sqrt(3.0 / 8.0);
   return std::cbrt(kRegularVolumeFactor * edge * edge * edge / volume);
+}
+
+double radius_ratio(const Point& a, const Point& b, const Point& c, const Point& d) {
+  const double volume = signed_volume(a, b, c, d);
+  if (!(volume > 0.0)) return 0.0;
+  const double area = (norm(cross(sub(b, a), sub(c, a))) + norm(cross(sub(b, a), sub(d, a))) +
+                       norm(cross(sub(c, a), sub(d, a))) + norm(cross(sub(c, b), sub(d, b)))) / 2.0;
+  const double inradius = 3.0 * volume / area;
+  return 3.0 * inradius / circumradius(a, b, c, d);
 }
 
 DihedralRange dihedral_angles(const Point& a, const Point& b, const Point& c, const Point& d) {

@@ -20,6 +20,10 @@ double sliver(const Point& a, const Point& b, const Point& c, const Point& d);
 // the circumradius. 1 for the regular tet; infinite for V <= 0.
 double skewness(const Point& a, const Point& b, const Point& c, const Point& d);
 
+// Radius ratio 3 r / R (inscribed over circumscribed sphere radius): 1 for the regular tet,
+// 0 for a flat one; 0 for V <= 0.
+double radius_ratio(const Point& a, const Point& b, const Point& c, const Point& d);
+
 struct DihedralRange {
   double min = 180.0;  // degrees
   double max = 0.0;

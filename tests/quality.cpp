@@ -23,6 +23,16 @@ TEST_CASE("the regular tet scores exactly 1", "[quality]") {
   const Point s1{3, 0, 0}, s2{1.5, 3 * std::sqrt(3.0) / 2, 0}, s3{1.5, std::sqrt(3.0) / 2, 3 * std::sqrt(2.0 / 3.0)};
   CHECK(sliver(r0, s1, s2, s3) == Approx(1.0).epsilon(1e-12));
   CHECK(skewness(r0, s1, s2, s3) == Approx(1.0).epsilon(1e-12));
+  CHECK(radius_ratio(r0, r1, r2, r3) == Approx(1.0).epsilon(1e-12));
+  CHECK(radius_ratio(r0, s1, s2, s3) == Approx(1.0).epsilon(1e-12));
+}
+
+TEST_CASE("the radius ratio of the corner tet is known and an inverted tet has none", "[quality]") {
+  // The unit corner tet: r = 1 / (3 + sqrt 3), R = sqrt(3) / 2.
+  const Point o{0, 0, 0}, x{1, 0, 0}, y{0, 1, 0}, z{0, 0, 1};
+  CHECK(radius_ratio(o, x, y, z) == Approx(3.0 / (3.0 + std::sqrt(3.0)) / (std::sqrt(3.0) / 2)).epsilon(1e-12));
+  CHECK(radius_ratio(o, y, x, z) == 0.0);
+  CHECK(radius_ratio(o, x, y, {1, 1, 1e-6}) < 1e-4);
 }
 
 TEST_CASE("a sliver, a needle and a flat tet are caught by the paper's thresholds", "[quality]") {

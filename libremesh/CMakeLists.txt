@@ -6,6 +6,8 @@ add_library(remesh STATIC
   comm.cpp
   field.cpp
   fill.cpp
+  fill_cgal.cpp
+  fill_gmsh.cpp
   global_ids.cpp
   halo.cpp
   hole.cpp

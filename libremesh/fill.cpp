@@ -1,22 +1,21 @@
 #include "fill.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
-#include <limits>
 #include <cstdio>
+#include <limits>
 #include <tuple>
 
-#include "gmsh_session.hpp"
+#include "fill_cgal.hpp"
+#include "fill_gmsh.hpp"
 #include "quality.hpp"
 
 namespace remesh {
 
 namespace {
 
-constexpr int kGmshTriangle = 2;
-constexpr int kGmshTetrahedron = 4;
 constexpr int kFaces[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};  // as tet_face: outward
-
 // A face as its sorted corners and whether its orientation is an even permutation of them.
 std::tuple<std::int32_t, std::int32_t, std::int32_t, bool> face_key(std::int32_t a, std::int32_t b, std::int32_t c) {
   bool even = true;
@@ -24,138 +23,6 @@ std::tuple<std::int32_t, std::int32_t, std::int32_t, bool> face_key(std::int32_t
   if (b > c) std::swap(b, c), even = !even;
   if (a > b) std::swap(a, b), even = !even;
   return {a, b, c, even};
-}
-
-// Throws the model away whatever happens, so a failed attempt leaves nothing behind.
-struct ModelScope {
-  ModelScope() { gmsh::model::add("hole"); }
-  ~ModelScope() {
-    try {
-      gmsh::model::mesh::removeSizeCallback();
-      gmsh::clear();
-    } catch (...) {
-    }
-  }
-};
-
-}  // namespace
-
-std::string fill_defect(const HoleBoundary& boundary, std::span<const Point> points, const FilledHole& filled) {
-  const std::size_t boundary_nodes = boundary.nodes.size();
-  auto point = [&](std::int32_t i) -> const Point& {
-    return i < static_cast<std::int32_t>(boundary_nodes) ? points[i] : filled.new_points[i - boundary_nodes];
-  };
-  const auto limit = static_cast<std::int32_t>(boundary_nodes + filled.new_points.size());
-  if (filled.tets.empty()) return "no tets";
-  double volume = 0;
-  std::vector<std::tuple<std::int32_t, std::int32_t, std::int32_t, bool>> faces;
-  faces.reserve(filled.tets.size());
-  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
-    const auto* v = &filled.tets[4 * t];
-    for (int k = 0; k < 4; ++k)
-      if (v[k] < 0 || v[k] >= limit) return "a tet refers to a node that does not exist";
-    if (orientation(point(v[0]), point(v[1]), point(v[2]), point(v[3])) <= 0)
-      return "tet " + std::to_string(t) + " of the fill is not positive";
-    volume += signed_volume(point(v[0]), point(v[1]), point(v[2]), point(v[3]));
-    for (const auto& f : kFaces) faces.push_back(face_key(v[f[0]], v[f[1]], v[f[2]]));
-  }
-  std::sort(faces.begin(), faces.end());
-  std::vector<std::tuple<std::int32_t, std::int32_t, std::int32_t, bool>> open;
-  for (std::size_t k = 0; k < faces.size();) {
-    const auto [a, b, c, even] = faces[k];
-    std::size_t end = k + 1;
-    while (end < faces.size() && std::get<0>(faces[end]) == a && std::get<1>(faces[end]) == b &&
-           std::get<2>(faces[end]) == c)
-      ++end;
-    if (end - k == 1)
-      open.push_back(faces[k]);
-    else if (end - k != 2 || std::get<3>(faces[k]) == std::get<3>(faces[k + 1]))
-      return "a face of the fill is not shared by exactly two tets of opposite orientation";
-    k = end;
-  }
-  std::vector<std::tuple<std::int32_t, std::int32_t, std::int32_t, bool>> expected;
-  for (std::size_t t = 0; t < boundary.num_triangles(); ++t)
-    expected.push_back(face_key(boundary.triangles[3 * t], boundary.triangles[3 * t + 1], boundary.triangles[3 * t + 2]));
-  std::sort(expected.begin(), expected.end());
-  if (open != expected) return "the fill's outer faces are not the hole's boundary triangles";
-  const double hole = boundary.volume();
-  if (!(std::abs(volume - hole) <= 1e-9 * std::abs(hole)))
-    return "the fill's volume differs from the hole's by " + std::to_string(std::abs(volume - hole) / hole) +
-           " relative";
-  return "";
-}
-
-HoleFiller::HoleFiller(FillOptions options) : options_(options), session_(std::make_unique<GmshSession>()) {
-  gmsh::option::setNumber("Mesh.Optimize", 1);
-  gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
-  gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
-  gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 1);
-}
-
-HoleFiller::~HoleFiller() = default;
-
-namespace {
-
-// The fill's worst dihedral angle, sliver value and skewness.
-void measure(FilledHole& filled, std::span<const Point> points) {
-  const auto boundary_nodes = static_cast<std::int32_t>(points.size());
-  auto point = [&](std::int32_t i) -> const Point& {
-    return i < boundary_nodes ? points[i] : filled.new_points[i - boundary_nodes];
-  };
-  filled.min_dihedral = 180;
-  filled.max_sliver = filled.max_skewness = 1;
-  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
-    const auto* v = &filled.tets[4 * t];
-    const Point &a = point(v[0]), &b = point(v[1]), &c = point(v[2]), &d = point(v[3]);
-    filled.min_dihedral = std::min(filled.min_dihedral, dihedral_angles(a, b, c, d).min);
-    filled.max_sliver = std::max(filled.max_sliver, sliver(a, b, c, d));
-    filled.max_skewness = std::max(filled.max_skewness, skewness(a, b, c, d));
-  }
-}
-
-// The volume mesh Gmsh holds now, in the boundary's numbering, with its quality.
-FilledHole extract(const HoleBoundary& boundary, std::span<const Point> points) {
-  std::vector<std::size_t> tet_tags, tet_node_tags, node_tags;
-  std::vector<double> xyz, parametric;
-  gmsh::model::mesh::getElementsByType(kGmshTetrahedron, tet_tags, tet_node_tags, -1);
-  gmsh::model::mesh::getNodes(node_tags, xyz, parametric, -1, -1, false, false);
-  if (tet_tags.empty()) {
-    const auto last = GmshSession::last_error();
-    throw FillFailure("Gmsh made no tets" + (last.empty() ? std::string() : ": " + last));
-  }
-  // Gmsh may renumber nodes: boundary nodes are recognised by their coordinates, bitwise.
-  const std::size_t boundary_nodes = boundary.nodes.size();
-  std::vector<std::int32_t> by_position(boundary_nodes);
-  for (std::size_t i = 0; i < boundary_nodes; ++i) by_position[i] = static_cast<std::int32_t>(i);
-  std::sort(by_position.begin(), by_position.end(), [&](auto a, auto b) { return points[a] < points[b]; });
-  FilledHole filled;
-  std::size_t max_tag = 0;
-  for (auto tag : node_tags) max_tag = std::max(max_tag, tag);
-  std::vector<std::int32_t> index_of_tag(max_tag + 1, -1);
-  for (std::size_t k = 0; k < node_tags.size(); ++k) {
-    const Point p{xyz[3 * k], xyz[3 * k + 1], xyz[3 * k + 2]};
-    const auto it = std::lower_bound(by_position.begin(), by_position.end(), p,
-                                     [&](std::int32_t i, const Point& q) { return points[i] < q; });
-    if (it != by_position.end() && points[*it] == p) {
-      index_of_tag[node_tags[k]] = *it;
-    } else {
-      index_of_tag[node_tags[k]] = static_cast<std::int32_t>(boundary_nodes + filled.new_points.size());
-      filled.new_points.push_back(p);
-    }
-  }
-  filled.tets.reserve(tet_node_tags.size());
-  for (auto tag : tet_node_tags) {
-    if (tag > max_tag || index_of_tag[tag] < 0) throw FillFailure("Gmsh returned a tet on an unknown node");
-    filled.tets.push_back(index_of_tag[tag]);
-  }
-  auto point = [&](std::int32_t i) -> const Point& {
-    return i < static_cast<std::int32_t>(boundary_nodes) ? points[i] : filled.new_points[i - boundary_nodes];
-  };
-  // Gmsh's tets all have one orientation; make it ours.
-  if (orientation(point(filled.tets[0]), point(filled.tets[1]), point(filled.tets[2]), point(filled.tets[3])) < 0)
-    for (std::size_t t = 0; t < filled.num_tets(); ++t) std::swap(filled.tets[4 * t + 2], filled.tets[4 * t + 3]);
-  measure(filled, points);
-  return filled;
 }
 
 // The worst sliver value of the tets around each new node of a poor tet is lowered by moving
@@ -236,101 +103,92 @@ void relax_poor_nodes(FilledHole& filled, std::span<const Point> points, double 
     }
     if (!moved) break;
   }
-  measure(filled, points);
+  measure_fill(filled, points);
 }
-
-// Gmsh's optimiser threshold (its quality measure) for the second, slower pass.
-constexpr double kThoroughThreshold = 0.5;
 
 }  // namespace
 
-FilledHole HoleFiller::fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size) const {
-  try {
-    return attempt(boundary, points, size, options_.algorithm);
-  } catch (const FillFailure& e) {
-    // HXT's fills vary from run to run and Delaunay's differ from them: a hole whose HXT fill
-    // was poor often fills well by Delaunay (measured on the demo), cheaper than enlarging.
-    if (options_.algorithm != FillAlgorithm::Hxt || std::string(e.what()).rfind("quality", 0) != 0) throw;
-    return attempt(boundary, points, size, FillAlgorithm::Delaunay);
+std::string fill_defect(const HoleBoundary& boundary, std::span<const Point> points, const FilledHole& filled) {
+  const std::size_t boundary_nodes = boundary.nodes.size();
+  auto point = [&](std::int32_t i) -> const Point& {
+    return i < static_cast<std::int32_t>(boundary_nodes) ? points[i] : filled.new_points[i - boundary_nodes];
+  };
+  const auto limit = static_cast<std::int32_t>(boundary_nodes + filled.new_points.size());
+  if (filled.tets.empty()) return "no tets";
+  double volume = 0;
+  std::vector<std::tuple<std::int32_t, std::int32_t, std::int32_t, bool>> faces;
+  faces.reserve(filled.tets.size());
+  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+    const auto* v = &filled.tets[4 * t];
+    for (int k = 0; k < 4; ++k)
+      if (v[k] < 0 || v[k] >= limit) return "a tet refers to a node that does not exist";
+    if (orientation(point(v[0]), point(v[1]), point(v[2]), point(v[3])) <= 0)
+      return "tet " + std::to_string(t) + " of the fill is not positive";
+    volume += signed_volume(point(v[0]), point(v[1]), point(v[2]), point(v[3]));
+    for (const auto& f : kFaces) faces.push_back(face_key(v[f[0]], v[f[1]], v[f[2]]));
   }
+  std::sort(faces.begin(), faces.end());
+  std::vector<std::tuple<std::int32_t, std::int32_t, std::int32_t, bool>> open;
+  for (std::size_t k = 0; k < faces.size();) {
+    const auto [a, b, c, even] = faces[k];
+    std::size_t end = k + 1;
+    while (end < faces.size() && std::get<0>(faces[end]) == a && std::get<1>(faces[end]) == b &&
+           std::get<2>(faces[end]) == c)
+      ++end;
+    if (end - k == 1)
+      open.push_back(faces[k]);
+    else if (end - k != 2 || std::get<3>(faces[k]) == std::get<3>(faces[k + 1]))
+      return "a face of the fill is not shared by exactly two tets of opposite orientation";
+    k = end;
+  }
+  std::vector<std::tuple<std::int32_t, std::int32_t, std::int32_t, bool>> expected;
+  for (std::size_t t = 0; t < boundary.num_triangles(); ++t)
+    expected.push_back(face_key(boundary.triangles[3 * t], boundary.triangles[3 * t + 1], boundary.triangles[3 * t + 2]));
+  std::sort(expected.begin(), expected.end());
+  if (open != expected) return "the fill's outer faces are not the hole's boundary triangles";
+  const double hole = boundary.volume();
+  if (!(std::abs(volume - hole) <= 1e-9 * std::abs(hole)))
+    return "the fill's volume differs from the hole's by " + std::to_string(std::abs(volume - hole) / hole) +
+           " relative";
+  return "";
 }
 
-FilledHole HoleFiller::attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                               FillAlgorithm algorithm) const {
-  const std::size_t boundary_nodes = boundary.nodes.size();
-  gmsh::option::setNumber("Mesh.Algorithm3D", algorithm == FillAlgorithm::Hxt ? 10 : 1);
-  FilledHole filled;
-  auto poor = [&](const FilledHole& f) {
-    return f.max_sliver > options_.max_sliver || f.max_skewness > options_.max_skewness;
+void measure_fill(FilledHole& filled, std::span<const Point> points) {
+  const auto boundary_nodes = static_cast<std::int32_t>(points.size());
+  auto point = [&](std::int32_t i) -> const Point& {
+    return i < boundary_nodes ? points[i] : filled.new_points[i - boundary_nodes];
   };
-  {
-    ModelScope model;
-    try {
-      // Each shell its own discrete surface and surface loop, the outer one first: with all
-      // shells in one loop Gmsh's Delaunay meshes the inside of an inner body. A node goes to
-      // the first shell that uses it; triangles of other shells may refer to it.
-      std::vector<int> owner(boundary_nodes, -1), loops;
-      for (std::size_t s = 0; s < boundary.num_shells(); ++s) {
-        const int surface = static_cast<int>(s) + 1;
-        gmsh::model::addDiscreteEntity(2, surface);
-        std::vector<std::size_t> tags, triangle_nodes;
-        std::vector<double> coord;
-        for (std::size_t t = 0; t < boundary.num_triangles(); ++t) {
-          if (boundary.shell[t] != static_cast<std::int32_t>(s)) continue;
-          for (int k = 0; k < 3; ++k) {
-            const auto n = boundary.triangles[3 * t + k];
-            triangle_nodes.push_back(static_cast<std::size_t>(n) + 1);
-            if (owner[n] >= 0) continue;
-            owner[n] = surface;
-            tags.push_back(static_cast<std::size_t>(n) + 1);
-            coord.insert(coord.end(), points[n].begin(), points[n].end());
-          }
-        }
-        gmsh::model::mesh::addNodes(2, surface, tags, coord);
-        gmsh::model::mesh::addElementsByType(surface, kGmshTriangle, {}, triangle_nodes);
-        loops.push_back(gmsh::model::geo::addSurfaceLoop({surface}));
-      }
-      gmsh::model::geo::addVolume(loops);
-      gmsh::model::geo::synchronize();
-      const double factor = options_.size_factor;
-      gmsh::model::mesh::setSizeCallback(
-          [&size, factor](int, int, double x, double y, double z) { return factor * size(Point{x, y, z}); });
-      gmsh::model::mesh::generate(3);
-      filled = extract(boundary, points);
-      // Poor tets left by the default optimisation (measured: slivers where the target size is
-      // much finer than the boundary): first relocate nodes (cheap), then optimise with a
-      // higher threshold (about ten times slower, so only where needed).
-      if (poor(filled)) {
-        gmsh::model::mesh::optimize("Relocate3D");
-        filled = extract(boundary, points);
-      }
-      if (poor(filled)) {
-        double threshold = 0;
-        gmsh::option::getNumber("Mesh.OptimizeThreshold", threshold);
-        gmsh::option::setNumber("Mesh.OptimizeThreshold", kThoroughThreshold);
-        gmsh::model::mesh::optimize("");
-        gmsh::option::setNumber("Mesh.OptimizeThreshold", threshold);
-        filled = extract(boundary, points);
-      }
-    } catch (const std::string& e) {
-      throw FillFailure("Gmsh: " + e);
-    } catch (const std::exception& e) {
-      throw FillFailure(std::string("Gmsh: ") + e.what());
-    }
+  filled.min_dihedral = 180;
+  filled.max_sliver = filled.max_skewness = 1;
+  double ratios = 0;
+  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+    const auto* v = &filled.tets[4 * t];
+    const Point &a = point(v[0]), &b = point(v[1]), &c = point(v[2]), &d = point(v[3]);
+    filled.min_dihedral = std::min(filled.min_dihedral, dihedral_angles(a, b, c, d).min);
+    filled.max_sliver = std::max(filled.max_sliver, sliver(a, b, c, d));
+    filled.max_skewness = std::max(filled.max_skewness, skewness(a, b, c, d));
+    ratios += radius_ratio(a, b, c, d);
   }
-  filled.algorithm = algorithm;
-  if (poor(filled)) relax_poor_nodes(filled, points, options_.max_sliver, options_.max_skewness);
+  filled.mean_radius_ratio = filled.num_tets() ? ratios / static_cast<double>(filled.num_tets()) : 0.0;
+}
+
+void finish_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
+                 const FillOptions& options) {
+  measure_fill(filled, points);
+  auto poor = [&] { return filled.max_sliver > options.max_sliver || filled.max_skewness > options.max_skewness; };
+  if (poor()) relax_poor_nodes(filled, points, options.max_sliver, options.max_skewness);
   if (const auto defect = fill_defect(boundary, points, filled); !defect.empty())
     throw FillFailure("verification: " + defect);
-  if (poor(filled)) {
+  const auto limit = static_cast<std::int32_t>(points.size());
+  auto point = [&](std::int32_t i) -> const Point& { return i < limit ? points[i] : filled.new_points[i - limit]; };
+  if (poor()) {
     std::vector<std::int32_t> near;
     std::vector<PoorSpot> spots;
-    const auto limit = static_cast<std::int32_t>(boundary_nodes);
-    auto point = [&](std::int32_t i) -> const Point& { return i < limit ? points[i] : filled.new_points[i - limit]; };
     for (std::size_t t = 0; t < filled.num_tets(); ++t) {
       const auto* v = &filled.tets[4 * t];
       const std::array<Point, 4> p{point(v[0]), point(v[1]), point(v[2]), point(v[3])};
-      if (sliver(p[0], p[1], p[2], p[3]) <= options_.max_sliver && skewness(p[0], p[1], p[2], p[3]) <= options_.max_skewness)
+      if (sliver(p[0], p[1], p[2], p[3]) <= options.max_sliver &&
+          skewness(p[0], p[1], p[2], p[3]) <= options.max_skewness)
         continue;
       int on_boundary = 0;
       for (int k = 0; k < 4; ++k)
@@ -346,9 +204,55 @@ FilledHole HoleFiller::attempt(const HoleBoundary& boundary, std::span<const Poi
     }
     char text[160];
     std::snprintf(text, sizeof text, "quality: worst tet of the fill has lambda %.3g, kappa %.3g (limits %g, %g)",
-                  filled.max_sliver, filled.max_skewness, options_.max_sliver, options_.max_skewness);
+                  filled.max_sliver, filled.max_skewness, options.max_sliver, options.max_skewness);
     throw FillFailure(text, std::move(near), std::move(spots));
   }
+  std::size_t conforming = 0;
+  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+    const auto* v = &filled.tets[4 * t];
+    Point centre{0, 0, 0};
+    double edge = 0;
+    for (int i = 0; i < 4; ++i) {
+      for (int k = 0; k < 3; ++k) centre[k] += point(v[i])[k] / 4;
+      for (int j = i + 1; j < 4; ++j) {
+        const Point &p = point(v[i]), &q = point(v[j]);
+        edge += std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]) / 6;
+      }
+    }
+    const double h = size(centre);
+    if (edge <= options.sigma * h && edge * options.sigma >= h) ++conforming;
+  }
+  filled.size_conformity = static_cast<double>(conforming) / static_cast<double>(filled.num_tets());
+}
+
+const char* filler_name(Filler filler) { return filler == Filler::Cgal ? "cgal" : "gmsh"; }
+
+HoleFiller::HoleFiller(FillOptions options) : options_(options), gmsh_(std::make_unique<GmshFiller>(options)) {}
+
+HoleFiller::~HoleFiller() = default;
+
+FilledHole HoleFiller::fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
+                            bool may_enlarge) const {
+  std::string why = "chosen";
+  if (options_.filler == Filler::Cgal) {
+    try {
+      auto filled = cgal_fill(boundary, points, size, options_);
+      finish_fill(filled, boundary, points, size, options_);
+      filled.filler = Filler::Cgal;
+      filled.why = "chosen";
+      return filled;
+    } catch (const BoundaryNotRecovered& e) {
+      // Measured on the moved demo store: enlarging around lost interface triangles lets CGAL
+      // fill the hole; enlarging around CGAL's poor tets did not (3 enlargements, 3x the
+      // time, then Gmsh anyway), so a poor CGAL fill goes to Gmsh at once.
+      if (may_enlarge && e.walls_lost == 0) throw FillFailure(std::string("cgal: ") + e.what(), e.near);
+      why = std::string("cgal: ") + e.what();
+    } catch (const std::exception& e) {  // CGAL's own assertions included
+      why = std::string("cgal: ") + e.what();
+    }
+  }
+  auto filled = gmsh_->fill(boundary, points, size);
+  filled.why = why;
   return filled;
 }
 

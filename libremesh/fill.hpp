@@ -1,7 +1,11 @@
 #pragma once
-// Filling one hole with tets by the Gmsh library, the boundary kept exactly: every boundary
-// triangle becomes a face of one new tet and no boundary node moves or is added. Every fill
-// is verified here before anyone uses it; a fill that fails verification is a failure.
+// Filling one hole with tets, the boundary kept exactly: every boundary triangle becomes a face
+// of one new tet and no boundary node moves or is added. Two backends, each in its own file:
+// the Gmsh library (fill_gmsh, the default: it keeps every valid boundary and grades the size)
+// and CGAL's Delaunay triangulation with tetrahedral remeshing (fill_cgal: only where the
+// boundary can be recovered by flips, at one size per hole). Every fill, whichever backend
+// made it, is verified and measured here before anyone uses it; a fill that fails
+// verification is a failure.
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -20,7 +24,11 @@ enum class FillAlgorithm {
   Delaunay,  // Mesh.Algorithm3D = 1: slower, deterministic
 };
 
+enum class Filler { Gmsh, Cgal };
+const char* filler_name(Filler filler);  // "gmsh", "cgal"
+
 struct FillOptions {
+  Filler filler = Filler::Gmsh;  // CGAL falls back to Gmsh on a hole it cannot fill well
   FillAlgorithm algorithm = FillAlgorithm::Hxt;
   // Gmsh makes edges longer than its size callback asks (31-59% on test holes); asked for this
   // fraction of the target, refilling the demo's holes at their own MeshSize gives about as
@@ -28,6 +36,12 @@ struct FillOptions {
   double size_factor = 0.8;
   double max_sliver = 5.0;  // a fill with a worse tet fails (lambda, DESIGN.md)
   double max_skewness = 10.0;
+  // The marker's size relaxation factor (MarkOptions::sigma): a tet conforms to the target h
+  // when its mean edge is within [h / sigma, sigma h], and a fill's finer spots never ask for
+  // less than h / sigma, so that the next mark does not cut them out again.
+  double sigma = 1.9;
+  int cgal_iterations = 3;  // of CGAL's remeshing (DESIGN.md: 1 leaves slivers; 5 gave lambda 19 on a
+                            // demo hole where 3 gave 9)
 };
 
 struct FilledHole {
@@ -35,7 +49,11 @@ struct FilledHole {
   std::vector<std::int32_t> tets;  // 4 per tet, positive: index i < boundary nodes is boundary node i,
                                    // otherwise new_points[i - boundary nodes]
   double min_dihedral = 180, max_sliver = 1, max_skewness = 1;
-  FillAlgorithm algorithm = FillAlgorithm::Hxt;  // the one that made this fill
+  double mean_radius_ratio = 1;
+  double size_conformity = 1;  // fraction of tets whose mean edge is within [h / sigma, sigma h]
+  Filler filler = Filler::Gmsh;                  // the backend that made this fill
+  FillAlgorithm algorithm = FillAlgorithm::Hxt;  // Gmsh's algorithm, when Gmsh made it
+  std::string why;                               // why that backend: the choice, or a fallback's cause
   std::size_t num_tets() const { return tets.size() / 4; }
 };
 
@@ -64,10 +82,21 @@ using SizeAt = std::function<double(const Point&)>;
 // shared by two tets in opposite orientation, and the volume equal to the hole's.
 std::string fill_defect(const HoleBoundary& boundary, std::span<const Point> points, const FilledHole& filled);
 
-class GmshSession;
+// For the backends: the fill's worst dihedral angle, sliver value and skewness, and its mean
+// radius ratio.
+void measure_fill(FilledHole& filled, std::span<const Point> points);
 
-// One Gmsh session for the holes of a rank (Gmsh is a process-wide singleton: one filler at
-// a time).
+// For the backends: takes a fill as it came out of a mesher and either accepts it (quality
+// figures measured, sizes judged against `size`) or throws FillFailure: it fails
+// fill_defect(), or a tet is worse than the options' limits after the new nodes of poor tets
+// were relaxed.
+void finish_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
+                 const FillOptions& options);
+
+class GmshFiller;
+
+// The filler of a rank's holes: the chosen backend, Gmsh behind CGAL. Holds the one Gmsh
+// session of the process (Gmsh is a process-wide singleton: one filler at a time).
 class HoleFiller {
  public:
   explicit HoleFiller(FillOptions options);
@@ -76,15 +105,17 @@ class HoleFiller {
   HoleFiller& operator=(const HoleFiller&) = delete;
 
   // Fills a hole whose boundary passed boundary_defect(); `size` is the target edge length.
-  // Throws FillFailure when Gmsh fails, the result fails fill_defect(), or a tet is worse
-  // than the options' quality limits (with HXT, after Delaunay was tried as well).
-  FilledHole fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size) const;
+  // Throws FillFailure when no backend made a fill that passes finish_fill(). With CGAL and
+  // `may_enlarge`, interface triangles CGAL could not recover are such a failure (their
+  // corners in `near`, where an enlargement takes tets in) rather than a reason to use Gmsh;
+  // Gmsh fills what CGAL could not on the last attempt, at once when wall triangles are lost
+  // (no enlargement changes a wall), and whenever CGAL's fill is poor.
+  FilledHole fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
+                  bool may_enlarge = false) const;
 
  private:
-  FilledHole attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                     FillAlgorithm algorithm) const;
   FillOptions options_;
-  std::unique_ptr<GmshSession> session_;
+  std::unique_ptr<GmshFiller> gmsh_;
 };
 
 }  // namespace remesh

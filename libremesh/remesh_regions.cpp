@@ -52,18 +52,22 @@ std::string describe(const Mesh& mesh, const Hole& hole) {
 }
 
 // The target edge length inside a hole: the spec's, or MeshSize blended like any point data;
-// half the poor tet's edge within two edges of a spot where an earlier attempt was poor.
+// half the poor tet's edge within two edges of a spot where an earlier attempt was poor, but
+// never below h / sigma: finer, the spot's tets would be off size for the next mark, which
+// would cut them out again.
 SizeAt target_size(const SizeSpec* spec, const Field* mesh_size, const OldCells& old,
-                   const std::vector<PoorSpot>& finer) {
-  return [spec, mesh_size, &old, &finer](const Point& p) {
+                   const std::vector<PoorSpot>& finer, double sigma) {
+  return [spec, mesh_size, &old, &finer, sigma](const Point& p) {
     double h = 0;
     if (spec) {
       h = spec->at(p);
     } else {
       for (const auto& [node, w] : old.node_weights(p)) h += w * mesh_size->value(static_cast<std::size_t>(node));
     }
+    const double floor = h / sigma;
     for (const auto& s : finer)
-      if (std::hypot(p[0] - s.at[0], p[1] - s.at[1], p[2] - s.at[2]) < 2 * s.edge) h = std::min(h, s.edge / 2);
+      if (std::hypot(p[0] - s.at[0], p[1] - s.at[1], p[2] - s.at[2]) < 2 * s.edge)
+        h = std::max(floor, std::min(h, s.edge / 2));
     return h;
   };
 }
@@ -127,7 +131,8 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
         failure = boundary_defect(hole.boundary, points);
         if (failure.empty()) {
           const OldCells old(mesh, hole.tets, hole.boundary.nodes);
-          hole.filled = filler.fill(hole.boundary, points, target_size(spec, mesh_size, old, hole.finer));
+          const auto size = target_size(spec, mesh_size, old, hole.finer, options.fill.sigma);
+          hole.filled = filler.fill(hole.boundary, points, size, hole.enlargements < options.max_enlarge);
         }
       }
     } catch (const FillFailure& e) {
@@ -249,12 +254,17 @@ std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>
     r.tets_out = static_cast<std::int64_t>(hole.filled.num_tets());
     r.new_nodes = static_cast<std::int64_t>(hole.filled.new_points.size());
     r.enlargements = hole.enlargements;
+    r.wall_triangles = std::count(hole.boundary.across.begin(), hole.boundary.across.end(), -1);
     r.failures = hole.failures;
     r.seconds = hole.seconds;
     r.min_dihedral = hole.filled.min_dihedral;
     r.max_sliver = hole.filled.max_sliver;
     r.max_skewness = hole.filled.max_skewness;
+    r.mean_radius_ratio = hole.filled.mean_radius_ratio;
+    r.size_conformity = hole.filled.size_conformity;
+    r.filler = hole.filled.filler;
     r.algorithm = hole.filled.algorithm;
+    r.why = hole.filled.why;
     const auto [lo, hi] = box(mesh, hole.tets);
     r.lo = lo;
     r.hi = hi;
@@ -286,11 +296,16 @@ std::vector<std::pair<int, RegionReport>> gather_reports(const std::vector<Regio
     w.put(r.tets_out);
     w.put(r.new_nodes);
     w.put(r.enlargements);
+    w.put(r.wall_triangles);
     w.put(r.seconds);
     w.put(r.min_dihedral);
     w.put(r.max_sliver);
     w.put(r.max_skewness);
+    w.put(r.mean_radius_ratio);
+    w.put(r.size_conformity);
+    w.put(r.filler);
     w.put(r.algorithm);
+    put_text(w, r.why);
     w.put(r.lo);
     w.put(r.hi);
     w.put(static_cast<std::uint64_t>(r.absorbed.size()));
@@ -311,11 +326,16 @@ std::vector<std::pair<int, RegionReport>> gather_reports(const std::vector<Regio
       r.tets_out = reader.get<std::int64_t>();
       r.new_nodes = reader.get<std::int64_t>();
       r.enlargements = reader.get<int>();
+      r.wall_triangles = reader.get<std::int64_t>();
       r.seconds = reader.get<double>();
       r.min_dihedral = reader.get<double>();
       r.max_sliver = reader.get<double>();
       r.max_skewness = reader.get<double>();
+      r.mean_radius_ratio = reader.get<double>();
+      r.size_conformity = reader.get<double>();
+      r.filler = reader.get<Filler>();
       r.algorithm = reader.get<FillAlgorithm>();
+      r.why = get_text(reader);
       r.lo = reader.get<std::array<double, 3>>();
       r.hi = reader.get<std::array<double, 3>>();
       r.absorbed.resize(reader.get<std::uint64_t>());

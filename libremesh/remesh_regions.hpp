@@ -1,7 +1,7 @@
 #pragma once
 // The remesh stage on one piece (paper section 5): every region's tets are cut out and the
 // hole filled with the boundary kept exactly; a hole that cannot be filled (boundary defect,
-// Gmsh failure, failed verification, poor quality) grows by one node-neighbour layer and is
+// filler failure, failed verification, poor quality) grows by one node-neighbour layer and is
 // tried again, up to a limit. No communication: remesh-repartition put every region, with a
 // margin of layers for enlargement, on one rank.
 #include <array>
@@ -29,10 +29,14 @@ struct RegionReport {
   std::int64_t tets_in = 0;        // removed, enlargement included
   std::int64_t tets_out = 0, new_nodes = 0;
   int enlargements = 0;
+  std::int64_t wall_triangles = 0;  // of the final hole's boundary: 0 for a hole in free volume
   std::vector<std::string> failures;  // why each failed attempt failed
   double seconds = 0;
   double min_dihedral = 180, max_sliver = 1, max_skewness = 1;
-  FillAlgorithm algorithm = FillAlgorithm::Hxt;  // the Gmsh algorithm of the accepted fill
+  double mean_radius_ratio = 1, size_conformity = 1;  // of the accepted fill (fill.hpp)
+  Filler filler = Filler::Gmsh;                  // the backend of the accepted fill
+  FillAlgorithm algorithm = FillAlgorithm::Hxt;  // its Gmsh algorithm, if Gmsh made it
+  std::string why;                               // why that backend (FilledHole::why)
   std::array<double, 3> lo{}, hi{};  // box of the filled hole
 };
 

@@ -5,10 +5,11 @@
 # remesh the cycle goes straight to balance (mesh motion alone).
 #
 #   remesh-cycle.sh IN.pvtu OUT.pvtu [-n RANKS] [--keep DIR] [--size-spec SPEC]
-#                   [--max-enlarge N] [--margin N]
+#                   [--max-enlarge N] [--margin N] [--filler gmsh|cgal] [--size-factor F]
 #
-# --max-enlarge goes to remesh-fill, --margin to remesh-repartition (defaults: theirs, 3 and 3;
-# a margin below the enlargements can make a fill fail where it reaches another rank).
+# --max-enlarge, --filler and --size-factor go to remesh-fill, --margin to remesh-repartition
+# (defaults: theirs; a margin below the enlargements can make a fill fail where it reaches
+# another rank).
 # RANKS must equal IN's piece count (default: that count). --keep DIR leaves every stage's
 # output and --stats file in DIR for ParaView; otherwise they go to a temporary folder beside
 # OUT that is removed. The tools are taken from $REMESH_BIN, else from build/tools beside this
@@ -16,7 +17,8 @@
 # with that stage's message and exit status.
 set -eu
 usage() {
-  echo "usage: remesh-cycle.sh IN.pvtu OUT.pvtu [-n RANKS] [--keep DIR] [--size-spec SPEC] [--max-enlarge N] [--margin N]" >&2
+  echo "usage: remesh-cycle.sh IN.pvtu OUT.pvtu [-n RANKS] [--keep DIR] [--size-spec SPEC] [--max-enlarge N] [--margin N]" \
+    "[--filler gmsh|cgal] [--size-factor F]" >&2
   exit 2
 }
 [ $# -ge 2 ] || usage
@@ -28,7 +30,7 @@ while [ $# -gt 0 ]; do
     -n) [ $# -ge 2 ] || usage; ranks=$2; shift 2 ;;
     --keep) [ $# -ge 2 ] || usage; keep=$2; shift 2 ;;
     --size-spec) [ $# -ge 2 ] || usage; spec=$2; shift 2 ;;
-    --max-enlarge) [ $# -ge 2 ] || usage; fill_options="--max-enlarge $2"; shift 2 ;;
+    --max-enlarge | --filler | --size-factor) [ $# -ge 2 ] || usage; fill_options="$fill_options $1 $2"; shift 2 ;;
     --margin) [ $# -ge 2 ] || usage; repartition_options="--margin $2"; shift 2 ;;
     *) usage ;;
   esac

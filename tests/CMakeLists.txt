@@ -6,7 +6,7 @@ add_executable(remesh-tests
   main.cpp support.cpp
   adjacency.cpp balance.cpp check.cpp colour.cpp comm.cpp field.cpp global_ids.cpp halo.cpp intersect.cpp io.cpp json.cpp mark.cpp mesh.cpp migrate.cpp move.cpp msh.cpp
   partition.cpp predicates.cpp quality.cpp repartition.cpp sizing.cpp
-  fill.cpp hole.cpp interpolate.cpp locate.cpp merge.cpp remesh_regions.cpp)
+  fill.cpp fill_cgal.cpp fill_gmsh.cpp hole.cpp interpolate.cpp locate.cpp merge.cpp remesh_regions.cpp)
 target_link_libraries(remesh-tests PRIVATE remesh)
 target_include_directories(remesh-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(remesh-tests PRIVATE REMESH_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
@@ -24,7 +24,7 @@ set(TOOL_CASES
   split-check-1 split-check-2 split-check-3 same-content redistribute empty-rank
   missing-piece piece-outside truncated no-point-ids bad-connectivity non-finite cell-type
   shared-node-differs duplicate-cell-ids piece-count mark-run mark-bad-spec mark-negative-size
-  mark-no-displacement move-mark-motion colour-run repartition-run fill-merge-1 fill-merge-2 fill-merge-3 fill-fails pipelines
+  mark-no-displacement move-mark-motion colour-run repartition-run fill-merge-1 fill-merge-2 fill-merge-3 fill-cgal fill-fails pipelines
   balance-run help-version usage no-openmpi)
 foreach(case ${TOOL_CASES})
   add_test(NAME tool-${case} COMMAND sh ${TOOLS_SH} ${case})

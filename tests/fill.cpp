@@ -1,50 +1,12 @@
 #include <catch2/catch.hpp>
 
 #include "fill.hpp"
+#include "fill_cgal.hpp"
 #include "support.hpp"
 
 using namespace remesh;
 
-namespace {
-
-struct CutHole {
-  Mesh mesh;
-  HoleBoundary boundary;
-  std::vector<Point> points;
-};
-
-CutHole cut_hole(int n, double r_in, double r_out, const Comm& comm) {
-  CutHole c{test::cube_mesh(n, comm), {}, {}};
-  const auto node_tets = node_to_tets(c.mesh);
-  const auto hole = test::tets_around_centre(c.mesh, r_in, r_out);
-  std::vector<bool> in_hole(c.mesh.num_tets(), false);
-  for (auto t : hole) in_hole[t] = true;
-  c.boundary = hole_boundary(c.mesh, hole, in_hole, face_neighbours(c.mesh, node_tets));
-  c.points = boundary_points(c.mesh, c.boundary);
-  return c;
-}
-
-}  // namespace
-
-TEST_CASE("Gmsh fills a hole with its boundary kept exactly, verified", "[fill]") {
-  const Comm comm;
-  if (comm.size() > 1) return;
-  for (auto algorithm : {FillAlgorithm::Hxt, FillAlgorithm::Delaunay}) {
-    for (double r_in : {0.0, 0.15}) {  // a ball, and a hollow ball (two shells)
-      const auto c = cut_hole(8, r_in, 0.42, comm);
-      FillOptions options;
-      options.algorithm = algorithm;
-      const HoleFiller filler(options);
-      const auto filled = filler.fill(c.boundary, c.points, [](const Point&) { return 0.1; });
-      CHECK(fill_defect(c.boundary, c.points, filled).empty());
-      // Finer than the old mesh (edges 0.125 to 0.22): new nodes inside.
-      CHECK(filled.new_points.size() > 0);
-      CHECK(filled.max_sliver <= options.max_sliver);
-      CHECK(filled.max_skewness <= options.max_skewness);
-      CHECK(filled.min_dihedral > 5);
-    }
-  }
-}
+using test::cut_hole;
 
 TEST_CASE("verification catches a fill that is not exact", "[fill]") {
   const Comm comm;
@@ -74,4 +36,44 @@ TEST_CASE("a quality limit no fill can meet is a failure", "[fill]") {
   options.max_sliver = 1.0001;
   const HoleFiller filler(options);
   CHECK_THROWS_AS(filler.fill(c.boundary, c.points, [](const Point&) { return 0.1; }), FillFailure);
+}
+
+TEST_CASE("the filler says which backend filled a hole and why", "[fill]") {
+  const Comm comm;
+  if (comm.size() > 1) return;
+  FillOptions options;
+  options.filler = Filler::Cgal;
+  // The choice is under test, not the quality: CGAL's fill of this jagged ball reaches lambda 9
+  // (measured), which the default limits would send to Gmsh.
+  options.max_sliver = options.max_skewness = 1e6;
+  const HoleFiller filler(options);
+  const SizeAt size = [](const Point&) { return 0.06; };
+  const auto c = test::demo_hole({1.5, 0, -0.6}, 0, 0.25);  // free volume: see fill_cgal
+  const auto ball = filler.fill(c.boundary, c.points, size);
+  CHECK(fill_defect(c.boundary, c.points, ball).empty());
+  CHECK(ball.filler == Filler::Cgal);
+  CHECK(ball.why == "chosen");
+  const auto grid = cut_hole(8, 0.0, 0.42, comm);  // co-spherical points: see fill_cgal
+  const auto fallback = filler.fill(grid.boundary, grid.points, size);
+  CHECK(fill_defect(grid.boundary, grid.points, fallback).empty());
+  CHECK(fallback.filler == Filler::Gmsh);
+  CHECK(fallback.why.rfind("cgal: ", 0) == 0);  // the fallback names CGAL's failure
+  // Where an enlargement may follow, lost interface triangles are a failure naming their
+  // corners, for the enlargement to take in the tets around them.
+  try {
+    filler.fill(grid.boundary, grid.points, size, true);
+    FAIL("lost interface triangles did not fail the fill");
+  } catch (const FillFailure& e) {
+    CHECK(std::string(e.what()).rfind("cgal: ", 0) == 0);
+    CHECK_FALSE(e.near.empty());
+  }
+  // No tetrahedralisation of the Schönhardt prism lacks an inner point: CGAL cannot keep its
+  // boundary, Gmsh can.
+  const auto prism = test::schonhardt_prism();
+  // Its triangles are walls (no tet behind them): no enlargement helps, Gmsh fills it anyway.
+  const auto filled = filler.fill(prism.boundary, prism.points, [](const Point&) { return 0.5; }, true);
+  CHECK(filled.filler == Filler::Gmsh);
+  CHECK(filled.why.find("flips do not recover") != std::string::npos);
+  CHECK(fill_defect(prism.boundary, prism.points, filled).empty());
+  CHECK_FALSE(filled.new_points.empty());
 }

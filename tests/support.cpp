@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "migrate.hpp"
+#include "msh.hpp"
 #include "partition.hpp"
 
 namespace remesh::test {
@@ -137,6 +138,62 @@ std::vector<LocalId> tets_around_centre(const Mesh& mesh, double r_in, double r_
     if (r >= r_in && r < r_out) tets.push_back(static_cast<LocalId>(t));
   }
   return tets;
+}
+
+CutHole cut_hole(int n, double r_in, double r_out, const Comm& comm) {
+  CutHole c{cube_mesh(n, comm), {}, {}};
+  const auto node_tets = node_to_tets(c.mesh);
+  const auto hole = tets_around_centre(c.mesh, r_in, r_out);
+  std::vector<bool> in_hole(c.mesh.num_tets(), false);
+  for (auto t : hole) in_hole[t] = true;
+  c.boundary = hole_boundary(c.mesh, hole, in_hole, face_neighbours(c.mesh, node_tets));
+  c.points = boundary_points(c.mesh, c.boundary);
+  return c;
+}
+
+CutHole demo_hole(const Point& centre, double r_in, double r_out) {
+  CutHole c{read_msh(std::filesystem::path(REMESH_DATA_DIR) / "store.msh"), {}, {}};
+  std::vector<LocalId> hole;
+  std::vector<bool> in_hole(c.mesh.num_tets(), false);
+  for (std::size_t t = 0; t < c.mesh.num_tets(); ++t) {
+    Point m{0, 0, 0};
+    for (auto n : c.mesh.tet(t))
+      for (int k = 0; k < 3; ++k) m[k] += c.mesh.coords[3 * n + k] / 4;
+    const double r = std::hypot(m[0] - centre[0], m[1] - centre[1], m[2] - centre[2]);
+    if (r >= r_in && r < r_out) hole.push_back(static_cast<LocalId>(t)), in_hole[t] = true;
+  }
+  c.boundary = hole_boundary(c.mesh, hole, in_hole, face_neighbours(c.mesh, node_to_tets(c.mesh)));
+  c.points = boundary_points(c.mesh, c.boundary);
+  return c;
+}
+
+CutHole schonhardt_prism() {
+  CutHole c;
+  for (int level = 0; level < 2; ++level)
+    for (int i = 0; i < 3; ++i) {
+      const double angle = (120.0 * i + 30.0 * level) * M_PI / 180.0;
+      c.points.push_back({std::cos(angle), std::sin(angle), static_cast<double>(level)});
+    }
+  // Bottom a_i = i, top b_i = 3 + i; outward normals. Each side (a_i, a_i+1, b_i+1, b_i) is cut
+  // along a_i-b_i+1, the diagonal nearer the axis: the reflex one.
+  c.boundary.triangles = {0, 2, 1, 3, 4, 5};
+  for (int i = 0; i < 3; ++i) {
+    const int j = (i + 1) % 3;
+    c.boundary.triangles.insert(c.boundary.triangles.end(), {i, j, 3 + j, i, 3 + j, 3 + i});
+  }
+  for (LocalId n = 0; n < 6; ++n) c.boundary.nodes.push_back(n);
+  c.boundary.shell.assign(c.boundary.num_triangles(), 0);
+  c.boundary.across.assign(c.boundary.num_triangles(), -1);
+  double six_volume = 0;
+  for (std::size_t t = 0; t < c.boundary.num_triangles(); ++t) {
+    const auto& a = c.points[c.boundary.triangles[3 * t]];
+    const auto& b = c.points[c.boundary.triangles[3 * t + 1]];
+    const auto& d = c.points[c.boundary.triangles[3 * t + 2]];
+    six_volume += a[0] * (b[1] * d[2] - b[2] * d[1]) - a[1] * (b[0] * d[2] - b[2] * d[0]) +
+                  a[2] * (b[0] * d[1] - b[1] * d[0]);
+  }
+  c.boundary.shell_volume = {six_volume / 6};
+  return c;
 }
 
 Mesh split_cube(int n, const Comm& comm) {

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "comm.hpp"
+#include "hole.hpp"
 #include "mesh.hpp"
 
 namespace remesh::test {
@@ -25,6 +26,24 @@ Mesh split_cube(int n, const Comm& comm);
 // The local tets whose centroid lies at a distance in [r_in, r_out) from (0.5, 0.5, 0.5), the
 // centre of cube_mesh: a ball, or a hollow ball.
 std::vector<LocalId> tets_around_centre(const Mesh& mesh, double r_in, double r_out);
+
+// The hole tets_around_centre(r_in, r_out) leaves in cube_mesh(n) (built on this rank alone),
+// its boundary and the boundary's points.
+struct CutHole {
+  Mesh mesh;
+  HoleBoundary boundary;
+  std::vector<Point> points;
+};
+CutHole cut_hole(int n, double r_in, double r_out, const Comm& comm);
+
+// The hole of the demo mesh (data/store.msh, read here) made of the tets whose centroid lies
+// at a distance in [r_in, r_out) from `centre`.
+CutHole demo_hole(const Point& centre, double r_in, double r_out);
+
+// The Schönhardt prism as a hole boundary (no mesh): a triangle at z = 0 and its copy at z = 1
+// turned by 30 degrees, each side split along its inward diagonal, so that no tetrahedralisation
+// of its six corners exists.
+CutHole schonhardt_prism();
 
 // Separate tets, each with its own four nodes and its four faces as boundary triangles
 // (patch 1), ids in list order. On rank 0; the others get an empty mesh.

@@ -314,6 +314,28 @@ PY
     # The filled mesh is an intermediate: only remesh-merge takes it.
     expect_error "negative id -1" "$n" remesh-check -i filled.pvtu
     ;;
+  fill-cgal)
+    # The CGAL filler on the small regions of a quality mark: every region filled, by CGAL
+    # where it could, by Gmsh with CGAL's reason otherwise; the merged mesh valid.
+    split_store 2 s
+    run 2 remesh-mark -i s.pvtu -o marked.pvtu --max-sliver 3.5 --no-size --grow 1 >/dev/null
+    run 2 remesh-colour -i marked.pvtu -o coloured.pvtu >/dev/null
+    run 2 remesh-repartition -i coloured.pvtu -o local.pvtu >/dev/null
+    run 2 remesh-fill -i local.pvtu -o filled.pvtu --filler cgal --stats fill.json | tail -n 1
+    run 2 remesh-merge -i filled.pvtu -o merged.pvtu >/dev/null
+    run 2 remesh-check -i merged.pvtu --stats after.json | tail -n 1
+    grep -q '"valid": true' after.json || fail "the merged mesh is not valid"
+    python3 - fill.json <<'PY' || fail "fillers not reported"
+import json, sys
+fill = json.load(open(sys.argv[1]))
+regions = fill["region_list"]
+assert regions and fill["filler"] == "cgal", fill["filler"]
+assert fill["regions_filled_by_cgal"] == sum(r["filler"] == "cgal" for r in regions) >= 1, fill["regions_filled_by_cgal"]
+for r in regions:
+    assert (r["filler"], r["why"][:6]) in (("cgal", "chosen"), ("gmsh", "cgal: ")), (r["filler"], r["why"])
+    assert 0 < r["mean_radius_ratio"] <= 1 and 0 <= r["size_conformity"] <= 1, r
+PY
+    ;;
   fill-fails)
     # No fill can reach lambda <= 1.01: the region fails, nothing is written (the enlargement
     # itself is tested in tests/remesh_regions.cpp).

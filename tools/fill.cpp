@@ -1,7 +1,8 @@
 // remesh-fill: the remesh stage. Every rank cuts its regions out and fills the holes with the
-// Gmsh library, keeping each hole's boundary exactly; a hole that fails (defective boundary,
-// Gmsh error, failed verification, a tet past the quality limits) grows by one node layer and
-// is tried again, up to --max-enlarge times. No communication while filling: repartition put
+// Gmsh library (or CGAL with --filler cgal, Gmsh taking over where CGAL cannot keep the
+// boundary or fill well), keeping each hole's boundary exactly; a hole that fails (defective
+// boundary, filler error, failed verification, a tet past the quality limits) grows by one
+// node layer and is tried again, up to --max-enlarge times. No communication while filling: repartition put
 // each region with a margin of --margin layers on one rank. A region that still fails stops the
 // run with its id, size and place, and nothing is written.
 //
@@ -10,6 +11,7 @@
 //
 // Sample run (CI runs it, tests/tools.sh):
 //   mpiexec.mpich -n 2 remesh-fill -i local.pvtu -o filled.pvtu --max-enlarge 3 --stats fill.json
+//   mpiexec.mpich -n 2 remesh-fill -i local.pvtu -o filled.pvtu --filler cgal --stats fill.json
 #include <cstdio>
 #include <optional>
 
@@ -22,7 +24,7 @@
 int main(int argc, char** argv) {
   remesh::StageFiles files;
   remesh::RemeshOptions options;
-  std::string spec_path, algorithm = "hxt";
+  std::string spec_path, algorithm = "hxt", filler = "gmsh";
   return remesh::run_tool(
       argc, argv, {"remesh-fill", "Cut every region out and fill the hole, boundary kept exactly"},
       [&](CLI::App& app) {
@@ -32,6 +34,10 @@ int main(int argc, char** argv) {
         app.add_option("--max-enlarge", options.max_enlarge, "node layers a failing region may grow by")
             ->capture_default_str()
             ->check(CLI::Range(0, 20));
+        app.add_option("--filler", filler,
+                       "hole filler: gmsh (graded sizes) or cgal (one size per hole; Gmsh where it fails)")
+            ->capture_default_str()
+            ->check(CLI::IsMember({"gmsh", "cgal"}));
         app.add_option("--algorithm", algorithm, "Gmsh 3D algorithm: hxt (fast) or delaunay (deterministic)")
             ->capture_default_str()
             ->check(CLI::IsMember({"hxt", "delaunay"}));
@@ -41,6 +47,10 @@ int main(int argc, char** argv) {
         app.add_option("--max-skewness", options.fill.max_skewness, "worst skewness kappa a fill may have")
             ->capture_default_str()
             ->check(CLI::Range(1.0, 1e6));
+        app.add_option("--sigma", options.fill.sigma,
+                       "size relaxation factor of remesh-mark: finer spots stay within it, conformity is judged by it")
+            ->capture_default_str()
+            ->check(CLI::Range(1.0, 100.0));
         app.add_option("--size-factor", options.fill.size_factor,
                        "fraction of the target size asked of Gmsh (it makes longer edges than asked)")
             ->capture_default_str()
@@ -48,6 +58,7 @@ int main(int argc, char** argv) {
       },
       [&](remesh::ToolRun& run) {
         const auto& comm = run.comm();
+        options.fill.filler = filler == "cgal" ? remesh::Filler::Cgal : remesh::Filler::Gmsh;
         options.fill.algorithm = algorithm == "hxt" ? remesh::FillAlgorithm::Hxt : remesh::FillAlgorithm::Delaunay;
         const auto spec = remesh::load_size_spec(spec_path, comm);
         remesh::Mesh mesh = files.read(run);
@@ -72,7 +83,8 @@ int main(int argc, char** argv) {
         files.write(run, mesh);
 
         std::int64_t tets_in = 0, tets_out = 0, new_nodes = 0, enlargements = 0;
-        double seconds = 0, min_dihedral = 180, max_sliver = 1, max_skewness = 1;
+        double seconds = 0, min_dihedral = 180, max_sliver = 1, max_skewness = 1, radius_ratio = 0, conforming = 0;
+        std::int64_t by_cgal = 0;
         for (const auto& r : reports) seconds += r.seconds;
         std::vector<remesh::Json> items;
         for (const auto& [rank, r] : remesh::gather_reports(reports, comm)) {
@@ -83,6 +95,9 @@ int main(int argc, char** argv) {
           min_dihedral = std::min(min_dihedral, r.min_dihedral);
           max_sliver = std::max(max_sliver, r.max_sliver);
           max_skewness = std::max(max_skewness, r.max_skewness);
+          radius_ratio += r.mean_radius_ratio * static_cast<double>(r.tets_out);
+          conforming += r.size_conformity * static_cast<double>(r.tets_out);
+          by_cgal += r.filler == remesh::Filler::Cgal;
           remesh::Json item;
           item["id"] = r.id;
           item["rank"] = rank;
@@ -91,19 +106,28 @@ int main(int argc, char** argv) {
           item["tets_out"] = r.tets_out;
           item["new_nodes"] = r.new_nodes;
           item["retries"] = r.enlargements;
+          item["wall_triangles"] = r.wall_triangles;
           item["failures"] = r.failures;
           item["seconds"] = r.seconds;
           item["min_dihedral_deg"] = r.min_dihedral;
           item["max_lambda"] = r.max_sliver;
           item["max_kappa"] = r.max_skewness;
-          item["algorithm"] = r.algorithm == remesh::FillAlgorithm::Hxt ? "hxt" : "delaunay";
+          item["mean_radius_ratio"] = r.mean_radius_ratio;
+          item["size_conformity"] = r.size_conformity;
+          item["filler"] = remesh::filler_name(r.filler);
+          item["why"] = r.why;
+          item["algorithm"] = r.filler == remesh::Filler::Cgal               ? "cgal"
+                              : r.algorithm == remesh::FillAlgorithm::Hxt ? "hxt"
+                                                                         : "delaunay";
           item["min"] = std::vector<double>(r.lo.begin(), r.lo.end());
           item["max"] = std::vector<double>(r.hi.begin(), r.hi.end());
           items.push_back(item);
         }
         const double busiest = comm.max(seconds);
         remesh::Json stats;
+        stats["filler"] = filler;
         stats["algorithm"] = algorithm;
+        stats["regions_filled_by_cgal"] = by_cgal;
         stats["regions"] = static_cast<std::int64_t>(items.size());
         stats["tets_in"] = tets_in;
         stats["tets_out"] = tets_out;
@@ -114,13 +138,16 @@ int main(int argc, char** argv) {
         stats["min_dihedral_deg"] = min_dihedral;
         stats["max_lambda"] = max_sliver;
         stats["max_kappa"] = max_skewness;
+        stats["mean_radius_ratio"] = tets_out > 0 ? radius_ratio / static_cast<double>(tets_out) : 0.0;
+        stats["size_conformity"] = tets_out > 0 ? conforming / static_cast<double>(tets_out) : 0.0;
         stats["region_list"] = items;
         run.write_stats(files.stats, stats);
-        char line[300];
+        char line[340];
+        const std::string by = filler == "cgal" ? " (" + std::to_string(by_cgal) + " by cgal)" : "";
         std::snprintf(line, sizeof line,
-                      "%zu regions filled: %lld tets removed, %lld created, %lld new nodes, %lld retries; "
+                      "%zu regions filled%s: %lld tets removed, %lld created, %lld new nodes, %lld retries; "
                       "min dihedral %.1f deg, max lambda %.2f, max kappa %.2f",
-                      items.size(), static_cast<long long>(tets_in), static_cast<long long>(tets_out),
+                      items.size(), by.c_str(), static_cast<long long>(tets_in), static_cast<long long>(tets_out),
                       static_cast<long long>(new_nodes), static_cast<long long>(enlargements), min_dihedral,
                       max_sliver, max_skewness);
         run.say(line);

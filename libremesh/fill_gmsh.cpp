@@ -1,0 +1,166 @@
+#include "fill_gmsh.hpp"
+
+#include <algorithm>
+#include <string>
+
+#include "gmsh_session.hpp"
+
+namespace remesh {
+
+namespace {
+
+constexpr int kGmshTriangle = 2;
+constexpr int kGmshTetrahedron = 4;
+
+// Throws the model away whatever happens, so a failed attempt leaves nothing behind.
+struct ModelScope {
+  ModelScope() { gmsh::model::add("hole"); }
+  ~ModelScope() {
+    try {
+      gmsh::model::mesh::removeSizeCallback();
+      gmsh::clear();
+    } catch (...) {
+    }
+  }
+};
+
+// The volume mesh Gmsh holds now, in the boundary's numbering, with its quality.
+FilledHole extract(const HoleBoundary& boundary, std::span<const Point> points) {
+  std::vector<std::size_t> tet_tags, tet_node_tags, node_tags;
+  std::vector<double> xyz, parametric;
+  gmsh::model::mesh::getElementsByType(kGmshTetrahedron, tet_tags, tet_node_tags, -1);
+  gmsh::model::mesh::getNodes(node_tags, xyz, parametric, -1, -1, false, false);
+  if (tet_tags.empty()) {
+    const auto last = GmshSession::last_error();
+    throw FillFailure("Gmsh made no tets" + (last.empty() ? std::string() : ": " + last));
+  }
+  // Gmsh may renumber nodes: boundary nodes are recognised by their coordinates, bitwise.
+  const std::size_t boundary_nodes = boundary.nodes.size();
+  std::vector<std::int32_t> by_position(boundary_nodes);
+  for (std::size_t i = 0; i < boundary_nodes; ++i) by_position[i] = static_cast<std::int32_t>(i);
+  std::sort(by_position.begin(), by_position.end(), [&](auto a, auto b) { return points[a] < points[b]; });
+  FilledHole filled;
+  std::size_t max_tag = 0;
+  for (auto tag : node_tags) max_tag = std::max(max_tag, tag);
+  std::vector<std::int32_t> index_of_tag(max_tag + 1, -1);
+  for (std::size_t k = 0; k < node_tags.size(); ++k) {
+    const Point p{xyz[3 * k], xyz[3 * k + 1], xyz[3 * k + 2]};
+    const auto it = std::lower_bound(by_position.begin(), by_position.end(), p,
+                                     [&](std::int32_t i, const Point& q) { return points[i] < q; });
+    if (it != by_position.end() && points[*it] == p) {
+      index_of_tag[node_tags[k]] = *it;
+    } else {
+      index_of_tag[node_tags[k]] = static_cast<std::int32_t>(boundary_nodes + filled.new_points.size());
+      filled.new_points.push_back(p);
+    }
+  }
+  filled.tets.reserve(tet_node_tags.size());
+  for (auto tag : tet_node_tags) {
+    if (tag > max_tag || index_of_tag[tag] < 0) throw FillFailure("Gmsh returned a tet on an unknown node");
+    filled.tets.push_back(index_of_tag[tag]);
+  }
+  auto point = [&](std::int32_t i) -> const Point& {
+    return i < static_cast<std::int32_t>(boundary_nodes) ? points[i] : filled.new_points[i - boundary_nodes];
+  };
+  // Gmsh's tets all have one orientation; make it ours.
+  if (orientation(point(filled.tets[0]), point(filled.tets[1]), point(filled.tets[2]), point(filled.tets[3])) < 0)
+    for (std::size_t t = 0; t < filled.num_tets(); ++t) std::swap(filled.tets[4 * t + 2], filled.tets[4 * t + 3]);
+  measure_fill(filled, points);
+  return filled;
+}
+
+// Gmsh's optimiser threshold (its quality measure) for the second, slower pass.
+constexpr double kThoroughThreshold = 0.5;
+
+}  // namespace
+
+GmshFiller::GmshFiller(FillOptions options) : options_(options), session_(std::make_unique<GmshSession>()) {
+  gmsh::option::setNumber("Mesh.Optimize", 1);
+  gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
+  gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
+  gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 1);
+}
+
+GmshFiller::~GmshFiller() = default;
+
+FilledHole GmshFiller::fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size) const {
+  try {
+    return attempt(boundary, points, size, options_.algorithm);
+  } catch (const FillFailure& e) {
+    // HXT's fills vary from run to run and Delaunay's differ from them: a hole whose HXT fill
+    // was poor often fills well by Delaunay (measured on the demo), cheaper than enlarging.
+    if (options_.algorithm != FillAlgorithm::Hxt || std::string(e.what()).rfind("quality", 0) != 0) throw;
+    return attempt(boundary, points, size, FillAlgorithm::Delaunay);
+  }
+}
+
+FilledHole GmshFiller::attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
+                               FillAlgorithm algorithm) const {
+  const std::size_t boundary_nodes = boundary.nodes.size();
+  gmsh::option::setNumber("Mesh.Algorithm3D", algorithm == FillAlgorithm::Hxt ? 10 : 1);
+  FilledHole filled;
+  auto poor = [&](const FilledHole& f) {
+    return f.max_sliver > options_.max_sliver || f.max_skewness > options_.max_skewness;
+  };
+  {
+    ModelScope model;
+    try {
+      // Each shell its own discrete surface and surface loop, the outer one first: with all
+      // shells in one loop Gmsh's Delaunay meshes the inside of an inner body. A node goes to
+      // the first shell that uses it; triangles of other shells may refer to it.
+      std::vector<int> owner(boundary_nodes, -1), loops;
+      for (std::size_t s = 0; s < boundary.num_shells(); ++s) {
+        const int surface = static_cast<int>(s) + 1;
+        gmsh::model::addDiscreteEntity(2, surface);
+        std::vector<std::size_t> tags, triangle_nodes;
+        std::vector<double> coord;
+        for (std::size_t t = 0; t < boundary.num_triangles(); ++t) {
+          if (boundary.shell[t] != static_cast<std::int32_t>(s)) continue;
+          for (int k = 0; k < 3; ++k) {
+            const auto n = boundary.triangles[3 * t + k];
+            triangle_nodes.push_back(static_cast<std::size_t>(n) + 1);
+            if (owner[n] >= 0) continue;
+            owner[n] = surface;
+            tags.push_back(static_cast<std::size_t>(n) + 1);
+            coord.insert(coord.end(), points[n].begin(), points[n].end());
+          }
+        }
+        gmsh::model::mesh::addNodes(2, surface, tags, coord);
+        gmsh::model::mesh::addElementsByType(surface, kGmshTriangle, {}, triangle_nodes);
+        loops.push_back(gmsh::model::geo::addSurfaceLoop({surface}));
+      }
+      gmsh::model::geo::addVolume(loops);
+      gmsh::model::geo::synchronize();
+      const double factor = options_.size_factor;
+      gmsh::model::mesh::setSizeCallback(
+          [&size, factor](int, int, double x, double y, double z) { return factor * size(Point{x, y, z}); });
+      gmsh::model::mesh::generate(3);
+      filled = extract(boundary, points);
+      // Poor tets left by the default optimisation (measured: slivers where the target size is
+      // much finer than the boundary): first relocate nodes (cheap), then optimise with a
+      // higher threshold (about ten times slower, so only where needed).
+      if (poor(filled)) {
+        gmsh::model::mesh::optimize("Relocate3D");
+        filled = extract(boundary, points);
+      }
+      if (poor(filled)) {
+        double threshold = 0;
+        gmsh::option::getNumber("Mesh.OptimizeThreshold", threshold);
+        gmsh::option::setNumber("Mesh.OptimizeThreshold", kThoroughThreshold);
+        gmsh::model::mesh::optimize("");
+        gmsh::option::setNumber("Mesh.OptimizeThreshold", threshold);
+        filled = extract(boundary, points);
+      }
+    } catch (const std::string& e) {
+      throw FillFailure("Gmsh: " + e);
+    } catch (const std::exception& e) {
+      throw FillFailure(std::string("Gmsh: ") + e.what());
+    }
+  }
+  filled.algorithm = algorithm;
+  filled.filler = Filler::Gmsh;
+  finish_fill(filled, boundary, points, size, options_);
+  return filled;
+}
+
+}  // namespace remesh

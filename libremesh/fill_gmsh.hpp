@@ -1,0 +1,32 @@
+#pragma once
+// The Gmsh backend of the hole filler: each shell of the hole boundary a discrete surface and
+// surface loop, one volume, meshed at the target size through Gmsh's size callback, then
+// optimised where poor. The boundary comes back bitwise (measured in DESIGN.md).
+#include <memory>
+#include <span>
+
+#include "fill.hpp"
+
+namespace remesh {
+
+class GmshSession;
+
+class GmshFiller {
+ public:
+  explicit GmshFiller(FillOptions options);
+  ~GmshFiller();
+  GmshFiller(const GmshFiller&) = delete;
+  GmshFiller& operator=(const GmshFiller&) = delete;
+
+  // Throws FillFailure when Gmsh fails or the result does not pass finish_fill() (with HXT,
+  // after Delaunay was tried as well).
+  FilledHole fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size) const;
+
+ private:
+  FilledHole attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
+                     FillAlgorithm algorithm) const;
+  FillOptions options_;
+  std::unique_ptr<GmshSession> session_;
+};
+
+}  // namespace remesh

@@ -1,0 +1,29 @@
+#include <catch2/catch.hpp>
+
+#include "fill_gmsh.hpp"
+#include "support.hpp"
+
+using namespace remesh;
+
+TEST_CASE("Gmsh fills a hole with its boundary kept exactly, verified", "[fill_gmsh]") {
+  const Comm comm;
+  if (comm.size() > 1) return;
+  for (auto algorithm : {FillAlgorithm::Hxt, FillAlgorithm::Delaunay}) {
+    for (double r_in : {0.0, 0.15}) {  // a ball, and a hollow ball (two shells)
+      const auto c = test::cut_hole(8, r_in, 0.42, comm);
+      FillOptions options;
+      options.algorithm = algorithm;
+      const GmshFiller filler(options);
+      const auto filled = filler.fill(c.boundary, c.points, [](const Point&) { return 0.1; });
+      CHECK(fill_defect(c.boundary, c.points, filled).empty());
+      // Finer than the old mesh (edges 0.125 to 0.22): new nodes inside.
+      CHECK(filled.new_points.size() > 0);
+      CHECK(filled.max_sliver <= options.max_sliver);
+      CHECK(filled.max_skewness <= options.max_skewness);
+      CHECK(filled.min_dihedral > 5);
+      CHECK(filled.filler == Filler::Gmsh);
+      CHECK(filled.size_conformity > 0.75);
+      CHECK(filled.mean_radius_ratio > 0.6);
+    }
+  }
+}

@@ -225,6 +225,20 @@ void finish_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<con
   filled.size_conformity = static_cast<double>(conforming) / static_cast<double>(filled.num_tets());
 }
 
+FillNumbering::FillNumbering(std::span<const Point> points, FilledHole& filled)
+    : points_(points), filled_(filled), by_position_(points.size()) {
+  for (std::size_t i = 0; i < by_position_.size(); ++i) by_position_[i] = static_cast<std::int32_t>(i);
+  std::sort(by_position_.begin(), by_position_.end(), [&](auto a, auto b) { return points_[a] < points_[b]; });
+}
+
+std::int32_t FillNumbering::index(const Point& p) {
+  const auto it = std::lower_bound(by_position_.begin(), by_position_.end(), p,
+                                   [&](std::int32_t i, const Point& q) { return points_[i] < q; });
+  if (it != by_position_.end() && points_[*it] == p) return *it;
+  filled_.new_points.push_back(p);
+  return static_cast<std::int32_t>(points_.size() + filled_.new_points.size() - 1);
+}
+
 const char* filler_name(Filler filler) { return filler == Filler::Cgal ? "cgal" : "gmsh"; }
 
 HoleFiller::HoleFiller(FillOptions options) : options_(options), gmsh_(std::make_unique<GmshFiller>(options)) {}

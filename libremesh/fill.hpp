@@ -93,6 +93,20 @@ void measure_fill(FilledHole& filled, std::span<const Point> points);
 void finish_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                  const FillOptions& options);
 
+// For the backends, whose meshers renumber nodes: a mesher's node in the fill's numbering, the
+// boundary node at exactly its coordinates (bitwise) or else a new point, appended to
+// `filled.new_points` on first sight.
+class FillNumbering {
+ public:
+  FillNumbering(std::span<const Point> points, FilledHole& filled);
+  std::int32_t index(const Point& p);
+
+ private:
+  std::span<const Point> points_;
+  FilledHole& filled_;
+  std::vector<std::int32_t> by_position_;
+};
+
 class GmshFiller;
 
 // The filler of a rank's holes: the chosen backend, Gmsh behind CGAL. Holds the one Gmsh

@@ -215,22 +215,11 @@ FilledHole cgal_fill(const HoleBoundary& boundary, std::span<const Point> points
                                             .cell_is_selected_map(InsideCells{})
                                             .number_of_iterations(options.cgal_iterations));
 
-  // Boundary nodes are recognised by their coordinates, bitwise (protected, they do not move).
-  std::vector<int> by_position(points.size());
-  for (int i = 0; i < boundary_nodes; ++i) by_position[i] = i;
-  std::sort(by_position.begin(), by_position.end(), [&](int a, int b) { return points[a] < points[b]; });
+  // The boundary vertices were protected: they are where they were, bitwise.
   FilledHole filled;
-  for (auto v = tr.finite_vertices_begin(); v != tr.finite_vertices_end(); ++v) {
-    const Point p{v->point().x(), v->point().y(), v->point().z()};
-    const auto it = std::lower_bound(by_position.begin(), by_position.end(), p,
-                                     [&](int i, const Point& q) { return points[i] < q; });
-    if (it != by_position.end() && points[*it] == p) {
-      v->info() = *it;
-    } else {
-      v->info() = boundary_nodes + static_cast<int>(filled.new_points.size());
-      filled.new_points.push_back(p);
-    }
-  }
+  FillNumbering numbering(points, filled);
+  for (auto v = tr.finite_vertices_begin(); v != tr.finite_vertices_end(); ++v)
+    v->info() = numbering.index(Point{v->point().x(), v->point().y(), v->point().z()});
   for (auto c = tr.finite_cells_begin(); c != tr.finite_cells_end(); ++c) {
     if (c->subdomain_index() != kInside) continue;
     // CGAL's finite cells are positively oriented, as ours are (predicates.hpp).

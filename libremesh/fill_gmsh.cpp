@@ -34,26 +34,14 @@ FilledHole extract(const HoleBoundary& boundary, std::span<const Point> points) 
     const auto last = GmshSession::last_error();
     throw FillFailure("Gmsh made no tets" + (last.empty() ? std::string() : ": " + last));
   }
-  // Gmsh may renumber nodes: boundary nodes are recognised by their coordinates, bitwise.
   const std::size_t boundary_nodes = boundary.nodes.size();
-  std::vector<std::int32_t> by_position(boundary_nodes);
-  for (std::size_t i = 0; i < boundary_nodes; ++i) by_position[i] = static_cast<std::int32_t>(i);
-  std::sort(by_position.begin(), by_position.end(), [&](auto a, auto b) { return points[a] < points[b]; });
   FilledHole filled;
+  FillNumbering numbering(points, filled);
   std::size_t max_tag = 0;
   for (auto tag : node_tags) max_tag = std::max(max_tag, tag);
   std::vector<std::int32_t> index_of_tag(max_tag + 1, -1);
-  for (std::size_t k = 0; k < node_tags.size(); ++k) {
-    const Point p{xyz[3 * k], xyz[3 * k + 1], xyz[3 * k + 2]};
-    const auto it = std::lower_bound(by_position.begin(), by_position.end(), p,
-                                     [&](std::int32_t i, const Point& q) { return points[i] < q; });
-    if (it != by_position.end() && points[*it] == p) {
-      index_of_tag[node_tags[k]] = *it;
-    } else {
-      index_of_tag[node_tags[k]] = static_cast<std::int32_t>(boundary_nodes + filled.new_points.size());
-      filled.new_points.push_back(p);
-    }
-  }
+  for (std::size_t k = 0; k < node_tags.size(); ++k)
+    index_of_tag[node_tags[k]] = numbering.index(Point{xyz[3 * k], xyz[3 * k + 1], xyz[3 * k + 2]});
   filled.tets.reserve(tet_node_tags.size());
   for (auto tag : tet_node_tags) {
     if (tag > max_tag || index_of_tag[tag] < 0) throw FillFailure("Gmsh returned a tet on an unknown node");

@@ -256,9 +256,10 @@ FilledHole HoleFiller::fill(const HoleBoundary& boundary, std::span<const Point>
       filled.why = "chosen";
       return filled;
     } catch (const BoundaryNotRecovered& e) {
-      // Measured on the moved demo store: enlarging around lost interface triangles lets CGAL
-      // fill the hole; enlarging around CGAL's poor tets did not (3 enlargements, 3x the
-      // time, then Gmsh anyway), so a poor CGAL fill goes to Gmsh at once.
+      // Measured around the moved demo store: one enlargement around its two lost interface
+      // triangles let CGAL fill the smaller region; enlarging around CGAL's poor tets did not
+      // help the larger (3 enlargements, 3x the time, then Gmsh anyway), so a poor CGAL fill
+      // goes to Gmsh at once.
       if (may_enlarge && e.walls_lost == 0) throw FillFailure(std::string("cgal: ") + e.what(), e.near);
       why = std::string("cgal: ") + e.what();
     } catch (const std::exception& e) {  // CGAL's own assertions included

@@ -23,7 +23,8 @@ namespace {
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 // The index of a vertex: boundary node i < boundary nodes, new nodes after them; -1 for the
 // infinite vertex. Set by us before each use (CGAL leaves it unset on the vertices it makes).
-using Vb = CGAL::Tetrahedral_remeshing::Remeshing_vertex_base_3<K, CGAL::Triangulation_vertex_base_with_info_3<int, K>>;
+using Vb =
+    CGAL::Tetrahedral_remeshing::Remeshing_vertex_base_3<K, CGAL::Triangulation_vertex_base_with_info_3<int, K>>;
 using Cb = CGAL::Tetrahedral_remeshing::Remeshing_cell_base_3<K>;
 using Triangulation = CGAL::Delaunay_triangulation_3<K, CGAL::Triangulation_data_structure_3<Vb, Cb>>;
 using Vertex = Triangulation::Vertex_handle;

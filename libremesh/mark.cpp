@@ -226,14 +226,20 @@ void grow_marks(const Mesh& mesh, const Halo& tet_halo, std::vector<std::uint8_t
   }
 }
 
-MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec) {
+MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec, Stopwatch* clock) {
   const Field* disp = displacement_field(mesh);
   if ((options.motion || options.max_volume_change) && !disp)
     throw Error(std::string("--motion and --max-volume-change need the point array ") + kDisplacement);
+  auto phase = [clock](const char* name) {
+    if (clock) clock->phase(name);
+  };
   MarkCounts counts;
+  phase("halo");
   const Halo halo = build_tet_halo(mesh, comm);
   std::vector<std::uint8_t> marks(mesh.num_tets(), 0);
+  phase("size");
   const std::vector<double> size = options.size ? assign_mesh_size(mesh, comm, spec) : std::vector<double>{};
+  phase("criteria");
 
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
     if (mesh.tet_ghost[t] != kOwned) continue;
@@ -270,6 +276,7 @@ MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const 
         marks[tri_tet[s]] |= kMarkQuality;
     }
   }
+  phase("intersections");
   if (options.motion) {
     const auto hit = walk_intersections(mesh, comm, halo, &counts);
     for (std::size_t t = 0; t < mesh.num_tets(); ++t)
@@ -277,6 +284,7 @@ MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const 
   }
   halo.sync(comm, marks);
 
+  phase("grow");
   grow_marks(mesh, halo, marks, kMarkGrown, options.grow_loops, comm);
 
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {

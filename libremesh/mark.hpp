@@ -9,6 +9,7 @@
 #include "halo.hpp"
 #include "mesh.hpp"
 #include "sizing.hpp"
+#include "stopwatch.hpp"
 
 namespace remesh {
 
@@ -50,8 +51,10 @@ const Field* displacement_field(const Mesh& mesh);
 std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpec* spec);
 
 // Marks, and stores the result as the UInt8 cell array RemeshMark (0 on triangles); with the
-// size criterion on, also MeshSize (assign_mesh_size). Collective.
-MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec);
+// size criterion on, also MeshSize (assign_mesh_size). Collective. With a stopwatch, each
+// step is a phase of its own (halo, size, criteria, intersections, grow).
+MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec,
+                Stopwatch* clock = nullptr);
 
 // Growing: every tet sharing a node with a marked tet gets the bits `added`, `layers` times
 // (the paper's region growing, and repartition's margin). Ghosts follow their owners through

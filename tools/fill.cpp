@@ -2,9 +2,9 @@
 // Gmsh library (or CGAL with --filler cgal, Gmsh taking over where CGAL cannot keep the
 // boundary or fill well), keeping each hole's boundary exactly; a hole that fails (defective
 // boundary, filler error, failed verification, a tet past the quality limits) grows by one
-// node layer and is tried again, up to --max-enlarge times. No communication while filling: repartition put
-// each region with a margin of --margin layers on one rank. A region that still fails stops the
-// run with its id, size and place, and nothing is written.
+// node layer and is tried again, up to --max-enlarge times. No communication while filling:
+// repartition put each region with a margin of --margin layers on one rank. A region that
+// still fails stops the run with its id, size and place, and nothing is written.
 //
 // The output is the one intermediate mesh of the cycle: new nodes and tets carry global id -1
 // and the ghost layer is gone; remesh-merge numbers them and rebuilds the ghosts.

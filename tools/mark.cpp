@@ -48,8 +48,7 @@ int main(int argc, char** argv) {
                                 "since the last valid mesh)";
         comm.raise_if_any(error);
 
-        run.phase("mark");
-        const auto counts = remesh::mark(mesh, comm, options, spec ? &*spec : nullptr);
+        const auto counts = remesh::mark(mesh, comm, options, spec ? &*spec : nullptr, &run.clock());
         // MeshSize travels with the mesh whatever criteria ran.
         if (!options.size) remesh::assign_mesh_size(mesh, comm, spec ? &*spec : nullptr);
         files.write(run, mesh);

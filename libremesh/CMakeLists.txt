@@ -29,6 +29,7 @@ add_library(remesh STATIC
   json.cpp
   mark.cpp
   stopwatch.cpp
+  surface_distance.cpp
   tool.cpp
 )
 target_include_directories(remesh PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -32,6 +32,9 @@ double SizeSource::distance(const Point& p) const {
       for (int k = 0; k < 3; ++k) out[k] = std::max({a[k] - p[k], 0.0, p[k] - b[k]});
       return length(out[0], out[1], out[2]);
     }
+    case Shape::Patch:
+      if (!surface) throw Error("size source on patch " + std::to_string(patch) + " used before SizeSpec::attach");
+      return surface->distance(p, outer);
   }
   return 0;
 }
@@ -73,6 +76,22 @@ double SizeSpec::at(const Point& p) const {
   if (background)
     if (const auto b = background->at(p)) size = std::min(size, *b);
   return size;
+}
+
+void SizeSpec::attach(const Mesh& mesh, const Comm& comm) {
+  for (auto& source : sources) {
+    if (source.shape != SizeSource::Shape::Patch) continue;
+    std::vector<std::array<Point, 3>> mine;
+    for (std::size_t s = 0; s < mesh.num_tris(); ++s) {
+      if (mesh.tri_ghost[s] != kOwned || mesh.tri_patch[s] != source.patch) continue;
+      const auto v = mesh.tri(s);
+      mine.push_back({mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2])});
+    }
+    const auto all = comm.exchange(std::vector<std::vector<std::array<Point, 3>>>(comm.size(), mine));
+    if (all.data.empty())
+      throw Error(file + ": patch " + std::to_string(source.patch) + " has no boundary triangles in the mesh");
+    source.surface = std::make_shared<const SurfaceDistance>(all.data);
+  }
 }
 
 SizeSpec SizeSpec::load(const std::filesystem::path& file) {
@@ -148,6 +167,7 @@ SizeSpec SizeSpec::parse(const std::string& text, const std::filesystem::path& f
   }
   const Fields top(root, "size specification", name);
   SizeSpec spec;
+  spec.file = name;
   spec.default_size = top.positive("default");
   if (root.contains("sources")) {
     const json& list = root.at("sources");
@@ -169,8 +189,13 @@ SizeSpec SizeSpec::parse(const std::string& text, const std::filesystem::path& f
         s.b = f.point("max");
         for (int c = 0; c < 3; ++c)
           if (s.a[c] > s.b[c]) f.fail("'min' must not exceed 'max'");
+      } else if (type == "patch") {
+        s.shape = SizeSource::Shape::Patch;
+        const double id = f.number("patch");
+        if (id != std::floor(id) || id < 0 || id > 2147483647.0) f.fail("'patch' must be a patch id (an integer >= 0)");
+        s.patch = static_cast<std::int32_t>(id);
       } else {
-        f.fail("unknown type '" + type + "' (point, segment or box)");
+        f.fail("unknown type '" + type + "' (point, segment, box or patch)");
       }
       s.size = f.positive("size");
       s.inner = f.non_negative("inner");

@@ -9,29 +9,39 @@
 //     "sources": [
 //       {"type": "point",   "at": [x, y, z],                 "size": 0.05, "inner": 0.2, "outer": 1.5},
 //       {"type": "segment", "from": [x, y, z], "to": [x, y, z], "size": 0.05, "inner": 0.1, "outer": 1.0},
-//       {"type": "box",     "min": [x, y, z], "max": [x, y, z], "size": 0.1,  "inner": 0.0, "outer": 0.5}
+//       {"type": "box",     "min": [x, y, z], "max": [x, y, z], "size": 0.1,  "inner": 0.0, "outer": 0.5},
+//       {"type": "patch",   "patch": 3,                      "size": 0.05, "inner": 0.05, "outer": 4.0}
 //     ],
 //     "background": {"file": "bg.vtu", "array": "MeshSize"}
 //   }
 // A source gives `size` within distance `inner` of its shape (0 inside a box), the default
-// beyond `outer`, and blends linearly between. The background is a serial .vtu of tets with a
+// beyond `outer`, and blends linearly between. A patch source measures the distance to the
+// boundary triangles of that patch where they are now, so its spacing moves with a moving body
+// (Gmsh's Distance + Threshold fields); it needs the mesh: SizeSpec::attach. The background is a serial .vtu of tets with a
 // point array of sizes, interpolated linearly inside its tets and ignored outside them; a
 // relative path is taken from the spec file's folder.
 #include <array>
+#include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "comm.hpp"
 #include "locate.hpp"
+#include "mesh.hpp"
 #include "predicates.hpp"
+#include "surface_distance.hpp"
 
 namespace remesh {
 
 struct SizeSource {
-  enum class Shape { Spot, Segment, Box };  // Spot: a point source
+  enum class Shape { Spot, Segment, Box, Patch };  // Spot: a point source
   Shape shape = Shape::Spot;
   Point a{}, b{};  // point: a; segment: a to b; box: min a, max b
+  std::int32_t patch = -1;
+  std::shared_ptr<const SurfaceDistance> surface;  // a patch's triangles, from SizeSpec::attach
   double size = 0, inner = 0, outer = 0;
 
   double distance(const Point& p) const;
@@ -53,11 +63,16 @@ class BackgroundMesh {
 };
 
 struct SizeSpec {
+  std::string file;  // where it was read from, for messages
   double default_size = 0;
   std::vector<SizeSource> sources;
   std::optional<BackgroundMesh> background;
 
   double at(const Point& p) const;
+
+  // Gives the patch sources the mesh's boundary triangles of their patch, from every rank.
+  // Collective; throws Error if a patch has no triangles. Needed again after the mesh moved.
+  void attach(const Mesh& mesh, const Comm& comm);
 
   // Throws Error naming the file and the field at fault.
   static SizeSpec load(const std::filesystem::path& file);

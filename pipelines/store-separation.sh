@@ -7,8 +7,8 @@
 # time series OUT/separation.pvd of all steps.
 #
 #   store-separation.sh [-n RANKS] [--steps K] [--trajectory FILE] [--out DIR]
-#                       [--max-enlarge N] [--margin N] [--filler gmsh|cgal] [--size-factor F]
-#                                                           (passed to remesh-cycle.sh)
+#                       [--size-spec SPEC] [--max-enlarge N] [--margin N] [--filler gmsh|cgal]
+#                       [--size-factor F]                   (passed to remesh-cycle.sh)
 #
 # Defaults: 2 ranks, 20 steps, data/store-trajectory.txt (one line per step: dx dy dz pitch;
 # a trajectory shorter than K is repeated from its start), out/separation. The tools come from
@@ -19,8 +19,8 @@ root=$(cd "$here/.." && pwd)
 bin=${REMESH_BIN:-$root/build/tools}
 ranks=2 steps=20 trajectory=$root/data/store-trajectory.txt out=$root/out/separation
 usage() {
-  echo "usage: store-separation.sh [-n RANKS] [--steps K] [--trajectory FILE] [--out DIR] [--max-enlarge N] [--margin N]" \
-    "[--filler gmsh|cgal] [--size-factor F]" >&2
+  echo "usage: store-separation.sh [-n RANKS] [--steps K] [--trajectory FILE] [--out DIR] [--size-spec SPEC]" \
+    "[--max-enlarge N] [--margin N] [--filler gmsh|cgal] [--size-factor F]" >&2
   exit 2
 }
 cycle_options=
@@ -30,7 +30,7 @@ while [ $# -gt 0 ]; do
     --steps) [ $# -ge 2 ] || usage; steps=$2; shift 2 ;;
     --trajectory) [ $# -ge 2 ] || usage; trajectory=$2; shift 2 ;;
     --out) [ $# -ge 2 ] || usage; out=$2; shift 2 ;;
-    --max-enlarge | --margin | --filler | --size-factor) [ $# -ge 2 ] || usage; cycle_options="$cycle_options $1 $2"; shift 2 ;;
+    --size-spec | --max-enlarge | --margin | --filler | --size-factor) [ $# -ge 2 ] || usage; cycle_options="$cycle_options $1 $2"; shift 2 ;;
     *) usage ;;
   esac
 done

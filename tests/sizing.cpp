@@ -42,6 +42,9 @@ TEST_CASE("bad size specifications name the file and the field", "[sizing]") {
                     Catch::Contains("sources[0]: 'size' must be positive"));
   CHECK_THROWS_WITH(SizeSpec::parse(R"({"default": 1, "sources": [{"type": "sphere"}]})", "s.json"),
                     Catch::Contains("unknown type 'sphere'"));
+  CHECK_THROWS_WITH(SizeSpec::parse(R"({"default": 1, "sources": [{"type": "patch", "patch": 1.5, "size": 1, "inner": 0, "outer": 1}]})",
+                                    "s.json"),
+                    Catch::Contains("sources[0]: 'patch' must be a patch id"));
   CHECK_THROWS_WITH(SizeSpec::parse("{\"default\": ", "s.json"), Catch::Contains("s.json: not valid JSON"));
   CHECK_THROWS_WITH(SizeSpec::load("/nonexistent/spec.json"), Catch::Contains("cannot open"));
 }
@@ -67,4 +70,27 @@ TEST_CASE("a background mesh is interpolated linearly inside and ignored outside
   std::ofstream(folder / "bad.json") << R"({"default": 5, "background": {"file": "bg_0.vtu", "array": "nope"}})";
   CHECK_THROWS_WITH(SizeSpec::load(folder / "bad.json"), Catch::Contains("no point array 'nope'"));
   fs::remove_all(folder);
+}
+
+TEST_CASE("a patch source follows its patch where the mesh has it, on any rank count", "[Parallel][sizing]") {
+  const Comm comm;
+  Mesh mesh = test::split_cube(4, comm);
+  auto spec = SizeSpec::parse(
+      R"({"default": 1, "sources": [{"type": "patch", "patch": 1, "size": 0.1, "inner": 0.1, "outer": 0.5}]})",
+      "s.json");
+  CHECK_THROWS_WITH(spec.at({0.5, 0.5, 0.5}), Catch::Contains("before SizeSpec::attach"));
+  spec.attach(mesh, comm);  // patch 1 is the side x = 0
+  CHECK(spec.at({0.05, 0.5, 0.5}) == Approx(0.1));
+  CHECK(spec.at({0.3, 0.5, 0.5}) == Approx(0.1 + 0.5 * 0.9));
+  CHECK(spec.at({-0.3, 0.2, 0.7}) == Approx(0.1 + 0.5 * 0.9));  // outside the cube, in front of the side
+  CHECK(spec.at({0.9, 0.5, 0.5}) == Approx(1.0));
+  // The body moves: the spacing goes with it once the spec sees the mesh again.
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) mesh.coords[3 * n] += 2.0;
+  spec.attach(mesh, comm);
+  CHECK(spec.at({2.05, 0.5, 0.5}) == Approx(0.1));
+  CHECK(spec.at({0.05, 0.5, 0.5}) == Approx(1.0));
+  auto missing = SizeSpec::parse(
+      R"({"default": 1, "sources": [{"type": "patch", "patch": 9, "size": 0.1, "inner": 0.1, "outer": 0.5}]})",
+      "s.json");
+  CHECK_THROWS_WITH(missing.attach(mesh, comm), "s.json: patch 9 has no boundary triangles in the mesh");
 }

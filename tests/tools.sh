@@ -200,6 +200,13 @@ JSON
     echo '{"default": 1, "sources": [{"type": "point", "at": [0, 0, 0], "size": 0.1, "inner": 0.1}]}' >noouter.json
     expect_error "noouter.json: sources\[0\]: missing field 'outer'" 2 remesh-mark -i s.pvtu -o result.pvtu --size-spec noouter.json
     expect_error "missing.json: cannot open" 2 remesh-mark -i s.pvtu -o result.pvtu --size-spec missing.json
+    echo '{"default": 1, "sources": [{"type": "patch", "patch": 9, "size": 0.1, "inner": 0.1, "outer": 1}]}' >nopatch.json
+    expect_error "nopatch.json: patch 9 has no boundary triangles" 2 remesh-mark -i s.pvtu -o result.pvtu --size-spec nopatch.json
+    # The demo's spacing (data/store-size.json, store.geo's fields as patch sources) is what
+    # the generated mesh has: nothing off size.
+    run 2 remesh-mark -i s.pvtu -o marked.pvtu --size-spec "$REMESH_DATA/store-size.json" --no-quality --grow 0 \
+      --stats spec.json >/dev/null
+    grep -q '"size": 0,' spec.json || fail "the demo mesh is off its own spacing: $(cat spec.json)"
     ;;
   mark-negative-size)
     split_store 2 s

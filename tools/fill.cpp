@@ -60,8 +60,9 @@ int main(int argc, char** argv) {
         const auto& comm = run.comm();
         options.fill.filler = filler == "cgal" ? remesh::Filler::Cgal : remesh::Filler::Gmsh;
         options.fill.algorithm = algorithm == "hxt" ? remesh::FillAlgorithm::Hxt : remesh::FillAlgorithm::Delaunay;
-        const auto spec = remesh::load_size_spec(spec_path, comm);
+        auto spec = remesh::load_size_spec(spec_path, comm);
         remesh::Mesh mesh = files.read(run);
+        if (spec) spec->attach(mesh, comm);
         if (!mesh.tet_fields.find(remesh::kRegion))
           throw remesh::CollectiveError(files.input + ": no cell array Region (run remesh-colour first)");
         const auto region = remesh::region_ids(mesh);

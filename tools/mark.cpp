@@ -40,9 +40,10 @@ int main(int argc, char** argv) {
         options.size = !no_size;
         if (volume_change > 0) options.max_volume_change = volume_change;
 
-        const auto spec = remesh::load_size_spec(spec_path, comm);
+        auto spec = remesh::load_size_spec(spec_path, comm);
         std::string error;
         remesh::Mesh mesh = files.read(run);
+        if (spec) spec->attach(mesh, comm);
         if ((options.motion || options.max_volume_change) && !mesh.node_fields.find(remesh::kDisplacement))
           error = files.input + ": --motion and --max-volume-change need the point array Displacement (motion "
                                 "since the last valid mesh)";

@@ -174,7 +174,6 @@ void measure_fill(FilledHole& filled, std::span<const Point> points) {
 
 void finish_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                  const FillOptions& options) {
-  measure_fill(filled, points);
   auto poor = [&] { return filled.max_sliver > options.max_sliver || filled.max_skewness > options.max_skewness; };
   if (poor()) relax_poor_nodes(filled, points, options.max_sliver, options.max_skewness);
   if (const auto defect = fill_defect(boundary, points, filled); !defect.empty())

@@ -86,8 +86,8 @@ std::string fill_defect(const HoleBoundary& boundary, std::span<const Point> poi
 // radius ratio.
 void measure_fill(FilledHole& filled, std::span<const Point> points);
 
-// For the backends: takes a fill as it came out of a mesher and either accepts it (quality
-// figures measured, sizes judged against `size`) or throws FillFailure: it fails
+// For the backends: takes a fill as it came out of a mesher, measured by measure_fill(), and
+// either accepts it (sizes judged against `size`) or throws FillFailure: it fails
 // fill_defect(), or a tet is worse than the options' limits after the new nodes of poor tets
 // were relaxed.
 void finish_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,

@@ -27,7 +27,7 @@ struct BoundaryNotRecovered : FillFailure {
   std::size_t walls_lost;
 };
 
-// The raw fill, to be passed to finish_fill(). Throws BoundaryNotRecovered, or FillFailure for
+// The raw fill, measured, to be passed to finish_fill(). Throws BoundaryNotRecovered, or FillFailure for
 // a boundary CGAL cannot triangulate at all (coplanar, or not separating inside from outside).
 FilledHole cgal_fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                      const FillOptions& options);

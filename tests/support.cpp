@@ -10,6 +10,7 @@
 
 #include "migrate.hpp"
 #include "msh.hpp"
+#include "quality.hpp"
 #include "partition.hpp"
 
 namespace remesh::test {
@@ -128,43 +129,40 @@ std::vector<GlobalId> flagged_ids(const Mesh& mesh, const std::vector<bool>& fla
   return ids;
 }
 
-std::vector<LocalId> tets_around_centre(const Mesh& mesh, double r_in, double r_out) {
+std::vector<LocalId> tets_around(const Mesh& mesh, const Point& centre, double r_in, double r_out) {
   std::vector<LocalId> tets;
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
     double c[3] = {0, 0, 0};
     for (auto n : mesh.tet(t))
       for (int k = 0; k < 3; ++k) c[k] += mesh.coords[3 * n + k] / 4;
-    const double r = std::hypot(c[0] - 0.5, c[1] - 0.5, c[2] - 0.5);
+    const double r = std::hypot(c[0] - centre[0], c[1] - centre[1], c[2] - centre[2]);
     if (r >= r_in && r < r_out) tets.push_back(static_cast<LocalId>(t));
   }
   return tets;
 }
 
-CutHole cut_hole(int n, double r_in, double r_out, const Comm& comm) {
-  CutHole c{cube_mesh(n, comm), {}, {}};
-  const auto node_tets = node_to_tets(c.mesh);
-  const auto hole = tets_around_centre(c.mesh, r_in, r_out);
-  std::vector<bool> in_hole(c.mesh.num_tets(), false);
-  for (auto t : hole) in_hole[t] = true;
-  c.boundary = hole_boundary(c.mesh, hole, in_hole, face_neighbours(c.mesh, node_tets));
-  c.points = boundary_points(c.mesh, c.boundary);
-  return c;
+std::vector<LocalId> tets_around_centre(const Mesh& mesh, double r_in, double r_out) {
+  return tets_around(mesh, {0.5, 0.5, 0.5}, r_in, r_out);
 }
 
-CutHole demo_hole(const Point& centre, double r_in, double r_out) {
-  CutHole c{read_msh(std::filesystem::path(REMESH_DATA_DIR) / "store.msh"), {}, {}};
-  std::vector<LocalId> hole;
+namespace {
+CutHole cut(Mesh mesh, const Point& centre, double r_in, double r_out) {
+  CutHole c{std::move(mesh), {}, {}};
+  const auto hole = tets_around(c.mesh, centre, r_in, r_out);
   std::vector<bool> in_hole(c.mesh.num_tets(), false);
-  for (std::size_t t = 0; t < c.mesh.num_tets(); ++t) {
-    Point m{0, 0, 0};
-    for (auto n : c.mesh.tet(t))
-      for (int k = 0; k < 3; ++k) m[k] += c.mesh.coords[3 * n + k] / 4;
-    const double r = std::hypot(m[0] - centre[0], m[1] - centre[1], m[2] - centre[2]);
-    if (r >= r_in && r < r_out) hole.push_back(static_cast<LocalId>(t)), in_hole[t] = true;
-  }
+  for (auto t : hole) in_hole[t] = true;
   c.boundary = hole_boundary(c.mesh, hole, in_hole, face_neighbours(c.mesh, node_to_tets(c.mesh)));
   c.points = boundary_points(c.mesh, c.boundary);
   return c;
+}
+}  // namespace
+
+CutHole cut_hole(int n, double r_in, double r_out, const Comm& comm) {
+  return cut(cube_mesh(n, comm), {0.5, 0.5, 0.5}, r_in, r_out);
+}
+
+CutHole demo_hole(const Point& centre, double r_in, double r_out) {
+  return cut(read_msh(std::filesystem::path(REMESH_DATA_DIR) / "store.msh"), centre, r_in, r_out);
 }
 
 CutHole schonhardt_prism() {
@@ -184,15 +182,11 @@ CutHole schonhardt_prism() {
   for (LocalId n = 0; n < 6; ++n) c.boundary.nodes.push_back(n);
   c.boundary.shell.assign(c.boundary.num_triangles(), 0);
   c.boundary.across.assign(c.boundary.num_triangles(), -1);
-  double six_volume = 0;
-  for (std::size_t t = 0; t < c.boundary.num_triangles(); ++t) {
-    const auto& a = c.points[c.boundary.triangles[3 * t]];
-    const auto& b = c.points[c.boundary.triangles[3 * t + 1]];
-    const auto& d = c.points[c.boundary.triangles[3 * t + 2]];
-    six_volume += a[0] * (b[1] * d[2] - b[2] * d[1]) - a[1] * (b[0] * d[2] - b[2] * d[0]) +
-                  a[2] * (b[0] * d[1] - b[1] * d[0]);
-  }
-  c.boundary.shell_volume = {six_volume / 6};
+  double volume = 0;  // the cones from the origin over the outward triangles
+  for (std::size_t t = 0; t < c.boundary.num_triangles(); ++t)
+    volume += signed_volume({0, 0, 0}, c.points[c.boundary.triangles[3 * t]], c.points[c.boundary.triangles[3 * t + 1]],
+                            c.points[c.boundary.triangles[3 * t + 2]]);
+  c.boundary.shell_volume = {volume};
   return c;
 }
 

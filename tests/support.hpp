@@ -23,8 +23,9 @@ Mesh cube_mesh(int n, const Comm& comm);
 // cube_mesh(n) spread over the ranks and partitioned with PT-Scotch, ghosts built. Collective.
 Mesh split_cube(int n, const Comm& comm);
 
-// The local tets whose centroid lies at a distance in [r_in, r_out) from (0.5, 0.5, 0.5), the
-// centre of cube_mesh: a ball, or a hollow ball.
+// The local tets whose centroid lies at a distance in [r_in, r_out) from `centre`: a ball, or a
+// hollow ball; tets_around_centre about (0.5, 0.5, 0.5), the centre of cube_mesh.
+std::vector<LocalId> tets_around(const Mesh& mesh, const Point& centre, double r_in, double r_out);
 std::vector<LocalId> tets_around_centre(const Mesh& mesh, double r_in, double r_out);
 
 // The hole tets_around_centre(r_in, r_out) leaves in cube_mesh(n) (built on this rank alone),

@@ -5,11 +5,13 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <tuple>
 
 #include "fill_cgal.hpp"
 #include "fill_gmsh.hpp"
 #include "quality.hpp"
+#include "sizing.hpp"
 
 namespace remesh {
 
@@ -30,7 +32,8 @@ std::tuple<std::int32_t, std::int32_t, std::int32_t, bool> face_key(std::int32_t
 // the poor tet's opposite face, where every tet around it stays positive (exact). Measured on
 // the demo: what Gmsh's optimisers leave are mostly tets with three corners on the boundary
 // and a new node too close to it.
-void relax_poor_nodes(FilledHole& filled, std::span<const Point> points, double max_sliver, double max_skewness) {
+void relax_poor_nodes(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points, double max_sliver,
+                      double max_skewness) {
   const auto boundary_nodes = static_cast<std::int32_t>(points.size());
   auto point = [&](std::int32_t i) -> const Point& {
     return i < boundary_nodes ? points[i] : filled.new_points[i - boundary_nodes];
@@ -103,7 +106,7 @@ void relax_poor_nodes(FilledHole& filled, std::span<const Point> points, double 
     }
     if (!moved) break;
   }
-  measure_fill(filled, points);
+  measure_fill(filled, boundary, points);
 }
 
 }  // namespace
@@ -153,45 +156,72 @@ std::string fill_defect(const HoleBoundary& boundary, std::span<const Point> poi
   return "";
 }
 
-void measure_fill(FilledHole& filled, std::span<const Point> points) {
+void measure_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points) {
   const auto boundary_nodes = static_cast<std::int32_t>(points.size());
   auto point = [&](std::int32_t i) -> const Point& {
     return i < boundary_nodes ? points[i] : filled.new_points[i - boundary_nodes];
   };
+  std::vector<bool> on_wall(points.size(), false);
+  for (std::size_t t = 0; t < boundary.num_triangles(); ++t)
+    if (boundary.across[t] < 0)
+      for (int k = 0; k < 3; ++k) on_wall[static_cast<std::size_t>(boundary.triangles[3 * t + k])] = true;
   filled.min_dihedral = 180;
   filled.max_sliver = filled.max_skewness = 1;
+  filled.max_sliver_off_walls = filled.max_skewness_off_walls = 1;
   double ratios = 0;
   for (std::size_t t = 0; t < filled.num_tets(); ++t) {
     const auto* v = &filled.tets[4 * t];
     const Point &a = point(v[0]), &b = point(v[1]), &c = point(v[2]), &d = point(v[3]);
+    const double lambda = sliver(a, b, c, d), kappa = skewness(a, b, c, d);
     filled.min_dihedral = std::min(filled.min_dihedral, dihedral_angles(a, b, c, d).min);
-    filled.max_sliver = std::max(filled.max_sliver, sliver(a, b, c, d));
-    filled.max_skewness = std::max(filled.max_skewness, skewness(a, b, c, d));
+    filled.max_sliver = std::max(filled.max_sliver, lambda);
+    filled.max_skewness = std::max(filled.max_skewness, kappa);
+    const bool walls_only = std::all_of(v, v + 4, [&](std::int32_t n) { return n < boundary_nodes && on_wall[n]; });
+    if (!walls_only) {
+      filled.max_sliver_off_walls = std::max(filled.max_sliver_off_walls, lambda);
+      filled.max_skewness_off_walls = std::max(filled.max_skewness_off_walls, kappa);
+    }
     ratios += radius_ratio(a, b, c, d);
   }
   filled.mean_radius_ratio = filled.num_tets() ? ratios / static_cast<double>(filled.num_tets()) : 0.0;
 }
 
+bool within_limits(const FilledHole& filled, const FillOptions& options) {
+  return filled.max_sliver <= options.max_sliver && filled.max_skewness <= options.max_skewness;
+}
+
+double badness(const FilledHole& filled, const FillOptions& options) {
+  return std::max(filled.max_sliver / options.max_sliver, filled.max_skewness / options.max_skewness);
+}
+
+FilledHole& better_fill(FilledHole& a, FilledHole& b, const FillOptions& options) {
+  return badness(b, options) < badness(a, options) ? b : a;
+}
+
 void finish_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                  const FillOptions& options) {
-  auto poor = [&] { return filled.max_sliver > options.max_sliver || filled.max_skewness > options.max_skewness; };
-  if (poor()) relax_poor_nodes(filled, points, options.max_sliver, options.max_skewness);
+  if (!within_limits(filled, options))
+    relax_poor_nodes(filled, boundary, points, options.max_sliver, options.max_skewness);
   if (const auto defect = fill_defect(boundary, points, filled); !defect.empty())
     throw FillFailure("verification: " + defect);
   const auto limit = static_cast<std::int32_t>(points.size());
   auto point = [&](std::int32_t i) -> const Point& { return i < limit ? points[i] : filled.new_points[i - limit]; };
-  if (poor()) {
-    std::vector<std::int32_t> near;
-    std::vector<PoorSpot> spots;
+  auto corners = [&](std::size_t t) {
+    const auto* v = &filled.tets[4 * t];
+    return std::array<Point, 4>{point(v[0]), point(v[1]), point(v[2]), point(v[3])};
+  };
+  filled.poor_near.clear();
+  filled.poor_spots.clear();
+  if (!within_limits(filled, options)) {
     for (std::size_t t = 0; t < filled.num_tets(); ++t) {
       const auto* v = &filled.tets[4 * t];
-      const std::array<Point, 4> p{point(v[0]), point(v[1]), point(v[2]), point(v[3])};
+      const auto p = corners(t);
       if (sliver(p[0], p[1], p[2], p[3]) <= options.max_sliver &&
           skewness(p[0], p[1], p[2], p[3]) <= options.max_skewness)
         continue;
       int on_boundary = 0;
       for (int k = 0; k < 4; ++k)
-        if (v[k] < limit) near.push_back(v[k]), ++on_boundary;
+        if (v[k] < limit) filled.poor_near.push_back(v[k]), ++on_boundary;
       if (on_boundary < 4) continue;
       PoorSpot spot;
       for (int i = 0; i < 4; ++i) {
@@ -199,29 +229,44 @@ void finish_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<con
         for (int j = i + 1; j < 4; ++j)
           spot.edge += std::hypot(p[i][0] - p[j][0], p[i][1] - p[j][1], p[i][2] - p[j][2]) / 6;
       }
-      spots.push_back(spot);
+      filled.poor_spots.push_back(spot);
     }
-    char text[160];
-    std::snprintf(text, sizeof text, "quality: worst tet of the fill has lambda %.3g, kappa %.3g (limits %g, %g)",
-                  filled.max_sliver, filled.max_skewness, options.max_sliver, options.max_skewness);
-    throw FillFailure(text, std::move(near), std::move(spots));
   }
+  // Sizes as remesh-mark will judge them (size_ratio): the target at every node once.
+  std::vector<double> target(points.size() + filled.new_points.size());
+  for (std::size_t n = 0; n < target.size(); ++n) target[n] = size(point(static_cast<std::int32_t>(n)));
   std::size_t conforming = 0;
+  std::vector<std::pair<std::int32_t, std::int32_t>> edges;
+  edges.reserve(6 * filled.num_tets());
   for (std::size_t t = 0; t < filled.num_tets(); ++t) {
     const auto* v = &filled.tets[4 * t];
-    Point centre{0, 0, 0};
-    double edge = 0;
-    for (int i = 0; i < 4; ++i) {
-      for (int k = 0; k < 3; ++k) centre[k] += point(v[i])[k] / 4;
-      for (int j = i + 1; j < 4; ++j) {
-        const Point &p = point(v[i]), &q = point(v[j]);
-        edge += std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]) / 6;
-      }
-    }
-    const double h = size(centre);
-    if (edge <= options.sigma * h && edge * options.sigma >= h) ++conforming;
+    const std::array<double, 4> h{target[v[0]], target[v[1]], target[v[2]], target[v[3]]};
+    if (!off_size(size_ratio(corners(t), h), options.sigma)) ++conforming;
+    for (int i = 0; i < 4; ++i)
+      for (int j = i + 1; j < 4; ++j)
+        if (v[i] >= limit || v[j] >= limit) edges.emplace_back(std::min(v[i], v[j]), std::max(v[i], v[j]));
   }
   filled.size_conformity = static_cast<double>(conforming) / static_cast<double>(filled.num_tets());
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  double sum = 0, squares = 0;
+  for (const auto& [a, b] : edges) {
+    const Point &p = point(a), &q = point(b);
+    const double ratio = std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]) / ((target[a] + target[b]) / 2);
+    sum += ratio;
+    squares += ratio * ratio;
+  }
+  filled.new_edges = static_cast<std::int64_t>(edges.size());
+  const double count = static_cast<double>(std::max<std::size_t>(edges.size(), 1));
+  filled.edge_ratio_mean = sum / count;
+  filled.edge_ratio_spread = std::sqrt(std::max(0.0, squares / count - filled.edge_ratio_mean * filled.edge_ratio_mean));
+}
+
+std::string quality_text(const FilledHole& filled, const FillOptions& options) {
+  char text[160];
+  std::snprintf(text, sizeof text, "worst tet of the fill has lambda %.3g, kappa %.3g (limits %g, %g)",
+                filled.max_sliver, filled.max_skewness, options.max_sliver, options.max_skewness);
+  return text;
 }
 
 FillNumbering::FillNumbering(std::span<const Point> points, FilledHole& filled)
@@ -247,27 +292,36 @@ HoleFiller::~HoleFiller() = default;
 FilledHole HoleFiller::fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                             bool may_enlarge) const {
   std::string why = "chosen";
+  std::optional<FilledHole> poor_cgal;
   if (options_.filler == Filler::Cgal) {
     try {
       auto filled = cgal_fill(boundary, points, size, options_);
       finish_fill(filled, boundary, points, size, options_);
       filled.filler = Filler::Cgal;
       filled.why = "chosen";
-      return filled;
+      if (within_limits(filled, options_)) return filled;
+      // Measured around the moved demo store: enlarging around CGAL's poor tets did not help
+      // (3 enlargements, 3x the time, then Gmsh anyway), so a poor CGAL fill goes to Gmsh at
+      // once, and the better of the two is kept.
+      why = "cgal: quality: " + quality_text(filled, options_);
+      poor_cgal = std::move(filled);
     } catch (const BoundaryNotRecovered& e) {
       // Measured around the moved demo store: one enlargement around its two lost interface
-      // triangles let CGAL fill the smaller region; enlarging around CGAL's poor tets did not
-      // help the larger (3 enlargements, 3x the time, then Gmsh anyway), so a poor CGAL fill
-      // goes to Gmsh at once.
+      // triangles let CGAL fill the smaller region.
       if (may_enlarge && e.walls_lost == 0) throw FillFailure(std::string("cgal: ") + e.what(), e.near);
       why = std::string("cgal: ") + e.what();
     } catch (const std::exception& e) {  // CGAL's own assertions included
       why = std::string("cgal: ") + e.what();
     }
   }
-  auto filled = gmsh_->fill(boundary, points, size);
-  filled.why = why;
-  return filled;
+  try {
+    auto filled = gmsh_->fill(boundary, points, size);
+    filled.why = why;
+    return poor_cgal ? better_fill(*poor_cgal, filled, options_) : filled;
+  } catch (const FillFailure&) {
+    if (poor_cgal) return *poor_cgal;
+    throw;
+  }
 }
 
 }  // namespace remesh

@@ -4,8 +4,10 @@
 // the Gmsh library (fill_gmsh, the default: it keeps every valid boundary and grades the size)
 // and CGAL's Delaunay triangulation with tetrahedral remeshing (fill_cgal: only where the
 // boundary can be recovered by flips, at one size per hole). Every fill, whichever backend
-// made it, is verified and measured here before anyone uses it; a fill that fails
-// verification is a failure.
+// made it, is verified and measured here before anyone uses it. Validity is the only gate: a
+// fill that fails verification is a failure; a valid fill past the quality limits is returned
+// with its poor places named, and the caller decides (remesh_regions: enlarge, or keep the
+// best valid attempt when it is no worse than what it replaces).
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -34,7 +36,9 @@ struct FillOptions {
   // fraction of the target, refilling the demo's holes at their own MeshSize gives about as
   // many tets as were removed (0.7: +30%, 0.85: -9%, 1.0: -26%).
   double size_factor = 0.8;
-  double max_sliver = 5.0;  // a fill with a worse tet fails (lambda, DESIGN.md)
+  // The quality a fill aims at (lambda, kappa, DESIGN.md): past them a fill is escalated
+  // (optimised, refilled by the other algorithm, enlarged), never rejected for that alone.
+  double max_sliver = 5.0;
   double max_skewness = 10.0;
   // The marker's size relaxation factor (MarkOptions::sigma): a tet conforms to the target h
   // when its mean edge is within [h / sigma, sigma h], and a fill's finer spots never ask for
@@ -44,35 +48,55 @@ struct FillOptions {
                             // demo hole where 3 gave 9)
 };
 
-struct FilledHole {
-  std::vector<Point> new_points;   // inside the hole
-  std::vector<std::int32_t> tets;  // 4 per tet, positive: index i < boundary nodes is boundary node i,
-                                   // otherwise new_points[i - boundary nodes]
-  double min_dihedral = 180, max_sliver = 1, max_skewness = 1;
-  double mean_radius_ratio = 1;
-  double size_conformity = 1;  // fraction of tets whose mean edge is within [h / sigma, sigma h]
-  Filler filler = Filler::Gmsh;                  // the backend that made this fill
-  FillAlgorithm algorithm = FillAlgorithm::Hxt;  // Gmsh's algorithm, when Gmsh made it
-  std::string why;                               // why that backend: the choice, or a fallback's cause
-  std::size_t num_tets() const { return tets.size() / 4; }
-};
-
 // A place where a fill was poor: a poor tet's centroid and its mean edge length.
 struct PoorSpot {
   Point at{};
   double edge = 0;
 };
 
-// Why the fill failed: the message says what (Gmsh's error, the check that did not pass).
-// When poor tets are what failed: `near`, their corners on the boundary (indices into
-// HoleBoundary::nodes), where an enlargement helps most, and `spots`, where a finer target
-// size helps (tets with all four corners on the boundary, which no optimiser can mend).
+struct FilledHole {
+  std::vector<Point> new_points;   // inside the hole
+  std::vector<std::int32_t> tets;  // 4 per tet, positive: index i < boundary nodes is boundary node i,
+                                   // otherwise new_points[i - boundary nodes]
+  double min_dihedral = 180, max_sliver = 1, max_skewness = 1;
+  // The worst lambda and kappa of the tets that have a corner off the hole's walls: a tet with
+  // all four corners on kept wall triangles' nodes is what the wall discretisation allows
+  // (sharp edges, thin gaps), and no volume fill can move those nodes.
+  double max_sliver_off_walls = 1, max_skewness_off_walls = 1;
+  double mean_radius_ratio = 1;
+  double size_conformity = 1;  // fraction of tets whose mean edge is within [h / sigma, sigma h]
+  // New edges (at least one new node) measured against the target at their midpoint: the mean
+  // of length / target and its standard deviation; 0 when the fill has no new node.
+  double edge_ratio_mean = 0, edge_ratio_spread = 0;
+  std::int64_t new_edges = 0;
+  // Past the limits (finish_fill): the poor tets' corners on the boundary (indices into
+  // HoleBoundary::nodes), where an enlargement helps most, and `poor_spots`, where a finer
+  // target helps (poor tets with all four corners on the boundary, which no optimiser mends).
+  std::vector<std::int32_t> poor_near;
+  std::vector<PoorSpot> poor_spots;
+  Filler filler = Filler::Gmsh;                  // the backend that made this fill
+  FillAlgorithm algorithm = FillAlgorithm::Hxt;  // Gmsh's algorithm, when Gmsh made it
+  std::string why;                               // why that backend: the choice, or a fallback's cause
+  std::size_t num_tets() const { return tets.size() / 4; }
+};
+
+// Whether every tet of the fill is within the options' quality limits.
+bool within_limits(const FilledHole& filled, const FillOptions& options);
+// How far the fill's worst tet is past the limits, as a multiple of them (<= 1 within them):
+// of two valid fills of a hole the lower is the better.
+double badness(const FilledHole& filled, const FillOptions& options);
+// The better of two valid fills (the first on a tie).
+FilledHole& better_fill(FilledHole& a, FilledHole& b, const FillOptions& options);
+// "worst tet of the fill has lambda L, kappa K (limits ...)", for messages.
+std::string quality_text(const FilledHole& filled, const FillOptions& options);
+
+// Why no valid fill came out: the message says what (Gmsh's error, the check that did not
+// pass). `near`: boundary corners (indices into HoleBoundary::nodes) where an enlargement
+// helps, when the failure knows them.
 struct FillFailure : Error {
-  explicit FillFailure(const std::string& what, std::vector<std::int32_t> near_nodes = {},
-                       std::vector<PoorSpot> poor_spots = {})
-      : Error(what), near(std::move(near_nodes)), spots(std::move(poor_spots)) {}
+  explicit FillFailure(const std::string& what, std::vector<std::int32_t> near_nodes = {})
+      : Error(what), near(std::move(near_nodes)) {}
   std::vector<std::int32_t> near;
-  std::vector<PoorSpot> spots;
 };
 
 using SizeAt = std::function<double(const Point&)>;
@@ -82,14 +106,13 @@ using SizeAt = std::function<double(const Point&)>;
 // shared by two tets in opposite orientation, and the volume equal to the hole's.
 std::string fill_defect(const HoleBoundary& boundary, std::span<const Point> points, const FilledHole& filled);
 
-// For the backends: the fill's worst dihedral angle, sliver value and skewness, and its mean
-// radius ratio.
-void measure_fill(FilledHole& filled, std::span<const Point> points);
+// For the backends: the fill's worst dihedral angle, sliver value and skewness (over all tets
+// and over those off the walls), and its mean radius ratio.
+void measure_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points);
 
-// For the backends: takes a fill as it came out of a mesher, measured by measure_fill(), and
-// either accepts it (sizes judged against `size`) or throws FillFailure: it fails
-// fill_defect(), or a tet is worse than the options' limits after the new nodes of poor tets
-// were relaxed.
+// For the backends: takes a fill as it came out of a mesher, measured by measure_fill(); where
+// it is past the quality limits, relaxes the new nodes of poor tets and names the poor places;
+// measures its sizes against `size`. Throws FillFailure if it fails fill_defect().
 void finish_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                  const FillOptions& options);
 
@@ -119,11 +142,12 @@ class HoleFiller {
   HoleFiller& operator=(const HoleFiller&) = delete;
 
   // Fills a hole whose boundary passed boundary_defect(); `size` is the target edge length.
-  // Throws FillFailure when no backend made a fill that passes finish_fill(). With CGAL and
-  // `may_enlarge`, interface triangles CGAL could not recover are such a failure (their
-  // corners in `near`, where an enlargement takes tets in) rather than a reason to use Gmsh;
-  // Gmsh fills what CGAL could not on the last attempt, at once when wall triangles are lost
-  // (no enlargement changes a wall), and whenever CGAL's fill is poor.
+  // Returns the best valid fill its backends made, within the quality limits or not; throws
+  // FillFailure when none made a valid one. With CGAL and `may_enlarge`, interface triangles
+  // CGAL could not recover are such a failure (their corners in `near`, where an enlargement
+  // takes tets in) rather than a reason to use Gmsh; Gmsh fills what CGAL could not on the
+  // last attempt, at once when wall triangles are lost (no enlargement changes a wall), and
+  // whenever CGAL's fill is poor.
   FilledHole fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                   bool may_enlarge = false) const;
 

@@ -228,7 +228,7 @@ FilledHole cgal_fill(const HoleBoundary& boundary, std::span<const Point> points
   }
   if (filled.tets.empty()) throw FillFailure("no cell inside the boundary");
   filled.filler = Filler::Cgal;
-  measure_fill(filled, points);
+  measure_fill(filled, boundary, points);
   return filled;
 }
 

@@ -53,7 +53,7 @@ FilledHole extract(const HoleBoundary& boundary, std::span<const Point> points) 
   // Gmsh's tets all have one orientation; make it ours.
   if (orientation(point(filled.tets[0]), point(filled.tets[1]), point(filled.tets[2]), point(filled.tets[3])) < 0)
     for (std::size_t t = 0; t < filled.num_tets(); ++t) std::swap(filled.tets[4 * t + 2], filled.tets[4 * t + 3]);
-  measure_fill(filled, points);
+  measure_fill(filled, boundary, points);
   return filled;
 }
 
@@ -72,13 +72,15 @@ GmshFiller::GmshFiller(FillOptions options) : options_(options), session_(std::m
 GmshFiller::~GmshFiller() = default;
 
 FilledHole GmshFiller::fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size) const {
+  auto first = attempt(boundary, points, size, options_.algorithm);
+  if (within_limits(first, options_) || options_.algorithm != FillAlgorithm::Hxt) return first;
+  // HXT's fills vary from run to run and Delaunay's differ from them: a hole whose HXT fill
+  // was poor often fills well by Delaunay (measured on the demo), cheaper than enlarging.
   try {
-    return attempt(boundary, points, size, options_.algorithm);
-  } catch (const FillFailure& e) {
-    // HXT's fills vary from run to run and Delaunay's differ from them: a hole whose HXT fill
-    // was poor often fills well by Delaunay (measured on the demo), cheaper than enlarging.
-    if (options_.algorithm != FillAlgorithm::Hxt || std::string(e.what()).rfind("quality", 0) != 0) throw;
-    return attempt(boundary, points, size, FillAlgorithm::Delaunay);
+    auto second = attempt(boundary, points, size, FillAlgorithm::Delaunay);
+    return better_fill(first, second, options_);
+  } catch (const FillFailure&) {
+    return first;
   }
 }
 
@@ -87,9 +89,7 @@ FilledHole GmshFiller::attempt(const HoleBoundary& boundary, std::span<const Poi
   const std::size_t boundary_nodes = boundary.nodes.size();
   gmsh::option::setNumber("Mesh.Algorithm3D", algorithm == FillAlgorithm::Hxt ? 10 : 1);
   FilledHole filled;
-  auto poor = [&](const FilledHole& f) {
-    return f.max_sliver > options_.max_sliver || f.max_skewness > options_.max_skewness;
-  };
+  auto poor = [&](const FilledHole& f) { return !within_limits(f, options_); };
   {
     ModelScope model;
     try {

@@ -18,8 +18,8 @@ class GmshFiller {
   GmshFiller(const GmshFiller&) = delete;
   GmshFiller& operator=(const GmshFiller&) = delete;
 
-  // Throws FillFailure when Gmsh fails or the result does not pass finish_fill() (with HXT,
-  // after Delaunay was tried as well).
+  // The fill, finished (finish_fill()), within the quality limits or the better of HXT's and
+  // Delaunay's when HXT's was not. Throws FillFailure when Gmsh fails or its fill is not valid.
   FilledHole fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size) const;
 
  private:

@@ -13,6 +13,7 @@
 #include "intersect.hpp"
 #include "migrate.hpp"
 #include "quality.hpp"
+#include "sizing.hpp"
 
 namespace remesh {
 
@@ -211,11 +212,12 @@ std::vector<bool> intersecting_tets(const Mesh& mesh, const Comm& comm, MarkCoun
 }
 
 void grow_marks(const Mesh& mesh, const Halo& tet_halo, std::vector<std::uint8_t>& marks, std::uint8_t added,
-                int layers, const Comm& comm) {
+                int layers, const Comm& comm, std::uint8_t from) {
+  const std::uint8_t seeds = from | added;  // what earlier layers added grows on too
   for (int layer = 0; layer < layers; ++layer) {
     std::vector<bool> node_hit(mesh.num_nodes(), false);
     for (std::size_t t = 0; t < mesh.num_tets(); ++t)
-      if (marks[t] != 0)
+      if (marks[t] & seeds)
         for (auto n : mesh.tet(t)) node_hit[n] = true;
     for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
       if (mesh.tet_ghost[t] != kOwned || marks[t] != 0) continue;
@@ -224,6 +226,20 @@ void grow_marks(const Mesh& mesh, const Halo& tet_halo, std::vector<std::uint8_t
     }
     tet_halo.sync(comm, marks);
   }
+}
+
+void grow_across_faces(const Mesh& mesh, const Halo& tet_halo, std::vector<std::uint8_t>& marks, std::uint8_t added,
+                       std::uint8_t from, const Comm& comm) {
+  const auto neighbour = face_neighbours(mesh, node_to_tets(mesh));
+  std::vector<std::uint8_t> grown = marks;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    if (mesh.tet_ghost[t] != kOwned || marks[t] != 0) continue;
+    for (int f = 0; f < 4; ++f)
+      if (const LocalId n = neighbour[4 * t + f]; n >= 0 && (marks[static_cast<std::size_t>(n)] & from))
+        grown[t] |= added;
+  }
+  marks = std::move(grown);
+  tet_halo.sync(comm, marks);
 }
 
 MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec, Stopwatch* clock) {
@@ -241,25 +257,33 @@ MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const 
   const std::vector<double> size = options.size ? assign_mesh_size(mesh, comm, spec) : std::vector<double>{};
   phase("criteria");
 
+  // Quality marks only where a volume fill can change something: not on tets whose four
+  // corners are wall nodes (the fill keeps every wall triangle and node, so what the walls'
+  // discretisation forces there stays), and not on tets a fill already accepted past the
+  // limits (AcceptedQuality) unless they have become worse since.
+  std::vector<bool> on_wall(mesh.num_nodes(), false);
+  for (std::size_t s = 0; s < mesh.num_tris(); ++s)
+    for (auto n : mesh.tri(s)) on_wall[n] = true;
+  const Field* accepted = mesh.tet_fields.find(kAcceptedQuality);
+  if (accepted && (accepted->components != 2 || !accepted->floating()))
+    throw Error(std::string("the cell array ") + kAcceptedQuality + " must be floating-point with two components");
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
     if (mesh.tet_ghost[t] != kOwned) continue;
     const auto p = tet_points(mesh, t);
+    const auto v = mesh.tet(t);
     const bool positive = orientation(p[0], p[1], p[2], p[3]) > 0;
     if (options.invalid && !positive) marks[t] |= kMarkInvalid;
-    if (options.quality && positive &&
-        (sliver(p[0], p[1], p[2], p[3]) > options.max_sliver || skewness(p[0], p[1], p[2], p[3]) > options.max_skewness))
-      marks[t] |= kMarkQuality;
-    if (options.size) {
-      const auto v = mesh.tet(t);
-      double mean_edge = 0, h = 0;
-      for (int a = 0; a < 4; ++a) {
-        h += size[v[a]] / 4;
-        for (int b = a + 1; b < 4; ++b) mean_edge += distance(p[a], p[b]) / 6;
-      }
-      if (mean_edge > options.sigma * h || mean_edge * options.sigma < h) marks[t] |= kMarkSize;
+    const bool walls_only = on_wall[v[0]] && on_wall[v[1]] && on_wall[v[2]] && on_wall[v[3]];
+    if (options.quality && positive && !walls_only) {
+      const double lambda_limit = std::max(options.max_sliver, accepted ? accepted->value(t, 0) : 0.0);
+      const double kappa_limit = std::max(options.max_skewness, accepted ? accepted->value(t, 1) : 0.0);
+      if (sliver(p[0], p[1], p[2], p[3]) > lambda_limit || skewness(p[0], p[1], p[2], p[3]) > kappa_limit)
+        marks[t] |= kMarkQuality;
     }
+    if (options.size &&
+        off_size(size_ratio(p, {size[v[0]], size[v[1]], size[v[2]], size[v[3]]}), options.sigma))
+      marks[t] |= kMarkSize;
     if (options.max_volume_change) {
-      const auto v = mesh.tet(t);
       const Point q[4] = {old_point(mesh, disp, v[0]), old_point(mesh, disp, v[1]), old_point(mesh, disp, v[2]),
                           old_point(mesh, disp, v[3])};
       const double before = signed_volume(q[0], q[1], q[2], q[3]);
@@ -285,7 +309,12 @@ MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const 
   halo.sync(comm, marks);
 
   phase("grow");
-  grow_marks(mesh, halo, marks, kMarkGrown, options.grow_loops, comm);
+  // Invalid and overlapping tets need room around them (the paper's node-neighbour loops);
+  // quality and size marks are local, often scattered through a mesh from another generator:
+  // node loops around each would join them into one region of most of the mesh, so they take
+  // in only the tets across their faces, and the fill enlarges where that is not enough.
+  grow_marks(mesh, halo, marks, kMarkGrown, options.grow_loops, comm, kMarkInvalid | kMarkMotion);
+  grow_across_faces(mesh, halo, marks, kMarkGrown, kMarkQuality | kMarkSize, comm);
 
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
     if (mesh.tet_ghost[t] != kOwned) continue;

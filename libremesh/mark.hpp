@@ -29,7 +29,8 @@ struct MarkOptions {
   double sigma = 1.9;  // a tet is off size outside [h / sigma, sigma h]
   bool motion = false;  // intersection check; needs Displacement
   std::optional<double> max_volume_change;  // relative, needs Displacement
-  int grow_loops = 2;
+  int grow_loops = 2;  // node layers around invalid and overlapping tets; quality and size marks
+                       // take one face layer (mark.cpp)
 };
 
 struct MarkCounts {
@@ -41,6 +42,10 @@ struct MarkCounts {
 constexpr const char* kDisplacement = "Displacement";
 constexpr const char* kMeshSize = "MeshSize";
 constexpr const char* kRemeshMark = "RemeshMark";
+// Cell array (Float64 x 2) written by the fill: (lambda, kappa) of a tet a fill accepted past
+// the quality limits as no worse than what it replaced, 0 0 elsewhere. Such a tet is marked for
+// quality again only once it is worse than that.
+constexpr const char* kAcceptedQuality = "AcceptedQuality";
 
 // The Displacement array, or null; throws if it has not three components.
 const Field* displacement_field(const Mesh& mesh);
@@ -56,11 +61,17 @@ std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpe
 MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec,
                 Stopwatch* clock = nullptr);
 
-// Growing: every tet sharing a node with a marked tet gets the bits `added`, `layers` times
-// (the paper's region growing, and repartition's margin). Ghosts follow their owners through
-// `tet_halo` (build_tet_halo). Collective.
+// Growing: every unmarked tet sharing a node with a tet that has one of the bits `from` (or
+// `added`, from an earlier layer) gets the bits `added`, `layers` times (the paper's region
+// growing, and repartition's margin). Ghosts follow their owners through `tet_halo`
+// (build_tet_halo). Collective.
 void grow_marks(const Mesh& mesh, const Halo& tet_halo, std::vector<std::uint8_t>& marks, std::uint8_t added,
-                int layers, const Comm& comm);
+                int layers, const Comm& comm, std::uint8_t from = 0xff);
+
+// One face layer: every unmarked tet sharing a face with a tet that has one of the bits `from`
+// gets the bits `added`. Collective.
+void grow_across_faces(const Mesh& mesh, const Halo& tet_halo, std::vector<std::uint8_t>& marks, std::uint8_t added,
+                       std::uint8_t from, const Comm& comm);
 
 // The intersection walk alone: for every local tet, whether it overlaps another after the
 // motion (owners and ghosts agree). Needs Displacement. Collective.

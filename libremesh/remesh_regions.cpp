@@ -1,11 +1,14 @@
 #include "remesh_regions.hpp"
 
+#include <vtkType.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <cstdio>
 #include <map>
+#include <optional>
 
 #include "adjacency.hpp"
 #include "bytes.hpp"
@@ -13,15 +16,28 @@
 #include "hole.hpp"
 #include "interpolate.hpp"
 #include "mark.hpp"
+#include "quality.hpp"
 
 namespace remesh {
 
 namespace {
 
+// A valid fill past the quality limits, kept in case no later attempt does better: the hole
+// as it was then (its tets, and how many regions it had absorbed), the fill and its verdict.
+struct Attempt {
+  std::vector<LocalId> tets;
+  std::size_t absorbed_holes = 0, absorbed_ids = 0;
+  HoleBoundary boundary;
+  FilledHole filled;
+  ReplacedQuality replaced;
+  bool no_worse = false;
+};
+
 // A hole being worked on: a region, grown by enlargements and by the regions they reached.
 struct Hole {
   GlobalId id = -1;
-  std::vector<GlobalId> absorbed;
+  std::vector<GlobalId> absorbed;            // ids, those the absorbed regions had absorbed included
+  std::vector<std::size_t> absorbed_holes;   // indices of the holes it took in itself, in order
   std::vector<LocalId> tets;  // ascending
   int enlargements = 0;
   bool alive = true;  // false once another hole absorbed it
@@ -29,6 +45,9 @@ struct Hole {
   double seconds = 0;
   HoleBoundary boundary;  // of the accepted fill
   FilledHole filled;
+  Acceptance acceptance = Acceptance::Limits;
+  ReplacedQuality replaced;     // of the accepted fill's removed tets
+  std::optional<Attempt> best;  // the best valid attempt past the limits so far
   std::vector<PoorSpot> finer;  // where earlier attempts were poor: the target size is halved there
 };
 
@@ -41,6 +60,28 @@ std::array<std::array<double, 3>, 2> box(const Mesh& mesh, const std::vector<Loc
         hi[k] = std::max(hi[k], mesh.coords[3 * n + k]);
       }
   return {lo, hi};
+}
+
+// The worst lambda and kappa of the hole's tets that were valid: positive, and not overlapping
+// another after a motion (RemeshMark's motion bit, where mark set it).
+ReplacedQuality replaced_quality(const Mesh& mesh, const std::vector<LocalId>& tets, const Field* marks) {
+  ReplacedQuality worst;
+  for (auto t : tets) {
+    if (marks && (static_cast<int>(marks->value(static_cast<std::size_t>(t))) & (kMarkInvalid | kMarkMotion))) continue;
+    const auto v = mesh.tet(static_cast<std::size_t>(t));
+    const Point a = mesh.point(v[0]), b = mesh.point(v[1]), c = mesh.point(v[2]), d = mesh.point(v[3]);
+    if (orientation(a, b, c, d) <= 0) continue;
+    worst.max_sliver = std::max(worst.max_sliver, sliver(a, b, c, d));
+    worst.max_skewness = std::max(worst.max_skewness, skewness(a, b, c, d));
+  }
+  return worst;
+}
+
+std::string replaced_text(const ReplacedQuality& replaced) {
+  char text[128];
+  std::snprintf(text, sizeof text, "their worst valid tet: lambda %.3g, kappa %.3g", replaced.max_sliver,
+                replaced.max_skewness);
+  return text;
 }
 
 std::string describe(const Mesh& mesh, const Hole& hole) {
@@ -72,14 +113,20 @@ SizeAt target_size(const SizeSpec* spec, const Field* mesh_size, const OldCells&
   };
 }
 
-// Adds tets to a hole; a tet of another hole brings that whole hole along.
-void grow(const Mesh& mesh, std::vector<Hole>& holes, std::size_t index, const std::vector<LocalId>& tets,
-          std::vector<std::int32_t>& hole_of, const std::string& why) {
+// The owned tets among `tets`: a hole never takes in a tet another rank owns (remesh-repartition
+// gave each region a margin of owned layers for this).
+std::vector<LocalId> owned_only(const Mesh& mesh, std::vector<LocalId> tets, bool& dropped) {
+  const auto end = std::remove_if(tets.begin(), tets.end(), [&](LocalId t) { return mesh.tet_ghost[t] != kOwned; });
+  dropped = dropped || end != tets.end();
+  tets.erase(end, tets.end());
+  return tets;
+}
+
+// Adds owned tets to a hole; a tet of another hole brings that whole hole along.
+void grow(std::vector<Hole>& holes, std::size_t index, const std::vector<LocalId>& tets,
+          std::vector<std::int32_t>& hole_of) {
   Hole& hole = holes[index];
   for (auto t : tets) {
-    if (mesh.tet_ghost[t] != kOwned)
-      throw RegionFailure(describe(mesh, hole) + ": " + why + " reaches tets owned by another rank (run "
-                          "remesh-repartition with a larger --margin)");
     const auto other = hole_of[t];
     if (other == static_cast<std::int32_t>(index)) continue;
     if (other < 0) {
@@ -91,6 +138,7 @@ void grow(const Mesh& mesh, std::vector<Hole>& holes, std::size_t index, const s
     absorbed.alive = false;
     for (auto u : absorbed.tets) hole_of[u] = static_cast<std::int32_t>(index);
     hole.tets.insert(hole.tets.end(), absorbed.tets.begin(), absorbed.tets.end());
+    hole.absorbed_holes.push_back(static_cast<std::size_t>(other));
     hole.absorbed.push_back(absorbed.id);
     hole.absorbed.insert(hole.absorbed.end(), absorbed.absorbed.begin(), absorbed.absorbed.end());
     hole.failures.insert(hole.failures.end(), absorbed.failures.begin(), absorbed.failures.end());
@@ -101,6 +149,36 @@ void grow(const Mesh& mesh, std::vector<Hole>& holes, std::size_t index, const s
   std::sort(hole.tets.begin(), hole.tets.end());
 }
 
+// Takes the hole back to its best attempt: the tets taken in since go back to where they were
+// (the regions absorbed since are holes of their own again, with the fills they had).
+void restore_best(std::vector<Hole>& holes, std::size_t index, std::vector<std::int32_t>& hole_of) {
+  Hole& hole = holes[index];
+  Attempt& best = *hole.best;
+  for (auto t : hole.tets) hole_of[t] = -1;
+  for (std::size_t k = best.absorbed_holes; k < hole.absorbed_holes.size(); ++k) {
+    Hole& released = holes[hole.absorbed_holes[k]];
+    released.alive = true;
+    hole.seconds -= released.seconds;
+    for (auto t : released.tets) hole_of[t] = static_cast<std::int32_t>(hole.absorbed_holes[k]);
+  }
+  hole.absorbed_holes.resize(best.absorbed_holes);
+  hole.absorbed.resize(best.absorbed_ids);
+  hole.tets = std::move(best.tets);
+  for (auto t : hole.tets) hole_of[t] = static_cast<std::int32_t>(index);
+  hole.boundary = std::move(best.boundary);
+  hole.filled = std::move(best.filled);
+  hole.replaced = best.replaced;
+  hole.acceptance = Acceptance::NoWorse;
+  hole.best.reset();
+}
+
+// Whether a valid fill is no worse than the tets it replaces: its tets with a corner off the
+// walls within the limits or within the worst valid tet removed, whichever is larger.
+bool no_worse(const FilledHole& filled, const ReplacedQuality& replaced, const FillOptions& options) {
+  return filled.max_sliver_off_walls <= std::max(options.max_sliver, replaced.max_sliver) &&
+         filled.max_skewness_off_walls <= std::max(options.max_skewness, replaced.max_skewness);
+}
+
 // Rounds of removing pinches and thin faces before a fill is tried anyway (each round takes
 // a few tets).
 constexpr int kClearingRounds = 8;
@@ -109,16 +187,22 @@ constexpr std::size_t kMaxFinerSpots = 64;
 // Boundary triangles (not walls) with a smaller angle are moved out of the way (degrees).
 constexpr double kMinInterfaceAngle = 12.0;
 
-// Tries the hole until a fill is accepted or the enlargements run out; grows it in between.
+// Tries the hole until a fill is accepted or the escalation runs out; grows it in between. A
+// fill within the limits ends the escalation; so does one whose only tets past them have all
+// four corners on walls. When the enlargements run out, the best valid attempt is taken if it
+// is no worse than what it replaces; otherwise the region fails.
 void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId>& neighbour, std::vector<Hole>& holes,
                std::size_t index, std::vector<std::int32_t>& hole_of, std::vector<bool>& in_hole,
                const HoleFiller& filler, const RemeshOptions& options, const SizeSpec* spec, const Field* mesh_size) {
   const auto start = std::chrono::steady_clock::now();
+  const Field* marks = mesh.tet_fields.find(kRemeshMark);
   int clearing_rounds = 0;
+  bool reached_other_rank = false;
   while (true) {
     Hole& hole = holes[index];
     for (auto t : hole.tets) in_hole[t] = true;
     std::string failure;
+    bool valid = false;
     std::vector<LocalId> in_the_way, near;  // near: mesh nodes where the fill was poor
     try {
       hole.boundary = hole_boundary(mesh, hole.tets, in_hole, neighbour);
@@ -126,6 +210,7 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
       if (clearing_rounds < kClearingRounds) {
         in_the_way = pinch_tets(mesh, node_tets, hole.boundary, in_hole);
         if (in_the_way.empty()) in_the_way = tets_behind_thin_faces(hole.boundary, points, kMinInterfaceAngle);
+        in_the_way = owned_only(mesh, std::move(in_the_way), reached_other_rank);
       }
       if (in_the_way.empty()) {
         failure = boundary_defect(hole.boundary, points);
@@ -133,14 +218,12 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
           const OldCells old(mesh, hole.tets, hole.boundary.nodes);
           const auto size = target_size(spec, mesh_size, old, hole.finer, options.fill.sigma);
           hole.filled = filler.fill(hole.boundary, points, size, hole.enlargements < options.max_enlarge);
+          valid = true;
         }
       }
     } catch (const FillFailure& e) {
       failure = e.what();
       for (auto i : e.near) near.push_back(hole.boundary.nodes[static_cast<std::size_t>(i)]);
-      // The size callback looks at every spot: a few dozen are what a real fill needs.
-      for (const auto& spot : e.spots)
-        if (hole.finer.size() < kMaxFinerSpots) hole.finer.push_back(spot);
     } catch (const Error& e) {
       for (auto t : hole.tets) in_hole[t] = false;
       throw RegionFailure(describe(mesh, hole) + ": " + e.what());
@@ -148,29 +231,66 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
     for (auto t : hole.tets) in_hole[t] = false;
     if (!in_the_way.empty()) {
       ++clearing_rounds;
-      grow(mesh, holes, index, in_the_way, hole_of, "taking in the tets at a pinch or a thin face of its boundary");
+      grow(holes, index, in_the_way, hole_of);
       continue;
     }
-    if (failure.empty()) break;
+    if (valid) {
+      if (within_limits(hole.filled, options.fill)) {
+        hole.acceptance = Acceptance::Limits;
+        break;
+      }
+      hole.replaced = replaced_quality(mesh, hole.tets, marks);
+      const bool keeps_up = no_worse(hole.filled, hole.replaced, options.fill);
+      if (keeps_up && hole.filled.max_sliver_off_walls <= options.fill.max_sliver &&
+          hole.filled.max_skewness_off_walls <= options.fill.max_skewness) {
+        hole.acceptance = Acceptance::NoWorse;  // no enlargement moves a wall node
+        break;
+      }
+      failure = "quality: " + quality_text(hole.filled, options.fill);
+      for (auto i : hole.filled.poor_near) near.push_back(hole.boundary.nodes[static_cast<std::size_t>(i)]);
+      // The size callback looks at every spot: a few dozen are what a real fill needs.
+      for (const auto& spot : hole.filled.poor_spots)
+        if (hole.finer.size() < kMaxFinerSpots) hole.finer.push_back(spot);
+      const bool first = !hole.best;
+      if (first || (keeps_up && !hole.best->no_worse) ||
+          (keeps_up == hole.best->no_worse && badness(hole.filled, options.fill) < badness(hole.best->filled, options.fill)))
+        hole.best = Attempt{hole.tets, hole.absorbed_holes.size(), hole.absorbed.size(), hole.boundary, hole.filled,
+                            hole.replaced, keeps_up};
+    }
     hole.failures.push_back(failure);
-    if (hole.enlargements == options.max_enlarge)
-      throw RegionFailure(describe(mesh, hole) + ": no valid fill after " + std::to_string(hole.enlargements) +
-                          " enlargements; last attempt: " + failure);
-    for (auto t : hole.tets) in_hole[t] = true;
-    // Where a few tets were poor, the tets around their boundary corners go in (the trouble is
-    // local); otherwise, or if there are none left there, a whole layer.
-    auto layer = tets_around_nodes(node_tets, near, in_hole);
-    if (layer.empty()) layer = hole_layer(mesh, node_tets, hole.tets, in_hole);
-    for (auto t : hole.tets) in_hole[t] = false;
+    std::vector<LocalId> layer;
+    if (hole.enlargements < options.max_enlarge) {
+      for (auto t : hole.tets) in_hole[t] = true;
+      // Where a few tets were poor, the tets around their boundary corners go in (the trouble is
+      // local); otherwise, or if there are none left there, a whole layer.
+      layer = owned_only(mesh, tets_around_nodes(node_tets, near, in_hole), reached_other_rank);
+      if (layer.empty()) layer = owned_only(mesh, hole_layer(mesh, node_tets, hole.tets, in_hole), reached_other_rank);
+      for (auto t : hole.tets) in_hole[t] = false;
+    }
+    if (layer.empty()) {
+      if (hole.best && hole.best->no_worse) {
+        restore_best(holes, index, hole_of);
+        break;
+      }
+      std::string text = describe(mesh, hole) + ": no valid fill ";
+      if (hole.best)
+        text = describe(mesh, hole) + ": no fill within the quality limits or no worse than the tets it replaces (" +
+               replaced_text(hole.best->replaced) + ") ";
+      text += "after " + std::to_string(hole.enlargements) + " enlargements";
+      if (reached_other_rank) text += " (an enlargement reached tets owned by another rank: run remesh-repartition "
+                                      "with a larger --margin)";
+      throw RegionFailure(text + "; last attempt: " + failure);
+    }
     ++hole.enlargements;
     clearing_rounds = 0;
-    grow(mesh, holes, index, layer, hole_of, "enlargement " + std::to_string(hole.enlargements));
+    grow(holes, index, layer, hole_of);
   }
   holes[index].seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 // Removes the holes' tets and puts their fills in, with data for what is new.
-void replace_holes(Mesh& mesh, const std::vector<Hole>& holes, const std::vector<std::int32_t>& hole_of) {
+void replace_holes(Mesh& mesh, const std::vector<Hole>& holes, const std::vector<std::int32_t>& hole_of,
+                   const FillOptions& options) {
   std::vector<bool> keep_tet(mesh.num_tets());
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) keep_tet[t] = mesh.tet_ghost[t] == kOwned && hole_of[t] < 0;
   std::vector<std::byte> record(mesh.tet_fields.record_bytes());
@@ -186,10 +306,12 @@ void replace_holes(Mesh& mesh, const std::vector<Hole>& holes, const std::vector
     }
     for (std::size_t t = 0; t < hole.filled.num_tets(); ++t) {
       Point centroid{0, 0, 0};
+      std::array<Point, 4> p;
       for (int v = 0; v < 4; ++v) {
         const LocalId n = local[static_cast<std::size_t>(hole.filled.tets[4 * t + v])];
         mesh.tet_nodes.push_back(n);
-        for (int k = 0; k < 3; ++k) centroid[k] += mesh.coords[3 * n + k] / 4;
+        p[v] = mesh.point(n);
+        for (int k = 0; k < 3; ++k) centroid[k] += p[v][k] / 4;
       }
       mesh.tet_gid.push_back(-1);
       mesh.tet_ghost.push_back(kOwned);
@@ -199,6 +321,11 @@ void replace_holes(Mesh& mesh, const std::vector<Hole>& holes, const std::vector
       const std::size_t added = mesh.num_tets() - 1;
       if (Field* mark = mesh.tet_fields.find(kRemeshMark)) mark->set(added, 0, 0);
       if (Field* region = mesh.tet_fields.find(kRegion)) region->set(added, 0, -1);
+      const double lambda = sliver(p[0], p[1], p[2], p[3]), kappa = skewness(p[0], p[1], p[2], p[3]);
+      const bool past = lambda > options.max_sliver || kappa > options.max_skewness;
+      Field* accepted = mesh.tet_fields.find(kAcceptedQuality);
+      accepted->set(added, 0, past ? lambda : 0.0);
+      accepted->set(added, 1, past ? kappa : 0.0);
     }
   }
   if (Field* displacement = mesh.node_fields.find(kDisplacement))
@@ -210,10 +337,21 @@ void replace_holes(Mesh& mesh, const std::vector<Hole>& holes, const std::vector
 
 }  // namespace
 
+const char* acceptance_name(Acceptance acceptance) {
+  return acceptance == Acceptance::NoWorse ? "no worse" : "limits";
+}
+
 std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>& region, const RemeshOptions& options,
                                          const SizeSpec* spec) {
   const Field* mesh_size = mesh.node_fields.find(kMeshSize);
   if (!spec && !mesh_size) throw Error("no size specification given and no point array MeshSize");
+  if (const Field* accepted = mesh.tet_fields.find(kAcceptedQuality)) {
+    if (accepted->components != 2 || !accepted->floating())
+      throw Error(std::string("the cell array ") + kAcceptedQuality + " must be floating-point with two components");
+  } else {
+    mesh.tet_fields.assign(kAcceptedQuality, VTK_DOUBLE, 2, std::vector<double>(2 * mesh.num_tets(), 0.0));
+    mesh.tri_fields.assign(kAcceptedQuality, VTK_DOUBLE, 2, std::vector<double>(2 * mesh.num_tris(), 0.0));
+  }
   std::vector<Hole> holes;
   std::vector<std::int32_t> hole_of(mesh.num_tets(), -1);
   {
@@ -233,7 +371,7 @@ std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>
     }
   }
   if (holes.empty()) {
-    replace_holes(mesh, holes, hole_of);
+    replace_holes(mesh, holes, hole_of, options.fill);
     return {};
   }
   const auto node_tets = node_to_tets(mesh);
@@ -262,6 +400,10 @@ std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>
     r.max_skewness = hole.filled.max_skewness;
     r.mean_radius_ratio = hole.filled.mean_radius_ratio;
     r.size_conformity = hole.filled.size_conformity;
+    r.edge_ratio_mean = hole.filled.edge_ratio_mean;
+    r.edge_ratio_spread = hole.filled.edge_ratio_spread;
+    r.acceptance = hole.acceptance;
+    r.replaced = hole.replaced;
     r.filler = hole.filled.filler;
     r.algorithm = hole.filled.algorithm;
     r.why = hole.filled.why;
@@ -270,7 +412,7 @@ std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>
     r.hi = hi;
     reports.push_back(r);
   }
-  replace_holes(mesh, holes, hole_of);
+  replace_holes(mesh, holes, hole_of, options.fill);
   return reports;
 }
 
@@ -303,6 +445,10 @@ std::vector<std::pair<int, RegionReport>> gather_reports(const std::vector<Regio
     w.put(r.max_skewness);
     w.put(r.mean_radius_ratio);
     w.put(r.size_conformity);
+    w.put(r.edge_ratio_mean);
+    w.put(r.edge_ratio_spread);
+    w.put(r.acceptance);
+    w.put(r.replaced);
     w.put(r.filler);
     w.put(r.algorithm);
     put_text(w, r.why);
@@ -333,6 +479,10 @@ std::vector<std::pair<int, RegionReport>> gather_reports(const std::vector<Regio
       r.max_skewness = reader.get<double>();
       r.mean_radius_ratio = reader.get<double>();
       r.size_conformity = reader.get<double>();
+      r.edge_ratio_mean = reader.get<double>();
+      r.edge_ratio_spread = reader.get<double>();
+      r.acceptance = reader.get<Acceptance>();
+      r.replaced = reader.get<ReplacedQuality>();
       r.filler = reader.get<Filler>();
       r.algorithm = reader.get<FillAlgorithm>();
       r.why = get_text(reader);

@@ -1,9 +1,13 @@
 #pragma once
 // The remesh stage on one piece (paper section 5): every region's tets are cut out and the
 // hole filled with the boundary kept exactly; a hole that cannot be filled (boundary defect,
-// filler failure, failed verification, poor quality) grows by one node-neighbour layer and is
-// tried again, up to a limit. No communication: remesh-repartition put every region, with a
-// margin of layers for enlargement, on one rank.
+// filler failure, failed verification) or whose fill is past the quality limits grows and is
+// tried again, up to a limit. Validity is the only hard gate: when the limits are not met
+// after the allowed attempts, the best valid attempt is kept if it is no worse than what it
+// replaces (no_worse in the .cpp), and its tets past the limits are recorded in the cell array
+// AcceptedQuality so that remesh-mark does not cut them out again while they stay as they
+// are. No communication: remesh-repartition put every region, with a margin of layers for
+// enlargement, on one rank.
 #include <array>
 #include <cstdint>
 #include <string>
@@ -17,6 +21,17 @@
 #include "sizing.hpp"
 
 namespace remesh {
+
+// How a region's fill was accepted: every tet within the quality limits, or the best valid
+// attempt, no worse than the tets it replaced.
+enum class Acceptance { Limits, NoWorse };
+const char* acceptance_name(Acceptance acceptance);  // "limits", "no worse"
+
+// The worst lambda and kappa among a hole's removed tets that were valid (positive, and not
+// overlapping another after a motion); 1 when there were none.
+struct ReplacedQuality {
+  double max_sliver = 1, max_skewness = 1;
+};
 
 struct RemeshOptions {
   FillOptions fill;
@@ -34,6 +49,9 @@ struct RegionReport {
   double seconds = 0;
   double min_dihedral = 180, max_sliver = 1, max_skewness = 1;
   double mean_radius_ratio = 1, size_conformity = 1;  // of the accepted fill (fill.hpp)
+  double edge_ratio_mean = 0, edge_ratio_spread = 0;  // new edges against the target (fill.hpp)
+  Acceptance acceptance = Acceptance::Limits;
+  ReplacedQuality replaced;  // of the removed tets, when the fill was past the limits
   Filler filler = Filler::Gmsh;                  // the backend of the accepted fill
   FillAlgorithm algorithm = FillAlgorithm::Hxt;  // its Gmsh algorithm, if Gmsh made it
   std::string why;                               // why that backend (FilledHole::why)
@@ -53,7 +71,9 @@ struct RegionFailure : Error {
 // size is the spec's if given, else the MeshSize point array interpolated in the removed tets.
 // Afterwards the piece has no ghosts (they are stale: merge rebuilds them); the nodes and tets
 // it created have global id -1 (merge numbers them), RemeshMark 0 and Region -1, and
-// Displacement is zero. Throws RegionFailure, and leaves `mesh` unchanged, if a region fails.
+// Displacement is zero; the cell array AcceptedQuality exists (added with zeros if missing)
+// and holds (lambda, kappa) of every new tet past the limits, 0 0 for the other new tets.
+// Throws RegionFailure, and leaves `mesh` unchanged, if a region fails.
 std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>& region, const RemeshOptions& options,
                                          const SizeSpec* spec);
 

@@ -16,6 +16,16 @@ namespace {
 double length(double x, double y, double z) { return std::sqrt(x * x + y * y + z * z); }
 }  // namespace
 
+double size_ratio(const std::array<Point, 4>& corners, const std::array<double, 4>& corner_sizes) {
+  double mean_edge = 0, h = 0;
+  for (int a = 0; a < 4; ++a) {
+    h += corner_sizes[a] / 4;
+    for (int b = a + 1; b < 4; ++b)
+      mean_edge += length(corners[a][0] - corners[b][0], corners[a][1] - corners[b][1], corners[a][2] - corners[b][2]) / 6;
+  }
+  return mean_edge / h;
+}
+
 double SizeSource::distance(const Point& p) const {
   switch (shape) {
     case Shape::Spot:

@@ -36,6 +36,13 @@
 
 namespace remesh {
 
+// The size criterion (paper section 3), one function for remesh-mark and for the fill's size
+// conformity so that the two agree by construction: a tet's mean edge length over h, the mean
+// of the target sizes at its four corners. A tet is off size when the ratio is outside
+// [1 / sigma, sigma].
+double size_ratio(const std::array<Point, 4>& corners, const std::array<double, 4>& corner_sizes);
+inline bool off_size(double ratio, double sigma) { return !(ratio <= sigma && ratio * sigma >= 1); }
+
 struct SizeSource {
   enum class Shape { Spot, Segment, Box, Patch };  // Spot: a point source
   Shape shape = Shape::Spot;

@@ -2,6 +2,7 @@
 
 #include "fill.hpp"
 #include "fill_cgal.hpp"
+#include "sizing.hpp"
 #include "support.hpp"
 
 using namespace remesh;
@@ -28,14 +29,64 @@ TEST_CASE("verification catches a fill that is not exact", "[fill]") {
   }
 }
 
-TEST_CASE("a quality limit no fill can meet is a failure", "[fill]") {
+TEST_CASE("a valid fill past the quality limits comes back, its poor places named", "[fill]") {
   const Comm comm;
   if (comm.size() > 1) return;
   const auto c = cut_hole(6, 0, 0.35, comm);
   FillOptions options;
   options.max_sliver = 1.0001;
   const HoleFiller filler(options);
-  CHECK_THROWS_AS(filler.fill(c.boundary, c.points, [](const Point&) { return 0.1; }), FillFailure);
+  const auto filled = filler.fill(c.boundary, c.points, [](const Point&) { return 0.1; });
+  CHECK(fill_defect(c.boundary, c.points, filled).empty());
+  CHECK_FALSE(within_limits(filled, options));
+  CHECK(badness(filled, options) > 1);
+  CHECK_FALSE(filled.poor_near.empty());
+  for (auto n : filled.poor_near) CHECK(n < static_cast<std::int32_t>(c.points.size()));
+  // No wall in this hole: every tet counts off the walls.
+  CHECK(filled.max_sliver_off_walls == filled.max_sliver);
+  CHECK(within_limits(filled, FillOptions{}));
+}
+
+TEST_CASE("tets with all four corners on the walls are measured apart", "[fill]") {
+  const Comm comm;
+  if (comm.size() > 1) return;
+  // A hole of one flat tet whose four faces are walls: the only fill is that tet.
+  FilledHole filled;
+  filled.tets = {0, 1, 2, 3};
+  const std::vector<Point> flat{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.3, 0.3, 0.01}};
+  HoleBoundary one;
+  one.nodes = {0, 1, 2, 3};
+  one.triangles = {1, 2, 3, 0, 3, 2, 0, 1, 3, 0, 2, 1};
+  one.shell = {0, 0, 0, 0};
+  one.across = {-1, -1, -1, -1};
+  measure_fill(filled, one, flat);
+  CHECK(filled.max_sliver > 20);
+  CHECK(filled.max_sliver_off_walls == 1);
+  one.across[0] = 7;  // one face towards a tet that stays: its corners are still wall nodes
+  measure_fill(filled, one, flat);
+  CHECK(filled.max_sliver_off_walls == 1);
+}
+
+TEST_CASE("a fill's sizes are judged by the marker's own size criterion", "[fill]") {
+  const Comm comm;
+  if (comm.size() > 1) return;
+  const auto c = cut_hole(6, 0, 0.35, comm);
+  const HoleFiller filler(FillOptions{});
+  const SizeAt size = [](const Point&) { return 0.1; };
+  const auto filled = filler.fill(c.boundary, c.points, size);
+  const auto limit = static_cast<std::int32_t>(c.points.size());
+  auto point = [&](std::int32_t i) { return i < limit ? c.points[i] : filled.new_points[i - limit]; };
+  std::size_t conforming = 0;
+  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+    const auto* v = &filled.tets[4 * t];
+    conforming += !off_size(size_ratio({point(v[0]), point(v[1]), point(v[2]), point(v[3])}, {0.1, 0.1, 0.1, 0.1}), 1.9);
+  }
+  CHECK(filled.size_conformity == Approx(static_cast<double>(conforming) / static_cast<double>(filled.num_tets())));
+  if (filled.new_edges > 0) {
+    CHECK(filled.edge_ratio_mean > 0.3);
+    CHECK(filled.edge_ratio_mean < 3);
+    CHECK(filled.edge_ratio_spread >= 0);
+  }
 }
 
 TEST_CASE("the filler says which backend filled a hole and why", "[fill]") {

@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include <vtkType.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -11,6 +13,7 @@
 #include "migrate.hpp"
 #include "move.hpp"
 #include "partition.hpp"
+#include "quality.hpp"
 #include "support.hpp"
 
 using namespace remesh;
@@ -56,6 +59,8 @@ TEST_CASE("each criterion marks the tet it is about", "[Parallel][mark]") {
   Mesh mesh = test::loose_tets({offset(regular, 0), offset(sliver, 10), offset(needle, 20), offset(flat, 30),
                                 offset(inverted, 40), offset(regular, 50)},
                                comm);
+  // Without their wall triangles: the tets stand for tets in free volume (see the next case).
+  mesh.keep(std::vector<bool>(mesh.num_tets(), true), std::vector<bool>(mesh.num_tris(), false));
   distribute(mesh, comm);
   const auto spec = SizeSpec::parse(R"({"default": 1.0, "sources": [
       {"type": "point", "at": [50.5, 0.3, 0.3], "size": 0.1, "inner": 2, "outer": 3}]})", "spec.json");
@@ -78,6 +83,43 @@ TEST_CASE("each criterion marks the tet it is about", "[Parallel][mark]") {
   const Field* size = mesh.node_fields.find(kMeshSize);
   REQUIRE(size != nullptr);
   for (std::size_t n = 0; n < mesh.num_nodes(); ++n) CHECK(size->value(n) == Approx(spec.at(mesh.point(static_cast<LocalId>(n)))));
+}
+
+TEST_CASE("quality marks spare tets bound by the walls and tets a fill accepted, until they get worse",
+          "[Parallel][mark]") {
+  Comm comm;
+  const Tet sliver{{{0, 0, 0}, {1, 0, 0.02}, {1, 1, 0}, {0, 1, 0.02}}};
+  // Tet 0 keeps its four faces as wall triangles: every corner is a wall node, so no volume
+  // fill can change it. Tets 1 and 2 have no triangles.
+  Mesh mesh = test::loose_tets({offset(sliver, 0), offset(sliver, 10), offset(sliver, 20)}, comm);
+  {
+    std::vector<bool> keep_tri(mesh.num_tris());
+    for (std::size_t s = 0; s < mesh.num_tris(); ++s) keep_tri[s] = mesh.point(mesh.tri(s)[0])[0] < 5;
+    mesh.keep(std::vector<bool>(mesh.num_tets(), true), keep_tri);
+  }
+  // Tet 1 was accepted by a fill with its present quality, tet 2 with a better one.
+  std::vector<double> accepted(2 * mesh.num_tets(), 0.0);
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    const auto v = mesh.tet(t);
+    const Point a = mesh.point(v[0]), b = mesh.point(v[1]), c = mesh.point(v[2]), d = mesh.point(v[3]);
+    const double x = a[0];
+    if (x > 5 && x < 15) accepted[2 * t] = remesh::sliver(a, b, c, d), accepted[2 * t + 1] = skewness(a, b, c, d);
+    if (x > 15) accepted[2 * t] = remesh::sliver(a, b, c, d) / 2, accepted[2 * t + 1] = skewness(a, b, c, d) / 2;
+  }
+  mesh.tet_fields.assign(kAcceptedQuality, VTK_DOUBLE, 2, accepted);
+  mesh.tri_fields.assign(kAcceptedQuality, VTK_DOUBLE, 2, std::vector<double>(2 * mesh.num_tris(), 0.0));
+  distribute(mesh, comm);
+  MarkOptions options;
+  options.size = false;
+  options.grow_loops = 0;
+  mark(mesh, comm, options, nullptr);
+  CHECK(marks_by_id(mesh, comm) == std::vector<std::uint8_t>{0, 0, kMarkQuality});
+  // Tet 1 flattened further: worse than when it was accepted, so marked again.
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n)
+    if (mesh.coords[3 * n] > 10.5 && mesh.coords[3 * n] < 15 && mesh.coords[3 * n + 2] > 0.01)
+      mesh.coords[3 * n + 2] = 0.01;
+  mark(mesh, comm, options, nullptr);
+  CHECK(marks_by_id(mesh, comm) == std::vector<std::uint8_t>{0, kMarkQuality, kMarkQuality});
 }
 
 TEST_CASE("a boundary triangle below the minimum angle marks its tet", "[Parallel][mark]") {
@@ -117,32 +159,49 @@ TEST_CASE("without a spec the mesh's own size is computed, stored and then used"
   CHECK(second.size > 0);
 }
 
-TEST_CASE("growing adds the node neighbours of marked tets, the same on any rank count", "[Parallel][mark]") {
+TEST_CASE("growing adds node layers around invalid tets and one face layer around quality and size marks, "
+          "the same on any rank count", "[Parallel][mark]") {
   Comm comm;
-  const auto spec = SizeSpec::parse(R"({"default": 0.3, "sources": [
+  // The node at (0.75, 0.75, 0.75) of the 8^3 cube pushed through its neighbours: its tets
+  // turn over; two node layers around them stay above 0.375.
+  auto tangle = [](Mesh& mesh) {
+    for (std::size_t n = 0; n < mesh.num_nodes(); ++n)
+      if (mesh.node_gid[n] == 6 + 9 * (6 + 9 * 6)) mesh.coords[3 * n] += 0.2;
+  };
+  // A point source at the far corner: the tets within 0.26 of it are too large for it.
+  const auto spec = SizeSpec::parse(R"({"default": 0.16, "sources": [
       {"type": "point", "at": [0, 0, 0], "size": 0.01, "inner": 0.26, "outer": 0.27}]})", "spec.json");
-  std::vector<std::int64_t> marked;
-  for (int loops = 0; loops <= 3; ++loops) {
-    Mesh mesh = test::split_cube(4, comm);
+  auto marked_with = [&](int loops, bool size) {
+    Mesh mesh = test::split_cube(8, comm);
+    tangle(mesh);
     MarkOptions options;
     options.grow_loops = loops;
+    options.size = size;
+    options.quality = false;
     const auto counts = mark(mesh, comm, options, &spec);
-    marked.push_back(counts.marked);
     // The reference: the same marking of the whole cube on one rank.
     Comm self(MPI_COMM_SELF);
     std::vector<std::uint8_t> reference;
     if (comm.rank() == 0) {
-      Mesh whole = test::cube_mesh(4, self);
+      Mesh whole = test::cube_mesh(8, self);
+      tangle(whole);
       mark(whole, self, options, &spec);
       reference = marks_by_id(whole, self);
     }
     const auto here = marks_by_id(mesh, comm);
     if (comm.rank() == 0) CHECK(here == reference);
-  }
+    return counts;
+  };
+  std::vector<std::int64_t> marked;
+  for (int loops = 0; loops <= 2; ++loops) marked.push_back(marked_with(loops, false).marked);
   CHECK(marked[0] > 0);
   CHECK(marked[0] < marked[1]);
   CHECK(marked[1] < marked[2]);
-  CHECK(marked[2] < marked[3]);
+  // Size marks far from the tangle grow by their face neighbours only, whatever the loops.
+  const auto none = marked_with(0, false), sized0 = marked_with(0, true), sized2 = marked_with(2, true);
+  CHECK(sized0.size > 0);
+  CHECK(sized0.marked - none.marked > sized0.size);
+  CHECK(sized2.marked - marked[2] == sized0.marked - none.marked);
 }
 
 TEST_CASE("the intersection walk finds every overlap that all pairs find, on any rank count", "[Parallel][mark]") {

@@ -180,6 +180,93 @@ TEST_CASE("a hole whose boundary crosses itself is repaired by enlargement, or f
   CHECK(report.quality.volume == Approx(1.0).epsilon(1e-12));
 }
 
+TEST_CASE("a valid fill past the limits is kept when no worse than the tets it replaces, and recorded",
+          "[remesh_regions]") {
+  const Comm comm;
+  if (comm.size() > 1) return;
+  Mesh mesh = test::cube_mesh(6, comm);
+  mesh.node_fields.assign(kMeshSize, VTK_DOUBLE, 1, std::vector<double>(mesh.num_nodes(), 0.15));
+  // The star of the centre node; the node pushed most of the way to its +x neighbour, so that
+  // the tets on that side are flat but positive.
+  LocalId centre = -1;
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n)
+    if (mesh.point(static_cast<LocalId>(n)) == Point{0.5, 0.5, 0.5}) centre = static_cast<LocalId>(n);
+  REQUIRE(centre >= 0);
+  std::vector<LocalId> star;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    const auto v = mesh.tet(t);
+    if (std::find(v.begin(), v.end(), centre) != v.end()) star.push_back(static_cast<LocalId>(t));
+  }
+  set_regions(mesh, star);
+  RemeshOptions options;
+  options.fill.algorithm = FillAlgorithm::Delaunay;
+  options.fill.max_sliver = options.fill.max_skewness = 1.01;  // no fill meets these
+  options.max_enlarge = 1;
+
+  SECTION("no worse: kept") {
+    mesh.coords[3 * centre] += 0.9 / 6;
+    REQUIRE(count_inverted(mesh, comm) == 0);
+    double worst = 1;
+    for (auto t : star) {
+      const auto v = mesh.tet(static_cast<std::size_t>(t));
+      worst = std::max(worst, sliver(mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2]), mesh.point(v[3])));
+    }
+    REQUIRE(worst > 10);
+    const GlobalId first_new_cell = first_free_ids(mesh, comm).cell;
+    const auto reports = remesh_regions(mesh, region_ids(mesh), options, nullptr);
+    REQUIRE(reports.size() == 1);
+    const auto& r = reports[0];
+    CHECK(r.acceptance == Acceptance::NoWorse);
+    CHECK(r.replaced.max_sliver == Approx(worst));
+    CHECK(r.max_sliver <= r.replaced.max_sliver);
+    CHECK(r.failures.size() == 2);  // both attempts were past the limits
+    merge_filled(mesh, comm);
+    CHECK(check_mesh(mesh, comm).valid());
+    // Every new tet past these limits has its quality recorded.
+    const Field* accepted = mesh.tet_fields.find(kAcceptedQuality);
+    REQUIRE(accepted != nullptr);
+    std::size_t recorded = 0;
+    for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+      const auto v = mesh.tet(t);
+      const Point a = mesh.point(v[0]), b = mesh.point(v[1]), c = mesh.point(v[2]), d = mesh.point(v[3]);
+      if (mesh.tet_gid[t] < first_new_cell) {
+        CHECK(accepted->value(t, 0) == 0);
+        continue;
+      }
+      if (sliver(a, b, c, d) <= 1.01 && skewness(a, b, c, d) <= 1.01) {
+        CHECK(accepted->value(t, 0) == 0);
+        continue;
+      }
+      CHECK(accepted->value(t, 0) == sliver(a, b, c, d));
+      CHECK(accepted->value(t, 1) == skewness(a, b, c, d));
+      ++recorded;
+    }
+    CHECK(recorded > static_cast<std::size_t>(r.tets_out) / 2);
+    // The next mark with the same limits leaves what the fill accepted alone.
+    MarkOptions marking;
+    marking.max_sliver = marking.max_skewness = 1.01;
+    marking.size = false;
+    marking.grow_loops = 0;
+    mark(mesh, comm, marking, nullptr);
+    const Field* marks = mesh.tet_fields.find(kRemeshMark);
+    for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+      if (mesh.tet_gid[t] >= first_new_cell) CHECK((static_cast<int>(marks->value(t)) & kMarkQuality) == 0);
+  }
+
+  SECTION("worse than what it replaces: the region fails and the mesh is unchanged") {
+    const Mesh before = mesh;
+    try {
+      remesh_regions(mesh, region_ids(mesh), options, nullptr);
+      FAIL("a fill worse than the tets it replaces was accepted");
+    } catch (const RegionFailure& e) {
+      CHECK_THAT(e.what(), Catch::Contains("region 0 (") && Catch::Contains("no worse than the tets it replaces") &&
+                               Catch::Contains("after 1 enlargements"));
+    }
+    CHECK(mesh.tet_nodes == before.tet_nodes);
+    CHECK(mesh.coords == before.coords);
+  }
+}
+
 TEST_CASE("the tangled demo case comes out valid on any rank count", "[Parallel][remesh_regions]") {
   Comm comm;
   Mesh mesh = read_serial(std::string(REMESH_DATA_DIR) + "/store.msh", comm);
@@ -227,8 +314,15 @@ TEST_CASE("the tangled demo case comes out valid on any rank count", "[Parallel]
     const auto v = mesh.tet(t);
     const Point a = mesh.point(v[0]), b = mesh.point(v[1]), c = mesh.point(v[2]), d = mesh.point(v[3]);
     if (id >= first_new_cell) {
-      CHECK(sliver(a, b, c, d) <= 5);
-      CHECK(skewness(a, b, c, d) <= 10);
+      // Within the limits, or recorded as accepted past them.
+      const Field* accepted = mesh.tet_fields.find(kAcceptedQuality);
+      REQUIRE(accepted != nullptr);
+      if (sliver(a, b, c, d) > 5 || skewness(a, b, c, d) > 10) {
+        CHECK(accepted->value(t, 0) == sliver(a, b, c, d));
+        CHECK(accepted->value(t, 1) == skewness(a, b, c, d));
+      } else {
+        CHECK(accepted->value(t, 0) == 0);
+      }
       continue;
     }
     REQUIRE(outside.count(id));

@@ -344,14 +344,16 @@ for r in regions:
 PY
     ;;
   fill-fails)
-    # No fill can reach lambda <= 1.01: the region fails, nothing is written (the enlargement
-    # itself is tested in tests/remesh_regions.cpp).
+    # Without the intersection check only the inverted tets are marked (the paper's Figure 2):
+    # their holes are tangled and cannot be filled, and with no enlargement allowed the run
+    # fails naming the region; nothing is written (enlargement, and keeping a valid fill past
+    # the quality limits, are tested in tests/remesh_regions.cpp).
     split_store 2 s
-    run 2 remesh-move -i s.pvtu -o moved.pvtu --patch 3 --translate 0 0 -0.05 >/dev/null
-    run 2 remesh-mark -i moved.pvtu -o marked.pvtu --motion >/dev/null
+    run 2 remesh-move -i s.pvtu -o moved.pvtu --patch 3 --translate 0 0 -0.12 --rotate 6 0 1 0 --about 1.5 0 0 >/dev/null
+    run 2 remesh-mark -i moved.pvtu -o marked.pvtu --grow 0 --no-quality --no-size >/dev/null
     run 2 remesh-colour -i marked.pvtu -o coloured.pvtu >/dev/null
     run 2 remesh-repartition -i coloured.pvtu -o local.pvtu >/dev/null
-    expect_error "no valid fill after 0 enlargements" 2 remesh-fill -i local.pvtu -o result.pvtu --max-enlarge 0 --max-sliver 1.01
+    expect_error "no valid fill after 0 enlargements" 2 remesh-fill -i local.pvtu -o result.pvtu --max-enlarge 0
     grep -q "region [0-9]* ([0-9]* tets, box \[" err.log || fail "the error does not name the region, its size and place"
     expect_error "no cell array Region" 2 remesh-fill -i s.pvtu -o result.pvtu
     ;;

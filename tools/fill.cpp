@@ -1,10 +1,12 @@
 // remesh-fill: the remesh stage. Every rank cuts its regions out and fills the holes with the
 // Gmsh library (or CGAL with --filler cgal, Gmsh taking over where CGAL cannot keep the
 // boundary or fill well), keeping each hole's boundary exactly; a hole that fails (defective
-// boundary, filler error, failed verification, a tet past the quality limits) grows by one
-// node layer and is tried again, up to --max-enlarge times. No communication while filling:
-// repartition put each region with a margin of --margin layers on one rank. A region that
-// still fails stops the run with its id, size and place, and nothing is written.
+// boundary, filler error, failed verification) or whose fill has a tet past the quality
+// limits grows and is tried again, up to --max-enlarge times. Validity is the only hard gate:
+// then the best valid attempt is kept if it is no worse than the tets it replaces. No
+// communication while filling: repartition put each region with a margin of --margin layers
+// on one rank. A region that still fails stops the run with its id, size and place, and
+// nothing is written.
 //
 // The output is the one intermediate mesh of the cycle: new nodes and tets carry global id -1
 // and the ghost layer is gone; remesh-merge numbers them and rebuilds the ghosts.
@@ -41,10 +43,10 @@ int main(int argc, char** argv) {
         app.add_option("--algorithm", algorithm, "Gmsh 3D algorithm: hxt (fast) or delaunay (deterministic)")
             ->capture_default_str()
             ->check(CLI::IsMember({"hxt", "delaunay"}));
-        app.add_option("--max-sliver", options.fill.max_sliver, "worst sliver value lambda a fill may have")
+        app.add_option("--max-sliver", options.fill.max_sliver, "sliver value lambda a fill aims to stay within")
             ->capture_default_str()
             ->check(CLI::Range(1.0, 1e6));
-        app.add_option("--max-skewness", options.fill.max_skewness, "worst skewness kappa a fill may have")
+        app.add_option("--max-skewness", options.fill.max_skewness, "skewness kappa a fill aims to stay within")
             ->capture_default_str()
             ->check(CLI::Range(1.0, 1e6));
         app.add_option("--sigma", options.fill.sigma,
@@ -85,7 +87,9 @@ int main(int argc, char** argv) {
 
         std::int64_t tets_in = 0, tets_out = 0, new_nodes = 0, enlargements = 0;
         double seconds = 0, min_dihedral = 180, max_sliver = 1, max_skewness = 1, radius_ratio = 0, conforming = 0;
-        std::int64_t by_cgal = 0;
+        std::int64_t by_cgal = 0, no_worse = 0;
+        double no_worse_sliver = 1, no_worse_skewness = 1, replaced_sliver = 1, replaced_skewness = 1;
+        double edge_ratio = 0, edge_spread = 0;
         for (const auto& r : reports) seconds += r.seconds;
         std::vector<remesh::Json> items;
         for (const auto& [rank, r] : remesh::gather_reports(reports, comm)) {
@@ -99,6 +103,15 @@ int main(int argc, char** argv) {
           radius_ratio += r.mean_radius_ratio * static_cast<double>(r.tets_out);
           conforming += r.size_conformity * static_cast<double>(r.tets_out);
           by_cgal += r.filler == remesh::Filler::Cgal;
+          edge_ratio += r.edge_ratio_mean * static_cast<double>(r.tets_out);
+          edge_spread += r.edge_ratio_spread * static_cast<double>(r.tets_out);
+          if (r.acceptance == remesh::Acceptance::NoWorse) {
+            ++no_worse;
+            no_worse_sliver = std::max(no_worse_sliver, r.max_sliver);
+            no_worse_skewness = std::max(no_worse_skewness, r.max_skewness);
+            replaced_sliver = std::max(replaced_sliver, r.replaced.max_sliver);
+            replaced_skewness = std::max(replaced_skewness, r.replaced.max_skewness);
+          }
           remesh::Json item;
           item["id"] = r.id;
           item["rank"] = rank;
@@ -115,6 +128,13 @@ int main(int argc, char** argv) {
           item["max_kappa"] = r.max_skewness;
           item["mean_radius_ratio"] = r.mean_radius_ratio;
           item["size_conformity"] = r.size_conformity;
+          item["edge_ratio_mean"] = r.edge_ratio_mean;
+          item["edge_ratio_spread"] = r.edge_ratio_spread;
+          item["accepted"] = remesh::acceptance_name(r.acceptance);
+          if (r.acceptance == remesh::Acceptance::NoWorse) {
+            item["replaced_max_lambda"] = r.replaced.max_sliver;
+            item["replaced_max_kappa"] = r.replaced.max_skewness;
+          }
           item["filler"] = remesh::filler_name(r.filler);
           item["why"] = r.why;
           item["algorithm"] = r.filler == remesh::Filler::Cgal               ? "cgal"
@@ -130,6 +150,12 @@ int main(int argc, char** argv) {
         stats["algorithm"] = algorithm;
         stats["regions_filled_by_cgal"] = by_cgal;
         stats["regions"] = static_cast<std::int64_t>(items.size());
+        stats["regions_within_limits"] = static_cast<std::int64_t>(items.size()) - no_worse;
+        stats["regions_accepted_no_worse"] = no_worse;
+        stats["no_worse_max_lambda"] = no_worse_sliver;
+        stats["no_worse_max_kappa"] = no_worse_skewness;
+        stats["no_worse_replaced_max_lambda"] = replaced_sliver;
+        stats["no_worse_replaced_max_kappa"] = replaced_skewness;
         stats["tets_in"] = tets_in;
         stats["tets_out"] = tets_out;
         stats["new_nodes"] = new_nodes;
@@ -141,16 +167,29 @@ int main(int argc, char** argv) {
         stats["max_kappa"] = max_skewness;
         stats["mean_radius_ratio"] = tets_out > 0 ? radius_ratio / static_cast<double>(tets_out) : 0.0;
         stats["size_conformity"] = tets_out > 0 ? conforming / static_cast<double>(tets_out) : 0.0;
+        stats["edge_ratio_mean"] = tets_out > 0 ? edge_ratio / static_cast<double>(tets_out) : 0.0;
+        stats["edge_ratio_spread"] = tets_out > 0 ? edge_spread / static_cast<double>(tets_out) : 0.0;
         stats["region_list"] = items;
         run.write_stats(files.stats, stats);
-        char line[340];
+        char line[512];
         const std::string by = filler == "cgal" ? " (" + std::to_string(by_cgal) + " by cgal)" : "";
+        std::string accepted;
+        if (no_worse > 0) {
+          char text[200];
+          std::snprintf(text, sizeof text,
+                        "; %lld within the limits, %lld accepted no worse (their worst lambda %.2f, kappa %.2f; "
+                        "replaced %.2f, %.2f)",
+                        static_cast<long long>(items.size()) - static_cast<long long>(no_worse),
+                        static_cast<long long>(no_worse), no_worse_sliver, no_worse_skewness, replaced_sliver,
+                        replaced_skewness);
+          accepted = text;
+        }
         std::snprintf(line, sizeof line,
                       "%zu regions filled%s: %lld tets removed, %lld created, %lld new nodes, %lld retries; "
-                      "min dihedral %.1f deg, max lambda %.2f, max kappa %.2f",
+                      "min dihedral %.1f deg, max lambda %.2f, max kappa %.2f%s",
                       items.size(), by.c_str(), static_cast<long long>(tets_in), static_cast<long long>(tets_out),
                       static_cast<long long>(new_nodes), static_cast<long long>(enlargements), min_dihedral,
-                      max_sliver, max_skewness);
+                      max_sliver, max_skewness, accepted.c_str());
         run.say(line);
       });
 }

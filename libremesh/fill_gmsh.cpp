@@ -1,6 +1,7 @@
 #include "fill_gmsh.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "gmsh_session.hpp"
@@ -59,6 +60,11 @@ FilledHole extract(const HoleBoundary& boundary, std::span<const Point> points) 
 
 // Gmsh's optimiser threshold (its quality measure) for the second, slower pass.
 constexpr double kThoroughThreshold = 0.5;
+// A fill's new edges may miss the target on average by this much before it is asked again
+// with a corrected size factor, judged when it has at least this many new edges (fewer say
+// more about the boundary than about Gmsh's sizing).
+constexpr double kSizeTolerance = 0.05;
+constexpr std::int64_t kEdgesToJudgeSize = 200;
 
 }  // namespace
 
@@ -72,20 +78,38 @@ GmshFiller::GmshFiller(FillOptions options) : options_(options), session_(std::m
 GmshFiller::~GmshFiller() = default;
 
 FilledHole GmshFiller::fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size) const {
-  auto first = attempt(boundary, points, size, options_.algorithm);
+  auto first = sized_attempt(boundary, points, size, options_.algorithm);
   if (within_limits(first, options_) || options_.algorithm != FillAlgorithm::Hxt) return first;
   // HXT's fills vary from run to run and Delaunay's differ from them: a hole whose HXT fill
   // was poor often fills well by Delaunay (measured on the demo), cheaper than enlarging.
   try {
-    auto second = attempt(boundary, points, size, FillAlgorithm::Delaunay);
+    auto second = sized_attempt(boundary, points, size, FillAlgorithm::Delaunay);
     return better_fill(first, second, options_);
   } catch (const FillFailure&) {
     return first;
   }
 }
 
+FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
+                                     FillAlgorithm algorithm) const {
+  auto filled = attempt(boundary, points, size, algorithm, options_.size_factor);
+  if (filled.new_edges < kEdgesToJudgeSize || std::abs(filled.edge_ratio_mean - 1) <= kSizeTolerance) return filled;
+  // How far Gmsh's edges overshoot its size callback depends on the hole (size_factor was
+  // calibrated on the demo; holes of other meshes came out with 26-32% fewer tets): ask
+  // again, corrected by what this fill's new edges measured, and keep the corrected fill
+  // unless it is of worse quality.
+  const double factor = std::clamp(options_.size_factor / filled.edge_ratio_mean, 0.25, 2.0);
+  try {
+    auto corrected = attempt(boundary, points, size, algorithm, factor);
+    if (within_limits(corrected, options_) || badness(corrected, options_) <= badness(filled, options_))
+      return corrected;
+  } catch (const FillFailure&) {
+  }
+  return filled;
+}
+
 FilledHole GmshFiller::attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                               FillAlgorithm algorithm) const {
+                               FillAlgorithm algorithm, double size_factor) const {
   const std::size_t boundary_nodes = boundary.nodes.size();
   gmsh::option::setNumber("Mesh.Algorithm3D", algorithm == FillAlgorithm::Hxt ? 10 : 1);
   FilledHole filled;
@@ -119,7 +143,7 @@ FilledHole GmshFiller::attempt(const HoleBoundary& boundary, std::span<const Poi
       }
       gmsh::model::geo::addVolume(loops);
       gmsh::model::geo::synchronize();
-      const double factor = options_.size_factor;
+      const double factor = size_factor;
       gmsh::model::mesh::setSizeCallback(
           [&size, factor](int, int, double x, double y, double z) { return factor * size(Point{x, y, z}); });
       gmsh::model::mesh::generate(3);

@@ -23,8 +23,10 @@ class GmshFiller {
   FilledHole fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size) const;
 
  private:
+  FilledHole sized_attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
+                           FillAlgorithm algorithm) const;
   FilledHole attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                     FillAlgorithm algorithm) const;
+                     FillAlgorithm algorithm, double size_factor) const;
   FillOptions options_;
   std::unique_ptr<GmshSession> session_;
 };

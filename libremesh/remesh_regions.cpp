@@ -402,6 +402,7 @@ std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>
     r.size_conformity = hole.filled.size_conformity;
     r.edge_ratio_mean = hole.filled.edge_ratio_mean;
     r.edge_ratio_spread = hole.filled.edge_ratio_spread;
+    r.new_edges = hole.filled.new_edges;
     r.acceptance = hole.acceptance;
     r.replaced = hole.replaced;
     r.filler = hole.filled.filler;
@@ -447,6 +448,7 @@ std::vector<std::pair<int, RegionReport>> gather_reports(const std::vector<Regio
     w.put(r.size_conformity);
     w.put(r.edge_ratio_mean);
     w.put(r.edge_ratio_spread);
+    w.put(r.new_edges);
     w.put(r.acceptance);
     w.put(r.replaced);
     w.put(r.filler);
@@ -481,6 +483,7 @@ std::vector<std::pair<int, RegionReport>> gather_reports(const std::vector<Regio
       r.size_conformity = reader.get<double>();
       r.edge_ratio_mean = reader.get<double>();
       r.edge_ratio_spread = reader.get<double>();
+      r.new_edges = reader.get<std::int64_t>();
       r.acceptance = reader.get<Acceptance>();
       r.replaced = reader.get<ReplacedQuality>();
       r.filler = reader.get<Filler>();

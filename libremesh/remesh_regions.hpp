@@ -50,6 +50,7 @@ struct RegionReport {
   double min_dihedral = 180, max_sliver = 1, max_skewness = 1;
   double mean_radius_ratio = 1, size_conformity = 1;  // of the accepted fill (fill.hpp)
   double edge_ratio_mean = 0, edge_ratio_spread = 0;  // new edges against the target (fill.hpp)
+  std::int64_t new_edges = 0;
   Acceptance acceptance = Acceptance::Limits;
   ReplacedQuality replaced;  // of the removed tets, when the fill was past the limits
   Filler filler = Filler::Gmsh;                  // the backend of the accepted fill

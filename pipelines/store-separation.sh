@@ -10,14 +10,18 @@
 #                       [--size-spec SPEC] [--max-enlarge N] [--margin N] [--filler gmsh|cgal]
 #                       [--size-factor F]                   (passed to remesh-cycle.sh)
 #
-# Defaults: 2 ranks, 20 steps, data/store-trajectory.txt (one line per step: dx dy dz pitch;
-# a trajectory shorter than K is repeated from its start), out/separation. The tools come from
-# $REMESH_BIN, else build/tools beside this script.
+# Defaults: 2 ranks, 150 steps, data/store-trajectory.txt (one line per step: dx dy dz pitch;
+# a trajectory shorter than K is repeated from its start), out/separation, and the size
+# specification data/store-size.json: store.geo's spacing written as distances to the store
+# and aircraft patches, so that it moves with the store (`--size-spec none`: the nodes'
+# MeshSize instead, which the store drags along: +61% tets over 150 steps). The tools come
+# from $REMESH_BIN, else build/tools beside this script.
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/.." && pwd)
 bin=${REMESH_BIN:-$root/build/tools}
-ranks=2 steps=20 trajectory=$root/data/store-trajectory.txt out=$root/out/separation
+ranks=2 steps=150 trajectory=$root/data/store-trajectory.txt out=$root/out/separation
+spec=$root/data/store-size.json
 usage() {
   echo "usage: store-separation.sh [-n RANKS] [--steps K] [--trajectory FILE] [--out DIR] [--size-spec SPEC]" \
     "[--max-enlarge N] [--margin N] [--filler gmsh|cgal] [--size-factor F]" >&2
@@ -30,11 +34,16 @@ while [ $# -gt 0 ]; do
     --steps) [ $# -ge 2 ] || usage; steps=$2; shift 2 ;;
     --trajectory) [ $# -ge 2 ] || usage; trajectory=$2; shift 2 ;;
     --out) [ $# -ge 2 ] || usage; out=$2; shift 2 ;;
-    --size-spec | --max-enlarge | --margin | --filler | --size-factor) [ $# -ge 2 ] || usage; cycle_options="$cycle_options $1 $2"; shift 2 ;;
+    --size-spec) [ $# -ge 2 ] || usage; spec=$2; shift 2 ;;
+    --max-enlarge | --margin | --filler | --size-factor) [ $# -ge 2 ] || usage; cycle_options="$cycle_options $1 $2"; shift 2 ;;
     *) usage ;;
   esac
 done
 [ -f "$trajectory" ] || { echo "store-separation: $trajectory: cannot open (missing or unreadable)" >&2; exit 1; }
+if [ "$spec" != none ]; then
+  [ -f "$spec" ] || { echo "store-separation: $spec: cannot open (missing or unreadable)" >&2; exit 1; }
+  cycle_options="$cycle_options --size-spec $spec"
+fi
 motions=$(grep -v '^[[:space:]]*#' "$trajectory" | grep -c '[0-9]' || true)
 [ "$motions" -gt 0 ] || { echo "store-separation: $trajectory: no motion lines (dx dy dz pitch)" >&2; exit 1; }
 mkdir -p "$out"

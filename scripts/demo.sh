@@ -29,4 +29,4 @@ run "$tools/remesh-merge" -i "$out/filled.pvtu" -o "$out/merged.pvtu" --stats "$
 run "$tools/remesh-check" -i "$out/merged.pvtu" --stats "$out/check-merged.json"
 echo "demo: outputs in $out (store, moved, marked, coloured, local, filled, merged .pvtu; figures in the .json files)"
 # The main job: the store separation, a motion and a cycle per time step.
-REMESH_BIN=$tools "$root/pipelines/store-separation.sh" -n "$ranks" --out "${SEPARATION_DIR:-$root/out/separation}"
+REMESH_BIN=$tools "$root/pipelines/store-separation.sh" -n "$ranks" --steps 20 --out "${SEPARATION_DIR:-$root/out/separation}"

@@ -14,6 +14,7 @@
 // Sample run (CI runs it, tests/tools.sh):
 //   mpiexec.mpich -n 2 remesh-fill -i local.pvtu -o filled.pvtu --max-enlarge 3 --stats fill.json
 //   mpiexec.mpich -n 2 remesh-fill -i local.pvtu -o filled.pvtu --filler cgal --stats fill.json
+#include <cmath>
 #include <cstdio>
 #include <optional>
 
@@ -89,7 +90,8 @@ int main(int argc, char** argv) {
         double seconds = 0, min_dihedral = 180, max_sliver = 1, max_skewness = 1, radius_ratio = 0, conforming = 0;
         std::int64_t by_cgal = 0, no_worse = 0;
         double no_worse_sliver = 1, no_worse_skewness = 1, replaced_sliver = 1, replaced_skewness = 1;
-        double edge_ratio = 0, edge_spread = 0;
+        double edge_ratio = 0, edge_squares = 0;
+        std::int64_t new_edges = 0;
         for (const auto& r : reports) seconds += r.seconds;
         std::vector<remesh::Json> items;
         for (const auto& [rank, r] : remesh::gather_reports(reports, comm)) {
@@ -103,8 +105,11 @@ int main(int argc, char** argv) {
           radius_ratio += r.mean_radius_ratio * static_cast<double>(r.tets_out);
           conforming += r.size_conformity * static_cast<double>(r.tets_out);
           by_cgal += r.filler == remesh::Filler::Cgal;
-          edge_ratio += r.edge_ratio_mean * static_cast<double>(r.tets_out);
-          edge_spread += r.edge_ratio_spread * static_cast<double>(r.tets_out);
+          // Pooled over every region's new edges: mean and standard deviation.
+          const double edges = static_cast<double>(r.new_edges);
+          new_edges += r.new_edges;
+          edge_ratio += r.edge_ratio_mean * edges;
+          edge_squares += (r.edge_ratio_spread * r.edge_ratio_spread + r.edge_ratio_mean * r.edge_ratio_mean) * edges;
           if (r.acceptance == remesh::Acceptance::NoWorse) {
             ++no_worse;
             no_worse_sliver = std::max(no_worse_sliver, r.max_sliver);
@@ -130,6 +135,7 @@ int main(int argc, char** argv) {
           item["size_conformity"] = r.size_conformity;
           item["edge_ratio_mean"] = r.edge_ratio_mean;
           item["edge_ratio_spread"] = r.edge_ratio_spread;
+          item["new_edges"] = r.new_edges;
           item["accepted"] = remesh::acceptance_name(r.acceptance);
           if (r.acceptance == remesh::Acceptance::NoWorse) {
             item["replaced_max_lambda"] = r.replaced.max_sliver;
@@ -167,8 +173,11 @@ int main(int argc, char** argv) {
         stats["max_kappa"] = max_skewness;
         stats["mean_radius_ratio"] = tets_out > 0 ? radius_ratio / static_cast<double>(tets_out) : 0.0;
         stats["size_conformity"] = tets_out > 0 ? conforming / static_cast<double>(tets_out) : 0.0;
-        stats["edge_ratio_mean"] = tets_out > 0 ? edge_ratio / static_cast<double>(tets_out) : 0.0;
-        stats["edge_ratio_spread"] = tets_out > 0 ? edge_spread / static_cast<double>(tets_out) : 0.0;
+        const double pooled = new_edges > 0 ? edge_ratio / static_cast<double>(new_edges) : 0.0;
+        stats["new_edges"] = new_edges;
+        stats["edge_ratio_mean"] = pooled;
+        stats["edge_ratio_spread"] =
+            new_edges > 0 ? std::sqrt(std::max(0.0, edge_squares / static_cast<double>(new_edges) - pooled * pooled)) : 0.0;
         stats["region_list"] = items;
         run.write_stats(files.stats, stats);
         char line[512];

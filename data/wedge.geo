@@ -7,6 +7,7 @@
 //
 //   gmsh -3 -format msh22 data/wedge.geo -o wedge.msh        # about 9k tets
 //   gmsh -3 -format msh22 -setnumber refine 2 data/wedge.geo -o wedge2.msh
+//   gmsh -3 -format msh22 -setnumber optimize 0 data/wedge.geo -o raw.msh  # slivers everywhere
 SetFactory("OpenCASCADE");
 
 DefineConstant[
@@ -14,13 +15,14 @@ DefineConstant[
   algorithm3d = {1, Name "Parameters/Gmsh 3D algorithm (1 Delaunay, 10 HXT)"},
   h_far = {0.5, Name "Parameters/far-field size"},
   h_body = {0.05, Name "Parameters/wedge size"},
-  gap = {0.08, Name "Parameters/height of the underside above the ground"}
+  gap = {0.08, Name "Parameters/height of the underside above the ground"},
+  optimize = {1, Name "Parameters/Gmsh's tet optimisation (0: off, scattered slivers are left)"}
 ];
 
 General.Terminal = 1;
 Mesh.Algorithm = 6;
 Mesh.Algorithm3D = algorithm3d;
-Mesh.Optimize = 1;
+Mesh.Optimize = optimize;
 
 chord = 1.0;
 span = 0.8;

@@ -232,21 +232,18 @@ void finish_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<con
       filled.poor_spots.push_back(spot);
     }
   }
-  // Sizes as remesh-mark will judge them (size_ratio): the target at every node once.
+  // Gmsh's sizing: the new edges against the target asked for, at their midpoints.
   std::vector<double> target(points.size() + filled.new_points.size());
   for (std::size_t n = 0; n < target.size(); ++n) target[n] = size(point(static_cast<std::int32_t>(n)));
-  std::size_t conforming = 0;
   std::vector<std::pair<std::int32_t, std::int32_t>> edges;
   edges.reserve(6 * filled.num_tets());
   for (std::size_t t = 0; t < filled.num_tets(); ++t) {
     const auto* v = &filled.tets[4 * t];
-    const std::array<double, 4> h{target[v[0]], target[v[1]], target[v[2]], target[v[3]]};
-    if (!off_size(size_ratio(corners(t), h), options.sigma)) ++conforming;
     for (int i = 0; i < 4; ++i)
       for (int j = i + 1; j < 4; ++j)
         if (v[i] >= limit || v[j] >= limit) edges.emplace_back(std::min(v[i], v[j]), std::max(v[i], v[j]));
   }
-  filled.size_conformity = static_cast<double>(conforming) / static_cast<double>(filled.num_tets());
+  filled.size_conformity = size_conformity(filled, points, size, options.sigma);
   std::sort(edges.begin(), edges.end());
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
   double sum = 0, squares = 0;
@@ -260,6 +257,20 @@ void finish_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<con
   const double count = static_cast<double>(std::max<std::size_t>(edges.size(), 1));
   filled.edge_ratio_mean = sum / count;
   filled.edge_ratio_spread = std::sqrt(std::max(0.0, squares / count - filled.edge_ratio_mean * filled.edge_ratio_mean));
+}
+
+double size_conformity(const FilledHole& filled, std::span<const Point> points, const SizeAt& size, double sigma) {
+  const auto limit = static_cast<std::int32_t>(points.size());
+  auto point = [&](std::int32_t i) -> const Point& { return i < limit ? points[i] : filled.new_points[i - limit]; };
+  std::vector<double> target(points.size() + filled.new_points.size());
+  for (std::size_t n = 0; n < target.size(); ++n) target[n] = size(point(static_cast<std::int32_t>(n)));
+  std::size_t conforming = 0;
+  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+    const auto* v = &filled.tets[4 * t];
+    const std::array<double, 4> h{target[v[0]], target[v[1]], target[v[2]], target[v[3]]};
+    conforming += !off_size(size_ratio({point(v[0]), point(v[1]), point(v[2]), point(v[3])}, h), sigma);
+  }
+  return filled.num_tets() ? static_cast<double>(conforming) / static_cast<double>(filled.num_tets()) : 1.0;
 }
 
 std::string quality_text(const FilledHole& filled, const FillOptions& options) {

@@ -101,6 +101,10 @@ struct FillFailure : Error {
 
 using SizeAt = std::function<double(const Point&)>;
 
+// The fraction of the fill's tets that remesh-mark's size criterion (size_ratio, off_size)
+// passes with the target `size` at their corners.
+double size_conformity(const FilledHole& filled, std::span<const Point> points, const SizeAt& size, double sigma);
+
 // Why `filled` is not an exact fill of `boundary`, or "": all tets positive (exact), every
 // boundary triangle the face of exactly one tet with the same orientation, every other face
 // shared by two tets in opposite orientation, and the volume equal to the hole's.

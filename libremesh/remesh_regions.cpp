@@ -92,20 +92,26 @@ std::string describe(const Mesh& mesh, const Hole& hole) {
   return text;
 }
 
-// The target edge length inside a hole: the spec's, or MeshSize blended like any point data;
-// half the poor tet's edge within two edges of a spot where an earlier attempt was poor, but
-// never below h / sigma: finer, the spot's tets would be off size for the next mark, which
-// would cut them out again.
-SizeAt target_size(const SizeSpec* spec, const Field* mesh_size, const OldCells& old,
-                   const std::vector<PoorSpot>& finer, double sigma) {
-  return [spec, mesh_size, &old, &finer, sigma](const Point& p) {
+// The target edge length inside a hole as remesh-mark will judge it: the spec's, or MeshSize
+// blended like any point data.
+SizeAt plain_target(const SizeSpec* spec, const Field* mesh_size, const OldCells& old) {
+  return [spec, mesh_size, &old](const Point& p) {
+    if (spec) return spec->at(p);
     double h = 0;
-    if (spec) {
-      h = spec->at(p);
-    } else {
-      for (const auto& [node, w] : old.node_weights(p)) h += w * mesh_size->value(static_cast<std::size_t>(node));
-    }
-    const double floor = h / sigma;
+    for (const auto& [node, w] : old.node_weights(p)) h += w * mesh_size->value(static_cast<std::size_t>(node));
+    return h;
+  };
+}
+
+// The target asked of the filler: the plain one, but half the poor tet's edge within two edges
+// of a spot where an earlier attempt was poor, never below h / sqrt(sigma). Gmsh's edges
+// spread around what it is asked for; asked for h / sigma, the edge of the size criterion
+// (measured: a third of such tets below it), the spot's tets would be cut out again by the
+// next mark.
+SizeAt asked_target(const SizeAt& plain, const std::vector<PoorSpot>& finer, double sigma) {
+  return [plain, &finer, sigma](const Point& p) {
+    double h = plain(p);
+    const double floor = h / std::sqrt(sigma);
     for (const auto& s : finer)
       if (std::hypot(p[0] - s.at[0], p[1] - s.at[1], p[2] - s.at[2]) < 2 * s.edge)
         h = std::max(floor, std::min(h, s.edge / 2));
@@ -216,8 +222,14 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
         failure = boundary_defect(hole.boundary, points);
         if (failure.empty()) {
           const OldCells old(mesh, hole.tets, hole.boundary.nodes);
-          const auto size = target_size(spec, mesh_size, old, hole.finer, options.fill.sigma);
-          hole.filled = filler.fill(hole.boundary, points, size, hole.enlargements < options.max_enlarge);
+          const auto plain = plain_target(spec, mesh_size, old);
+          if (hole.finer.empty()) {
+            hole.filled = filler.fill(hole.boundary, points, plain, hole.enlargements < options.max_enlarge);
+          } else {
+            hole.filled = filler.fill(hole.boundary, points, asked_target(plain, hole.finer, options.fill.sigma),
+                                      hole.enlargements < options.max_enlarge);
+            hole.filled.size_conformity = size_conformity(hole.filled, points, plain, options.fill.sigma);
+          }
           valid = true;
         }
       }

@@ -357,6 +357,55 @@ PY
     grep -q "region [0-9]* ([0-9]* tets, box \[" err.log || fail "the error does not name the region, its size and place"
     expect_error "no cell array Region" 2 remesh-fill -i s.pvtu -o result.pvtu
     ;;
+  other-geometry)
+    # A mesh this project was not tuned on: data/wedge.geo (a sharp trailing edge, a fin thinner
+    # than a cell, a gap under two cells high), whose Gmsh mesh already has tets past lambda 5.
+    # Two steps, each a motion that inverts tets in the gap (the trailing edge ends 2 cm above
+    # the ground) and a cycle with the defaults: valid every time, and a mark of the unmoved
+    # result finds no quality mark.
+    gmsh -3 -format msh22 -nt 1 "$data/wedge.geo" -o wedge.msh >gmsh.log 2>&1 || { tail -3 gmsh.log; fail "gmsh"; }
+    run 2 remesh-split -i wedge.msh -o w0.pvtu >/dev/null
+    run 2 remesh-check -i w0.pvtu --stats input.json >/dev/null
+    python3 -c 'import json, sys; assert json.load(open(sys.argv[1]))["quality"]["max_sliver"] > 5' input.json ||
+      fail "the wedge's own mesh has no tet past lambda 5: the case lost its point"
+    pipelines=$data/../pipelines
+    step=0
+    for motion in "0 0 -0.02 3" "0.02 0 0 1.5"; do
+      set -- $motion
+      run 2 remesh-move -i w$step.pvtu -o moved.pvtu --patch 3 --translate "$1" "$2" "$3" --rotate "$4" 0 1 0 \
+        --about 0.5 0 0.1 --stats move.json >/dev/null
+      grep -q '"inverted_tets": [1-9]' move.json || fail "step $step: the motion inverted nothing"
+      REMESH_BIN=$tools "$pipelines/remesh-cycle.sh" moved.pvtu w$((step + 1)).pvtu -n 2 --keep k$step | tail -n 4
+      step=$((step + 1))
+      run 2 remesh-check -i w$step.pvtu >/dev/null || fail "step $step: the cycle's output is not valid"
+    done
+    run 2 remesh-mark -i w$step.pvtu -o again.pvtu --stats again.json >/dev/null
+    grep -q '"quality": 0' again.json || fail "the remeshed wedge is marked for quality again"
+    ;;
+  scattered-quality)
+    # Gmsh with its optimisation off leaves slivers all through the volume (as TetGen's -pq
+    # does): each is cut out with the tets across its faces, not joined into one region; most
+    # of the mesh stays; the result is valid and not marked again.
+    gmsh -3 -format msh22 -nt 1 -setnumber optimize 0 "$data/wedge.geo" -o raw.msh >gmsh.log 2>&1 ||
+      { tail -3 gmsh.log; fail "gmsh"; }
+    run 2 remesh-split -i raw.msh -o raw.pvtu >/dev/null
+    run 2 remesh-check -i raw.pvtu --stats input.json >/dev/null
+    REMESH_BIN=$tools "$data/../pipelines/remesh-cycle.sh" raw.pvtu out.pvtu -n 2 --keep k | tail -n 4
+    run 2 remesh-check -i out.pvtu >/dev/null || fail "the result is not valid"
+    python3 - input.json k/mark.json k/colour.json k/fill.json <<'PY' || fail "the quality marks did not stay local"
+import json, sys
+given, mark, colour, fill = (json.load(open(f)) for f in sys.argv[1:])
+tets = given["tets"]
+assert given["quality"]["tets_above_max_sliver"] >= 50, given["quality"]
+assert mark["quality"] >= 50, mark
+assert colour["regions"] >= 20, colour["regions"]
+assert colour["largest_region_tets"] < 0.02 * tets, colour["largest_region_tets"]
+assert fill["tets_in"] <= 0.2 * tets, (fill["tets_in"], tets)
+assert fill["regions_within_limits"] + fill["regions_accepted_no_worse"] == fill["regions"]
+PY
+    run 2 remesh-mark -i out.pvtu -o again.pvtu --stats again.json >/dev/null
+    grep -q '"quality": 0' again.json || fail "the remeshed mesh is marked for quality again"
+    ;;
   pipelines)
     # One cycle by the pipeline, then two steps of the store separation: valid after each.
     pipelines=$data/../pipelines

@@ -3,6 +3,7 @@ add_library(remesh STATIC
   balance.cpp
   check.cpp
   colour.cpp
+  contract.cpp
   comm.cpp
   field.cpp
   fill.cpp

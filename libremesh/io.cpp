@@ -29,6 +29,7 @@
 #include <unistd.h>
 #include <unordered_map>
 
+#include "contract.hpp"
 #include "halo.hpp"
 #include "migrate.hpp"
 #include "msh.hpp"
@@ -241,6 +242,15 @@ vtkSmartPointer<vtkUnstructuredGrid> read_vtu(const fs::path& file) {
   return out;
 }
 
+// The piece, if it keeps the contract of CONVENTIONS.md (contract.hpp).
+Mesh checked(Mesh piece, const std::string& file) {
+  for (std::size_t n = 0; n < piece.coords.size(); ++n)
+    if (!std::isfinite(piece.coords[n]))
+      throw Error(file + ": point " + std::to_string(n / 3) + " has a non-finite coordinate");
+  if (const auto defect = contract_defect(piece); !defect.empty()) throw Error(file + ": " + defect);
+  return piece;
+}
+
 // Appends `piece` (ghosts removed) to `mesh`, sharing nodes by global id.
 void append_owned(Mesh& mesh, Mesh piece, const std::string& file) {
   piece.remove_ghosts();
@@ -404,18 +414,23 @@ Mesh read_pvtu(const fs::path& pvtu, const Comm& comm, PieceCount count, Validat
 
   Mesh mesh;
   bool has_data = false;
+  std::string reading = pvtu.string();
   try {
     if (count == PieceCount::OnePerRank) {
-      mesh = to_mesh(read_vtu(pieces[comm.rank()]), pieces[comm.rank()].string(), true, validation);
+      reading = pieces[comm.rank()].string();
+      mesh = checked(to_mesh(read_vtu(pieces[comm.rank()]), reading, true, validation), reading);
       has_data = true;
     } else {
       for (std::size_t p = comm.rank(); p < pieces.size(); p += comm.size()) {
-        append_owned(mesh, to_mesh(read_vtu(pieces[p]), pieces[p].string(), true), pieces[p].string());
+        reading = pieces[p].string();
+        append_owned(mesh, checked(to_mesh(read_vtu(pieces[p]), reading, true), reading), reading);
         has_data = true;
       }
     }
   } catch (const Error& e) {
     error = e.what();
+  } catch (const std::exception& e) {  // out of memory on a piece claiming 10^12 points, say
+    error = reading + ": cannot read: " + e.what();
   }
   comm.raise_if_any(error);
   agree_on_layout(mesh, has_data, pvtu.string(), comm);
@@ -436,14 +451,16 @@ Mesh read_serial(const fs::path& file, const Comm& comm) {
       const auto ext = file.extension().string();
       if (ext == ".msh") {
         require_readable(file);
-        mesh = read_msh(file);
+        mesh = checked(read_msh(file), file.string());
       } else if (ext == ".vtu") {
-        mesh = read_vtu_here(file);
+        mesh = checked(read_vtu_here(file), file.string());
       } else {
         throw Error(file.string() + ": unknown mesh format (expected .pvtu, .vtu or .msh)");
       }
     } catch (const Error& e) {
       error = e.what();
+    } catch (const std::exception& e) {
+      error = file.string() + ": cannot read: " + e.what();
     }
   }
   comm.raise_if_any(error);
@@ -670,21 +687,56 @@ void write_pvtu(const Mesh& mesh, const fs::path& pvtu, const Comm& comm, const 
   comm.raise_if_any(error);
 }
 
-void ensure_not_input(const fs::path& input, const fs::path& output, const Comm& comm) {
+void check_outputs(const std::vector<fs::path>& inputs, const fs::path& mesh_output, const fs::path& stats,
+                   const Comm& comm) {
   std::string error;
-  auto same = [](const fs::path& a, const fs::path& b) {
-    return fs::weakly_canonical(a) == fs::weakly_canonical(b);
-  };
-  if (same(input, output)) error = output.string() + ": output would overwrite the input";
-  if (error.empty() && input.extension() == ".pvtu" && fs::exists(input)) {
-    try {
-      const fs::path folder = output.parent_path().empty() ? fs::path(".") : output.parent_path();
-      for (const auto& in_piece : pvtu_pieces(input))
-        for (int p = 0; p < comm.size(); ++p)
-          if (same(in_piece, folder / piece_name(output, p)))
-            error = output.string() + ": its piece " + piece_name(output, p) + " would overwrite a piece of the input";
-    } catch (const Error&) {
-      // An unreadable input is reported by the reader, with more detail.
+  if (comm.rank() == 0) {
+    // What is read: every input, and the pieces of an input .pvtu.
+    std::vector<fs::path> read;
+    for (const auto& in : inputs) {
+      read.push_back(in);
+      if (in.extension() == ".pvtu" && fs::is_regular_file(in)) {
+        try {
+          for (const auto& piece : pvtu_pieces(in)) read.push_back(piece);
+        } catch (const Error&) {
+          // An unreadable input is reported by the reader, with more detail.
+        }
+      }
+    }
+    // What is written: the .pvtu, a piece per rank, the stats file.
+    std::vector<std::pair<fs::path, std::string>> written;  // path, what names it
+    if (!mesh_output.empty()) {
+      if (mesh_output.extension() != ".pvtu") error = mesh_output.string() + ": output name must end in .pvtu";
+      written.emplace_back(mesh_output, mesh_output.string() + ": output");
+      const fs::path folder = mesh_output.parent_path().empty() ? fs::path(".") : mesh_output.parent_path();
+      for (int p = 0; p < comm.size(); ++p)
+        written.emplace_back(folder / piece_name(mesh_output, p),
+                             mesh_output.string() + ": its piece " + piece_name(mesh_output, p));
+    }
+    if (!stats.empty()) written.emplace_back(stats, stats.string() + ": the --stats file");
+    auto same = [](const fs::path& a, const fs::path& b) {
+      std::error_code ec;
+      if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
+      return fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec);
+    };
+    for (std::size_t k = 0; k < written.size() && error.empty(); ++k) {
+      const auto& [path, what] = written[k];
+      for (const auto& in : read)
+        if (same(path, in)) {
+          error = what + " would overwrite the input " + in.string();
+          break;
+        }
+      for (std::size_t j = 0; j < k && error.empty(); ++j)
+        if (same(path, written[j].first)) error = what + " is also " + written[j].second;
+      if (!error.empty()) break;
+      const fs::path folder = path.parent_path().empty() ? fs::path(".") : path.parent_path();
+      std::error_code ec;
+      if (fs::is_directory(path, ec))
+        error = what + " is a directory";
+      else if (!fs::is_directory(folder, ec))
+        error = what + ": the folder " + folder.string() + " does not exist";
+      else if (::access(folder.c_str(), W_OK) != 0)
+        error = what + ": the folder " + folder.string() + " is not writable";
     }
   }
   comm.raise_if_any(error);

@@ -53,8 +53,11 @@ struct WriteOptions {
 void write_pvtu(const Mesh& mesh, const std::filesystem::path& pvtu, const Comm& comm,
                 const WriteOptions& options = {});
 
-// Throws unless `output` and its pieces are distinct from `input` and its pieces.
-void ensure_not_input(const std::filesystem::path& input, const std::filesystem::path& output,
-                      const Comm& comm);
+// Before any work: throws CollectiveError unless every file the run will write (the .pvtu
+// `mesh_output` and one piece per rank, if not empty; `stats`, if not empty) is distinct from
+// every input (and the pieces of an input .pvtu) and from each other, is not a directory, and
+// lies in a folder that exists and is writable; the mesh output must end in .pvtu.
+void check_outputs(const std::vector<std::filesystem::path>& inputs, const std::filesystem::path& mesh_output,
+                   const std::filesystem::path& stats, const Comm& comm);
 
 }  // namespace remesh

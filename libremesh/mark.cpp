@@ -212,12 +212,14 @@ std::vector<bool> intersecting_tets(const Mesh& mesh, const Comm& comm, MarkCoun
 }
 
 void grow_marks(const Mesh& mesh, const Halo& tet_halo, std::vector<std::uint8_t>& marks, std::uint8_t added,
-                int layers, const Comm& comm, std::uint8_t from) {
-  const std::uint8_t seeds = from | added;  // what earlier layers added grows on too
+                int layers, const Comm& comm, const std::vector<bool>& seeds) {
+  std::vector<bool> grows = seeds;
+  if (grows.empty())
+    for (std::size_t t = 0; t < mesh.num_tets(); ++t) grows.push_back(marks[t] != 0);
   for (int layer = 0; layer < layers; ++layer) {
     std::vector<bool> node_hit(mesh.num_nodes(), false);
     for (std::size_t t = 0; t < mesh.num_tets(); ++t)
-      if (marks[t] & seeds)
+      if (grows[t])
         for (auto n : mesh.tet(t)) node_hit[n] = true;
     for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
       if (mesh.tet_ghost[t] != kOwned || marks[t] != 0) continue;
@@ -225,6 +227,8 @@ void grow_marks(const Mesh& mesh, const Halo& tet_halo, std::vector<std::uint8_t
         if (node_hit[n]) marks[t] |= added;
     }
     tet_halo.sync(comm, marks);
+    // What this layer added grows on (ghosts included, now that they are synced).
+    for (std::size_t t = 0; t < mesh.num_tets(); ++t) grows[t] = grows[t] || (marks[t] & added);
   }
 }
 
@@ -309,11 +313,20 @@ MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const 
   halo.sync(comm, marks);
 
   phase("grow");
-  // Invalid and overlapping tets need room around them (the paper's node-neighbour loops);
-  // quality and size marks are local, often scattered through a mesh from another generator:
-  // node loops around each would join them into one region of most of the mesh, so they take
-  // in only the tets across their faces, and the fill enlarges where that is not enough.
-  grow_marks(mesh, halo, marks, kMarkGrown, options.grow_loops, comm, kMarkInvalid | kMarkMotion);
+  // Invalid and overlapping tets, and tets the motion made poor or off size, need room around
+  // them (the paper's node-neighbour loops). Poor or off-size tets that did not move are local
+  // and often scattered through a mesh from another generator: node loops around each would
+  // join them into one region of most of the mesh, so they take in only the tets across their
+  // faces, and the fill enlarges where that is not enough.
+  std::vector<bool> needs_room(mesh.num_tets(), false);
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    bool moved = false;
+    if (disp)
+      for (auto n : mesh.tet(t))
+        for (int k = 0; k < 3; ++k) moved = moved || disp->value(static_cast<std::size_t>(n), k) != 0.0;
+    needs_room[t] = (marks[t] & (kMarkInvalid | kMarkMotion)) || (moved && marks[t] != 0);
+  }
+  grow_marks(mesh, halo, marks, kMarkGrown, options.grow_loops, comm, needs_room);
   grow_across_faces(mesh, halo, marks, kMarkGrown, kMarkQuality | kMarkSize, comm);
 
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {

@@ -29,8 +29,8 @@ struct MarkOptions {
   double sigma = 1.9;  // a tet is off size outside [h / sigma, sigma h]
   bool motion = false;  // intersection check; needs Displacement
   std::optional<double> max_volume_change;  // relative, needs Displacement
-  int grow_loops = 2;  // node layers around invalid and overlapping tets; quality and size marks
-                       // take one face layer (mark.cpp)
+  int grow_loops = 2;  // node layers around invalid, overlapping and moved marked tets; quality
+                       // and size marks on unmoved tets take one face layer (mark.cpp)
 };
 
 struct MarkCounts {
@@ -61,12 +61,12 @@ std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpe
 MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec,
                 Stopwatch* clock = nullptr);
 
-// Growing: every unmarked tet sharing a node with a tet that has one of the bits `from` (or
-// `added`, from an earlier layer) gets the bits `added`, `layers` times (the paper's region
-// growing, and repartition's margin). Ghosts follow their owners through `tet_halo`
-// (build_tet_halo). Collective.
+// Growing: every unmarked tet sharing a node with a seed (by default every marked tet; what
+// an earlier layer added grows on too) gets the bits `added`, `layers` times (the paper's
+// region growing, and repartition's margin). `seeds` per local tet, ghosts agreeing with their
+// owners; ghosts' marks follow their owners through `tet_halo` (build_tet_halo). Collective.
 void grow_marks(const Mesh& mesh, const Halo& tet_halo, std::vector<std::uint8_t>& marks, std::uint8_t added,
-                int layers, const Comm& comm, std::uint8_t from = 0xff);
+                int layers, const Comm& comm, const std::vector<bool>& seeds = {});
 
 // One face layer: every unmarked tet sharing a face with a tet that has one of the bits `from`
 // gets the bits `added`. Collective.

@@ -274,10 +274,25 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
     if (hole.enlargements < options.max_enlarge) {
       for (auto t : hole.tets) in_hole[t] = true;
       // Where a few tets were poor, the tets around their boundary corners go in (the trouble is
-      // local); otherwise, or if there are none left there, a whole layer.
+      // local), one node layer more with every enlargement (measured on the store separation:
+      // one layer each time left a 310-tet region at lambda 5.74 after three); otherwise, or if
+      // there are none left there, a whole layer.
       layer = owned_only(mesh, tets_around_nodes(node_tets, near, in_hole), reached_other_rank);
+      for (int ring = 0; ring < hole.enlargements && !layer.empty(); ++ring) {
+        std::vector<LocalId> ring_nodes;
+        for (auto t : layer) {
+          in_hole[t] = true;
+          for (auto n : mesh.tet(static_cast<std::size_t>(t))) ring_nodes.push_back(n);
+        }
+        std::sort(ring_nodes.begin(), ring_nodes.end());
+        ring_nodes.erase(std::unique(ring_nodes.begin(), ring_nodes.end()), ring_nodes.end());
+        const auto more = owned_only(mesh, tets_around_nodes(node_tets, ring_nodes, in_hole), reached_other_rank);
+        layer.insert(layer.end(), more.begin(), more.end());
+      }
       if (layer.empty()) layer = owned_only(mesh, hole_layer(mesh, node_tets, hole.tets, in_hole), reached_other_rank);
+      for (auto t : layer) in_hole[t] = false;
       for (auto t : hole.tets) in_hole[t] = false;
+      std::sort(layer.begin(), layer.end());
     }
     if (layer.empty()) {
       if (hole.best && hole.best->no_worse) {

@@ -335,6 +335,21 @@ void verify_regions_local(const Mesh& mesh, const std::vector<GlobalId>& region,
               " and " + std::to_string(at_home[e + 1]);
   }
   comm.raise_if_any(error);
+  // Whole on one rank, each region can show that its id is remesh-colour's: the smallest cell
+  // id among its tets.
+  std::unordered_map<GlobalId, GlobalId> smallest;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    if (mesh.tet_ghost[t] == kOwned && region[t] >= 0) {
+      auto [it, added] = smallest.emplace(region[t], mesh.tet_gid[t]);
+      if (!added) it->second = std::min(it->second, mesh.tet_gid[t]);
+    }
+  for (const auto& [id, least] : smallest)
+    if (id != least) {
+      error = "region " + std::to_string(id) + " is not a region remesh-colour made (its smallest cell id is " +
+              std::to_string(least) + ")";
+      break;
+    }
+  comm.raise_if_any(error);
 }
 
 }  // namespace remesh

@@ -35,7 +35,8 @@ RepartitionPlan plan_repartition(const Mesh& mesh, const std::vector<GlobalId>& 
 void measure_plan(const Mesh& mesh, const std::vector<GlobalId>& region, const Comm& comm, RepartitionPlan& plan,
                   int parts);
 
-// Throws unless every region's tets are owned by one rank. Collective.
+// Throws unless every region's tets are owned by one rank and its id is the smallest cell id
+// among its tets (remesh-colour's). Collective.
 void verify_regions_local(const Mesh& mesh, const std::vector<GlobalId>& region, const Comm& comm);
 
 // Regions grown by `layers` node layers and coloured again (grown regions that touch become

@@ -150,6 +150,7 @@ class Fields {
     for (int k = 0; k < 3; ++k) {
       if (!v[k].is_number()) fail(std::string("'") + key + "' must be [x, y, z]");
       p[k] = v[k].get<double>();
+      if (!std::isfinite(p[k])) fail(std::string("'") + key + "' must be finite");
     }
     return p;
   }
@@ -167,12 +168,18 @@ class Fields {
 
 }  // namespace
 
+std::vector<std::filesystem::path> SizeSpec::files() const {
+  std::vector<std::filesystem::path> out{file};
+  if (!background_file.empty()) out.emplace_back(background_file);
+  return out;
+}
+
 SizeSpec SizeSpec::parse(const std::string& text, const std::filesystem::path& file) {
   const std::string name = file.string();
   json root;
   try {
     root = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // syntax, and numbers past the double range (1e400)
     throw Error(name + ": not valid JSON: " + e.what());
   }
   const Fields top(root, "size specification", name);
@@ -219,6 +226,7 @@ SizeSpec SizeSpec::parse(const std::string& text, const std::filesystem::path& f
     std::filesystem::path mesh_file = f.text("file");
     if (mesh_file.is_relative()) mesh_file = file.parent_path() / mesh_file;
     const std::string array = f.text("array");
+    spec.background_file = mesh_file.string();
     Mesh mesh = read_vtu_here(mesh_file);
     const Field* sizes = mesh.node_fields.find(array);
     if (!sizes) f.fail(mesh_file.string() + " has no point array '" + array + "'");

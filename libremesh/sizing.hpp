@@ -70,12 +70,15 @@ class BackgroundMesh {
 };
 
 struct SizeSpec {
-  std::string file;  // where it was read from, for messages
+  std::string file;             // where it was read from, for messages
+  std::string background_file;  // the background mesh's file, if any
   double default_size = 0;
   std::vector<SizeSource> sources;
   std::optional<BackgroundMesh> background;
 
   double at(const Point& p) const;
+  // The files it was read from: the spec and its background mesh (a tool must not write them).
+  std::vector<std::filesystem::path> files() const;
 
   // Gives the patch sources the mesh's boundary triangles of their patch, from every rank.
   // Collective; throws Error if a patch has no triangles. Needed again after the mesh moved.

@@ -4,7 +4,9 @@
 #include <vtkOutputWindow.h>
 #include <vtkSmartPointer.h>
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 
 namespace remesh {
@@ -15,6 +17,39 @@ class QuietOutputWindow : public vtkOutputWindow {
   static QuietOutputWindow* New() { return new QuietOutputWindow; }  // VTK's factory idiom
   void DisplayText(const char*) override {}
 };
+
+// A message as one printable line: a garbage file's bytes must not reach the terminal raw.
+std::string printable(const std::string& text) {
+  std::string out;
+  for (unsigned char c : text) {
+    if (c == '\n' || c == '\r' || c == '\t') {
+      out += ' ';
+    } else if (c < 0x20 || c == 0x7f) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "\\x%02x", c);
+      out += hex;
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out;
+}
+
+// The first option value that reads as a number but is not finite ("nan", "inf", "1e400"),
+// as "--flag: 'value'", or "": CLI11's range checks let NaN through, and no tool has a use for
+// an infinite or undefined value.
+std::string non_finite_option(const CLI::App& app) {
+  for (const CLI::Option* option : app.get_options()) {
+    for (const auto& value : option->results()) {
+      char* end = nullptr;
+      const double x = std::strtod(value.c_str(), &end);  // past the double range: infinite
+      const bool number = !value.empty() && end == value.c_str() + value.size();
+      if (number && !std::isfinite(x))
+        return option->get_name() + ": '" + value + "' is not a finite number";
+    }
+  }
+  return "";
+}
 }  // namespace
 
 ToolRun::ToolRun(const Comm& comm, const ToolInfo& info, std::string command_line)
@@ -63,8 +98,11 @@ void StageFiles::declare(CLI::App& app, const std::string& input_help, const std
   app.add_flag("--compress", compress, "zlib-compress the pieces");
 }
 
-Mesh StageFiles::read(ToolRun& run, PieceCount count, Validation validation) const {
-  ensure_not_input(input, output, run.comm());
+Mesh StageFiles::read(ToolRun& run, PieceCount count, Validation validation, const SizeSpec* spec) const {
+  std::vector<std::filesystem::path> inputs{input};
+  if (spec)
+    for (const auto& f : spec->files()) inputs.push_back(f);
+  check_outputs(inputs, output, stats, run.comm());
   run.phase("read");
   return read_pvtu(input, run.comm(), count, validation);
 }
@@ -116,6 +154,10 @@ int run_tool(int argc, char** argv, const ToolInfo& info, const std::function<vo
       status = e.get_exit_code() == 0 ? 0 : 2;
     return status == 0 ? 0 : 2;
   }
+  if (const auto bad = non_finite_option(app); !bad.empty()) {
+    if (comm.rank() == 0) std::fprintf(stderr, "%s: error: %s\n", info.name.c_str(), printable(bad).c_str());
+    return 2;
+  }
 
   try {
     ToolRun run(comm, info, command_line);
@@ -124,11 +166,11 @@ int run_tool(int argc, char** argv, const ToolInfo& info, const std::function<vo
     return 0;
   } catch (const CollectiveError& e) {
     // Every rank holds the same message: one prints it, all end normally.
-    if (comm.rank() == 0) std::fprintf(stderr, "%s: error: %s\n", info.name.c_str(), e.what());
+    if (comm.rank() == 0) std::fprintf(stderr, "%s: error: %s\n", info.name.c_str(), printable(e.what()).c_str());
     return 1;
   } catch (const std::exception& e) {
     // Only this rank knows: the others may be waiting in a collective, so end them all.
-    std::fprintf(stderr, "%s: error (rank %d): %s\n", info.name.c_str(), comm.rank(), e.what());
+    std::fprintf(stderr, "%s: error (rank %d): %s\n", info.name.c_str(), comm.rank(), printable(e.what()).c_str());
     std::fflush(stderr);
     MPI_Abort(comm.raw(), 1);
     return 1;

@@ -42,17 +42,32 @@ class ToolRun {
 };
 
 // The files of a stage that turns one distributed mesh into another: -i, -o, --stats and
-// --compress, the check that the output is not the input, and the read and write phases.
+// --compress, the check before any work that nothing written is an input (the mesh, its
+// pieces, the size spec and its background mesh) and can be written, and the read and write
+// phases.
 struct StageFiles {
   std::string input, output, stats;
   bool compress = false;
 
   void declare(CLI::App& app, const std::string& input_help, const std::string& output_help);
-  // One piece per rank unless told otherwise. Collective.
-  Mesh read(ToolRun& run, PieceCount count = PieceCount::OnePerRank, Validation validation = Validation::Full) const;
+  // One piece per rank unless told otherwise; `spec`: the size specification the run uses, if
+  // any (load it first). Collective.
+  Mesh read(ToolRun& run, PieceCount count = PieceCount::OnePerRank, Validation validation = Validation::Full,
+            const SizeSpec* spec = nullptr) const;
   // Records the run in RemeshHistory and writes atomically. Collective.
   void write(ToolRun& run, Mesh& mesh) const;
 };
+
+// Runs a collective check on what was read from `file`: a CollectiveError it raises comes back
+// naming the file, as every tool error does.
+template <class Check>
+void check_input(const std::string& file, Check&& check) {
+  try {
+    check();
+  } catch (const CollectiveError& e) {
+    throw CollectiveError(file + ": " + e.what());
+  }
+}
 
 // The size specification at `path` on every rank, or none for an empty path. Collective:
 // a bad spec ends every rank with the same error.

@@ -84,6 +84,18 @@ TEST_CASE("a split region is caught by the verification", "[Parallel][repartitio
   CHECK_THROWS_WITH(verify_regions_local(mesh, region_ids(mesh), comm), Catch::Contains("is split between ranks"));
 }
 
+TEST_CASE("a region id that remesh-colour did not give is refused", "[repartition]") {
+  Comm comm;
+  if (comm.size() > 1) return;
+  Mesh mesh = coloured_cube(6, many_spots(), comm);
+  auto region = region_ids(mesh);
+  CHECK_NOTHROW(verify_regions_local(mesh, region, comm));
+  GlobalId renamed = -1;
+  for (auto& r : region)
+    if (r >= 0 && (renamed < 0 || r == renamed)) renamed = r, r += 1;
+  CHECK_THROWS_WITH(verify_regions_local(mesh, region, comm), Catch::Contains("is not a region remesh-colour made"));
+}
+
 TEST_CASE("planning for more parts than ranks", "[Parallel][repartition]") {
   Comm comm;
   const Mesh mesh = coloured_cube(10, many_spots(), comm);

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
       [&](remesh::ToolRun& run) {
         const auto& comm = run.comm();
         run.phase("read");
+        remesh::check_outputs({input}, {}, stats_path, comm);
         const remesh::Mesh mesh = remesh::read_pvtu(input, comm, remesh::PieceCount::OnePerRank);
         run.phase("check");
         const auto report = remesh::check_mesh(mesh, comm, limits);

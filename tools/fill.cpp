@@ -64,12 +64,13 @@ int main(int argc, char** argv) {
         options.fill.filler = filler == "cgal" ? remesh::Filler::Cgal : remesh::Filler::Gmsh;
         options.fill.algorithm = algorithm == "hxt" ? remesh::FillAlgorithm::Hxt : remesh::FillAlgorithm::Delaunay;
         auto spec = remesh::load_size_spec(spec_path, comm);
-        remesh::Mesh mesh = files.read(run);
+        remesh::Mesh mesh =
+            files.read(run, remesh::PieceCount::OnePerRank, remesh::Validation::Full, spec ? &*spec : nullptr);
         if (spec) spec->attach(mesh, comm);
         if (!mesh.tet_fields.find(remesh::kRegion))
           throw remesh::CollectiveError(files.input + ": no cell array Region (run remesh-colour first)");
         const auto region = remesh::region_ids(mesh);
-        remesh::verify_regions_local(mesh, region, comm);
+        remesh::check_input(files.input, [&] { remesh::verify_regions_local(mesh, region, comm); });
         if (spec || !mesh.node_fields.find(remesh::kMeshSize)) {
           run.phase("size");
           remesh::assign_mesh_size(mesh, comm, spec ? &*spec : nullptr);

@@ -42,7 +42,8 @@ int main(int argc, char** argv) {
 
         auto spec = remesh::load_size_spec(spec_path, comm);
         std::string error;
-        remesh::Mesh mesh = files.read(run);
+        remesh::Mesh mesh =
+            files.read(run, remesh::PieceCount::OnePerRank, remesh::Validation::Full, spec ? &*spec : nullptr);
         if (spec) spec->attach(mesh, comm);
         if ((options.motion || options.max_volume_change) && !mesh.node_fields.find(remesh::kDisplacement))
           error = files.input + ": --motion and --max-volume-change need the point array Displacement (motion "

@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
         run.phase("migrate");
         remesh::migrate(mesh, plan.part, comm);
         region = remesh::region_ids(mesh);
-        remesh::verify_regions_local(mesh, region, comm);
+        remesh::check_input(files.input, [&] { remesh::verify_regions_local(mesh, region, comm); });
         files.write(run, mesh);
 
         stats["method"] = plan.method;

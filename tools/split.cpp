@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
       },
       [&](remesh::ToolRun& run) {
         const auto& comm = run.comm();
-        remesh::ensure_not_input(input, output, comm);
+        remesh::check_outputs({input}, output, stats_path, comm);
         run.phase("read");
         remesh::Mesh mesh = remesh::read_any(input, comm);
         const std::int64_t flipped = orient ? comm.sum(remesh::orient_tets(mesh)) : 0;

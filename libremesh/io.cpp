@@ -22,9 +22,12 @@
 #include <vtkXMLUnstructuredGridWriter.h>
 #include <vtkXMLUtilities.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <unistd.h>
 #include <unordered_map>
@@ -226,8 +229,134 @@ Mesh to_mesh(vtkUnstructuredGrid* grid, const std::string& file, bool ids_requir
   return mesh;
 }
 
+// The value of attribute `name` in the XML element text `element`, or "".
+std::string attribute(const std::string& element, const std::string& name) {
+  const auto at = element.find(" " + name + "=\"");
+  if (at == std::string::npos) return "";
+  const auto start = at + name.size() + 3;
+  const auto end = element.find('"', start);
+  return end == std::string::npos ? "" : element.substr(start, end - start);
+}
+
+// VTK's reader trusts a piece's header: a byte order or header type that does not match the
+// appended data (a damaged or hand-edited file) makes it read sizes from the wrong bytes and
+// crash. So the appended blocks are checked first: a little-endian file, each block's header
+// of the type named, every block inside the file, and the blocks following each other as
+// VTK's writer lays them out (the offsets say where each begins).
+void check_appended_layout(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::string head;
+  const std::string marker = "<AppendedData";
+  std::size_t found = std::string::npos;
+  for (std::vector<char> chunk(1 << 16); in && found == std::string::npos;) {
+    in.read(chunk.data(), static_cast<std::streamsize>(chunk.size()));
+    head.append(chunk.data(), static_cast<std::size_t>(in.gcount()));
+    found = head.find(marker, head.size() > chunk.size() + marker.size() ? head.size() - chunk.size() - marker.size() : 0);
+  }
+  const auto root = head.find("<VTKFile");
+  if (root == std::string::npos) throw Error(file.string() + ": not a VTK XML file (no VTKFile element)");
+  const std::string vtkfile = head.substr(root, head.find('>', root) - root);
+  if (const auto order = attribute(vtkfile, "byte_order"); !order.empty() && order != "LittleEndian")
+    throw Error(file.string() + ": byte_order \"" + order + "\" is not supported (little-endian files only)");
+  const std::string header_type = attribute(vtkfile, "header_type");
+  if (!header_type.empty() && header_type != "UInt32" && header_type != "UInt64")
+    throw Error(file.string() + ": unknown header_type \"" + header_type + "\"");
+  if (found == std::string::npos) return;  // no appended data: inline arrays, VTK checks those
+  const std::size_t header_bytes = header_type == "UInt64" ? 8 : 4;
+  const bool compressed = !attribute(vtkfile, "compressor").empty();
+  const std::string appended = head.substr(found, head.find('>', found) - found);
+  if (attribute(appended, "encoding") != "raw") return;  // base64: VTK decodes and checks it
+  const auto underscore = head.find('_', found);
+  if (underscore == std::string::npos) throw Error(file.string() + ": appended data without its '_' start");
+  const std::uint64_t data_start = underscore + 1;
+  // Every appended array's offset, and the bytes it must hold where the header says how many
+  // values it has (points and point arrays: NumberOfPoints tuples; cell arrays, cell offsets
+  // and types: NumberOfCells; field data: NumberOfTuples): an offset pointing at another
+  // array's block (a damaged header) is caught here, not by VTK reading past a buffer.
+  auto number = [&](const std::string& text, const char* what) {
+    char* end = nullptr;
+    const auto value = std::strtoull(text.c_str(), &end, 10);
+    if (text.empty() || *end != '\0' || text[0] == '-')
+      throw Error(file.string() + ": " + what + " \"" + text + "\" is not a count");
+    return static_cast<std::uint64_t>(value);
+  };
+  const std::map<std::string, std::uint64_t> widths{{"Int8", 1},   {"UInt8", 1},   {"Int16", 2},   {"UInt16", 2},
+                                                    {"Int32", 4},  {"UInt32", 4},  {"Int64", 8},   {"UInt64", 8},
+                                                    {"Float32", 4}, {"Float64", 8}};
+  std::vector<std::uint64_t> offsets;
+  std::map<std::uint64_t, std::uint64_t> expected_bytes;
+  std::uint64_t points = 0, cells = 0;
+  std::string section;
+  for (auto at = head.find('<'); at < found; at = head.find('<', at + 1)) {
+    const std::string element = head.substr(at, head.find('>', at) - at);
+    const std::string tag = element.substr(1, element.find_first_of(" />\n\t", 1) - 1);
+    if (tag == "Piece") {
+      points = number(attribute(element, "NumberOfPoints"), "NumberOfPoints");
+      cells = number(attribute(element, "NumberOfCells"), "NumberOfCells");
+    } else if (tag == "Points" || tag == "PointData" || tag == "CellData" || tag == "Cells" || tag == "FieldData") {
+      section = tag;
+    } else if ((tag == "DataArray" || tag == "Array") && !attribute(element, "offset").empty()) {
+      const auto offset = number(attribute(element, "offset"), "offset");
+      offsets.push_back(offset);
+      const auto width = widths.find(attribute(element, "type"));
+      const std::string components = attribute(element, "NumberOfComponents");
+      const std::uint64_t per_tuple = components.empty() ? 1 : number(components, "NumberOfComponents");
+      const std::string name = attribute(element, "Name");
+      std::uint64_t tuples = 0;
+      bool known = width != widths.end();
+      if (section == "Points" || section == "PointData")
+        tuples = points;
+      else if (section == "CellData" || (section == "Cells" && name != "connectivity"))
+        tuples = cells;
+      else if (section == "FieldData" && !attribute(element, "NumberOfTuples").empty())
+        tuples = number(attribute(element, "NumberOfTuples"), "NumberOfTuples");
+      else
+        known = false;
+      if (known) expected_bytes[offset] = tuples * per_tuple * width->second;
+    }
+  }
+  std::sort(offsets.begin(), offsets.end());
+  offsets.erase(std::unique(offsets.begin(), offsets.end()), offsets.end());
+  in.clear();
+  in.seekg(0, std::ios::end);
+  const auto file_size = static_cast<std::uint64_t>(in.tellg());
+  auto read_header = [&](std::uint64_t at) {
+    if (at + header_bytes > file_size) throw Error(file.string() + ": appended data ends inside a block header (truncated)");
+    in.seekg(static_cast<std::streamoff>(at));
+    std::uint64_t value = 0;
+    in.read(reinterpret_cast<char*>(&value), static_cast<std::streamsize>(header_bytes));
+    return value;
+  };
+  for (std::size_t k = 0; k < offsets.size(); ++k) {
+    const std::uint64_t begin = data_start + offsets[k];
+    std::uint64_t end = 0;
+    std::uint64_t bytes = 0;  // of the values, uncompressed
+    if (!compressed) {
+      bytes = read_header(begin);
+      end = begin + header_bytes + bytes;
+    } else {
+      const std::uint64_t blocks = read_header(begin);
+      if (blocks > file_size) throw Error(file.string() + ": appended block " + std::to_string(k) + " claims " + std::to_string(blocks) + " compressed blocks");
+      const std::uint64_t block_size = read_header(begin + header_bytes), last = read_header(begin + 2 * header_bytes);
+      bytes = blocks == 0 ? 0 : (blocks - 1) * block_size + (last == 0 ? block_size : last);
+      end = begin + header_bytes * (3 + blocks);
+      for (std::uint64_t b = 0; b < blocks && end <= file_size; ++b) end += read_header(begin + header_bytes * (3 + b));
+    }
+    if (const auto it = expected_bytes.find(offsets[k]); it != expected_bytes.end() && it->second != bytes)
+      throw Error(file.string() + ": the appended array at offset " + std::to_string(offsets[k]) + " holds " +
+                  std::to_string(bytes) + " bytes where its header says " + std::to_string(it->second));
+    const std::uint64_t next = k + 1 < offsets.size() ? data_start + offsets[k + 1] : end;
+    if (end > file_size || end < begin)
+      throw Error(file.string() + ": appended block " + std::to_string(k) + " runs past the end of the file (truncated, or a header_type or byte_order that does not match the data)");
+    if (end != next)
+      throw Error(file.string() + ": appended blocks do not follow each other as header_type " +
+                  (header_type.empty() ? "UInt32" : header_type) + " says (a damaged header?)");
+  }
+}
+
 vtkSmartPointer<vtkUnstructuredGrid> read_vtu(const fs::path& file) {
   require_readable(file);
+  check_appended_layout(file);
   auto reader = vtkSmartPointer<CheckedReader>::New();
   auto observer = vtkSmartPointer<ErrorObserver>::New();
   reader->AddObserver(vtkCommand::ErrorEvent, observer);

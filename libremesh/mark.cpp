@@ -259,6 +259,7 @@ MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const 
   std::vector<std::uint8_t> marks(mesh.num_tets(), 0);
   phase("size");
   const std::vector<double> size = options.size ? assign_mesh_size(mesh, comm, spec) : std::vector<double>{};
+  disp = displacement_field(mesh);  // adding MeshSize may have moved the point arrays
   phase("criteria");
 
   // Quality marks only where a volume fill can change something: not on tets whose four

@@ -78,8 +78,20 @@ GmshFiller::GmshFiller(FillOptions options) : options_(options), session_(std::m
 GmshFiller::~GmshFiller() = default;
 
 FilledHole GmshFiller::fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size) const {
-  auto first = sized_attempt(boundary, points, size, options_.algorithm);
-  if (within_limits(first, options_) || options_.algorithm != FillAlgorithm::Hxt) return first;
+  if (options_.algorithm != FillAlgorithm::Hxt) return sized_attempt(boundary, points, size, options_.algorithm);
+  FilledHole first;
+  try {
+    first = sized_attempt(boundary, points, size, FillAlgorithm::Hxt);
+  } catch (const FillFailure& e) {
+    // Measured on the store separation: "HXT 3D mesh failed" on a 5k-tet hole that Delaunay
+    // fills; enlarging instead grew it to 19k tets, on which HXT made no tets at all.
+    try {
+      return sized_attempt(boundary, points, size, FillAlgorithm::Delaunay);
+    } catch (const FillFailure&) {
+      throw e;
+    }
+  }
+  if (within_limits(first, options_)) return first;
   // HXT's fills vary from run to run and Delaunay's differ from them: a hole whose HXT fill
   // was poor often fills well by Delaunay (measured on the demo), cheaper than enlarging.
   try {

@@ -32,6 +32,7 @@
 #include <unistd.h>
 #include <unordered_map>
 
+#include "adjacency.hpp"
 #include "contract.hpp"
 #include "halo.hpp"
 #include "migrate.hpp"
@@ -585,6 +586,12 @@ Mesh read_serial(const fs::path& file, const Comm& comm) {
         mesh = checked(read_vtu_here(file), file.string());
       } else {
         throw Error(file.string() + ": unknown mesh format (expected .pvtu, .vtu or .msh)");
+      }
+      if (mesh.num_tets() == 0) throw Error(file.string() + ": contains no tetrahedra");
+      try {
+        triangle_tets(mesh);  // every triangle a face of a tet, before the mesh is spread
+      } catch (const Error& e) {
+        throw Error(file.string() + ": " + e.what());
       }
     } catch (const Error& e) {
       error = e.what();

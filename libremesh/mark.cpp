@@ -9,6 +9,7 @@
 #include <unordered_set>
 
 #include "adjacency.hpp"
+#include "colour.hpp"
 #include "halo.hpp"
 #include "intersect.hpp"
 #include "migrate.hpp"
@@ -39,6 +40,10 @@ TetPoints tet_points(const Mesh& mesh, std::size_t t) {
 void store_marks(Mesh& mesh, const std::vector<std::uint8_t>& marks) {
   mesh.tet_fields.assign(kRemeshMark, VTK_UNSIGNED_CHAR, 1, marks);
   mesh.tri_fields.assign(kRemeshMark, VTK_UNSIGNED_CHAR, 1, std::vector<std::uint8_t>(mesh.num_tris(), 0));
+  // Regions are components of the marks: those of earlier marks are void now.
+  for (FieldSet* cells : {&mesh.tet_fields, &mesh.tri_fields})
+    if (Field* region = cells->find(kRegion))
+      for (std::size_t c = 0; c < region->size(); ++c) region->set(c, 0, -1);
 }
 
 struct PairHash {

@@ -252,22 +252,23 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
         break;
       }
       hole.replaced = replaced_quality(mesh, hole.tets, marks);
-      const bool keeps_up = no_worse(hole.filled, hole.replaced, options.fill);
-      if (keeps_up && hole.filled.max_sliver_off_walls <= options.fill.max_sliver &&
+      if (hole.filled.max_sliver_off_walls <= options.fill.max_sliver &&
           hole.filled.max_skewness_off_walls <= options.fill.max_skewness) {
-        hole.acceptance = Acceptance::NoWorse;  // no enlargement moves a wall node
+        hole.acceptance = Acceptance::NoWorse;  // only wall-bound tets are past: no enlargement moves a wall node
         break;
       }
+      const bool acceptable = no_worse(hole.filled, hole.replaced, options.fill);
       failure = "quality: " + quality_text(hole.filled, options.fill);
       for (auto i : hole.filled.poor_near) near.push_back(hole.boundary.nodes[static_cast<std::size_t>(i)]);
       // The size callback looks at every spot: a few dozen are what a real fill needs.
       for (const auto& spot : hole.filled.poor_spots)
         if (hole.finer.size() < kMaxFinerSpots) hole.finer.push_back(spot);
-      const bool first = !hole.best;
-      if (first || (keeps_up && !hole.best->no_worse) ||
-          (keeps_up == hole.best->no_worse && badness(hole.filled, options.fill) < badness(hole.best->filled, options.fill)))
+      // The best attempt: an acceptable one before any other, then the least bad.
+      if (!hole.best || (acceptable && !hole.best->no_worse) ||
+          (acceptable == hole.best->no_worse &&
+           badness(hole.filled, options.fill) < badness(hole.best->filled, options.fill)))
         hole.best = Attempt{hole.tets, hole.absorbed_holes.size(), hole.absorbed.size(), hole.boundary, hole.filled,
-                            hole.replaced, keeps_up};
+                            hole.replaced, acceptable};
     }
     hole.failures.push_back(failure);
     std::vector<LocalId> layer;

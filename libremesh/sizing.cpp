@@ -98,8 +98,8 @@ void SizeSpec::attach(const Mesh& mesh, const Comm& comm) {
       mine.push_back({mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2])});
     }
     const auto all = comm.exchange(std::vector<std::vector<std::array<Point, 3>>>(comm.size(), mine));
-    if (all.data.empty())
-      throw Error(file + ": patch " + std::to_string(source.patch) + " has no boundary triangles in the mesh");
+    if (all.data.empty())  // every rank sees the same: all of them throw this
+      throw CollectiveError(file + ": patch " + std::to_string(source.patch) + " has no boundary triangles in the mesh");
     source.surface = std::make_shared<const SurfaceDistance>(all.data);
   }
 }

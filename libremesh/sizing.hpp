@@ -81,7 +81,7 @@ struct SizeSpec {
   std::vector<std::filesystem::path> files() const;
 
   // Gives the patch sources the mesh's boundary triangles of their patch, from every rank.
-  // Collective; throws Error if a patch has no triangles. Needed again after the mesh moved.
+  // Collective; throws CollectiveError if a patch has no triangles. Needed again after the mesh moved.
   void attach(const Mesh& mesh, const Comm& comm);
 
   // Throws Error naming the file and the field at fault.

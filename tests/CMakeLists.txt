@@ -34,3 +34,8 @@ foreach(case ${TOOL_CASES})
     ENVIRONMENT "REMESH_TOOLS=${TOOL_DIR};REMESH_DATA=${PROJECT_SOURCE_DIR}/data;MPIEXEC=${MPIEXEC}")
 endforeach()
 set_tests_properties(unit-1 parallel-2 parallel-3 PROPERTIES TIMEOUT 300)
+# Damaged inputs against the error contract: 200 seeded cases here; more with
+#   python3 tests/fuzz.py --tools build/tools --data data --seed S --count N
+add_test(NAME fuzz COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/fuzz.py --tools ${TOOL_DIR}
+  --data ${PROJECT_SOURCE_DIR}/data --mpiexec ${MPIEXEC} --count 200)
+set_tests_properties(fuzz PROPERTIES TIMEOUT 900)

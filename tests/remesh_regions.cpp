@@ -31,6 +31,24 @@ void add_linear_field(Mesh& mesh) {
   mesh.node_fields.assign("Linear", VTK_DOUBLE, 1, values);
 }
 
+// The local node at exactly `p`.
+LocalId node_at(const Mesh& mesh, const Point& p) {
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n)
+    if (mesh.point(static_cast<LocalId>(n)) == p) return static_cast<LocalId>(n);
+  FAIL("no node at the point");
+  return -1;
+}
+
+// The tets around a node.
+std::vector<LocalId> star_of(const Mesh& mesh, LocalId node) {
+  std::vector<LocalId> star;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    const auto v = mesh.tet(t);
+    if (std::find(v.begin(), v.end(), node) != v.end()) star.push_back(static_cast<LocalId>(t));
+  }
+  return star;
+}
+
 void set_regions(Mesh& mesh, const std::vector<LocalId>& tets) {
   std::vector<GlobalId> region(mesh.num_tets(), -1);
   for (auto t : tets) region[t] = 0;
@@ -133,19 +151,11 @@ TEST_CASE("a hole whose boundary crosses itself is repaired by enlargement, or f
   mesh.node_fields.assign(kMeshSize, VTK_DOUBLE, 1, std::vector<double>(mesh.num_nodes(), 0.15));
   // The star of the node at the centre; one of its neighbours pushed through to the far side,
   // so the star's boundary crosses itself and the tets around the neighbour turn over.
-  LocalId centre = -1;
-  for (std::size_t n = 0; n < mesh.num_nodes(); ++n)
-    if (mesh.point(static_cast<LocalId>(n)) == Point{0.5, 0.5, 0.5}) centre = static_cast<LocalId>(n);
-  REQUIRE(centre >= 0);
-  std::vector<LocalId> star;
+  const LocalId centre = node_at(mesh, {0.5, 0.5, 0.5});
+  const auto star = star_of(mesh, centre);
   LocalId pushed = -1;
-  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
-    const auto v = mesh.tet(t);
-    if (std::find(v.begin(), v.end(), centre) == v.end()) continue;
-    star.push_back(static_cast<LocalId>(t));
-    for (auto n : v)
-      if (n != centre) pushed = n;
-  }
+  for (auto n : mesh.tet(static_cast<std::size_t>(star.back())))
+    if (n != centre) pushed = n;
   for (int k = 0; k < 3; ++k)
     mesh.coords[3 * pushed + k] = 0.5 + 1.6 * (0.5 - mesh.coords[3 * pushed + k]);
   CHECK(count_inverted(mesh, comm) > 0);
@@ -188,15 +198,8 @@ TEST_CASE("a valid fill past the limits is kept when no worse than the tets it r
   mesh.node_fields.assign(kMeshSize, VTK_DOUBLE, 1, std::vector<double>(mesh.num_nodes(), 0.15));
   // The star of the centre node; the node pushed most of the way to its +x neighbour, so that
   // the tets on that side are flat but positive.
-  LocalId centre = -1;
-  for (std::size_t n = 0; n < mesh.num_nodes(); ++n)
-    if (mesh.point(static_cast<LocalId>(n)) == Point{0.5, 0.5, 0.5}) centre = static_cast<LocalId>(n);
-  REQUIRE(centre >= 0);
-  std::vector<LocalId> star;
-  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
-    const auto v = mesh.tet(t);
-    if (std::find(v.begin(), v.end(), centre) != v.end()) star.push_back(static_cast<LocalId>(t));
-  }
+  const LocalId centre = node_at(mesh, {0.5, 0.5, 0.5});
+  const auto star = star_of(mesh, centre);
   set_regions(mesh, star);
   RemeshOptions options;
   options.fill.algorithm = FillAlgorithm::Delaunay;

@@ -195,8 +195,9 @@ constexpr double kMinInterfaceAngle = 12.0;
 
 // Tries the hole until a fill is accepted or the escalation runs out; grows it in between. A
 // fill within the limits ends the escalation; so does one whose only tets past them have all
-// four corners on walls. When the enlargements run out, the best valid attempt is taken if it
-// is no worse than what it replaces; otherwise the region fails.
+// four corners on walls. When the enlargements run out, or one left the worst tet as it was,
+// the best valid attempt is taken if it is no worse than what it replaces; otherwise the
+// region fails.
 void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId>& neighbour, std::vector<Hole>& holes,
                std::size_t index, std::vector<std::int32_t>& hole_of, std::vector<bool>& in_hole,
                const HoleFiller& filler, const RemeshOptions& options, const SizeSpec* spec, const Field* mesh_size) {
@@ -208,7 +209,7 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
     Hole& hole = holes[index];
     for (auto t : hole.tets) in_hole[t] = true;
     std::string failure;
-    bool valid = false;
+    bool valid = false, stalled = false;
     std::vector<LocalId> in_the_way, near;  // near: mesh nodes where the fill was poor
     try {
       hole.boundary = hole_boundary(mesh, hole.tets, in_hole, neighbour);
@@ -263,6 +264,11 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
       // The size callback looks at every spot: a few dozen are what a real fill needs.
       for (const auto& spot : hole.filled.poor_spots)
         if (hole.finer.size() < kMaxFinerSpots) hole.finer.push_back(spot);
+      // An enlargement that left the worst tet exactly as it was did not reach what makes it
+      // poor (measured at refine 2.7: the same lambda 5.49 in all four attempts on a 214k-tet
+      // region, 60 s each): escalating further only costs time.
+      stalled = hole.best && hole.filled.max_sliver == hole.best->filled.max_sliver &&
+                hole.filled.max_skewness == hole.best->filled.max_skewness;
       // The best attempt: an acceptable one before any other, then the least bad.
       if (!hole.best || (acceptable && !hole.best->no_worse) ||
           (acceptable == hole.best->no_worse &&
@@ -272,7 +278,7 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
     }
     hole.failures.push_back(failure);
     std::vector<LocalId> layer;
-    if (hole.enlargements < options.max_enlarge) {
+    if (hole.enlargements < options.max_enlarge && !stalled) {
       for (auto t : hole.tets) in_hole[t] = true;
       // Where a few tets were poor, the tets around their boundary corners go in (the trouble is
       // local), one node layer more with every enlargement (measured on the store separation:

@@ -15,13 +15,14 @@ DefineConstant[
   h_store = {0.05, Name "Parameters/store size"},
   store_length = {3.0, Name "Parameters/store length"},
   store_radius = {0.17, Name "Parameters/store radius"},
-  gap = {0.18, Name "Parameters/gap between store and pylon"}
+  gap = {0.18, Name "Parameters/gap between store and pylon"},
+  optimize = {1, Name "Parameters/Gmsh's tet optimisation (0: off, scattered slivers are left)"}
 ];
 
 General.Terminal = 1;
 Mesh.Algorithm = 6;     // Frontal-Delaunay on surfaces
 Mesh.Algorithm3D = algorithm3d;  // 1 Delaunay (deterministic), 10 HXT
-Mesh.Optimize = 1;
+Mesh.Optimize = optimize;
 
 nose = 0.8;   // ogive length
 tail = 0.45;  // boat-tail length

@@ -109,6 +109,27 @@ void relax_poor_nodes(FilledHole& filled, const HoleBoundary& boundary, std::spa
   measure_fill(filled, boundary, points);
 }
 
+// The target size at every node of the fill: boundary nodes first, then the new ones.
+std::vector<double> node_targets(const FilledHole& filled, std::span<const Point> points, const SizeAt& size) {
+  std::vector<double> target(points.size() + filled.new_points.size());
+  for (std::size_t n = 0; n < points.size(); ++n) target[n] = size(points[n]);
+  for (std::size_t n = 0; n < filled.new_points.size(); ++n) target[points.size() + n] = size(filled.new_points[n]);
+  return target;
+}
+
+double conformity(const FilledHole& filled, std::span<const Point> points, const std::vector<double>& target,
+                  double sigma) {
+  const auto limit = static_cast<std::int32_t>(points.size());
+  auto point = [&](std::int32_t i) -> const Point& { return i < limit ? points[i] : filled.new_points[i - limit]; };
+  std::size_t conforming = 0;
+  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+    const auto* v = &filled.tets[4 * t];
+    const std::array<double, 4> h{target[v[0]], target[v[1]], target[v[2]], target[v[3]]};
+    conforming += !off_size(size_ratio({point(v[0]), point(v[1]), point(v[2]), point(v[3])}, h), sigma);
+  }
+  return filled.num_tets() ? static_cast<double>(conforming) / static_cast<double>(filled.num_tets()) : 1.0;
+}
+
 }  // namespace
 
 std::string fill_defect(const HoleBoundary& boundary, std::span<const Point> points, const FilledHole& filled) {
@@ -232,9 +253,8 @@ void finish_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<con
       filled.poor_spots.push_back(spot);
     }
   }
-  // Gmsh's sizing: the new edges against the target asked for, at their midpoints.
-  std::vector<double> target(points.size() + filled.new_points.size());
-  for (std::size_t n = 0; n < target.size(); ++n) target[n] = size(point(static_cast<std::int32_t>(n)));
+  // Gmsh's sizing: the new edges against the target asked for, at their ends.
+  const auto target = node_targets(filled, points, size);
   std::vector<std::pair<std::int32_t, std::int32_t>> edges;
   edges.reserve(6 * filled.num_tets());
   for (std::size_t t = 0; t < filled.num_tets(); ++t) {
@@ -243,7 +263,7 @@ void finish_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<con
       for (int j = i + 1; j < 4; ++j)
         if (v[i] >= limit || v[j] >= limit) edges.emplace_back(std::min(v[i], v[j]), std::max(v[i], v[j]));
   }
-  filled.size_conformity = size_conformity(filled, points, size, options.sigma);
+  filled.size_conformity = conformity(filled, points, target, options.sigma);
   std::sort(edges.begin(), edges.end());
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
   double sum = 0, squares = 0;
@@ -260,17 +280,7 @@ void finish_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<con
 }
 
 double size_conformity(const FilledHole& filled, std::span<const Point> points, const SizeAt& size, double sigma) {
-  const auto limit = static_cast<std::int32_t>(points.size());
-  auto point = [&](std::int32_t i) -> const Point& { return i < limit ? points[i] : filled.new_points[i - limit]; };
-  std::vector<double> target(points.size() + filled.new_points.size());
-  for (std::size_t n = 0; n < target.size(); ++n) target[n] = size(point(static_cast<std::int32_t>(n)));
-  std::size_t conforming = 0;
-  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
-    const auto* v = &filled.tets[4 * t];
-    const std::array<double, 4> h{target[v[0]], target[v[1]], target[v[2]], target[v[3]]};
-    conforming += !off_size(size_ratio({point(v[0]), point(v[1]), point(v[2]), point(v[3])}, h), sigma);
-  }
-  return filled.num_tets() ? static_cast<double>(conforming) / static_cast<double>(filled.num_tets()) : 1.0;
+  return conformity(filled, points, node_targets(filled, points, size), sigma);
 }
 
 std::string quality_text(const FilledHole& filled, const FillOptions& options) {

@@ -73,6 +73,13 @@ struct Message {
 
 }  // namespace
 
+const Field* accepted_quality(const Mesh& mesh) {
+  const Field* f = mesh.tet_fields.find(kAcceptedQuality);
+  if (f && (f->components != 2 || !f->floating()))
+    throw Error(std::string("the cell array ") + kAcceptedQuality + " must be floating-point with two components");
+  return f;
+}
+
 const Field* displacement_field(const Mesh& mesh) {
   const Field* d = mesh.node_fields.find(kDisplacement);
   if (d && d->components != 3) throw Error(std::string(kDisplacement) + " must have three components");
@@ -274,9 +281,7 @@ MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const 
   std::vector<bool> on_wall(mesh.num_nodes(), false);
   for (std::size_t s = 0; s < mesh.num_tris(); ++s)
     for (auto n : mesh.tri(s)) on_wall[n] = true;
-  const Field* accepted = mesh.tet_fields.find(kAcceptedQuality);
-  if (accepted && (accepted->components != 2 || !accepted->floating()))
-    throw Error(std::string("the cell array ") + kAcceptedQuality + " must be floating-point with two components");
+  const Field* accepted = accepted_quality(mesh);
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
     if (mesh.tet_ghost[t] != kOwned) continue;
     const auto p = tet_points(mesh, t);

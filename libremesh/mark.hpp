@@ -47,6 +47,9 @@ constexpr const char* kRemeshMark = "RemeshMark";
 // quality again only once it is worse than that.
 constexpr const char* kAcceptedQuality = "AcceptedQuality";
 
+// The AcceptedQuality array, or null; throws if it is not floating-point with two components.
+const Field* accepted_quality(const Mesh& mesh);
+
 // The Displacement array, or null; throws if it has not three components.
 const Field* displacement_field(const Mesh& mesh);
 

@@ -379,10 +379,7 @@ std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>
                                          const SizeSpec* spec) {
   const Field* mesh_size = mesh.node_fields.find(kMeshSize);
   if (!spec && !mesh_size) throw Error("no size specification given and no point array MeshSize");
-  if (const Field* accepted = mesh.tet_fields.find(kAcceptedQuality)) {
-    if (accepted->components != 2 || !accepted->floating())
-      throw Error(std::string("the cell array ") + kAcceptedQuality + " must be floating-point with two components");
-  } else {
+  if (!accepted_quality(mesh)) {
     mesh.tet_fields.assign(kAcceptedQuality, VTK_DOUBLE, 2, std::vector<double>(2 * mesh.num_tets(), 0.0));
     mesh.tri_fields.assign(kAcceptedQuality, VTK_DOUBLE, 2, std::vector<double>(2 * mesh.num_tris(), 0.0));
   }

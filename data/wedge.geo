@@ -16,6 +16,8 @@ DefineConstant[
   h_far = {0.5, Name "Parameters/far-field size"},
   h_body = {0.05, Name "Parameters/wedge size"},
   gap = {0.08, Name "Parameters/height of the underside above the ground"},
+  thickness = {0.04, Name "Parameters/wedge thickness at the leading edge"},
+  fin_thickness = {0.008, Name "Parameters/fin thickness"},
   optimize = {1, Name "Parameters/Gmsh's tet optimisation (0: off, scattered slivers are left)"}
 ];
 
@@ -26,13 +28,12 @@ Mesh.Optimize = optimize;
 
 chord = 1.0;
 span = 0.8;
-thickness = 0.04;
 // Right angle at the leading edge's foot: underside flat at z = gap, upper side falling to the
 // trailing edge at x = chord.
 body = newv;
 Wedge(body) = {0, -span / 2, gap, chord, span, thickness, 0};
 fin = newv;
-Box(fin) = {0.1, -0.004, gap + 0.01, 0.3, 0.008, thickness + 0.12};
+Box(fin) = {0.1, -fin_thickness / 2, gap + 0.01, 0.3, fin_thickness, thickness + 0.12};
 wedge[] = BooleanUnion{ Volume{body}; Delete; }{ Volume{fin}; Delete; };
 
 far = newv;

@@ -7,6 +7,7 @@
 # time series OUT/separation.pvd of all steps.
 #
 #   store-separation.sh [-n RANKS] [--steps K] [--trajectory FILE] [--out DIR]
+#                       [--mesh MESH --centre X Z]          (another case: its body is patch 3)
 #                       [--size-spec SPEC] [--max-enlarge N] [--margin N] [--filler gmsh|cgal]
 #                       [--size-factor F]                   (passed to remesh-cycle.sh)
 #
@@ -15,15 +16,18 @@
 # specification data/store-size.json: store.geo's spacing written as distances to the store
 # and aircraft patches, so that it moves with the store (`--size-spec none`: the nodes'
 # MeshSize instead, which the store drags along: +61% tets over 150 steps). The tools come
-# from $REMESH_BIN, else build/tools beside this script.
+# from $REMESH_BIN, else build/tools beside this script. --mesh runs the same on another mesh
+# whose moving body is patch 3, pitching about (X, 0, Z) as it moves (default data/store.msh,
+# the store's centre 1.5 0); give --size-spec for it, or none.
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(cd "$here/.." && pwd)
 bin=${REMESH_BIN:-$root/build/tools}
 ranks=2 steps=150 trajectory=$root/data/store-trajectory.txt out=$root/out/separation
-spec=$root/data/store-size.json
+spec=$root/data/store-size.json mesh=$root/data/store.msh centre_x=1.5 centre_z=0.0
 usage() {
-  echo "usage: store-separation.sh [-n RANKS] [--steps K] [--trajectory FILE] [--out DIR] [--size-spec SPEC]" \
+  echo "usage: store-separation.sh [-n RANKS] [--steps K] [--trajectory FILE] [--out DIR] [--mesh MESH --centre X Z]" \
+    "[--size-spec SPEC]" \
     "[--max-enlarge N] [--margin N] [--filler gmsh|cgal] [--size-factor F]" >&2
   exit 2
 }
@@ -33,6 +37,8 @@ while [ $# -gt 0 ]; do
     -n) [ $# -ge 2 ] || usage; ranks=$2; shift 2 ;;
     --steps) [ $# -ge 2 ] || usage; steps=$2; shift 2 ;;
     --trajectory) [ $# -ge 2 ] || usage; trajectory=$2; shift 2 ;;
+    --mesh) [ $# -ge 2 ] || usage; mesh=$2; shift 2 ;;
+    --centre) [ $# -ge 3 ] || usage; centre_x=$2 centre_z=$3; shift 3 ;;
     --out) [ $# -ge 2 ] || usage; out=$2; shift 2 ;;
     --size-spec) [ $# -ge 2 ] || usage; spec=$2; shift 2 ;;
     --max-enlarge | --margin | --filler | --size-factor) [ $# -ge 2 ] || usage; cycle_options="$cycle_options $1 $2"; shift 2 ;;
@@ -54,9 +60,8 @@ for key in sys.argv[2].split("."):
     d = d[key]
 print(d)' "$1" "$2"; }
 
-run "$bin/remesh-split" -i "$root/data/store.msh" -o "$out/step_0.pvtu" --stats "$out/split.json" >/dev/null
+run "$bin/remesh-split" -i "$mesh" -o "$out/step_0.pvtu" --stats "$out/split.json" >/dev/null
 run "$bin/remesh-check" -i "$out/step_0.pvtu" --stats "$out/check_0.json" >/dev/null
-centre_x=1.5 centre_z=0.0  # the store's pitch axis moves with it
 table=$out/steps.txt
 printf '%4s %8s %7s %9s %8s %8s %8s %8s %6s\n' step marked regions imbalance remesh_s min_dih nodes tets valid | tee "$table"
 printf '%4s %8s %7s %9s %8s %8.2f %8s %8s %6s\n' 0 - - - - "$(figure "$out/check_0.json" quality.min_dihedral_deg)" \

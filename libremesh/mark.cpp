@@ -274,10 +274,11 @@ MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const 
   disp = displacement_field(mesh);  // adding MeshSize may have moved the point arrays
   phase("criteria");
 
-  // Quality marks only where a volume fill can change something: not on tets whose four
-  // corners are wall nodes (the fill keeps every wall triangle and node, so what the walls'
-  // discretisation forces there stays), and not on tets a fill already accepted past the
-  // limits (AcceptedQuality) unless they have become worse since.
+  // Quality and size marks only where a volume fill can change something: not on tets whose
+  // four corners are wall nodes (the fill keeps every wall triangle and node, so what the
+  // walls' discretisation forces there stays: measured, a tet spanning the wedge's gap was cut
+  // out and put back unchanged every step), and no quality mark on tets a fill already
+  // accepted past the limits (AcceptedQuality) unless they have become worse since.
   std::vector<bool> on_wall(mesh.num_nodes(), false);
   for (std::size_t s = 0; s < mesh.num_tris(); ++s)
     for (auto n : mesh.tri(s)) on_wall[n] = true;
@@ -295,7 +296,7 @@ MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const 
       if (sliver(p[0], p[1], p[2], p[3]) > lambda_limit || skewness(p[0], p[1], p[2], p[3]) > kappa_limit)
         marks[t] |= kMarkQuality;
     }
-    if (options.size &&
+    if (options.size && !walls_only &&
         off_size(size_ratio(p, {size[v[0]], size[v[1]], size[v[2]], size[v[3]]}), options.sigma))
       marks[t] |= kMarkSize;
     if (options.max_volume_change) {

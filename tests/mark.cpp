@@ -85,7 +85,7 @@ TEST_CASE("each criterion marks the tet it is about", "[Parallel][mark]") {
   for (std::size_t n = 0; n < mesh.num_nodes(); ++n) CHECK(size->value(n) == Approx(spec.at(mesh.point(static_cast<LocalId>(n)))));
 }
 
-TEST_CASE("quality marks spare tets bound by the walls and tets a fill accepted, until they get worse",
+TEST_CASE("quality marks spare tets bound by the walls and tets a fill accepted, until they get worse; size marks spare the walls' too",
           "[Parallel][mark]") {
   Comm comm;
   const Tet sliver{{{0, 0, 0}, {1, 0, 0.02}, {1, 1, 0}, {0, 1, 0.02}}};
@@ -114,6 +114,17 @@ TEST_CASE("quality marks spare tets bound by the walls and tets a fill accepted,
   options.grow_loops = 0;
   mark(mesh, comm, options, nullptr);
   CHECK(marks_by_id(mesh, comm) == std::vector<std::uint8_t>{0, 0, kMarkQuality});
+  // Nor is the wall-bound tet marked for size: a spacing far finer than all three tets marks
+  // only the two in free volume.
+  {
+    const auto fine = SizeSpec::parse(R"({"default": 0.01})", "fine.json");
+    MarkOptions sizing = options;
+    sizing.size = true;
+    sizing.quality = false;
+    Mesh copy = mesh;
+    mark(copy, comm, sizing, &fine);
+    CHECK(marks_by_id(copy, comm) == std::vector<std::uint8_t>{0, kMarkSize, kMarkSize});
+  }
   // Tet 1 flattened further: worse than when it was accepted, so marked again.
   for (std::size_t n = 0; n < mesh.num_nodes(); ++n)
     if (mesh.coords[3 * n] > 10.5 && mesh.coords[3 * n] < 15 && mesh.coords[3 * n + 2] > 0.01)

@@ -130,12 +130,7 @@ Mesh to_mesh(vtkUnstructuredGrid* grid, const std::string& file, bool ids_requir
   Mesh mesh;
   const vtkIdType num_points = grid->GetNumberOfPoints();
   mesh.coords.resize(3 * static_cast<std::size_t>(num_points));
-  for (vtkIdType i = 0; i < num_points; ++i) {
-    grid->GetPoint(i, mesh.coords.data() + 3 * i);
-    for (int k = 0; k < 3; ++k)
-      if (!std::isfinite(mesh.coords[3 * i + k]))
-        throw Error(file + ": point " + std::to_string(i) + " has a non-finite coordinate");
-  }
+  for (vtkIdType i = 0; i < num_points; ++i) grid->GetPoint(i, mesh.coords.data() + 3 * i);
   vtkPointData* pd = grid->GetPointData();
   if (auto* ids = pd->GetArray(kPointIds)) {
     mesh.node_gid = to_int64(ids, file + ": " + kPointIds, lowest_id);
@@ -372,7 +367,8 @@ vtkSmartPointer<vtkUnstructuredGrid> read_vtu(const fs::path& file) {
   return out;
 }
 
-// The piece, if it keeps the contract of CONVENTIONS.md (contract.hpp).
+// The piece, if its coordinates are finite and it keeps the contract of CONVENTIONS.md
+// (contract.hpp): every reader passes what it read through here once.
 Mesh checked(Mesh piece, const std::string& file) {
   for (std::size_t n = 0; n < piece.coords.size(); ++n)
     if (!std::isfinite(piece.coords[n]))
@@ -583,7 +579,7 @@ Mesh read_serial(const fs::path& file, const Comm& comm) {
         require_readable(file);
         mesh = checked(read_msh(file), file.string());
       } else if (ext == ".vtu") {
-        mesh = checked(read_vtu_here(file), file.string());
+        mesh = read_vtu_here(file);
       } else {
         throw Error(file.string() + ": unknown mesh format (expected .pvtu, .vtu or .msh)");
       }
@@ -605,7 +601,7 @@ Mesh read_serial(const fs::path& file, const Comm& comm) {
 }
 
 Mesh read_vtu_here(const fs::path& file) {
-  Mesh mesh = to_mesh(read_vtu(file), file.string(), false);
+  Mesh mesh = checked(to_mesh(read_vtu(file), file.string(), false), file.string());
   mesh.remove_ghosts();
   return mesh;
 }

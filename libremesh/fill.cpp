@@ -339,9 +339,30 @@ FilledHole HoleFiller::fill(const HoleBoundary& boundary, std::span<const Point>
     auto filled = gmsh_->fill(boundary, points, size);
     filled.why = why;
     return poor_cgal ? better_fill(*poor_cgal, filled, options_) : filled;
-  } catch (const FillFailure&) {
+  } catch (const FillFailure& gmsh) {
     if (poor_cgal) return *poor_cgal;
-    throw;
+    if (options_.filler == Filler::Cgal) throw;
+    return cgal_after_gmsh(gmsh, boundary, points, size);
+  }
+}
+
+// The other backend for a hole neither of Gmsh's algorithms filled (measured on the store
+// separation: HXT failed and Delaunay lost boundary triangles on a 1,331-tet hole CGAL
+// filled). Where CGAL loses interface triangles too, their corners are where an enlargement
+// helps: the tets around them, not a whole layer around the hole.
+FilledHole HoleFiller::cgal_after_gmsh(const FillFailure& gmsh, const HoleBoundary& boundary,
+                                       std::span<const Point> points, const SizeAt& size) const {
+  const std::string what = gmsh.what();
+  try {
+    auto filled = cgal_fill(boundary, points, size, options_);
+    finish_fill(filled, boundary, points, size, options_);
+    filled.filler = Filler::Cgal;
+    filled.why = what;
+    return filled;
+  } catch (const BoundaryNotRecovered& e) {
+    throw FillFailure(what + "; cgal: " + e.what(), e.near);
+  } catch (const std::exception& e) {  // CGAL's own assertions included
+    throw FillFailure(what + "; cgal: " + e.what(), gmsh.near);
   }
 }
 

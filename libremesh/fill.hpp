@@ -136,7 +136,7 @@ class FillNumbering {
 
 class GmshFiller;
 
-// The filler of a rank's holes: the chosen backend, Gmsh behind CGAL. Holds the one Gmsh
+// The filler of a rank's holes: the chosen backend, the other behind it. Holds the one Gmsh
 // session of the process (Gmsh is a process-wide singleton: one filler at a time).
 class HoleFiller {
  public:
@@ -151,11 +151,14 @@ class HoleFiller {
   // CGAL could not recover are such a failure (their corners in `near`, where an enlargement
   // takes tets in) rather than a reason to use Gmsh; Gmsh fills what CGAL could not on the
   // last attempt, at once when wall triangles are lost (no enlargement changes a wall), and
-  // whenever CGAL's fill is poor.
+  // whenever CGAL's fill is poor. With Gmsh, CGAL fills what neither of Gmsh's algorithms
+  // could, and the corners of the interface triangles it loses are such a failure's `near`.
   FilledHole fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                   bool may_enlarge = false) const;
 
  private:
+  FilledHole cgal_after_gmsh(const FillFailure& gmsh, const HoleBoundary& boundary, std::span<const Point> points,
+                             const SizeAt& size) const;
   FillOptions options_;
   std::unique_ptr<GmshFiller> gmsh_;
 };

@@ -25,6 +25,10 @@ struct ModelScope {
   }
 };
 
+void fail_on_logged_error() {
+  if (const auto error = GmshSession::first_error(); !error.empty()) throw FillFailure("Gmsh: " + error);
+}
+
 // The volume mesh Gmsh holds now, in the boundary's numbering, with its quality.
 FilledHole extract(const HoleBoundary& boundary, std::span<const Point> points) {
   std::vector<std::size_t> tet_tags, tet_node_tags, node_tags;
@@ -32,8 +36,7 @@ FilledHole extract(const HoleBoundary& boundary, std::span<const Point> points) 
   gmsh::model::mesh::getElementsByType(kGmshTetrahedron, tet_tags, tet_node_tags, -1);
   gmsh::model::mesh::getNodes(node_tags, xyz, parametric, -1, -1, false, false);
   if (tet_tags.empty()) {
-    const auto last = GmshSession::last_error();
-    throw FillFailure("Gmsh made no tets" + (last.empty() ? std::string() : ": " + last));
+    throw FillFailure("Gmsh made no tets");
   }
   const std::size_t boundary_nodes = boundary.nodes.size();
   FilledHole filled;
@@ -69,6 +72,7 @@ constexpr std::int64_t kEdgesToJudgeSize = 200;
 }  // namespace
 
 GmshFiller::GmshFiller(FillOptions options) : options_(options), session_(std::make_unique<GmshSession>()) {
+  GmshSession::log_errors_instead_of_throwing();
   gmsh::option::setNumber("Mesh.Optimize", 1);
   gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
   gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
@@ -82,13 +86,12 @@ FilledHole GmshFiller::fill(const HoleBoundary& boundary, std::span<const Point>
   FilledHole first;
   try {
     first = sized_attempt(boundary, points, size, FillAlgorithm::Hxt);
-  } catch (const FillFailure& e) {
-    // Measured on the store separation: "HXT 3D mesh failed" on a 5k-tet hole that Delaunay
-    // fills; enlarging instead grew it to 19k tets, on which HXT made no tets at all.
+  } catch (const FillFailure& hxt) {
+    // Measured on the store separation: "HXT 3D mesh failed" on holes that Delaunay fills.
     try {
       return sized_attempt(boundary, points, size, FillAlgorithm::Delaunay);
-    } catch (const FillFailure&) {
-      throw e;
+    } catch (const FillFailure& delaunay) {
+      throw FillFailure(std::string(hxt.what()) + "; by Delaunay: " + delaunay.what());
     }
   }
   if (within_limits(first, options_)) return first;
@@ -158,13 +161,16 @@ FilledHole GmshFiller::attempt(const HoleBoundary& boundary, std::span<const Poi
       const double factor = size_factor;
       gmsh::model::mesh::setSizeCallback(
           [&size, factor](int, int, double x, double y, double z) { return factor * size(Point{x, y, z}); });
+      GmshSession::clear_log();
       gmsh::model::mesh::generate(3);
+      fail_on_logged_error();
       filled = extract(boundary, points);
       // Poor tets left by the default optimisation (measured: slivers where the target size is
       // much finer than the boundary): first relocate nodes (cheap), then optimise with a
       // higher threshold (about ten times slower, so only where needed).
       if (poor(filled)) {
         gmsh::model::mesh::optimize("Relocate3D");
+        fail_on_logged_error();
         filled = extract(boundary, points);
       }
       if (poor(filled)) {
@@ -173,8 +179,11 @@ FilledHole GmshFiller::attempt(const HoleBoundary& boundary, std::span<const Poi
         gmsh::option::setNumber("Mesh.OptimizeThreshold", kThoroughThreshold);
         gmsh::model::mesh::optimize("");
         gmsh::option::setNumber("Mesh.OptimizeThreshold", threshold);
+        fail_on_logged_error();
         filled = extract(boundary, points);
       }
+    } catch (const FillFailure&) {
+      throw;
     } catch (const std::string& e) {
       throw FillFailure("Gmsh: " + e);
     } catch (const std::exception& e) {

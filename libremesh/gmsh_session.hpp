@@ -6,6 +6,7 @@
 #include <gmsh.h>
 
 #include <string>
+#include <vector>
 
 namespace remesh {
 
@@ -34,6 +35,28 @@ class GmshSession {
     std::string last;
     gmsh::logger::getLastError(last);
     return last;
+  }
+
+  // Gmsh 4.8 throws from inside its mesher by default (General.AbortOnError = 2), which leaves
+  // its busy flag set: every later generate() or optimize() of the process then returns at once
+  // with "I'm busy! Ask me that later..." and no mesh (measured: after one "HXT 3D mesh failed",
+  // the Delaunay retry and three enlargements of that hole all "made no tets"). Meshing with
+  // errors only logged lets Gmsh unwind; the caller asks first_error() after each call.
+  static void log_errors_instead_of_throwing() { gmsh::option::setNumber("General.AbortOnError", 1); }
+  static void clear_log() {
+    gmsh::logger::stop();
+    gmsh::logger::start();
+  }
+  // The first error logged since clear_log(), or "".
+  static std::string first_error() {
+    std::vector<std::string> log;
+    gmsh::logger::get(log);
+    for (const auto& line : log)
+      if (line.rfind("Error", 0) == 0) {  // "Error: what"
+        const auto colon = line.find(": ");
+        return colon == std::string::npos ? line : line.substr(colon + 2);
+      }
+    return "";
   }
 
  private:

@@ -128,3 +128,19 @@ TEST_CASE("the filler says which backend filled a hole and why", "[fill]") {
   CHECK(fill_defect(prism.boundary, prism.points, filled).empty());
   CHECK_FALSE(filled.new_points.empty());
 }
+
+TEST_CASE("a hole neither of Gmsh's algorithms fills goes to CGAL, and the failure names all three", "[fill]") {
+  const Comm comm;
+  if (comm.size() > 1) return;
+  auto tangled = cut_hole(8, 0.0, 0.42, comm);
+  for (auto& x : tangled.points[0]) x = 1.0 - x;  // its triangles cut through the hole
+  const HoleFiller filler(FillOptions{});
+  try {
+    filler.fill(tangled.boundary, tangled.points, [](const Point&) { return 0.1; }, true);
+    FAIL("a tangled boundary was filled");
+  } catch (const FillFailure& e) {
+    const std::string what = e.what();
+    CHECK(what.rfind("Gmsh: ", 0) == 0);
+    CHECK_THAT(what, Catch::Contains("by Delaunay: ") && Catch::Contains("; cgal: "));
+  }
+}

@@ -27,3 +27,24 @@ TEST_CASE("Gmsh fills a hole with its boundary kept exactly, verified", "[fill_g
     }
   }
 }
+
+TEST_CASE("a hole Gmsh fails on does not stop the next one from filling", "[fill_gmsh]") {
+  // Gmsh's default of throwing from inside its mesher left it "busy" for the rest of the
+  // process: every later hole came back without tets.
+  const Comm comm;
+  if (comm.size() > 1) return;
+  const auto good = test::cut_hole(8, 0.0, 0.42, comm);
+  auto tangled = good;
+  // One boundary node reflected through the ball's centre: its triangles cut through the hole.
+  auto& p = tangled.points[0];
+  for (auto& x : p) x = 1.0 - x;
+  const auto size = [](const Point&) { return 0.1; };
+  for (auto algorithm : {FillAlgorithm::Hxt, FillAlgorithm::Delaunay}) {
+    FillOptions options;
+    options.algorithm = algorithm;
+    const GmshFiller filler(options);
+    CHECK_THROWS_WITH(filler.fill(tangled.boundary, tangled.points, size), Catch::Contains("Gmsh: "));
+    const auto filled = filler.fill(good.boundary, good.points, size);
+    CHECK(fill_defect(good.boundary, good.points, filled).empty());
+  }
+}

@@ -4,6 +4,7 @@ add_library(remesh STATIC
   check.cpp
   colour.cpp
   contract.cpp
+  cycle.cpp
   comm.cpp
   field.cpp
   fill.cpp
@@ -27,6 +28,7 @@ add_library(remesh STATIC
   remesh_regions.cpp
   repartition.cpp
   sizing.cpp
+  stages.cpp
   json.cpp
   mark.cpp
   stopwatch.cpp

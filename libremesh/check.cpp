@@ -298,4 +298,44 @@ std::int64_t orient_tets(Mesh& mesh) {
   return flipped;
 }
 
+namespace {
+std::uint64_t mix(std::uint64_t h, std::uint64_t v) {
+  h ^= v + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2);
+  return h * 0xff51afd7ed558ccdULL;
+}
+std::uint64_t mix_bytes(std::uint64_t h, const void* p, std::size_t n) {
+  const auto* b = static_cast<const unsigned char*>(p);
+  for (std::size_t k = 0; k < n; ++k) h = mix(h, b[k]);
+  return h;
+}
+}  // namespace
+
+std::uint64_t content_digest(const Mesh& mesh, const Comm& comm) {
+  std::uint64_t sum = 0;
+  auto node_part = [&](std::uint64_t h, LocalId n) {
+    h = mix(h, static_cast<std::uint64_t>(mesh.node_gid[n]));
+    h = mix_bytes(h, &mesh.coords[3 * n], 3 * sizeof(double));
+    for (const auto& f : mesh.node_fields.fields) h = mix_bytes(h, f.tuple(n).data(), f.tuple_bytes());
+    return h;
+  };
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    if (mesh.tet_ghost[t] != kOwned) continue;
+    std::uint64_t h = mix(1, static_cast<std::uint64_t>(mesh.tet_gid[t]));
+    for (auto n : mesh.tet(t)) h = node_part(h, n);
+    for (const auto& f : mesh.tet_fields.fields) h = mix_bytes(h, f.tuple(t).data(), f.tuple_bytes());
+    sum += h;  // a sum: independent of the order and the rank the tet is on
+  }
+  for (std::size_t s = 0; s < mesh.num_tris(); ++s) {
+    if (mesh.tri_ghost[s] != kOwned) continue;
+    std::uint64_t h = mix(2, static_cast<std::uint64_t>(mesh.tri_gid[s]));
+    h = mix(h, static_cast<std::uint64_t>(mesh.tri_patch[s]));
+    for (auto n : mesh.tri(s)) h = node_part(h, n);
+    for (const auto& f : mesh.tri_fields.fields) h = mix_bytes(h, f.tuple(s).data(), f.tuple_bytes());
+    sum += h;
+  }
+  std::uint64_t total = 0;
+  MPI_Allreduce(&sum, &total, 1, MPI_UINT64_T, MPI_SUM, comm.raw());
+  return total;
+}
+
 }  // namespace remesh

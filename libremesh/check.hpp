@@ -56,4 +56,10 @@ std::int64_t count_inverted(const Mesh& mesh, const Comm& comm);
 // Returns how many were flipped on this rank.
 std::int64_t orient_tets(Mesh& mesh);
 
+// Order-independent digest of the owned content of a distributed mesh: every owned tet and
+// triangle with its id, its nodes' ids and coordinates, and all arrays' bytes (RemeshHistory
+// not included). Equal digests mean the same global mesh, whatever the partition and the
+// local order. Collective.
+std::uint64_t content_digest(const Mesh& mesh, const Comm& comm);
+
 }  // namespace remesh

@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <type_traits>
@@ -59,6 +60,32 @@ class Comm {
   // Collective: if any rank passes a non-empty message, every rank throws CollectiveError with
   // the message of the lowest such rank. This is how one rank's bad input ends all ranks.
   void raise_if_any(const std::string& local_error) const;
+
+  // Runs `local`, work without communication, on every rank and returns what it returns; an
+  // exception it throws on any rank becomes every rank's CollectiveError (the lowest failing
+  // rank's message, after `context`), so no rank is left waiting in the next collective.
+  template <class Local>
+  auto agree(Local&& local, const std::string& context = "") const {
+    using Result = std::invoke_result_t<Local&>;
+    std::string error;
+    if constexpr (std::is_void_v<Result>) {
+      try {
+        local();
+      } catch (const std::exception& e) {
+        error = context + e.what();
+      }
+      raise_if_any(error);
+    } else {
+      std::optional<Result> result;
+      try {
+        result.emplace(local());
+      } catch (const std::exception& e) {
+        error = context + e.what();
+      }
+      raise_if_any(error);
+      return std::move(*result);
+    }
+  }
 
   // Sends send[r] to rank r, returns what every rank sent here.
   template <class T>

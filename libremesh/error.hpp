@@ -18,4 +18,11 @@ class CollectiveError : public Error {
   using Error::Error;
 };
 
+// An option out of its range, found by the library (the options structs validate themselves):
+// the tools exit with the usage status, as for a flag they cannot parse.
+class OptionError : public CollectiveError {
+ public:
+  using CollectiveError::CollectiveError;
+};
+
 }  // namespace remesh

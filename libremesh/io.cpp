@@ -487,13 +487,7 @@ void agree_on_layout(Mesh& mesh, bool has_data, const std::string& where, const 
 void validate_distributed(const Mesh& mesh, const Comm& comm) {
   build_node_halo(mesh, comm);
   build_tet_halo(mesh, comm);
-  std::string error;
-  try {
-    triangle_tets(mesh);
-  } catch (const Error& e) {
-    error = e.what();
-  }
-  comm.raise_if_any(error);
+  comm.agree([&] { triangle_tets(mesh); });
 }
 
 std::vector<fs::path> pvtu_pieces(const fs::path& pvtu) {
@@ -525,18 +519,15 @@ std::vector<fs::path> pvtu_pieces(const fs::path& pvtu) {
 }
 
 Mesh read_pvtu(const fs::path& pvtu, const Comm& comm, PieceCount count, Validation validation) {
-  std::vector<fs::path> pieces;
-  std::string error;
-  try {
-    pieces = pvtu_pieces(pvtu);
-    if (count == PieceCount::OnePerRank && pieces.size() != static_cast<std::size_t>(comm.size()))
-      throw Error(pvtu.string() + ": has " + std::to_string(pieces.size()) + " pieces but the tool runs on " +
-                  std::to_string(comm.size()) + " ranks; run it on " + std::to_string(pieces.size()) +
+  const auto pieces = comm.agree([&] {
+    auto listed = pvtu_pieces(pvtu);
+    if (count == PieceCount::OnePerRank && listed.size() != static_cast<std::size_t>(comm.size()))
+      throw Error(pvtu.string() + ": has " + std::to_string(listed.size()) + " pieces but the tool runs on " +
+                  std::to_string(comm.size()) + " ranks; run it on " + std::to_string(listed.size()) +
                   " ranks, or redistribute with remesh-split");
-  } catch (const Error& e) {
-    error = e.what();
-  }
-  comm.raise_if_any(error);
+    return listed;
+  });
+  std::string error;
 
   Mesh mesh;
   bool has_data = false;
@@ -762,15 +753,13 @@ void rename_or_throw(const fs::path& from, const fs::path& to) {
 }  // namespace
 
 void write_pvtu(const Mesh& mesh, const fs::path& pvtu, const Comm& comm, const WriteOptions& options) {
-  std::string error;
-  if (pvtu.extension() != ".pvtu") error = pvtu.string() + ": output name must end in .pvtu";
-  comm.raise_if_any(error);
+  comm.raise_if_any(pvtu.extension() == ".pvtu" ? "" : pvtu.string() + ": output name must end in .pvtu");
   const fs::path folder = pvtu.parent_path().empty() ? fs::path(".") : pvtu.parent_path();
   // One tag per run, so two runs writing into one folder never share a temporary name.
   const std::string tag = comm.broadcast(std::to_string(::getpid()), 0);
   const fs::path piece = folder / piece_name(pvtu, comm.rank());
   const fs::path piece_tmp = folder / ("." + piece_name(pvtu, comm.rank()) + "." + tag + ".tmp");
-  try {
+  comm.agree([&] {
     auto writer = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
     auto observer = vtkSmartPointer<ErrorObserver>::New();
     writer->AddObserver(vtkCommand::ErrorEvent, observer);
@@ -786,37 +775,24 @@ void write_pvtu(const Mesh& mesh, const fs::path& pvtu, const Comm& comm, const 
       writer->SetCompressorTypeToNone();
     if (writer->Write() != 1 || !observer->message.empty())
       throw Error(piece.string() + ": cannot write: " + one_line(observer->message));
-  } catch (const Error& e) {
-    error = e.what();
-  }
-  comm.raise_if_any(error);  // every temporary piece is complete before anything is renamed
-  try {
-    if (comm.rank() == 0 && fs::exists(pvtu)) fs::remove(pvtu);
-  } catch (const std::exception& e) {
-    error = pvtu.string() + ": cannot replace: " + e.what();
-  }
-  comm.raise_if_any(error);
-  try {
-    rename_or_throw(piece_tmp, piece);
-  } catch (const Error& e) {
-    error = e.what();
-  }
-  comm.raise_if_any(error);
-  if (comm.rank() == 0) {
+  });  // every temporary piece is complete before anything is renamed
+  comm.agree(
+      [&] {
+        if (comm.rank() == 0 && fs::exists(pvtu)) fs::remove(pvtu);
+      },
+      pvtu.string() + ": cannot replace: ");
+  comm.agree([&] { rename_or_throw(piece_tmp, piece); });
+  comm.agree([&] {
+    if (comm.rank() != 0) return;
     const fs::path tmp = folder / ("." + pvtu.filename().string() + "." + tag + ".tmp");
-    try {
-      {
-        std::ofstream out(tmp, std::ios::binary);
-        out << pvtu_text(mesh, pvtu, comm.size());
-        out.flush();
-        if (!out) throw Error(pvtu.string() + ": cannot write");
-      }
-      rename_or_throw(tmp, pvtu);
-    } catch (const Error& e) {
-      error = e.what();
+    {
+      std::ofstream out(tmp, std::ios::binary);
+      out << pvtu_text(mesh, pvtu, comm.size());
+      out.flush();
+      if (!out) throw Error(pvtu.string() + ": cannot write");
     }
-  }
-  comm.raise_if_any(error);
+    rename_or_throw(tmp, pvtu);
+  });
 }
 
 void check_outputs(const std::vector<fs::path>& inputs, const fs::path& mesh_output, const fs::path& stats,

@@ -377,6 +377,12 @@ const char* acceptance_name(Acceptance acceptance) {
 
 std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>& region, const RemeshOptions& options,
                                          const SizeSpec* spec) {
+  const HoleFiller filler(options.fill);
+  return remesh_regions(mesh, region, options, spec, filler);
+}
+
+std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>& region, const RemeshOptions& options,
+                                         const SizeSpec* spec, const HoleFiller& filler) {
   const Field* mesh_size = mesh.node_fields.find(kMeshSize);
   if (!spec && !mesh_size) throw Error("no size specification given and no point array MeshSize");
   if (!accepted_quality(mesh)) {
@@ -407,7 +413,6 @@ std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>
   }
   const auto node_tets = node_to_tets(mesh);
   const auto neighbour = face_neighbours(mesh, node_tets);
-  const HoleFiller filler(options.fill);
   std::vector<bool> in_hole(mesh.num_tets(), false);
   for (std::size_t i = 0; i < holes.size(); ++i)
     if (holes[i].alive)

@@ -77,5 +77,8 @@ struct RegionFailure : Error {
 // Throws RegionFailure, and leaves `mesh` unchanged, if a region fails.
 std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>& region, const RemeshOptions& options,
                                          const SizeSpec* spec);
+// The same with the run's filler (one Gmsh session per process), made from `options.fill`.
+std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>& region, const RemeshOptions& options,
+                                         const SizeSpec* spec, const HoleFiller& filler);
 
 }  // namespace remesh

@@ -80,15 +80,9 @@ void ToolRun::write_stats(const std::string& path, Json stats) {
   std::vector<double> megabytes;
   for (auto b : peaks) megabytes.push_back(static_cast<double>(b) / (1 << 20));
   stats["peak_rss_mb_per_rank"] = megabytes;
-  std::string error;
-  if (comm_.rank() == 0 && !path.empty()) {
-    try {
-      write_file_atomically(path, stats.dump() + "\n");
-    } catch (const Error& e) {
-      error = e.what();
-    }
-  }
-  comm_.raise_if_any(error);
+  comm_.agree([&] {
+    if (comm_.rank() == 0 && !path.empty()) write_file_atomically(path, stats.dump() + "\n");
+  });
 }
 
 void StageFiles::declare(CLI::App& app, const std::string& input_help, const std::string& output_help) {
@@ -98,11 +92,15 @@ void StageFiles::declare(CLI::App& app, const std::string& input_help, const std
   app.add_flag("--compress", compress, "zlib-compress the pieces");
 }
 
-Mesh StageFiles::read(ToolRun& run, PieceCount count, Validation validation, const SizeSpec* spec) const {
-  std::vector<std::filesystem::path> inputs{input};
+std::vector<std::filesystem::path> StageFiles::inputs(const SizeSpec* spec) const {
+  std::vector<std::filesystem::path> read{input};
   if (spec)
-    for (const auto& f : spec->files()) inputs.push_back(f);
-  check_outputs(inputs, output, stats, run.comm());
+    for (const auto& f : spec->files()) read.push_back(f);
+  return read;
+}
+
+Mesh StageFiles::read(ToolRun& run, PieceCount count, Validation validation, const SizeSpec* spec) const {
+  check_outputs(inputs(spec), output, stats, run.comm());
   run.phase("read");
   return read_pvtu(input, run.comm(), count, validation);
 }
@@ -113,18 +111,16 @@ void StageFiles::write(ToolRun& run, Mesh& mesh) const {
   write_pvtu(mesh, output, run.comm(), {compress});
 }
 
+void StageFiles::finish(ToolRun& run, Mesh& mesh, const StageReport& report) const {
+  write(run, mesh);
+  run.write_stats(stats, report.stats);
+  for (const auto& note : report.notes) run.say(note);
+  run.say(report.summary);
+}
+
 std::optional<SizeSpec> load_size_spec(const std::string& path, const Comm& comm) {
-  std::optional<SizeSpec> spec;
-  std::string error;
-  if (!path.empty()) {
-    try {
-      spec = SizeSpec::load(path);
-    } catch (const Error& e) {
-      error = e.what();
-    }
-  }
-  comm.raise_if_any(error);
-  return spec;
+  if (path.empty()) return std::optional<SizeSpec>();
+  return comm.agree([&] { return std::optional<SizeSpec>(SizeSpec::load(path)); });
 }
 
 int run_tool(int argc, char** argv, const ToolInfo& info, const std::function<void(CLI::App&)>& options,
@@ -164,6 +160,9 @@ int run_tool(int argc, char** argv, const ToolInfo& info, const std::function<vo
     body(run);
     run.clock().stop();
     return 0;
+  } catch (const OptionError& e) {
+    if (comm.rank() == 0) std::fprintf(stderr, "%s: error: %s\n", info.name.c_str(), printable(e.what()).c_str());
+    return 2;
   } catch (const CollectiveError& e) {
     // Every rank holds the same message: one prints it, all end normally.
     if (comm.rank() == 0) std::fprintf(stderr, "%s: error: %s\n", info.name.c_str(), printable(e.what()).c_str());

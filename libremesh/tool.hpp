@@ -12,6 +12,7 @@
 #include "json.hpp"
 #include "mesh.hpp"
 #include "sizing.hpp"
+#include "stages.hpp"
 #include "stopwatch.hpp"
 
 namespace remesh {
@@ -54,16 +55,22 @@ struct StageFiles {
   // any (load it first). Collective.
   Mesh read(ToolRun& run, PieceCount count = PieceCount::OnePerRank, Validation validation = Validation::Full,
             const SizeSpec* spec = nullptr) const;
+  // What the run reads: the input and the size spec's files. Nothing written may be one.
+  std::vector<std::filesystem::path> inputs(const SizeSpec* spec) const;
   // Records the run in RemeshHistory and writes atomically. Collective.
   void write(ToolRun& run, Mesh& mesh) const;
+  // write(), then the stage's figures to --stats and its lines on rank 0. Collective.
+  void finish(ToolRun& run, Mesh& mesh, const StageReport& report) const;
 };
 
-// Runs a collective check on what was read from `file`: a CollectiveError it raises comes back
-// naming the file, as every tool error does.
-template <class Check>
-void check_input(const std::string& file, Check&& check) {
+// Runs collective work on what was read from `file` (a check, a stage) and returns what it
+// returns: a CollectiveError it raises comes back naming the file, as every tool error does.
+template <class Work>
+auto check_input(const std::string& file, Work&& work) {
   try {
-    check();
+    return work();
+  } catch (const OptionError&) {
+    throw;
   } catch (const CollectiveError& e) {
     throw CollectiveError(file + ": " + e.what());
   }

@@ -1,15 +1,17 @@
 #!/bin/sh
 # The demo: a store released from under a pylon drops and pitches along a prescribed
 # trajectory. Every time step moves the store (remesh-move, standing in for the flow solver)
-# and runs one remeshing cycle (remesh-cycle.sh), which remeshes only where remesh-mark finds
-# something and otherwise leaves the moved mesh as it is (mesh motion alone). After every step
+# and runs one remeshing cycle, which remeshes only where mark finds something and otherwise
+# leaves the moved mesh as it is (mesh motion alone): the remesh-cycle executable, the whole
+# cycle in one MPI run on the mesh in memory, or with --stages remesh-cycle.sh, one tool per
+# stage through files (every stage's mesh kept in OUT/cycle, for debugging). After every step
 # the mesh is checked (remesh-check); one line per step, a summary at the end, and a ParaView
 # time series OUT/separation.pvd of all steps.
 #
-#   store-separation.sh [-n RANKS] [--steps K] [--trajectory FILE] [--out DIR]
+#   store-separation.sh [-n RANKS] [--steps K] [--trajectory FILE] [--out DIR] [--stages]
 #                       [--mesh MESH --centre X Z]          (another case: its body is patch 3)
 #                       [--size-spec SPEC] [--max-enlarge N] [--margin N] [--filler gmsh|cgal]
-#                       [--size-factor F]                   (passed to remesh-cycle.sh)
+#                       [--size-factor F]                   (passed to the cycle)
 #
 # Defaults: 2 ranks, 150 steps, data/store-trajectory.txt (one line per step: dx dy dz pitch;
 # a trajectory shorter than K is repeated from its start), out/separation, and the size
@@ -26,12 +28,12 @@ bin=${REMESH_BIN:-$root/build/tools}
 ranks=2 steps=150 trajectory=$root/data/store-trajectory.txt out=$root/out/separation
 spec=$root/data/store-size.json mesh=$root/data/store.msh centre_x=1.5 centre_z=0.0
 usage() {
-  echo "usage: store-separation.sh [-n RANKS] [--steps K] [--trajectory FILE] [--out DIR] [--mesh MESH --centre X Z]" \
+  echo "usage: store-separation.sh [-n RANKS] [--steps K] [--trajectory FILE] [--out DIR] [--stages] [--mesh MESH --centre X Z]" \
     "[--size-spec SPEC]" \
     "[--max-enlarge N] [--margin N] [--filler gmsh|cgal] [--size-factor F]" >&2
   exit 2
 }
-cycle_options=
+cycle_options= stages=no
 while [ $# -gt 0 ]; do
   case $1 in
     -n) [ $# -ge 2 ] || usage; ranks=$2; shift 2 ;;
@@ -40,6 +42,7 @@ while [ $# -gt 0 ]; do
     --mesh) [ $# -ge 2 ] || usage; mesh=$2; shift 2 ;;
     --centre) [ $# -ge 3 ] || usage; centre_x=$2 centre_z=$3; shift 3 ;;
     --out) [ $# -ge 2 ] || usage; out=$2; shift 2 ;;
+    --stages) stages=yes; shift ;;
     --size-spec) [ $# -ge 2 ] || usage; spec=$2; shift 2 ;;
     --max-enlarge | --margin | --filler | --size-factor) [ $# -ge 2 ] || usage; cycle_options="$cycle_options $1 $2"; shift 2 ;;
     *) usage ;;
@@ -76,19 +79,32 @@ while [ "$step" -le "$steps" ]; do
     --rotate "$pitch" 0 1 0 --about "$centre_x" 0 "$centre_z" >/dev/null
   start=$(date +%s.%N)
   # shellcheck disable=SC2086 # the options are words
-  "$here/remesh-cycle.sh" "$out/moved.pvtu" "$out/step_$step.pvtu" -n "$ranks" --keep "$out/cycle" $cycle_options \
-    >"$out/cycle_$step.log"
+  if [ "$stages" = yes ]; then
+    "$here/remesh-cycle.sh" "$out/moved.pvtu" "$out/step_$step.pvtu" -n "$ranks" --keep "$out/cycle" $cycle_options \
+      >"$out/cycle_$step.log"
+  else
+    run "$bin/remesh-cycle" -i "$out/moved.pvtu" -o "$out/step_$step.pvtu" --stats "$out/cycle_$step.json" \
+      $cycle_options >"$out/cycle_$step.log" ||
+      { echo "store-separation: step $step: the cycle failed (see $out/cycle_$step.log)" >&2; exit 1; }
+  fi
   seconds=$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN { printf "%.2f", b - a }')
   run "$bin/remesh-check" -i "$out/step_$step.pvtu" --stats "$out/check_$step.json" >/dev/null ||
     { echo "store-separation: step $step: the mesh is not valid (see $out/check_$step.json)" >&2; exit 1; }
-  marked=$(figure "$out/cycle/mark.json" marked)
-  regions=0
-  [ "$marked" = 0 ] || regions=$(figure "$out/cycle/colour.json" regions)
-  imbalance=$(figure "$out/cycle/balance.json" tet_imbalance_after)
+  if [ "$stages" = yes ]; then
+    marked=$(figure "$out/cycle/mark.json" marked)
+    regions=0
+    [ "$marked" = 0 ] || regions=$(figure "$out/cycle/colour.json" regions)
+    imbalance=$(figure "$out/cycle/balance.json" tet_imbalance_after)
+  else
+    marked=$(figure "$out/cycle_$step.json" stages.mark.marked)
+    regions=0
+    [ "$marked" = 0 ] || regions=$(figure "$out/cycle_$step.json" stages.colour.regions)
+    imbalance=$(figure "$out/cycle_$step.json" stages.balance.tet_imbalance_after)
+  fi
   printf '%4s %8s %7s %9.3f %8s %8.2f %8s %8s %6s\n' "$step" "$marked" "$regions" "$imbalance" "$seconds" \
     "$(figure "$out/check_$step.json" quality.min_dihedral_deg)" "$(figure "$out/check_$step.json" nodes)" \
     "$(figure "$out/check_$step.json" tets)" yes | tee -a "$table"
-  rm -f "$out/cycle"/*.vtu "$out/cycle"/*.pvtu
+  [ "$stages" = no ] || rm -f "$out/cycle"/*.vtu "$out/cycle"/*.pvtu
   [ "$step" -le 1 ] || rm -f "$out"/moved_*.vtu
   centre_x=$(awk -v a="$centre_x" -v b="$dx" 'BEGIN { print a + b }')
   centre_z=$(awk -v a="$centre_z" -v b="$dz" 'BEGIN { print a + b }')

@@ -10,7 +10,7 @@ using namespace remesh;
 TEST_CASE("an uneven mesh is measured and rebalanced with its content kept", "[Parallel][balance]") {
   Comm comm;
   Mesh mesh = test::cube_mesh(6, comm);  // everything on rank 0
-  const auto digest = test::content_digest(mesh, comm);
+  const auto digest = content_digest(mesh, comm);
   rebuild_ghosts(mesh, comm);
   const auto before = measure_balance(mesh, comm);
   CHECK(before.tets[0] == 6 * 216);
@@ -23,6 +23,6 @@ TEST_CASE("an uneven mesh is measured and rebalanced with its content kept", "[P
   std::int64_t nodes = 0;
   for (auto n : after.nodes) nodes += n;
   CHECK(nodes == 343);  // every node owned exactly once
-  CHECK(test::content_digest(mesh, comm) == digest);
+  CHECK(content_digest(mesh, comm) == digest);
   CHECK(check_mesh(mesh, comm).valid());
 }

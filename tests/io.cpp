@@ -4,6 +4,7 @@
 #include <fstream>
 #include <unistd.h>
 
+#include "check.hpp"
 #include "io.hpp"
 #include "migrate.hpp"
 #include "partition.hpp"
@@ -63,7 +64,7 @@ TEST_CASE("a distributed mesh round-trips through .pvtu bitwise", "[Parallel][io
 
   // Read on any rank count for redistribution: ghosts dropped, owned content intact.
   const Mesh any = read_pvtu(out, comm, PieceCount::Any);
-  CHECK(test::content_digest(any, comm) == test::content_digest(mesh, comm));
+  CHECK(content_digest(any, comm) == content_digest(mesh, comm));
   CHECK(any.num_tets() == any.num_owned_tets());
 }
 
@@ -89,7 +90,7 @@ TEST_CASE("an output never replaces its input and a rewrite replaces the old out
   CHECK_THROWS_WITH(check_outputs({out}, b, fs::path(folder) / "no" / "s.json", comm), Catch::Contains("does not exist"));
   CHECK_THROWS_WITH(check_outputs({out}, fs::path(folder) / "c.vtu", {}, comm), Catch::Contains("must end in .pvtu"));
   write_pvtu(mesh, out, comm);  // same name again: replaced whole
-  CHECK(test::content_digest(read_pvtu(out, comm, PieceCount::OnePerRank), comm) == test::content_digest(mesh, comm));
+  CHECK(content_digest(read_pvtu(out, comm, PieceCount::OnePerRank), comm) == content_digest(mesh, comm));
 }
 
 TEST_CASE("piece paths must stay inside the folder of the .pvtu", "[io]") {

@@ -57,5 +57,5 @@ TEST_CASE("merge numbers new entities above all ids and rebuilds a valid ghost l
 
   // Deterministic for a given input and rank count.
   merge_filled(again, comm);
-  CHECK(test::content_digest(again, comm) == test::content_digest(mesh, comm));
+  CHECK(content_digest(again, comm) == content_digest(mesh, comm));
 }

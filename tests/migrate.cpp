@@ -11,12 +11,12 @@ using namespace remesh;
 TEST_CASE("migration keeps the global content and builds a complete ghost layer", "[Parallel][migrate]") {
   Comm comm;
   Mesh mesh = test::cube_mesh(4, comm);
-  const auto reference = test::content_digest(mesh, comm);
+  const auto reference = content_digest(mesh, comm);
   migrate(mesh, parts_by_position(mesh, comm), comm);
-  CHECK(test::content_digest(mesh, comm) == reference);
+  CHECK(content_digest(mesh, comm) == reference);
   CHECK(comm.min(static_cast<std::int64_t>(mesh.num_owned_tets())) > 0);
   migrate(mesh, partition_tets(mesh, comm), comm);
-  CHECK(test::content_digest(mesh, comm) == reference);
+  CHECK(content_digest(mesh, comm) == reference);
   const auto report = check_mesh(mesh, comm);
   for (const auto& line : report.examples) UNSCOPED_INFO(line);
   CHECK(report.valid());
@@ -29,24 +29,24 @@ TEST_CASE("migration keeps the global content and builds a complete ghost layer"
   std::vector<int> next(mesh.num_tets());
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) next[t] = (comm.rank() + 1) % comm.size();
   migrate(mesh, next, comm);
-  CHECK(test::content_digest(mesh, comm) == reference);
+  CHECK(content_digest(mesh, comm) == reference);
   CHECK(check_mesh(mesh, comm).valid());
 }
 
 TEST_CASE("a rank that owns no cell takes part like any other", "[Parallel][migrate]") {
   Comm comm;
   Mesh mesh = test::cube_mesh(1, comm);  // six tets, all on rank 0
-  const auto reference = test::content_digest(mesh, comm);
+  const auto reference = content_digest(mesh, comm);
   // Everything to the last rank: the others end up empty.
   migrate(mesh, std::vector<int>(mesh.num_tets(), comm.size() - 1), comm);
   if (comm.rank() != comm.size() - 1) {
     CHECK(mesh.num_tets() == 0);
     CHECK(mesh.num_nodes() == 0);
   }
-  CHECK(test::content_digest(mesh, comm) == reference);
+  CHECK(content_digest(mesh, comm) == reference);
   CHECK(check_mesh(mesh, comm).valid());
   migrate(mesh, partition_tets(mesh, comm), comm);
-  CHECK(test::content_digest(mesh, comm) == reference);
+  CHECK(content_digest(mesh, comm) == reference);
   CHECK(check_mesh(mesh, comm).valid());
 }
 
@@ -60,10 +60,10 @@ TEST_CASE("a triangle on no owned tet cannot be placed", "[migrate]") {
 TEST_CASE("the demo case keeps its content and ids through a split on any rank count", "[Parallel][migrate]") {
   Comm comm;
   Mesh mesh = read_serial(std::string(REMESH_DATA_DIR) + "/store.msh", comm);
-  const auto reference = test::content_digest(mesh, comm);
+  const auto reference = content_digest(mesh, comm);
   migrate(mesh, parts_by_position(mesh, comm), comm);
   migrate(mesh, partition_tets(mesh, comm), comm);
-  CHECK(test::content_digest(mesh, comm) == reference);
+  CHECK(content_digest(mesh, comm) == reference);
   const auto report = check_mesh(mesh, comm);
   for (const auto& line : report.examples) UNSCOPED_INFO(line);
   CHECK(report.valid());

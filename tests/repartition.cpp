@@ -45,12 +45,12 @@ std::string many_spots() {
 TEST_CASE("after repartitioning every region is on one rank and nothing else changed", "[Parallel][repartition]") {
   Comm comm;
   Mesh mesh = coloured_cube(10, many_spots(), comm);
-  const auto digest = test::content_digest(mesh, comm);
+  const auto digest = content_digest(mesh, comm);
   const auto regions_before = region_map(mesh, comm);
   const auto plan = plan_repartition(mesh, region_ids(mesh), comm);
   migrate(mesh, plan.part, comm);
   CHECK_NOTHROW(verify_regions_local(mesh, region_ids(mesh), comm));
-  CHECK(test::content_digest(mesh, comm) == digest);  // every array travelled with its cells
+  CHECK(content_digest(mesh, comm) == digest);  // every array travelled with its cells
   CHECK(region_map(mesh, comm) == regions_before);
   CHECK(check_mesh(mesh, comm).valid());
   CHECK(plan.tet_imbalance < 1.1);

@@ -57,10 +57,6 @@ std::map<GlobalId, std::int64_t> by_global_id(const Mesh& mesh, const Comm& comm
 // The global ids of the owned tets flagged, gathered on every rank, sorted. Collective.
 std::vector<GlobalId> flagged_ids(const Mesh& mesh, const std::vector<bool>& flag, const Comm& comm);
 
-// Order-independent digest of the owned content of a distributed mesh: every owned tet and
-// triangle with its id, its nodes' ids and coordinates, and all arrays' bytes. Equal digests
-// mean the same global mesh, whatever the partition. Collective.
-std::uint64_t content_digest(const Mesh& mesh, const Comm& comm);
 
 // A fresh empty folder for this test run, the same on every rank. Collective.
 std::string scratch_folder(const Comm& comm, const std::string& name);

@@ -426,14 +426,47 @@ PY
     grep -q "store-separation: 2 steps" sep.log || fail "no summary"
     grep -q 'file="step_2.pvtu"' sep/separation.pvd || fail "no time series"
     ;;
+  cycle)
+    # remesh-cycle: the header's sample run, and with --keep the same meshes as the tools write
+    # from the same input (Delaunay: fills are deterministic), compared by content digest.
+    split_store 2 s
+    run 2 remesh-move -i s.pvtu -o moved.pvtu --patch 3 --translate 0 0 -0.05 --rotate 1.5 0 1 0 --about 1.5 0 0 >/dev/null
+    run 2 remesh-cycle -i moved.pvtu -o next.pvtu --size-spec "$data/store-size.json" --stats cycle.json | tee cycle.log
+    for tool in mark colour repartition fill merge balance; do
+      grep -q "^remesh-$tool: " cycle.log || fail "no line for $tool"
+    done
+    tr -d ' \n' <cycle.json | grep -q '"stages":{"mark":{"tets"' || fail "no stage figures in the stats"
+    run 2 remesh-check -i next.pvtu >/dev/null || fail "the cycle's output is not valid"
+    run 2 remesh-cycle -i moved.pvtu -o kept.pvtu --algorithm delaunay --keep keep >/dev/null
+    [ ! -e keep/fill.pvtu ] || [ -e keep/fill_1.vtu ] || fail "a kept mesh without its pieces"
+    run 2 remesh-mark -i moved.pvtu -o mark.pvtu --motion >/dev/null
+    run 2 remesh-colour -i mark.pvtu -o colour.pvtu >/dev/null
+    run 2 remesh-repartition -i colour.pvtu -o repartition.pvtu >/dev/null
+    run 2 remesh-fill -i repartition.pvtu -o fill.pvtu --algorithm delaunay >/dev/null
+    run 2 remesh-merge -i fill.pvtu -o merge.pvtu >/dev/null
+    run 2 remesh-balance -i merge.pvtu -o balance.pvtu >/dev/null
+    digest() { run 2 remesh-check -i "$1" --stats digest.json >/dev/null 2>&1 || true; grep -o '"content_digest": "[0-9a-f]*"' digest.json; }
+    for stage in mark colour repartition merge balance; do
+      [ "$(digest "keep/$stage.pvtu")" = "$(digest "$stage.pvtu")" ] || fail "$stage: the kept mesh differs from the tool's"
+    done
+    [ "$(digest kept.pvtu)" = "$(digest balance.pvtu)" ] || fail "the cycle's output differs from the tools'"
+    # The library checks the options: a margin out of range is a usage error, nothing written.
+    status=0
+    run 2 remesh-cycle -i moved.pvtu -o result.pvtu --margin 50 2>err.log || status=$?
+    [ "$status" -eq 2 ] && grep -q -- "--margin: 50 is not in \[0, 20\]" err.log || fail "a bad margin: status $status"
+    [ ! -e result.pvtu ] || fail "an output was written"
+    # A stage's error names the input and the stage.
+    expect_error "s.pvtu: mark: --motion and --max-volume-change need the point array Displacement" 2 \
+      remesh-cycle -i s.pvtu -o result.pvtu --max-volume-change 0.5
+    ;;
   help-version)
-    for tool in remesh-split remesh-check remesh-mark remesh-move remesh-colour remesh-repartition remesh-fill remesh-merge remesh-balance; do
+    for tool in remesh-split remesh-check remesh-mark remesh-move remesh-colour remesh-repartition remesh-fill remesh-merge remesh-balance remesh-cycle; do
       "$tools/$tool" --help | grep -q -- "--input" || fail "$tool --help"
       "$tools/$tool" --version | grep -q "^$tool [0-9]" || fail "$tool --version"
     done
     ;;
   usage)
-    for tool in remesh-split remesh-check remesh-mark remesh-move remesh-colour remesh-repartition remesh-fill remesh-merge remesh-balance; do
+    for tool in remesh-split remesh-check remesh-mark remesh-move remesh-colour remesh-repartition remesh-fill remesh-merge remesh-balance remesh-cycle; do
       status=0
       "$tools/$tool" >/dev/null 2>&1 || status=$?
       [ "$status" -eq 2 ] || fail "$tool without arguments exits $status, expected 2"

@@ -4,6 +4,8 @@
 //
 // Sample run (CI runs it, tests/CMakeLists.txt):
 //   mpiexec.mpich -n 2 remesh-check -i store.pvtu --stats check.json
+#include <cstdio>
+
 #include "check.hpp"
 #include "io.hpp"
 #include "tool.hpp"
@@ -27,7 +29,12 @@ int main(int argc, char** argv) {
         const remesh::Mesh mesh = remesh::read_pvtu(input, comm, remesh::PieceCount::OnePerRank);
         run.phase("check");
         const auto report = remesh::check_mesh(mesh, comm, limits);
-        run.write_stats(stats_path, report.to_json());
+        auto stats = report.to_json();
+        char digest[24];
+        std::snprintf(digest, sizeof digest, "%016llx",
+                      static_cast<unsigned long long>(remesh::content_digest(mesh, comm)));
+        stats["content_digest"] = digest;  // the same for the same global mesh, on any rank count
+        run.write_stats(stats_path, stats);
         for (const auto& line : report.examples) run.say("problem: " + line);
         const auto& q = report.quality;
         char line[512];

@@ -1,0 +1,57 @@
+#include "cycle.hpp"
+
+#include <chrono>
+
+namespace remesh {
+
+void validate(const CycleOptions& options) {
+  validate(options.mark);
+  validate(options.repartition);
+  validate(options.fill);
+  validate(options.balance);
+}
+
+std::vector<CycleStage> run_cycle(Mesh& mesh, const Comm& comm, const CycleOptions& options, const SizeSpec* spec,
+                                  const HoleFiller& filler, Stopwatch* clock, const StageDone& done) {
+  validate(options);
+  std::vector<CycleStage> stages;
+  auto stage = [&](const std::string& name, auto&& work) {
+    const auto start = std::chrono::steady_clock::now();
+    CycleStage finished;
+    finished.name = name;
+    try {
+      finished.report = work();
+    } catch (const OptionError&) {
+      throw;
+    } catch (const CollectiveError& e) {
+      throw CollectiveError(name + ": " + e.what());
+    }
+    if (clock) clock->stop();  // the stage's last phase is printed before its summary
+    finished.seconds = comm.max(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    stages.push_back(std::move(finished));
+    if (done) done(stages.back(), mesh);
+  };
+
+  MarkOptions mark = options.mark;
+  mark.motion = mark.motion || mesh.node_fields.find(kDisplacement) != nullptr;
+  std::int64_t marked = 0;
+  stage("mark", [&] {
+    auto report = mark_stage(mesh, comm, mark, spec, clock);
+    std::int64_t here = 0;
+    if (const Field* marks = mesh.tet_fields.find(kRemeshMark))
+      for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+        here += mesh.tet_ghost[t] == kOwned && marks->value(t) != 0;
+    marked = comm.sum(here);
+    return report;
+  });
+  if (marked > 0) {
+    stage("colour", [&] { return colour_stage(mesh, comm, clock); });
+    stage("repartition", [&] { return repartition_stage(mesh, comm, options.repartition, clock); });
+    stage("fill", [&] { return fill_stage(mesh, comm, options.fill, spec, filler, clock); });
+    stage("merge", [&] { return merge_stage(mesh, comm, clock); });
+  }
+  stage("balance", [&] { return balance_stage(mesh, comm, options.balance, clock); });
+  return stages;
+}
+
+}  // namespace remesh

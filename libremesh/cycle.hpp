@@ -1,0 +1,43 @@
+#pragma once
+// One remeshing cycle in one process, on the mesh in memory: mark -> colour -> repartition ->
+// fill -> merge -> balance (libremesh/stages), straight to balance when mark finds nothing
+// (mesh motion alone). What the separate tools do through files, with the same functions, so
+// that a stage's mesh here is the mesh its tool would write (remesh-cycle --keep).
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "comm.hpp"
+#include "fill.hpp"
+#include "mesh.hpp"
+#include "sizing.hpp"
+#include "stages.hpp"
+#include "stopwatch.hpp"
+
+namespace remesh {
+
+struct CycleOptions {
+  MarkOptions mark;  // the intersection check runs whenever the mesh has Displacement
+  RepartitionStageOptions repartition;
+  RemeshOptions fill;
+  BalanceOptions balance;
+};
+void validate(const CycleOptions& options);
+
+struct CycleStage {
+  std::string name;  // "mark", "colour", "repartition", "fill", "merge", "balance"
+  StageReport report;
+  double seconds = 0;  // wall, the slowest rank
+};
+
+// Called after each stage with the mesh as that stage left it. Collective.
+using StageDone = std::function<void(const CycleStage& stage, Mesh& mesh)>;
+
+// Runs the cycle on `mesh` (a valid distributed mesh with ghosts; `spec` attached to it, or
+// null for the mesh's MeshSize). `filler` is the run's one hole filler, made from
+// options.fill.fill. Returns the stages run, in order. Collective; a stage's failure is a
+// CollectiveError naming the stage.
+std::vector<CycleStage> run_cycle(Mesh& mesh, const Comm& comm, const CycleOptions& options, const SizeSpec* spec,
+                                  const HoleFiller& filler, Stopwatch* clock = nullptr, const StageDone& done = {});
+
+}  // namespace remesh

@@ -1,0 +1,67 @@
+#pragma once
+// The six stages of a remeshing cycle as library calls on a mesh in memory: mark -> colour ->
+// repartition -> fill -> merge -> balance. Each takes the mesh, the communicator and its
+// options, checks that the mesh is fit for it (the arrays the stage before writes), does its
+// work and returns a report: the line a tool prints and the figures it writes as --stats.
+// The separate tools (tools/) and remesh-cycle (libremesh/cycle) are both thin callers of
+// these, so the two paths cannot drift apart. All collective; every error is a
+// CollectiveError, raised on every rank.
+#include <string>
+#include <vector>
+
+#include "comm.hpp"
+#include "json.hpp"
+#include "mark.hpp"
+#include "mesh.hpp"
+#include "remesh_regions.hpp"
+#include "repartition.hpp"
+#include "sizing.hpp"
+#include "stopwatch.hpp"
+
+namespace remesh {
+
+struct StageReport {
+  std::string summary;             // one line: what the stage did
+  std::vector<std::string> notes;  // more lines worth a user's eye (a region too large for a fair share)
+  Json stats;                      // the stage's figures; a tool adds its timings and memory
+};
+
+// Options checked by the library, not the command line: each validate() throws OptionError
+// naming the option (the flag of the same name) and the range it must be in.
+void validate(const MarkOptions& options);
+
+StageReport mark_stage(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec,
+                       Stopwatch* clock = nullptr);
+
+StageReport colour_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock = nullptr);
+
+struct RepartitionStageOptions {
+  RepartitionOptions plan;
+  // Node layers kept around each region on its rank, so that the fill's enlargements stay there.
+  int margin = 3;
+};
+void validate(const RepartitionStageOptions& options);
+
+StageReport repartition_stage(Mesh& mesh, const Comm& comm, const RepartitionStageOptions& options,
+                              Stopwatch* clock = nullptr);
+
+void validate(const RemeshOptions& options);
+
+// Leaves the mesh without ghosts and with the new entities' global ids -1 (merge_stage's
+// input). `filler`: the one filler (Gmsh session) of the run.
+StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& options, const SizeSpec* spec,
+                       const HoleFiller& filler, Stopwatch* clock = nullptr);
+
+// Numbers the fill's new entities, rebuilds the ghosts and checks the whole mesh: an invalid
+// mesh is an error.
+StageReport merge_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock = nullptr);
+
+struct BalanceOptions {
+  double threshold = 1.10;  // imbalance (max / mean of owned tets or nodes) above which to repartition
+  bool force = false;       // repartition whatever the imbalance
+};
+void validate(const BalanceOptions& options);
+
+StageReport balance_stage(Mesh& mesh, const Comm& comm, const BalanceOptions& options, Stopwatch* clock = nullptr);
+
+}  // namespace remesh

@@ -31,7 +31,7 @@ constexpr LocalId kNonManifold = -2;    // three or more tets share this face
 
 // neighbour[4 t + f]: the tet across face f of tet t. Complete for owned tets, because every
 // tet sharing a face with an owned tet shares its nodes and so is in the ghost layer.
-std::vector<LocalId> face_neighbours(const Mesh& mesh, const Csr& node_tets);
+std::vector<LocalId> face_neighbours(const Mesh& mesh);
 
 // Which face of tet t has these three nodes (any order): the index of the vertex opposite
 // it, or -1 if t has no such face.

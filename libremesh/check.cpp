@@ -66,7 +66,7 @@ class Problems {
 };
 
 void check_faces(const Mesh& mesh, const Csr& around, Problems& problems) {
-  const auto neighbour = face_neighbours(mesh, around);
+  const auto neighbour = face_neighbours(mesh);
   // Which tet face each triangle covers, and how many triangles cover each face.
   std::vector<std::uint8_t> covered(4 * mesh.num_tets(), 0);
   for (std::size_t s = 0; s < mesh.num_tris(); ++s) {

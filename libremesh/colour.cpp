@@ -42,8 +42,7 @@ std::vector<bool> marked_tets(const Mesh& mesh) {
 }
 
 Colouring colour_regions(const Mesh& mesh, const std::vector<bool>& marked, const Comm& comm) {
-  const auto around = node_to_tets(mesh);
-  const auto neighbour = face_neighbours(mesh, around);
+  const auto neighbour = face_neighbours(mesh);
   // The components inside this rank do not change between rounds: find them once.
   UnionFind components(mesh.num_tets());
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {

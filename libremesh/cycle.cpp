@@ -47,7 +47,8 @@ std::vector<CycleStage> run_cycle(Mesh& mesh, const Comm& comm, const CycleOptio
   if (marked > 0) {
     stage("colour", [&] { return colour_stage(mesh, comm, clock); });
     stage("repartition", [&] { return repartition_stage(mesh, comm, options.repartition, clock); });
-    stage("fill", [&] { return fill_stage(mesh, comm, options.fill, spec, filler, clock); });
+    // Mark left MeshSize from this spec on these points (repartition moves nodes, not points).
+    stage("fill", [&] { return fill_stage(mesh, comm, options.fill, spec, filler, clock, true); });
     stage("merge", [&] { return merge_stage(mesh, comm, clock); });
   }
   stage("balance", [&] { return balance_stage(mesh, comm, options.balance, clock); });

@@ -121,8 +121,7 @@ namespace {
 std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, const Halo& halo, MarkCounts* counts) {
   const Field* disp = displacement_field(mesh);
   if (!disp) throw Error(std::string("the intersection check needs the point array ") + kDisplacement);
-  const auto around = node_to_tets(mesh);
-  const auto neighbour = face_neighbours(mesh, around);
+  const auto neighbour = face_neighbours(mesh);
   std::unordered_map<GlobalId, LocalId> local;
   local.reserve(mesh.num_tets());
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) local.emplace(mesh.tet_gid[t], static_cast<LocalId>(t));
@@ -246,7 +245,7 @@ void grow_marks(const Mesh& mesh, const Halo& tet_halo, std::vector<std::uint8_t
 
 void grow_across_faces(const Mesh& mesh, const Halo& tet_halo, std::vector<std::uint8_t>& marks, std::uint8_t added,
                        std::uint8_t from, const Comm& comm) {
-  const auto neighbour = face_neighbours(mesh, node_to_tets(mesh));
+  const auto neighbour = face_neighbours(mesh);
   std::vector<std::uint8_t> grown = marks;
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
     if (mesh.tet_ghost[t] != kOwned || marks[t] != 0) continue;

@@ -141,8 +141,7 @@ std::vector<int> partition_tets(const Mesh& mesh, const Comm& comm, const Partit
   const Halo halo = build_tet_halo(mesh, comm);
   halo.sync(comm, vertex);
 
-  const auto around = node_to_tets(mesh);
-  const auto neighbour = face_neighbours(mesh, around);
+  const auto neighbour = face_neighbours(mesh);
   DistributedGraph graph;
   graph.edges.reserve(4 * owned_tets.size());
   for (const LocalId t : owned_tets) {

@@ -412,7 +412,7 @@ std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>
     return {};
   }
   const auto node_tets = node_to_tets(mesh);
-  const auto neighbour = face_neighbours(mesh, node_tets);
+  const auto neighbour = face_neighbours(mesh);
   std::vector<bool> in_hole(mesh.num_tets(), false);
   for (std::size_t i = 0; i < holes.size(); ++i)
     if (holes[i].alive)

@@ -278,8 +278,7 @@ RepartitionPlan plan_repartition(const Mesh& mesh, const std::vector<GlobalId>& 
   const int parts = options.parts > 0 ? options.parts : comm.size();
   const auto regions = region_infos(mesh, region, comm);
   const Halo halo = build_tet_halo(mesh, comm);
-  const auto around = node_to_tets(mesh);
-  const auto neighbour = face_neighbours(mesh, around);
+  const auto neighbour = face_neighbours(mesh);
 
   std::int64_t total_work = 0;
   for (const auto& r : regions) total_work += r.tets;

@@ -161,13 +161,13 @@ void validate(const RemeshOptions& options) {
 }
 
 StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& options, const SizeSpec* spec,
-                       const HoleFiller& filler, Stopwatch* clock) {
+                       const HoleFiller& filler, Stopwatch* clock, bool mesh_size_current) {
   validate(options);
   require_array(mesh, kRegion, "remesh-colour");
   phase(clock, "size");
   const auto region = region_ids(mesh);
   verify_regions_local(mesh, region, comm);
-  if (spec || !mesh.node_fields.find(kMeshSize)) assign_mesh_size(mesh, comm, spec);
+  if (!mesh_size_current && (spec || !mesh.node_fields.find(kMeshSize))) assign_mesh_size(mesh, comm, spec);
   phase(clock, "fill");
   const auto reports = comm.agree([&] { return remesh_regions(mesh, region, options, spec, filler); });
 

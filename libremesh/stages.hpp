@@ -48,9 +48,11 @@ StageReport repartition_stage(Mesh& mesh, const Comm& comm, const RepartitionSta
 void validate(const RemeshOptions& options);
 
 // Leaves the mesh without ghosts and with the new entities' global ids -1 (merge_stage's
-// input). `filler`: the one filler (Gmsh session) of the run.
+// input). `filler`: the one filler (Gmsh session) of the run. MeshSize is set from the spec
+// (or computed where missing) first, unless `mesh_size_current`: it already holds the spec's
+// sizes at every node (mark set them from the same spec on the same points).
 StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& options, const SizeSpec* spec,
-                       const HoleFiller& filler, Stopwatch* clock = nullptr);
+                       const HoleFiller& filler, Stopwatch* clock = nullptr, bool mesh_size_current = false);
 
 // Numbers the fill's new entities, rebuilds the ghosts and checks the whole mesh: an invalid
 // mesh is an error.

@@ -94,10 +94,29 @@ double SurfaceDistance::distance(const Point& p, double limit) const {
   const double step = std::min({cell_[0], cell_[1], cell_[2]});
   const int rings = std::max({cells_[0], cells_[1], cells_[2]});
   double best = limit;
-  // Ring r: the cells r steps from p's cell. Any cell beyond ring r is at least r steps away.
-  for (int r = 0; r <= rings && best > (r - 1) * step; ++r) {
+  // Ring r: the cells r steps from the cell of q, p's nearest point in the grid's box. A point
+  // x of the box is at least |p - q|^2 + |q - x|^2 squared from p (q is p's projection on a
+  // convex set), and |q - x| >= (r - 1) steps beyond ring r - 1: the bound that ends the search.
+  // Measured on the demo's size spec: without the |p - q| term, every far-field node scanned
+  // the whole grid, 1 s of a 3 s cycle.
+  auto beyond = [&](int r) {
+    const double along = std::max(0, r - 1) * step;
+    return std::sqrt(outside + along * along);
+  };
+  auto cell_distance = [&](int i, int j, int l) {
+    const std::array<int, 3> c{i, j, l};
+    double squared = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double from = lo_[k] + c[k] * cell_[k];
+      const double d = std::max({from - p[k], 0.0, p[k] - (from + cell_[k])});
+      squared += d * d;
+    }
+    return std::sqrt(squared);
+  };
+  for (int r = 0; r <= rings && best > beyond(r); ++r) {
     auto visit = [&](int i, int j, int l) {
       const std::size_t cell = (static_cast<std::size_t>(l) * cells_[1] + j) * cells_[0] + i;
+      if (start_[cell] == start_[cell + 1] || cell_distance(i, j, l) >= best) return;
       for (auto m = start_[cell]; m < start_[cell + 1]; ++m) {
         const auto& t = triangles_[static_cast<std::size_t>(members_[m])];
         best = std::min(best, point_triangle_distance(p, t[0], t[1], t[2]));

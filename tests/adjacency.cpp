@@ -12,7 +12,7 @@ TEST_CASE("face neighbours of a cube mesh pair up and leave exactly the boundary
   const int n = 3;
   const Mesh mesh = test::cube_mesh(n, comm);
   const auto around = node_to_tets(mesh);
-  const auto neighbour = face_neighbours(mesh, around);
+  const auto neighbour = face_neighbours(mesh);
   std::size_t open = 0;
   for (std::size_t t = 0; t < mesh.num_tets(); ++t)
     for (int f = 0; f < 4; ++f) {

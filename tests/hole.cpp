@@ -21,7 +21,7 @@ struct Cut {
 Cut cut(int n, double r_in, double r_out, const Comm& comm) {
   Cut c{test::cube_mesh(n, comm), {}, {}, {}, {}, {}};
   c.node_tets = node_to_tets(c.mesh);
-  c.neighbour = face_neighbours(c.mesh, c.node_tets);
+  c.neighbour = face_neighbours(c.mesh);
   c.hole = test::tets_around_centre(c.mesh, r_in, r_out);
   c.in_hole.assign(c.mesh.num_tets(), false);
   for (auto t : c.hole) c.in_hole[t] = true;
@@ -94,7 +94,7 @@ TEST_CASE("two tets that share only an edge pinch the boundary there", "[hole]")
   if (comm.size() > 1) return;
   Mesh mesh = test::cube_mesh(3, comm);
   const auto node_tets = node_to_tets(mesh);
-  const auto neighbour = face_neighbours(mesh, node_tets);
+  const auto neighbour = face_neighbours(mesh);
   // Two tets with exactly two common nodes.
   LocalId a = -1, b = -1;
   for (std::size_t t = 0; t < mesh.num_tets() && b < 0; ++t)
@@ -133,7 +133,7 @@ TEST_CASE("a thin interface face brings the tet behind it; walls stay", "[hole]"
   std::vector<bool> in_hole(mesh.num_tets(), false);
   in_hole[0] = true;
   const std::vector<LocalId> hole{0};
-  const auto corner = hole_boundary(mesh, hole, in_hole, face_neighbours(mesh, node_tets));
+  const auto corner = hole_boundary(mesh, hole, in_hole, face_neighbours(mesh));
   CHECK(std::count(corner.across.begin(), corner.across.end(), -1) > 0);
   CHECK(tets_behind_thin_faces(corner, boundary_points(mesh, corner), 90.0).size() ==
         static_cast<std::size_t>(std::count_if(corner.across.begin(), corner.across.end(), [](LocalId t) { return t >= 0; })));

@@ -151,7 +151,7 @@ CutHole cut(Mesh mesh, const Point& centre, double r_in, double r_out) {
   const auto hole = tets_around(c.mesh, centre, r_in, r_out);
   std::vector<bool> in_hole(c.mesh.num_tets(), false);
   for (auto t : hole) in_hole[t] = true;
-  c.boundary = hole_boundary(c.mesh, hole, in_hole, face_neighbours(c.mesh, node_to_tets(c.mesh)));
+  c.boundary = hole_boundary(c.mesh, hole, in_hole, face_neighbours(c.mesh));
   c.points = boundary_points(c.mesh, c.boundary);
   return c;
 }

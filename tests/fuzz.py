@@ -143,7 +143,8 @@ def main():
                 ("remesh-mark", "store", ["-o", "out.pvtu"]), ("remesh-move", "store",
                  ["-o", "out.pvtu", "--patch", "3", "--translate", "0", "0", "-0.01"]),
                 ("remesh-colour", "marked", ["-o", "out.pvtu"]), ("remesh-repartition", "coloured", ["-o", "out.pvtu"]),
-                ("remesh-balance", "store", ["-o", "out.pvtu", "--threshold", "1.0"])]
+                ("remesh-balance", "store", ["-o", "out.pvtu", "--threshold", "1.0"]),
+                ("remesh-cycle", "marked", ["-o", "out.pvtu"])]
         rng = random.Random(args.seed)
         failures, outcomes = [], {0: 0, 1: 0}
         for case in range(args.count):

@@ -8,6 +8,7 @@
 //
 // Sample run (CI runs it, tests/tools.sh):
 //   mpiexec.mpich -n 2 remesh-cycle -i moved.pvtu -o next.pvtu --size-spec spec.json --stats cycle.json
+#include <cstdio>
 #include <filesystem>
 
 #include "cycle.hpp"

@@ -179,10 +179,14 @@ void restore_best(std::vector<Hole>& holes, std::size_t index, std::vector<std::
 }
 
 // Whether a valid fill is no worse than the tets it replaces: its tets with a corner off the
-// walls within the limits or within the worst valid tet removed, whichever is larger.
+// walls within the limits or within the worst valid tet removed, whichever is larger. A fill
+// that puts the worst removed tet back on its four kept nodes measures it from its corners in
+// another order: equal up to rounding (measured at 12M tets: lambda 23.1 both ways, and the
+// region failed on "no worse" after the enlargements had only made it worse).
+constexpr double kSameQuality = 1e-9;  // relative
 bool no_worse(const FilledHole& filled, const ReplacedQuality& replaced, const FillOptions& options) {
-  return filled.max_sliver_off_walls <= std::max(options.max_sliver, replaced.max_sliver) &&
-         filled.max_skewness_off_walls <= std::max(options.max_skewness, replaced.max_skewness);
+  return filled.max_sliver_off_walls <= std::max(options.max_sliver, replaced.max_sliver) * (1 + kSameQuality) &&
+         filled.max_skewness_off_walls <= std::max(options.max_skewness, replaced.max_skewness) * (1 + kSameQuality);
 }
 
 // Rounds of removing pinches and thin faces before a fill is tried anyway (each round takes

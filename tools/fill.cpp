@@ -1,6 +1,7 @@
 // remesh-fill: the remesh stage. Every rank cuts its regions out and fills the holes with the
-// Gmsh library (or CGAL with --filler cgal, Gmsh taking over where CGAL cannot keep the
-// boundary or fill well), keeping each hole's boundary exactly; a hole that fails (defective
+// Gmsh library (HXT, then Delaunay, then CGAL where neither fills it; or CGAL first with
+// --filler cgal, Gmsh taking over where CGAL cannot keep the boundary or fill well), keeping
+// each hole's boundary exactly; a hole that fails (defective
 // boundary, filler error, failed verification) or whose fill has a tet past the quality
 // limits grows and is tried again, up to --max-enlarge times. Validity is the only hard gate:
 // then the best valid attempt is kept if it is no worse than the tets it replaces. No

@@ -118,6 +118,57 @@ void StageFiles::finish(ToolRun& run, Mesh& mesh, const StageReport& report) con
   run.say(report.summary);
 }
 
+void MarkFlags::declare(CLI::App& app, MarkOptions& options) {
+  app.add_option("--max-volume-change", volume_change, "mark tets whose volume changed by more than this fraction");
+  app.add_flag("--no-quality", no_quality, "skip the quality criteria");
+  app.add_flag("--no-invalid", no_invalid, "skip the non-positive volume criterion");
+  app.add_flag("--no-size", no_size, "skip the size deviation criterion");
+  app.add_option("--min-angle", options.min_angle, "boundary triangle minimum angle, degrees")->capture_default_str();
+  app.add_option("--max-sliver", options.max_sliver, "sliver value lambda threshold")->capture_default_str();
+  app.add_option("--max-skewness", options.max_skewness, "skewness kappa threshold")->capture_default_str();
+  app.add_option("--sigma", options.sigma, "size relaxation factor")->capture_default_str();
+  app.add_option("--grow", options.grow_loops, "growing/smoothing loops")->capture_default_str();
+}
+
+void MarkFlags::apply(MarkOptions& options) const {
+  options.quality = !no_quality;
+  options.invalid = !no_invalid;
+  options.size = !no_size;
+  if (volume_change != 0) options.max_volume_change = volume_change;
+}
+
+void FillFlags::declare(CLI::App& app, RemeshOptions& options) {
+  app.add_option("--max-enlarge", options.max_enlarge, "node layers a failing region may grow by")->capture_default_str();
+  app.add_option("--filler", filler, "hole filler: gmsh (graded sizes) or cgal (one size per hole; Gmsh where it fails)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"gmsh", "cgal"}));
+  app.add_option("--algorithm", algorithm, "Gmsh 3D algorithm: hxt (fast) or delaunay (deterministic)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"hxt", "delaunay"}));
+  app.add_option("--size-factor", options.fill.size_factor,
+                 "fraction of the target size asked of Gmsh (it makes longer edges than asked)")
+      ->capture_default_str();
+}
+
+void FillFlags::apply(RemeshOptions& options) const {
+  options.fill.filler = filler == "cgal" ? Filler::Cgal : Filler::Gmsh;
+  options.fill.algorithm = algorithm == "hxt" ? FillAlgorithm::Hxt : FillAlgorithm::Delaunay;
+}
+
+void declare_repartition_flags(CLI::App& app, RepartitionStageOptions& options) {
+  app.add_option("--tolerance", options.plan.tolerance, "imbalance (max/mean) accepted without repair")
+      ->capture_default_str();
+  app.add_option("--margin", options.margin,
+                 "node layers kept around each region on its rank, for remesh-fill's enlargements "
+                 "(as many as the enlargements a region may need)")
+      ->capture_default_str();
+}
+
+void declare_balance_flags(CLI::App& app, BalanceOptions& options) {
+  app.add_option("--threshold", options.threshold, "imbalance (max/mean) above which the mesh is repartitioned")
+      ->capture_default_str();
+}
+
 std::optional<SizeSpec> load_size_spec(const std::string& path, const Comm& comm) {
   if (path.empty()) return std::optional<SizeSpec>();
   return comm.agree([&] { return std::optional<SizeSpec>(SizeSpec::load(path)); });

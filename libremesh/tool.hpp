@@ -63,6 +63,22 @@ struct StageFiles {
   void finish(ToolRun& run, Mesh& mesh, const StageReport& report) const;
 };
 
+// The flags of a stage, declared alike by its own tool and by remesh-cycle: bound to the
+// stage's options; apply() after parsing sets what a flag does not hold itself.
+struct MarkFlags {
+  bool no_quality = false, no_invalid = false, no_size = false;
+  double volume_change = 0;
+  void declare(CLI::App& app, MarkOptions& options);
+  void apply(MarkOptions& options) const;
+};
+struct FillFlags {  // --max-enlarge, --filler, --algorithm, --size-factor
+  std::string filler = "gmsh", algorithm = "hxt";
+  void declare(CLI::App& app, RemeshOptions& options);
+  void apply(RemeshOptions& options) const;
+};
+void declare_repartition_flags(CLI::App& app, RepartitionStageOptions& options);  // --tolerance, --margin
+void declare_balance_flags(CLI::App& app, BalanceOptions& options);                // --threshold
+
 // Runs collective work on what was read from `file` (a check, a stage) and returns what it
 // returns: a CollectiveError it raises comes back naming the file, as every tool error does.
 template <class Work>

@@ -16,8 +16,7 @@ int main(int argc, char** argv) {
       argc, argv, {"remesh-balance", "Rebalance a distributed mesh when its imbalance is too large"},
       [&](CLI::App& app) {
         files.declare(app, "distributed mesh (.pvtu), any number of pieces", "balanced mesh to write (.pvtu)");
-        app.add_option("--threshold", options.threshold, "imbalance (max/mean) above which the mesh is repartitioned")
-            ->capture_default_str();
+        remesh::declare_balance_flags(app, options);
       },
       [&](remesh::ToolRun& run) {
         const auto& comm = run.comm();

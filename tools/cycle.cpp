@@ -16,55 +16,29 @@
 
 int main(int argc, char** argv) {
   remesh::StageFiles files;
-  std::string spec_path, keep, algorithm = "hxt", filler = "gmsh";
+  std::string spec_path, keep;
   remesh::CycleOptions options;
-  bool no_quality = false, no_invalid = false, no_size = false;
-  double volume_change = 0;
+  remesh::MarkFlags mark_flags;
+  remesh::FillFlags fill_flags;
   return remesh::run_tool(
       argc, argv, {"remesh-cycle", "One remeshing cycle in one run: mark, colour, repartition, fill, merge, balance"},
       [&](CLI::App& app) {
         files.declare(app, "moved distributed mesh (.pvtu), one piece per rank", "next mesh to write (.pvtu)");
         app.add_option("--keep", keep, "also write every stage's mesh as DIR/<stage>.pvtu");
         app.add_option("--size-spec", spec_path, "size specification (JSON); default: the mesh's MeshSize");
-        auto& mark = options.mark;
-        app.add_option("--max-volume-change", volume_change, "mark tets whose volume changed by more than this fraction");
-        app.add_flag("--no-quality", no_quality, "skip the quality criteria");
-        app.add_flag("--no-invalid", no_invalid, "skip the non-positive volume criterion");
-        app.add_flag("--no-size", no_size, "skip the size deviation criterion");
-        app.add_option("--min-angle", mark.min_angle, "boundary triangle minimum angle, degrees")->capture_default_str();
-        app.add_option("--max-sliver", mark.max_sliver, "sliver value lambda: marked past it, fills aim within it")
-            ->capture_default_str();
-        app.add_option("--max-skewness", mark.max_skewness, "skewness kappa: marked past it, fills aim within it")
-            ->capture_default_str();
-        app.add_option("--sigma", mark.sigma, "size relaxation factor")->capture_default_str();
-        app.add_option("--grow", mark.grow_loops, "growing/smoothing loops")->capture_default_str();
-        app.add_option("--margin", options.repartition.margin, "node layers kept around each region on its rank")
-            ->capture_default_str();
-        app.add_option("--tolerance", options.repartition.plan.tolerance, "imbalance accepted without repair")
-            ->capture_default_str();
-        app.add_option("--max-enlarge", options.fill.max_enlarge, "node layers a failing region may grow by")
-            ->capture_default_str();
-        app.add_option("--filler", filler, "hole filler: gmsh or cgal")
-            ->capture_default_str()
-            ->check(CLI::IsMember({"gmsh", "cgal"}));
-        app.add_option("--algorithm", algorithm, "Gmsh 3D algorithm: hxt or delaunay")
-            ->capture_default_str()
-            ->check(CLI::IsMember({"hxt", "delaunay"}));
-        app.add_option("--size-factor", options.fill.fill.size_factor, "fraction of the target size asked of Gmsh")
-            ->capture_default_str();
-        app.add_option("--threshold", options.balance.threshold, "imbalance above which the mesh is rebalanced")
-            ->capture_default_str();
+        mark_flags.declare(app, options.mark);
+        app.get_option("--max-sliver")->description("sliver value lambda: marked past it, fills aim within it");
+        app.get_option("--max-skewness")->description("skewness kappa: marked past it, fills aim within it");
+        remesh::declare_repartition_flags(app, options.repartition);
+        fill_flags.declare(app, options.fill);
+        remesh::declare_balance_flags(app, options.balance);
       },
       [&](remesh::ToolRun& run) {
         const auto& comm = run.comm();
-        auto& mark = options.mark;
-        mark.quality = !no_quality;
-        mark.invalid = !no_invalid;
-        mark.size = !no_size;
-        if (volume_change != 0) mark.max_volume_change = volume_change;
+        const auto& mark = options.mark;
+        mark_flags.apply(options.mark);
+        fill_flags.apply(options.fill);
         auto& fill = options.fill.fill;
-        fill.filler = filler == "cgal" ? remesh::Filler::Cgal : remesh::Filler::Gmsh;
-        fill.algorithm = algorithm == "hxt" ? remesh::FillAlgorithm::Hxt : remesh::FillAlgorithm::Delaunay;
         fill.max_sliver = mark.max_sliver;
         fill.max_skewness = mark.max_skewness;
         fill.sigma = mark.sigma;

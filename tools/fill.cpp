@@ -21,22 +21,15 @@
 int main(int argc, char** argv) {
   remesh::StageFiles files;
   remesh::RemeshOptions options;
-  std::string spec_path, algorithm = "hxt", filler = "gmsh";
+  remesh::FillFlags flags;
+  std::string spec_path;
   return remesh::run_tool(
       argc, argv, {"remesh-fill", "Cut every region out and fill the hole, boundary kept exactly"},
       [&](CLI::App& app) {
         files.declare(app, "repartitioned mesh (.pvtu, with Region), one piece per rank",
                       "filled mesh to write (.pvtu; input of remesh-merge)");
         app.add_option("--size-spec", spec_path, "size specification (JSON); default: the mesh's MeshSize");
-        app.add_option("--max-enlarge", options.max_enlarge, "node layers a failing region may grow by")
-            ->capture_default_str();
-        app.add_option("--filler", filler,
-                       "hole filler: gmsh (graded sizes) or cgal (one size per hole; Gmsh where it fails)")
-            ->capture_default_str()
-            ->check(CLI::IsMember({"gmsh", "cgal"}));
-        app.add_option("--algorithm", algorithm, "Gmsh 3D algorithm: hxt (fast) or delaunay (deterministic)")
-            ->capture_default_str()
-            ->check(CLI::IsMember({"hxt", "delaunay"}));
+        flags.declare(app, options);
         app.add_option("--max-sliver", options.fill.max_sliver, "sliver value lambda a fill aims to stay within")
             ->capture_default_str();
         app.add_option("--max-skewness", options.fill.max_skewness, "skewness kappa a fill aims to stay within")
@@ -44,13 +37,9 @@ int main(int argc, char** argv) {
         app.add_option("--sigma", options.fill.sigma,
                        "size relaxation factor of remesh-mark: finer spots stay within it, conformity is judged by it")
             ->capture_default_str();
-        app.add_option("--size-factor", options.fill.size_factor,
-                       "fraction of the target size asked of Gmsh (it makes longer edges than asked)")
-            ->capture_default_str();
       },
       [&](remesh::ToolRun& run) {
-        options.fill.filler = filler == "cgal" ? remesh::Filler::Cgal : remesh::Filler::Gmsh;
-        options.fill.algorithm = algorithm == "hxt" ? remesh::FillAlgorithm::Hxt : remesh::FillAlgorithm::Delaunay;
+        flags.apply(options);
         remesh::validate(options);
         auto spec = remesh::load_size_spec(spec_path, run.comm());
         remesh::Mesh mesh = files.read(run, remesh::PieceCount::OnePerRank, remesh::Validation::Full, spec ? &*spec : nullptr);

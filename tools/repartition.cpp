@@ -17,12 +17,7 @@ int main(int argc, char** argv) {
       argc, argv, {"remesh-repartition", "Put every region on one rank, balanced"},
       [&](CLI::App& app) {
         files.declare(app, "coloured mesh (.pvtu, with Region), one piece per rank", "repartitioned mesh to write (.pvtu)");
-        app.add_option("--tolerance", options.plan.tolerance, "imbalance (max/mean) accepted without repair")
-            ->capture_default_str();
-        app.add_option("--margin", options.margin,
-                       "node layers kept around each region on its rank, for remesh-fill's enlargements "
-                       "(as many as the enlargements a region may need)")
-            ->capture_default_str();
+        remesh::declare_repartition_flags(app, options);
       },
       [&](remesh::ToolRun& run) {
         remesh::validate(options);

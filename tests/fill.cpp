@@ -132,12 +132,12 @@ TEST_CASE("the filler says which backend filled a hole and why", "[fill]") {
 TEST_CASE("a hole neither of Gmsh's algorithms fills goes to CGAL, and the failure names all three", "[fill]") {
   const Comm comm;
   if (comm.size() > 1) return;
-  auto tangled = cut_hole(8, 0.0, 0.42, comm);
-  for (auto& x : tangled.points[0]) x = 1.0 - x;  // its triangles cut through the hole
+  auto overlapping = cut_hole(8, 0.0, 0.42, comm);
+  overlapping.points[0] = overlapping.points[1];  // overlapping facets, rejected by all three cleanly
   const HoleFiller filler(FillOptions{});
   try {
-    filler.fill(tangled.boundary, tangled.points, [](const Point&) { return 0.1; }, true);
-    FAIL("a tangled boundary was filled");
+    filler.fill(overlapping.boundary, overlapping.points, [](const Point&) { return 0.1; }, true);
+    FAIL("an overlapping boundary was filled");
   } catch (const FillFailure& e) {
     const std::string what = e.what();
     CHECK(what.rfind("Gmsh: ", 0) == 0);

@@ -34,16 +34,17 @@ TEST_CASE("a hole Gmsh fails on does not stop the next one from filling", "[fill
   const Comm comm;
   if (comm.size() > 1) return;
   const auto good = test::cut_hole(8, 0.0, 0.42, comm);
-  auto tangled = good;
-  // One boundary node reflected through the ball's centre: its triangles cut through the hole.
-  auto& p = tangled.points[0];
-  for (auto& x : p) x = 1.0 - x;
+  auto overlapping = good;
+  // One boundary node moved onto another: facets overlap, which both algorithms reject cleanly.
+  // (A node reflected through the centre, whose triangles cross the hole, sent HXT's boundary
+  // recovery into a segfault about once in ten runs.)
+  overlapping.points[0] = overlapping.points[1];
   const auto size = [](const Point&) { return 0.1; };
   for (auto algorithm : {FillAlgorithm::Hxt, FillAlgorithm::Delaunay}) {
     FillOptions options;
     options.algorithm = algorithm;
     const GmshFiller filler(options);
-    CHECK_THROWS_WITH(filler.fill(tangled.boundary, tangled.points, size), Catch::Contains("Gmsh: "));
+    CHECK_THROWS_WITH(filler.fill(overlapping.boundary, overlapping.points, size), Catch::Contains("Gmsh: "));
     const auto filled = filler.fill(good.boundary, good.points, size);
     CHECK(fill_defect(good.boundary, good.points, filled).empty());
   }

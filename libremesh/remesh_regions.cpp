@@ -77,6 +77,16 @@ ReplacedQuality replaced_quality(const Mesh& mesh, const std::vector<LocalId>& t
   return worst;
 }
 
+// Whether the hole's tets can stay: none inverted or flat, none marked invalid or overlapping.
+bool valid_as_it_is(const Mesh& mesh, const std::vector<LocalId>& tets, const Field* marks) {
+  return std::all_of(tets.begin(), tets.end(), [&](LocalId t) {
+    if (marks && (static_cast<int>(marks->value(static_cast<std::size_t>(t))) & (kMarkInvalid | kMarkMotion)))
+      return false;
+    const auto v = mesh.tet(static_cast<std::size_t>(t));
+    return orientation(mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2]), mesh.point(v[3])) > 0;
+  });
+}
+
 std::string replaced_text(const ReplacedQuality& replaced) {
   char text[128];
   std::snprintf(text, sizeof text, "their worst valid tet: lambda %.3g, kappa %.3g", replaced.max_sliver,
@@ -310,6 +320,15 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
         restore_best(holes, index, hole_of);
         break;
       }
+      // Nothing the fillers made is as good as what is there, and what is there is valid.
+      if (valid_as_it_is(mesh, hole.tets, marks)) {
+        hole.acceptance = Acceptance::KeptAsItWas;
+        hole.replaced = replaced_quality(mesh, hole.tets, marks);
+        hole.filled = FilledHole{};
+        hole.filled.why = "no valid fill was no worse than these tets";
+        hole.best.reset();
+        break;
+      }
       std::string text = describe(mesh, hole) + ": no valid fill ";
       if (hole.best)
         text = describe(mesh, hole) + ": no fill within the quality limits or no worse than the tets it replaces (" +
@@ -334,6 +353,21 @@ void replace_holes(Mesh& mesh, const std::vector<Hole>& holes, const std::vector
   std::vector<std::byte> record(mesh.tet_fields.record_bytes());
   for (const auto& hole : holes) {
     if (!hole.alive) continue;
+    if (hole.acceptance == Acceptance::KeptAsItWas) {
+      for (auto t : hole.tets) {
+        keep_tet[t] = true;
+        const auto v = mesh.tet(static_cast<std::size_t>(t));
+        const Point a = mesh.point(v[0]), b = mesh.point(v[1]), c = mesh.point(v[2]), d = mesh.point(v[3]);
+        const double lambda = sliver(a, b, c, d), kappa = skewness(a, b, c, d);
+        const bool past = lambda > options.max_sliver || kappa > options.max_skewness;
+        if (Field* mark = mesh.tet_fields.find(kRemeshMark)) mark->set(t, 0, 0);
+        if (Field* region = mesh.tet_fields.find(kRegion)) region->set(t, 0, -1);
+        Field* accepted = mesh.tet_fields.find(kAcceptedQuality);
+        accepted->set(t, 0, past ? lambda : 0.0);
+        accepted->set(t, 1, past ? kappa : 0.0);
+      }
+      continue;
+    }
     const OldCells old(mesh, hole.tets, hole.boundary.nodes);
     std::vector<LocalId> local(hole.boundary.nodes.begin(), hole.boundary.nodes.end());
     for (const auto& p : hole.filled.new_points) {
@@ -376,7 +410,12 @@ void replace_holes(Mesh& mesh, const std::vector<Hole>& holes, const std::vector
 }  // namespace
 
 const char* acceptance_name(Acceptance acceptance) {
-  return acceptance == Acceptance::NoWorse ? "no worse" : "limits";
+  switch (acceptance) {
+    case Acceptance::NoWorse: return "no worse";
+    case Acceptance::KeptAsItWas: return "kept as it was";
+    case Acceptance::Limits: break;
+  }
+  return "limits";
 }
 
 std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>& region, const RemeshOptions& options,
@@ -429,7 +468,8 @@ std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>
     r.id = hole.id;
     r.absorbed = hole.absorbed;
     r.tets_in = static_cast<std::int64_t>(hole.tets.size());
-    r.tets_out = static_cast<std::int64_t>(hole.filled.num_tets());
+    r.tets_out = hole.acceptance == Acceptance::KeptAsItWas ? r.tets_in
+                                                             : static_cast<std::int64_t>(hole.filled.num_tets());
     r.new_nodes = static_cast<std::int64_t>(hole.filled.new_points.size());
     r.enlargements = hole.enlargements;
     r.wall_triangles = std::count(hole.boundary.across.begin(), hole.boundary.across.end(), -1);
@@ -438,6 +478,15 @@ std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>
     r.min_dihedral = hole.filled.min_dihedral;
     r.max_sliver = hole.filled.max_sliver;
     r.max_skewness = hole.filled.max_skewness;
+    if (hole.acceptance == Acceptance::KeptAsItWas) {
+      r.max_sliver = hole.replaced.max_sliver;
+      r.max_skewness = hole.replaced.max_skewness;
+      for (auto t : hole.tets) {
+        const auto v = mesh.tet(static_cast<std::size_t>(t));
+        r.min_dihedral = std::min(
+            r.min_dihedral, dihedral_angles(mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2]), mesh.point(v[3])).min);
+      }
+    }
     r.mean_radius_ratio = hole.filled.mean_radius_ratio;
     r.size_conformity = hole.filled.size_conformity;
     r.edge_ratio_mean = hole.filled.edge_ratio_mean;

@@ -4,9 +4,11 @@
 // filler failure, failed verification) or whose fill is past the quality limits grows and is
 // tried again, up to a limit. Validity is the only hard gate: when the limits are not met
 // after the allowed attempts, the best valid attempt is kept if it is no worse than what it
-// replaces (no_worse in the .cpp), and its tets past the limits are recorded in the cell array
-// AcceptedQuality so that remesh-mark does not cut them out again while they stay as they
-// are. No communication: remesh-repartition put every region, with a margin of layers for
+// replaces (no_worse in the .cpp), else the region stays as it was if all its tets are valid
+// (positive, not overlapping another after the motion); the tets past the limits of either
+// are recorded in the cell array AcceptedQuality so that remesh-mark does not cut them out
+// again while they stay as they are. Only a region with an invalid tet that no valid fill
+// replaced fails. No communication: remesh-repartition put every region, with a margin of layers for
 // enlargement, on one rank.
 #include <array>
 #include <cstdint>
@@ -23,9 +25,11 @@
 namespace remesh {
 
 // How a region's fill was accepted: every tet within the quality limits, or the best valid
-// attempt, no worse than the tets it replaced.
-enum class Acceptance { Limits, NoWorse };
-const char* acceptance_name(Acceptance acceptance);  // "limits", "no worse"
+// attempt, no worse than the tets it replaced; or no fill was, and the region's tets, all
+// valid, stay as they were (measured at 12M tets: a far-field floor region whose every fill
+// had a worse tet than the mesher's own on the same wall triangles).
+enum class Acceptance { Limits, NoWorse, KeptAsItWas };
+const char* acceptance_name(Acceptance acceptance);  // "limits", "no worse", "kept as it was"
 
 // The worst lambda and kappa among a hole's removed tets that were valid (positive, and not
 // overlapping another after a motion); 1 when there were none.
@@ -51,7 +55,7 @@ struct RegionReport {
   double mean_radius_ratio = 1, size_conformity = 1;  // of the accepted fill (fill.hpp)
   double edge_ratio_mean = 0, edge_ratio_spread = 0;  // new edges against the target (fill.hpp)
   std::int64_t new_edges = 0;
-  Acceptance acceptance = Acceptance::Limits;
+  Acceptance acceptance = Acceptance::Limits;  // KeptAsItWas: tets_in == tets_out, the same tets
   ReplacedQuality replaced;  // of the removed tets, when the fill was past the limits
   Filler filler = Filler::Gmsh;                  // the backend of the accepted fill
   FillAlgorithm algorithm = FillAlgorithm::Hxt;  // its Gmsh algorithm, if Gmsh made it
@@ -73,8 +77,10 @@ struct RegionFailure : Error {
 // Afterwards the piece has no ghosts (they are stale: merge rebuilds them); the nodes and tets
 // it created have global id -1 (merge numbers them), RemeshMark 0 and Region -1, and
 // Displacement is zero; the cell array AcceptedQuality exists (added with zeros if missing)
-// and holds (lambda, kappa) of every new tet past the limits, 0 0 for the other new tets.
-// Throws RegionFailure, and leaves `mesh` unchanged, if a region fails.
+// and holds (lambda, kappa) of every new tet past the limits, 0 0 for the other new tets;
+// a region kept as it was has RemeshMark 0 and Region -1 too, and its tets past the limits
+// their own (lambda, kappa). Throws RegionFailure, and leaves `mesh` unchanged, if a region
+// fails.
 std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>& region, const RemeshOptions& options,
                                          const SizeSpec* spec);
 // The same with the run's filler (one Gmsh session per process), made from `options.fill`.

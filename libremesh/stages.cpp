@@ -179,7 +179,35 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
   std::int64_t new_edges = 0;
   for (const auto& r : reports) seconds += r.seconds;
   std::vector<Json> items;
+  std::int64_t kept = 0, kept_tets = 0;
+  double kept_sliver = 1, kept_skewness = 1;
   for (const auto& [rank, r] : gather_reports(reports, comm)) {
+    Json item;
+    item["id"] = r.id;
+    item["rank"] = rank;
+    item["absorbed"] = r.absorbed;
+    item["tets_in"] = r.tets_in;
+    item["tets_out"] = r.tets_out;
+    item["retries"] = r.enlargements;
+    item["wall_triangles"] = r.wall_triangles;
+    item["failures"] = r.failures;
+    item["seconds"] = r.seconds;
+    item["min_dihedral_deg"] = r.min_dihedral;
+    item["max_lambda"] = r.max_sliver;
+    item["max_kappa"] = r.max_skewness;
+    item["accepted"] = acceptance_name(r.acceptance);
+    item["why"] = r.why;
+    item["min"] = std::vector<double>(r.lo.begin(), r.lo.end());
+    item["max"] = std::vector<double>(r.hi.begin(), r.hi.end());
+    if (r.acceptance == Acceptance::KeptAsItWas) {  // nothing removed or made: not in the fill's figures
+      ++kept;
+      kept_tets += r.tets_in;
+      enlargements += r.enlargements;
+      kept_sliver = std::max(kept_sliver, r.max_sliver);
+      kept_skewness = std::max(kept_skewness, r.max_skewness);
+      items.push_back(item);
+      continue;
+    }
     tets_in += r.tets_in;
     tets_out += r.tets_out;
     new_nodes += r.new_nodes;
@@ -202,35 +230,18 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
       replaced_sliver = std::max(replaced_sliver, r.replaced.max_sliver);
       replaced_skewness = std::max(replaced_skewness, r.replaced.max_skewness);
     }
-    Json item;
-    item["id"] = r.id;
-    item["rank"] = rank;
-    item["absorbed"] = r.absorbed;
-    item["tets_in"] = r.tets_in;
-    item["tets_out"] = r.tets_out;
     item["new_nodes"] = r.new_nodes;
-    item["retries"] = r.enlargements;
-    item["wall_triangles"] = r.wall_triangles;
-    item["failures"] = r.failures;
-    item["seconds"] = r.seconds;
-    item["min_dihedral_deg"] = r.min_dihedral;
-    item["max_lambda"] = r.max_sliver;
-    item["max_kappa"] = r.max_skewness;
     item["mean_radius_ratio"] = r.mean_radius_ratio;
     item["size_conformity"] = r.size_conformity;
     item["edge_ratio_mean"] = r.edge_ratio_mean;
     item["edge_ratio_spread"] = r.edge_ratio_spread;
     item["new_edges"] = r.new_edges;
-    item["accepted"] = acceptance_name(r.acceptance);
     if (r.acceptance == Acceptance::NoWorse) {
       item["replaced_max_lambda"] = r.replaced.max_sliver;
       item["replaced_max_kappa"] = r.replaced.max_skewness;
     }
     item["filler"] = filler_name(r.filler);
-    item["why"] = r.why;
     item["algorithm"] = r.filler == Filler::Cgal ? "cgal" : r.algorithm == FillAlgorithm::Hxt ? "hxt" : "delaunay";
-    item["min"] = std::vector<double>(r.lo.begin(), r.lo.end());
-    item["max"] = std::vector<double>(r.hi.begin(), r.hi.end());
     items.push_back(item);
   }
   const double busiest = comm.max(seconds);
@@ -241,8 +252,12 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
   stats["algorithm"] = options.fill.algorithm == FillAlgorithm::Hxt ? "hxt" : "delaunay";
   stats["regions_filled_by_cgal"] = by_cgal;
   stats["regions"] = regions;
-  stats["regions_within_limits"] = regions - no_worse;
+  stats["regions_within_limits"] = regions - no_worse - kept;
   stats["regions_accepted_no_worse"] = no_worse;
+  stats["regions_kept_as_they_were"] = kept;
+  stats["kept_tets"] = kept_tets;
+  stats["kept_max_lambda"] = kept_sliver;
+  stats["kept_max_kappa"] = kept_skewness;
   stats["no_worse_max_lambda"] = no_worse_sliver;
   stats["no_worse_max_kappa"] = no_worse_skewness;
   stats["no_worse_replaced_max_lambda"] = replaced_sliver;
@@ -267,12 +282,16 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
 
   const std::string by =
       options.fill.filler == Filler::Cgal ? " (" + std::to_string(by_cgal) + " by cgal)" : std::string();
-  const std::string accepted =
-      no_worse == 0 ? std::string()
-                    : format("; %lld within the limits, %lld accepted no worse (their worst lambda %.2f, kappa %.2f; "
-                             "replaced %.2f, %.2f)",
-                             static_cast<long long>(regions - no_worse), static_cast<long long>(no_worse),
-                             no_worse_sliver, no_worse_skewness, replaced_sliver, replaced_skewness);
+  std::string accepted =
+      no_worse == 0 && kept == 0
+          ? std::string()
+          : format("; %lld within the limits, %lld accepted no worse (their worst lambda %.2f, kappa %.2f; "
+                   "replaced %.2f, %.2f)",
+                   static_cast<long long>(regions - no_worse - kept), static_cast<long long>(no_worse),
+                   no_worse_sliver, no_worse_skewness, replaced_sliver, replaced_skewness);
+  if (kept > 0)
+    accepted += format(", %lld kept as they were (%lld tets, worst lambda %.2f, kappa %.2f)",
+                       static_cast<long long>(kept), static_cast<long long>(kept_tets), kept_sliver, kept_skewness);
   report.summary = format(
       "%zu regions filled%s: %lld tets removed, %lld created, %lld new nodes, %lld retries; "
       "min dihedral %.1f deg, max lambda %.2f, max kappa %.2f%s",

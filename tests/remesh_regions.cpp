@@ -256,7 +256,40 @@ TEST_CASE("a valid fill past the limits is kept when no worse than the tets it r
       if (mesh.tet_gid[t] >= first_new_cell) CHECK((static_cast<int>(marks->value(t)) & kMarkQuality) == 0);
   }
 
-  SECTION("worse than what it replaces: the region fails and the mesh is unchanged") {
+  SECTION("worse than what it replaces, all valid: the region stays as it was, recorded") {
+    const Mesh before = mesh;
+    const auto reports = remesh_regions(mesh, region_ids(mesh), options, nullptr);
+    REQUIRE(reports.size() == 1);
+    const auto& r = reports[0];
+    CHECK(r.acceptance == Acceptance::KeptAsItWas);
+    CHECK(r.tets_in == r.tets_out);
+    CHECK(r.tets_in >= static_cast<std::int64_t>(star.size()));
+    CHECK(r.failures.size() == 2);
+    CHECK(r.max_sliver > 1.01);
+    CHECK(mesh.tet_nodes == before.tet_nodes);
+    CHECK(mesh.coords == before.coords);
+    const Field* accepted = mesh.tet_fields.find(kAcceptedQuality);
+    REQUIRE(accepted != nullptr);
+    for (auto t : star) {
+      const auto v = mesh.tet(static_cast<std::size_t>(t));
+      CHECK(accepted->value(static_cast<std::size_t>(t), 0) ==
+            sliver(mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2]), mesh.point(v[3])));
+    }
+    for (auto id : region_ids(mesh)) CHECK(id == -1);
+    MarkOptions marking;
+    marking.max_sliver = marking.max_skewness = 1.01;
+    marking.size = false;
+    marking.grow_loops = 0;
+    mark(mesh, comm, marking, nullptr);
+    const Field* marks = mesh.tet_fields.find(kRemeshMark);
+    for (auto t : star) CHECK((static_cast<int>(marks->value(static_cast<std::size_t>(t))) & kMarkQuality) == 0);
+  }
+
+  SECTION("worse than what it replaces, one tet overlapping another: the region fails, the mesh unchanged") {
+    std::vector<std::uint8_t> bits(mesh.num_tets(), 0);
+    for (auto t : star) bits[t] = kMarkQuality;
+    bits[star.front()] = kMarkMotion;
+    mesh.tet_fields.assign(kRemeshMark, VTK_UNSIGNED_CHAR, 1, bits);
     const Mesh before = mesh;
     try {
       remesh_regions(mesh, region_ids(mesh), options, nullptr);

@@ -403,7 +403,7 @@ assert mark["quality"] >= 50, mark
 assert colour["regions"] >= 20, colour["regions"]
 assert colour["largest_region_tets"] < 0.02 * tets, colour["largest_region_tets"]
 assert fill["tets_in"] <= 0.2 * tets, (fill["tets_in"], tets)
-assert fill["regions_within_limits"] + fill["regions_accepted_no_worse"] == fill["regions"]
+assert fill["regions_within_limits"] + fill["regions_accepted_no_worse"] + fill["regions_kept_as_they_were"] == fill["regions"]
 PY
     run 2 remesh-mark -i out.pvtu -o again.pvtu --stats again.json >/dev/null
     grep -q '"quality": 0' again.json || fail "the remeshed mesh is marked for quality again"

@@ -34,6 +34,7 @@ add_library(remesh STATIC
   stopwatch.cpp
   surface_distance.cpp
   tool.cpp
+  topology.cpp
 )
 target_include_directories(remesh PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(remesh PUBLIC REMESH_VERSION="${PROJECT_VERSION}")

@@ -6,8 +6,9 @@
 
 namespace remesh {
 
-MeshBalance measure_balance(const Mesh& mesh, const Comm& comm) {
-  const auto halo = build_node_halo(mesh, comm);
+MeshBalance measure_balance(const Mesh& mesh, const Comm& comm, Topology* topology) {
+  std::optional<Topology> own;
+  const Halo& halo = shared_or_own(topology, own, mesh, comm).node_halo();
   std::int64_t owned_nodes = 0;
   for (std::size_t n = 0; n < mesh.num_nodes(); ++n) owned_nodes += halo.owned(n, comm);
   MeshBalance b;
@@ -18,9 +19,16 @@ MeshBalance measure_balance(const Mesh& mesh, const Comm& comm) {
   return b;
 }
 
-void rebalance(Mesh& mesh, const Comm& comm) {
-  if (comm.min(static_cast<std::int64_t>(mesh.num_owned_tets())) == 0) migrate(mesh, parts_by_position(mesh, comm), comm);
-  migrate(mesh, partition_tets(mesh, comm), comm);
+void rebalance(Mesh& mesh, const Comm& comm, Topology* topology) {
+  std::optional<Topology> own;
+  Topology& topo = shared_or_own(topology, own, mesh, comm);
+  if (comm.min(static_cast<std::int64_t>(mesh.num_owned_tets())) == 0) {
+    migrate(mesh, parts_by_position(mesh, comm), comm);
+    topo.invalidate();
+  }
+  const auto part = partition_tets(mesh, comm, {}, &topo);
+  migrate(mesh, part, comm);
+  topo.invalidate();
 }
 
 }  // namespace remesh

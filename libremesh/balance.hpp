@@ -6,6 +6,7 @@
 
 #include "comm.hpp"
 #include "mesh.hpp"
+#include "topology.hpp"
 
 namespace remesh {
 
@@ -15,11 +16,11 @@ struct MeshBalance {
   double worst() const { return tet_imbalance > node_imbalance ? tet_imbalance : node_imbalance; }
 };
 
-// Collective.
-MeshBalance measure_balance(const Mesh& mesh, const Comm& comm);
+// `topology`: the caller's topology of this mesh state, else one is built. Collective.
+MeshBalance measure_balance(const Mesh& mesh, const Comm& comm, Topology* topology = nullptr);
 
 // Repartitions (PT-Scotch on the dual graph) and migrates; spreads the tets first when a rank
-// owns none. Collective.
-void rebalance(Mesh& mesh, const Comm& comm);
+// owns none. Invalidates `topology`, the caller's of this mesh state, if given. Collective.
+void rebalance(Mesh& mesh, const Comm& comm, Topology* topology = nullptr);
 
 }  // namespace remesh

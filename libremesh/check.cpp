@@ -65,8 +65,7 @@ class Problems {
   std::vector<std::string> examples_;
 };
 
-void check_faces(const Mesh& mesh, const Csr& around, Problems& problems) {
-  const auto neighbour = face_neighbours(mesh);
+void check_faces(const Mesh& mesh, const Csr& around, const std::vector<LocalId>& neighbour, Problems& problems) {
   // Which tet face each triangle covers, and how many triangles cover each face.
   std::vector<std::uint8_t> covered(4 * mesh.num_tets(), 0);
   for (std::size_t s = 0; s < mesh.num_tris(); ++s) {
@@ -217,15 +216,17 @@ QualityStats measure_quality(const Mesh& mesh, const QualityThresholds& limits, 
 }  // namespace
 
 CheckReport check_mesh(const Mesh& mesh, const Comm& comm, const QualityThresholds& thresholds,
-                       std::size_t examples_per_rank) {
+                       std::size_t examples_per_rank, Topology* topology) {
   Problems problems(examples_per_rank);
-  const auto around = node_to_tets(mesh);
+  std::optional<Topology> own;
+  Topology& topo = shared_or_own(topology, own, mesh, comm);
+  const auto& around = topo.node_tets();
   CheckReport report;
   report.quality = measure_quality(mesh, thresholds, comm, problems);
-  check_faces(mesh, around, problems);
+  check_faces(mesh, around, topo.face_neighbours(), problems);
   check_ghost_layer(mesh, around, comm, problems);
 
-  const Halo nodes = build_node_halo(mesh, comm);
+  const Halo& nodes = topo.node_halo();
   std::int64_t owned_nodes = 0;
   for (std::size_t n = 0; n < mesh.num_nodes(); ++n) owned_nodes += nodes.owned(n, comm);
   report.nodes = comm.sum(owned_nodes);

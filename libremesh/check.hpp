@@ -10,6 +10,7 @@
 #include "comm.hpp"
 #include "json.hpp"
 #include "mesh.hpp"
+#include "topology.hpp"
 
 namespace remesh {
 
@@ -45,9 +46,9 @@ struct CheckReport {
   Json to_json() const;
 };
 
-// Collective.
+// `topology`: the caller's topology of this mesh state, else one is built. Collective.
 CheckReport check_mesh(const Mesh& mesh, const Comm& comm, const QualityThresholds& thresholds = {},
-                       std::size_t examples_per_rank = 10);
+                       std::size_t examples_per_rank = 10, Topology* topology = nullptr);
 
 // Global number of owned tets with non-positive volume (exact predicate). Collective.
 std::int64_t count_inverted(const Mesh& mesh, const Comm& comm);

@@ -41,8 +41,10 @@ std::vector<bool> marked_tets(const Mesh& mesh) {
   return marked;
 }
 
-Colouring colour_regions(const Mesh& mesh, const std::vector<bool>& marked, const Comm& comm) {
-  const auto neighbour = face_neighbours(mesh);
+Colouring colour_regions(const Mesh& mesh, const std::vector<bool>& marked, const Comm& comm, Topology* topology) {
+  std::optional<Topology> own;
+  Topology& topo = shared_or_own(topology, own, mesh, comm);
+  const auto& neighbour = topo.face_neighbours();
   // The components inside this rank do not change between rounds: find them once.
   UnionFind components(mesh.num_tets());
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
@@ -56,7 +58,7 @@ Colouring colour_regions(const Mesh& mesh, const std::vector<bool>& marked, cons
   out.region.assign(mesh.num_tets(), -1);
   for (std::size_t t = 0; t < mesh.num_tets(); ++t)
     if (marked[t]) out.region[t] = mesh.tet_gid[t];
-  const Halo halo = build_tet_halo(mesh, comm);
+  const Halo& halo = topo.tet_halo();
   auto smaller = [](GlobalId a, GlobalId b) { return (a < 0 || (b >= 0 && b < a)) ? b : a; };
   while (true) {
     // Each component takes the smallest colour any of its tets has.

@@ -9,6 +9,7 @@
 
 #include "comm.hpp"
 #include "mesh.hpp"
+#include "topology.hpp"
 
 namespace remesh {
 
@@ -25,8 +26,10 @@ struct Colouring {
   std::int64_t rounds = 0;
 };
 
-// `marked` per local tet, ghosts equal to owners. Collective.
-Colouring colour_regions(const Mesh& mesh, const std::vector<bool>& marked, const Comm& comm);
+// `marked` per local tet, ghosts equal to owners. `topology`: the caller's topology of this mesh
+// state, else one is built. Collective.
+Colouring colour_regions(const Mesh& mesh, const std::vector<bool>& marked, const Comm& comm,
+                         Topology* topology = nullptr);
 
 // Every region's size and box, sorted by id, on every rank (regions are few next to tets:
 // this is a list of regions, not of cells). Collective.

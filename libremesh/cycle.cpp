@@ -32,11 +32,13 @@ std::vector<CycleStage> run_cycle(Mesh& mesh, const Comm& comm, const CycleOptio
     if (done) done(stages.back(), mesh);
   };
 
+  // Mark, colour and repartition's plan see the same tets, as do merge's check and balance.
+  Topology topology(mesh, comm);
   MarkOptions mark = options.mark;
   mark.motion = mark.motion || mesh.node_fields.find(kDisplacement) != nullptr;
   std::int64_t marked = 0;
   stage("mark", [&] {
-    auto report = mark_stage(mesh, comm, mark, spec, clock);
+    auto report = mark_stage(mesh, comm, mark, spec, clock, &topology);
     std::int64_t here = 0;
     if (const Field* marks = mesh.tet_fields.find(kRemeshMark))
       for (std::size_t t = 0; t < mesh.num_tets(); ++t)
@@ -45,13 +47,13 @@ std::vector<CycleStage> run_cycle(Mesh& mesh, const Comm& comm, const CycleOptio
     return report;
   });
   if (marked > 0) {
-    stage("colour", [&] { return colour_stage(mesh, comm, clock); });
-    stage("repartition", [&] { return repartition_stage(mesh, comm, options.repartition, clock); });
+    stage("colour", [&] { return colour_stage(mesh, comm, clock, &topology); });
+    stage("repartition", [&] { return repartition_stage(mesh, comm, options.repartition, clock, &topology); });
     // Mark left MeshSize from this spec on these points (repartition moves nodes, not points).
-    stage("fill", [&] { return fill_stage(mesh, comm, options.fill, spec, filler, clock, true); });
-    stage("merge", [&] { return merge_stage(mesh, comm, clock); });
+    stage("fill", [&] { return fill_stage(mesh, comm, options.fill, spec, filler, clock, true, &topology); });
+    stage("merge", [&] { return merge_stage(mesh, comm, clock, &topology); });
   }
-  stage("balance", [&] { return balance_stage(mesh, comm, options.balance, clock); });
+  stage("balance", [&] { return balance_stage(mesh, comm, options.balance, clock, &topology); });
   return stages;
 }
 

@@ -86,7 +86,7 @@ const Field* displacement_field(const Mesh& mesh) {
   return d;
 }
 
-std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpec* spec) {
+std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpec* spec, Topology* topology) {
   std::vector<double> size(mesh.num_nodes(), 0.0);
   if (spec) {
     for (std::size_t n = 0; n < mesh.num_nodes(); ++n) size[n] = spec->at(mesh.point(static_cast<LocalId>(n)));
@@ -98,8 +98,9 @@ std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpe
     // piece computes the same bits; ghost-only nodes, whose edges are not all here, get the
     // owner's value.
     const Field* disp = displacement_field(mesh);
-    const auto around = node_to_tets(mesh);
-    const auto neighbours = node_neighbours(mesh, around);
+    std::optional<Topology> own;
+    Topology& topo = shared_or_own(topology, own, mesh, comm);
+    const auto neighbours = node_neighbours(mesh, topo.node_tets());
     std::vector<std::pair<GlobalId, double>> edges;
     for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
       edges.clear();
@@ -110,7 +111,7 @@ std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpe
       for (const auto& e : edges) sum += e.second;
       size[n] = edges.empty() ? 0.0 : sum / static_cast<double>(edges.size());
     }
-    build_node_halo(mesh, comm).sync(comm, size);
+    topo.node_halo().sync(comm, size);
   }
   mesh.node_fields.assign(kMeshSize, VTK_DOUBLE, 1, size);
   return size;
@@ -118,10 +119,11 @@ std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpe
 
 namespace {
 
-std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, const Halo& halo, MarkCounts* counts) {
+std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topology& topology, MarkCounts* counts) {
   const Field* disp = displacement_field(mesh);
   if (!disp) throw Error(std::string("the intersection check needs the point array ") + kDisplacement);
-  const auto neighbour = face_neighbours(mesh);
+  const auto& neighbour = topology.face_neighbours();
+  const Halo& halo = topology.tet_halo();
   std::unordered_map<GlobalId, LocalId> local;
   local.reserve(mesh.num_tets());
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) local.emplace(mesh.tet_gid[t], static_cast<LocalId>(t));
@@ -219,7 +221,8 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, const H
 }  // namespace
 
 std::vector<bool> intersecting_tets(const Mesh& mesh, const Comm& comm, MarkCounts* counts) {
-  return walk_intersections(mesh, comm, build_tet_halo(mesh, comm), counts);
+  Topology topology(mesh, comm);
+  return walk_intersections(mesh, comm, topology, counts);
 }
 
 void grow_marks(const Mesh& mesh, const Halo& tet_halo, std::vector<std::uint8_t>& marks, std::uint8_t added,
@@ -243,9 +246,8 @@ void grow_marks(const Mesh& mesh, const Halo& tet_halo, std::vector<std::uint8_t
   }
 }
 
-void grow_across_faces(const Mesh& mesh, const Halo& tet_halo, std::vector<std::uint8_t>& marks, std::uint8_t added,
-                       std::uint8_t from, const Comm& comm) {
-  const auto neighbour = face_neighbours(mesh);
+void grow_across_faces(const Mesh& mesh, const std::vector<LocalId>& neighbour, const Halo& tet_halo,
+                       std::vector<std::uint8_t>& marks, std::uint8_t added, std::uint8_t from, const Comm& comm) {
   std::vector<std::uint8_t> grown = marks;
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
     if (mesh.tet_ghost[t] != kOwned || marks[t] != 0) continue;
@@ -257,7 +259,8 @@ void grow_across_faces(const Mesh& mesh, const Halo& tet_halo, std::vector<std::
   tet_halo.sync(comm, marks);
 }
 
-MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec, Stopwatch* clock) {
+MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec, Stopwatch* clock,
+                Topology* topology) {
   const Field* disp = displacement_field(mesh);
   if ((options.motion || options.max_volume_change) && !disp)
     throw Error(std::string("--motion and --max-volume-change need the point array ") + kDisplacement);
@@ -266,10 +269,12 @@ MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const 
   };
   MarkCounts counts;
   phase("halo");
-  const Halo halo = build_tet_halo(mesh, comm);
+  std::optional<Topology> own;
+  Topology& topo = shared_or_own(topology, own, mesh, comm);
+  const Halo& halo = topo.tet_halo();
   std::vector<std::uint8_t> marks(mesh.num_tets(), 0);
   phase("size");
-  const std::vector<double> size = options.size ? assign_mesh_size(mesh, comm, spec) : std::vector<double>{};
+  const std::vector<double> size = options.size ? assign_mesh_size(mesh, comm, spec, &topo) : std::vector<double>{};
   disp = displacement_field(mesh);  // adding MeshSize may have moved the point arrays
   phase("criteria");
 
@@ -317,7 +322,7 @@ MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const 
   }
   phase("intersections");
   if (options.motion) {
-    const auto hit = walk_intersections(mesh, comm, halo, &counts);
+    const auto hit = walk_intersections(mesh, comm, topo, &counts);
     for (std::size_t t = 0; t < mesh.num_tets(); ++t)
       if (hit[t] && mesh.tet_ghost[t] == kOwned) marks[t] |= kMarkMotion;
   }
@@ -338,7 +343,7 @@ MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const 
     needs_room[t] = (marks[t] & (kMarkInvalid | kMarkMotion)) || (moved && marks[t] != 0);
   }
   grow_marks(mesh, halo, marks, kMarkGrown, options.grow_loops, comm, needs_room);
-  grow_across_faces(mesh, halo, marks, kMarkGrown, kMarkQuality | kMarkSize, comm);
+  grow_across_faces(mesh, topo.face_neighbours(), halo, marks, kMarkGrown, kMarkQuality | kMarkSize, comm);
 
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
     if (mesh.tet_ghost[t] != kOwned) continue;

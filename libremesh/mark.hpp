@@ -10,6 +10,7 @@
 #include "mesh.hpp"
 #include "sizing.hpp"
 #include "stopwatch.hpp"
+#include "topology.hpp"
 
 namespace remesh {
 
@@ -56,13 +57,14 @@ const Field* displacement_field(const Mesh& mesh);
 // The target size at every local node: from the spec if given, else the mesh's own MeshSize
 // array, else the mean length of the edges at the node in the last valid mesh (points minus
 // Displacement). Stores it as the Float64 point array MeshSize. Collective.
-std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpec* spec);
+// `topology`: the caller's topology of this mesh state (topology.hpp), else one is built.
+std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpec* spec, Topology* topology = nullptr);
 
 // Marks, and stores the result as the UInt8 cell array RemeshMark (0 on triangles); with the
 // size criterion on, also MeshSize (assign_mesh_size). Collective. With a stopwatch, each
 // step is a phase of its own (halo, size, criteria, intersections, grow).
 MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec,
-                Stopwatch* clock = nullptr);
+                Stopwatch* clock = nullptr, Topology* topology = nullptr);
 
 // Growing: every unmarked tet sharing a node with a seed (by default every marked tet; what
 // an earlier layer added grows on too) gets the bits `added`, `layers` times (the paper's
@@ -72,9 +74,9 @@ void grow_marks(const Mesh& mesh, const Halo& tet_halo, std::vector<std::uint8_t
                 int layers, const Comm& comm, const std::vector<bool>& seeds = {});
 
 // One face layer: every unmarked tet sharing a face with a tet that has one of the bits `from`
-// gets the bits `added`. Collective.
-void grow_across_faces(const Mesh& mesh, const Halo& tet_halo, std::vector<std::uint8_t>& marks, std::uint8_t added,
-                       std::uint8_t from, const Comm& comm);
+// gets the bits `added`. `neighbour`: face_neighbours(mesh). Collective.
+void grow_across_faces(const Mesh& mesh, const std::vector<LocalId>& neighbour, const Halo& tet_halo,
+                       std::vector<std::uint8_t>& marks, std::uint8_t added, std::uint8_t from, const Comm& comm);
 
 // The intersection walk alone: for every local tet, whether it overlaps another after the
 // motion (owners and ghosts agree). Needs Displacement. Collective.

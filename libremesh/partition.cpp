@@ -119,7 +119,8 @@ std::vector<int> partition_graph(const DistributedGraph& graph, const Comm& comm
   return {part.begin(), part.end() - 1};
 }
 
-std::vector<int> partition_tets(const Mesh& mesh, const Comm& comm, const PartitionOptions& options) {
+std::vector<int> partition_tets(const Mesh& mesh, const Comm& comm, const PartitionOptions& options,
+                                Topology* topology) {
   const int parts = options.parts > 0 ? options.parts : comm.size();
   const auto owned = static_cast<std::int64_t>(mesh.num_owned_tets());
   const std::int64_t total = comm.sum(owned);
@@ -138,10 +139,11 @@ std::vector<int> partition_tets(const Mesh& mesh, const Comm& comm, const Partit
       vertex[t] = first + static_cast<std::int64_t>(owned_tets.size());
       owned_tets.push_back(static_cast<LocalId>(t));
     }
-  const Halo halo = build_tet_halo(mesh, comm);
-  halo.sync(comm, vertex);
+  std::optional<Topology> own;
+  Topology& topo = shared_or_own(topology, own, mesh, comm);
+  topo.tet_halo().sync(comm, vertex);
 
-  const auto neighbour = face_neighbours(mesh);
+  const auto& neighbour = topo.face_neighbours();
   DistributedGraph graph;
   graph.edges.reserve(4 * owned_tets.size());
   for (const LocalId t : owned_tets) {
@@ -154,7 +156,7 @@ std::vector<int> partition_tets(const Mesh& mesh, const Comm& comm, const Partit
   const auto owned_part = partition_graph(graph, comm, parts);
   std::vector<int> part(mesh.num_tets(), 0);
   for (std::size_t k = 0; k < owned_tets.size(); ++k) part[owned_tets[k]] = static_cast<int>(owned_part[k]);
-  halo.sync(comm, part);
+  topo.tet_halo().sync(comm, part);
   return part;
 }
 

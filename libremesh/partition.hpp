@@ -4,6 +4,7 @@
 
 #include "comm.hpp"
 #include "mesh.hpp"
+#include "topology.hpp"
 
 namespace remesh {
 
@@ -31,8 +32,10 @@ std::vector<int> partition_graph(const DistributedGraph& graph, const Comm& comm
                                  const std::vector<std::int64_t>& capacities = {});
 
 // A part for every local tet (ghosts get their owner's part), balancing owned tets and
-// cutting few faces: PT-Scotch on the distributed dual graph. Collective.
-std::vector<int> partition_tets(const Mesh& mesh, const Comm& comm, const PartitionOptions& options = {});
+// cutting few faces: PT-Scotch on the distributed dual graph. `topology`: the caller's
+// topology of this mesh state, else one is built. Collective.
+std::vector<int> partition_tets(const Mesh& mesh, const Comm& comm, const PartitionOptions& options = {},
+                                Topology* topology = nullptr);
 
 // Parts by position in the global order of owned tets (rank by rank), as even as counts go:
 // the cheap first spreading of a mesh read on one rank, before the real partitioning.

@@ -230,11 +230,13 @@ std::vector<int> repaired_plan(const Mesh& mesh, const std::vector<GlobalId>& re
 }  // namespace
 
 std::vector<GlobalId> regions_with_margin(const Mesh& mesh, const std::vector<GlobalId>& region, int layers,
-                                          const Comm& comm) {
+                                          const Comm& comm, Topology* topology) {
+  std::optional<Topology> own;
+  Topology& topo = shared_or_own(topology, own, mesh, comm);
   std::vector<std::uint8_t> marks(mesh.num_tets());
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) marks[t] = region[t] >= 0;
-  grow_marks(mesh, build_tet_halo(mesh, comm), marks, 1, layers, comm);
-  return colour_regions(mesh, std::vector<bool>(marks.begin(), marks.end()), comm).region;
+  grow_marks(mesh, topo.tet_halo(), marks, 1, layers, comm);
+  return colour_regions(mesh, std::vector<bool>(marks.begin(), marks.end()), comm, &topo).region;
 }
 
 std::vector<GlobalId> region_ids(const Mesh& mesh) {
@@ -246,7 +248,7 @@ std::vector<GlobalId> region_ids(const Mesh& mesh) {
 }
 
 void measure_plan(const Mesh& mesh, const std::vector<GlobalId>& region, const Comm& comm, RepartitionPlan& plan,
-                  int parts) {
+                  int parts, Topology& topology) {
   std::vector<std::int64_t> tets(parts, 0), nodes(parts, 0), work(parts, 0);
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
     if (mesh.tet_ghost[t] != kOwned) continue;
@@ -254,8 +256,8 @@ void measure_plan(const Mesh& mesh, const std::vector<GlobalId>& region, const C
     if (region[t] >= 0) ++work[plan.part[t]];
   }
   // A node counts once in every part that will hold it; its owner sees all its tets.
-  const Halo node_halo = build_node_halo(mesh, comm);
-  const auto around = node_to_tets(mesh);
+  const Halo& node_halo = topology.node_halo();
+  const auto& around = topology.node_tets();
   std::vector<int> seen(parts, -1);
   for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
     if (!node_halo.owned(n, comm)) continue;
@@ -274,11 +276,13 @@ void measure_plan(const Mesh& mesh, const std::vector<GlobalId>& region, const C
 }
 
 RepartitionPlan plan_repartition(const Mesh& mesh, const std::vector<GlobalId>& region, const Comm& comm,
-                                 const RepartitionOptions& options) {
+                                 const RepartitionOptions& options, Topology* topology) {
+  std::optional<Topology> own;
+  Topology& topo = shared_or_own(topology, own, mesh, comm);
   const int parts = options.parts > 0 ? options.parts : comm.size();
   const auto regions = region_infos(mesh, region, comm);
-  const Halo halo = build_tet_halo(mesh, comm);
-  const auto neighbour = face_neighbours(mesh);
+  const Halo& halo = topo.tet_halo();
+  const auto& neighbour = topo.face_neighbours();
 
   std::int64_t total_work = 0;
   for (const auto& r : regions) total_work += r.tets;
@@ -293,20 +297,20 @@ RepartitionPlan plan_repartition(const Mesh& mesh, const std::vector<GlobalId>& 
   if (graph_possible) {
     best.part = graph_plan(mesh, region, regions, halo, neighbour, comm, parts);
     best.method = "graph";
-    measure_plan(mesh, region, comm, best, parts);
+    measure_plan(mesh, region, comm, best, parts, topo);
     if (worst(best) <= options.tolerance || regions.empty()) return best;
   }
   if (parts == 1) {
     best.part.assign(mesh.num_tets(), 0);
     best.method = "graph";
-    measure_plan(mesh, region, comm, best, parts);
+    measure_plan(mesh, region, comm, best, parts, topo);
     return best;
   }
   RepartitionPlan repaired;
   repaired.oversized = best.oversized;
   repaired.part = repaired_plan(mesh, region, regions, halo, neighbour, comm, parts);
   repaired.method = "repaired";
-  measure_plan(mesh, region, comm, repaired, parts);
+  measure_plan(mesh, region, comm, repaired, parts, topo);
   if (!graph_possible) return repaired;
   if (better(repaired, best)) {
     repaired.other_worst = worst(best);

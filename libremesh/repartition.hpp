@@ -9,6 +9,7 @@
 #include "colour.hpp"
 #include "comm.hpp"
 #include "mesh.hpp"
+#include "topology.hpp"
 
 namespace remesh {
 
@@ -28,12 +29,13 @@ struct RepartitionPlan {
 
 // Work of a region: its tet count (what the fill will remove; the size spec's estimate of what
 // it creates is not used yet). `region` per local tet as colour_regions gives it. Collective.
+// `topology`: the caller's topology of this mesh state, else one is built.
 RepartitionPlan plan_repartition(const Mesh& mesh, const std::vector<GlobalId>& region, const Comm& comm,
-                                 const RepartitionOptions& options = {});
+                                 const RepartitionOptions& options = {}, Topology* topology = nullptr);
 
 // The per-part tet, node and work counts of a part assignment, and their imbalances. Collective.
 void measure_plan(const Mesh& mesh, const std::vector<GlobalId>& region, const Comm& comm, RepartitionPlan& plan,
-                  int parts);
+                  int parts, Topology& topology);
 
 // Throws unless every region's tets are owned by one rank and its id is the smallest cell id
 // among its tets (remesh-colour's). Collective.
@@ -43,7 +45,7 @@ void verify_regions_local(const Mesh& mesh, const std::vector<GlobalId>& region,
 // one): planning with these keeps that margin around each region on its rank, so the fill can
 // enlarge a failing region without reaching another rank. Collective.
 std::vector<GlobalId> regions_with_margin(const Mesh& mesh, const std::vector<GlobalId>& region, int layers,
-                                          const Comm& comm);
+                                          const Comm& comm, Topology* topology = nullptr);
 
 // The Region array as ids per local tet; throws if the mesh has none.
 std::vector<GlobalId> region_ids(const Mesh& mesh);

@@ -49,14 +49,16 @@ void validate(const MarkOptions& options) {
 }
 
 StageReport mark_stage(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec,
-                       Stopwatch* clock) {
+                       Stopwatch* clock, Topology* topology) {
   validate(options);
   if ((options.motion || options.max_volume_change) && !mesh.node_fields.find(kDisplacement))
     throw CollectiveError(
         "--motion and --max-volume-change need the point array Displacement (motion since the last valid mesh)");
-  const auto counts = mark(mesh, comm, options, spec, clock);
+  std::optional<Topology> own;
+  Topology& topo = shared_or_own(topology, own, mesh, comm);
+  const auto counts = mark(mesh, comm, options, spec, clock, &topo);
   // MeshSize travels with the mesh whatever criteria ran.
-  if (!options.size) assign_mesh_size(mesh, comm, spec);
+  if (!options.size) assign_mesh_size(mesh, comm, spec, &topo);
 
   const std::int64_t tets = comm.sum(static_cast<std::int64_t>(mesh.num_owned_tets()));
   StageReport report;
@@ -80,10 +82,10 @@ StageReport mark_stage(Mesh& mesh, const Comm& comm, const MarkOptions& options,
   return report;
 }
 
-StageReport colour_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock) {
+StageReport colour_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock, Topology* topology) {
   require_array(mesh, kRemeshMark, "remesh-mark");
   phase(clock, "colour");
-  const auto colouring = colour_regions(mesh, marked_tets(mesh), comm);
+  const auto colouring = colour_regions(mesh, marked_tets(mesh), comm, topology);
   store_regions(mesh, colouring.region);
   const auto regions = summarise_regions(mesh, colouring.region, comm);
 
@@ -117,7 +119,7 @@ void validate(const RepartitionStageOptions& options) {
 }
 
 StageReport repartition_stage(Mesh& mesh, const Comm& comm, const RepartitionStageOptions& options,
-                              Stopwatch* clock) {
+                              Stopwatch* clock, Topology* topology) {
   validate(options);
   require_array(mesh, kRegion, "remesh-colour");
   phase(clock, "plan");
@@ -130,10 +132,13 @@ StageReport repartition_stage(Mesh& mesh, const Comm& comm, const RepartitionSta
     report.summary = "no region: mesh passed through unchanged";
     return report;
   }
-  const auto planned = options.margin > 0 ? regions_with_margin(mesh, region, options.margin, comm) : region;
-  const auto plan = plan_repartition(mesh, planned, comm, options.plan);
+  std::optional<Topology> own;
+  Topology& topo = shared_or_own(topology, own, mesh, comm);
+  const auto planned = options.margin > 0 ? regions_with_margin(mesh, region, options.margin, comm, &topo) : region;
+  const auto plan = plan_repartition(mesh, planned, comm, options.plan, &topo);
   phase(clock, "migrate");
   migrate(mesh, plan.part, comm);
+  topo.invalidate();
   verify_regions_local(mesh, region_ids(mesh), comm);
 
   report.stats["method"] = plan.method;
@@ -161,15 +166,16 @@ void validate(const RemeshOptions& options) {
 }
 
 StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& options, const SizeSpec* spec,
-                       const HoleFiller& filler, Stopwatch* clock, bool mesh_size_current) {
+                       const HoleFiller& filler, Stopwatch* clock, bool mesh_size_current, Topology* topology) {
   validate(options);
   require_array(mesh, kRegion, "remesh-colour");
   phase(clock, "size");
   const auto region = region_ids(mesh);
   verify_regions_local(mesh, region, comm);
-  if (!mesh_size_current && (spec || !mesh.node_fields.find(kMeshSize))) assign_mesh_size(mesh, comm, spec);
+  if (!mesh_size_current && (spec || !mesh.node_fields.find(kMeshSize))) assign_mesh_size(mesh, comm, spec, topology);
   phase(clock, "fill");
   const auto reports = comm.agree([&] { return remesh_regions(mesh, region, options, spec, filler); });
+  if (topology) topology->invalidate();
 
   std::int64_t tets_in = 0, tets_out = 0, new_nodes = 0, enlargements = 0;
   double seconds = 0, min_dihedral = 180, max_sliver = 1, max_skewness = 1, radius_ratio = 0, conforming = 0;
@@ -301,11 +307,12 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
   return report;
 }
 
-StageReport merge_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock) {
+StageReport merge_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock, Topology* topology) {
   phase(clock, "merge");
   const auto counts = merge_filled(mesh, comm);
+  if (topology) topology->invalidate();
   phase(clock, "check");
-  const auto check = check_mesh(mesh, comm);
+  const auto check = check_mesh(mesh, comm, {}, 10, topology);
   if (!check.valid())
     throw CollectiveError("the merged mesh is invalid: " + std::to_string(check.problems) + " problems" +
                           (check.examples.empty() ? std::string() : ", the first: " + check.examples.front()));
@@ -321,16 +328,19 @@ StageReport merge_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock) {
 
 void validate(const BalanceOptions& options) { require_range("threshold", options.threshold, 1.0, 100.0); }
 
-StageReport balance_stage(Mesh& mesh, const Comm& comm, const BalanceOptions& options, Stopwatch* clock) {
+StageReport balance_stage(Mesh& mesh, const Comm& comm, const BalanceOptions& options, Stopwatch* clock,
+                          Topology* topology) {
   validate(options);
   phase(clock, "balance");
-  const MeshBalance before = measure_balance(mesh, comm);
+  std::optional<Topology> own;
+  Topology& topo = shared_or_own(topology, own, mesh, comm);
+  const MeshBalance before = measure_balance(mesh, comm, &topo);
   const bool repartition = options.force || before.worst() > options.threshold;
   MeshBalance after = before;
   if (repartition) {
     phase(clock, "rebalance");
-    rebalance(mesh, comm);
-    after = measure_balance(mesh, comm);
+    rebalance(mesh, comm, &topo);
+    after = measure_balance(mesh, comm, &topo);
   }
   StageReport report;
   report.stats["repartitioned"] = repartition;

@@ -5,7 +5,9 @@
 // work and returns a report: the line a tool prints and the figures it writes as --stats.
 // The separate tools (tools/) and remesh-cycle (libremesh/cycle) are both thin callers of
 // these, so the two paths cannot drift apart. All collective; every error is a
-// CollectiveError, raised on every rank.
+// CollectiveError, raised on every rank. `topology`: the caller's topology of the mesh as it
+// is (remesh-cycle shares one across the stages), else each stage builds its own; a stage
+// that changes the mesh invalidates it.
 #include <string>
 #include <vector>
 
@@ -31,9 +33,9 @@ struct StageReport {
 void validate(const MarkOptions& options);
 
 StageReport mark_stage(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec,
-                       Stopwatch* clock = nullptr);
+                       Stopwatch* clock = nullptr, Topology* topology = nullptr);
 
-StageReport colour_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock = nullptr);
+StageReport colour_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock = nullptr, Topology* topology = nullptr);
 
 struct RepartitionStageOptions {
   RepartitionOptions plan;
@@ -43,7 +45,7 @@ struct RepartitionStageOptions {
 void validate(const RepartitionStageOptions& options);
 
 StageReport repartition_stage(Mesh& mesh, const Comm& comm, const RepartitionStageOptions& options,
-                              Stopwatch* clock = nullptr);
+                              Stopwatch* clock = nullptr, Topology* topology = nullptr);
 
 void validate(const RemeshOptions& options);
 
@@ -52,11 +54,12 @@ void validate(const RemeshOptions& options);
 // (or computed where missing) first, unless `mesh_size_current`: it already holds the spec's
 // sizes at every node (mark set them from the same spec on the same points).
 StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& options, const SizeSpec* spec,
-                       const HoleFiller& filler, Stopwatch* clock = nullptr, bool mesh_size_current = false);
+                       const HoleFiller& filler, Stopwatch* clock = nullptr, bool mesh_size_current = false,
+                       Topology* topology = nullptr);
 
 // Numbers the fill's new entities, rebuilds the ghosts and checks the whole mesh: an invalid
 // mesh is an error.
-StageReport merge_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock = nullptr);
+StageReport merge_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock = nullptr, Topology* topology = nullptr);
 
 struct BalanceOptions {
   double threshold = 1.10;  // imbalance (max / mean of owned tets or nodes) above which to repartition
@@ -64,6 +67,7 @@ struct BalanceOptions {
 };
 void validate(const BalanceOptions& options);
 
-StageReport balance_stage(Mesh& mesh, const Comm& comm, const BalanceOptions& options, Stopwatch* clock = nullptr);
+StageReport balance_stage(Mesh& mesh, const Comm& comm, const BalanceOptions& options, Stopwatch* clock = nullptr,
+                          Topology* topology = nullptr);
 
 }  // namespace remesh

@@ -2,7 +2,7 @@
 // The connectivity derived from one state of a piece (its tets, nodes and ghosts): face
 // neighbours, node -> tets and the tet and node halos, each built on first use and then shared
 // by every step that works on that state. Mark, colour and repartition's plan all see the same
-// tets; before this, one cycle built the tet halo six times and the face neighbours five.
+// tets; before this, one cycle built the tet halo and the face neighbours five times each.
 // Arrays added to the mesh do not change its state; what changes its cells or nodes (migrate,
 // the fill, merge, rebalance) calls invalidate(), and a topology used after such a change
 // without it throws rather than answer for the old mesh.

@@ -26,7 +26,7 @@ double size_ratio(const std::array<Point, 4>& corners, const std::array<double, 
   return mean_edge / h;
 }
 
-double SizeSource::distance(const Point& p) const {
+double SizeSource::distance(const Point& p, double limit) const {
   switch (shape) {
     case Shape::Spot:
       return length(p[0] - a[0], p[1] - a[1], p[2] - a[2]);
@@ -44,17 +44,22 @@ double SizeSource::distance(const Point& p) const {
     }
     case Shape::Patch:
       if (!surface) throw Error("size source on patch " + std::to_string(patch) + " used before SizeSpec::attach");
-      return surface->distance(p, outer);
+      return surface->distance(p, limit);
   }
   return 0;
 }
 
-double SizeSource::at(const Point& p, double default_size) const {
-  const double d = distance(p);
+double SizeSource::at(const Point& p, double default_size, double below) const {
+  if (size >= below) return below;
+  // The size grows from `size` at `inner` to the default at `outer`: beyond `reach` it is not
+  // below `below`.
+  const double reach =
+      default_size > below ? inner + (below - size) / (default_size - size) * (outer - inner) : outer;
+  const double d = distance(p, std::min(reach, outer));
   if (d <= inner) return size;
-  if (d >= outer) return default_size;
+  if (d >= outer || d >= reach) return std::min(below, default_size);
   const double t = (d - inner) / (outer - inner);
-  return size + t * (default_size - size);
+  return std::min(below, size + t * (default_size - size));
 }
 
 namespace {
@@ -82,7 +87,7 @@ std::optional<double> BackgroundMesh::at(const Point& p) const {
 
 double SizeSpec::at(const Point& p) const {
   double size = default_size;
-  for (const auto& s : sources) size = std::min(size, s.at(p, default_size));
+  for (const auto& s : sources) size = s.at(p, default_size, size);
   if (background)
     if (const auto b = background->at(p)) size = std::min(size, *b);
   return size;

@@ -51,9 +51,12 @@ struct SizeSource {
   std::shared_ptr<const SurfaceDistance> surface;  // a patch's triangles, from SizeSpec::attach
   double size = 0, inner = 0, outer = 0;
 
-  double distance(const Point& p) const;
-  // The size this source asks for at p, given the default beyond its reach.
-  double at(const Point& p, double default_size) const;
+  // The distance from p, or `limit` if that is nearer.
+  double distance(const Point& p, double limit) const;
+  // The size this source asks for at p, given the default beyond its reach, where it is below
+  // `below` (the smallest size the other sources ask for); `below` or more elsewhere. Knowing
+  // `below` bounds a patch's nearest-triangle search.
+  double at(const Point& p, double default_size, double below) const;
 };
 
 // A tet mesh with a size per node.

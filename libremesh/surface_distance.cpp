@@ -40,97 +40,93 @@ double point_triangle_distance(const Point& p, const Point& a, const Point& b, c
   return norm({ap[0] - v * ab[0] - w * ac[0], ap[1] - v * ab[1] - w * ac[1], ap[2] - v * ab[2] - w * ac[2]});
 }
 
+namespace {
+constexpr std::size_t kLeafTriangles = 4;
+
+double box_distance_squared(const Point& p, const Point& lo, const Point& hi) {
+  double squared = 0;
+  for (int k = 0; k < 3; ++k) {
+    const double d = std::max({lo[k] - p[k], 0.0, p[k] - hi[k]});
+    squared += d * d;
+  }
+  return squared;
+}
+}  // namespace
+
 SurfaceDistance::SurfaceDistance(std::vector<std::array<Point, 3>> triangles) : triangles_(std::move(triangles)) {
   if (triangles_.empty()) return;
-  Point hi = triangles_[0][0];
-  lo_ = hi;
-  for (const auto& t : triangles_)
-    for (const auto& p : t)
-      for (int k = 0; k < 3; ++k) lo_[k] = std::min(lo_[k], p[k]), hi[k] = std::max(hi[k], p[k]);
-  // About two triangles per cell of a cube-like grid over the patch's box.
-  const double extent = std::max({hi[0] - lo_[0], hi[1] - lo_[1], hi[2] - lo_[2], 1e-300});
-  const double side = extent / std::max(1.0, std::cbrt(static_cast<double>(triangles_.size()) / 2.0));
-  for (int k = 0; k < 3; ++k) {
-    cells_[k] = std::clamp(static_cast<int>(std::ceil((hi[k] - lo_[k]) / side)), 1, 1024);
-    cell_[k] = std::max((hi[k] - lo_[k]) / cells_[k], 1e-300);
-  }
-  auto index = [&](double x, int k) {
-    return std::clamp(static_cast<int>(std::floor((x - lo_[k]) / cell_[k])), 0, cells_[k] - 1);
+  std::vector<Point> centre(triangles_.size());
+  for (std::size_t t = 0; t < triangles_.size(); ++t)
+    for (int k = 0; k < 3; ++k) centre[t][k] = (triangles_[t][0][k] + triangles_[t][1][k] + triangles_[t][2][k]) / 3;
+  order_.resize(triangles_.size());
+  for (std::size_t t = 0; t < order_.size(); ++t) order_[t] = static_cast<std::int32_t>(t);
+  nodes_.reserve(2 * triangles_.size() / kLeafTriangles + 1);
+  // Nodes in depth-first order; a node's children are built right after it, so the tree needs
+  // no pointers beyond the second child's index.
+  auto build = [&](auto&& self, std::size_t first, std::size_t last) -> std::int32_t {
+    const auto index = static_cast<std::int32_t>(nodes_.size());
+    nodes_.emplace_back();
+    Point lo = triangles_[order_[first]][0], hi = lo;
+    for (std::size_t i = first; i < last; ++i)
+      for (const auto& c : triangles_[order_[i]])
+        for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], c[k]), hi[k] = std::max(hi[k], c[k]);
+    nodes_[index].lo = lo;
+    nodes_[index].hi = hi;
+    nodes_[index].first = static_cast<std::int32_t>(first);
+    nodes_[index].count = static_cast<std::int32_t>(last - first);
+    if (last - first <= kLeafTriangles) return index;
+    // Split at the median centre along the box's longest side.
+    int axis = 0;
+    for (int k = 1; k < 3; ++k)
+      if (hi[k] - lo[k] > hi[axis] - lo[axis]) axis = k;
+    const std::size_t middle = (first + last) / 2;
+    std::nth_element(order_.begin() + static_cast<std::ptrdiff_t>(first),
+                     order_.begin() + static_cast<std::ptrdiff_t>(middle), order_.begin() + static_cast<std::ptrdiff_t>(last),
+                     [&](std::int32_t a, std::int32_t b) { return centre[a][axis] < centre[b][axis]; });
+    self(self, first, middle);
+    const std::int32_t second = self(self, middle, last);
+    nodes_[index].count = 0;
+    nodes_[index].second = second;
+    return index;
   };
-  const std::size_t total = static_cast<std::size_t>(cells_[0]) * cells_[1] * cells_[2];
-  std::vector<std::pair<std::int64_t, std::int32_t>> pairs;
-  for (std::size_t t = 0; t < triangles_.size(); ++t) {
-    std::array<int, 3> from{}, to{};
-    for (int k = 0; k < 3; ++k) {
-      const auto [mn, mx] = std::minmax({triangles_[t][0][k], triangles_[t][1][k], triangles_[t][2][k]});
-      from[k] = index(mn, k);
-      to[k] = index(mx, k);
-    }
-    for (int i = from[0]; i <= to[0]; ++i)
-      for (int j = from[1]; j <= to[1]; ++j)
-        for (int l = from[2]; l <= to[2]; ++l)
-          pairs.emplace_back((static_cast<std::int64_t>(l) * cells_[1] + j) * cells_[0] + i, static_cast<std::int32_t>(t));
-  }
-  std::sort(pairs.begin(), pairs.end());
-  start_.assign(total + 1, 0);
-  for (const auto& [cell, t] : pairs) ++start_[static_cast<std::size_t>(cell) + 1];
-  for (std::size_t c = 0; c < total; ++c) start_[c + 1] += start_[c];
-  members_.reserve(pairs.size());
-  for (const auto& [cell, t] : pairs) members_.push_back(t);
+  build(build, 0, triangles_.size());
+  for (const auto& t : triangles_)
+    for (const auto& c : t)
+      for (double x : c) scale_ = std::max(scale_, std::abs(x));
 }
 
 double SurfaceDistance::distance(const Point& p, double limit) const {
   if (triangles_.empty()) return limit;
-  // Nothing is nearer than the grid's box.
-  double outside = 0;
-  for (int k = 0; k < 3; ++k) {
-    const double d = std::max({lo_[k] - p[k], 0.0, p[k] - (lo_[k] + cells_[k] * cell_[k])});
-    outside += d * d;
-  }
-  if (std::sqrt(outside) >= limit) return limit;
-  std::array<int, 3> at{};
-  for (int k = 0; k < 3; ++k)
-    at[k] = std::clamp(static_cast<int>(std::floor((p[k] - lo_[k]) / cell_[k])), 0, cells_[k] - 1);
-  const double step = std::min({cell_[0], cell_[1], cell_[2]});
-  const int rings = std::max({cells_[0], cells_[1], cells_[2]});
+  // Depth first, the nearer child first; a box farther than the best so far is skipped, so the
+  // answer is the minimum over every triangle nearer than `limit`, as a search of all of them.
+  // The box test allows for rounding (a triangle's distance is computed from differences of
+  // coordinates, each off by an ulp of their size), so it never skips what the search of all
+  // would find.
+  const double slack = 1e-12 * (scale_ + std::max({std::abs(p[0]), std::abs(p[1]), std::abs(p[2])}));
   double best = limit;
-  // Ring r: the cells r steps from the cell of q, p's nearest point in the grid's box. A point
-  // x of the box is at least |p - q|^2 + |q - x|^2 squared from p (q is p's projection on a
-  // convex set), and |q - x| >= (r - 1) steps beyond ring r - 1: the bound that ends the search.
-  // Measured on the demo's size spec: without the |p - q| term, every far-field node scanned
-  // the whole grid, 1 s of a 3 s cycle.
-  auto beyond = [&](int r) {
-    const double along = std::max(0, r - 1) * step;
-    return std::sqrt(outside + along * along);
+  auto far_from = [&](const Node& node) {
+    const double reach = best + slack;
+    return box_distance_squared(p, node.lo, node.hi) > reach * reach;
   };
-  auto cell_distance = [&](int i, int j, int l) {
-    const std::array<int, 3> c{i, j, l};
-    double squared = 0;
-    for (int k = 0; k < 3; ++k) {
-      const double from = lo_[k] + c[k] * cell_[k];
-      const double d = std::max({from - p[k], 0.0, p[k] - (from + cell_[k])});
-      squared += d * d;
-    }
-    return std::sqrt(squared);
-  };
-  for (int r = 0; r <= rings && best > beyond(r); ++r) {
-    auto visit = [&](int i, int j, int l) {
-      const std::size_t cell = (static_cast<std::size_t>(l) * cells_[1] + j) * cells_[0] + i;
-      if (start_[cell] == start_[cell + 1] || cell_distance(i, j, l) >= best) return;
-      for (auto m = start_[cell]; m < start_[cell + 1]; ++m) {
-        const auto& t = triangles_[static_cast<std::size_t>(members_[m])];
+  std::array<std::int32_t, 128> stack{};
+  std::size_t top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const std::int32_t index = stack[--top];
+    const Node& node = nodes_[static_cast<std::size_t>(index)];
+    if (far_from(node)) continue;
+    if (node.count > 0) {
+      for (std::int32_t i = node.first; i < node.first + node.count; ++i) {
+        const auto& t = triangles_[static_cast<std::size_t>(order_[static_cast<std::size_t>(i)])];
         best = std::min(best, point_triangle_distance(p, t[0], t[1], t[2]));
       }
-    };
-    for (int i = std::max(0, at[0] - r); i <= std::min(cells_[0] - 1, at[0] + r); ++i)
-      for (int j = std::max(0, at[1] - r); j <= std::min(cells_[1] - 1, at[1] + r); ++j) {
-        if (std::abs(i - at[0]) == r || std::abs(j - at[1]) == r) {
-          for (int l = std::max(0, at[2] - r); l <= std::min(cells_[2] - 1, at[2] + r); ++l) visit(i, j, l);
-        } else {  // inside the ring's square: only its top and bottom layers are on the ring
-          if (at[2] - r >= 0) visit(i, j, at[2] - r);
-          if (r > 0 && at[2] + r < cells_[2]) visit(i, j, at[2] + r);
-        }
-      }
+      continue;
+    }
+    const std::int32_t first = index + 1, second = node.second;
+    const Node &a = nodes_[static_cast<std::size_t>(first)], &b = nodes_[static_cast<std::size_t>(second)];
+    const bool first_nearer = box_distance_squared(p, a.lo, a.hi) <= box_distance_squared(p, b.lo, b.hi);
+    stack[top++] = first_nearer ? second : first;  // popped last
+    stack[top++] = first_nearer ? first : second;
   }
   return best;
 }

@@ -1,6 +1,8 @@
 #pragma once
 // The distance from a point to the nearest of a set of triangles (a boundary patch), with a
-// bucket grid so that a query looks at the triangles near the point only. Used for size
+// bounding-box tree so that a query looks at the triangles near the point only, near or far
+// from the patch (a bucket grid sized for the whole patch's box put a hundred triangles of a
+// slender body in each cell: half of the fill's time on the demo went to the size callback). Used for size
 // sources that follow a moving body: the distance is to the patch where it is now.
 #include <array>
 #include <cstdint>
@@ -20,10 +22,16 @@ class SurfaceDistance {
   std::size_t num_triangles() const { return triangles_.size(); }
 
  private:
+  // A box of triangles order_[first, first + count) (a leaf), or of its two children: the
+  // node right after it and `second` (count 0).
+  struct Node {
+    Point lo{}, hi{};
+    std::int32_t first = 0, count = 0, second = 0;
+  };
   std::vector<std::array<Point, 3>> triangles_;
-  Point lo_{}, cell_{};
-  std::array<int, 3> cells_{};
-  std::vector<std::int32_t> start_, members_;  // CSR: the triangles touching each cell
+  std::vector<std::int32_t> order_;
+  std::vector<Node> nodes_;
+  double scale_ = 0;  // the largest coordinate magnitude, for the rounding allowance
 };
 
 // The exact distance from p to the triangle (a, b, c) (its interior, edges or corners).

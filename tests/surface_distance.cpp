@@ -17,7 +17,7 @@ TEST_CASE("the distance to a triangle is that to its face, edge or corner", "[su
   CHECK(point_triangle_distance({0.1, 0.1, 0}, a, b, c) == 0);
 }
 
-TEST_CASE("the grid finds the nearest triangle that a search of all of them finds", "[surface_distance]") {
+TEST_CASE("the tree finds the nearest triangle that a search of all of them finds", "[surface_distance]") {
   // The surface of a unit sphere of 2,000 small triangles, and points in and around it.
   std::mt19937 random(7);
   std::uniform_real_distribution<double> unit(-1, 1);

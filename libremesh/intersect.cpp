@@ -1,42 +1,65 @@
 #include "intersect.hpp"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Interval_nt.h>
 #include <CGAL/Mpzf.h>
 #include <CGAL/box_intersection_d.h>
 
 #include <algorithm>
+#include <cmath>
 
 namespace remesh {
 
 namespace {
 
-using Interval = CGAL::Interval_nt<false>;
 // Sums and products of doubles, exactly: all a determinant of coordinate differences needs.
 using Exact = CGAL::Mpzf;
 
-// det(p - q, u1 - u0, v1 - v0) in the number type T: its sign says on which side of the plane
-// through q with normal (u1 - u0) x (v1 - v0) the point p lies.
-template <class T>
-T side_determinant(const Point& p, const Point& q, const Point& u0, const Point& u1, const Point& v0, const Point& v1) {
-  T a[3], u[3], v[3];
+// det(p - q, u1 - u0, v1 - v0) exactly: its sign says on which side of the plane through q with
+// normal (u1 - u0) x (v1 - v0) the point p lies.
+Exact exact_side_determinant(const Point& p, const Point& q, const Point& u0, const Point& u1, const Point& v0,
+                             const Point& v1) {
+  Exact a[3], u[3], v[3];
   for (int k = 0; k < 3; ++k) {
-    a[k] = T(p[k]) - T(q[k]);
-    u[k] = T(u1[k]) - T(u0[k]);
-    v[k] = T(v1[k]) - T(v0[k]);
+    a[k] = Exact(p[k]) - Exact(q[k]);
+    u[k] = Exact(u1[k]) - Exact(u0[k]);
+    v[k] = Exact(v1[k]) - Exact(v0[k]);
   }
   return a[0] * (u[1] * v[2] - u[2] * v[1]) - a[1] * (u[0] * v[2] - u[2] * v[0]) + a[2] * (u[0] * v[1] - u[1] * v[0]);
 }
 
-// The sign of that determinant: interval arithmetic first, exact arithmetic when the interval
-// straddles zero. Needs the rounding mode Interval::Protector sets (tets_overlap holds one).
-int side(const Point& p, const Point& q, const Point& u0, const Point& u1, const Point& v0, const Point& v1) {
-  const Interval d = side_determinant<Interval>(p, q, u0, u1, v0, v1);
-  if (d.inf() > 0) return 1;
-  if (d.sup() < 0) return -1;
-  if (d.inf() == 0 && d.sup() == 0) return 0;  // a shared vertex: exactly zero
-  return static_cast<int>(CGAL::sign(side_determinant<Exact>(p, q, u0, u1, v0, v1)));
-}
+// Shewchuk's bound for orient3d evaluated in doubles from rounded coordinate differences,
+// (7 + 56 eps) eps times the permanent, rounded up: beyond it the double's sign is exact.
+constexpr double kSideErrorBound = 7.8e-16;
+
+// A candidate separating direction (u1 - u0) x (v1 - v0), with its cofactors in doubles, so
+// that the sign of each det(p - q, u, v) costs a dot product and, only when that is too close
+// to zero to trust, exact arithmetic. Measured on the demo's intersection walk: interval
+// arithmetic on every sign was a tenth of the walk.
+struct Direction {
+  const Point &u0, &u1, &v0, &v1;
+  double cofactor[3], magnitude[3];
+  Direction(const Point& u0_, const Point& u1_, const Point& v0_, const Point& v1_) : u0(u0_), u1(u1_), v0(v0_), v1(v1_) {
+    double u[3], v[3];
+    for (int k = 0; k < 3; ++k) u[k] = u1[k] - u0[k], v[k] = v1[k] - v0[k];
+    cofactor[0] = u[1] * v[2] - u[2] * v[1];
+    cofactor[1] = u[0] * v[2] - u[2] * v[0];
+    cofactor[2] = u[0] * v[1] - u[1] * v[0];
+    magnitude[0] = std::abs(u[1] * v[2]) + std::abs(u[2] * v[1]);
+    magnitude[1] = std::abs(u[0] * v[2]) + std::abs(u[2] * v[0]);
+    magnitude[2] = std::abs(u[0] * v[1]) + std::abs(u[1] * v[0]);
+  }
+  int side(const Point& p, const Point& q) const {
+    const double a[3] = {p[0] - q[0], p[1] - q[1], p[2] - q[2]};
+    const double det = a[0] * cofactor[0] - a[1] * cofactor[1] + a[2] * cofactor[2];
+    const double permanent =
+        std::abs(a[0]) * magnitude[0] + std::abs(a[1]) * magnitude[1] + std::abs(a[2]) * magnitude[2];
+    const double bound = kSideErrorBound * permanent;
+    if (det > bound) return 1;
+    if (det < -bound) return -1;
+    if (a[0] == 0 && a[1] == 0 && a[2] == 0) return 0;  // a shared vertex
+    return static_cast<int>(CGAL::sign(exact_side_determinant(p, q, u0, u1, v0, v1)));
+  }
+};
 
 // Is (u1 - u0) x (v1 - v0) exactly the zero vector (parallel edges)? Then it is no direction.
 bool zero_axis(const Point& u0, const Point& u1, const Point& v0, const Point& v1) {
@@ -52,10 +75,11 @@ bool zero_axis(const Point& u0, const Point& u1, const Point& v0, const Point& v
 // differences b_j - a_i must project with one sign (or zero).
 bool separates(const TetPoints& a, const TetPoints& b, const Point& u0, const Point& u1, const Point& v0,
                const Point& v1) {
+  const Direction direction(u0, u1, v0, v1);
   bool some_positive = false, some_negative = false;
   for (const auto& p : b)
     for (const auto& q : a) {
-      const int s = side(p, q, u0, u1, v0, v1);
+      const int s = direction.side(p, q);
       some_positive = some_positive || s > 0;
       some_negative = some_negative || s < 0;
       if (some_positive && some_negative) return false;
@@ -109,7 +133,6 @@ bool tets_overlap(const TetPoints& a, const TetPoints& b) {
       const Point &p = (*t)[kFaces[f][0]], &q = (*t)[kFaces[f][1]], &r = (*t)[kFaces[f][2]];
       const int inner = orientation(p, q, r, (*t)[f]);
       if (inner == 0) {  // a flat tet: its plane is still a direction to try
-        const Interval::Protector protect;
         if (separates(a, b, p, q, p, r)) return false;
         continue;
       }
@@ -117,7 +140,6 @@ bool tets_overlap(const TetPoints& a, const TetPoints& b) {
       for (const auto& x : *other) apart = apart && orientation(p, q, r, x) != inner;
       if (apart) return false;
     }
-  const Interval::Protector protect;
   for (const auto& ea : kEdges)
     for (const auto& eb : kEdges)
       if (separates(a, b, a[ea[0]], a[ea[1]], b[eb[0]], b[eb[1]])) return false;

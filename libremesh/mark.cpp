@@ -6,7 +6,6 @@
 #include <cmath>
 #include <deque>
 #include <unordered_map>
-#include <unordered_set>
 
 #include "adjacency.hpp"
 #include "colour.hpp"
@@ -46,14 +45,49 @@ void store_marks(Mesh& mesh, const std::vector<std::uint8_t>& marks) {
       for (std::size_t c = 0; c < region->size(); ++c) region->set(c, 0, -1);
 }
 
-struct PairHash {
-  std::size_t operator()(const std::pair<GlobalId, GlobalId>& p) const {
-    // splitmix64 of the two ids: consecutive ids must not crowd into neighbouring buckets.
-    std::uint64_t x = static_cast<std::uint64_t>(p.first) * 0x9e3779b97f4a7c15ULL + static_cast<std::uint64_t>(p.second);
+// Pairs of cell ids the walk has seen, by open addressing in one array: no allocation per
+// pair (std::unordered_set allocated a node for each: a fifth of the walk on the demo). Ids
+// are >= 0, so -1 marks an empty slot.
+class PairSet {
+ public:
+  // Adds (a, b); false if it was there already.
+  bool insert(GlobalId a, GlobalId b) {
+    if (2 * (size_ + 1) > slots_.size()) grow();
+    return place(a, b);
+  }
+
+ private:
+  struct Slot {
+    GlobalId a = -1, b = -1;
+  };
+  static std::size_t hash(GlobalId a, GlobalId b) {
+    // splitmix64 of the two ids: consecutive ids must not crowd into neighbouring slots.
+    std::uint64_t x = static_cast<std::uint64_t>(a) * 0x9e3779b97f4a7c15ULL + static_cast<std::uint64_t>(b);
     x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
     x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
     return static_cast<std::size_t>(x ^ (x >> 31));
   }
+  bool place(GlobalId a, GlobalId b) {
+    const std::size_t mask = slots_.size() - 1;
+    for (std::size_t i = hash(a, b) & mask;; i = (i + 1) & mask) {
+      Slot& slot = slots_[i];
+      if (slot.a < 0) {
+        slot = {a, b};
+        ++size_;
+        return true;
+      }
+      if (slot.a == a && slot.b == b) return false;
+    }
+  }
+  void grow() {
+    std::vector<Slot> old(2 * slots_.size());
+    old.swap(slots_);
+    size_ = 0;
+    for (const auto& slot : old)
+      if (slot.a >= 0) place(slot.a, slot.b);
+  }
+  std::vector<Slot> slots_ = std::vector<Slot>(1024);  // a power of two
+  std::size_t size_ = 0;
 };
 
 // A tet as the walk passes it between ranks: id, owner and the points after the motion.
@@ -131,7 +165,7 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
   std::vector<std::uint8_t> hit(mesh.num_tets(), 0);
   std::vector<std::vector<Message>> outbox(comm.size());
   std::deque<std::pair<LocalId, TetRef>> expansions;  // (owned tet, the tet it overlaps)
-  std::unordered_set<std::pair<GlobalId, GlobalId>, PairHash> tested, expanded;
+  PairSet tested, expanded;
   std::int64_t tests = 0, pairs = 0;
 
   auto ref = [&](LocalId t) {
@@ -155,7 +189,7 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
   auto test = [&](LocalId a, const TetRef& b) {
     const GlobalId ga = mesh.tet_gid[a];
     if (ga == b.gid) return;
-    if (!tested.emplace(std::min(ga, b.gid), std::max(ga, b.gid)).second) return;
+    if (!tested.insert(std::min(ga, b.gid), std::max(ga, b.gid))) return;
     ++tests;
     if (!tets_overlap(tet_points(mesh, static_cast<std::size_t>(a)), b.points)) return;
     ++pairs;
@@ -186,7 +220,7 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
     while (!expansions.empty()) {
       const auto [t, other] = expansions.front();
       expansions.pop_front();
-      if (!expanded.emplace(mesh.tet_gid[t], other.gid).second) continue;
+      if (!expanded.insert(mesh.tet_gid[t], other.gid)) continue;
       const TetRef self = ref(t);
       for (int f = 0; f < 4; ++f) {
         const LocalId n = neighbour[4 * static_cast<std::size_t>(t) + f];

@@ -1,5 +1,8 @@
 #include <catch2/catch.hpp>
 
+#include <cstdint>
+#include <random>
+
 #include "intersect.hpp"
 
 using namespace remesh;
@@ -10,6 +13,34 @@ TetPoints shifted(const TetPoints& t, double dx, double dy, double dz) {
   TetPoints out = t;
   for (auto& p : out) p = {p[0] + dx, p[1] + dy, p[2] + dz};
   return out;
+}
+// Tets on a small integer grid, and the separating-axis theorem in 64-bit integers: every
+// determinant of the test exact without any filter, the oracle for tets_overlap.
+using Grid = std::array<std::array<std::int64_t, 3>, 4>;
+using Vec = std::array<std::int64_t, 3>;
+Vec minus(const std::array<std::int64_t, 3>& a, const std::array<std::int64_t, 3>& b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
+Vec cross(const Vec& u, const Vec& v) {
+  return {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+}
+std::int64_t dot(const Vec& a, const Vec& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+bool grid_overlap(const Grid& a, const Grid& b) {
+  std::vector<Vec> axes;
+  constexpr int edges[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
+  constexpr int faces[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+  for (const Grid* t : {&a, &b})
+    for (const auto& f : faces) axes.push_back(cross(minus((*t)[f[1]], (*t)[f[0]]), minus((*t)[f[2]], (*t)[f[0]])));
+  for (const auto& ea : edges)
+    for (const auto& eb : edges) axes.push_back(cross(minus(a[ea[1]], a[ea[0]]), minus(b[eb[1]], b[eb[0]])));
+  for (const auto& n : axes) {
+    if (n == Vec{0, 0, 0}) continue;
+    std::int64_t a_lo = INT64_MAX, a_hi = INT64_MIN, b_lo = INT64_MAX, b_hi = INT64_MIN;
+    for (const auto& p : a) a_lo = std::min(a_lo, dot(p, n)), a_hi = std::max(a_hi, dot(p, n));
+    for (const auto& p : b) b_lo = std::min(b_lo, dot(p, n)), b_hi = std::max(b_hi, dot(p, n));
+    if (a_hi <= b_lo || b_hi <= a_lo) return false;
+  }
+  return true;
 }
 }  // namespace
 
@@ -74,4 +105,32 @@ TEST_CASE("a closed surface meets itself only where its triangles share corners"
   const std::vector<Point> flat{{0, 0, 0}, {1, 0, 0}, {2, 0, 0}};
   CHECK(surface_self_intersections(flat, std::vector<std::int32_t>{0, 1, 2}) ==
         std::vector<std::pair<std::int32_t, std::int32_t>>{{0, 0}});
+}
+
+TEST_CASE("overlap agrees with an exact integer separating-axis test, degenerate contacts included", "[intersect]") {
+  // Corners on a 5^3 grid: shared corners, coplanar faces, collinear edges and flat tets are
+  // common, so both the double filter's quick answers and its exact fall-back are exercised;
+  // the grid is placed far from the origin at a fine spacing (differences stay exact) so that
+  // the filter works near the rounding of large coordinates.
+  std::mt19937 random(11);
+  std::uniform_int_distribution<int> coordinate(0, 4);
+  const double origin = 1000.0, spacing = std::ldexp(1.0, -20);
+  std::int64_t overlapping = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    Grid ga, gb;
+    for (Grid* g : {&ga, &gb})
+      for (auto& p : *g)
+        for (auto& x : p) x = coordinate(random);
+    auto place = [&](const Grid& g) {
+      TetPoints t;
+      for (int v = 0; v < 4; ++v)
+        for (int k = 0; k < 3; ++k) t[v][k] = origin + spacing * static_cast<double>(g[v][k]);
+      return t;
+    };
+    const bool expected = grid_overlap(ga, gb);
+    overlapping += expected;
+    REQUIRE(tets_overlap(place(ga), place(gb)) == expected);
+  }
+  CHECK(overlapping > 1000);
+  CHECK(overlapping < 19000);
 }

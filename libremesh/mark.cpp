@@ -105,6 +105,54 @@ struct Message {
   TetRef other;
 };
 
+// A pair of tets to test, each with its corners, as a rank hands it to another.
+struct PairOfTets {
+  TetPoints a, b;
+};
+
+// Whether each pair overlaps, the tests spread evenly over the ranks: the moved tets often sit
+// on one rank, whose walk finds every candidate pair while the others wait (measured: a fifth
+// of the walk's samples were the idle rank polling MPI). A rank with more than its share hands
+// the surplus, corners included, to ranks with less, in rank order; the answer does not depend
+// on where a pair is tested. Collective.
+std::vector<std::uint8_t> test_pairs_spread(const std::vector<PairOfTets>& pairs, const Comm& comm) {
+  const int ranks = comm.size(), me = comm.rank();
+  const auto counts = comm.allgather(static_cast<std::int64_t>(pairs.size()));
+  std::int64_t total = 0;
+  for (auto c : counts) total += c;
+  std::vector<std::int64_t> share(ranks), surplus(ranks), deficit(ranks);
+  for (int r = 0; r < ranks; ++r) {
+    share[r] = total / ranks + (r < total % ranks ? 1 : 0);
+    surplus[r] = std::max<std::int64_t>(0, counts[r] - share[r]);
+    deficit[r] = std::max<std::int64_t>(0, share[r] - counts[r]);
+  }
+  std::vector<std::uint8_t> overlap(pairs.size(), 0);
+  const auto kept = static_cast<std::size_t>(std::min(counts[me], share[me]));
+  // Surplus item i (over all ranks in order) goes to deficit slot i (over all ranks in order).
+  std::vector<std::vector<PairOfTets>> handed(ranks);
+  std::int64_t first_surplus = 0;
+  for (int r = 0; r < me; ++r) first_surplus += surplus[r];
+  {
+    int to = 0;
+    std::int64_t slots_before = 0;  // deficit slots of the ranks before `to`
+    for (std::size_t k = kept; k < pairs.size(); ++k) {
+      const std::int64_t slot = first_surplus + static_cast<std::int64_t>(k - kept);
+      while (slot >= slots_before + deficit[to]) slots_before += deficit[to++];
+      handed[to].push_back(pairs[k]);
+    }
+  }
+  const auto received = comm.exchange(handed);
+  std::vector<std::vector<std::uint8_t>> answers(ranks);
+  for (int r = 0; r < ranks; ++r)
+    for (const auto& pair : received.from(r)) answers[r].push_back(tets_overlap(pair.a, pair.b) ? 1 : 0);
+  for (std::size_t k = 0; k < kept; ++k) overlap[k] = tets_overlap(pairs[k].a, pairs[k].b) ? 1 : 0;
+  const auto returned = comm.exchange(answers);
+  std::size_t k = kept;
+  for (int r = 0; r < ranks; ++r)
+    for (auto answer : returned.from(r)) overlap[k++] = answer;
+  return overlap;
+}
+
 }  // namespace
 
 const Field* accepted_quality(const Mesh& mesh) {
@@ -185,13 +233,18 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
       outbox[tet.owner].push_back({0, 0, tet.gid, other});
   };
   // `a` is always here; `b` may be known only by the reference the walk brought along, and was
-  // marked where the pair that brought it was found.
-  auto test = [&](LocalId a, const TetRef& b) {
+  // marked where the pair that brought it was found. A pair not seen before is tested with
+  // the round's others (test_pairs_spread).
+  std::vector<std::pair<LocalId, TetRef>> candidates;
+  std::vector<PairOfTets> corners;
+  auto consider = [&](LocalId a, const TetRef& b) {
     const GlobalId ga = mesh.tet_gid[a];
     if (ga == b.gid) return;
     if (!tested.insert(std::min(ga, b.gid), std::max(ga, b.gid))) return;
-    ++tests;
-    if (!tets_overlap(tet_points(mesh, static_cast<std::size_t>(a)), b.points)) return;
+    candidates.emplace_back(a, b);
+    corners.push_back({tet_points(mesh, static_cast<std::size_t>(a)), b.points});
+  };
+  auto overlapping = [&](LocalId a, const TetRef& b) {
     ++pairs;
     mark_local(a);
     if (const auto it = local.find(b.gid); it != local.end()) mark_local(it->second);
@@ -212,9 +265,11 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
     for (int f = 0; f < 4; ++f) seed = seed || neighbour[4 * t + f] == kNoNeighbour;
     if (!seed) continue;
     for (int f = 0; f < 4; ++f)
-      if (neighbour[4 * t + f] >= 0) test(static_cast<LocalId>(t), ref(neighbour[4 * t + f]));
+      if (neighbour[4 * t + f] >= 0) consider(static_cast<LocalId>(t), ref(neighbour[4 * t + f]));
   }
 
+  // Rounds: the pairs found so far expand (here, or at the owner of their tet), the new
+  // candidates are tested, spread over the ranks, until no rank has anything left.
   std::int64_t rounds = 0;
   while (true) {
     while (!expansions.empty()) {
@@ -225,13 +280,21 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
       for (int f = 0; f < 4; ++f) {
         const LocalId n = neighbour[4 * static_cast<std::size_t>(t) + f];
         if (n < 0) continue;
-        test(n, self);
-        test(n, other);
+        consider(n, self);
+        consider(n, other);
       }
     }
-    std::int64_t sending = 0;
-    for (const auto& box : outbox) sending += static_cast<std::int64_t>(box.size());
-    if (comm.sum(sending) == 0) break;
+    if (comm.sum(static_cast<std::int64_t>(candidates.size())) > 0) {
+      tests += static_cast<std::int64_t>(candidates.size());
+      const auto overlap = test_pairs_spread(corners, comm);
+      for (std::size_t k = 0; k < candidates.size(); ++k)
+        if (overlap[k]) overlapping(candidates[k].first, candidates[k].second);
+      candidates.clear();
+      corners.clear();
+    }
+    std::int64_t pending = static_cast<std::int64_t>(expansions.size());
+    for (const auto& box : outbox) pending += static_cast<std::int64_t>(box.size());
+    if (comm.sum(pending) == 0) break;
     ++rounds;
     const auto received = comm.exchange(outbox);
     for (auto& box : outbox) box.clear();

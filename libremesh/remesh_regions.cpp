@@ -281,8 +281,9 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
       // An enlargement that left the worst tet exactly as it was did not reach what makes it
       // poor (measured at refine 2.7: the same lambda 5.49 in all four attempts on a 214k-tet
       // region, 60 s each): escalating further only costs time.
-      stalled = hole.best && hole.filled.max_sliver == hole.best->filled.max_sliver &&
-                hole.filled.max_skewness == hole.best->filled.max_skewness;
+      stalled = (hole.best && hole.filled.max_sliver == hole.best->filled.max_sliver &&
+                 hole.filled.max_skewness == hole.best->filled.max_skewness) ||
+                (acceptable && hole.tets.size() > options.enlarge_for_quality_up_to);
       // The best attempt: an acceptable one before any other, then the least bad.
       if (!hole.best || (acceptable && !hole.best->no_worse) ||
           (acceptable == hole.best->no_worse &&

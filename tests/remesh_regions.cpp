@@ -256,6 +256,16 @@ TEST_CASE("a valid fill past the limits is kept when no worse than the tets it r
       if (mesh.tet_gid[t] >= first_new_cell) CHECK((static_cast<int>(marks->value(t)) & kMarkQuality) == 0);
   }
 
+  SECTION("no worse, in a hole larger than enlargements are worth: kept at the first attempt") {
+    mesh.coords[3 * centre] += 0.9 / 6;
+    options.enlarge_for_quality_up_to = star.size() - 1;
+    const auto reports = remesh_regions(mesh, region_ids(mesh), options, nullptr);
+    REQUIRE(reports.size() == 1);
+    CHECK(reports[0].acceptance == Acceptance::NoWorse);
+    CHECK(reports[0].failures.size() == 1);
+    CHECK(reports[0].enlargements == 0);
+  }
+
   SECTION("worse than what it replaces, all valid: the region stays as it was, recorded") {
     const Mesh before = mesh;
     const auto reports = remesh_regions(mesh, region_ids(mesh), options, nullptr);

@@ -3,6 +3,7 @@
 #include <vtkType.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <deque>
 #include <unordered_map>
@@ -206,6 +207,7 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
   if (!disp) throw Error(std::string("the intersection check needs the point array ") + kDisplacement);
   const auto& neighbour = topology.face_neighbours();
   const Halo& halo = topology.tet_halo();
+  const auto start = std::chrono::steady_clock::now();
   std::unordered_map<GlobalId, LocalId> local;
   local.reserve(mesh.num_tets());
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) local.emplace(mesh.tet_gid[t], static_cast<LocalId>(t));
@@ -214,7 +216,7 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
   std::vector<std::vector<Message>> outbox(comm.size());
   std::deque<std::pair<LocalId, TetRef>> expansions;  // (owned tet, the tet it overlaps)
   PairSet tested, expanded;
-  std::int64_t tests = 0, pairs = 0;
+  std::int64_t tests = 0, pairs = 0, moved_tets = 0;
 
   auto ref = [&](LocalId t) {
     return TetRef{mesh.tet_gid[t], halo.owner[t], 0, tet_points(mesh, static_cast<std::size_t>(t))};
@@ -260,6 +262,7 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
     for (auto n : mesh.tet(t))
       for (int k = 0; k < 3; ++k) moved = moved || disp->value(static_cast<std::size_t>(n), k) != 0.0;
     if (!moved) continue;
+    ++moved_tets;
     const auto p = tet_points(mesh, t);
     bool seed = orientation(p[0], p[1], p[2], p[3]) <= 0;
     for (int f = 0; f < 4; ++f) seed = seed || neighbour[4 * t + f] == kNoNeighbour;
@@ -311,6 +314,9 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
     counts->intersection_tests += comm.sum(tests);
     counts->intersecting_pairs += comm.sum(pairs);
     counts->rounds += rounds;
+    counts->moved_tets += comm.sum(moved_tets);
+    counts->intersection_seconds +=
+        comm.max(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   }
   return {hit.begin(), hit.end()};
 }

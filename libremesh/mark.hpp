@@ -37,6 +37,8 @@ struct MarkOptions {
 struct MarkCounts {
   std::int64_t quality = 0, invalid = 0, size = 0, motion = 0, grown = 0, marked = 0;
   std::int64_t intersection_tests = 0, intersecting_pairs = 0, rounds = 0;
+  std::int64_t moved_tets = 0;      // owned tets with a moved node, where the walk may start
+  double intersection_seconds = 0;  // the walk, on the slowest rank
 };
 
 // Point array of motion since the last valid mesh.

@@ -72,6 +72,14 @@ StageReport mark_stage(Mesh& mesh, const Comm& comm, const MarkOptions& options,
   report.stats["intersection_tests"] = counts.intersection_tests;
   report.stats["intersecting_pairs"] = counts.intersecting_pairs;
   report.stats["intersection_rounds"] = counts.rounds;
+  // What the walk costs, to compare meshes and motions: per pair tested and per moved tet.
+  report.stats["moved_tets"] = counts.moved_tets;
+  report.stats["intersection_seconds"] = counts.intersection_seconds;
+  report.stats["intersection_microseconds_per_test"] =
+      counts.intersection_tests > 0 ? 1e6 * counts.intersection_seconds / static_cast<double>(counts.intersection_tests)
+                                    : 0.0;
+  report.stats["intersection_microseconds_per_moved_tet"] =
+      counts.moved_tets > 0 ? 1e6 * counts.intersection_seconds / static_cast<double>(counts.moved_tets) : 0.0;
   report.summary = format(
       "marked %lld of %lld tets: quality %lld, invalid %lld, size %lld, motion %lld, grown %lld "
       "(%lld intersecting pairs, %lld rounds)",

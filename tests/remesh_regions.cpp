@@ -190,6 +190,18 @@ TEST_CASE("a hole whose boundary crosses itself is repaired by enlargement, or f
   CHECK(report.quality.volume == Approx(1.0).epsilon(1e-12));
 }
 
+namespace {
+// Marks the mesh again with the test case's limits (lambda and kappa 1.01), quality only.
+const Field* mark_again_at_the_limits(Mesh& mesh, const Comm& comm) {
+  MarkOptions marking;
+  marking.max_sliver = marking.max_skewness = 1.01;
+  marking.size = false;
+  marking.grow_loops = 0;
+  mark(mesh, comm, marking, nullptr);
+  return mesh.tet_fields.find(kRemeshMark);
+}
+}  // namespace
+
 TEST_CASE("a valid fill past the limits is kept when no worse than the tets it replaces, and recorded",
           "[remesh_regions]") {
   const Comm comm;
@@ -246,12 +258,7 @@ TEST_CASE("a valid fill past the limits is kept when no worse than the tets it r
     }
     CHECK(recorded > static_cast<std::size_t>(r.tets_out) / 2);
     // The next mark with the same limits leaves what the fill accepted alone.
-    MarkOptions marking;
-    marking.max_sliver = marking.max_skewness = 1.01;
-    marking.size = false;
-    marking.grow_loops = 0;
-    mark(mesh, comm, marking, nullptr);
-    const Field* marks = mesh.tet_fields.find(kRemeshMark);
+    const Field* marks = mark_again_at_the_limits(mesh, comm);
     for (std::size_t t = 0; t < mesh.num_tets(); ++t)
       if (mesh.tet_gid[t] >= first_new_cell) CHECK((static_cast<int>(marks->value(t)) & kMarkQuality) == 0);
   }
@@ -286,12 +293,7 @@ TEST_CASE("a valid fill past the limits is kept when no worse than the tets it r
             sliver(mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2]), mesh.point(v[3])));
     }
     for (auto id : region_ids(mesh)) CHECK(id == -1);
-    MarkOptions marking;
-    marking.max_sliver = marking.max_skewness = 1.01;
-    marking.size = false;
-    marking.grow_loops = 0;
-    mark(mesh, comm, marking, nullptr);
-    const Field* marks = mesh.tet_fields.find(kRemeshMark);
+    const Field* marks = mark_again_at_the_limits(mesh, comm);
     for (auto t : star) CHECK((static_cast<int>(marks->value(static_cast<std::size_t>(t))) & kMarkQuality) == 0);
   }
 

@@ -238,13 +238,11 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
   // marked where the pair that brought it was found. A pair not seen before is tested with
   // the round's others (test_pairs_spread).
   std::vector<std::pair<LocalId, TetRef>> candidates;
-  std::vector<PairOfTets> corners;
   auto consider = [&](LocalId a, const TetRef& b) {
     const GlobalId ga = mesh.tet_gid[a];
     if (ga == b.gid) return;
     if (!tested.insert(std::min(ga, b.gid), std::max(ga, b.gid))) return;
     candidates.emplace_back(a, b);
-    corners.push_back({tet_points(mesh, static_cast<std::size_t>(a)), b.points});
   };
   auto overlapping = [&](LocalId a, const TetRef& b) {
     ++pairs;
@@ -289,11 +287,13 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
     }
     if (comm.sum(static_cast<std::int64_t>(candidates.size())) > 0) {
       tests += static_cast<std::int64_t>(candidates.size());
+      std::vector<PairOfTets> corners;
+      corners.reserve(candidates.size());
+      for (const auto& [a, b] : candidates) corners.push_back({tet_points(mesh, static_cast<std::size_t>(a)), b.points});
       const auto overlap = test_pairs_spread(corners, comm);
       for (std::size_t k = 0; k < candidates.size(); ++k)
         if (overlap[k]) overlapping(candidates[k].first, candidates[k].second);
       candidates.clear();
-      corners.clear();
     }
     std::int64_t pending = static_cast<std::int64_t>(expansions.size());
     for (const auto& box : outbox) pending += static_cast<std::int64_t>(box.size());

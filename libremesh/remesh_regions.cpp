@@ -346,6 +346,20 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
   holes[index].seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+// A tet that came out of the fill, new or kept as it was: no mark, no region, and its quality
+// in AcceptedQuality if it is past the limits (0 0 otherwise), for remesh-mark to leave alone.
+void record_remeshed(Mesh& mesh, std::size_t t, const FillOptions& options) {
+  const auto v = mesh.tet(t);
+  const Point a = mesh.point(v[0]), b = mesh.point(v[1]), c = mesh.point(v[2]), d = mesh.point(v[3]);
+  const double lambda = sliver(a, b, c, d), kappa = skewness(a, b, c, d);
+  const bool past = lambda > options.max_sliver || kappa > options.max_skewness;
+  if (Field* mark = mesh.tet_fields.find(kRemeshMark)) mark->set(t, 0, 0);
+  if (Field* region = mesh.tet_fields.find(kRegion)) region->set(t, 0, -1);
+  Field* accepted = mesh.tet_fields.find(kAcceptedQuality);
+  accepted->set(t, 0, past ? lambda : 0.0);
+  accepted->set(t, 1, past ? kappa : 0.0);
+}
+
 // Removes the holes' tets and puts their fills in, with data for what is new.
 void replace_holes(Mesh& mesh, const std::vector<Hole>& holes, const std::vector<std::int32_t>& hole_of,
                    const FillOptions& options) {
@@ -357,15 +371,7 @@ void replace_holes(Mesh& mesh, const std::vector<Hole>& holes, const std::vector
     if (hole.acceptance == Acceptance::KeptAsItWas) {
       for (auto t : hole.tets) {
         keep_tet[t] = true;
-        const auto v = mesh.tet(static_cast<std::size_t>(t));
-        const Point a = mesh.point(v[0]), b = mesh.point(v[1]), c = mesh.point(v[2]), d = mesh.point(v[3]);
-        const double lambda = sliver(a, b, c, d), kappa = skewness(a, b, c, d);
-        const bool past = lambda > options.max_sliver || kappa > options.max_skewness;
-        if (Field* mark = mesh.tet_fields.find(kRemeshMark)) mark->set(t, 0, 0);
-        if (Field* region = mesh.tet_fields.find(kRegion)) region->set(t, 0, -1);
-        Field* accepted = mesh.tet_fields.find(kAcceptedQuality);
-        accepted->set(t, 0, past ? lambda : 0.0);
-        accepted->set(t, 1, past ? kappa : 0.0);
+        record_remeshed(mesh, static_cast<std::size_t>(t), options);
       }
       continue;
     }
@@ -379,26 +385,18 @@ void replace_holes(Mesh& mesh, const std::vector<Hole>& holes, const std::vector
     }
     for (std::size_t t = 0; t < hole.filled.num_tets(); ++t) {
       Point centroid{0, 0, 0};
-      std::array<Point, 4> p;
       for (int v = 0; v < 4; ++v) {
         const LocalId n = local[static_cast<std::size_t>(hole.filled.tets[4 * t + v])];
         mesh.tet_nodes.push_back(n);
-        p[v] = mesh.point(n);
-        for (int k = 0; k < 3; ++k) centroid[k] += p[v][k] / 4;
+        const Point corner = mesh.point(n);
+        for (int k = 0; k < 3; ++k) centroid[k] += corner[k] / 4;
       }
       mesh.tet_gid.push_back(-1);
       mesh.tet_ghost.push_back(kOwned);
       mesh.tet_fields.write_record(static_cast<std::size_t>(old.cell_for(centroid)), record.data());
       mesh.tet_fields.append_record(record);
       keep_tet.push_back(true);
-      const std::size_t added = mesh.num_tets() - 1;
-      if (Field* mark = mesh.tet_fields.find(kRemeshMark)) mark->set(added, 0, 0);
-      if (Field* region = mesh.tet_fields.find(kRegion)) region->set(added, 0, -1);
-      const double lambda = sliver(p[0], p[1], p[2], p[3]), kappa = skewness(p[0], p[1], p[2], p[3]);
-      const bool past = lambda > options.max_sliver || kappa > options.max_skewness;
-      Field* accepted = mesh.tet_fields.find(kAcceptedQuality);
-      accepted->set(added, 0, past ? lambda : 0.0);
-      accepted->set(added, 1, past ? kappa : 0.0);
+      record_remeshed(mesh, mesh.num_tets() - 1, options);
     }
   }
   if (Field* displacement = mesh.node_fields.find(kDisplacement))

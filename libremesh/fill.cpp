@@ -211,6 +211,19 @@ bool within_limits(const FilledHole& filled, const FillOptions& options) {
   return filled.max_sliver <= options.max_sliver && filled.max_skewness <= options.max_skewness;
 }
 
+bool within_limits_off_walls(const FilledHole& filled, const FillOptions& options) {
+  return filled.max_sliver_off_walls <= options.max_sliver && filled.max_skewness_off_walls <= options.max_skewness;
+}
+
+// A fill that puts the worst removed tet back on its four kept nodes measures it from its
+// corners in another order: equal up to rounding (measured at 12M tets: lambda 23.1 both ways,
+// and the region failed on "no worse" after the enlargements had only made it worse).
+constexpr double kSameQuality = 1e-9;  // relative
+bool no_worse(const FilledHole& filled, const ReplacedQuality& replaced, const FillOptions& options) {
+  return filled.max_sliver_off_walls <= std::max(options.max_sliver, replaced.max_sliver) * (1 + kSameQuality) &&
+         filled.max_skewness_off_walls <= std::max(options.max_skewness, replaced.max_skewness) * (1 + kSameQuality);
+}
+
 double badness(const FilledHole& filled, const FillOptions& options) {
   return std::max(filled.max_sliver / options.max_sliver, filled.max_skewness / options.max_skewness);
 }
@@ -311,7 +324,7 @@ HoleFiller::HoleFiller(FillOptions options) : options_(options), gmsh_(std::make
 HoleFiller::~HoleFiller() = default;
 
 FilledHole HoleFiller::fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                            bool may_enlarge) const {
+                            const ReplacedQuality& replaced, bool may_enlarge) const {
   std::string why = "chosen";
   std::optional<FilledHole> poor_cgal;
   if (options_.filler == Filler::Cgal) {
@@ -336,7 +349,7 @@ FilledHole HoleFiller::fill(const HoleBoundary& boundary, std::span<const Point>
     }
   }
   try {
-    auto filled = gmsh_->fill(boundary, points, size);
+    auto filled = gmsh_->fill(boundary, points, size, replaced);
     filled.why = why;
     return poor_cgal ? better_fill(*poor_cgal, filled, options_) : filled;
   } catch (const FillFailure& gmsh) {

@@ -44,6 +44,12 @@ struct FillOptions {
   // when its mean edge is within [h / sigma, sigma h], and a fill's finer spots never ask for
   // less than h / sigma, so that the next mark does not cut them out again.
   double sigma = 1.9;
+  // A fill of more tets than this that is past the limits but no worse than what it replaces
+  // is taken as it is: neither filled again by Delaunay nor enlarged, each of which refills the
+  // whole hole to change a few tets (measured at 12M tets: three attempts of 200 s each on a
+  // 1.46M-tet hole for one tet at lambda 5.74, then 5.39, where the first was no worse; at
+  // refine 2.7, Delaunay's two fills of a 210k-tet hole were 60% of its fill time).
+  std::size_t escalate_up_to = 100000;
   int cgal_iterations = 3;  // of CGAL's remeshing (DESIGN.md: 1 leaves slivers; 5 gave lambda 19 on a
                             // demo hole where 3 gave 9)
 };
@@ -82,6 +88,17 @@ struct FilledHole {
 
 // Whether every tet of the fill is within the options' quality limits.
 bool within_limits(const FilledHole& filled, const FillOptions& options);
+// Whether every tet with a corner off the walls is: the rest no fill of this hole changes.
+bool within_limits_off_walls(const FilledHole& filled, const FillOptions& options);
+
+// The worst lambda and kappa among a hole's removed tets that were valid (positive, and not
+// overlapping another after a motion); 1 when there were none.
+struct ReplacedQuality {
+  double max_sliver = 1, max_skewness = 1;
+};
+// Whether a valid fill is no worse than the tets it replaces: its tets with a corner off the
+// walls within the limits or within the worst valid tet removed, whichever is larger.
+bool no_worse(const FilledHole& filled, const ReplacedQuality& replaced, const FillOptions& options);
 // How far the fill's worst tet is past the limits, as a multiple of them (<= 1 within them):
 // of two valid fills of a hole the lower is the better.
 double badness(const FilledHole& filled, const FillOptions& options);
@@ -145,8 +162,10 @@ class HoleFiller {
   HoleFiller(const HoleFiller&) = delete;
   HoleFiller& operator=(const HoleFiller&) = delete;
 
-  // Fills a hole whose boundary passed boundary_defect(); `size` is the target edge length.
-  // Returns the best valid fill its backends made, within the quality limits or not; throws
+  // Fills a hole whose boundary passed boundary_defect(); `size` is the target edge length,
+  // `replaced` the quality of the tets the fill replaces (a fill no worse than them may trade
+  // quality for size, see GmshFiller). Returns the best valid fill its backends made, within
+  // the quality limits or not; throws
   // FillFailure when none made a valid one. With CGAL and `may_enlarge`, interface triangles
   // CGAL could not recover are such a failure (their corners in `near`, where an enlargement
   // takes tets in) rather than a reason to use Gmsh; Gmsh fills what CGAL could not on the
@@ -154,7 +173,7 @@ class HoleFiller {
   // whenever CGAL's fill is poor. With Gmsh, CGAL fills what neither of Gmsh's algorithms
   // could, and the corners of the interface triangles it loses are such a failure's `near`.
   FilledHole fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                  bool may_enlarge = false) const;
+                  const ReplacedQuality& replaced = {}, bool may_enlarge = false) const;
 
  private:
   FilledHole cgal_after_gmsh(const FillFailure& gmsh, const HoleBoundary& boundary, std::span<const Point> points,

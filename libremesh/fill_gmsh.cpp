@@ -68,6 +68,17 @@ constexpr double kThoroughThreshold = 0.5;
 // more about the boundary than about Gmsh's sizing).
 constexpr double kSizeTolerance = 0.05;
 constexpr std::int64_t kEdgesToJudgeSize = 200;
+// Gmsh's mean edge follows the factor as factor^a with a from 0.7 (measured at refine 2.7:
+// 1.274 at 0.8 became 1.077 at 0.628) to 1.0 (a coarse ball asked for half its edges: 1.689
+// at 1.0 became 0.875 at 0.519): the first correction assumes a = 1, the next one uses the a
+// the two attempts measured.
+constexpr int kMaxSizeCorrections = 2;
+
+// The off-wall part of badness(): what a fill of this hole decides.
+double badness_off_walls(const FilledHole& filled, const FillOptions& options) {
+  return std::max(filled.max_sliver_off_walls / options.max_sliver,
+                  filled.max_skewness_off_walls / options.max_skewness);
+}
 
 }  // namespace
 
@@ -81,24 +92,30 @@ GmshFiller::GmshFiller(FillOptions options) : options_(options), session_(std::m
 
 GmshFiller::~GmshFiller() = default;
 
-FilledHole GmshFiller::fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size) const {
-  if (options_.algorithm != FillAlgorithm::Hxt) return sized_attempt(boundary, points, size, options_.algorithm);
+FilledHole GmshFiller::fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
+                            const ReplacedQuality& replaced) const {
+  if (options_.algorithm != FillAlgorithm::Hxt)
+    return sized_attempt(boundary, points, size, options_.algorithm, replaced);
   FilledHole first;
   try {
-    first = sized_attempt(boundary, points, size, FillAlgorithm::Hxt);
+    first = sized_attempt(boundary, points, size, FillAlgorithm::Hxt, replaced);
   } catch (const FillFailure& hxt) {
     // Measured on the store separation: "HXT 3D mesh failed" on holes that Delaunay fills.
     try {
-      return sized_attempt(boundary, points, size, FillAlgorithm::Delaunay);
+      return sized_attempt(boundary, points, size, FillAlgorithm::Delaunay, replaced);
     } catch (const FillFailure& delaunay) {
       throw FillFailure(std::string(hxt.what()) + "; by Delaunay: " + delaunay.what());
     }
   }
-  if (within_limits(first, options_)) return first;
+  // Tets on four wall nodes are out of any fill's reach; a large fill that is no worse than
+  // what it replaces is not worth Delaunay's slower one (FillOptions::escalate_up_to).
+  if (within_limits_off_walls(first, options_) ||
+      (first.num_tets() > options_.escalate_up_to && no_worse(first, replaced, options_)))
+    return first;
   // HXT's fills vary from run to run and Delaunay's differ from them: a hole whose HXT fill
   // was poor often fills well by Delaunay (measured on the demo), cheaper than enlarging.
   try {
-    auto second = sized_attempt(boundary, points, size, FillAlgorithm::Delaunay);
+    auto second = sized_attempt(boundary, points, size, FillAlgorithm::Delaunay, replaced);
     return better_fill(first, second, options_);
   } catch (const FillFailure&) {
     return first;
@@ -106,21 +123,39 @@ FilledHole GmshFiller::fill(const HoleBoundary& boundary, std::span<const Point>
 }
 
 FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                                     FillAlgorithm algorithm) const {
-  auto filled = attempt(boundary, points, size, algorithm, options_.size_factor);
-  if (filled.new_edges < kEdgesToJudgeSize || std::abs(filled.edge_ratio_mean - 1) <= kSizeTolerance) return filled;
+                                     FillAlgorithm algorithm, const ReplacedQuality& replaced) const {
   // How far Gmsh's edges overshoot its size callback depends on the hole (size_factor was
   // calibrated on the demo; holes of other meshes came out with 26-32% fewer tets): ask
-  // again, corrected by what this fill's new edges measured, and keep the corrected fill
-  // unless it is of worse quality.
-  const double factor = std::clamp(options_.size_factor / filled.edge_ratio_mean, 0.25, 2.0);
-  try {
-    auto corrected = attempt(boundary, points, size, algorithm, factor);
-    if (within_limits(corrected, options_) || badness(corrected, options_) <= badness(filled, options_))
-      return corrected;
-  } catch (const FillFailure&) {
+  // again, corrected by what the kept fill's new edges measured. A corrected fill is kept if
+  // it is within the limits, or the kept one was not and the corrected one is no worse than
+  // the tets it replaces or than the kept one: judged by the whole fill, a stray sliver
+  // decided the size of a hole (measured at refine 2.7: a 210k-tet hole came back with 27%
+  // fewer tets in one run and as many in the next).
+  double factor = options_.size_factor;
+  auto kept = attempt(boundary, points, size, algorithm, factor);
+  double exponent = 1, previous_factor = 0, previous_ratio = 0;
+  for (int correction = 0; correction < kMaxSizeCorrections; ++correction) {
+    const double ratio = kept.edge_ratio_mean;
+    if (kept.new_edges < kEdgesToJudgeSize || std::abs(ratio - 1) <= kSizeTolerance) break;
+    if (previous_factor > 0 && previous_ratio != ratio)
+      exponent = std::clamp(std::log(previous_ratio / ratio) / std::log(previous_factor / factor), 0.5, 1.5);
+    const double next = std::clamp(factor / std::pow(ratio, 1 / exponent), 0.25, 2.0);
+    try {
+      auto corrected = attempt(boundary, points, size, algorithm, next);
+      const bool keep = within_limits(corrected, options_) ||
+                        (!within_limits(kept, options_) &&
+                         (no_worse(corrected, replaced, options_) ||
+                          badness_off_walls(corrected, options_) <= badness_off_walls(kept, options_)));
+      if (!keep) break;
+      previous_factor = factor;
+      previous_ratio = ratio;
+      factor = next;
+      kept = std::move(corrected);
+    } catch (const FillFailure&) {
+      break;
+    }
   }
-  return filled;
+  return kept;
 }
 
 FilledHole GmshFiller::attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
@@ -128,7 +163,8 @@ FilledHole GmshFiller::attempt(const HoleBoundary& boundary, std::span<const Poi
   const std::size_t boundary_nodes = boundary.nodes.size();
   gmsh::option::setNumber("Mesh.Algorithm3D", algorithm == FillAlgorithm::Hxt ? 10 : 1);
   FilledHole filled;
-  auto poor = [&](const FilledHole& f) { return !within_limits(f, options_); };
+  // Tets on four wall nodes are out of the optimisers' reach: not a reason to run them.
+  auto poor = [&](const FilledHole& f) { return !within_limits_off_walls(f, options_); };
   {
     ModelScope model;
     try {

@@ -18,13 +18,15 @@ class GmshFiller {
   GmshFiller(const GmshFiller&) = delete;
   GmshFiller& operator=(const GmshFiller&) = delete;
 
-  // The fill, finished (finish_fill()), within the quality limits or the better of HXT's and
-  // Delaunay's when HXT's was not. Throws FillFailure when Gmsh fails or its fill is not valid.
-  FilledHole fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size) const;
+  // The fill, finished (finish_fill()), within the quality limits (the tets on four wall
+  // nodes aside) or the better of HXT's and Delaunay's when HXT's was not. `replaced`: the
+  // quality of the tets it replaces. Throws FillFailure when Gmsh fails or its fill is not valid.
+  FilledHole fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
+                  const ReplacedQuality& replaced = {}) const;
 
  private:
   FilledHole sized_attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                           FillAlgorithm algorithm) const;
+                           FillAlgorithm algorithm, const ReplacedQuality& replaced) const;
   FilledHole attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                      FillAlgorithm algorithm, double size_factor) const;
   FillOptions options_;

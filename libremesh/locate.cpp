@@ -5,18 +5,27 @@
 
 namespace remesh {
 
-namespace {
-double det(const Point& p0, const Point& p1, const Point& p2, const Point& p3) {
-  const double u[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]}, w[3] = {p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2]},
-               z[3] = {p3[0] - p0[0], p3[1] - p0[1], p3[2] - p0[2]};
-  return u[0] * (w[1] * z[2] - w[2] * z[1]) - u[1] * (w[0] * z[2] - w[2] * z[0]) + u[2] * (w[0] * z[1] - w[1] * z[0]);
-}
-}  // namespace
-
-TetLocator::TetLocator(std::vector<TetCorners> tets) : tets_(std::move(tets)) {
-  if (tets_.empty()) return;
-  lo_ = hi_ = tets_.front()[0];
-  for (const auto& t : tets_)
+TetLocator::TetLocator(const std::vector<TetCorners>& tets) : maps_(tets.size()) {
+  if (tets.empty()) return;
+  for (std::size_t t = 0; t < tets.size(); ++t) {
+    const auto& v = tets[t];
+    const double e[3][3] = {{v[1][0] - v[0][0], v[2][0] - v[0][0], v[3][0] - v[0][0]},
+                            {v[1][1] - v[0][1], v[2][1] - v[0][1], v[3][1] - v[0][1]},
+                            {v[1][2] - v[0][2], v[2][2] - v[0][2], v[3][2] - v[0][2]}};
+    const double c[9] = {e[1][1] * e[2][2] - e[1][2] * e[2][1], e[0][2] * e[2][1] - e[0][1] * e[2][2],
+                         e[0][1] * e[1][2] - e[0][2] * e[1][1], e[1][2] * e[2][0] - e[1][0] * e[2][2],
+                         e[0][0] * e[2][2] - e[0][2] * e[2][0], e[0][2] * e[1][0] - e[0][0] * e[1][2],
+                         e[1][0] * e[2][1] - e[1][1] * e[2][0], e[0][1] * e[2][0] - e[0][0] * e[2][1],
+                         e[0][0] * e[1][1] - e[0][1] * e[1][0]};
+    const double det = e[0][0] * c[0] + e[0][1] * c[3] + e[0][2] * c[6];
+    auto& map = maps_[t];
+    map.origin = v[0];
+    map.flat = det == 0;
+    if (!map.flat)
+      for (int k = 0; k < 9; ++k) map.inverse[k] = c[k] / det;
+  }
+  lo_ = hi_ = tets.front()[0];
+  for (const auto& t : tets)
     for (const auto& p : t)
       for (int k = 0; k < 3; ++k) {
         lo_[k] = std::min(lo_[k], p[k]);
@@ -25,15 +34,15 @@ TetLocator::TetLocator(std::vector<TetCorners> tets) : tets_(std::move(tets)) {
   // About one tet per bucket, buckets as cubic as the box allows.
   const double extent[3] = {hi_[0] - lo_[0], hi_[1] - lo_[1], hi_[2] - lo_[2]};
   const double volume = std::max(extent[0] * extent[1] * extent[2], 1e-300);
-  const double side = std::cbrt(volume / static_cast<double>(tets_.size()));
+  const double side = std::cbrt(volume / static_cast<double>(tets.size()));
   for (int k = 0; k < 3; ++k) cells_[k] = std::clamp(static_cast<int>(extent[k] / side), 1, 512);
-  std::vector<std::array<int, 6>> range(tets_.size());
-  for (std::size_t t = 0; t < tets_.size(); ++t)
+  std::vector<std::array<int, 6>> range(tets.size());
+  for (std::size_t t = 0; t < tets.size(); ++t)
     for (int k = 0; k < 3; ++k) {
-      double mn = tets_[t][0][k], mx = mn;
+      double mn = tets[t][0][k], mx = mn;
       for (int v = 1; v < 4; ++v) {
-        mn = std::min(mn, tets_[t][v][k]);
-        mx = std::max(mx, tets_[t][v][k]);
+        mn = std::min(mn, tets[t][v][k]);
+        mx = std::max(mx, tets[t][v][k]);
       }
       range[t][k] = cell(mn, k);
       range[t][3 + k] = cell(mx, k);
@@ -41,7 +50,8 @@ TetLocator::TetLocator(std::vector<TetCorners> tets) : tets_(std::move(tets)) {
   bucket_offset_.assign(static_cast<std::size_t>(cells_[0]) * cells_[1] * cells_[2] + 1, 0);
   for (int pass = 0; pass < 2; ++pass) {
     std::vector<std::int64_t> fill(bucket_offset_.begin(), bucket_offset_.end() - 1);
-    for (std::size_t t = 0; t < tets_.size(); ++t) {
+    for (std::size_t t = 0; t < tets.size(); ++t) {
+      if (maps_[t].flat) continue;
       const auto& r = range[t];
       for (int i = r[0]; i <= r[3]; ++i)
         for (int j = r[1]; j <= r[4]; ++j)
@@ -70,19 +80,24 @@ std::size_t TetLocator::bucket(int i, int j, int k) const {
 }
 
 std::optional<Location> TetLocator::find(const Point& p) const {
-  if (tets_.empty()) return std::nullopt;
+  if (maps_.empty()) return std::nullopt;
   for (int k = 0; k < 3; ++k)
     if (p[k] < lo_[k] || p[k] > hi_[k]) return std::nullopt;
+  constexpr double tolerance = -1e-12;  // a point on a shared face takes either tet
   const std::size_t b = bucket(cell(p[0], 0), cell(p[1], 1), cell(p[2], 2));
   for (std::int64_t e = bucket_offset_[b]; e < bucket_offset_[b + 1]; ++e) {
-    const auto& v = tets_[static_cast<std::size_t>(bucket_tets_[e])];
-    // Barycentric coordinates from the sub-volumes; a point on a shared face takes either tet.
-    const double total = det(v[0], v[1], v[2], v[3]);
-    if (total == 0) continue;
-    Location at{bucket_tets_[e], {det(p, v[1], v[2], v[3]) / total, det(v[0], p, v[2], v[3]) / total,
-                                  det(v[0], v[1], p, v[3]) / total, det(v[0], v[1], v[2], p) / total}};
-    constexpr double tolerance = -1e-12;
-    if (std::all_of(at.weights.begin(), at.weights.end(), [](double w) { return w >= tolerance; })) return at;
+    const auto& map = maps_[static_cast<std::size_t>(bucket_tets_[e])];
+    const double d[3] = {p[0] - map.origin[0], p[1] - map.origin[1], p[2] - map.origin[2]};
+    const auto& m = map.inverse;
+    const double w1 = m[0] * d[0] + m[1] * d[1] + m[2] * d[2];
+    if (w1 < tolerance) continue;
+    const double w2 = m[3] * d[0] + m[4] * d[1] + m[5] * d[2];
+    if (w2 < tolerance) continue;
+    const double w3 = m[6] * d[0] + m[7] * d[1] + m[8] * d[2];
+    if (w3 < tolerance) continue;
+    const double w0 = 1 - w1 - w2 - w3;
+    if (w0 < tolerance) continue;
+    return Location{bucket_tets_[e], {w0, w1, w2, w3}};
   }
   return std::nullopt;
 }

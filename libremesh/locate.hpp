@@ -19,14 +19,22 @@ struct Location {
 
 class TetLocator {
  public:
-  explicit TetLocator(std::vector<TetCorners> tets);
+  explicit TetLocator(const std::vector<TetCorners>& tets);
   // The first tet (in the order given) that contains p, faces included; flat tets are never
   // found. Tets need not be positive nor disjoint.
   std::optional<Location> find(const Point& p) const;
-  std::size_t size() const { return tets_.size(); }
+  std::size_t size() const { return maps_.size(); }
 
  private:
-  std::vector<TetCorners> tets_;
+  // A tet's barycentric coordinates as an affine map: weights 1-3 are inverse * (p - origin).
+  // The fill's size callback locates every point Gmsh asks about (measured at refine 2.7: 15%
+  // of a 210k-tet hole's fill time with five determinants per candidate tet).
+  struct BarycentricMap {
+    Point origin{};
+    std::array<double, 9> inverse{};
+    bool flat = true;
+  };
+  std::vector<BarycentricMap> maps_;
   Point lo_{}, hi_{};
   std::array<int, 3> cells_{1, 1, 1};
   std::vector<std::int64_t> bucket_offset_;

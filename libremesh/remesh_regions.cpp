@@ -188,17 +188,6 @@ void restore_best(std::vector<Hole>& holes, std::size_t index, std::vector<std::
   hole.best.reset();
 }
 
-// Whether a valid fill is no worse than the tets it replaces: its tets with a corner off the
-// walls within the limits or within the worst valid tet removed, whichever is larger. A fill
-// that puts the worst removed tet back on its four kept nodes measures it from its corners in
-// another order: equal up to rounding (measured at 12M tets: lambda 23.1 both ways, and the
-// region failed on "no worse" after the enlargements had only made it worse).
-constexpr double kSameQuality = 1e-9;  // relative
-bool no_worse(const FilledHole& filled, const ReplacedQuality& replaced, const FillOptions& options) {
-  return filled.max_sliver_off_walls <= std::max(options.max_sliver, replaced.max_sliver) * (1 + kSameQuality) &&
-         filled.max_skewness_off_walls <= std::max(options.max_skewness, replaced.max_skewness) * (1 + kSameQuality);
-}
-
 // Rounds of removing pinches and thin faces before a fill is tried anyway (each round takes
 // a few tets).
 constexpr int kClearingRounds = 8;
@@ -238,11 +227,13 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
         if (failure.empty()) {
           const OldCells old(mesh, hole.tets, hole.boundary.nodes);
           const auto plain = plain_target(spec, mesh_size, old);
+          hole.replaced = replaced_quality(mesh, hole.tets, marks);
+          const bool may_enlarge = hole.enlargements < options.max_enlarge;
           if (hole.finer.empty()) {
-            hole.filled = filler.fill(hole.boundary, points, plain, hole.enlargements < options.max_enlarge);
+            hole.filled = filler.fill(hole.boundary, points, plain, hole.replaced, may_enlarge);
           } else {
             hole.filled = filler.fill(hole.boundary, points, asked_target(plain, hole.finer, options.fill.sigma),
-                                      hole.enlargements < options.max_enlarge);
+                                      hole.replaced, may_enlarge);
             hole.filled.size_conformity = size_conformity(hole.filled, points, plain, options.fill.sigma);
           }
           valid = true;
@@ -266,9 +257,7 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
         hole.acceptance = Acceptance::Limits;
         break;
       }
-      hole.replaced = replaced_quality(mesh, hole.tets, marks);
-      if (hole.filled.max_sliver_off_walls <= options.fill.max_sliver &&
-          hole.filled.max_skewness_off_walls <= options.fill.max_skewness) {
+      if (within_limits_off_walls(hole.filled, options.fill)) {
         hole.acceptance = Acceptance::NoWorse;  // only wall-bound tets are past: no enlargement moves a wall node
         break;
       }
@@ -283,7 +272,7 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
       // region, 60 s each): escalating further only costs time.
       stalled = (hole.best && hole.filled.max_sliver == hole.best->filled.max_sliver &&
                  hole.filled.max_skewness == hole.best->filled.max_skewness) ||
-                (acceptable && hole.tets.size() > options.enlarge_for_quality_up_to);
+                (acceptable && hole.filled.num_tets() > options.fill.escalate_up_to);
       // The best attempt: an acceptable one before any other, then the least bad.
       if (!hole.best || (acceptable && !hole.best->no_worse) ||
           (acceptable == hole.best->no_worse &&

@@ -31,20 +31,9 @@ namespace remesh {
 enum class Acceptance { Limits, NoWorse, KeptAsItWas };
 const char* acceptance_name(Acceptance acceptance);  // "limits", "no worse", "kept as it was"
 
-// The worst lambda and kappa among a hole's removed tets that were valid (positive, and not
-// overlapping another after a motion); 1 when there were none.
-struct ReplacedQuality {
-  double max_sliver = 1, max_skewness = 1;
-};
-
 struct RemeshOptions {
   FillOptions fill;
   int max_enlarge = 3;
-  // A hole of more tets than this whose fill is past the limits but no worse than what it
-  // replaces is taken as it is, not enlarged: an enlargement refills the whole hole to change
-  // a few tets (measured at 12M tets: three attempts of 200 s each on a 1.46M-tet hole for one
-  // tet at lambda 5.74, then 5.39, where the first was no worse).
-  std::size_t enlarge_for_quality_up_to = 100000;
 };
 
 struct RegionReport {

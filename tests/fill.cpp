@@ -112,7 +112,7 @@ TEST_CASE("the filler says which backend filled a hole and why", "[fill]") {
   // Where an enlargement may follow, lost interface triangles are a failure naming their
   // corners, for the enlargement to take in the tets around them.
   try {
-    filler.fill(grid.boundary, grid.points, size, true);
+    filler.fill(grid.boundary, grid.points, size, {}, true);
     FAIL("lost interface triangles did not fail the fill");
   } catch (const FillFailure& e) {
     CHECK(std::string(e.what()).rfind("cgal: ", 0) == 0);
@@ -122,7 +122,7 @@ TEST_CASE("the filler says which backend filled a hole and why", "[fill]") {
   // boundary, Gmsh can.
   const auto prism = test::schonhardt_prism();
   // Its triangles are walls (no tet behind them): no enlargement helps, Gmsh fills it anyway.
-  const auto filled = filler.fill(prism.boundary, prism.points, [](const Point&) { return 0.5; }, true);
+  const auto filled = filler.fill(prism.boundary, prism.points, [](const Point&) { return 0.5; }, {}, true);
   CHECK(filled.filler == Filler::Gmsh);
   CHECK(filled.why.find("flips do not recover") != std::string::npos);
   CHECK(fill_defect(prism.boundary, prism.points, filled).empty());
@@ -136,7 +136,7 @@ TEST_CASE("a hole neither of Gmsh's algorithms fills goes to CGAL, and the failu
   overlapping.points[0] = overlapping.points[1];  // overlapping facets, rejected by all three cleanly
   const HoleFiller filler(FillOptions{});
   try {
-    filler.fill(overlapping.boundary, overlapping.points, [](const Point&) { return 0.1; }, true);
+    filler.fill(overlapping.boundary, overlapping.points, [](const Point&) { return 0.1; }, {}, true);
     FAIL("an overlapping boundary was filled");
   } catch (const FillFailure& e) {
     const std::string what = e.what();

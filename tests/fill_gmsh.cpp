@@ -49,3 +49,21 @@ TEST_CASE("a hole Gmsh fails on does not stop the next one from filling", "[fill
     CHECK(fill_defect(good.boundary, good.points, filled).empty());
   }
 }
+
+TEST_CASE("a fill past the limits but no worse than what it replaces takes the corrected size", "[fill_gmsh]") {
+  // Limits no fill meets: every attempt is past them, so without the tets it replaces to
+  // compare with, which attempt is kept would be decided by a stray sliver.
+  const Comm comm;
+  if (comm.size() > 1) return;
+  const auto c = test::cut_hole(8, 0.0, 0.42, comm);
+  FillOptions options;
+  options.max_sliver = options.max_skewness = 1.0001;
+  options.size_factor = 1.0;  // Gmsh overshoots this by 20-60%: the first attempt is off
+  const GmshFiller filler(options);
+  const SizeAt size = [](const Point&) { return 0.06; };
+  const ReplacedQuality poor{1e6, 1e6};
+  const auto filled = filler.fill(c.boundary, c.points, size, poor);
+  CHECK(fill_defect(c.boundary, c.points, filled).empty());
+  REQUIRE(filled.new_edges >= 200);
+  CHECK(filled.edge_ratio_mean == Approx(1).margin(0.05));
+}

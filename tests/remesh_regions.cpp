@@ -265,7 +265,7 @@ TEST_CASE("a valid fill past the limits is kept when no worse than the tets it r
 
   SECTION("no worse, in a hole larger than enlargements are worth: kept at the first attempt") {
     mesh.coords[3 * centre] += 0.9 / 6;
-    options.enlarge_for_quality_up_to = star.size() - 1;
+    options.fill.escalate_up_to = 1;
     const auto reports = remesh_regions(mesh, region_ids(mesh), options, nullptr);
     REQUIRE(reports.size() == 1);
     CHECK(reports[0].acceptance == Acceptance::NoWorse);

@@ -32,10 +32,12 @@ const char* filler_name(Filler filler);  // "gmsh", "cgal"
 struct FillOptions {
   Filler filler = Filler::Gmsh;  // CGAL falls back to Gmsh on a hole it cannot fill well
   FillAlgorithm algorithm = FillAlgorithm::Hxt;
-  // Gmsh makes edges longer than its size callback asks (31-59% on test holes); asked for this
-  // fraction of the target, refilling the demo's holes at their own MeshSize gives about as
-  // many tets as were removed (0.7: +30%, 0.85: -9%, 1.0: -26%).
-  double size_factor = 0.8;
+  // Gmsh makes edges longer than its size callback asks, so it is asked for this fraction of
+  // the target; each large fill is then corrected by its own measured edges (fill_gmsh).
+  // Measured mean new edge / target at 0.8: 1.23 on the demo's big hole with its size spec,
+  // 1.18 on a 210k-tet hole at refine 2.7 with MeshSize; at 0.65: 1.065 on the demo, within
+  // the tolerance that spares a corrected attempt.
+  double size_factor = 0.65;
   // The quality a fill aims at (lambda, kappa, DESIGN.md): past them a fill is escalated
   // (optimised, refilled by the other algorithm, enlarged), never rejected for that alone.
   double max_sliver = 5.0;

@@ -64,9 +64,11 @@ FilledHole extract(const HoleBoundary& boundary, std::span<const Point> points) 
 // Gmsh's optimiser threshold (its quality measure) for the second, slower pass.
 constexpr double kThoroughThreshold = 0.5;
 // A fill's new edges may miss the target on average by this much before it is asked again
-// with a corrected size factor, judged when it has at least this many new edges (fewer say
-// more about the boundary than about Gmsh's sizing).
-constexpr double kSizeTolerance = 0.05;
+// with a corrected size factor (each attempt costs as much as the first: on the demo's 14k-tet
+// hole, a second correction from 1.064 to 0.996 was a third of its fill time), judged when it
+// has at least this many new edges (fewer say more about the boundary than about Gmsh's
+// sizing).
+constexpr double kSizeTolerance = 0.1;
 constexpr std::int64_t kEdgesToJudgeSize = 200;
 // Gmsh's mean edge follows the factor as factor^a with a from 0.7 (measured at refine 2.7:
 // 1.274 at 0.8 became 1.077 at 0.628) to 1.0 (a coarse ball asked for half its edges: 1.689
@@ -124,8 +126,8 @@ FilledHole GmshFiller::fill(const HoleBoundary& boundary, std::span<const Point>
 
 FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                                      FillAlgorithm algorithm, const ReplacedQuality& replaced) const {
-  // How far Gmsh's edges overshoot its size callback depends on the hole (size_factor was
-  // calibrated on the demo; holes of other meshes came out with 26-32% fewer tets): ask
+  // How far Gmsh's edges overshoot its size callback depends on the hole (with one factor for
+  // all, holes of other meshes came out with 26-32% fewer tets than the demo's): ask
   // again, corrected by what the kept fill's new edges measured. A corrected fill is kept if
   // it is within the limits, or the kept one was not and the corrected one is no worse than
   // the tets it replaces or than the kept one: judged by the whole fill, a stray sliver

@@ -65,5 +65,5 @@ TEST_CASE("a fill past the limits but no worse than what it replaces takes the c
   const auto filled = filler.fill(c.boundary, c.points, size, poor);
   CHECK(fill_defect(c.boundary, c.points, filled).empty());
   REQUIRE(filled.new_edges >= 200);
-  CHECK(filled.edge_ratio_mean == Approx(1).margin(0.05));
+  CHECK(filled.edge_ratio_mean == Approx(1).margin(0.1));  // the tolerance of fill_gmsh
 }

@@ -35,9 +35,11 @@ struct FillOptions {
   // Gmsh makes edges longer than its size callback asks, so it is asked for this fraction of
   // the target; each large fill is then corrected by its own measured edges (fill_gmsh).
   // Measured mean new edge / target at 0.8: 1.23 on the demo's big hole with its size spec,
-  // 1.18 on a 210k-tet hole at refine 2.7 with MeshSize; at 0.65: 1.065 on the demo, within
-  // the tolerance that spares a corrected attempt.
-  double size_factor = 0.65;
+  // 1.18 on a 210k-tet hole at refine 2.7 with MeshSize. At 0.65 the first attempt is within
+  // 10% on both and no correction follows, but on the 150-step separation that one attempt
+  // was past the limits more often (76 steps enlarged a region, against 45 at 0.8, and the
+  // finer spots of those enlargements took the mesh to +17.8% instead of +9.6%).
+  double size_factor = 0.8;
   // The quality a fill aims at (lambda, kappa, DESIGN.md): past them a fill is escalated
   // (optimised, refilled by the other algorithm, enlarged), never rejected for that alone.
   double max_sliver = 5.0;

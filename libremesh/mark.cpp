@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
-#include <unordered_map>
 
 #include "adjacency.hpp"
 #include "colour.hpp"
@@ -95,14 +94,13 @@ class PairSet {
 struct TetRef {
   GlobalId gid;
   std::int32_t owner;
-  std::int32_t pad;
+  LocalId at_owner;  // its local index on its owner
   TetPoints points;
 };
 
 struct Message {
   std::int32_t kind;  // 0: expand `tet` against `other`; 1: mark `tet`
-  std::int32_t pad;
-  GlobalId tet;
+  LocalId tet;        // on the receiving rank, its owner
   TetRef other;
 };
 
@@ -208,9 +206,12 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
   const auto& neighbour = topology.face_neighbours();
   const Halo& halo = topology.tet_halo();
   const auto start = std::chrono::steady_clock::now();
-  std::unordered_map<GlobalId, LocalId> local;
-  local.reserve(mesh.num_tets());
-  for (std::size_t t = 0; t < mesh.num_tets(); ++t) local.emplace(mesh.tet_gid[t], static_cast<LocalId>(t));
+  // Every tet's index on its owner, so that a pair found anywhere reaches its tets' owners
+  // without a map from ids (measured: building one over all tets was the whole walk's cost
+  // at 1M tets when nothing had moved).
+  std::vector<LocalId> at_owner(mesh.num_tets());
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) at_owner[t] = static_cast<LocalId>(t);
+  halo.sync(comm, at_owner);
 
   std::vector<std::uint8_t> hit(mesh.num_tets(), 0);
   std::vector<std::vector<Message>> outbox(comm.size());
@@ -219,20 +220,21 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
   std::int64_t tests = 0, pairs = 0, moved_tets = 0;
 
   auto ref = [&](LocalId t) {
-    return TetRef{mesh.tet_gid[t], halo.owner[t], 0, tet_points(mesh, static_cast<std::size_t>(t))};
+    return TetRef{mesh.tet_gid[t], halo.owner[t], at_owner[t], tet_points(mesh, static_cast<std::size_t>(t))};
   };
-  auto mark_local = [&](LocalId t) {
-    if (halo.owner[t] == comm.rank())
-      hit[t] = 1;
+  // Every tet of an overlapping pair is marked at its owner (the halo gives its copies the
+  // mark at the end) and expands there, against the other one.
+  auto mark = [&](const TetRef& tet) {
+    if (tet.owner == comm.rank())
+      hit[tet.at_owner] = 1;
     else
-      outbox[halo.owner[t]].push_back({1, 0, mesh.tet_gid[t], {}});
+      outbox[tet.owner].push_back({1, tet.at_owner, {}});
   };
-  // Every tet of an overlapping pair expands at its owner, against the other one.
   auto expand = [&](const TetRef& tet, const TetRef& other) {
     if (tet.owner == comm.rank())
-      expansions.emplace_back(local.at(tet.gid), other);
+      expansions.emplace_back(tet.at_owner, other);
     else
-      outbox[tet.owner].push_back({0, 0, tet.gid, other});
+      outbox[tet.owner].push_back({0, tet.at_owner, other});
   };
   // `a` is always here; `b` may be known only by the reference the walk brought along, and was
   // marked where the pair that brought it was found. A pair not seen before is tested with
@@ -246,20 +248,21 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
   };
   auto overlapping = [&](LocalId a, const TetRef& b) {
     ++pairs;
-    mark_local(a);
-    if (const auto it = local.find(b.gid); it != local.end()) mark_local(it->second);
     const TetRef ra = ref(a);
+    mark(ra);
+    mark(b);
     expand(ra, b);
     expand(b, ra);
   };
 
   // Seeds: owned tets with a moved node that are inverted or on the boundary.
+  std::vector<std::uint8_t> node_moved(mesh.num_nodes(), 0);
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n)
+    node_moved[n] = disp->value(n, 0) != 0.0 || disp->value(n, 1) != 0.0 || disp->value(n, 2) != 0.0;
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
     if (mesh.tet_ghost[t] != kOwned) continue;
-    bool moved = false;
-    for (auto n : mesh.tet(t))
-      for (int k = 0; k < 3; ++k) moved = moved || disp->value(static_cast<std::size_t>(n), k) != 0.0;
-    if (!moved) continue;
+    const auto v = mesh.tet(t);
+    if (!(node_moved[v[0]] | node_moved[v[1]] | node_moved[v[2]] | node_moved[v[3]])) continue;
     ++moved_tets;
     const auto p = tet_points(mesh, t);
     bool seed = orientation(p[0], p[1], p[2], p[3]) <= 0;
@@ -302,11 +305,10 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
     const auto received = comm.exchange(outbox);
     for (auto& box : outbox) box.clear();
     for (const auto& m : received.data) {
-      const LocalId t = local.at(m.tet);
       if (m.kind == 1)
-        hit[t] = 1;
+        hit[m.tet] = 1;
       else
-        expansions.emplace_back(t, m.other);
+        expansions.emplace_back(m.tet, m.other);
     }
   }
   halo.sync(comm, hit);

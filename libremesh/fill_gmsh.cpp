@@ -109,9 +109,11 @@ FilledHole GmshFiller::fill(const HoleBoundary& boundary, std::span<const Point>
       throw FillFailure(std::string(hxt.what()) + "; by Delaunay: " + delaunay.what());
     }
   }
-  // Tets on four wall nodes are out of any fill's reach; a large fill that is no worse than
-  // what it replaces is not worth Delaunay's slower one (FillOptions::escalate_up_to).
-  if (within_limits_off_walls(first, options_) ||
+  // A large fill that is no worse than what it replaces is not worth Delaunay's slower one
+  // (FillOptions::escalate_up_to). A small one is: even where HXT's only poor tets have four
+  // wall corners, Delaunay's fill may not make those tets at all (measured on the demo: one
+  // region accepted at lambda 5.12 without it, within the limits with it).
+  if (within_limits(first, options_) ||
       (first.num_tets() > options_.escalate_up_to && no_worse(first, replaced, options_)))
     return first;
   // HXT's fills vary from run to run and Delaunay's differ from them: a hole whose HXT fill
@@ -165,8 +167,7 @@ FilledHole GmshFiller::attempt(const HoleBoundary& boundary, std::span<const Poi
   const std::size_t boundary_nodes = boundary.nodes.size();
   gmsh::option::setNumber("Mesh.Algorithm3D", algorithm == FillAlgorithm::Hxt ? 10 : 1);
   FilledHole filled;
-  // Tets on four wall nodes are out of the optimisers' reach: not a reason to run them.
-  auto poor = [&](const FilledHole& f) { return !within_limits_off_walls(f, options_); };
+  auto poor = [&](const FilledHole& f) { return !within_limits(f, options_); };
   {
     ModelScope model;
     try {

@@ -37,8 +37,8 @@ struct FillOptions {
   // Measured mean new edge / target at 0.8: 1.23 on the demo's big hole with its size spec,
   // 1.18 on a 210k-tet hole at refine 2.7 with MeshSize. At 0.65 the first attempt is within
   // 10% on both and no correction follows, but on the 150-step separation that one attempt
-  // was past the limits more often (76 steps enlarged a region, against 45 at 0.8, and the
-  // finer spots of those enlargements took the mesh to +17.8% instead of +9.6%).
+  // was past the limits more often (76 steps enlarged a region, against 65 at 0.8, and the
+  // finer spots of those enlargements took the mesh to +17.8% at most instead of +13.9%).
   double size_factor = 0.8;
   // The quality a fill aims at (lambda, kappa, DESIGN.md): past them a fill is escalated
   // (optimised, refilled by the other algorithm, enlarged), never rejected for that alone.
@@ -52,7 +52,8 @@ struct FillOptions {
   // is taken as it is: neither filled again by Delaunay nor enlarged, each of which refills the
   // whole hole to change a few tets (measured at 12M tets: three attempts of 200 s each on a
   // 1.46M-tet hole for one tet at lambda 5.74, then 5.39, where the first was no worse; at
-  // refine 2.7, Delaunay's two fills of a 210k-tet hole were 60% of its fill time).
+  // refine 2.7, Delaunay's two fills of a 210k-tet hole were 60% of its fill time). Such a
+  // fill at the corrected size is also preferred to one within the limits at the wrong size.
   std::size_t escalate_up_to = 100000;
   int cgal_iterations = 3;  // of CGAL's remeshing (DESIGN.md: 1 leaves slivers; 5 gave lambda 19 on a
                             // demo hole where 3 gave 9)
@@ -92,7 +93,7 @@ struct FilledHole {
 
 // Whether every tet of the fill is within the options' quality limits.
 bool within_limits(const FilledHole& filled, const FillOptions& options);
-// Whether every tet with a corner off the walls is: the rest no fill of this hole changes.
+// Whether every tet with a corner off the walls is: no enlargement moves a wall node.
 bool within_limits_off_walls(const FilledHole& filled, const FillOptions& options);
 
 // The worst lambda and kappa among a hole's removed tets that were valid (positive, and not

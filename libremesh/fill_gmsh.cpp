@@ -76,7 +76,7 @@ constexpr std::int64_t kEdgesToJudgeSize = 200;
 // the two attempts measured.
 constexpr int kMaxSizeCorrections = 2;
 
-// The off-wall part of badness(): what a fill of this hole decides.
+// badness() of the tets with a corner off the walls.
 double badness_off_walls(const FilledHole& filled, const FillOptions& options) {
   return std::max(filled.max_sliver_off_walls / options.max_sliver,
                   filled.max_skewness_off_walls / options.max_skewness);
@@ -131,10 +131,12 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
   // How far Gmsh's edges overshoot its size callback depends on the hole (with one factor for
   // all, holes of other meshes came out with 26-32% fewer tets than the demo's): ask
   // again, corrected by what the kept fill's new edges measured. A corrected fill is kept if
-  // it is within the limits, or the kept one was not and the corrected one is no worse than
-  // the tets it replaces or than the kept one: judged by the whole fill, a stray sliver
+  // it is within the limits, or the kept one was not (or is a large fill, which is not
+  // escalated further: FillOptions::escalate_up_to) and the corrected one is no worse than
+  // the tets it replaces or than the kept one. Judged by the whole fill, a stray sliver
   // decided the size of a hole (measured at refine 2.7: a 210k-tet hole came back with 27%
-  // fewer tets in one run and as many in the next).
+  // fewer tets in one run and as many in the next; at 12M tets a 1.46M-tet hole's fill within
+  // the limits at 1.19 times the target was kept over its corrected fill, 28% short).
   double factor = options_.size_factor;
   auto kept = attempt(boundary, points, size, algorithm, factor);
   double exponent = 1, previous_factor = 0, previous_ratio = 0;
@@ -146,8 +148,9 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
     const double next = std::clamp(factor / std::pow(ratio, 1 / exponent), 0.25, 2.0);
     try {
       auto corrected = attempt(boundary, points, size, algorithm, next);
+      const bool large = kept.num_tets() > options_.escalate_up_to;
       const bool keep = within_limits(corrected, options_) ||
-                        (!within_limits(kept, options_) &&
+                        ((!within_limits(kept, options_) || large) &&
                          (no_worse(corrected, replaced, options_) ||
                           badness_off_walls(corrected, options_) <= badness_off_walls(kept, options_)));
       if (!keep) break;

@@ -207,8 +207,7 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
   const Halo& halo = topology.tet_halo();
   const auto start = std::chrono::steady_clock::now();
   // Every tet's index on its owner, so that a pair found anywhere reaches its tets' owners
-  // without a map from ids (measured: building one over all tets was the whole walk's cost
-  // at 1M tets when nothing had moved).
+  // without a map of every tet's id (a hash map whose cost followed the mesh, not the motion).
   std::vector<LocalId> at_owner(mesh.num_tets());
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) at_owner[t] = static_cast<LocalId>(t);
   halo.sync(comm, at_owner);
@@ -236,9 +235,8 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
     else
       outbox[tet.owner].push_back({0, tet.at_owner, other});
   };
-  // `a` is always here; `b` may be known only by the reference the walk brought along, and was
-  // marked where the pair that brought it was found. A pair not seen before is tested with
-  // the round's others (test_pairs_spread).
+  // `a` is always here; `b` may be known only by the reference the walk brought along. A pair
+  // not seen before is tested with the round's others (test_pairs_spread).
   std::vector<std::pair<LocalId, TetRef>> candidates;
   auto consider = [&](LocalId a, const TetRef& b) {
     const GlobalId ga = mesh.tet_gid[a];

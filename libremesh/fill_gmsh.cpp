@@ -143,7 +143,7 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
   for (int correction = 0; correction < kMaxSizeCorrections; ++correction) {
     const double ratio = kept.edge_ratio_mean;
     if (kept.new_edges < kEdgesToJudgeSize || std::abs(ratio - 1) <= kSizeTolerance) break;
-    if (previous_factor > 0 && previous_ratio != ratio)
+    if (previous_factor > 0 && previous_factor != factor && previous_ratio != ratio)
       exponent = std::clamp(std::log(previous_ratio / ratio) / std::log(previous_factor / factor), 0.5, 1.5);
     const double next = std::clamp(factor / std::pow(ratio, 1 / exponent), 0.25, 2.0);
     try {

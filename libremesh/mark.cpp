@@ -98,9 +98,9 @@ struct TetRef {
   TetPoints points;
 };
 
+// Expand `tet` (on the receiving rank, its owner) against `other`.
 struct Message {
-  std::int32_t kind;  // 0: expand `tet` against `other`; 1: mark `tet`
-  LocalId tet;        // on the receiving rank, its owner
+  LocalId tet;
   TetRef other;
 };
 
@@ -221,19 +221,13 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
   auto ref = [&](LocalId t) {
     return TetRef{mesh.tet_gid[t], halo.owner[t], at_owner[t], tet_points(mesh, static_cast<std::size_t>(t))};
   };
-  // Every tet of an overlapping pair is marked at its owner (the halo gives its copies the
-  // mark at the end) and expands there, against the other one.
-  auto mark = [&](const TetRef& tet) {
-    if (tet.owner == comm.rank())
-      hit[tet.at_owner] = 1;
-    else
-      outbox[tet.owner].push_back({1, tet.at_owner, {}});
-  };
+  // Every tet of an overlapping pair expands at its owner, against the other one, and is
+  // marked there (the halo gives its copies the mark at the end).
   auto expand = [&](const TetRef& tet, const TetRef& other) {
     if (tet.owner == comm.rank())
       expansions.emplace_back(tet.at_owner, other);
     else
-      outbox[tet.owner].push_back({0, tet.at_owner, other});
+      outbox[tet.owner].push_back({tet.at_owner, other});
   };
   // `a` is always here; `b` may be known only by the reference the walk brought along. A pair
   // not seen before is tested with the round's others (test_pairs_spread).
@@ -247,8 +241,6 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
   auto overlapping = [&](LocalId a, const TetRef& b) {
     ++pairs;
     const TetRef ra = ref(a);
-    mark(ra);
-    mark(b);
     expand(ra, b);
     expand(b, ra);
   };
@@ -277,6 +269,7 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
     while (!expansions.empty()) {
       const auto [t, other] = expansions.front();
       expansions.pop_front();
+      hit[t] = 1;
       if (!expanded.insert(mesh.tet_gid[t], other.gid)) continue;
       const TetRef self = ref(t);
       for (int f = 0; f < 4; ++f) {
@@ -302,12 +295,7 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
     ++rounds;
     const auto received = comm.exchange(outbox);
     for (auto& box : outbox) box.clear();
-    for (const auto& m : received.data) {
-      if (m.kind == 1)
-        hit[m.tet] = 1;
-      else
-        expansions.emplace_back(m.tet, m.other);
-    }
+    for (const auto& m : received.data) expansions.emplace_back(m.tet, m.other);
   }
   halo.sync(comm, hit);
   if (counts) {

@@ -117,17 +117,37 @@ std::vector<double> node_targets(const FilledHole& filled, std::span<const Point
   return target;
 }
 
-double conformity(const FilledHole& filled, std::span<const Point> points, const std::vector<double>& target,
-                  double sigma) {
+// The size criterion over the fill's tets: the share within sigma of every tet, and the mean
+// ratio and its spread over the tets with a new corner (those the size asked of Gmsh made).
+struct SizeFigures {
+  double conformity = 1, mean = 0, spread = 0;
+  std::int64_t tets = 0;
+};
+
+SizeFigures size_figures(const FilledHole& filled, std::span<const Point> points, const std::vector<double>& target,
+                         double sigma) {
   const auto limit = static_cast<std::int32_t>(points.size());
   auto point = [&](std::int32_t i) -> const Point& { return i < limit ? points[i] : filled.new_points[i - limit]; };
+  SizeFigures figures;
   std::size_t conforming = 0;
+  double sum = 0, squares = 0;
   for (std::size_t t = 0; t < filled.num_tets(); ++t) {
     const auto* v = &filled.tets[4 * t];
     const std::array<double, 4> h{target[v[0]], target[v[1]], target[v[2]], target[v[3]]};
-    conforming += !off_size(size_ratio({point(v[0]), point(v[1]), point(v[2]), point(v[3])}, h), sigma);
+    const double ratio = size_ratio({point(v[0]), point(v[1]), point(v[2]), point(v[3])}, h);
+    conforming += !off_size(ratio, sigma);
+    if (*std::max_element(v, v + 4) < limit) continue;
+    ++figures.tets;
+    sum += ratio;
+    squares += ratio * ratio;
   }
-  return filled.num_tets() ? static_cast<double>(conforming) / static_cast<double>(filled.num_tets()) : 1.0;
+  if (filled.num_tets()) figures.conformity = static_cast<double>(conforming) / static_cast<double>(filled.num_tets());
+  if (figures.tets) {
+    const double count = static_cast<double>(figures.tets);
+    figures.mean = sum / count;
+    figures.spread = std::sqrt(std::max(0.0, squares / count - figures.mean * figures.mean));
+  }
+  return figures;
 }
 
 }  // namespace
@@ -276,7 +296,11 @@ void finish_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<con
       for (int j = i + 1; j < 4; ++j)
         if (v[i] >= limit || v[j] >= limit) edges.emplace_back(std::min(v[i], v[j]), std::max(v[i], v[j]));
   }
-  filled.size_conformity = conformity(filled, points, target, options.sigma);
+  const auto figures = size_figures(filled, points, target, options.sigma);
+  filled.size_conformity = figures.conformity;
+  filled.size_ratio_mean = figures.mean;
+  filled.size_ratio_spread = figures.spread;
+  filled.sized_tets = figures.tets;
   std::sort(edges.begin(), edges.end());
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
   double sum = 0, squares = 0;
@@ -293,7 +317,7 @@ void finish_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<con
 }
 
 double size_conformity(const FilledHole& filled, std::span<const Point> points, const SizeAt& size, double sigma) {
-  return conformity(filled, points, node_targets(filled, points, size), sigma);
+  return size_figures(filled, points, node_targets(filled, points, size), sigma).conformity;
 }
 
 std::string quality_text(const FilledHole& filled, const FillOptions& options) {

@@ -80,6 +80,13 @@ struct FilledHole {
   // of length / target and its standard deviation; 0 when the fill has no new node.
   double edge_ratio_mean = 0, edge_ratio_spread = 0;
   std::int64_t new_edges = 0;
+  // The tets with a new corner by the size criterion (sizing.hpp: each tet's mean edge over its
+  // corners' target, as remesh-mark judges it): the mean and standard deviation of that ratio.
+  // It weighs edges by the tets around them, so it follows the tet count; the edges' mean does
+  // not (measured on the store separation: new edges 1.04 of the target, the tets 0.93, 27% more
+  // tets than the fill replaced).
+  double size_ratio_mean = 0, size_ratio_spread = 0;
+  std::int64_t sized_tets = 0;
   // Past the limits (finish_fill): the poor tets' corners on the boundary (indices into
   // HoleBoundary::nodes), where an enlargement helps most, and `poor_spots`, where a finer
   // target helps (poor tets with all four corners on the boundary, which no optimiser mends).

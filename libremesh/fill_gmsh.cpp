@@ -63,17 +63,17 @@ FilledHole extract(const HoleBoundary& boundary, std::span<const Point> points) 
 
 // Gmsh's optimiser threshold (its quality measure) for the second, slower pass.
 constexpr double kThoroughThreshold = 0.5;
-// A fill's new edges may miss the target on average by this much before it is asked again
-// with a corrected size factor (each attempt costs as much as the first: on the demo's 14k-tet
-// hole, a second correction from 1.064 to 0.996 was a third of its fill time), judged when it
-// has at least this many new edges (fewer say more about the boundary than about Gmsh's
-// sizing).
+// A fill's new tets may miss the target on average (their size ratio, the criterion of
+// remesh-mark) by this much before it is asked again with a corrected size factor (each
+// attempt costs as much as the first: on the demo's 14k-tet hole, a second correction from
+// 1.064 to 0.996 was a third of its fill time), judged when it has at least this many tets
+// with a new corner (fewer say more about the boundary than about Gmsh's sizing).
 constexpr double kSizeTolerance = 0.1;
-constexpr std::int64_t kEdgesToJudgeSize = 200;
-// Gmsh's mean edge follows the factor as factor^a with a from 0.7 (measured at refine 2.7:
-// 1.274 at 0.8 became 1.077 at 0.628) to 1.0 (a coarse ball asked for half its edges: 1.689
-// at 1.0 became 0.875 at 0.519): the first correction assumes a = 1, the next one uses the a
-// the two attempts measured.
+constexpr std::int64_t kTetsToJudgeSize = 200;
+// Gmsh's sizes follow the factor as factor^a with a from 0.7 (measured at refine 2.7, new
+// edges: 1.274 at 0.8 became 1.077 at 0.628) to 1.0 (a coarse ball asked for half its edges:
+// 1.689 at 1.0 became 0.875 at 0.519): the first correction assumes a = 1, the next one uses
+// the a the two attempts measured.
 constexpr int kMaxSizeCorrections = 2;
 
 // badness() of the tets with a corner off the walls.
@@ -130,7 +130,7 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
                                      FillAlgorithm algorithm, const ReplacedQuality& replaced) const {
   // How far Gmsh's edges overshoot its size callback depends on the hole (with one factor for
   // all, holes of other meshes came out with 26-32% fewer tets than the demo's): ask
-  // again, corrected by what the kept fill's new edges measured. A corrected fill is kept if
+  // again, corrected by what the kept fill's new tets measured. A corrected fill is kept if
   // it is within the limits, or the kept one was not (or is a large fill, which is not
   // escalated further: FillOptions::escalate_up_to) and the corrected one is no worse than
   // the tets it replaces or than the kept one. Judged by the whole fill, a stray sliver
@@ -141,8 +141,8 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
   auto kept = attempt(boundary, points, size, algorithm, factor);
   double exponent = 1, previous_factor = 0, previous_ratio = 0;
   for (int correction = 0; correction < kMaxSizeCorrections; ++correction) {
-    const double ratio = kept.edge_ratio_mean;
-    if (kept.new_edges < kEdgesToJudgeSize || std::abs(ratio - 1) <= kSizeTolerance) break;
+    const double ratio = kept.size_ratio_mean;
+    if (kept.sized_tets < kTetsToJudgeSize || std::abs(ratio - 1) <= kSizeTolerance) break;
     if (previous_factor > 0 && previous_factor != factor && previous_ratio != ratio)
       exponent = std::clamp(std::log(previous_ratio / ratio) / std::log(previous_factor / factor), 0.5, 1.5);
     const double next = std::clamp(factor / std::pow(ratio, 1 / exponent), 0.25, 2.0);

@@ -480,6 +480,9 @@ std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>
     r.edge_ratio_mean = hole.filled.edge_ratio_mean;
     r.edge_ratio_spread = hole.filled.edge_ratio_spread;
     r.new_edges = hole.filled.new_edges;
+    r.size_ratio_mean = hole.filled.size_ratio_mean;
+    r.size_ratio_spread = hole.filled.size_ratio_spread;
+    r.sized_tets = hole.filled.sized_tets;
     r.acceptance = hole.acceptance;
     r.replaced = hole.replaced;
     r.filler = hole.filled.filler;
@@ -526,6 +529,9 @@ std::vector<std::pair<int, RegionReport>> gather_reports(const std::vector<Regio
     w.put(r.edge_ratio_mean);
     w.put(r.edge_ratio_spread);
     w.put(r.new_edges);
+    w.put(r.size_ratio_mean);
+    w.put(r.size_ratio_spread);
+    w.put(r.sized_tets);
     w.put(r.acceptance);
     w.put(r.replaced);
     w.put(r.filler);
@@ -561,6 +567,9 @@ std::vector<std::pair<int, RegionReport>> gather_reports(const std::vector<Regio
       r.edge_ratio_mean = reader.get<double>();
       r.edge_ratio_spread = reader.get<double>();
       r.new_edges = reader.get<std::int64_t>();
+      r.size_ratio_mean = reader.get<double>();
+      r.size_ratio_spread = reader.get<double>();
+      r.sized_tets = reader.get<std::int64_t>();
       r.acceptance = reader.get<Acceptance>();
       r.replaced = reader.get<ReplacedQuality>();
       r.filler = reader.get<Filler>();

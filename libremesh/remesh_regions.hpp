@@ -49,6 +49,8 @@ struct RegionReport {
   double mean_radius_ratio = 1, size_conformity = 1;  // of the accepted fill (fill.hpp)
   double edge_ratio_mean = 0, edge_ratio_spread = 0;  // new edges against the target (fill.hpp)
   std::int64_t new_edges = 0;
+  double size_ratio_mean = 0, size_ratio_spread = 0;  // new tets by the size criterion (fill.hpp)
+  std::int64_t sized_tets = 0;
   Acceptance acceptance = Acceptance::Limits;  // KeptAsItWas: tets_in == tets_out, the same tets
   ReplacedQuality replaced;  // of the removed tets, when the fill was past the limits
   Filler filler = Filler::Gmsh;                  // the backend of the accepted fill

@@ -31,6 +31,22 @@ void require_array(const Mesh& mesh, const char* array, const char* stage_before
     throw CollectiveError(std::string("no cell array ") + array + " (run " + stage_before + " first)");
 }
 
+// A ratio's mean and standard deviation pooled over regions from theirs.
+struct PooledRatio {
+  double sum = 0, squares = 0;
+  std::int64_t count = 0;
+  void add(double mean, double spread, std::int64_t n) {
+    const auto weight = static_cast<double>(n);
+    sum += mean * weight;
+    squares += (spread * spread + mean * mean) * weight;
+    count += n;
+  }
+  double mean() const { return count > 0 ? sum / static_cast<double>(count) : 0.0; }
+  double spread() const {
+    return count > 0 ? std::sqrt(std::max(0.0, squares / static_cast<double>(count) - mean() * mean())) : 0.0;
+  }
+};
+
 std::string format(const char* pattern, auto... values) {
   char text[640];
   std::snprintf(text, sizeof text, pattern, values...);
@@ -189,8 +205,7 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
   double seconds = 0, min_dihedral = 180, max_sliver = 1, max_skewness = 1, radius_ratio = 0, conforming = 0;
   std::int64_t by_cgal = 0, no_worse = 0;
   double no_worse_sliver = 1, no_worse_skewness = 1, replaced_sliver = 1, replaced_skewness = 1;
-  double edge_ratio = 0, edge_squares = 0;
-  std::int64_t new_edges = 0;
+  PooledRatio edge_ratio, size_ratio;
   for (const auto& r : reports) seconds += r.seconds;
   std::vector<Json> items;
   std::int64_t kept = 0, kept_tets = 0;
@@ -232,11 +247,8 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
     radius_ratio += r.mean_radius_ratio * static_cast<double>(r.tets_out);
     conforming += r.size_conformity * static_cast<double>(r.tets_out);
     by_cgal += r.filler == Filler::Cgal;
-    // Pooled over every region's new edges: mean and standard deviation.
-    const double edges = static_cast<double>(r.new_edges);
-    new_edges += r.new_edges;
-    edge_ratio += r.edge_ratio_mean * edges;
-    edge_squares += (r.edge_ratio_spread * r.edge_ratio_spread + r.edge_ratio_mean * r.edge_ratio_mean) * edges;
+    edge_ratio.add(r.edge_ratio_mean, r.edge_ratio_spread, r.new_edges);
+    size_ratio.add(r.size_ratio_mean, r.size_ratio_spread, r.sized_tets);
     if (r.acceptance == Acceptance::NoWorse) {
       ++no_worse;
       no_worse_sliver = std::max(no_worse_sliver, r.max_sliver);
@@ -250,6 +262,9 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
     item["edge_ratio_mean"] = r.edge_ratio_mean;
     item["edge_ratio_spread"] = r.edge_ratio_spread;
     item["new_edges"] = r.new_edges;
+    item["size_ratio_mean"] = r.size_ratio_mean;
+    item["size_ratio_spread"] = r.size_ratio_spread;
+    item["sized_tets"] = r.sized_tets;
     if (r.acceptance == Acceptance::NoWorse) {
       item["replaced_max_lambda"] = r.replaced.max_sliver;
       item["replaced_max_kappa"] = r.replaced.max_skewness;
@@ -287,11 +302,12 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
   stats["max_kappa"] = max_skewness;
   stats["mean_radius_ratio"] = tets_out > 0 ? radius_ratio / static_cast<double>(tets_out) : 0.0;
   stats["size_conformity"] = tets_out > 0 ? conforming / static_cast<double>(tets_out) : 0.0;
-  const double pooled = new_edges > 0 ? edge_ratio / static_cast<double>(new_edges) : 0.0;
-  stats["new_edges"] = new_edges;
-  stats["edge_ratio_mean"] = pooled;
-  stats["edge_ratio_spread"] =
-      new_edges > 0 ? std::sqrt(std::max(0.0, edge_squares / static_cast<double>(new_edges) - pooled * pooled)) : 0.0;
+  stats["new_edges"] = edge_ratio.count;
+  stats["edge_ratio_mean"] = edge_ratio.mean();
+  stats["edge_ratio_spread"] = edge_ratio.spread();
+  stats["sized_tets"] = size_ratio.count;
+  stats["size_ratio_mean"] = size_ratio.mean();
+  stats["size_ratio_spread"] = size_ratio.spread();
   stats["region_list"] = items;
 
   const std::string by =

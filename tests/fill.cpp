@@ -76,12 +76,21 @@ TEST_CASE("a fill's sizes are judged by the marker's own size criterion", "[fill
   const auto filled = filler.fill(c.boundary, c.points, size);
   const auto limit = static_cast<std::int32_t>(c.points.size());
   auto point = [&](std::int32_t i) { return i < limit ? c.points[i] : filled.new_points[i - limit]; };
-  std::size_t conforming = 0;
+  std::size_t conforming = 0, with_new_corner = 0;
+  double ratios = 0;
   for (std::size_t t = 0; t < filled.num_tets(); ++t) {
     const auto* v = &filled.tets[4 * t];
-    conforming += !off_size(size_ratio({point(v[0]), point(v[1]), point(v[2]), point(v[3])}, {0.1, 0.1, 0.1, 0.1}), 1.9);
+    const double ratio = size_ratio({point(v[0]), point(v[1]), point(v[2]), point(v[3])}, {0.1, 0.1, 0.1, 0.1});
+    conforming += !off_size(ratio, 1.9);
+    if (v[0] < limit && v[1] < limit && v[2] < limit && v[3] < limit) continue;
+    ++with_new_corner;
+    ratios += ratio;
   }
   CHECK(filled.size_conformity == Approx(static_cast<double>(conforming) / static_cast<double>(filled.num_tets())));
+  REQUIRE(with_new_corner > 0);  // Gmsh puts nodes inside a hole this size asked for a tenth of it
+  CHECK(filled.sized_tets == static_cast<std::int64_t>(with_new_corner));
+  CHECK(filled.size_ratio_mean == Approx(ratios / static_cast<double>(with_new_corner)));
+  CHECK(filled.size_ratio_spread >= 0);
   if (filled.new_edges > 0) {
     CHECK(filled.edge_ratio_mean > 0.3);
     CHECK(filled.edge_ratio_mean < 3);

@@ -64,6 +64,6 @@ TEST_CASE("a fill past the limits but no worse than what it replaces takes the c
   const ReplacedQuality poor{1e6, 1e6};
   const auto filled = filler.fill(c.boundary, c.points, size, poor);
   CHECK(fill_defect(c.boundary, c.points, filled).empty());
-  REQUIRE(filled.new_edges >= 200);
-  CHECK(filled.edge_ratio_mean == Approx(1).margin(0.1));  // the tolerance of fill_gmsh
+  REQUIRE(filled.sized_tets >= 200);
+  CHECK(filled.size_ratio_mean == Approx(1).margin(0.1));  // the tolerance of fill_gmsh
 }

@@ -10,6 +10,7 @@ add_library(remesh STATIC
   fill.cpp
   fill_cgal.cpp
   fill_gmsh.cpp
+  fill_repair.cpp
   global_ids.cpp
   halo.cpp
   hole.cpp

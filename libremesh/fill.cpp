@@ -17,7 +17,6 @@ namespace remesh {
 
 namespace {
 
-constexpr int kFaces[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};  // as tet_face: outward
 // A face as its sorted corners and whether its orientation is an even permutation of them.
 std::tuple<std::int32_t, std::int32_t, std::int32_t, bool> face_key(std::int32_t a, std::int32_t b, std::int32_t c) {
   bool even = true;
@@ -27,11 +26,50 @@ std::tuple<std::int32_t, std::int32_t, std::int32_t, bool> face_key(std::int32_t
   return {a, b, c, even};
 }
 
-// The worst sliver value of the tets around each new node of a poor tet is lowered by moving
-// that node towards the centroid of its neighbours or towards the apex of the regular tet on
-// the poor tet's opposite face, where every tet around it stays positive (exact). Measured on
-// the demo: what Gmsh's optimisers leave are mostly tets with three corners on the boundary
-// and a new node too close to it.
+
+// The target size at every node of the fill: boundary nodes first, then the new ones.
+std::vector<double> node_targets(const FilledHole& filled, std::span<const Point> points, const SizeAt& size) {
+  std::vector<double> target(points.size() + filled.new_points.size());
+  for (std::size_t n = 0; n < points.size(); ++n) target[n] = size(points[n]);
+  for (std::size_t n = 0; n < filled.new_points.size(); ++n) target[points.size() + n] = size(filled.new_points[n]);
+  return target;
+}
+
+// The size criterion over the fill's tets: the share within sigma of every tet, and the mean
+// ratio and its spread over the tets with a new corner (those the size asked of Gmsh made).
+struct SizeFigures {
+  double conformity = 1, mean = 0, spread = 0;
+  std::int64_t tets = 0;
+};
+
+SizeFigures size_figures(const FilledHole& filled, std::span<const Point> points, const std::vector<double>& target,
+                         double sigma) {
+  const auto limit = static_cast<std::int32_t>(points.size());
+  auto point = [&](std::int32_t i) -> const Point& { return i < limit ? points[i] : filled.new_points[i - limit]; };
+  SizeFigures figures;
+  std::size_t conforming = 0;
+  double sum = 0, squares = 0;
+  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+    const auto* v = &filled.tets[4 * t];
+    const std::array<double, 4> h{target[v[0]], target[v[1]], target[v[2]], target[v[3]]};
+    const double ratio = size_ratio({point(v[0]), point(v[1]), point(v[2]), point(v[3])}, h);
+    conforming += !off_size(ratio, sigma);
+    if (*std::max_element(v, v + 4) < limit) continue;
+    ++figures.tets;
+    sum += ratio;
+    squares += ratio * ratio;
+  }
+  if (filled.num_tets()) figures.conformity = static_cast<double>(conforming) / static_cast<double>(filled.num_tets());
+  if (figures.tets) {
+    const double count = static_cast<double>(figures.tets);
+    figures.mean = sum / count;
+    figures.spread = std::sqrt(std::max(0.0, squares / count - figures.mean * figures.mean));
+  }
+  return figures;
+}
+
+}  // namespace
+
 void relax_poor_nodes(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points, double max_sliver,
                       double max_skewness) {
   const auto boundary_nodes = static_cast<std::int32_t>(points.size());
@@ -109,49 +147,6 @@ void relax_poor_nodes(FilledHole& filled, const HoleBoundary& boundary, std::spa
   measure_fill(filled, boundary, points);
 }
 
-// The target size at every node of the fill: boundary nodes first, then the new ones.
-std::vector<double> node_targets(const FilledHole& filled, std::span<const Point> points, const SizeAt& size) {
-  std::vector<double> target(points.size() + filled.new_points.size());
-  for (std::size_t n = 0; n < points.size(); ++n) target[n] = size(points[n]);
-  for (std::size_t n = 0; n < filled.new_points.size(); ++n) target[points.size() + n] = size(filled.new_points[n]);
-  return target;
-}
-
-// The size criterion over the fill's tets: the share within sigma of every tet, and the mean
-// ratio and its spread over the tets with a new corner (those the size asked of Gmsh made).
-struct SizeFigures {
-  double conformity = 1, mean = 0, spread = 0;
-  std::int64_t tets = 0;
-};
-
-SizeFigures size_figures(const FilledHole& filled, std::span<const Point> points, const std::vector<double>& target,
-                         double sigma) {
-  const auto limit = static_cast<std::int32_t>(points.size());
-  auto point = [&](std::int32_t i) -> const Point& { return i < limit ? points[i] : filled.new_points[i - limit]; };
-  SizeFigures figures;
-  std::size_t conforming = 0;
-  double sum = 0, squares = 0;
-  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
-    const auto* v = &filled.tets[4 * t];
-    const std::array<double, 4> h{target[v[0]], target[v[1]], target[v[2]], target[v[3]]};
-    const double ratio = size_ratio({point(v[0]), point(v[1]), point(v[2]), point(v[3])}, h);
-    conforming += !off_size(ratio, sigma);
-    if (*std::max_element(v, v + 4) < limit) continue;
-    ++figures.tets;
-    sum += ratio;
-    squares += ratio * ratio;
-  }
-  if (filled.num_tets()) figures.conformity = static_cast<double>(conforming) / static_cast<double>(filled.num_tets());
-  if (figures.tets) {
-    const double count = static_cast<double>(figures.tets);
-    figures.mean = sum / count;
-    figures.spread = std::sqrt(std::max(0.0, squares / count - figures.mean * figures.mean));
-  }
-  return figures;
-}
-
-}  // namespace
-
 std::string fill_defect(const HoleBoundary& boundary, std::span<const Point> points, const FilledHole& filled) {
   const std::size_t boundary_nodes = boundary.nodes.size();
   auto point = [&](std::int32_t i) -> const Point& {
@@ -169,7 +164,7 @@ std::string fill_defect(const HoleBoundary& boundary, std::span<const Point> poi
     if (orientation(point(v[0]), point(v[1]), point(v[2]), point(v[3])) <= 0)
       return "tet " + std::to_string(t) + " of the fill is not positive";
     volume += signed_volume(point(v[0]), point(v[1]), point(v[2]), point(v[3]));
-    for (const auto& f : kFaces) faces.push_back(face_key(v[f[0]], v[f[1]], v[f[2]]));
+    for (const auto& f : kTetFaces) faces.push_back(face_key(v[f[0]], v[f[1]], v[f[2]]));
   }
   std::sort(faces.begin(), faces.end());
   std::vector<std::tuple<std::int32_t, std::int32_t, std::int32_t, bool>> open;

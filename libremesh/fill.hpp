@@ -143,6 +143,14 @@ std::string fill_defect(const HoleBoundary& boundary, std::span<const Point> poi
 // and over those off the walls), and its mean radius ratio.
 void measure_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points);
 
+// For the backends: lowers the worst sliver value of the tets around each new node of a poor
+// tet by moving that node towards the centroid of its neighbours or towards the apex of the
+// regular tet on the poor tet's opposite face, where every tet around it stays positive
+// (exact); then measure_fill(). Measured on the demo: what Gmsh's optimisers leave are mostly
+// tets with three corners on the boundary and a new node too close to it.
+void relax_poor_nodes(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points, double max_sliver,
+                      double max_skewness);
+
 // For the backends: takes a fill as it came out of a mesher, measured by measure_fill(); where
 // it is past the quality limits, relaxes the new nodes of poor tets and names the poor places;
 // measures its sizes against `size`. Throws FillFailure if it fails fill_defect().

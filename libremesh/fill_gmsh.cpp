@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "fill_repair.hpp"
 #include "gmsh_session.hpp"
 
 namespace remesh {
@@ -166,7 +167,48 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
 }
 
 FilledHole GmshFiller::attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                               FillAlgorithm algorithm, double size_factor) const {
+                               FillAlgorithm algorithm, double size_factor, bool mend_spots) const {
+  auto poor = [&](const FilledHole& f) { return !within_limits(f, options_); };
+  // Our mending first: Gmsh's optimisers cost half a generation and, on the demo's 25k-tet
+  // hole, left HXT's worst tet as it was (lambda 8.5) or worse (10.1 -> 11.8), where the node
+  // relaxation and the spot fills took it within the limits. They get their turn, on a new
+  // mesh of the hole (they work on Gmsh's own mesh), only when the mending did not do it.
+  auto filled = mesh_hole(boundary, points, size, algorithm, size_factor, !mend_spots);
+  if (mend_spots && poor(filled)) {
+    mend(filled, boundary, points, size, size_factor);
+    if (poor(filled)) {
+      auto optimised = mesh_hole(boundary, points, size, algorithm, size_factor, true);
+      if (poor(optimised)) mend(optimised, boundary, points, size, size_factor);
+      if (badness(optimised, options_) < badness(filled, options_)) filled = std::move(optimised);
+    }
+  }
+  filled.algorithm = algorithm;
+  filled.filler = Filler::Gmsh;
+  finish_fill(filled, boundary, points, size, options_);
+  return filled;
+}
+
+void GmshFiller::mend(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points,
+                      const SizeAt& size, double size_factor) const {
+  relax_poor_nodes(filled, boundary, points, options_.max_sliver, options_.max_skewness);
+  if (within_limits(filled, options_)) return;
+  // Delaunay first, then HXT where Delaunay's spot fill is still poor (measured on the demo,
+  // each mends spots the other leaves poor), unless Delaunay was chosen: a Delaunay fill is the
+  // same in every run, and stays so.
+  repair_poor_spots(filled, boundary, points, options_, [&](const HoleBoundary& spot, std::span<const Point> at) {
+    auto delaunay = attempt(spot, at, size, FillAlgorithm::Delaunay, size_factor, false);
+    if (within_limits(delaunay, options_) || options_.algorithm != FillAlgorithm::Hxt) return delaunay;
+    try {
+      auto hxt = attempt(spot, at, size, FillAlgorithm::Hxt, size_factor, false);
+      return badness(hxt, options_) < badness(delaunay, options_) ? hxt : delaunay;
+    } catch (const FillFailure&) {
+      return delaunay;
+    }
+  });
+}
+
+FilledHole GmshFiller::mesh_hole(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
+                                 FillAlgorithm algorithm, double size_factor, bool gmsh_optimisers) const {
   const std::size_t boundary_nodes = boundary.nodes.size();
   gmsh::option::setNumber("Mesh.Algorithm3D", algorithm == FillAlgorithm::Hxt ? 10 : 1);
   FilledHole filled;
@@ -210,12 +252,12 @@ FilledHole GmshFiller::attempt(const HoleBoundary& boundary, std::span<const Poi
       // Poor tets left by the default optimisation (measured: slivers where the target size is
       // much finer than the boundary): first relocate nodes (cheap), then optimise with a
       // higher threshold (about ten times slower, so only where needed).
-      if (poor(filled)) {
+      if (gmsh_optimisers && poor(filled)) {
         gmsh::model::mesh::optimize("Relocate3D");
         fail_on_logged_error();
         filled = extract(boundary, points);
       }
-      if (poor(filled)) {
+      if (gmsh_optimisers && poor(filled)) {
         double threshold = 0;
         gmsh::option::getNumber("Mesh.OptimizeThreshold", threshold);
         gmsh::option::setNumber("Mesh.OptimizeThreshold", kThoroughThreshold);
@@ -232,9 +274,6 @@ FilledHole GmshFiller::attempt(const HoleBoundary& boundary, std::span<const Poi
       throw FillFailure(std::string("Gmsh: ") + e.what());
     }
   }
-  filled.algorithm = algorithm;
-  filled.filler = Filler::Gmsh;
-  finish_fill(filled, boundary, points, size, options_);
   return filled;
 }
 

@@ -1,7 +1,8 @@
 #pragma once
 // The Gmsh backend of the hole filler: each shell of the hole boundary a discrete surface and
-// surface loop, one volume, meshed at the target size through Gmsh's size callback, then
-// optimised where poor. The boundary comes back bitwise (measured in DESIGN.md).
+// surface loop, one volume, meshed at the target size through Gmsh's size callback; where
+// poor, mended (nodes relaxed, poor spots filled again) and then optimised by Gmsh. The
+// boundary comes back bitwise (measured in DESIGN.md).
 #include <memory>
 #include <span>
 
@@ -27,8 +28,17 @@ class GmshFiller {
  private:
   FilledHole sized_attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                            FillAlgorithm algorithm, const ReplacedQuality& replaced) const;
+  // One fill at one size factor, finished. `mend_spots`: a poor fill is mended (below) before
+  // Gmsh's optimisers are tried; without it (the spot fills themselves) only the optimisers.
   FilledHole attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                     FillAlgorithm algorithm, double size_factor) const;
+                     FillAlgorithm algorithm, double size_factor, bool mend_spots = true) const;
+  // The node relaxation, then the poor spots filled again by Delaunay (fill_repair.hpp).
+  void mend(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
+            double size_factor) const;
+  // Gmsh's mesh of the hole, extracted and measured; `gmsh_optimisers`: where poor, Gmsh's
+  // Relocate3D and a second optimisation at a higher threshold.
+  FilledHole mesh_hole(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
+                       FillAlgorithm algorithm, double size_factor, bool gmsh_optimisers) const;
   FillOptions options_;
   std::unique_ptr<GmshSession> session_;
 };

@@ -73,7 +73,12 @@ HoleBoundary hole_boundary(const Mesh& mesh, std::span<const LocalId> hole, cons
   for (auto n : corners)
     b.triangles.push_back(static_cast<std::int32_t>(std::lower_bound(b.nodes.begin(), b.nodes.end(), n) - b.nodes.begin()));
 
-  // Shells: triangles connected through shared edges.
+  find_shells(b, boundary_points(mesh, b));
+  return b;
+}
+
+void find_shells(HoleBoundary& b, std::span<const Point> points) {
+  // Triangles connected through shared edges.
   const std::size_t count = b.num_triangles();
   std::vector<std::int32_t> parent(count);
   std::iota(parent.begin(), parent.end(), 0);
@@ -82,7 +87,6 @@ HoleBoundary hole_boundary(const Mesh& mesh, std::span<const LocalId> hole, cons
     if (edges[e].same_edge(edges[e - 1]))
       parent[find_root(parent, edges[e].triangle)] = find_root(parent, edges[e - 1].triangle);
 
-  const auto points = boundary_points(mesh, b);
   std::vector<std::int32_t> component(count, -1), root_shell(count, -1);
   std::vector<double> volume;
   for (std::size_t t = 0; t < count; ++t) {
@@ -100,10 +104,10 @@ HoleBoundary hole_boundary(const Mesh& mesh, std::span<const LocalId> hole, cons
   std::stable_sort(order.begin(), order.end(), [&](auto x, auto y) { return volume[x] > volume[y]; });
   std::vector<std::int32_t> rank(volume.size());
   for (std::size_t k = 0; k < order.size(); ++k) rank[order[k]] = static_cast<std::int32_t>(k);
-  b.shell.resize(count);
+  b.shell.assign(count, 0);
+  b.shell_volume.clear();
   for (std::size_t t = 0; t < count; ++t) b.shell[t] = rank[component[t]];
   for (auto s : order) b.shell_volume.push_back(volume[s]);
-  return b;
 }
 
 std::vector<Point> boundary_points(const Mesh& mesh, const HoleBoundary& boundary) {

@@ -31,6 +31,11 @@ struct HoleBoundary {
 HoleBoundary hole_boundary(const Mesh& mesh, std::span<const LocalId> hole, const std::vector<bool>& in_hole,
                            const std::vector<LocalId>& face_neighbour);
 
+// Splits the triangles into shells (connected through shared edges) and sets `shell` and
+// `shell_volume`: the outer shell (the largest enclosed volume) first, then the cavities.
+// `points`: the coordinates of `nodes`.
+void find_shells(HoleBoundary& boundary, std::span<const Point> points);
+
 // Coordinates of the boundary nodes, in the order of `boundary.nodes`.
 std::vector<Point> boundary_points(const Mesh& mesh, const HoleBoundary& boundary);
 

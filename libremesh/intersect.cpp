@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "mesh.hpp"
+
 namespace remesh {
 
 namespace {
@@ -88,7 +90,6 @@ bool separates(const TetPoints& a, const TetPoints& b, const Point& u0, const Po
 }
 
 constexpr int kEdges[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
-constexpr int kFaces[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
 
 }  // namespace
 
@@ -121,25 +122,39 @@ bool tets_overlap(const TetPoints& a, const TetPoints& b) {
       for (int i = 0; i < 4; ++i) common = common || a[i] == b[j];
       if (!common) b_apex = j;
     }
-    const Point& f0 = a[kFaces[a_apex][0]];
-    const Point& f1 = a[kFaces[a_apex][1]];
-    const Point& f2 = a[kFaces[a_apex][2]];
+    const Point& f0 = a[kTetFaces[a_apex][0]];
+    const Point& f1 = a[kTetFaces[a_apex][1]];
+    const Point& f2 = a[kTetFaces[a_apex][2]];
     const int sa = orientation(f0, f1, f2, a[a_apex]), sb = orientation(f0, f1, f2, b[b_apex]);
     if (sa != 0 && sb != 0) return sa == sb;
   }
-  // A face plane separates when the other tet lies wholly on its outer side (or on it).
-  for (const auto& [t, other] : {std::pair{&a, &b}, std::pair{&b, &a}})
+  // A face plane separates when the other tet lies wholly on its outer side (or on it). The
+  // same signs show a vertex strictly inside the other tet, which proves the overlap without
+  // the edge directions (measured on the demo's walk: a third of the pairs tested overlap,
+  // and those paid all 36 edge directions).
+  bool vertex_inside = false;
+  for (const auto& [t, other] : {std::pair{&a, &b}, std::pair{&b, &a}}) {
+    int inside[4] = {0, 0, 0, 0};  // faces of t that see each vertex of `other` on their inner side
+    bool flat = false;
     for (int f = 0; f < 4; ++f) {
-      const Point &p = (*t)[kFaces[f][0]], &q = (*t)[kFaces[f][1]], &r = (*t)[kFaces[f][2]];
+      const Point &p = (*t)[kTetFaces[f][0]], &q = (*t)[kTetFaces[f][1]], &r = (*t)[kTetFaces[f][2]];
       const int inner = orientation(p, q, r, (*t)[f]);
       if (inner == 0) {  // a flat tet: its plane is still a direction to try
         if (separates(a, b, p, q, p, r)) return false;
+        flat = true;
         continue;
       }
       bool apart = true;
-      for (const auto& x : *other) apart = apart && orientation(p, q, r, x) != inner;
+      for (int x = 0; x < 4; ++x) {
+        const int side = orientation(p, q, r, (*other)[x]);
+        apart = apart && side != inner;
+        inside[x] += side == inner;
+      }
       if (apart) return false;
     }
+    for (int x = 0; x < 4 && !flat; ++x) vertex_inside = vertex_inside || inside[x] == 4;
+  }
+  if (vertex_inside) return true;
   for (const auto& ea : kEdges)
     for (const auto& eb : kEdges)
       if (separates(a, b, a[ea[0]], a[ea[1]], b[eb[0]], b[eb[1]])) return false;

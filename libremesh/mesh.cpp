@@ -65,10 +65,8 @@ void Mesh::keep(const std::vector<bool>& keep_tet, const std::vector<bool>& keep
 }
 
 std::array<LocalId, 3> tet_face(const Mesh& mesh, std::size_t t, int f) {
-  // Faces opposite vertex f, ordered so the opposite vertex sees them clockwise.
-  static constexpr int face_vertices[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
   const auto v = mesh.tet(t);
-  return {v[face_vertices[f][0]], v[face_vertices[f][1]], v[face_vertices[f][2]]};
+  return {v[kTetFaces[f][0]], v[kTetFaces[f][1]], v[kTetFaces[f][2]]};
 }
 
 std::array<LocalId, 3> sorted(std::array<LocalId, 3> face) {

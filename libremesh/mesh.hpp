@@ -66,8 +66,11 @@ struct Mesh {
   void keep(const std::vector<bool>& keep_tet, const std::vector<bool>& keep_tri);
 };
 
-// Local node indices of face f of tet t (the face opposite vertex f), oriented so that its
+// The corners of face f of a tet (the face opposite its corner f), ordered so that the face's
 // normal points out of a positively oriented tet.
+inline constexpr int kTetFaces[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+
+// Local node indices of face f of tet t, as kTetFaces orders them.
 std::array<LocalId, 3> tet_face(const Mesh& mesh, std::size_t t, int f);
 
 // The face's node indices sorted ascending: the key under which two tets share it.

@@ -6,7 +6,7 @@ add_executable(remesh-tests
   main.cpp support.cpp
   adjacency.cpp balance.cpp check.cpp colour.cpp comm.cpp contract.cpp field.cpp global_ids.cpp halo.cpp intersect.cpp io.cpp json.cpp mark.cpp mesh.cpp migrate.cpp move.cpp msh.cpp
   partition.cpp predicates.cpp quality.cpp repartition.cpp sizing.cpp
-  fill.cpp fill_cgal.cpp fill_gmsh.cpp hole.cpp interpolate.cpp locate.cpp merge.cpp remesh_regions.cpp
+  fill.cpp fill_cgal.cpp fill_gmsh.cpp fill_repair.cpp hole.cpp interpolate.cpp locate.cpp merge.cpp remesh_regions.cpp
   surface_distance.cpp topology.cpp cycle.cpp)
 target_link_libraries(remesh-tests PRIVATE remesh)
 target_include_directories(remesh-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,0 +1,31 @@
+#pragma once
+// Mending a fill where it is poor, in place: the fill's own tets around its poor tets are cut
+// out again and that small hole is filled anew, its boundary (faces of the fill's other tets
+// and of the hole) kept exactly; the rest of the fill stays as it was. What a mesher leaves
+// poor is mostly a few tets in one spot (measured on the demo: HXT's fill of a 25k-tet hole
+// past lambda 5 at 3-10 tets on wall triangles), so mending the spots costs a few small fills
+// where filling the whole hole again, or enlarging it, costs as much as the first fill.
+#include <functional>
+#include <span>
+
+#include "fill.hpp"
+
+namespace remesh {
+
+// Fills one small hole (a spot's boundary and its points); throws FillFailure when it cannot.
+using SpotFiller = std::function<FilledHole(const HoleBoundary&, std::span<const Point>)>;
+
+struct SpotRepairReport {
+  int spots = 0;   // cut out and tried
+  int mended = 0;  // whose new tets were better than the ones they replaced, and replaced them
+};
+
+// Tries every poor spot of `filled` (a fill of `boundary`, measured), for up to two rounds: the
+// poor tets with every tet that shares a node with them (and, in the second round, one node
+// layer more), each face-connected group one spot. A spot's new tets replace its old ones only
+// if they are valid (the spot filler's verification) and their worst is better than the old
+// ones' worst, so the fill never gets worse. Re-measures the fill when anything changed.
+SpotRepairReport repair_poor_spots(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points,
+                                   const FillOptions& options, const SpotFiller& fill_spot);
+
+}  // namespace remesh

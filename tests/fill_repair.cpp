@@ -1,0 +1,136 @@
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <set>
+
+#include "fill_gmsh.hpp"
+#include "fill_repair.hpp"
+#include "quality.hpp"
+#include "support.hpp"
+
+using namespace remesh;
+
+namespace {
+
+using TetAt = std::array<Point, 4>;
+
+// The fill's tets by their corners' coordinates (sorted), which renumbering does not change.
+std::set<TetAt> tets_at(const FilledHole& filled, const std::vector<Point>& points) {
+  const auto limit = static_cast<std::int32_t>(points.size());
+  std::set<TetAt> tets;
+  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+    TetAt at;
+    for (int k = 0; k < 4; ++k) {
+      const auto n = filled.tets[4 * t + k];
+      at[k] = n < limit ? points[n] : filled.new_points[n - limit];
+    }
+    std::sort(at.begin(), at.end());
+    tets.insert(at);
+  }
+  return tets;
+}
+
+// A Delaunay fill of a ball with one new node pushed towards the opposite face of one of its
+// tets, until that tet is a sliver (every tet still positive).
+FilledHole fill_with_a_sliver(const test::CutHole& c, const GmshFiller& filler, const SizeAt& size);
+
+struct SliverCase {
+  test::CutHole c = test::cut_hole(8, 0.0, 0.42, Comm());
+  FillOptions options = [] {
+    FillOptions o;
+    o.algorithm = FillAlgorithm::Delaunay;
+    return o;
+  }();
+  GmshFiller filler{options};
+  SizeAt size = [](const Point&) { return 0.08; };
+  FilledHole filled = fill_with_a_sliver(c, filler, size);
+};
+
+FilledHole fill_with_a_sliver(const test::CutHole& c, const GmshFiller& filler, const SizeAt& size) {
+  auto filled = filler.fill(c.boundary, c.points, size);
+  REQUIRE(!filled.new_points.empty());
+  const auto limit = static_cast<std::int32_t>(c.points.size());
+  auto point = [&](std::int32_t i) { return i < limit ? c.points[i] : filled.new_points[i - limit]; };
+  auto all_positive = [&] {
+    for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+      const auto* v = &filled.tets[4 * t];
+      if (orientation(point(v[0]), point(v[1]), point(v[2]), point(v[3])) <= 0) return false;
+    }
+    return true;
+  };
+  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+    const auto* v = &filled.tets[4 * t];
+    const int k = static_cast<int>(std::max_element(v, v + 4) - v);
+    if (v[k] < limit) continue;
+    Point& moved = filled.new_points[static_cast<std::size_t>(v[k] - limit)];
+    const Point start = moved;
+    Point centroid{0, 0, 0};
+    for (int i = 0; i < 3; ++i)
+      for (int d = 0; d < 3; ++d) centroid[d] += point(v[kTetFaces[k][i]])[d] / 3;
+    for (double towards : {0.8, 0.9, 0.95, 0.98}) {
+      for (int d = 0; d < 3; ++d) moved[d] = start[d] + towards * (centroid[d] - start[d]);
+      const Point a = point(v[0]), b = point(v[1]), cc = point(v[2]), e = point(v[3]);
+      if (all_positive() && sliver(a, b, cc, e) > 20) {
+        measure_fill(filled, c.boundary, c.points);
+        return filled;
+      }
+    }
+    moved = start;
+  }
+  FAIL("no new node could be moved to make a sliver");
+  return filled;
+}
+
+}  // namespace
+
+TEST_CASE("a fill's poor spot is filled again in place, the rest of the fill kept", "[fill_repair]") {
+  const Comm comm;
+  if (comm.size() > 1) return;
+  SliverCase sliver;
+  const auto& [c, options, filler, size, _] = sliver;
+  auto& filled = sliver.filled;
+  REQUIRE(filled.max_sliver > 20);
+  const auto before = tets_at(filled, c.points);
+
+  int calls = 0;
+  const auto report = repair_poor_spots(filled, c.boundary, c.points, options,
+                                        [&](const HoleBoundary& spot, std::span<const Point> at) {
+                                          ++calls;
+                                          CHECK(boundary_defect(spot, at).empty());
+                                          return filler.fill(spot, at, size);
+                                        });
+  CHECK(report.spots >= 1);
+  CHECK(report.mended >= 1);
+  CHECK(calls == report.spots);
+  CHECK(fill_defect(c.boundary, c.points, filled).empty());
+  CHECK(within_limits(filled, options));
+  // What the spot fills made (at most three node layers around the sliver) is all that
+  // changed: most tets are still there, bit for bit.
+  const auto after = tets_at(filled, c.points);
+  std::size_t kept = 0;
+  for (const auto& t : after) kept += before.count(t);
+  CHECK(kept > before.size() * 8 / 10);
+  CHECK(kept < before.size());
+  // No new node is left that no tet uses.
+  std::vector<bool> used(filled.new_points.size(), false);
+  for (auto n : filled.tets)
+    if (n >= static_cast<std::int32_t>(c.points.size())) used[static_cast<std::size_t>(n) - c.points.size()] = true;
+  CHECK(std::all_of(used.begin(), used.end(), [](bool u) { return u; }));
+}
+
+TEST_CASE("a spot that cannot be filled leaves the fill exactly as it was", "[fill_repair]") {
+  const Comm comm;
+  if (comm.size() > 1) return;
+  SliverCase sliver;
+  auto& filled = sliver.filled;
+  const auto tets = filled.tets;
+  const auto new_points = filled.new_points;
+  const auto report = repair_poor_spots(filled, sliver.c.boundary, sliver.c.points, sliver.options,
+                                        [](const HoleBoundary&, std::span<const Point>) -> FilledHole {
+                                          throw FillFailure("no fill here");
+                                        });
+  CHECK(report.spots >= 1);
+  CHECK(report.mended == 0);
+  CHECK(filled.tets == tets);
+  CHECK(filled.new_points == new_points);
+}

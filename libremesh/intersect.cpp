@@ -93,8 +93,7 @@ constexpr int kEdges[6][2] = {{0, 1}, {0, 2}, {0, 3}, {1, 2}, {1, 3}, {2, 3}};
 
 }  // namespace
 
-bool tets_overlap(const TetPoints& a, const TetPoints& b) {
-  // Boxes apart (touching allowed): exact on double coordinates, and the common quick exit.
+bool boxes_apart(const TetPoints& a, const TetPoints& b) {
   for (int k = 0; k < 3; ++k) {
     double amin = a[0][k], amax = a[0][k], bmin = b[0][k], bmax = b[0][k];
     for (int v = 1; v < 4; ++v) {
@@ -103,8 +102,13 @@ bool tets_overlap(const TetPoints& a, const TetPoints& b) {
       bmin = std::min(bmin, b[v][k]);
       bmax = std::max(bmax, b[v][k]);
     }
-    if (amax <= bmin || bmax <= amin) return false;
+    if (amax <= bmin || bmax <= amin) return true;
   }
+  return false;
+}
+
+bool tets_overlap(const TetPoints& a, const TetPoints& b) {
+  if (boxes_apart(a, b)) return false;  // the common quick exit
   // Face neighbours, the walk's commonest pair: they overlap exactly when their fourth
   // vertices lie strictly on the same side of the common face.
   int shared = 0, a_apex = -1, b_apex = -1;

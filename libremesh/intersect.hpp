@@ -19,6 +19,10 @@ using TetPoints = std::array<Point, 4>;
 // "their interiors intersect"; a flat tet counts as overlapping a tet it cuts through.
 bool tets_overlap(const TetPoints& a, const TetPoints& b);
 
+// Whether the tets' bounding boxes are apart (touching counts as apart): then they do not
+// overlap. Exact on double coordinates, and a dozen comparisons.
+bool boxes_apart(const TetPoints& a, const TetPoints& b);
+
 // Pairs of triangles of a surface that meet in more than a surface mesh allows: two triangles
 // may share a node or an edge and nothing else, and a triangle with collinear corners is a
 // pair with itself. `triangles` holds three indices into `points` per triangle. Exact. Stops

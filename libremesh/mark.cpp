@@ -235,6 +235,9 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
   auto consider = [&](LocalId a, const TetRef& b) {
     const GlobalId ga = mesh.tet_gid[a];
     if (ga == b.gid) return;
+    // Boxes apart is cheaper to see again than to remember (measured on the demo's walk: the
+    // pair set's inserts were a seventh of it).
+    if (boxes_apart(tet_points(mesh, static_cast<std::size_t>(a)), b.points)) return;
     if (!tested.insert(std::min(ga, b.gid), std::max(ga, b.gid))) return;
     candidates.emplace_back(a, b);
   };

@@ -1,5 +1,6 @@
 #include "tool.hpp"
 
+#include <malloc.h>
 #include <vtkLogger.h>
 #include <vtkOutputWindow.h>
 #include <vtkSmartPointer.h>
@@ -176,6 +177,12 @@ std::optional<SizeSpec> load_size_spec(const std::string& path, const Comm& comm
 
 int run_tool(int argc, char** argv, const ToolInfo& info, const std::function<void(CLI::App&)>& options,
              const std::function<void(ToolRun&)>& body) {
+  // glibc hands large freed blocks back to the kernel at once and faults them in again on the
+  // next use: the intersection walk's per-round buffers spent a sixth of its time in page
+  // faults (the demo's first step, 2 ranks: 0.75 -> 0.62 s with blocks up to 64 MB from the
+  // heap and up to 128 MB of free heap kept per process).
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 128 << 20);
   MpiSession session(argc, argv);
   Comm comm(MPI_COMM_WORLD);
   // VTK would print its own multi-line reports; the readers' errors are caught and rethrown

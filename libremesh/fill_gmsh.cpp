@@ -169,19 +169,13 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
 FilledHole GmshFiller::attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                                FillAlgorithm algorithm, double size_factor, bool mend_spots) const {
   auto poor = [&](const FilledHole& f) { return !within_limits(f, options_); };
-  // Our mending first: Gmsh's optimisers cost half a generation and, on the demo's 25k-tet
-  // hole, left HXT's worst tet as it was (lambda 8.5) or worse (10.1 -> 11.8), where the node
-  // relaxation and the spot fills took it within the limits. They get their turn, on a new
-  // mesh of the hole (they work on Gmsh's own mesh), only when the mending did not do it.
+  // Our mending instead of Gmsh's optimisers: they cost half a generation and, on the demo's
+  // 25k-tet hole, left HXT's worst tet as it was (lambda 8.5) or worse (10.1 -> 11.8), where
+  // the node relaxation and the spot fills took it within the limits; run again on a new mesh
+  // where the mending had not done it, they took minutes at 12M tets (the 1.46M-tet hole, and
+  // small holes of the degenerate input). The spot fills themselves keep them.
   auto filled = mesh_hole(boundary, points, size, algorithm, size_factor, !mend_spots);
-  if (mend_spots && poor(filled)) {
-    mend(filled, boundary, points, size, size_factor);
-    if (poor(filled)) {
-      auto optimised = mesh_hole(boundary, points, size, algorithm, size_factor, true);
-      if (poor(optimised)) mend(optimised, boundary, points, size, size_factor);
-      if (badness(optimised, options_) < badness(filled, options_)) filled = std::move(optimised);
-    }
-  }
+  if (mend_spots && poor(filled)) mend(filled, boundary, points, size, size_factor);
   filled.algorithm = algorithm;
   filled.filler = Filler::Gmsh;
   finish_fill(filled, boundary, points, size, options_);
@@ -192,18 +186,10 @@ void GmshFiller::mend(FilledHole& filled, const HoleBoundary& boundary, std::spa
                       const SizeAt& size, double size_factor) const {
   relax_poor_nodes(filled, boundary, points, options_.max_sliver, options_.max_skewness);
   if (within_limits(filled, options_)) return;
-  // Delaunay first, then HXT where Delaunay's spot fill is still poor (measured on the demo,
-  // each mends spots the other leaves poor), unless Delaunay was chosen: a Delaunay fill is the
-  // same in every run, and stays so.
+  // Delaunay only: HXT's own optimisation (hxtSPR_opti) ran for minutes on one small spot of
+  // the degenerate 12M-tet input, and Delaunay's fills are the same in every run.
   repair_poor_spots(filled, boundary, points, options_, [&](const HoleBoundary& spot, std::span<const Point> at) {
-    auto delaunay = attempt(spot, at, size, FillAlgorithm::Delaunay, size_factor, false);
-    if (within_limits(delaunay, options_) || options_.algorithm != FillAlgorithm::Hxt) return delaunay;
-    try {
-      auto hxt = attempt(spot, at, size, FillAlgorithm::Hxt, size_factor, false);
-      return badness(hxt, options_) < badness(delaunay, options_) ? hxt : delaunay;
-    } catch (const FillFailure&) {
-      return delaunay;
-    }
+    return attempt(spot, at, size, FillAlgorithm::Delaunay, size_factor, false);
   });
 }
 

@@ -1,8 +1,8 @@
 #pragma once
 // The Gmsh backend of the hole filler: each shell of the hole boundary a discrete surface and
 // surface loop, one volume, meshed at the target size through Gmsh's size callback; where
-// poor, mended (nodes relaxed, poor spots filled again) and then optimised by Gmsh. The
-// boundary comes back bitwise (measured in DESIGN.md).
+// poor, mended (nodes relaxed, poor spots filled again). The boundary comes back bitwise
+// (measured in DESIGN.md).
 #include <memory>
 #include <span>
 
@@ -28,8 +28,8 @@ class GmshFiller {
  private:
   FilledHole sized_attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                            FillAlgorithm algorithm, const ReplacedQuality& replaced) const;
-  // One fill at one size factor, finished. `mend_spots`: a poor fill is mended (below) before
-  // Gmsh's optimisers are tried; without it (the spot fills themselves) only the optimisers.
+  // One fill at one size factor, finished. `mend_spots`: a poor fill is mended (below);
+  // without it (the spot fills themselves) Gmsh's optimisers work on it instead.
   FilledHole attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                      FillAlgorithm algorithm, double size_factor, bool mend_spots = true) const;
   // The node relaxation, then the poor spots filled again by Delaunay (fill_repair.hpp).

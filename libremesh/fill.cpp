@@ -26,7 +26,6 @@ std::tuple<std::int32_t, std::int32_t, std::int32_t, bool> face_key(std::int32_t
   return {a, b, c, even};
 }
 
-
 // The target size at every node of the fill: boundary nodes first, then the new ones.
 std::vector<double> node_targets(const FilledHole& filled, std::span<const Point> points, const SizeAt& size) {
   std::vector<double> target(points.size() + filled.new_points.size());

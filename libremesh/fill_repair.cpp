@@ -148,7 +148,8 @@ SpotRepairReport repair_poor_spots(FilledHole& filled, const HoleBoundary& bound
       for (const auto& f : spot.faces) {
         const auto* v = &filled.tets[4 * static_cast<std::size_t>(f.tet)];
         for (int k = 0; k < 3; ++k) sub.triangles.push_back(v[kTetFaces[f.face][k]]);
-        sub.across.push_back(std::binary_search(walls.begin(), walls.end(), f.key) ? -1 : f.tet);
+        // Only whether it is a wall matters to the spot's fill (its off-wall figures).
+        sub.across.push_back(std::binary_search(walls.begin(), walls.end(), f.key) ? -1 : 0);
       }
       sub.nodes.assign(sub.triangles.begin(), sub.triangles.end());
       std::sort(sub.nodes.begin(), sub.nodes.end());
@@ -159,7 +160,7 @@ SpotRepairReport repair_poor_spots(FilledHole& filled, const HoleBoundary& bound
       sub_points.reserve(sub.nodes.size());
       for (auto n : sub.nodes) sub_points.push_back(point(static_cast<std::int32_t>(n)));
       find_shells(sub, sub_points);
-      if (!boundary_defect(sub, sub_points).empty()) continue;  // pinched where layers touch  // pinched where layers touch
+      if (!boundary_defect(sub, sub_points).empty()) continue;  // pinched where layers touch
       ++report.spots;
       FilledHole mended;
       try {

@@ -5,6 +5,7 @@
 #include <numeric>
 #include <tuple>
 
+#include "adjacency.hpp"
 #include "quality.hpp"
 
 namespace remesh {
@@ -29,20 +30,18 @@ std::int32_t find_root(std::vector<std::int32_t>& parent, std::int32_t i) {
 }
 
 // The tets of a fill around each of its nodes (counting sort: fills reach a million tets).
-struct NodeTets {
-  std::vector<std::int32_t> offsets, tets;
-  NodeTets(const FilledHole& filled, std::size_t nodes) : offsets(nodes + 1, 0), tets(filled.tets.size()) {
-    for (auto n : filled.tets) ++offsets[static_cast<std::size_t>(n) + 1];
-    std::partial_sum(offsets.begin(), offsets.end(), offsets.begin());
-    auto next = offsets;
-    for (std::size_t i = 0; i < filled.tets.size(); ++i)
-      tets[static_cast<std::size_t>(next[static_cast<std::size_t>(filled.tets[i])]++)] = static_cast<std::int32_t>(i / 4);
-  }
-  std::span<const std::int32_t> around(std::int32_t n) const {
-    return {tets.data() + offsets[static_cast<std::size_t>(n)],
-            static_cast<std::size_t>(offsets[static_cast<std::size_t>(n) + 1] - offsets[static_cast<std::size_t>(n)])};
-  }
-};
+Csr fill_node_tets(const FilledHole& filled, std::size_t nodes) {
+  Csr around;
+  around.offset.assign(nodes + 1, 0);
+  around.items.resize(filled.tets.size());
+  for (auto n : filled.tets) ++around.offset[static_cast<std::size_t>(n) + 1];
+  std::partial_sum(around.offset.begin(), around.offset.end(), around.offset.begin());
+  auto next = around.offset;
+  for (std::size_t i = 0; i < filled.tets.size(); ++i)
+    around.items[static_cast<std::size_t>(next[static_cast<std::size_t>(filled.tets[i])]++)] =
+        static_cast<LocalId>(i / 4);
+  return around;
+}
 
 struct FaceUse {
   Corners key;  // sorted
@@ -62,7 +61,7 @@ struct Spot {
 std::vector<Spot> find_spots(const FilledHole& filled, std::size_t nodes, const std::vector<double>& badness,
                              int layers) {
   const std::size_t count = filled.num_tets();
-  const NodeTets node_tets(filled, nodes);
+  const Csr node_tets = fill_node_tets(filled, nodes);
   std::vector<char> in_spot(count, 0), node_seen(nodes, 0);
   std::vector<std::int32_t> frontier;
   for (std::size_t t = 0; t < count; ++t)
@@ -73,7 +72,7 @@ std::vector<Spot> find_spots(const FilledHole& filled, std::size_t nodes, const 
   for (int layer = 0; layer < layers && !frontier.empty(); ++layer) {
     std::vector<std::int32_t> next;
     for (auto n : frontier)
-      for (auto t : node_tets.around(n)) {
+      for (auto t : node_tets.row(static_cast<std::size_t>(n))) {
         if (in_spot[t]) continue;
         in_spot[t] = 1;
         members.push_back(t);

@@ -58,8 +58,21 @@ struct Direction {
     const double bound = kSideErrorBound * permanent;
     if (det > bound) return 1;
     if (det < -bound) return -1;
-    if (a[0] == 0 && a[1] == 0 && a[2] == 0) return 0;  // a shared vertex
+    if (zero_by_construction(p, q)) return 0;
     return static_cast<int>(CGAL::sign(exact_side_determinant(p, q, u0, u1, v0, v1)));
+  }
+  // Whether p - q lies in the span of the two edges because of which corners the points are:
+  // the tets of a pair tested by the walk share corners, so most determinants too close to
+  // zero for the filter are zero this way (measured on a 727k-tet walk: 86% of them, which
+  // exact arithmetic had cost a tenth of the walk).
+  bool zero_by_construction(const Point& p, const Point& q) const {
+    auto on = [](const Point& x, const Point& e0, const Point& e1) { return x == e0 || x == e1; };
+    if (p == q) return true;
+    const bool p_on_u = on(p, u0, u1), q_on_u = on(q, u0, u1), p_on_v = on(p, v0, v1), q_on_v = on(q, v0, v1);
+    if ((p_on_u && q_on_u) || (p_on_v && q_on_v)) return true;  // p - q is 0 or +-u or +-v
+    // Edges with a common end span the plane of their three ends, which holds p and q.
+    const bool hinged = on(u0, v0, v1) || on(u1, v0, v1);
+    return hinged && (p_on_u || p_on_v) && (q_on_u || q_on_v);
   }
 };
 
@@ -129,7 +142,8 @@ bool tets_overlap(const TetPoints& a, const TetPoints& b) {
     const Point& f0 = a[kTetFaces[a_apex][0]];
     const Point& f1 = a[kTetFaces[a_apex][1]];
     const Point& f2 = a[kTetFaces[a_apex][2]];
-    const int sa = orientation(f0, f1, f2, a[a_apex]), sb = orientation(f0, f1, f2, b[b_apex]);
+    const Direction face(f0, f1, f0, f2);
+    const int sa = face.side(a[a_apex], f0), sb = face.side(b[b_apex], f0);
     if (sa != 0 && sb != 0) return sa == sb;
   }
   // A face plane separates when the other tet lies wholly on its outer side (or on it). The
@@ -142,7 +156,10 @@ bool tets_overlap(const TetPoints& a, const TetPoints& b) {
     bool flat = false;
     for (int f = 0; f < 4; ++f) {
       const Point &p = (*t)[kTetFaces[f][0]], &q = (*t)[kTetFaces[f][1]], &r = (*t)[kTetFaces[f][2]];
-      const int inner = orientation(p, q, r, (*t)[f]);
+      // side(x, p) is the sign of det(x - p, q - p, r - p), orientation(p, q, r, x): the
+      // face's normal is computed once for the five points tested against it.
+      const Direction face(p, q, p, r);
+      const int inner = face.side((*t)[f], p);
       if (inner == 0) {  // a flat tet: its plane is still a direction to try
         if (separates(a, b, p, q, p, r)) return false;
         flat = true;
@@ -150,7 +167,7 @@ bool tets_overlap(const TetPoints& a, const TetPoints& b) {
       }
       bool apart = true;
       for (int x = 0; x < 4; ++x) {
-        const int side = orientation(p, q, r, (*other)[x]);
+        const int side = face.side((*other)[x], p);
         apart = apart && side != inner;
         inside[x] += side == inner;
       }

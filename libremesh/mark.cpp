@@ -215,7 +215,7 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
   std::vector<std::uint8_t> hit(mesh.num_tets(), 0);
   std::vector<std::vector<Message>> outbox(comm.size());
   std::deque<std::pair<LocalId, TetRef>> expansions;  // (owned tet, the tet it overlaps)
-  PairSet tested, expanded;
+  PairSet tested;
   std::int64_t tests = 0, pairs = 0, moved_tets = 0;
 
   auto ref = [&](LocalId t) {
@@ -272,13 +272,17 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
     while (!expansions.empty()) {
       const auto [t, other] = expansions.front();
       expansions.pop_front();
+      // A tet's face neighbours need testing against the tet itself once, at its first
+      // overlap, and against each tet it overlaps. An expansion comes once per pair tested
+      // (measured on a 727k-tet walk: 300 of 1.6M came twice, from two ranks testing the
+      // same pair), so repeating one costs less than a set of expanded pairs would.
+      const bool first_overlap = hit[t] == 0;
       hit[t] = 1;
-      if (!expanded.insert(mesh.tet_gid[t], other.gid)) continue;
       const TetRef self = ref(t);
       for (int f = 0; f < 4; ++f) {
         const LocalId n = neighbour[4 * static_cast<std::size_t>(t) + f];
         if (n < 0) continue;
-        consider(n, self);
+        if (first_overlap) consider(n, self);
         consider(n, other);
       }
     }

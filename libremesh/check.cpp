@@ -65,10 +65,38 @@ class Problems {
   std::vector<std::string> examples_;
 };
 
-void check_faces(const Mesh& mesh, const Csr& around, const std::vector<LocalId>& neighbour, Problems& problems) {
+// Whether a tet or a triangle is to be looked at: all of them without a scope; with one, the
+// tets in it and the triangles on a node of such a tet.
+class Scope {
+ public:
+  Scope(const Mesh& mesh, std::span<const std::uint8_t> tets) : tets_(tets) {
+    if (tets_.empty()) return;
+    node_in_.assign(mesh.num_nodes(), 0);
+    for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+      if (tets_[t])
+        for (auto n : mesh.tet(t)) node_in_[n] = 1;
+  }
+  bool whole() const { return tets_.empty(); }
+  bool tet(std::size_t t) const { return tets_.empty() || tets_[t]; }
+  bool node(LocalId n) const { return tets_.empty() || node_in_[n]; }
+  bool tri(const Mesh& mesh, std::size_t s) const {
+    if (tets_.empty()) return true;
+    for (auto n : mesh.tri(s))
+      if (node_in_[n]) return true;
+    return false;
+  }
+
+ private:
+  std::span<const std::uint8_t> tets_;
+  std::vector<std::uint8_t> node_in_;
+};
+
+void check_faces(const Mesh& mesh, const Csr& around, const std::vector<LocalId>& neighbour, const Scope& scope,
+                 Problems& problems) {
   // Which tet face each triangle covers, and how many triangles cover each face.
   std::vector<std::uint8_t> covered(4 * mesh.num_tets(), 0);
   for (std::size_t s = 0; s < mesh.num_tris(); ++s) {
+    if (!scope.tri(mesh, s)) continue;
     const auto v = mesh.tri(s);
     int face = -1;
     const LocalId t = find_tet_with_face(mesh, around, {v[0], v[1], v[2]}, &face);
@@ -86,7 +114,7 @@ void check_faces(const Mesh& mesh, const Csr& around, const std::vector<LocalId>
                    " lies on an interior face");
   }
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
-    if (mesh.tet_ghost[t] != kOwned) continue;
+    if (mesh.tet_ghost[t] != kOwned || !scope.tet(t)) continue;
     for (int f = 0; f < 4; ++f) {
       const LocalId other = neighbour[4 * t + f];
       if (other == kNonManifold) {
@@ -114,7 +142,8 @@ void check_faces(const Mesh& mesh, const Csr& around, const std::vector<LocalId>
 
 // Every tet around a node of an owned tet must be here: compare the local count of tets
 // around such a node with the number of owners' tets around it, summed at the node's home.
-void check_ghost_layer(const Mesh& mesh, const Csr& around, const Comm& comm, Problems& problems) {
+void check_ghost_layer(const Mesh& mesh, const Csr& around, const Comm& comm, const Scope& scope,
+                       Problems& problems) {
   struct Note {
     GlobalId gid;
     std::int64_t owned;
@@ -129,7 +158,8 @@ void check_ghost_layer(const Mesh& mesh, const Csr& around, const Comm& comm, Pr
       }
   std::vector<std::vector<Note>> notes(comm.size());
   for (std::size_t n = 0; n < mesh.num_nodes(); ++n)
-    if (owned_around[n] > 0) notes[home_rank(mesh.node_gid[n], comm.size())].push_back({mesh.node_gid[n], owned_around[n]});
+    if (owned_around[n] > 0 && scope.node(static_cast<LocalId>(n)))
+      notes[home_rank(mesh.node_gid[n], comm.size())].push_back({mesh.node_gid[n], owned_around[n]});
   const auto at_home = comm.exchange(notes);
   std::unordered_map<GlobalId, std::int64_t> total;
   for (const auto& note : at_home.data) total[note.gid] += note.owned;
@@ -148,7 +178,7 @@ void check_ghost_layer(const Mesh& mesh, const Csr& around, const Comm& comm, Pr
                    std::to_string(note.owned) + " exist");
   }
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
-    if (mesh.tet_ghost[t] == kOwned) continue;
+    if (mesh.tet_ghost[t] == kOwned || !scope.tet(t)) continue;
     bool shares = false;
     for (auto n : mesh.tet(t)) shares = shares || touches_owned[n];
     if (!shares)
@@ -157,7 +187,8 @@ void check_ghost_layer(const Mesh& mesh, const Csr& around, const Comm& comm, Pr
   }
 }
 
-QualityStats measure_quality(const Mesh& mesh, const QualityThresholds& limits, const Comm& comm, Problems& problems) {
+QualityStats measure_quality(const Mesh& mesh, const QualityThresholds& limits, const Comm& comm, const Scope& scope,
+                             Problems& problems) {
   QualityStats q;
   q.dihedral.edges = {0, 5, 10, 15, 20, 30, 40, 50, 60, 70, 80, 90, 100, 110, 120, 135, 150, 165, 175};
   q.sliver.edges = {1, 1.25, 1.5, 2, 3, 5, 10, 100, 1e4};
@@ -165,7 +196,7 @@ QualityStats measure_quality(const Mesh& mesh, const QualityThresholds& limits, 
   q.angle.edges = {0, 1, 5, 10, 20, 30, 40, 50, 60};
   double min_volume = std::numeric_limits<double>::infinity();
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
-    if (mesh.tet_ghost[t] != kOwned) continue;
+    if (mesh.tet_ghost[t] != kOwned || !scope.tet(t)) continue;
     const auto v = mesh.tet(t);
     const auto a = mesh.point(v[0]), b = mesh.point(v[1]), c = mesh.point(v[2]), d = mesh.point(v[3]);
     ++q.tets;
@@ -188,7 +219,7 @@ QualityStats measure_quality(const Mesh& mesh, const QualityThresholds& limits, 
     q.dihedral.add(dihedral.min);
   }
   for (std::size_t s = 0; s < mesh.num_tris(); ++s) {
-    if (mesh.tri_ghost[s] != kOwned) continue;
+    if (mesh.tri_ghost[s] != kOwned || !scope.tri(mesh, s)) continue;
     const auto v = mesh.tri(s);
     const double angle = triangle_min_angle(mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2]));
     ++q.triangles;
@@ -216,15 +247,21 @@ QualityStats measure_quality(const Mesh& mesh, const QualityThresholds& limits, 
 }  // namespace
 
 CheckReport check_mesh(const Mesh& mesh, const Comm& comm, const QualityThresholds& thresholds,
-                       std::size_t examples_per_rank, Topology* topology) {
+                       std::size_t examples_per_rank, Topology* topology, std::span<const std::uint8_t> scope_tets) {
+  if (!scope_tets.empty() && scope_tets.size() != mesh.num_tets())
+    throw Error("check scope: " + std::to_string(scope_tets.size()) + " flags for " +
+                std::to_string(mesh.num_tets()) + " tets");
   Problems problems(examples_per_rank);
   std::optional<Topology> own;
   Topology& topo = shared_or_own(topology, own, mesh, comm);
   const auto& around = topo.node_tets();
+  const Scope scope(mesh, scope_tets);
   CheckReport report;
-  report.quality = measure_quality(mesh, thresholds, comm, problems);
-  check_faces(mesh, around, topo.face_neighbours(), problems);
-  check_ghost_layer(mesh, around, comm, problems);
+  report.whole_mesh = scope.whole();
+  report.quality = measure_quality(mesh, thresholds, comm, scope, problems);
+  report.checked_tets = report.quality.tets;
+  check_faces(mesh, around, topo.face_neighbours(), scope, problems);
+  check_ghost_layer(mesh, around, comm, scope, problems);
 
   const Halo& nodes = topo.node_halo();
   std::int64_t owned_nodes = 0;
@@ -248,6 +285,20 @@ CheckReport check_mesh(const Mesh& mesh, const Comm& comm, const QualityThreshol
   return report;
 }
 
+std::vector<std::uint8_t> changed_scope(const Mesh& mesh, const Comm& comm, GlobalId first_new_cell,
+                                        Topology& topology) {
+  std::vector<std::uint8_t> node_in(mesh.num_nodes(), 0);
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    if (mesh.tet_gid[t] >= first_new_cell || mesh.tet_ghost[t] != kOwned)
+      for (auto n : mesh.tet(t)) node_in[n] = 1;
+  // A node another rank put in is in here too, so that every rank counts the same tets around it.
+  topology.node_halo().reduce(comm, node_in, [](std::uint8_t a, std::uint8_t b) { return std::max(a, b); });
+  std::vector<std::uint8_t> scope(mesh.num_tets(), 0);
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    for (auto n : mesh.tet(t)) scope[t] |= node_in[n];
+  return scope;
+}
+
 Json CheckReport::to_json() const {
   Json out;
   out["valid"] = valid();
@@ -255,6 +306,8 @@ Json CheckReport::to_json() const {
   out["problem_examples"] = examples;
   out["nodes"] = nodes;
   out["tets"] = owned_tets;
+  out["scope"] = whole_mesh ? "whole mesh" : "what the cycle changed, and the interfaces between ranks";
+  out["checked_tets"] = checked_tets;
   out["ghost_tets"] = ghost_tets;
   out["boundary_triangles"] = owned_triangles;
   auto& q = out["quality"];

@@ -4,6 +4,7 @@
 // and pieces consistent (ghost layer complete and correct). Shared-node coordinates and
 // owned-id uniqueness are already enforced when a mesh is read (read_pvtu).
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,8 @@ struct QualityStats {
 
 struct CheckReport {
   std::int64_t nodes = 0, owned_tets = 0, ghost_tets = 0, owned_triangles = 0;
+  bool whole_mesh = true;        // false: only a scope was checked (changed_scope)
+  std::int64_t checked_tets = 0;  // owned tets looked at; the quality figures are theirs
   std::int64_t problems = 0;          // global count
   std::vector<std::string> examples;  // on rank 0: the first problems of each rank
   QualityStats quality;
@@ -46,9 +49,20 @@ struct CheckReport {
   Json to_json() const;
 };
 
-// `topology`: the caller's topology of this mesh state, else one is built. Collective.
+// `topology`: the caller's topology of this mesh state, else one is built. `scope`: per local
+// tet (ghosts included), whether to look at it, as changed_scope makes it; empty, the whole
+// mesh. Collective.
 CheckReport check_mesh(const Mesh& mesh, const Comm& comm, const QualityThresholds& thresholds = {},
-                       std::size_t examples_per_rank = 10, Topology* topology = nullptr);
+                       std::size_t examples_per_rank = 10, Topology* topology = nullptr,
+                       std::span<const std::uint8_t> scope = {});
+
+// What a cycle can have made invalid, for check_mesh's scope: the tets with an id at or above
+// `first_new_cell` (what the fill made, as merge numbered it), and every tet sharing a node with
+// one of them or with a ghost tet (the faces around the fill, and every interface between
+// ranks). The rest is as it was in a mesh that was valid and is not looked at again (measured
+// at 12M tets: the whole check was 10.6 s of the cycle). The same on every copy. Collective.
+std::vector<std::uint8_t> changed_scope(const Mesh& mesh, const Comm& comm, GlobalId first_new_cell,
+                                        Topology& topology);
 
 // Global number of owned tets with non-positive volume (exact predicate). Collective.
 std::int64_t count_inverted(const Mesh& mesh, const Comm& comm);

@@ -23,7 +23,7 @@ MergeCounts merge_filled(Mesh& mesh, const Comm& comm) {
       if (g < 0) g = next_cell++;
   rebuild_ghosts(mesh, comm);
   validate_distributed(mesh, comm);
-  return {comm.sum(nodes), comm.sum(cells)};
+  return {comm.sum(nodes), comm.sum(cells), free.cell};
 }
 
 }  // namespace remesh

@@ -12,6 +12,7 @@ namespace remesh {
 
 struct MergeCounts {
   std::int64_t new_nodes = 0, new_cells = 0;  // global
+  GlobalId first_new_cell = 0;                // every new cell's id is this or above
 };
 
 // Collective. Deterministic for a given input and rank count. Throws CollectiveError if the

@@ -336,7 +336,10 @@ StageReport merge_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock, Topology
   const auto counts = merge_filled(mesh, comm);
   if (topology) topology->invalidate();
   phase(clock, "check");
-  const auto check = check_mesh(mesh, comm, {}, 10, topology);
+  std::optional<Topology> own;
+  Topology& topo = shared_or_own(topology, own, mesh, comm);
+  const auto scope = changed_scope(mesh, comm, counts.first_new_cell, topo);
+  const auto check = check_mesh(mesh, comm, {}, 10, &topo, scope);
   if (!check.valid())
     throw CollectiveError("the merged mesh is invalid: " + std::to_string(check.problems) + " problems" +
                           (check.examples.empty() ? std::string() : ", the first: " + check.examples.front()));

@@ -57,7 +57,8 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
                        const HoleFiller& filler, Stopwatch* clock = nullptr, bool mesh_size_current = false,
                        Topology* topology = nullptr);
 
-// Numbers the fill's new entities, rebuilds the ghosts and checks the whole mesh: an invalid
+// Numbers the fill's new entities, rebuilds the ghosts and checks what the cycle changed and
+// every interface between ranks (changed_scope; remesh-check checks everything): an invalid
 // mesh is an error.
 StageReport merge_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock = nullptr, Topology* topology = nullptr);
 

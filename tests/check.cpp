@@ -72,3 +72,42 @@ TEST_CASE("a missing boundary triangle and a missing ghost are found", "[Paralle
     if (comm.rank() == 0) CHECK(mentions(report, "ghost layer of piece 1"));
   }
 }
+
+TEST_CASE("the cycle's check looks at the new tets, the tets around them and the interfaces, the same on every copy",
+          "[Parallel][check]") {
+  Comm comm;
+  Mesh mesh = test::split_cube(4, comm);  // tets 0..383 from the corner (0,0,0) to (1,1,1)
+  constexpr GlobalId kFirstNew = 383;     // as if the fill had made the tet in the far corner
+  auto invert = [&](GlobalId gid) {
+    for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+      if (mesh.tet_gid[t] == gid) std::swap(mesh.tet_nodes[4 * t + 2], mesh.tet_nodes[4 * t + 3]);
+  };
+  Topology topology(mesh, comm);
+  const auto scope = changed_scope(mesh, comm, kFirstNew, topology);
+  REQUIRE(scope.size() == mesh.num_tets());
+  auto copied = scope;
+  topology.tet_halo().sync(comm, copied);
+  CHECK(copied == scope);
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    if (mesh.tet_gid[t] >= kFirstNew || mesh.tet_ghost[t] != kOwned) CHECK(scope[t] == 1);
+    if (mesh.tet_gid[t] == 0 && comm.size() == 1) CHECK(scope[t] == 0);  // the near corner, far from both
+  }
+  const auto clean = check_mesh(mesh, comm, {}, 10, &topology, scope);
+  CHECK(clean.valid());
+  CHECK_FALSE(clean.whole_mesh);
+  CHECK(clean.checked_tets > 0);
+  if (comm.size() == 1) CHECK(clean.checked_tets < clean.owned_tets);
+
+  invert(kFirstNew);  // what the fill made is always looked at
+  {
+    Topology changed(mesh, comm);
+    const auto report = check_mesh(mesh, comm, {}, 10, &changed, changed_scope(mesh, comm, kFirstNew, changed));
+    CHECK(report.quality.non_positive == 1);
+    if (comm.rank() == 0) CHECK(mentions(report, "tet 383 "));
+  }
+  invert(kFirstNew);
+  invert(0);  // the whole check sees a tet the cycle did not touch; the scope, on one rank, not
+  Topology changed(mesh, comm);
+  CHECK_FALSE(check_mesh(mesh, comm, {}, 10, &changed).valid());
+  if (comm.size() == 1) CHECK(check_mesh(mesh, comm, {}, 10, &changed, changed_scope(mesh, comm, kFirstNew, changed)).valid());
+}

@@ -1,8 +1,9 @@
 // remesh-merge: stitches remesh-fill's output into one consistent distributed mesh: global ids
 // for the nodes and cells the fill created (above every id in use, ranges claimed by prefix
 // sums in rank order, so the same for a given input and rank count), the ghost layer rebuilt,
-// pieces checked against each other, and the whole mesh checked as remesh-check does before
-// anything is written.
+// pieces checked against each other, and what the fill made, the tets around it and every
+// interface between ranks checked as remesh-check checks a whole mesh, before anything is
+// written.
 //
 // Sample run (CI runs it, tests/tools.sh):
 //   mpiexec.mpich -n 2 remesh-merge -i filled.pvtu -o merged.pvtu --stats merge.json

@@ -64,6 +64,15 @@ FilledHole extract(const HoleBoundary& boundary, std::span<const Point> points) 
 
 // Gmsh's optimiser threshold (its quality measure) for the second, slower pass.
 constexpr double kThoroughThreshold = 0.5;
+// HXT's own optimiser (Gmsh's Mesh.Optimize) runs on holes with at least this many boundary
+// triangles; on smaller ones the mending (relaxation, spot fills) does its work. Measured at
+// 12M tets: with it on everywhere, small holes of the degenerate input cost 108 s of rank 1's
+// fill (a 4650-tet hole 62 s, a 4-tet one 24 s: hxtSPR_opti, many attempts), 41 s with it off
+// on all of them; off on the 1.46M-tet hole (157k wall triangles) as well, that one took 115 s
+// instead of 42-53 and kept a tet of lambda 35 instead of 5.6, its poor spots beyond what the
+// mending repairs. On the demo's 25k-tet hole (4077 wall triangles) off: 0.30 s instead of 0.68,
+// within the limits either way.
+constexpr std::size_t kHxtOptimiserFrom = 20000;
 // A fill's new tets may miss the target on average (their size ratio, the criterion of
 // remesh-mark) by this much before it is asked again with a corrected size factor (each
 // attempt costs as much as the first: on the demo's 14k-tet hole, a second correction from
@@ -87,7 +96,6 @@ double badness_off_walls(const FilledHole& filled, const FillOptions& options) {
 
 GmshFiller::GmshFiller(FillOptions options) : options_(options), session_(std::make_unique<GmshSession>()) {
   GmshSession::log_errors_instead_of_throwing();
-  gmsh::option::setNumber("Mesh.Optimize", 1);
   gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
   gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
   gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 1);
@@ -197,6 +205,9 @@ FilledHole GmshFiller::mesh_hole(const HoleBoundary& boundary, std::span<const P
                                  FillAlgorithm algorithm, double size_factor, bool gmsh_optimisers) const {
   const std::size_t boundary_nodes = boundary.nodes.size();
   gmsh::option::setNumber("Mesh.Algorithm3D", algorithm == FillAlgorithm::Hxt ? 10 : 1);
+  // For Delaunay, Mesh.Optimize is Gmsh's optimiser after generation, which the spot fills keep.
+  const bool hxt_optimiser = boundary.num_triangles() >= kHxtOptimiserFrom;
+  gmsh::option::setNumber("Mesh.Optimize", algorithm == FillAlgorithm::Hxt && !hxt_optimiser ? 0 : 1);
   FilledHole filled;
   auto poor = [&](const FilledHole& f) { return !within_limits(f, options_); };
   {

@@ -8,7 +8,7 @@
 
 namespace remesh {
 
-MergeCounts merge_filled(Mesh& mesh, const Comm& comm) {
+MergeCounts merge_filled(Mesh& mesh, const Comm& comm, Topology* topology) {
   mesh.remove_ghosts();
   auto unnumbered = [](const std::vector<GlobalId>& ids) {
     return static_cast<std::int64_t>(std::count_if(ids.begin(), ids.end(), [](GlobalId g) { return g < 0; }));
@@ -22,7 +22,16 @@ MergeCounts merge_filled(Mesh& mesh, const Comm& comm) {
     for (auto& g : *ids)
       if (g < 0) g = next_cell++;
   rebuild_ghosts(mesh, comm);
-  validate_distributed(mesh, comm);
+  if (topology) {
+    // validate_distributed's checks, its halos kept (measured at 12M tets: built twice, once
+    // here and once for the check after, they were a third of the merge).
+    topology->invalidate();
+    topology->node_halo();
+    topology->tet_halo();
+    comm.agree([&] { triangle_tets(mesh); });
+  } else {
+    validate_distributed(mesh, comm);
+  }
   return {comm.sum(nodes), comm.sum(cells), free.cell};
 }
 

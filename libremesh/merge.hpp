@@ -7,6 +7,7 @@
 
 #include "comm.hpp"
 #include "mesh.hpp"
+#include "topology.hpp"
 
 namespace remesh {
 
@@ -16,7 +17,8 @@ struct MergeCounts {
 };
 
 // Collective. Deterministic for a given input and rank count. Throws CollectiveError if the
-// pieces do not fit together.
-MergeCounts merge_filled(Mesh& mesh, const Comm& comm);
+// pieces do not fit together. `topology`: the caller's, invalidated and then validated with
+// (its halos are what the validation builds anyway), else the validation's are thrown away.
+MergeCounts merge_filled(Mesh& mesh, const Comm& comm, Topology* topology = nullptr);
 
 }  // namespace remesh

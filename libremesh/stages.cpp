@@ -333,11 +333,10 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
 
 StageReport merge_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock, Topology* topology) {
   phase(clock, "merge");
-  const auto counts = merge_filled(mesh, comm);
-  if (topology) topology->invalidate();
-  phase(clock, "check");
   std::optional<Topology> own;
   Topology& topo = shared_or_own(topology, own, mesh, comm);
+  const auto counts = merge_filled(mesh, comm, &topo);
+  phase(clock, "check");
   const auto scope = changed_scope(mesh, comm, counts.first_new_cell, topo);
   const auto check = check_mesh(mesh, comm, {}, 10, &topo, scope);
   if (!check.valid())

@@ -64,15 +64,19 @@ FilledHole extract(const HoleBoundary& boundary, std::span<const Point> points) 
 
 // Gmsh's optimiser threshold (its quality measure) for the second, slower pass.
 constexpr double kThoroughThreshold = 0.5;
-// HXT's own optimiser (Gmsh's Mesh.Optimize) runs on holes with at least this many boundary
-// triangles; on smaller ones the mending (relaxation, spot fills) does its work. Measured at
-// 12M tets: with it on everywhere, small holes of the degenerate input cost 108 s of rank 1's
-// fill (a 4650-tet hole 62 s, a 4-tet one 24 s: hxtSPR_opti, many attempts), 41 s with it off
-// on all of them; off on the 1.46M-tet hole (157k wall triangles) as well, that one took 115 s
-// instead of 42-53 and kept a tet of lambda 35 instead of 5.6, its poor spots beyond what the
-// mending repairs. On the demo's 25k-tet hole (4077 wall triangles) off: 0.30 s instead of 0.68,
-// within the limits either way.
+// HXT's own optimiser (Gmsh's Mesh.Optimize) is left out on a hole with fewer boundary
+// triangles than this whose replaced tets include one past kDegenerateSliver: tets no mesher
+// improves, of an input we did not make, on which it spins (hxtSPR_opti, seen by gdb); the
+// mending does its work there. Measured at 12M tets (the HXT input's own slivers, lambda up
+// to 2,071): with it on every hole the fill took 113.9 s (rank 1's small regions 108 s, one
+// attempt at a hole with a lambda-2,071 tet 8-10 s), 49.4 s with this rule. Without it on
+// every hole below 20,000 triangles, 48.6 s, but the 150-step separation's fills took twice
+// as long (50 steps: 54.5 s against 28.1) and marked more again each step: the mending stops
+// at the limits, HXT's optimiser goes past them. Without it on the 1.46M-tet hole too, that
+// one took 115 s instead of 37-53 and kept a tet of lambda 35. In 30 separation steps the
+// replaced tets' worst lambda was 5.0 at the median, 188 at the 99th percentile, 764 at most.
 constexpr std::size_t kHxtOptimiserFrom = 20000;
+constexpr double kDegenerateSliver = 1000;
 // A fill's new tets may miss the target on average (their size ratio, the criterion of
 // remesh-mark) by this much before it is asked again with a corrected size factor (each
 // attempt costs as much as the first: on the demo's 14k-tet hole, a second correction from
@@ -147,7 +151,9 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
   // fewer tets in one run and as many in the next; at 12M tets a 1.46M-tet hole's fill within
   // the limits at 1.19 times the target was kept over its corrected fill, 28% short).
   double factor = options_.size_factor;
-  auto kept = attempt(boundary, points, size, algorithm, factor);
+  const bool hxt_optimiser =
+      boundary.num_triangles() >= kHxtOptimiserFrom || replaced.max_sliver <= kDegenerateSliver;
+  auto kept = attempt(boundary, points, size, algorithm, factor, hxt_optimiser);
   double exponent = 1, previous_factor = 0, previous_ratio = 0;
   for (int correction = 0; correction < kMaxSizeCorrections; ++correction) {
     const double ratio = kept.size_ratio_mean;
@@ -156,7 +162,7 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
       exponent = std::clamp(std::log(previous_ratio / ratio) / std::log(previous_factor / factor), 0.5, 1.5);
     const double next = std::clamp(factor / std::pow(ratio, 1 / exponent), 0.25, 2.0);
     try {
-      auto corrected = attempt(boundary, points, size, algorithm, next);
+      auto corrected = attempt(boundary, points, size, algorithm, next, hxt_optimiser);
       const bool large = kept.num_tets() > options_.escalate_up_to;
       const bool keep = within_limits(corrected, options_) ||
                         ((!within_limits(kept, options_) || large) &&
@@ -175,14 +181,14 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
 }
 
 FilledHole GmshFiller::attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                               FillAlgorithm algorithm, double size_factor, bool mend_spots) const {
+                               FillAlgorithm algorithm, double size_factor, bool hxt_optimiser, bool mend_spots) const {
   auto poor = [&](const FilledHole& f) { return !within_limits(f, options_); };
   // Our mending instead of Gmsh's optimisers: they cost half a generation and, on the demo's
   // 25k-tet hole, left HXT's worst tet as it was (lambda 8.5) or worse (10.1 -> 11.8), where
   // the node relaxation and the spot fills took it within the limits; run again on a new mesh
   // where the mending had not done it, they took minutes at 12M tets (the 1.46M-tet hole, and
   // small holes of the degenerate input). The spot fills themselves keep them.
-  auto filled = mesh_hole(boundary, points, size, algorithm, size_factor, !mend_spots);
+  auto filled = mesh_hole(boundary, points, size, algorithm, size_factor, hxt_optimiser, !mend_spots);
   if (mend_spots && poor(filled)) mend(filled, boundary, points, size, size_factor);
   filled.algorithm = algorithm;
   filled.filler = Filler::Gmsh;
@@ -197,16 +203,16 @@ void GmshFiller::mend(FilledHole& filled, const HoleBoundary& boundary, std::spa
   // Delaunay only: HXT's own optimisation (hxtSPR_opti) ran for minutes on one small spot of
   // the degenerate 12M-tet input, and Delaunay's fills are the same in every run.
   repair_poor_spots(filled, boundary, points, options_, [&](const HoleBoundary& spot, std::span<const Point> at) {
-    return attempt(spot, at, size, FillAlgorithm::Delaunay, size_factor, false);
+    return attempt(spot, at, size, FillAlgorithm::Delaunay, size_factor, true, false);
   });
 }
 
 FilledHole GmshFiller::mesh_hole(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                                 FillAlgorithm algorithm, double size_factor, bool gmsh_optimisers) const {
+                                 FillAlgorithm algorithm, double size_factor, bool hxt_optimiser,
+                                 bool gmsh_optimisers) const {
   const std::size_t boundary_nodes = boundary.nodes.size();
   gmsh::option::setNumber("Mesh.Algorithm3D", algorithm == FillAlgorithm::Hxt ? 10 : 1);
   // For Delaunay, Mesh.Optimize is Gmsh's optimiser after generation, which the spot fills keep.
-  const bool hxt_optimiser = boundary.num_triangles() >= kHxtOptimiserFrom;
   gmsh::option::setNumber("Mesh.Optimize", algorithm == FillAlgorithm::Hxt && !hxt_optimiser ? 0 : 1);
   FilledHole filled;
   auto poor = [&](const FilledHole& f) { return !within_limits(f, options_); };

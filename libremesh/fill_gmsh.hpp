@@ -28,17 +28,18 @@ class GmshFiller {
  private:
   FilledHole sized_attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                            FillAlgorithm algorithm, const ReplacedQuality& replaced) const;
-  // One fill at one size factor, finished. `mend_spots`: a poor fill is mended (below);
-  // without it (the spot fills themselves) Gmsh's optimisers work on it instead.
+  // One fill at one size factor, finished. `hxt_optimiser`: HXT runs its own optimisation
+  // (Delaunay ignores it). `mend_spots`: a poor fill is mended (below); without it (the spot
+  // fills themselves) Gmsh's optimisers work on it instead.
   FilledHole attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                     FillAlgorithm algorithm, double size_factor, bool mend_spots = true) const;
+                     FillAlgorithm algorithm, double size_factor, bool hxt_optimiser, bool mend_spots = true) const;
   // The node relaxation, then the poor spots filled again by Delaunay (fill_repair.hpp).
   void mend(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
             double size_factor) const;
   // Gmsh's mesh of the hole, extracted and measured; `gmsh_optimisers`: where poor, Gmsh's
   // Relocate3D and a second optimisation at a higher threshold.
   FilledHole mesh_hole(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                       FillAlgorithm algorithm, double size_factor, bool gmsh_optimisers) const;
+                       FillAlgorithm algorithm, double size_factor, bool hxt_optimiser, bool gmsh_optimisers) const;
   FillOptions options_;
   std::unique_ptr<GmshSession> session_;
 };

@@ -203,7 +203,7 @@ void GmshFiller::mend(FilledHole& filled, const HoleBoundary& boundary, std::spa
   // Delaunay only: HXT's own optimisation (hxtSPR_opti) ran for minutes on one small spot of
   // the degenerate 12M-tet input, and Delaunay's fills are the same in every run.
   repair_poor_spots(filled, boundary, points, options_, [&](const HoleBoundary& spot, std::span<const Point> at) {
-    return attempt(spot, at, size, FillAlgorithm::Delaunay, size_factor, true, false);
+    return attempt(spot, at, size, FillAlgorithm::Delaunay, size_factor, /*hxt_optimiser=*/true, /*mend_spots=*/false);
   });
 }
 

@@ -484,9 +484,11 @@ void agree_on_layout(Mesh& mesh, bool has_data, const std::string& where, const 
 
 }  // namespace
 
-void validate_distributed(const Mesh& mesh, const Comm& comm) {
-  build_node_halo(mesh, comm);
-  build_tet_halo(mesh, comm);
+void validate_distributed(const Mesh& mesh, const Comm& comm, Topology* topology) {
+  std::optional<Topology> own;
+  Topology& topo = shared_or_own(topology, own, mesh, comm);
+  topo.node_halo();
+  topo.tet_halo();
   comm.agree([&] { triangle_tets(mesh); });
 }
 

@@ -8,6 +8,7 @@
 
 #include "comm.hpp"
 #include "mesh.hpp"
+#include "topology.hpp"
 
 namespace remesh {
 
@@ -31,8 +32,9 @@ Mesh read_pvtu(const std::filesystem::path& pvtu, const Comm& comm, PieceCount c
                Validation validation = Validation::Full);
 
 // The cross-piece checks read_pvtu makes: shared nodes' coordinates, cell ids owned once,
-// ghosts matching their owners, every triangle on a tet. Collective.
-void validate_distributed(const Mesh& mesh, const Comm& comm);
+// ghosts matching their owners, every triangle on a tet. Collective. `topology`: the caller's
+// topology of this mesh state, which keeps the halos the checks build, else they are dropped.
+void validate_distributed(const Mesh& mesh, const Comm& comm, Topology* topology = nullptr);
 
 // Reads a serial mesh (.vtu, Gmsh .msh 2.2/4.1) on rank 0; the other ranks get an empty mesh
 // with the same arrays. Without GlobalPointIds/GlobalCellIds the ids are the file's own node

@@ -22,16 +22,8 @@ MergeCounts merge_filled(Mesh& mesh, const Comm& comm, Topology* topology) {
     for (auto& g : *ids)
       if (g < 0) g = next_cell++;
   rebuild_ghosts(mesh, comm);
-  if (topology) {
-    // validate_distributed's checks, its halos kept (measured at 12M tets: built twice, once
-    // here and once for the check after, they were a third of the merge).
-    topology->invalidate();
-    topology->node_halo();
-    topology->tet_halo();
-    comm.agree([&] { triangle_tets(mesh); });
-  } else {
-    validate_distributed(mesh, comm);
-  }
+  if (topology) topology->invalidate();
+  validate_distributed(mesh, comm, topology);
   return {comm.sum(nodes), comm.sum(cells), free.cell};
 }
 

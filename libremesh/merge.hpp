@@ -17,8 +17,8 @@ struct MergeCounts {
 };
 
 // Collective. Deterministic for a given input and rank count. Throws CollectiveError if the
-// pieces do not fit together. `topology`: the caller's, invalidated and then validated with
-// (its halos are what the validation builds anyway), else the validation's are thrown away.
+// pieces do not fit together. `topology`: the caller's, invalidated, then keeping the halos
+// the validation builds (for the check after, which needs them too).
 MergeCounts merge_filled(Mesh& mesh, const Comm& comm, Topology* topology = nullptr);
 
 }  // namespace remesh

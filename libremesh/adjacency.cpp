@@ -4,15 +4,15 @@
 
 namespace remesh {
 
-Csr node_to_tets(const Mesh& mesh) {
+Csr node_to_tets(std::span<const LocalId> tet_nodes, std::size_t nodes) {
   Csr csr;
-  csr.offset.assign(mesh.num_nodes() + 1, 0);
-  for (auto n : mesh.tet_nodes) ++csr.offset[n + 1];
-  for (std::size_t i = 0; i < mesh.num_nodes(); ++i) csr.offset[i + 1] += csr.offset[i];
-  csr.items.resize(mesh.tet_nodes.size());
+  csr.offset.assign(nodes + 1, 0);
+  for (auto n : tet_nodes) ++csr.offset[static_cast<std::size_t>(n) + 1];
+  for (std::size_t i = 0; i < nodes; ++i) csr.offset[i + 1] += csr.offset[i];
+  csr.items.resize(tet_nodes.size());
   std::vector<std::int64_t> fill(csr.offset.begin(), csr.offset.end() - 1);
-  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
-    for (auto n : mesh.tet(t)) csr.items[fill[n]++] = static_cast<LocalId>(t);
+  for (std::size_t i = 0; i < tet_nodes.size(); ++i)
+    csr.items[static_cast<std::size_t>(fill[static_cast<std::size_t>(tet_nodes[i])]++)] = static_cast<LocalId>(i / 4);
   return csr;
 }
 

@@ -20,8 +20,12 @@ struct Csr {
   }
 };
 
+// Tets around each of `nodes` nodes, tets given as four node indices each (a mesh's, or a
+// fill's), in increasing tet order. A counting sort: no allocation per node.
+Csr node_to_tets(std::span<const LocalId> tet_nodes, std::size_t nodes);
+
 // Tets (owned and ghost) around each local node.
-Csr node_to_tets(const Mesh& mesh);
+inline Csr node_to_tets(const Mesh& mesh) { return node_to_tets(mesh.tet_nodes, mesh.num_nodes()); }
 
 // Distinct nodes sharing an edge with each local node.
 Csr node_neighbours(const Mesh& mesh, const Csr& node_tets);

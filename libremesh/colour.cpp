@@ -9,29 +9,9 @@
 #include "adjacency.hpp"
 #include "halo.hpp"
 #include "mark.hpp"
+#include "union_find.hpp"
 
 namespace remesh {
-
-namespace {
-
-class UnionFind {
- public:
-  explicit UnionFind(std::size_t n) : parent_(n) { std::iota(parent_.begin(), parent_.end(), std::size_t{0}); }
-  std::size_t find(std::size_t x) {
-    while (parent_[x] != x) x = parent_[x] = parent_[parent_[x]];
-    return x;
-  }
-  void join(std::size_t a, std::size_t b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent_[std::max(a, b)] = std::min(a, b);
-  }
-
- private:
-  std::vector<std::size_t> parent_;
-};
-
-}  // namespace
 
 std::vector<bool> marked_tets(const Mesh& mesh) {
   const Field* f = mesh.tet_fields.find(kRemeshMark);

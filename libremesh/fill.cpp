@@ -8,6 +8,7 @@
 #include <optional>
 #include <tuple>
 
+#include "adjacency.hpp"
 #include "fill_cgal.hpp"
 #include "fill_gmsh.hpp"
 #include "quality.hpp"
@@ -76,9 +77,7 @@ void relax_poor_nodes(FilledHole& filled, const HoleBoundary& boundary, std::spa
     return i < boundary_nodes ? points[i] : filled.new_points[i - boundary_nodes];
   };
   const std::size_t nodes = points.size() + filled.new_points.size();
-  std::vector<std::vector<std::int32_t>> around(nodes);
-  for (std::size_t t = 0; t < filled.num_tets(); ++t)
-    for (int v = 0; v < 4; ++v) around[filled.tets[4 * t + v]].push_back(static_cast<std::int32_t>(t));
+  const Csr around = node_to_tets(filled.tets, nodes);
   auto tet_points = [&](std::size_t t) {
     const auto* v = &filled.tets[4 * t];
     return std::array<Point, 4>{point(v[0]), point(v[1]), point(v[2]), point(v[3])};
@@ -89,7 +88,7 @@ void relax_poor_nodes(FilledHole& filled, const HoleBoundary& boundary, std::spa
   };
   auto worst_around = [&](std::int32_t n) {
     double worst = 0;
-    for (auto t : around[n]) {
+    for (auto t : around.row(static_cast<std::size_t>(n))) {
       const auto p = tet_points(static_cast<std::size_t>(t));
       if (orientation(p[0], p[1], p[2], p[3]) <= 0) return std::numeric_limits<double>::infinity();
       worst = std::max(worst, badness(static_cast<std::size_t>(t)));
@@ -105,7 +104,7 @@ void relax_poor_nodes(FilledHole& filled, const HoleBoundary& boundary, std::spa
         if (n < boundary_nodes) continue;
         Point centroid{0, 0, 0};
         std::size_t count = 0;
-        for (auto u : around[n])
+        for (auto u : around.row(static_cast<std::size_t>(n)))
           for (int w = 0; w < 4; ++w)
             if (const auto m = filled.tets[4 * static_cast<std::size_t>(u) + w]; m != n) {
               for (int k = 0; k < 3; ++k) centroid[k] += point(m)[k];

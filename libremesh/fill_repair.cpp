@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <array>
-#include <numeric>
 #include <tuple>
 
 #include "adjacency.hpp"
 #include "quality.hpp"
+#include "union_find.hpp"
 
 namespace remesh {
 
@@ -22,25 +22,6 @@ using Corners = std::array<std::int32_t, 3>;
 Corners sorted_corners(Corners c) {
   std::sort(c.begin(), c.end());
   return c;
-}
-
-std::int32_t find_root(std::vector<std::int32_t>& parent, std::int32_t i) {
-  while (parent[i] != i) i = parent[i] = parent[parent[i]];
-  return i;
-}
-
-// The tets of a fill around each of its nodes (counting sort: fills reach a million tets).
-Csr fill_node_tets(const FilledHole& filled, std::size_t nodes) {
-  Csr around;
-  around.offset.assign(nodes + 1, 0);
-  around.items.resize(filled.tets.size());
-  for (auto n : filled.tets) ++around.offset[static_cast<std::size_t>(n) + 1];
-  std::partial_sum(around.offset.begin(), around.offset.end(), around.offset.begin());
-  auto next = around.offset;
-  for (std::size_t i = 0; i < filled.tets.size(); ++i)
-    around.items[static_cast<std::size_t>(next[static_cast<std::size_t>(filled.tets[i])]++)] =
-        static_cast<LocalId>(i / 4);
-  return around;
 }
 
 struct FaceUse {
@@ -61,7 +42,7 @@ struct Spot {
 std::vector<Spot> find_spots(const FilledHole& filled, std::size_t nodes, const std::vector<double>& badness,
                              int layers) {
   const std::size_t count = filled.num_tets();
-  const Csr node_tets = fill_node_tets(filled, nodes);
+  const Csr node_tets = node_to_tets(filled.tets, nodes);
   std::vector<char> in_spot(count, 0), node_seen(nodes, 0);
   std::vector<std::int32_t> frontier;
   for (std::size_t t = 0; t < count; ++t)
@@ -90,14 +71,14 @@ std::vector<Spot> find_spots(const FilledHole& filled, std::size_t nodes, const 
       faces.push_back({sorted_corners({v[kTetFaces[f][0]], v[kTetFaces[f][1]], v[kTetFaces[f][2]]}), t, f});
     }
   std::sort(faces.begin(), faces.end());
-  std::vector<std::int32_t> parent(count);
-  std::iota(parent.begin(), parent.end(), 0);
+  UnionFind connected(count);
   for (std::size_t i = 1; i < faces.size(); ++i)
-    if (faces[i].key == faces[i - 1].key) parent[find_root(parent, faces[i].tet)] = find_root(parent, faces[i - 1].tet);
+    if (faces[i].key == faces[i - 1].key)
+      connected.join(static_cast<std::size_t>(faces[i].tet), static_cast<std::size_t>(faces[i - 1].tet));
   std::vector<std::int32_t> spot_of(count, -1);
   std::vector<Spot> spots;
   for (auto t : members) {
-    const auto root = find_root(parent, t);
+    const auto root = connected.find(static_cast<std::size_t>(t));
     if (spot_of[root] < 0) spot_of[root] = static_cast<std::int32_t>(spots.size()), spots.emplace_back();
     Spot& spot = spots[static_cast<std::size_t>(spot_of[root])];
     spot.tets.push_back(t);
@@ -106,7 +87,9 @@ std::vector<Spot> find_spots(const FilledHole& filled, std::size_t nodes, const 
   for (std::size_t i = 0; i < faces.size(); ++i) {
     const bool shared = (i > 0 && faces[i].key == faces[i - 1].key) ||
                         (i + 1 < faces.size() && faces[i].key == faces[i + 1].key);
-    if (!shared) spots[static_cast<std::size_t>(spot_of[find_root(parent, faces[i].tet)])].faces.push_back(faces[i]);
+    if (!shared)
+      spots[static_cast<std::size_t>(spot_of[connected.find(static_cast<std::size_t>(faces[i].tet))])].faces.push_back(
+          faces[i]);
   }
   std::stable_sort(spots.begin(), spots.end(), [](const Spot& a, const Spot& b) { return a.worst > b.worst; });
   if (spots.size() > kMaxSpots) spots.resize(kMaxSpots);

@@ -8,6 +8,7 @@
 #include "error.hpp"
 #include "intersect.hpp"
 #include "quality.hpp"
+#include "union_find.hpp"
 
 namespace remesh {
 
@@ -45,11 +46,6 @@ std::vector<EdgeUse> edge_uses(const std::vector<std::int32_t>& triangles) {
   return uses;
 }
 
-std::int32_t find_root(std::vector<std::int32_t>& parent, std::int32_t i) {
-  while (parent[i] != i) i = parent[i] = parent[parent[i]];
-  return i;
-}
-
 }  // namespace
 
 HoleBoundary hole_boundary(const Mesh& mesh, std::span<const LocalId> hole, const std::vector<bool>& in_hole,
@@ -80,17 +76,16 @@ HoleBoundary hole_boundary(const Mesh& mesh, std::span<const LocalId> hole, cons
 void find_shells(HoleBoundary& b, std::span<const Point> points) {
   // Triangles connected through shared edges.
   const std::size_t count = b.num_triangles();
-  std::vector<std::int32_t> parent(count);
-  std::iota(parent.begin(), parent.end(), 0);
+  UnionFind connected(count);
   const auto edges = edge_uses(b.triangles);
   for (std::size_t e = 1; e < edges.size(); ++e)
     if (edges[e].same_edge(edges[e - 1]))
-      parent[find_root(parent, edges[e].triangle)] = find_root(parent, edges[e - 1].triangle);
+      connected.join(static_cast<std::size_t>(edges[e].triangle), static_cast<std::size_t>(edges[e - 1].triangle));
 
   std::vector<std::int32_t> component(count, -1), root_shell(count, -1);
   std::vector<double> volume;
   for (std::size_t t = 0; t < count; ++t) {
-    const auto r = find_root(parent, static_cast<std::int32_t>(t));
+    const auto r = connected.find(t);
     if (root_shell[r] < 0) {
       root_shell[r] = static_cast<std::int32_t>(volume.size());
       volume.push_back(0);
@@ -160,18 +155,16 @@ std::vector<LocalId> pinch_tets(const Mesh& mesh, const Csr& node_tets, const Ho
     for (int k = 0; k < 3; ++k) around[boundary.triangles[3 * t + k]].push_back(static_cast<std::int32_t>(t));
   for (std::size_t n = 0; n < around.size(); ++n) {
     const auto& tris = around[n];
-    std::vector<std::int32_t> parent(tris.size());
-    std::iota(parent.begin(), parent.end(), 0);
+    UnionFind fan(tris.size());
     for (std::size_t i = 0; i < tris.size(); ++i)
       for (std::size_t j = i + 1; j < tris.size(); ++j) {
         int common = 0;
         for (int a = 0; a < 3; ++a)
           for (int b = 0; b < 3; ++b) common += boundary.triangles[3 * tris[i] + a] == boundary.triangles[3 * tris[j] + b];
-        if (common >= 2)
-          parent[find_root(parent, static_cast<std::int32_t>(i))] = find_root(parent, static_cast<std::int32_t>(j));
+        if (common >= 2) fan.join(i, j);
       }
     std::size_t fans = 0;
-    for (std::size_t i = 0; i < tris.size(); ++i) fans += find_root(parent, static_cast<std::int32_t>(i)) == static_cast<std::int32_t>(i);
+    for (std::size_t i = 0; i < tris.size(); ++i) fans += fan.find(i) == i;
     if (fans > 1) pinched_nodes.push_back(boundary.nodes[n]);
   }
   auto tets = tets_around_nodes(node_tets, pinched_nodes, in_hole);

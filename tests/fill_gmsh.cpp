@@ -59,6 +59,10 @@ TEST_CASE("a fill past the limits but no worse than what it replaces takes the c
   FillOptions options;
   options.max_sliver = options.max_skewness = 1.0001;
   options.size_factor = 1.0;  // Gmsh overshoots this by 20-60%: the first attempt is off
+  // HXT's fills vary from run to run, and two corrections do not always land within the
+  // tolerance (CI measured 0.897 once); Delaunay's are reproducible, and the correction is
+  // the same code for both.
+  options.algorithm = FillAlgorithm::Delaunay;
   const GmshFiller filler(options);
   const SizeAt size = [](const Point&) { return 0.06; };
   const ReplacedQuality poor{1e6, 1e6};

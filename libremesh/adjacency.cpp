@@ -50,31 +50,46 @@ int face_index(const Mesh& mesh, std::size_t t, const std::array<LocalId, 3>& no
   return found == 3 ? missing : -1;
 }
 
-// Every face once per tet, sorted by its corners: the tets of one face are then adjacent.
-// Measured over one cycle of the demo (52k tets, six calls): 0.12 s against 0.45 s by
-// matching each face against the tets around its first corner, a quarter of the cycle.
+// Every face once per tet, bucketed by its smallest corner (a counting sort), then sorted by
+// the other two within its bucket: the tets of one face are then adjacent. Measured over one
+// cycle of the demo (52k tets, six calls): 0.12 s against 0.45 s by matching each face against
+// the tets around its first corner; one global sort of the faces was 5-7% of a 12M-tet fill's
+// rank, each bucket holds a few dozen.
 std::vector<LocalId> face_neighbours(const Mesh& mesh) {
   struct Face {
-    std::array<LocalId, 3> key;
+    std::array<LocalId, 2> rest;  // the face's middle and largest corner
     LocalId tet;
     int face;
   };
-  std::vector<Face> faces;
-  faces.reserve(4 * mesh.num_tets());
-  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
-    for (int f = 0; f < 4; ++f) faces.push_back({sorted(tet_face(mesh, t, f)), static_cast<LocalId>(t), f});
-  std::sort(faces.begin(), faces.end(), [](const Face& a, const Face& b) { return a.key < b.key; });
-  std::vector<LocalId> neighbour(4 * mesh.num_tets(), kNoNeighbour);
-  for (std::size_t k = 0; k < faces.size();) {
-    std::size_t end = k + 1;
-    while (end < faces.size() && faces[end].key == faces[k].key) ++end;
-    if (end - k == 2) {
-      neighbour[4 * static_cast<std::size_t>(faces[k].tet) + faces[k].face] = faces[k + 1].tet;
-      neighbour[4 * static_cast<std::size_t>(faces[k + 1].tet) + faces[k + 1].face] = faces[k].tet;
-    } else if (end - k > 2) {
-      for (std::size_t m = k; m < end; ++m) neighbour[4 * static_cast<std::size_t>(faces[m].tet) + faces[m].face] = kNonManifold;
+  const std::size_t tets = mesh.num_tets();
+  std::vector<std::int64_t> offset(mesh.num_nodes() + 1, 0);
+  for (std::size_t t = 0; t < tets; ++t)
+    for (int f = 0; f < 4; ++f) ++offset[static_cast<std::size_t>(sorted(tet_face(mesh, t, f))[0]) + 1];
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) offset[n + 1] += offset[n];
+  std::vector<Face> faces(4 * tets);
+  {
+    std::vector<std::int64_t> cursor(offset.begin(), offset.end() - 1);
+    for (std::size_t t = 0; t < tets; ++t)
+      for (int f = 0; f < 4; ++f) {
+        const auto key = sorted(tet_face(mesh, t, f));
+        faces[static_cast<std::size_t>(cursor[static_cast<std::size_t>(key[0])]++)] = {{key[1], key[2]}, static_cast<LocalId>(t), f};
+      }
+  }
+  std::vector<LocalId> neighbour(4 * tets, kNoNeighbour);
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
+    const auto first = faces.begin() + offset[n], last = faces.begin() + offset[n + 1];
+    std::sort(first, last, [](const Face& a, const Face& b) { return a.rest < b.rest; });
+    for (auto k = first; k != last;) {
+      auto end = k + 1;
+      while (end != last && end->rest == k->rest) ++end;
+      if (end - k == 2) {
+        neighbour[4 * static_cast<std::size_t>(k->tet) + k->face] = (k + 1)->tet;
+        neighbour[4 * static_cast<std::size_t>((k + 1)->tet) + (k + 1)->face] = k->tet;
+      } else if (end - k > 2) {
+        for (auto m = k; m != end; ++m) neighbour[4 * static_cast<std::size_t>(m->tet) + m->face] = kNonManifold;
+      }
+      k = end;
     }
-    k = end;
   }
   return neighbour;
 }

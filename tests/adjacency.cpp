@@ -29,6 +29,32 @@ TEST_CASE("face neighbours of a cube mesh pair up and leave exactly the boundary
   CHECK(open == mesh.num_tris());
 }
 
+TEST_CASE("a face of three tets is non-manifold in all of them, a face of two pairs them", "[adjacency]") {
+  Comm comm(MPI_COMM_SELF);
+  Mesh mesh = test::cube_mesh(2, comm);
+  const auto before = face_neighbours(mesh);
+  const std::size_t copy = mesh.num_tets();
+  for (int k = 0; k < 4; ++k) mesh.tet_nodes.push_back(mesh.tet_nodes[k]);  // tet 0 twice
+  mesh.tet_gid.push_back(static_cast<GlobalId>(copy));
+  mesh.tet_ghost.push_back(kOwned);
+  const auto neighbour = face_neighbours(mesh);
+  for (int f = 0; f < 4; ++f) {
+    if (before[f] == kNoNeighbour) {
+      CHECK(neighbour[f] == static_cast<LocalId>(copy));
+      CHECK(neighbour[4 * copy + f] == 0);
+    } else {
+      CHECK(neighbour[f] == kNonManifold);
+      CHECK(neighbour[4 * copy + f] == kNonManifold);
+      const auto other = static_cast<std::size_t>(before[f]);
+      CHECK(std::count(neighbour.begin() + 4 * other, neighbour.begin() + 4 * other + 4, kNonManifold) == 1);
+    }
+  }
+  // Every other face as it was.
+  for (std::size_t t = 1; t < copy; ++t)
+    for (int f = 0; f < 4; ++f)
+      if (before[4 * t + f] != 0) CHECK(neighbour[4 * t + f] == before[4 * t + f]);
+}
+
 TEST_CASE("node neighbours are the edges of the mesh, symmetric", "[adjacency]") {
   Comm comm(MPI_COMM_SELF);
   const Mesh mesh = test::cube_mesh(2, comm);

@@ -1,10 +1,24 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <random>
 
 #include "locate.hpp"
+#include "support.hpp"
 
 using namespace remesh;
+
+namespace {
+
+// Six times the signed volume of (a, b, c, d).
+double orient(const Point& a, const Point& b, const Point& c, const Point& d) {
+  const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]},
+               w[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
+  return u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) + u[2] * (v[0] * w[1] - v[1] * w[0]);
+}
+
+}  // namespace
 
 TEST_CASE("the locator finds the tet holding a point and its barycentric weights", "[locate]") {
   // Two tets sharing the face (1, 2, 3), the second inverted: orientation does not matter.
@@ -33,4 +47,45 @@ TEST_CASE("the locator finds the tet holding a point and its barycentric weights
 TEST_CASE("flat tets are never found", "[locate]") {
   const TetCorners flat{{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}}};
   CHECK(TetLocator({flat}).find({0.2, 0.2, 0}) == std::nullopt);
+}
+
+TEST_CASE("in a strongly graded mesh the locator finds what a search of every tet finds", "[locate]") {
+  // A cube mesh squeezed towards one corner (x -> x^4 on every axis): near it hundreds of tets
+  // fall in a bucket of a grid sized for the mean, which then gets a finer grid of its own.
+  Comm comm(MPI_COMM_SELF);
+  const Mesh mesh = test::cube_mesh(12, comm);
+  std::vector<TetCorners> tets(mesh.num_tets());
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    for (int v = 0; v < 4; ++v)
+      for (int k = 0; k < 3; ++k) tets[t][v][k] = std::pow(mesh.coords[3 * mesh.tet(t)[v] + k], 4);
+  const TetLocator locator(tets);
+  const auto contains = [&](std::size_t t, const Point& p) {
+    const auto& c = tets[t];
+    const double total = orient(c[0], c[1], c[2], c[3]);
+    const double w[4] = {orient(p, c[1], c[2], c[3]), orient(c[0], p, c[2], c[3]), orient(c[0], c[1], p, c[3]),
+                         orient(c[0], c[1], c[2], p)};
+    return std::all_of(w, w + 4, [&](double x) { return x / total >= -1e-9; });
+  };
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> unit(0, 1);
+  int near_corner = 0;
+  for (int q = 0; q < 3000; ++q) {
+    Point p;
+    for (auto& x : p) x = std::pow(unit(random), 4);  // most points where the tets are small
+    near_corner += p[0] < 0.01 && p[1] < 0.01 && p[2] < 0.01;
+    const auto at = locator.find(p);
+    REQUIRE(at);
+    CHECK(contains(static_cast<std::size_t>(at->tet), p));
+    // No earlier tet holds it clearly inside (ties on shared faces may go either way).
+    int earlier = 0;
+    for (std::int32_t t = 0; t < at->tet; ++t) {
+      const auto& c = tets[static_cast<std::size_t>(t)];
+      const double total = orient(c[0], c[1], c[2], c[3]);
+      const double w[4] = {orient(p, c[1], c[2], c[3]), orient(c[0], p, c[2], c[3]), orient(c[0], c[1], p, c[3]),
+                           orient(c[0], c[1], c[2], p)};
+      earlier += std::all_of(w, w + 4, [&](double x) { return x / total > 1e-9; });
+    }
+    CHECK(earlier == 0);
+  }
+  CHECK(near_corner > 50);
 }

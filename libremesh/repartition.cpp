@@ -18,10 +18,19 @@
 // The plan with the smaller worst imbalance (tets, nodes or work) wins, the smaller sum on a tie. A region larger than a
 // fair share of the work goes to one part whatever is done (reported, not an error); with no
 // region at all the plan is plain balancing of the tets.
+//
+// Before either, with one part per rank, a plan that costs what is marked, not the mesh:
+// 0. kept: every region goes to the rank owning most of it, the unmarked tets stay, then
+//    layers of unmarked tets along the interfaces pass from ranks with more tets to neighbours
+//    with fewer (diffusion). Taken when tets and nodes are within the tolerance and the work
+//    is within it of what dealing the regions out would reach; PT-Scotch on the whole dual
+//    graph (23-26 s of a 12M-tet cycle) and the migration of most of the mesh are then not
+//    needed. Otherwise it competes with the two plans below.
 #include "repartition.hpp"
 
 #include <algorithm>
 #include <map>
+#include <optional>
 #include <unordered_map>
 
 #include "adjacency.hpp"
@@ -36,7 +45,9 @@ namespace {
 struct RegionInfo {
   GlobalId id;
   std::int64_t tets;
-  int host;  // lowest rank owning one of its tets
+  int host;    // lowest rank owning one of its tets
+  int keeper;  // rank owning most of its tets (the lowest of those on a tie)
+  std::int64_t kept_tets;  // how many the keeper owns
 };
 
 struct IdRank {
@@ -56,10 +67,15 @@ std::vector<RegionInfo> region_infos(const Mesh& mesh, const std::vector<GlobalI
     for (int r = 0; r < comm.size(); ++r) send[r].push_back({id, tets, comm.rank(), 0});
   std::map<GlobalId, RegionInfo> all;
   for (const auto& e : comm.exchange(send).data) {
-    auto [it, added] = all.emplace(e.id, RegionInfo{e.id, e.tets, e.rank});
+    auto [it, added] = all.emplace(e.id, RegionInfo{e.id, e.tets, e.rank, e.rank, e.tets});
     if (!added) {
-      it->second.tets += e.tets;
-      it->second.host = std::min(it->second.host, static_cast<int>(e.rank));
+      auto& info = it->second;
+      info.tets += e.tets;
+      info.host = std::min(info.host, static_cast<int>(e.rank));
+      if (e.tets > info.kept_tets || (e.tets == info.kept_tets && e.rank < info.keeper)) {
+        info.keeper = e.rank;
+        info.kept_tets = e.tets;
+      }
     }
   }
   std::vector<RegionInfo> out;
@@ -168,19 +184,118 @@ std::vector<int> graph_plan(const Mesh& mesh, const std::vector<GlobalId>& regio
   return part;
 }
 
-// Plan 2: regions dealt by work, then the unmarked tets fitted around them.
-std::vector<int> repaired_plan(const Mesh& mesh, const std::vector<GlobalId>& region, const std::vector<RegionInfo>& regions,
-                               const Halo& halo, const std::vector<LocalId>& neighbour, const Comm& comm, int parts) {
+struct Deal {
+  std::unordered_map<GlobalId, int> region_part;
+  std::vector<std::int64_t> work;  // per part
+};
+
+// Regions dealt to parts by work: largest first to the part with the least so far (LPT, ties
+// by id, so the deal is the same on any rank count).
+Deal deal_regions(const std::vector<RegionInfo>& regions, int parts) {
   std::vector<RegionInfo> by_size = regions;
   std::sort(by_size.begin(), by_size.end(),
             [](const RegionInfo& a, const RegionInfo& b) { return a.tets != b.tets ? a.tets > b.tets : a.id < b.id; });
-  std::vector<std::int64_t> work(parts, 0);
-  std::unordered_map<GlobalId, int> region_part;
+  Deal deal;
+  deal.work.assign(parts, 0);
   for (const auto& r : by_size) {
-    const int p = static_cast<int>(std::min_element(work.begin(), work.end()) - work.begin());
-    work[p] += r.tets;
-    region_part[r.id] = p;
+    const int p = static_cast<int>(std::min_element(deal.work.begin(), deal.work.end()) - deal.work.begin());
+    deal.work[p] += r.tets;
+    deal.region_part[r.id] = p;
   }
+  return deal;
+}
+
+// Plan 0 (one part per rank): regions to their keepers, unmarked tets where they are, then
+// first-order diffusion between neighbouring ranks: a rank passes to each neighbour with a
+// lower tet count the difference times 1 / (1 + the largest number of neighbours), taken
+// from its unmarked tets on their common interface, one layer per round.
+std::vector<int> kept_plan(const Mesh& mesh, const std::vector<GlobalId>& region, const std::vector<RegionInfo>& regions,
+                           const Halo& halo, const std::vector<LocalId>& neighbour, const Comm& comm, double tolerance) {
+  constexpr int kMaxDiffusionRounds = 64;
+  const int parts = comm.size(), me = comm.rank();
+  std::unordered_map<GlobalId, int> keeper;
+  for (const auto& r : regions) keeper[r.id] = r.keeper;
+  std::vector<int> part(mesh.num_tets(), me);
+  std::vector<std::int64_t> mine(parts, 0);
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    if (mesh.tet_ghost[t] != kOwned) continue;
+    if (region[t] >= 0) part[t] = keeper.at(region[t]);
+    ++mine[part[t]];
+  }
+  halo.sync(comm, part);
+
+  const auto movable = [&](LocalId t) { return mesh.tet_ghost[t] == kOwned && region[t] < 0 && part[t] == me; };
+  // Round in which a tet was last queued for the next round's frontier, or was given away.
+  std::vector<int> queued(mesh.num_tets(), -1), given_in(mesh.num_tets(), -1);
+  std::vector<LocalId> frontier;  // movable tets with a face on another part
+  std::vector<std::uint8_t> neighbour_part(parts, 0);
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    if (!movable(static_cast<LocalId>(t))) continue;
+    bool on_interface = false;
+    for (int f = 0; f < 4; ++f) {
+      const LocalId n = neighbour[4 * t + f];
+      if (n >= 0 && part[n] != me) {
+        neighbour_part[part[n]] = 1;
+        on_interface = true;
+      }
+    }
+    if (on_interface) frontier.push_back(static_cast<LocalId>(t));
+  }
+  int degree = 0;
+  for (auto b : neighbour_part) degree += b;
+  const double alpha = 1.0 / (1 + comm.max(degree));
+
+  // Halfway to perfect, so the node count (which follows the tets only roughly) has room too.
+  const double target = 1 + (tolerance - 1) / 2;
+  std::vector<LocalId> next, given;
+  for (int round = 0; round < kMaxDiffusionRounds; ++round) {
+    const auto load = comm.sum(mine);
+    if (imbalance(load) <= target) break;
+    std::vector<std::int64_t> quota(parts, 0);
+    for (int q = 0; q < parts; ++q)
+      if (load[q] < load[me]) quota[q] = static_cast<std::int64_t>(alpha * static_cast<double>(load[me] - load[q]));
+    next.clear();
+    given.clear();
+    const auto queue = [&](LocalId t) {
+      if (queued[t] == round) return;
+      queued[t] = round;
+      next.push_back(t);
+    };
+    for (auto t : frontier) {
+      if (!movable(t)) continue;
+      bool on_interface = false;
+      for (int f = 0; f < 4 && part[t] == me; ++f) {
+        const LocalId n = neighbour[4 * t + f];
+        if (n < 0 || part[n] == me || given_in[n] == round) continue;  // given this round: ours until the next
+        on_interface = true;
+        const int q = part[n];
+        if (quota[q] > 0) {
+          part[t] = q;
+          given_in[t] = round;
+          --quota[q];
+          --mine[me];
+          ++mine[q];
+          given.push_back(t);
+        }
+      }
+      if (part[t] == me && on_interface) queue(t);
+    }
+    if (comm.sum(static_cast<std::int64_t>(given.size())) == 0) break;
+    for (auto t : given)
+      for (int f = 0; f < 4; ++f) {
+        const LocalId n = neighbour[4 * t + f];
+        if (n >= 0 && movable(n)) queue(n);
+      }
+    std::swap(frontier, next);
+    halo.sync(comm, part);
+  }
+  return part;
+}
+
+// Plan 2: regions dealt by work, then the unmarked tets fitted around them.
+std::vector<int> repaired_plan(const Mesh& mesh, const std::vector<GlobalId>& region, const std::vector<RegionInfo>& regions,
+                               const Halo& halo, const std::vector<LocalId>& neighbour, const Comm& comm, int parts) {
+  const auto [region_part, work] = deal_regions(regions, parts);
   const std::int64_t total = comm.sum(static_cast<std::int64_t>(mesh.num_owned_tets()));
   std::vector<std::int64_t> capacity(parts);
   for (int p = 0; p < parts; ++p) capacity[p] = std::max<std::int64_t>(1, total / parts - work[p]);
@@ -250,10 +365,12 @@ std::vector<GlobalId> region_ids(const Mesh& mesh) {
 void measure_plan(const Mesh& mesh, const std::vector<GlobalId>& region, const Comm& comm, RepartitionPlan& plan,
                   int parts, Topology& topology) {
   std::vector<std::int64_t> tets(parts, 0), nodes(parts, 0), work(parts, 0);
+  std::int64_t moving = 0;
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
     if (mesh.tet_ghost[t] != kOwned) continue;
     ++tets[plan.part[t]];
     if (region[t] >= 0) ++work[plan.part[t]];
+    moving += plan.part[t] != comm.rank();
   }
   // A node counts once in every part that will hold it; its owner sees all its tets.
   const Halo& node_halo = topology.node_halo();
@@ -270,6 +387,7 @@ void measure_plan(const Mesh& mesh, const std::vector<GlobalId>& region, const C
   plan.tets = comm.sum(tets);
   plan.nodes = comm.sum(nodes);
   plan.work = comm.sum(work);
+  plan.moving = comm.sum(moving);
   plan.tet_imbalance = imbalance(plan.tets);
   plan.node_imbalance = imbalance(plan.nodes);
   plan.work_imbalance = imbalance(plan.work);
@@ -290,6 +408,27 @@ RepartitionPlan plan_repartition(const Mesh& mesh, const std::vector<GlobalId>& 
   for (const auto& r : regions)
     if (parts > 1 && r.tets * parts > total_work * options.tolerance) best.oversized.push_back(r.id);
 
+  std::optional<RepartitionPlan> kept;
+  if (parts == comm.size()) {
+    kept.emplace();
+    kept->oversized = best.oversized;
+    kept->part = kept_plan(mesh, region, regions, halo, neighbour, comm, options.tolerance);
+    kept->method = "kept";
+    measure_plan(mesh, region, comm, *kept, parts, topo);
+    const double dealt_work = regions.empty() ? 1 : imbalance(deal_regions(regions, parts).work);
+    if (kept->tet_imbalance <= options.tolerance && kept->node_imbalance <= options.tolerance &&
+        kept->work_imbalance <= options.tolerance * std::max(1.0, dealt_work))
+      return *kept;
+  }
+  // The plans that were tried and not taken: the best of them competes with the one chosen.
+  const auto choose = [&](RepartitionPlan chosen, double other_worst) {
+    chosen.other_worst = other_worst;
+    if (kept && better(*kept, chosen)) {
+      kept->other_worst = worst(chosen);
+      return *kept;
+    }
+    return chosen;
+  };
   const std::int64_t total = comm.sum(static_cast<std::int64_t>(mesh.num_owned_tets()));
   std::int64_t vertices = owned_unmarked(mesh, region);
   for (const auto& r : regions) vertices += r.host == comm.rank();
@@ -298,7 +437,7 @@ RepartitionPlan plan_repartition(const Mesh& mesh, const std::vector<GlobalId>& 
     best.part = graph_plan(mesh, region, regions, halo, neighbour, comm, parts);
     best.method = "graph";
     measure_plan(mesh, region, comm, best, parts, topo);
-    if (worst(best) <= options.tolerance || regions.empty()) return best;
+    if (worst(best) <= options.tolerance || regions.empty()) return choose(best, 0);
   }
   if (parts == 1) {
     best.part.assign(mesh.num_tets(), 0);
@@ -311,13 +450,9 @@ RepartitionPlan plan_repartition(const Mesh& mesh, const std::vector<GlobalId>& 
   repaired.part = repaired_plan(mesh, region, regions, halo, neighbour, comm, parts);
   repaired.method = "repaired";
   measure_plan(mesh, region, comm, repaired, parts, topo);
-  if (!graph_possible) return repaired;
-  if (better(repaired, best)) {
-    repaired.other_worst = worst(best);
-    return repaired;
-  }
-  best.other_worst = worst(repaired);
-  return best;
+  if (!graph_possible) return choose(repaired, 0);
+  if (better(repaired, best)) return choose(repaired, worst(best));
+  return choose(best, worst(repaired));
 }
 
 void verify_regions_local(const Mesh& mesh, const std::vector<GlobalId>& region, const Comm& comm) {

@@ -20,9 +20,11 @@ struct RepartitionOptions {
 
 struct RepartitionPlan {
   std::vector<int> part;  // per local tet (ghosts agree with owners)
-  std::string method;     // "graph" (regions agglomerated) or "repaired" (regions dealt, rest fitted)
+  std::string method;  // "kept" (regions to the rank owning most of them, the rest diffused),
+                       // "graph" (regions agglomerated) or "repaired" (regions dealt, rest fitted)
   double tet_imbalance = 1, node_imbalance = 1, work_imbalance = 1;
   std::vector<std::int64_t> tets, nodes, work;  // per part
+  std::int64_t moving = 0;                      // tets whose part is not their rank
   std::vector<GlobalId> oversized;              // regions larger than a fair share of the work
   double other_worst = 0;  // worst imbalance of the plan not taken (0: only one was tried)
 };

@@ -172,12 +172,14 @@ StageReport repartition_stage(Mesh& mesh, const Comm& comm, const RepartitionSta
   report.stats["tet_imbalance"] = plan.tet_imbalance;
   report.stats["node_imbalance"] = plan.node_imbalance;
   report.stats["work_imbalance"] = plan.work_imbalance;
+  report.stats["tets_moving"] = plan.moving;
   report.stats["oversized_regions"] = plan.oversized;
   for (auto id : plan.oversized)
     report.notes.push_back("region " + std::to_string(id) +
                            " is larger than a fair share of the work: one rank remeshes it");
-  report.summary = format("every region on one rank (%s plan); imbalance: tets %.3f, nodes %.3f, work %.3f",
-                          plan.method.c_str(), plan.tet_imbalance, plan.node_imbalance, plan.work_imbalance);
+  report.summary = format("every region on one rank (%s plan, %lld tets moved); imbalance: tets %.3f, nodes %.3f, work %.3f",
+                          plan.method.c_str(), static_cast<long long>(plan.moving), plan.tet_imbalance,
+                          plan.node_imbalance, plan.work_imbalance);
   return report;
 }
 

@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <limits>
 #include <map>
 
 #include "check.hpp"
@@ -106,4 +107,59 @@ TEST_CASE("planning for more parts than ranks", "[Parallel][repartition]") {
   for (auto t : plan.tets) CHECK(t > 0);
   CHECK(plan.tet_imbalance < 1.15);
   CHECK(plan.work_imbalance < 1.6);
+}
+
+TEST_CASE("a mesh whose regions are each on one rank and whose ranks are balanced is planned in place", "[Parallel][repartition]") {
+  Comm comm;
+  Mesh mesh = coloured_cube(10, many_spots(), comm);
+  migrate(mesh, plan_repartition(mesh, region_ids(mesh), comm).part, comm);
+  RepartitionOptions loose;  // the first plan's balance, whatever it reached, is good enough
+  loose.tolerance = 2.0;
+  const auto again = plan_repartition(mesh, region_ids(mesh), comm, loose);
+  CHECK(again.method == "kept");
+  CHECK(again.moving == 0);
+}
+
+TEST_CASE("an overloaded rank passes layers of unmarked tets to its neighbours, a region stays whole", "[Parallel][repartition]") {
+  Comm comm;
+  Mesh mesh = test::split_cube(10, comm);
+  // Slabs in x: rank 0 takes 60% of the cube, the others share the rest in order.
+  const auto centroid_x = [&](std::size_t t) {
+    double x = 0;
+    for (auto n : mesh.tet(t)) x += mesh.coords[3 * n] / 4;
+    return x;
+  };
+  std::vector<int> slab(mesh.num_tets());
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    const double x = centroid_x(t);
+    slab[t] = x < 0.6 || comm.size() == 1 ? 0 : std::min(comm.size() - 1, 1 + static_cast<int>((x - 0.6) / 0.4 * (comm.size() - 1)));
+  }
+  migrate(mesh, slab, comm);
+  // One region across the first interface: its id the smallest cell id in it, as remesh-colour's.
+  const auto ball = test::tets_around(mesh, {0.6, 0.5, 0.5}, 0, 0.15);
+  GlobalId least = std::numeric_limits<GlobalId>::max();
+  for (auto t : ball) least = std::min(least, mesh.tet_gid[t]);
+  least = comm.min(least);
+  std::vector<GlobalId> region(mesh.num_tets(), -1);
+  std::int64_t region_tets = 0;
+  for (auto t : ball) {
+    region[t] = least;
+    region_tets += mesh.tet_ghost[t] == kOwned;
+  }
+  region_tets = comm.sum(region_tets);
+
+  std::int64_t surplus = 0;
+  const auto before = comm.allgather(static_cast<std::int64_t>(mesh.num_owned_tets()));
+  const std::int64_t total = comm.sum(static_cast<std::int64_t>(mesh.num_owned_tets()));
+  for (auto tets : before) surplus += std::max<std::int64_t>(0, tets - total / comm.size());
+  const auto plan = plan_repartition(mesh, region, comm);
+  CHECK(plan.method == "kept");
+  CHECK(plan.tet_imbalance <= 1.05);
+  CHECK(plan.node_imbalance <= 1.05);
+  CHECK(plan.moving <= 2 * surplus + region_tets);
+  if (comm.size() == 1) CHECK(plan.moving == 0);
+  store_regions(mesh, region);
+  migrate(mesh, plan.part, comm);
+  CHECK_NOTHROW(verify_regions_local(mesh, region_ids(mesh), comm));
+  CHECK(check_mesh(mesh, comm).valid());
 }

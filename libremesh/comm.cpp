@@ -1,7 +1,9 @@
 #include "comm.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <limits>
+#include <thread>
 
 namespace remesh {
 
@@ -19,6 +21,17 @@ Comm::Comm(MPI_Comm comm) : comm_(comm) {
 }
 
 void Comm::barrier() const { MPI_Barrier(comm_); }
+
+void Comm::wait_for_all() const {
+  MPI_Request request;
+  MPI_Ibarrier(comm_, &request);
+  int done = 0;
+  for (int polls = 0; !done; ++polls) {
+    MPI_Test(&request, &done, MPI_STATUS_IGNORE);
+    // Ranks usually arrive together: poll for a moment before sleeping between polls.
+    if (!done && polls > 1000) std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+}
 
 std::int64_t Comm::exclusive_scan(std::int64_t value) const {
   std::int64_t out = 0;

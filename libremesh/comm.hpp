@@ -74,6 +74,7 @@ class Comm {
       } catch (const std::exception& e) {
         error = context + e.what();
       }
+      wait_for_all();
       raise_if_any(error);
     } else {
       std::optional<Result> result;
@@ -82,10 +83,15 @@ class Comm {
       } catch (const std::exception& e) {
         error = context + e.what();
       }
+      wait_for_all();
       raise_if_any(error);
       return std::move(*result);
     }
   }
+
+  // A barrier that does not hold the core while it waits (MPICH's collectives spin): a rank
+  // done early leaves its core to the threads of the ranks still working.
+  void wait_for_all() const;
 
   // Sends send[r] to rank r, returns what every rank sent here.
   template <class T>

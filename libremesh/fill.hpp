@@ -55,6 +55,12 @@ struct FillOptions {
   // refine 2.7, Delaunay's two fills of a 210k-tet hole were 60% of its fill time). Such a
   // fill at the corrected size is also preferred to one within the limits at the wrong size.
   std::size_t escalate_up_to = 100000;
+  // Gmsh threads for a hole of 20,000+ boundary triangles (HXT meshes in parallel). While one
+  // rank fills a large region the ranks done with theirs wait without holding their cores
+  // (Comm::wait_for_all), so on a node whose ranks share it, its cores can fill that region.
+  // Measured at 12M tets on 2 cores, 2 ranks: 11.5-12.7 s per HXT fill of a 1.3M-tet hole on
+  // one thread, 9.7-10.8 s on two.
+  int threads = 1;
   int cgal_iterations = 3;  // of CGAL's remeshing (DESIGN.md: 1 leaves slivers; 5 gave lambda 19 on a
                             // demo hole where 3 gave 9)
 };
@@ -94,6 +100,7 @@ struct FilledHole {
   std::vector<PoorSpot> poor_spots;
   Filler filler = Filler::Gmsh;                  // the backend that made this fill
   FillAlgorithm algorithm = FillAlgorithm::Hxt;  // Gmsh's algorithm, when Gmsh made it
+  double size_factor = 0;                        // Gmsh's, after its size corrections (0: none)
   std::string why;                               // why that backend: the choice, or a fallback's cause
   std::size_t num_tets() const { return tets.size() / 4; }
 };
@@ -192,8 +199,10 @@ class HoleFiller {
   // last attempt, at once when wall triangles are lost (no enlargement changes a wall), and
   // whenever CGAL's fill is poor. With Gmsh, CGAL fills what neither of Gmsh's algorithms
   // could, and the corners of the interface triangles it loses are such a failure's `near`.
+  // `size_factor`: Gmsh's first size factor (0: FillOptions::size_factor), the one an earlier
+  // fill of nearly the same hole ended with.
   FilledHole fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                  const ReplacedQuality& replaced = {}, bool may_enlarge = false) const;
+                  const ReplacedQuality& replaced = {}, bool may_enlarge = false, double size_factor = 0) const;
 
  private:
   FilledHole cgal_after_gmsh(const FillFailure& gmsh, const HoleBoundary& boundary, std::span<const Point> points,

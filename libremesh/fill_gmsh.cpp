@@ -77,6 +77,9 @@ constexpr double kThoroughThreshold = 0.5;
 // replaced tets' worst lambda was 5.0 at the median, 188 at the 99th percentile, 764 at most.
 constexpr std::size_t kHxtOptimiserFrom = 20000;
 constexpr double kDegenerateSliver = 1000;
+// FillOptions::threads are for holes of this many boundary triangles: below, a fill is too
+// short for threads to pay for themselves.
+constexpr std::size_t kThreadedFrom = 20000;
 // A fill's new tets may miss the target on average (their size ratio, the criterion of
 // remesh-mark) by this much before it is asked again with a corrected size factor (each
 // attempt costs as much as the first: on the demo's 14k-tet hole, a second correction from
@@ -108,16 +111,17 @@ GmshFiller::GmshFiller(FillOptions options) : options_(options), session_(std::m
 GmshFiller::~GmshFiller() = default;
 
 FilledHole GmshFiller::fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                            const ReplacedQuality& replaced) const {
+                            const ReplacedQuality& replaced, double size_factor) const {
+  if (size_factor <= 0) size_factor = options_.size_factor;
   if (options_.algorithm != FillAlgorithm::Hxt)
-    return sized_attempt(boundary, points, size, options_.algorithm, replaced);
+    return sized_attempt(boundary, points, size, options_.algorithm, replaced, size_factor);
   FilledHole first;
   try {
-    first = sized_attempt(boundary, points, size, FillAlgorithm::Hxt, replaced);
+    first = sized_attempt(boundary, points, size, FillAlgorithm::Hxt, replaced, size_factor);
   } catch (const FillFailure& hxt) {
     // Measured on the store separation: "HXT 3D mesh failed" on holes that Delaunay fills.
     try {
-      return sized_attempt(boundary, points, size, FillAlgorithm::Delaunay, replaced);
+      return sized_attempt(boundary, points, size, FillAlgorithm::Delaunay, replaced, size_factor);
     } catch (const FillFailure& delaunay) {
       throw FillFailure(std::string(hxt.what()) + "; by Delaunay: " + delaunay.what());
     }
@@ -132,7 +136,7 @@ FilledHole GmshFiller::fill(const HoleBoundary& boundary, std::span<const Point>
   // HXT's fills vary from run to run and Delaunay's differ from them: a hole whose HXT fill
   // was poor often fills well by Delaunay (measured on the demo), cheaper than enlarging.
   try {
-    auto second = sized_attempt(boundary, points, size, FillAlgorithm::Delaunay, replaced);
+    auto second = sized_attempt(boundary, points, size, FillAlgorithm::Delaunay, replaced, size_factor);
     return better_fill(first, second, options_);
   } catch (const FillFailure&) {
     return first;
@@ -140,7 +144,8 @@ FilledHole GmshFiller::fill(const HoleBoundary& boundary, std::span<const Point>
 }
 
 FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                                     FillAlgorithm algorithm, const ReplacedQuality& replaced) const {
+                                     FillAlgorithm algorithm, const ReplacedQuality& replaced,
+                                     double size_factor) const {
   // How far Gmsh's edges overshoot its size callback depends on the hole (with one factor for
   // all, holes of other meshes came out with 26-32% fewer tets than the demo's): ask
   // again, corrected by what the kept fill's new tets measured. A corrected fill is kept if
@@ -150,7 +155,7 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
   // decided the size of a hole (measured at refine 2.7: a 210k-tet hole came back with 27%
   // fewer tets in one run and as many in the next; at 12M tets a 1.46M-tet hole's fill within
   // the limits at 1.19 times the target was kept over its corrected fill, 28% short).
-  double factor = options_.size_factor;
+  double factor = size_factor;
   const bool hxt_optimiser =
       boundary.num_triangles() >= kHxtOptimiserFrom || replaced.max_sliver <= kDegenerateSliver;
   auto kept = attempt(boundary, points, size, algorithm, factor, hxt_optimiser);
@@ -177,6 +182,7 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
       break;
     }
   }
+  kept.size_factor = factor;
   return kept;
 }
 
@@ -214,6 +220,7 @@ FilledHole GmshFiller::mesh_hole(const HoleBoundary& boundary, std::span<const P
   gmsh::option::setNumber("Mesh.Algorithm3D", algorithm == FillAlgorithm::Hxt ? 10 : 1);
   // For Delaunay, Mesh.Optimize is Gmsh's optimiser after generation, which the spot fills keep.
   gmsh::option::setNumber("Mesh.Optimize", algorithm == FillAlgorithm::Hxt && !hxt_optimiser ? 0 : 1);
+  gmsh::option::setNumber("General.NumThreads", boundary.num_triangles() >= kThreadedFrom ? options_.threads : 1);
   FilledHole filled;
   auto poor = [&](const FilledHole& f) { return !within_limits(f, options_); };
   {

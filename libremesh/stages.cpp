@@ -189,6 +189,7 @@ void validate(const RemeshOptions& options) {
   require_range("max-skewness", options.fill.max_skewness, 1.0, 1e6);
   require_range("sigma", options.fill.sigma, 1.0, 100.0);
   require_range("size-factor", options.fill.size_factor, 0.1, 2.0);
+  require_range("fill-threads", options.fill.threads, 1, 1024);
 }
 
 StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& options, const SizeSpec* spec,

@@ -149,6 +149,10 @@ void FillFlags::declare(CLI::App& app, RemeshOptions& options) {
   app.add_option("--size-factor", options.fill.size_factor,
                  "fraction of the target size asked of Gmsh (it makes longer edges than asked)")
       ->capture_default_str();
+  app.add_option("--fill-threads", options.fill.threads,
+                 "Gmsh threads per rank for holes of 20,000+ boundary triangles (ranks waiting for "
+                 "others leave their cores free)")
+      ->capture_default_str();
 }
 
 void FillFlags::apply(RemeshOptions& options) const {

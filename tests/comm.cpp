@@ -1,5 +1,9 @@
 #include <catch2/catch.hpp>
 
+#include <chrono>
+#include <ctime>
+#include <thread>
+
 #include "comm.hpp"
 
 using namespace remesh;
@@ -39,4 +43,19 @@ TEST_CASE("one rank's error reaches every rank with the same message", "[Paralle
     CHECK(std::string(e.what()) == "piece " + std::to_string(failing) + " is bad");
   }
   CHECK_NOTHROW(comm.raise_if_any(""));
+}
+
+TEST_CASE("ranks waiting for a late one leave their cores free", "[Parallel][comm]") {
+  Comm comm;
+  if (comm.size() == 1) return;
+  const auto cpu_seconds = [] { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; };
+  comm.barrier();
+  const double cpu_before = cpu_seconds();
+  const auto wall_before = std::chrono::steady_clock::now();
+  if (comm.rank() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(400));
+  comm.wait_for_all();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_before).count();
+  const double cpu = cpu_seconds() - cpu_before;
+  CHECK(wall >= 0.39);  // nobody left before rank 0 arrived
+  if (comm.rank() != 0) CHECK(cpu < 0.2);  // spinning would take the whole 0.4 s
 }

@@ -341,7 +341,7 @@ HoleFiller::HoleFiller(FillOptions options) : options_(options), gmsh_(std::make
 HoleFiller::~HoleFiller() = default;
 
 FilledHole HoleFiller::fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                            const ReplacedQuality& replaced, bool may_enlarge, double size_factor) const {
+                            const ReplacedQuality& replaced, bool may_enlarge) const {
   std::string why = "chosen";
   std::optional<FilledHole> poor_cgal;
   if (options_.filler == Filler::Cgal) {
@@ -366,7 +366,7 @@ FilledHole HoleFiller::fill(const HoleBoundary& boundary, std::span<const Point>
     }
   }
   try {
-    auto filled = gmsh_->fill(boundary, points, size, replaced, size_factor);
+    auto filled = gmsh_->fill(boundary, points, size, replaced);
     filled.why = why;
     return poor_cgal ? better_fill(*poor_cgal, filled, options_) : filled;
   } catch (const FillFailure& gmsh) {

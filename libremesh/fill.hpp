@@ -100,7 +100,6 @@ struct FilledHole {
   std::vector<PoorSpot> poor_spots;
   Filler filler = Filler::Gmsh;                  // the backend that made this fill
   FillAlgorithm algorithm = FillAlgorithm::Hxt;  // Gmsh's algorithm, when Gmsh made it
-  double size_factor = 0;                        // Gmsh's, after its size corrections (0: none)
   std::string why;                               // why that backend: the choice, or a fallback's cause
   std::size_t num_tets() const { return tets.size() / 4; }
 };
@@ -199,10 +198,8 @@ class HoleFiller {
   // last attempt, at once when wall triangles are lost (no enlargement changes a wall), and
   // whenever CGAL's fill is poor. With Gmsh, CGAL fills what neither of Gmsh's algorithms
   // could, and the corners of the interface triangles it loses are such a failure's `near`.
-  // `size_factor`: Gmsh's first size factor (0: FillOptions::size_factor), the one an earlier
-  // fill of nearly the same hole ended with.
   FilledHole fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                  const ReplacedQuality& replaced = {}, bool may_enlarge = false, double size_factor = 0) const;
+                  const ReplacedQuality& replaced = {}, bool may_enlarge = false) const;
 
  private:
   FilledHole cgal_after_gmsh(const FillFailure& gmsh, const HoleBoundary& boundary, std::span<const Point> points,

@@ -111,17 +111,16 @@ GmshFiller::GmshFiller(FillOptions options) : options_(options), session_(std::m
 GmshFiller::~GmshFiller() = default;
 
 FilledHole GmshFiller::fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                            const ReplacedQuality& replaced, double size_factor) const {
-  if (size_factor <= 0) size_factor = options_.size_factor;
+                            const ReplacedQuality& replaced) const {
   if (options_.algorithm != FillAlgorithm::Hxt)
-    return sized_attempt(boundary, points, size, options_.algorithm, replaced, size_factor);
+    return sized_attempt(boundary, points, size, options_.algorithm, replaced);
   FilledHole first;
   try {
-    first = sized_attempt(boundary, points, size, FillAlgorithm::Hxt, replaced, size_factor);
+    first = sized_attempt(boundary, points, size, FillAlgorithm::Hxt, replaced);
   } catch (const FillFailure& hxt) {
     // Measured on the store separation: "HXT 3D mesh failed" on holes that Delaunay fills.
     try {
-      return sized_attempt(boundary, points, size, FillAlgorithm::Delaunay, replaced, size_factor);
+      return sized_attempt(boundary, points, size, FillAlgorithm::Delaunay, replaced);
     } catch (const FillFailure& delaunay) {
       throw FillFailure(std::string(hxt.what()) + "; by Delaunay: " + delaunay.what());
     }
@@ -136,7 +135,7 @@ FilledHole GmshFiller::fill(const HoleBoundary& boundary, std::span<const Point>
   // HXT's fills vary from run to run and Delaunay's differ from them: a hole whose HXT fill
   // was poor often fills well by Delaunay (measured on the demo), cheaper than enlarging.
   try {
-    auto second = sized_attempt(boundary, points, size, FillAlgorithm::Delaunay, replaced, size_factor);
+    auto second = sized_attempt(boundary, points, size, FillAlgorithm::Delaunay, replaced);
     return better_fill(first, second, options_);
   } catch (const FillFailure&) {
     return first;
@@ -144,8 +143,7 @@ FilledHole GmshFiller::fill(const HoleBoundary& boundary, std::span<const Point>
 }
 
 FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                                     FillAlgorithm algorithm, const ReplacedQuality& replaced,
-                                     double size_factor) const {
+                                     FillAlgorithm algorithm, const ReplacedQuality& replaced) const {
   // How far Gmsh's edges overshoot its size callback depends on the hole (with one factor for
   // all, holes of other meshes came out with 26-32% fewer tets than the demo's): ask
   // again, corrected by what the kept fill's new tets measured. A corrected fill is kept if
@@ -155,7 +153,7 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
   // decided the size of a hole (measured at refine 2.7: a 210k-tet hole came back with 27%
   // fewer tets in one run and as many in the next; at 12M tets a 1.46M-tet hole's fill within
   // the limits at 1.19 times the target was kept over its corrected fill, 28% short).
-  double factor = size_factor;
+  double factor = options_.size_factor;
   const bool hxt_optimiser =
       boundary.num_triangles() >= kHxtOptimiserFrom || replaced.max_sliver <= kDegenerateSliver;
   auto kept = attempt(boundary, points, size, algorithm, factor, hxt_optimiser);
@@ -182,7 +180,6 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
       break;
     }
   }
-  kept.size_factor = factor;
   return kept;
 }
 

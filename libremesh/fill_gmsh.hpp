@@ -21,14 +21,13 @@ class GmshFiller {
 
   // The fill, finished (finish_fill()), within the quality limits (the tets on four wall
   // nodes aside) or the better of HXT's and Delaunay's when HXT's was not. `replaced`: the
-  // quality of the tets it replaces; `size_factor`: the first one tried (0: FillOptions'). Throws
-  // FillFailure when Gmsh fails or its fill is not valid.
+  // quality of the tets it replaces. Throws FillFailure when Gmsh fails or its fill is not valid.
   FilledHole fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                  const ReplacedQuality& replaced = {}, double size_factor = 0) const;
+                  const ReplacedQuality& replaced = {}) const;
 
  private:
   FilledHole sized_attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                           FillAlgorithm algorithm, const ReplacedQuality& replaced, double size_factor) const;
+                           FillAlgorithm algorithm, const ReplacedQuality& replaced) const;
   // One fill at one size factor, finished. `hxt_optimiser`: HXT runs its own optimisation
   // (Delaunay ignores it). `mend_spots`: a poor fill is mended (below); without it (the spot
   // fills themselves) Gmsh's optimisers work on it instead.

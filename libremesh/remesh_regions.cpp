@@ -40,10 +40,6 @@ struct Hole {
   std::vector<std::size_t> absorbed_holes;   // indices of the holes it took in itself, in order
   std::vector<LocalId> tets;  // ascending
   int enlargements = 0;
-  // Gmsh's size factor after the last fill's corrections: an enlarged hole is nearly the same
-  // hole, and each correction is a whole fill again (measured at 12M tets: four HXT fills of
-  // 1.07-1.33M tets, 11-13 s each, for two tries of one 1.45M-tet hole).
-  double size_factor = 0;
   bool alive = true;  // false once another hole absorbed it
   std::vector<std::string> failures;
   double seconds = 0;
@@ -234,13 +230,12 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
           hole.replaced = replaced_quality(mesh, hole.tets, marks);
           const bool may_enlarge = hole.enlargements < options.max_enlarge;
           if (hole.finer.empty()) {
-            hole.filled = filler.fill(hole.boundary, points, plain, hole.replaced, may_enlarge, hole.size_factor);
+            hole.filled = filler.fill(hole.boundary, points, plain, hole.replaced, may_enlarge);
           } else {
             hole.filled = filler.fill(hole.boundary, points, asked_target(plain, hole.finer, options.fill.sigma),
-                                      hole.replaced, may_enlarge, hole.size_factor);
+                                      hole.replaced, may_enlarge);
             hole.filled.size_conformity = size_conformity(hole.filled, points, plain, options.fill.sigma);
           }
-          hole.size_factor = hole.filled.size_factor;
           valid = true;
         }
       }

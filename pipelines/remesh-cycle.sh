@@ -6,8 +6,9 @@
 #
 #   remesh-cycle.sh IN.pvtu OUT.pvtu [-n RANKS] [--keep DIR] [--size-spec SPEC]
 #                   [--max-enlarge N] [--margin N] [--filler gmsh|cgal] [--size-factor F]
+#                   [--fill-threads N]
 #
-# --max-enlarge, --filler and --size-factor go to remesh-fill, --margin to remesh-repartition
+# --max-enlarge, --filler, --size-factor and --fill-threads go to remesh-fill, --margin to remesh-repartition
 # (defaults: theirs; a margin below the enlargements can make a fill fail where it reaches
 # another rank).
 # RANKS must equal IN's piece count (default: that count). --keep DIR leaves every stage's
@@ -18,7 +19,7 @@
 set -eu
 usage() {
   echo "usage: remesh-cycle.sh IN.pvtu OUT.pvtu [-n RANKS] [--keep DIR] [--size-spec SPEC] [--max-enlarge N] [--margin N]" \
-    "[--filler gmsh|cgal] [--size-factor F]" >&2
+    "[--filler gmsh|cgal] [--size-factor F] [--fill-threads N]" >&2
   exit 2
 }
 [ $# -ge 2 ] || usage
@@ -30,7 +31,7 @@ while [ $# -gt 0 ]; do
     -n) [ $# -ge 2 ] || usage; ranks=$2; shift 2 ;;
     --keep) [ $# -ge 2 ] || usage; keep=$2; shift 2 ;;
     --size-spec) [ $# -ge 2 ] || usage; spec=$2; shift 2 ;;
-    --max-enlarge | --filler | --size-factor) [ $# -ge 2 ] || usage; fill_options="$fill_options $1 $2"; shift 2 ;;
+    --max-enlarge | --filler | --size-factor | --fill-threads) [ $# -ge 2 ] || usage; fill_options="$fill_options $1 $2"; shift 2 ;;
     --margin) [ $# -ge 2 ] || usage; repartition_options="--margin $2"; shift 2 ;;
     *) usage ;;
   esac

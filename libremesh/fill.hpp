@@ -57,7 +57,7 @@ struct FillOptions {
   std::size_t escalate_up_to = 100000;
   // Gmsh threads for a hole of 20,000+ boundary triangles (HXT meshes in parallel). While one
   // rank fills a large region the ranks done with theirs wait without holding their cores
-  // (Comm::wait_for_all), so on a node whose ranks share it, its cores can fill that region.
+  // (Comm::wait_for_all), so the cores of the other ranks on its node can help fill it.
   // Measured at 12M tets on 2 cores, 2 ranks: 11.5-12.7 s per HXT fill of a 1.3M-tet hole on
   // one thread, 9.7-10.8 s on two.
   int threads = 1;

@@ -30,7 +30,7 @@ struct MarkOptions {
   double sigma = 1.9;  // a tet is off size outside [h / sigma, sigma h]
   bool motion = false;  // intersection check; needs Displacement
   std::optional<double> max_volume_change;  // relative, needs Displacement
-  int grow_loops = 2;  // node layers around invalid, overlapping and moved marked tets; quality
+  int grow_loops = 3;  // node layers around invalid, overlapping and moved marked tets; quality
                        // and size marks on unmoved tets take one face layer (mark.cpp)
 };
 

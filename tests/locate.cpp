@@ -5,20 +5,10 @@
 #include <random>
 
 #include "locate.hpp"
+#include "quality.hpp"
 #include "support.hpp"
 
 using namespace remesh;
-
-namespace {
-
-// Six times the signed volume of (a, b, c, d).
-double orient(const Point& a, const Point& b, const Point& c, const Point& d) {
-  const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]},
-               w[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
-  return u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0]) + u[2] * (v[0] * w[1] - v[1] * w[0]);
-}
-
-}  // namespace
 
 TEST_CASE("the locator finds the tet holding a point and its barycentric weights", "[locate]") {
   // Two tets sharing the face (1, 2, 3), the second inverted: orientation does not matter.
@@ -51,7 +41,7 @@ TEST_CASE("flat tets are never found", "[locate]") {
 
 TEST_CASE("in a strongly graded mesh the locator finds what a search of every tet finds", "[locate]") {
   // A cube mesh squeezed towards one corner (x -> x^4 on every axis): near it hundreds of tets
-  // fall in a bucket of a grid sized for the mean, which then gets a finer grid of its own.
+  // fall in one bucket of a grid sized for the mean.
   Comm comm(MPI_COMM_SELF);
   const Mesh mesh = test::cube_mesh(12, comm);
   std::vector<TetCorners> tets(mesh.num_tets());
@@ -59,12 +49,12 @@ TEST_CASE("in a strongly graded mesh the locator finds what a search of every te
     for (int v = 0; v < 4; ++v)
       for (int k = 0; k < 3; ++k) tets[t][v][k] = std::pow(mesh.coords[3 * mesh.tet(t)[v] + k], 4);
   const TetLocator locator(tets);
-  const auto contains = [&](std::size_t t, const Point& p) {
+  // The smallest barycentric weight of p in tet t: >= 0 inside, faces included.
+  const auto smallest_weight = [&](std::size_t t, const Point& p) {
     const auto& c = tets[t];
-    const double total = orient(c[0], c[1], c[2], c[3]);
-    const double w[4] = {orient(p, c[1], c[2], c[3]), orient(c[0], p, c[2], c[3]), orient(c[0], c[1], p, c[3]),
-                         orient(c[0], c[1], c[2], p)};
-    return std::all_of(w, w + 4, [&](double x) { return x / total >= -1e-9; });
+    const double total = signed_volume(c[0], c[1], c[2], c[3]);
+    return std::min({signed_volume(p, c[1], c[2], c[3]) / total, signed_volume(c[0], p, c[2], c[3]) / total,
+                     signed_volume(c[0], c[1], p, c[3]) / total, signed_volume(c[0], c[1], c[2], p) / total});
   };
   std::mt19937 random(7);
   std::uniform_real_distribution<double> unit(0, 1);
@@ -75,16 +65,10 @@ TEST_CASE("in a strongly graded mesh the locator finds what a search of every te
     near_corner += p[0] < 0.01 && p[1] < 0.01 && p[2] < 0.01;
     const auto at = locator.find(p);
     REQUIRE(at);
-    CHECK(contains(static_cast<std::size_t>(at->tet), p));
+    CHECK(smallest_weight(static_cast<std::size_t>(at->tet), p) >= -1e-9);
     // No earlier tet holds it clearly inside (ties on shared faces may go either way).
     int earlier = 0;
-    for (std::int32_t t = 0; t < at->tet; ++t) {
-      const auto& c = tets[static_cast<std::size_t>(t)];
-      const double total = orient(c[0], c[1], c[2], c[3]);
-      const double w[4] = {orient(p, c[1], c[2], c[3]), orient(c[0], p, c[2], c[3]), orient(c[0], c[1], p, c[3]),
-                           orient(c[0], c[1], c[2], p)};
-      earlier += std::all_of(w, w + 4, [&](double x) { return x / total > 1e-9; });
-    }
+    for (std::size_t t = 0; t < static_cast<std::size_t>(at->tet); ++t) earlier += smallest_weight(t, p) > 1e-9;
     CHECK(earlier == 0);
   }
   CHECK(near_corner > 50);

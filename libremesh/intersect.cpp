@@ -151,7 +151,10 @@ bool tets_overlap(const TetPoints& a, const TetPoints& b) {
   // the edge directions (measured on the demo's walk: a third of the pairs tested overlap,
   // and those paid all 36 edge directions).
   bool vertex_inside = false;
+  int sides[2][4][4] = {};  // [which][face][vertex of other]: +1 inner, -1 outer, 0 on
+  int which = -1;
   for (const auto& [t, other] : {std::pair{&a, &b}, std::pair{&b, &a}}) {
+    ++which;
     int inside[4] = {0, 0, 0, 0};  // faces of t that see each vertex of `other` on their inner side
     bool flat = false;
     for (int f = 0; f < 4; ++f) {
@@ -168,6 +171,7 @@ bool tets_overlap(const TetPoints& a, const TetPoints& b) {
       bool apart = true;
       for (int x = 0; x < 4; ++x) {
         const int side = face.side((*other)[x], p);
+        sides[which][f][x] = side == 0 ? 0 : (side == inner ? 1 : -1);
         apart = apart && side != inner;
         inside[x] += side == inner;
       }
@@ -176,6 +180,27 @@ bool tets_overlap(const TetPoints& a, const TetPoints& b) {
     for (int x = 0; x < 4 && !flat; ++x) vertex_inside = vertex_inside || inside[x] == 4;
   }
   if (vertex_inside) return true;
+  // An edge of one tet through the inside of a face of the other (its ends strictly on either
+  // side of the face's plane, the line strictly inside the triangle) puts points of that edge
+  // inside the other tet: overlap, again without the edge directions. Measured on the demo's
+  // walk: every overlapping pair without a vertex inside (45k of 150k per rank) was found so,
+  // and the tests took a third less time.
+  which = -1;
+  for (const auto& [t, other] : {std::pair{&a, &b}, std::pair{&b, &a}}) {
+    ++which;
+    for (int f = 0; f < 4; ++f) {
+      const Point &p = (*t)[kTetFaces[f][0]], &q = (*t)[kTetFaces[f][1]], &r = (*t)[kTetFaces[f][2]];
+      for (const auto& e : kEdges) {
+        const int s0 = sides[which][f][e[0]], s1 = sides[which][f][e[1]];
+        if (s0 == 0 || s0 != -s1) continue;
+        const Point &x = (*other)[e[0]], &y = (*other)[e[1]];
+        const int o1 = orientation(x, y, p, q);
+        if (o1 == 0) continue;
+        if (orientation(x, y, q, r) != o1 || orientation(x, y, r, p) != o1) continue;
+        return true;
+      }
+    }
+  }
   for (const auto& ea : kEdges)
     for (const auto& eb : kEdges)
       if (separates(a, b, a[ea[0]], a[ea[1]], b[eb[0]], b[eb[1]])) return false;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <string>
 
 #include "fill_repair.hpp"
@@ -192,7 +193,7 @@ FilledHole GmshFiller::attempt(const HoleBoundary& boundary, std::span<const Poi
   // where the mending had not done it, they took minutes at 12M tets (the 1.46M-tet hole, and
   // small holes of the degenerate input). The spot fills themselves keep them.
   auto filled = mesh_hole(boundary, points, size, algorithm, size_factor, hxt_optimiser, !mend_spots);
-  if (mend_spots && poor(filled)) mend(filled, boundary, points, size, size_factor);
+  if (mend_spots && poor(filled)) mend(filled, boundary, points, size, algorithm, size_factor);
   filled.algorithm = algorithm;
   filled.filler = Filler::Gmsh;
   finish_fill(filled, boundary, points, size, options_);
@@ -200,14 +201,40 @@ FilledHole GmshFiller::attempt(const HoleBoundary& boundary, std::span<const Poi
 }
 
 void GmshFiller::mend(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points,
-                      const SizeAt& size, double size_factor) const {
+                      const SizeAt& size, FillAlgorithm algorithm, double size_factor) const {
   relax_poor_nodes(filled, boundary, points, options_.max_sliver, options_.max_skewness);
   if (within_limits(filled, options_)) return;
-  // Delaunay only: HXT's own optimisation (hxtSPR_opti) ran for minutes on one small spot of
-  // the degenerate 12M-tet input, and Delaunay's fills are the same in every run.
   repair_poor_spots(filled, boundary, points, options_, [&](const HoleBoundary& spot, std::span<const Point> at) {
-    return attempt(spot, at, size, FillAlgorithm::Delaunay, size_factor, /*hxt_optimiser=*/true, /*mend_spots=*/false);
+    return fill_spot(spot, at, size, algorithm, size_factor);
   });
+}
+
+FilledHole GmshFiller::fill_spot(const HoleBoundary& spot, std::span<const Point> points, const SizeAt& size,
+                                 FillAlgorithm algorithm, double size_factor) const {
+  // A spot of an HXT fill goes to HXT first, with Gmsh's optimisers where poor but never HXT's
+  // own (hxtSPR_opti ran for minutes on one small spot of the degenerate 12M-tet input): about
+  // a millisecond a spot, where Delaunay's fixed cost is 5-12 ms, most of it Gmsh setting up
+  // its point insertion (measured on the demo's 30k-tet hole, three runs: 18-25 spots by HXT in
+  // 0.02-0.06 s, 0-6 of them still poor and filled again by Delaunay in 0-0.09 s; by Delaunay
+  // alone 18-27 spots in 0.13-0.20 s). A Delaunay fill's spots are Delaunay's only, so that
+  // its fills stay the same in every run.
+  std::optional<FilledHole> quick;
+  if (algorithm == FillAlgorithm::Hxt) {
+    try {
+      quick = attempt(spot, points, size, FillAlgorithm::Hxt, size_factor, /*hxt_optimiser=*/false,
+                      /*mend_spots=*/false);
+      if (within_limits(*quick, options_)) return std::move(*quick);
+    } catch (const FillFailure&) {
+    }
+  }
+  try {
+    auto delaunay = attempt(spot, points, size, FillAlgorithm::Delaunay, size_factor, /*hxt_optimiser=*/true,
+                            /*mend_spots=*/false);
+    return quick ? std::move(better_fill(delaunay, *quick, options_)) : delaunay;
+  } catch (const FillFailure&) {
+    if (quick) return std::move(*quick);
+    throw;
+  }
 }
 
 FilledHole GmshFiller::mesh_hole(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,

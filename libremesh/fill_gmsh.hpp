@@ -33,9 +33,13 @@ class GmshFiller {
   // fills themselves) Gmsh's optimisers work on it instead.
   FilledHole attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                      FillAlgorithm algorithm, double size_factor, bool hxt_optimiser, bool mend_spots = true) const;
-  // The node relaxation, then the poor spots filled again by Delaunay (fill_repair.hpp).
+  // The node relaxation, then the poor spots filled again (fill_repair.hpp); `algorithm`: the
+  // fill's.
   void mend(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-            double size_factor) const;
+            FillAlgorithm algorithm, double size_factor) const;
+  // One spot of a fill by `algorithm` filled again.
+  FilledHole fill_spot(const HoleBoundary& spot, std::span<const Point> points, const SizeAt& size,
+                       FillAlgorithm algorithm, double size_factor) const;
   // Gmsh's mesh of the hole, extracted and measured; `gmsh_optimisers`: where poor, Gmsh's
   // Relocate3D and a second optimisation at a higher threshold.
   FilledHole mesh_hole(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,

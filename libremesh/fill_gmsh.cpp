@@ -204,22 +204,25 @@ void GmshFiller::mend(FilledHole& filled, const HoleBoundary& boundary, std::spa
                       const SizeAt& size, FillAlgorithm algorithm, double size_factor) const {
   relax_poor_nodes(filled, boundary, points, options_.max_sliver, options_.max_skewness);
   if (within_limits(filled, options_)) return;
-  repair_poor_spots(filled, boundary, points, options_, [&](const HoleBoundary& spot, std::span<const Point> at) {
-    return fill_spot(spot, at, size, algorithm, size_factor);
-  });
+  repair_poor_spots(filled, boundary, points, options_,
+                    [&](const HoleBoundary& spot, std::span<const Point> at, int round) {
+                      return fill_spot(spot, at, size, algorithm, size_factor, round);
+                    });
 }
 
 FilledHole GmshFiller::fill_spot(const HoleBoundary& spot, std::span<const Point> points, const SizeAt& size,
-                                 FillAlgorithm algorithm, double size_factor) const {
-  // A spot of an HXT fill goes to HXT first, with Gmsh's optimisers where poor but never HXT's
-  // own (hxtSPR_opti ran for minutes on one small spot of the degenerate 12M-tet input): about
-  // a millisecond a spot, where Delaunay's fixed cost is 5-12 ms, most of it Gmsh setting up
-  // its point insertion (measured on the demo's 30k-tet hole, three runs: 18-25 spots by HXT in
-  // 0.02-0.06 s, 0-6 of them still poor and filled again by Delaunay in 0-0.09 s; by Delaunay
-  // alone 18-27 spots in 0.13-0.20 s). A Delaunay fill's spots are Delaunay's only, so that
-  // its fills stay the same in every run.
+                                 FillAlgorithm algorithm, double size_factor, int round) const {
+  // In the mending's first round, a spot of an HXT fill goes to HXT first, with Gmsh's
+  // optimisers where poor but never HXT's own (hxtSPR_opti ran for minutes on one small spot of
+  // the degenerate 12M-tet input): about a millisecond a spot, where Delaunay's fixed cost is
+  // 5-12 ms, most of it Gmsh setting up its point insertion. Delaunay where HXT's is still
+  // poor, and for the later rounds' larger spots: with HXT in every round, 2 of 12 fills of the
+  // demo's 30k-tet hole stayed past the limits and were filled again whole by Delaunay. Measured
+  // on that hole, 20 alternating runs each: fill 0.464 s median (1 escalated) with Delaunay
+  // spots only, 0.373 s (none) so. A Delaunay fill's spots are Delaunay's only, so that its
+  // fills stay the same in every run.
   std::optional<FilledHole> quick;
-  if (algorithm == FillAlgorithm::Hxt) {
+  if (algorithm == FillAlgorithm::Hxt && round == 0) {
     try {
       quick = attempt(spot, points, size, FillAlgorithm::Hxt, size_factor, /*hxt_optimiser=*/false,
                       /*mend_spots=*/false);

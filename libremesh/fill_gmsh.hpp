@@ -37,9 +37,9 @@ class GmshFiller {
   // fill's.
   void mend(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
             FillAlgorithm algorithm, double size_factor) const;
-  // One spot of a fill by `algorithm` filled again.
+  // One spot of a fill by `algorithm` filled again, in the mending's `round`.
   FilledHole fill_spot(const HoleBoundary& spot, std::span<const Point> points, const SizeAt& size,
-                       FillAlgorithm algorithm, double size_factor) const;
+                       FillAlgorithm algorithm, double size_factor, int round) const;
   // Gmsh's mesh of the hole, extracted and measured; `gmsh_optimisers`: where poor, Gmsh's
   // Relocate3D and a second optimisation at a higher threshold.
   FilledHole mesh_hole(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,

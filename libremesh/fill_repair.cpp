@@ -146,7 +146,7 @@ SpotRepairReport repair_poor_spots(FilledHole& filled, const HoleBoundary& bound
       ++report.spots;
       FilledHole mended;
       try {
-        mended = fill_spot(sub, sub_points);
+        mended = fill_spot(sub, sub_points, round);
       } catch (const FillFailure&) {
         continue;
       }

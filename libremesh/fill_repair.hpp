@@ -12,17 +12,18 @@
 
 namespace remesh {
 
-// Fills one small hole (a spot's boundary and its points); throws FillFailure when it cannot.
-using SpotFiller = std::function<FilledHole(const HoleBoundary&, std::span<const Point>)>;
+// Fills one small hole (a spot's boundary and its points) in the given round (0 first);
+// throws FillFailure when it cannot.
+using SpotFiller = std::function<FilledHole(const HoleBoundary&, std::span<const Point>, int round)>;
 
 struct SpotRepairReport {
   int spots = 0;   // cut out and tried
   int mended = 0;  // whose new tets were better than the ones they replaced, and replaced them
 };
 
-// Tries every poor spot of `filled` (a fill of `boundary`, measured), for up to two rounds: the
-// poor tets with every tet that shares a node with them (and, in the second round, one node
-// layer more), each face-connected group one spot. A spot's new tets replace its old ones only
+// Tries every poor spot of `filled` (a fill of `boundary`, measured), for up to three rounds:
+// the poor tets with every tet that shares a node with them (and one node layer more in each
+// later round), each face-connected group one spot. A spot's new tets replace its old ones only
 // if they are valid (the spot filler's verification) and their worst is better than the old
 // ones' worst, so the fill never gets worse. Re-measures the fill when anything changed.
 SpotRepairReport repair_poor_spots(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points,

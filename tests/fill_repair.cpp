@@ -94,7 +94,7 @@ TEST_CASE("a fill's poor spot is filled again in place, the rest of the fill kep
 
   int calls = 0;
   const auto report = repair_poor_spots(filled, c.boundary, c.points, options,
-                                        [&](const HoleBoundary& spot, std::span<const Point> at) {
+                                        [&](const HoleBoundary& spot, std::span<const Point> at, int) {
                                           ++calls;
                                           CHECK(boundary_defect(spot, at).empty());
                                           return filler.fill(spot, at, size);
@@ -126,7 +126,7 @@ TEST_CASE("a spot that cannot be filled leaves the fill exactly as it was", "[fi
   const auto tets = filled.tets;
   const auto new_points = filled.new_points;
   const auto report = repair_poor_spots(filled, sliver.c.boundary, sliver.c.points, sliver.options,
-                                        [](const HoleBoundary&, std::span<const Point>) -> FilledHole {
+                                        [](const HoleBoundary&, std::span<const Point>, int) -> FilledHole {
                                           throw FillFailure("no fill here");
                                         });
   CHECK(report.spots >= 1);

@@ -152,8 +152,9 @@ void measure_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<co
 // For the backends: lowers the worst sliver value of the tets around each new node of a poor
 // tet by moving that node towards the centroid of its neighbours or towards the apex of the
 // regular tet on the poor tet's opposite face, where every tet around it stays positive
-// (exact); then measure_fill(). Measured on the demo: what Gmsh's optimisers leave are mostly
-// tets with three corners on the boundary and a new node too close to it.
+// (exact); then measure_fill() if it moved any (`filled` comes measured). Measured on the
+// demo: what Gmsh's optimisers leave are mostly tets with three corners on the boundary and a
+// new node too close to it.
 void relax_poor_nodes(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points, double max_sliver,
                       double max_skewness);
 

@@ -64,14 +64,5 @@ void Mesh::keep(const std::vector<bool>& keep_tet, const std::vector<bool>& keep
   node_fields.select(kept_indices(used));
 }
 
-std::array<LocalId, 3> tet_face(const Mesh& mesh, std::size_t t, int f) {
-  const auto v = mesh.tet(t);
-  return {v[kTetFaces[f][0]], v[kTetFaces[f][1]], v[kTetFaces[f][2]]};
-}
-
-std::array<LocalId, 3> sorted(std::array<LocalId, 3> face) {
-  std::sort(face.begin(), face.end());
-  return face;
-}
 
 }  // namespace remesh

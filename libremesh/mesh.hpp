@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "field.hpp"
@@ -71,9 +72,18 @@ struct Mesh {
 inline constexpr int kTetFaces[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
 
 // Local node indices of face f of tet t, as kTetFaces orders them.
-std::array<LocalId, 3> tet_face(const Mesh& mesh, std::size_t t, int f);
+inline std::array<LocalId, 3> tet_face(const Mesh& mesh, std::size_t t, int f) {
+  const auto v = mesh.tet(t);
+  return {v[kTetFaces[f][0]], v[kTetFaces[f][1]], v[kTetFaces[f][2]]};
+}
 
-// The face's node indices sorted ascending: the key under which two tets share it.
-std::array<LocalId, 3> sorted(std::array<LocalId, 3> face);
+// The face's node indices sorted ascending: the key under which two tets share it. Inline,
+// by three compare-exchanges: as a call to std::sort it was 8% of a 12M-tet merge.
+inline std::array<LocalId, 3> sorted(std::array<LocalId, 3> face) {
+  if (face[0] > face[1]) std::swap(face[0], face[1]);
+  if (face[1] > face[2]) std::swap(face[1], face[2]);
+  if (face[0] > face[1]) std::swap(face[0], face[1]);
+  return face;
+}
 
 }  // namespace remesh

@@ -4,6 +4,7 @@ add_library(remesh STATIC
   check.cpp
   colour.cpp
   contract.cpp
+  cores.cpp
   cycle.cpp
   comm.cpp
   field.cpp

@@ -12,7 +12,7 @@ void validate(const CycleOptions& options) {
 }
 
 std::vector<CycleStage> run_cycle(Mesh& mesh, const Comm& comm, const CycleOptions& options, const SizeSpec* spec,
-                                  const HoleFiller& filler, Stopwatch* clock, const StageDone& done) {
+                                  HoleFiller& filler, Stopwatch* clock, const StageDone& done) {
   validate(options);
   std::vector<CycleStage> stages;
   auto stage = [&](const std::string& name, auto&& work) {

@@ -38,6 +38,6 @@ using StageDone = std::function<void(const CycleStage& stage, Mesh& mesh)>;
 // options.fill.fill. Returns the stages run, in order. Collective; a stage's failure is a
 // CollectiveError naming the stage.
 std::vector<CycleStage> run_cycle(Mesh& mesh, const Comm& comm, const CycleOptions& options, const SizeSpec* spec,
-                                  const HoleFiller& filler, Stopwatch* clock = nullptr, const StageDone& done = {});
+                                  HoleFiller& filler, Stopwatch* clock = nullptr, const StageDone& done = {});
 
 }  // namespace remesh

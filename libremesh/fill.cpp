@@ -365,6 +365,8 @@ HoleFiller::HoleFiller(FillOptions options) : options_(options), gmsh_(std::make
 
 HoleFiller::~HoleFiller() = default;
 
+void HoleFiller::use_threads(int threads) { gmsh_->use_threads(threads); }
+
 FilledHole HoleFiller::fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                             const ReplacedQuality& replaced, bool may_enlarge) const {
   std::string why = "chosen";

@@ -55,12 +55,13 @@ struct FillOptions {
   // refine 2.7, Delaunay's two fills of a 210k-tet hole were 60% of its fill time). Such a
   // fill at the corrected size is also preferred to one within the limits at the wrong size.
   std::size_t escalate_up_to = 100000;
-  // Gmsh threads for a hole of 20,000+ boundary triangles (HXT meshes in parallel). While one
+  // Gmsh threads for a hole of 20,000+ boundary triangles (HXT meshes in parallel); 0: as
+  // many as the rank's share of its node's fill work gives it (threads_for_work): while one
   // rank fills a large region the ranks done with theirs wait without holding their cores
   // (Comm::wait_for_all), so the cores of the other ranks on its node can help fill it.
   // Measured at 12M tets on 2 cores, 2 ranks: 11.5-12.7 s per HXT fill of a 1.3M-tet hole on
   // one thread, 9.7-10.8 s on two.
-  int threads = 1;
+  int threads = 0;
   int cgal_iterations = 3;  // of CGAL's remeshing (DESIGN.md: 1 leaves slivers; 5 gave lambda 19 on a
                             // demo hole where 3 gave 9)
 };
@@ -201,6 +202,8 @@ class HoleFiller {
   // could, and the corners of the interface triangles it loses are such a failure's `near`.
   FilledHole fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                   const ReplacedQuality& replaced = {}, bool may_enlarge = false) const;
+  // The Gmsh threads of the fills from now on (FillOptions::threads, resolved), >= 1.
+  void use_threads(int threads);
 
  private:
   FilledHole cgal_after_gmsh(const FillFailure& gmsh, const HoleBoundary& boundary, std::span<const Point> points,

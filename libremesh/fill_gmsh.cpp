@@ -78,7 +78,7 @@ constexpr double kThoroughThreshold = 0.5;
 // replaced tets' worst lambda was 5.0 at the median, 188 at the 99th percentile, 764 at most.
 constexpr std::size_t kHxtOptimiserFrom = 20000;
 constexpr double kDegenerateSliver = 1000;
-// FillOptions::threads are for holes of this many boundary triangles: below, a fill is too
+// Threads (use_threads) are for holes of this many boundary triangles: below, a fill is too
 // short for threads to pay for themselves.
 constexpr std::size_t kThreadedFrom = 20000;
 // A fill's new tets may miss the target on average (their size ratio, the criterion of
@@ -102,7 +102,8 @@ double badness_off_walls(const FilledHole& filled, const FillOptions& options) {
 
 }  // namespace
 
-GmshFiller::GmshFiller(FillOptions options) : options_(options), session_(std::make_unique<GmshSession>()) {
+GmshFiller::GmshFiller(FillOptions options)
+    : options_(options), threads_(std::max(options.threads, 1)), session_(std::make_unique<GmshSession>()) {
   GmshSession::log_errors_instead_of_throwing();
   gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
   gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
@@ -247,7 +248,7 @@ FilledHole GmshFiller::mesh_hole(const HoleBoundary& boundary, std::span<const P
   gmsh::option::setNumber("Mesh.Algorithm3D", algorithm == FillAlgorithm::Hxt ? 10 : 1);
   // For Delaunay, Mesh.Optimize is Gmsh's optimiser after generation, which the spot fills keep.
   gmsh::option::setNumber("Mesh.Optimize", algorithm == FillAlgorithm::Hxt && !hxt_optimiser ? 0 : 1);
-  gmsh::option::setNumber("General.NumThreads", boundary.num_triangles() >= kThreadedFrom ? options_.threads : 1);
+  gmsh::option::setNumber("General.NumThreads", boundary.num_triangles() >= kThreadedFrom ? threads_ : 1);
   FilledHole filled;
   auto poor = [&](const FilledHole& f) { return !within_limits(f, options_); };
   {

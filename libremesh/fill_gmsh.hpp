@@ -24,6 +24,8 @@ class GmshFiller {
   // quality of the tets it replaces. Throws FillFailure when Gmsh fails or its fill is not valid.
   FilledHole fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                   const ReplacedQuality& replaced = {}) const;
+  // Threads for holes of kThreadedFrom boundary triangles or more, >= 1.
+  void use_threads(int threads) { threads_ = threads; }
 
  private:
   FilledHole sized_attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
@@ -45,6 +47,7 @@ class GmshFiller {
   FilledHole mesh_hole(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                        FillAlgorithm algorithm, double size_factor, bool hxt_optimiser, bool gmsh_optimisers) const;
   FillOptions options_;
+  int threads_;
   std::unique_ptr<GmshSession> session_;
 };
 

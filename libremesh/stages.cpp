@@ -7,6 +7,7 @@
 #include "balance.hpp"
 #include "check.hpp"
 #include "colour.hpp"
+#include "cores.hpp"
 #include "merge.hpp"
 #include "migrate.hpp"
 
@@ -189,11 +190,11 @@ void validate(const RemeshOptions& options) {
   require_range("max-skewness", options.fill.max_skewness, 1.0, 1e6);
   require_range("sigma", options.fill.sigma, 1.0, 100.0);
   require_range("size-factor", options.fill.size_factor, 0.1, 2.0);
-  require_range("fill-threads", options.fill.threads, 1, 1024);
+  require_range("fill-threads", options.fill.threads, 0, 1024);
 }
 
 StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& options, const SizeSpec* spec,
-                       const HoleFiller& filler, Stopwatch* clock, bool mesh_size_current, Topology* topology) {
+                       HoleFiller& filler, Stopwatch* clock, bool mesh_size_current, Topology* topology) {
   validate(options);
   require_array(mesh, kRegion, "remesh-colour");
   phase(clock, "size");
@@ -201,6 +202,9 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
   verify_regions_local(mesh, region, comm);
   if (!mesh_size_current && (spec || !mesh.node_fields.find(kMeshSize))) assign_mesh_size(mesh, comm, spec, topology);
   phase(clock, "fill");
+  std::int64_t work = 0;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) work += region[t] >= 0 && mesh.tet_ghost[t] == kOwned;
+  filler.use_threads(options.fill.threads > 0 ? options.fill.threads : threads_for_work(comm, work));
   const auto reports = comm.agree([&] { return remesh_regions(mesh, region, options, spec, filler); });
   if (topology) topology->invalidate();
 

@@ -54,7 +54,7 @@ void validate(const RemeshOptions& options);
 // (or computed where missing) first, unless `mesh_size_current`: it already holds the spec's
 // sizes at every node (mark set them from the same spec on the same points).
 StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& options, const SizeSpec* spec,
-                       const HoleFiller& filler, Stopwatch* clock = nullptr, bool mesh_size_current = false,
+                       HoleFiller& filler, Stopwatch* clock = nullptr, bool mesh_size_current = false,
                        Topology* topology = nullptr);
 
 // Numbers the fill's new entities, rebuilds the ghosts and checks what the cycle changed and

@@ -150,8 +150,8 @@ void FillFlags::declare(CLI::App& app, RemeshOptions& options) {
                  "fraction of the target size asked of Gmsh (it makes longer edges than asked)")
       ->capture_default_str();
   app.add_option("--fill-threads", options.fill.threads,
-                 "Gmsh threads per rank for holes of 20,000+ boundary triangles (ranks waiting for "
-                 "others leave their cores free)")
+                 "Gmsh threads per rank for holes of 20,000+ boundary triangles; 0: the rank's share "
+                 "of its node's cores by fill work (ranks waiting for others leave their cores free)")
       ->capture_default_str();
 }
 

@@ -4,7 +4,7 @@ set(MPIEXEC ${MPIEXEC_EXECUTABLE})
 
 add_executable(remesh-tests
   main.cpp support.cpp
-  adjacency.cpp balance.cpp check.cpp colour.cpp comm.cpp contract.cpp field.cpp global_ids.cpp halo.cpp intersect.cpp io.cpp json.cpp mark.cpp mesh.cpp migrate.cpp move.cpp msh.cpp
+  adjacency.cpp balance.cpp check.cpp colour.cpp comm.cpp contract.cpp cores.cpp field.cpp global_ids.cpp halo.cpp intersect.cpp io.cpp json.cpp mark.cpp mesh.cpp migrate.cpp move.cpp msh.cpp
   partition.cpp predicates.cpp quality.cpp repartition.cpp sizing.cpp
   fill.cpp fill_cgal.cpp fill_gmsh.cpp fill_repair.cpp hole.cpp interpolate.cpp locate.cpp merge.cpp remesh_regions.cpp
   surface_distance.cpp topology.cpp union_find.cpp cycle.cpp)

@@ -43,7 +43,7 @@ TEST_CASE("every stage's mesh in the cycle is the one its tool makes from the la
   move_patch(moved, drop(0.0), comm);
   write_pvtu(moved, folder + "/moved.pvtu", comm);
   const auto options = deterministic();
-  const HoleFiller filler(options.fill.fill);
+  HoleFiller filler(options.fill.fill);
 
   // In memory, from the mesh as a tool reads it.
   Mesh mesh = read_pvtu(folder + "/moved.pvtu", comm, PieceCount::OnePerRank);
@@ -82,7 +82,7 @@ TEST_CASE("three motion and cycle steps in memory stay valid; the regions do not
   Comm comm;
   Comm self(MPI_COMM_SELF);
   const auto options = deterministic();
-  const HoleFiller filler(options.fill.fill);
+  HoleFiller filler(options.fill.fill);
   // The regions of the first step, by tet id, as one rank alone finds them.
   std::map<GlobalId, std::int64_t> alone;
   if (comm.rank() == 0) {

@@ -54,7 +54,7 @@ int main(int argc, char** argv) {
             remesh::check_outputs(files.inputs(spec ? &*spec : nullptr), keep + "/" + stage + ".pvtu", "", comm);
         }
         remesh::Mesh mesh = files.read(run, remesh::PieceCount::OnePerRank, remesh::Validation::Full, spec ? &*spec : nullptr);
-        const remesh::HoleFiller hole_filler(fill);
+        remesh::HoleFiller hole_filler(fill);
         remesh::Json stage_stats;
         const auto done = [&](const remesh::CycleStage& stage, remesh::Mesh& now) {
           for (const auto& note : stage.report.notes) run.say(note);

@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
         remesh::validate(options);
         auto spec = remesh::load_size_spec(spec_path, run.comm());
         remesh::Mesh mesh = files.read(run, remesh::PieceCount::OnePerRank, remesh::Validation::Full, spec ? &*spec : nullptr);
-        const remesh::HoleFiller hole_filler(options.fill);
+        remesh::HoleFiller hole_filler(options.fill);
         const auto report = remesh::check_input(files.input, [&] {
           if (spec) spec->attach(mesh, run.comm());
           return remesh::fill_stage(mesh, run.comm(), options, spec ? &*spec : nullptr, hole_filler, &run.clock());

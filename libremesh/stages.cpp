@@ -204,7 +204,8 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
   phase(clock, "fill");
   std::int64_t work = 0;
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) work += region[t] >= 0 && mesh.tet_ghost[t] == kOwned;
-  filler.use_threads(options.fill.threads > 0 ? options.fill.threads : threads_for_work(comm, work));
+  const int threads = options.fill.threads > 0 ? options.fill.threads : threads_for_work(comm, work);
+  filler.use_threads(threads);
   const auto reports = comm.agree([&] { return remesh_regions(mesh, region, options, spec, filler); });
   if (topology) topology->invalidate();
 
@@ -303,6 +304,7 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
   stats["new_nodes"] = new_nodes;
   stats["retries"] = enlargements;
   stats["fill_seconds_busiest_rank"] = busiest;
+  stats["large_hole_threads_per_rank"] = comm.allgather(static_cast<std::int64_t>(threads));
   stats["new_tets_per_second_per_rank"] = busiest > 0 ? static_cast<double>(tets_out) / comm.size() / busiest : 0.0;
   stats["min_dihedral_deg"] = min_dihedral;
   stats["max_lambda"] = max_sliver;

@@ -115,14 +115,14 @@ GmshFiller::~GmshFiller() = default;
 FilledHole GmshFiller::fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                             const ReplacedQuality& replaced) const {
   if (options_.algorithm != FillAlgorithm::Hxt)
-    return sized_attempt(boundary, points, size, options_.algorithm, replaced);
+    return sized_attempt(boundary, points, size, options_.algorithm, replaced, 1);
   FilledHole first;
   try {
-    first = sized_attempt(boundary, points, size, FillAlgorithm::Hxt, replaced);
+    first = hxt_fill(boundary, points, size, replaced);
   } catch (const FillFailure& hxt) {
     // Measured on the store separation: "HXT 3D mesh failed" on holes that Delaunay fills.
     try {
-      return sized_attempt(boundary, points, size, FillAlgorithm::Delaunay, replaced);
+      return sized_attempt(boundary, points, size, FillAlgorithm::Delaunay, replaced, 1);
     } catch (const FillFailure& delaunay) {
       throw FillFailure(std::string(hxt.what()) + "; by Delaunay: " + delaunay.what());
     }
@@ -137,15 +137,30 @@ FilledHole GmshFiller::fill(const HoleBoundary& boundary, std::span<const Point>
   // HXT's fills vary from run to run and Delaunay's differ from them: a hole whose HXT fill
   // was poor often fills well by Delaunay (measured on the demo), cheaper than enlarging.
   try {
-    auto second = sized_attempt(boundary, points, size, FillAlgorithm::Delaunay, replaced);
+    auto second = sized_attempt(boundary, points, size, FillAlgorithm::Delaunay, replaced, 1);
     return better_fill(first, second, options_);
   } catch (const FillFailure&) {
     return first;
   }
 }
 
+FilledHole GmshFiller::hxt_fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
+                                const ReplacedQuality& replaced) const {
+  if (threads_ == 1 || boundary.num_triangles() < kThreadedFrom)
+    return sized_attempt(boundary, points, size, FillAlgorithm::Hxt, replaced, 1);
+  // HXT on several threads now and then returns a mesh whose outer faces are not the hole's
+  // boundary (measured at 12M tets, 2 threads: 2 of 6 fills of the 1.9M-tet hole failed the
+  // verification so, none of 12 on one thread), which then went to Delaunay: 113-125 s instead of
+  // 36-42. One thread's HXT is tried before that.
+  try {
+    return sized_attempt(boundary, points, size, FillAlgorithm::Hxt, replaced, threads_);
+  } catch (const FillFailure&) {
+    return sized_attempt(boundary, points, size, FillAlgorithm::Hxt, replaced, 1);
+  }
+}
+
 FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                                     FillAlgorithm algorithm, const ReplacedQuality& replaced) const {
+                                     FillAlgorithm algorithm, const ReplacedQuality& replaced, int threads) const {
   // How far Gmsh's edges overshoot its size callback depends on the hole (with one factor for
   // all, holes of other meshes came out with 26-32% fewer tets than the demo's): ask
   // again, corrected by what the kept fill's new tets measured. A corrected fill is kept if
@@ -158,7 +173,7 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
   double factor = options_.size_factor;
   const bool hxt_optimiser =
       boundary.num_triangles() >= kHxtOptimiserFrom || replaced.max_sliver <= kDegenerateSliver;
-  auto kept = attempt(boundary, points, size, algorithm, factor, hxt_optimiser);
+  auto kept = attempt(boundary, points, size, algorithm, factor, hxt_optimiser, threads);
   double exponent = 1, previous_factor = 0, previous_ratio = 0;
   for (int correction = 0; correction < kMaxSizeCorrections; ++correction) {
     const double ratio = kept.size_ratio_mean;
@@ -167,7 +182,7 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
       exponent = std::clamp(std::log(previous_ratio / ratio) / std::log(previous_factor / factor), 0.5, 1.5);
     const double next = std::clamp(factor / std::pow(ratio, 1 / exponent), 0.25, 2.0);
     try {
-      auto corrected = attempt(boundary, points, size, algorithm, next, hxt_optimiser);
+      auto corrected = attempt(boundary, points, size, algorithm, next, hxt_optimiser, threads);
       const bool large = kept.num_tets() > options_.escalate_up_to;
       const bool keep = within_limits(corrected, options_) ||
                         ((!within_limits(kept, options_) || large) &&
@@ -186,14 +201,15 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
 }
 
 FilledHole GmshFiller::attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                               FillAlgorithm algorithm, double size_factor, bool hxt_optimiser, bool mend_spots) const {
+                               FillAlgorithm algorithm, double size_factor, bool hxt_optimiser, int threads,
+                               bool mend_spots) const {
   auto poor = [&](const FilledHole& f) { return !within_limits(f, options_); };
   // Our mending instead of Gmsh's optimisers: they cost half a generation and, on the demo's
   // 25k-tet hole, left HXT's worst tet as it was (lambda 8.5) or worse (10.1 -> 11.8), where
   // the node relaxation and the spot fills took it within the limits; run again on a new mesh
   // where the mending had not done it, they took minutes at 12M tets (the 1.46M-tet hole, and
   // small holes of the degenerate input). The spot fills themselves keep them.
-  auto filled = mesh_hole(boundary, points, size, algorithm, size_factor, hxt_optimiser, !mend_spots);
+  auto filled = mesh_hole(boundary, points, size, algorithm, size_factor, hxt_optimiser, threads, !mend_spots);
   if (mend_spots && poor(filled)) mend(filled, boundary, points, size, algorithm, size_factor);
   filled.algorithm = algorithm;
   filled.filler = Filler::Gmsh;
@@ -225,7 +241,7 @@ FilledHole GmshFiller::fill_spot(const HoleBoundary& spot, std::span<const Point
   std::optional<FilledHole> quick;
   if (algorithm == FillAlgorithm::Hxt && round == 0) {
     try {
-      quick = attempt(spot, points, size, FillAlgorithm::Hxt, size_factor, /*hxt_optimiser=*/false,
+      quick = attempt(spot, points, size, FillAlgorithm::Hxt, size_factor, /*hxt_optimiser=*/false, /*threads=*/1,
                       /*mend_spots=*/false);
       if (within_limits(*quick, options_)) return std::move(*quick);
     } catch (const FillFailure&) {
@@ -233,7 +249,7 @@ FilledHole GmshFiller::fill_spot(const HoleBoundary& spot, std::span<const Point
   }
   try {
     auto delaunay = attempt(spot, points, size, FillAlgorithm::Delaunay, size_factor, /*hxt_optimiser=*/true,
-                            /*mend_spots=*/false);
+                            /*threads=*/1, /*mend_spots=*/false);
     return quick ? std::move(better_fill(delaunay, *quick, options_)) : delaunay;
   } catch (const FillFailure&) {
     if (quick) return std::move(*quick);
@@ -242,13 +258,13 @@ FilledHole GmshFiller::fill_spot(const HoleBoundary& spot, std::span<const Point
 }
 
 FilledHole GmshFiller::mesh_hole(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                                 FillAlgorithm algorithm, double size_factor, bool hxt_optimiser,
+                                 FillAlgorithm algorithm, double size_factor, bool hxt_optimiser, int threads,
                                  bool gmsh_optimisers) const {
   const std::size_t boundary_nodes = boundary.nodes.size();
   gmsh::option::setNumber("Mesh.Algorithm3D", algorithm == FillAlgorithm::Hxt ? 10 : 1);
   // For Delaunay, Mesh.Optimize is Gmsh's optimiser after generation, which the spot fills keep.
   gmsh::option::setNumber("Mesh.Optimize", algorithm == FillAlgorithm::Hxt && !hxt_optimiser ? 0 : 1);
-  gmsh::option::setNumber("General.NumThreads", boundary.num_triangles() >= kThreadedFrom ? threads_ : 1);
+  gmsh::option::setNumber("General.NumThreads", boundary.num_triangles() >= kThreadedFrom ? threads : 1);
   FilledHole filled;
   auto poor = [&](const FilledHole& f) { return !within_limits(f, options_); };
   {

@@ -28,13 +28,18 @@ class GmshFiller {
   void use_threads(int threads) { threads_ = threads; }
 
  private:
+  // HXT's fill on threads_, and on one thread where that failed.
+  FilledHole hxt_fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
+                      const ReplacedQuality& replaced) const;
   FilledHole sized_attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                           FillAlgorithm algorithm, const ReplacedQuality& replaced) const;
+                           FillAlgorithm algorithm, const ReplacedQuality& replaced, int threads) const;
   // One fill at one size factor, finished. `hxt_optimiser`: HXT runs its own optimisation
-  // (Delaunay ignores it). `mend_spots`: a poor fill is mended (below); without it (the spot
-  // fills themselves) Gmsh's optimisers work on it instead.
+  // (Delaunay ignores it); `threads` for a hole of kThreadedFrom boundary triangles or more.
+  // `mend_spots`: a poor fill is mended (below); without it (the spot fills themselves) Gmsh's
+  // optimisers work on it instead.
   FilledHole attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                     FillAlgorithm algorithm, double size_factor, bool hxt_optimiser, bool mend_spots = true) const;
+                     FillAlgorithm algorithm, double size_factor, bool hxt_optimiser, int threads,
+                     bool mend_spots = true) const;
   // The node relaxation, then the poor spots filled again (fill_repair.hpp); `algorithm`: the
   // fill's.
   void mend(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
@@ -45,7 +50,8 @@ class GmshFiller {
   // Gmsh's mesh of the hole, extracted and measured; `gmsh_optimisers`: where poor, Gmsh's
   // Relocate3D and a second optimisation at a higher threshold.
   FilledHole mesh_hole(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
-                       FillAlgorithm algorithm, double size_factor, bool hxt_optimiser, bool gmsh_optimisers) const;
+                       FillAlgorithm algorithm, double size_factor, bool hxt_optimiser, int threads,
+                       bool gmsh_optimisers) const;
   FillOptions options_;
   int threads_;
   std::unique_ptr<GmshSession> session_;

@@ -112,8 +112,9 @@ void relax_poor_nodes(FilledHole& filled, const HoleBoundary& boundary, std::spa
     }
     return worst;
   };
-  // Each tet's badness, kept as nodes move: evaluated afresh in every pass, the passes cost
-  // 2-3 times the relaxation's own work on a 1.7M-tet fill, which runs twice per attempt.
+  // Each tet's badness, kept as nodes move, instead of evaluated afresh for every tet in every
+  // pass (measured on a 1.7M-tet fill of the 12M cycle, where the relaxation runs twice per
+  // attempt: the mending 1.1-1.4 s before, 0.7-1.0 s after).
   std::vector<double> bad(filled.num_tets());
   for (std::size_t t = 0; t < filled.num_tets(); ++t) bad[t] = badness(t);
   bool any_moved = false;

@@ -250,7 +250,8 @@ FilledHole GmshFiller::fill_spot(const HoleBoundary& spot, std::span<const Point
   try {
     auto delaunay = attempt(spot, points, size, FillAlgorithm::Delaunay, size_factor, /*hxt_optimiser=*/true,
                             /*threads=*/1, /*mend_spots=*/false);
-    return quick ? std::move(better_fill(delaunay, *quick, options_)) : delaunay;
+    if (quick) return std::move(better_fill(delaunay, *quick, options_));
+    return delaunay;
   } catch (const FillFailure&) {
     if (quick) return std::move(*quick);
     throw;

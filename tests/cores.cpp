@@ -1,6 +1,8 @@
 #include <catch2/catch.hpp>
 #include <sched.h>
 
+#include <algorithm>
+
 #include "comm.hpp"
 #include "cores.hpp"
 
@@ -23,13 +25,17 @@ TEST_CASE("a process may run on the cores of its affinity mask", "[cores]") {
 
 TEST_CASE("threads follow the share of the node's work, between 1 and the rank's own cores", "[cores][Parallel]") {
   const Comm comm;
-  // All work on rank 0: it may take every core the node's ranks may use, up to its own; the
-  // others get one thread each.
+  // The cores any rank on this node may use, from the masks themselves (the tests run on one
+  // node).
+  cpu_set_t own, all;
+  CPU_ZERO(&own);
+  REQUIRE(sched_getaffinity(0, sizeof own, &own) == 0);
+  MPI_Allreduce(&own, &all, static_cast<int>(sizeof(cpu_set_t)), MPI_UNSIGNED_CHAR, MPI_BOR, comm.raw());
+  // All work on rank 0: every core the node's ranks may use, up to its own; the others get one
+  // thread each.
   const int threads = threads_for_work(comm, comm.rank() == 0 ? 1000 : 0);
   if (comm.rank() == 0) {
-    CHECK(threads >= 1);
-    CHECK(threads <= own_cores());
-    if (comm.size() == 1) CHECK(threads == own_cores());
+    CHECK(threads == std::min(CPU_COUNT(&all), CPU_COUNT(&own)));
   } else {
     CHECK(threads == 1);
   }

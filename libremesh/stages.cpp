@@ -15,6 +15,13 @@ namespace remesh {
 
 namespace {
 
+// This rank's owned tets in a region: what it will remesh.
+std::int64_t owned_region_tets(const Mesh& mesh, const std::vector<GlobalId>& region) {
+  std::int64_t count = 0;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) count += mesh.tet_ghost[t] == kOwned && region[t] >= 0;
+  return count;
+}
+
 void phase(Stopwatch* clock, const std::string& name) {
   if (clock) clock->phase(name);
 }
@@ -149,10 +156,8 @@ StageReport repartition_stage(Mesh& mesh, const Comm& comm, const RepartitionSta
   require_array(mesh, kRegion, "remesh-colour");
   phase(clock, "plan");
   auto region = region_ids(mesh);
-  std::int64_t marked = 0;
-  for (std::size_t t = 0; t < mesh.num_tets(); ++t) marked += mesh.tet_ghost[t] == kOwned && region[t] >= 0;
   StageReport report;
-  if (comm.sum(marked) == 0) {
+  if (comm.sum(owned_region_tets(mesh, region)) == 0) {
     report.stats["regions"] = 0;
     report.summary = "no region: mesh passed through unchanged";
     return report;
@@ -202,9 +207,8 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
   verify_regions_local(mesh, region, comm);
   if (!mesh_size_current && (spec || !mesh.node_fields.find(kMeshSize))) assign_mesh_size(mesh, comm, spec, topology);
   phase(clock, "fill");
-  std::int64_t work = 0;
-  for (std::size_t t = 0; t < mesh.num_tets(); ++t) work += region[t] >= 0 && mesh.tet_ghost[t] == kOwned;
-  const int threads = options.fill.threads > 0 ? options.fill.threads : threads_for_work(comm, work);
+  const int threads =
+      options.fill.threads > 0 ? options.fill.threads : threads_for_work(comm, owned_region_tets(mesh, region));
   filler.use_threads(threads);
   const auto reports = comm.agree([&] { return remesh_regions(mesh, region, options, spec, filler); });
   if (topology) topology->invalidate();

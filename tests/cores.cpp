@@ -9,17 +9,18 @@
 using namespace remesh;
 
 namespace {
-// The oracle: this process's affinity mask, counted directly.
-int affinity_count() {
+// The oracle: this process's affinity mask, read directly.
+cpu_set_t affinity_mask() {
   cpu_set_t set;
   CPU_ZERO(&set);
   REQUIRE(sched_getaffinity(0, sizeof set, &set) == 0);
-  return CPU_COUNT(&set);
+  return set;
 }
 }  // namespace
 
 TEST_CASE("a process may run on the cores of its affinity mask", "[cores]") {
-  CHECK(own_cores() == affinity_count());
+  const cpu_set_t own = affinity_mask();
+  CHECK(own_cores() == CPU_COUNT(&own));
   CHECK(own_cores() >= 1);
 }
 
@@ -27,9 +28,8 @@ TEST_CASE("threads follow the share of the node's work, between 1 and the rank's
   const Comm comm;
   // The cores any rank on this node may use, from the masks themselves (the tests run on one
   // node).
-  cpu_set_t own, all;
-  CPU_ZERO(&own);
-  REQUIRE(sched_getaffinity(0, sizeof own, &own) == 0);
+  const cpu_set_t own = affinity_mask();
+  cpu_set_t all;
   MPI_Allreduce(&own, &all, static_cast<int>(sizeof(cpu_set_t)), MPI_UNSIGNED_CHAR, MPI_BOR, comm.raw());
   // All work on rank 0: every core the node's ranks may use, up to its own; the others get one
   // thread each.

@@ -12,6 +12,7 @@ add_library(remesh STATIC
   fill_cgal.cpp
   fill_gmsh.cpp
   fill_repair.cpp
+  geometry.cpp
   global_ids.cpp
   halo.cpp
   hole.cpp
@@ -36,6 +37,7 @@ add_library(remesh STATIC
   stopwatch.cpp
   surface_distance.cpp
   tool.cpp
+  walls.cpp
   topology.cpp
 )
 target_include_directories(remesh PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -80,10 +80,15 @@ std::string contract_defect(const Mesh& mesh) {
           return "cell array " + f->name + ": tet " + std::to_string(t) + " is in region " +
                  std::to_string(static_cast<GlobalId>(f->value(t))) + " but not marked (RemeshMark 0)";
   }
+  auto finite_positive = [](double v) { return std::isfinite(v) && v >= 0; };
   if (const Field* f = mesh.tet_fields.find(kAcceptedQuality)) {
     if (auto d = shape_defect(*f, "cell", 2, true); !d.empty()) return d;
-    auto quality = [](double v) { return std::isfinite(v) && v >= 0; };
-    if (auto d = values_defect(*f, tets, "cell", "a finite quality >= 0", quality); !d.empty()) return d;
+    if (auto d = values_defect(*f, tets, "cell", "a finite quality >= 0", finite_positive); !d.empty()) return d;
+  }
+  if (const Field* f = mesh.tri_fields.find(kAcceptedSize)) {
+    if (auto d = shape_defect(*f, "cell", 1, true); !d.empty()) return d;
+    if (auto d = values_defect(*f, mesh.num_tris(), "cell", "a finite size ratio >= 0", finite_positive); !d.empty())
+      return d;
   }
   return "";
 }

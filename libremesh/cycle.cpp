@@ -12,7 +12,8 @@ void validate(const CycleOptions& options) {
 }
 
 std::vector<CycleStage> run_cycle(Mesh& mesh, const Comm& comm, const CycleOptions& options, const SizeSpec* spec,
-                                  HoleFiller& filler, Stopwatch* clock, const StageDone& done) {
+                                  HoleFiller& filler, Stopwatch* clock, const StageDone& done,
+                                  const Geometry* geometry) {
   validate(options);
   std::vector<CycleStage> stages;
   auto stage = [&](const std::string& name, auto&& work) {
@@ -36,6 +37,7 @@ std::vector<CycleStage> run_cycle(Mesh& mesh, const Comm& comm, const CycleOptio
   Topology topology(mesh, comm);
   MarkOptions mark = options.mark;
   mark.motion = mark.motion || mesh.node_fields.find(kDisplacement) != nullptr;
+  mark.walls = mark.walls || options.fill.walls.remesh;
   std::int64_t marked = 0;
   stage("mark", [&] {
     auto report = mark_stage(mesh, comm, mark, spec, clock, &topology);
@@ -50,7 +52,7 @@ std::vector<CycleStage> run_cycle(Mesh& mesh, const Comm& comm, const CycleOptio
     stage("colour", [&] { return colour_stage(mesh, comm, clock, &topology); });
     stage("repartition", [&] { return repartition_stage(mesh, comm, options.repartition, clock, &topology); });
     // Mark left MeshSize from this spec on these points (repartition moves nodes, not points).
-    stage("fill", [&] { return fill_stage(mesh, comm, options.fill, spec, filler, clock, true, &topology); });
+    stage("fill", [&] { return fill_stage(mesh, comm, options.fill, spec, filler, clock, true, &topology, geometry); });
     stage("merge", [&] { return merge_stage(mesh, comm, clock, &topology); });
   }
   stage("balance", [&] { return balance_stage(mesh, comm, options.balance, clock, &topology); });

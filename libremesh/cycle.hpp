@@ -37,7 +37,10 @@ using StageDone = std::function<void(const CycleStage& stage, Mesh& mesh)>;
 // null for the mesh's MeshSize). `filler` is the run's one hole filler, made from
 // options.fill.fill. Returns the stages run, in order. Collective; a stage's failure is a
 // CollectiveError naming the stage.
+// With options.fill.walls.remesh, mark judges wall triangles by size too, and `geometry` is the
+// CAD new wall nodes are put on (or null: the old walls).
 std::vector<CycleStage> run_cycle(Mesh& mesh, const Comm& comm, const CycleOptions& options, const SizeSpec* spec,
-                                  HoleFiller& filler, Stopwatch* clock = nullptr, const StageDone& done = {});
+                                  HoleFiller& filler, Stopwatch* clock = nullptr, const StageDone& done = {},
+                                  const Geometry* geometry = nullptr);
 
 }  // namespace remesh

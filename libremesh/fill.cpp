@@ -172,7 +172,7 @@ void relax_poor_nodes(FilledHole& filled, const HoleBoundary& boundary, std::spa
 }
 
 std::string fill_defect(const HoleBoundary& boundary, std::span<const Point> points, const FilledHole& filled) {
-  const std::size_t boundary_nodes = boundary.nodes.size();
+  const std::size_t boundary_nodes = boundary.num_nodes();
   auto point = [&](std::int32_t i) -> const Point& {
     return i < static_cast<std::int32_t>(boundary_nodes) ? points[i] : filled.new_points[i - boundary_nodes];
   };

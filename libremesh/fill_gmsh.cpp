@@ -15,13 +15,15 @@ namespace {
 constexpr int kGmshTriangle = 2;
 constexpr int kGmshTetrahedron = 4;
 
-// Throws the model away whatever happens, so a failed attempt leaves nothing behind.
+// Throws the model away whatever happens, so a failed attempt leaves nothing behind; other
+// models (a Geometry's) stay.
 struct ModelScope {
   ModelScope() { gmsh::model::add("hole"); }
   ~ModelScope() {
     try {
       gmsh::model::mesh::removeSizeCallback();
-      gmsh::clear();
+      gmsh::model::setCurrent("hole");
+      gmsh::model::remove();
     } catch (...) {
     }
   }
@@ -40,7 +42,7 @@ FilledHole extract(const HoleBoundary& boundary, std::span<const Point> points) 
   if (tet_tags.empty()) {
     throw FillFailure("Gmsh made no tets");
   }
-  const std::size_t boundary_nodes = boundary.nodes.size();
+  const std::size_t boundary_nodes = boundary.num_nodes();
   FilledHole filled;
   FillNumbering numbering(points, filled);
   std::size_t max_tag = 0;
@@ -261,7 +263,7 @@ FilledHole GmshFiller::fill_spot(const HoleBoundary& spot, std::span<const Point
 FilledHole GmshFiller::mesh_hole(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                                  FillAlgorithm algorithm, double size_factor, bool hxt_optimiser, int threads,
                                  bool gmsh_optimisers) const {
-  const std::size_t boundary_nodes = boundary.nodes.size();
+  const std::size_t boundary_nodes = boundary.num_nodes();
   gmsh::option::setNumber("Mesh.Algorithm3D", algorithm == FillAlgorithm::Hxt ? 10 : 1);
   // For Delaunay, Mesh.Optimize is Gmsh's optimiser after generation, which the spot fills keep.
   gmsh::option::setNumber("Mesh.Optimize", algorithm == FillAlgorithm::Hxt && !hxt_optimiser ? 0 : 1);

@@ -107,8 +107,9 @@ void find_shells(HoleBoundary& b, std::span<const Point> points) {
 
 std::vector<Point> boundary_points(const Mesh& mesh, const HoleBoundary& boundary) {
   std::vector<Point> points;
-  points.reserve(boundary.nodes.size());
+  points.reserve(boundary.num_nodes());
   for (auto n : boundary.nodes) points.push_back(mesh.point(n));
+  points.insert(points.end(), boundary.wall_points.begin(), boundary.wall_points.end());
   return points;
 }
 

@@ -15,11 +15,20 @@ namespace remesh {
 
 struct HoleBoundary {
   std::vector<LocalId> nodes;           // the mesh nodes on the boundary, ascending
-  std::vector<std::int32_t> triangles;  // 3 per triangle, indices into `nodes`, normal out of the hole
+  // New wall nodes made by remeshing the hole's walls (walls.hpp): boundary node nodes.size() + k.
+  std::vector<Point> wall_points;
+  std::vector<std::int32_t> triangles;  // 3 per triangle, boundary node indices, normal out of the hole
   std::vector<std::int32_t> shell;      // per triangle: its shell, 0 the outer one
   std::vector<LocalId> across;          // per triangle: the tet that stays behind it, -1 on a wall
   std::vector<double> shell_volume;     // volume enclosed by each shell (an inner shell's is negative)
+  // After a wall remeshing: per triangle, the patch of a wall triangle it made (0 for the
+  // others), and the mesh's triangles those replace (empty otherwise).
+  std::vector<std::int32_t> new_wall_patch;
+  std::vector<double> new_wall_accepted_size;  // per triangle: its AcceptedSize (mark.hpp), 0 if none
+  std::vector<LocalId> replaced_walls;
+  int wall_order = 1;  // -1: the mesh's wall triangles list their corners against the boundary's order
 
+  std::size_t num_nodes() const { return nodes.size() + wall_points.size(); }
   std::size_t num_triangles() const { return triangles.size() / 3; }
   std::size_t num_shells() const { return shell_volume.size(); }
   double volume() const;  // of the hole: what the fill must conserve
@@ -36,7 +45,7 @@ HoleBoundary hole_boundary(const Mesh& mesh, std::span<const LocalId> hole, cons
 // `points`: the coordinates of `nodes`.
 void find_shells(HoleBoundary& boundary, std::span<const Point> points);
 
-// Coordinates of the boundary nodes, in the order of `boundary.nodes`.
+// Coordinates of the boundary nodes: `boundary.nodes`' then the wall points.
 std::vector<Point> boundary_points(const Mesh& mesh, const HoleBoundary& boundary);
 
 // Why the boundary cannot be filled as it is, or "" when it can: it must be closed and

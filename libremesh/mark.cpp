@@ -36,9 +36,9 @@ TetPoints tet_points(const Mesh& mesh, std::size_t t) {
   return {mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2]), mesh.point(v[3])};
 }
 
-void store_marks(Mesh& mesh, const std::vector<std::uint8_t>& marks) {
+void store_marks(Mesh& mesh, const std::vector<std::uint8_t>& marks, const std::vector<std::uint8_t>& wall_marks) {
   mesh.tet_fields.assign(kRemeshMark, VTK_UNSIGNED_CHAR, 1, marks);
-  mesh.tri_fields.assign(kRemeshMark, VTK_UNSIGNED_CHAR, 1, std::vector<std::uint8_t>(mesh.num_tris(), 0));
+  mesh.tri_fields.assign(kRemeshMark, VTK_UNSIGNED_CHAR, 1, wall_marks);
   // Regions are components of the marks: those of earlier marks are void now.
   for (FieldSet* cells : {&mesh.tet_fields, &mesh.tri_fields})
     if (Field* region = cells->find(kRegion))
@@ -158,6 +158,13 @@ const Field* accepted_quality(const Mesh& mesh) {
   const Field* f = mesh.tet_fields.find(kAcceptedQuality);
   if (f && (f->components != 2 || !f->floating()))
     throw Error(std::string("the cell array ") + kAcceptedQuality + " must be floating-point with two components");
+  return f;
+}
+
+const Field* accepted_size(const Mesh& mesh) {
+  const Field* f = mesh.tri_fields.find(kAcceptedSize);
+  if (f && (f->components != 1 || !f->floating()))
+    throw Error(std::string("the cell array ") + kAcceptedSize + " must be floating-point with one component");
   return f;
 }
 
@@ -409,13 +416,26 @@ MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const 
       if (before > 0 && std::abs(after - before) > *options.max_volume_change * before) marks[t] |= kMarkMotion;
     }
   }
-  if (options.quality) {
+  // Wall triangles, ghosts too: their criteria give every copy the same bits.
+  std::vector<std::uint8_t> wall_marks(mesh.num_tris(), 0);
+  const Field* accepted_ratio = accepted_size(mesh);
+  if (options.quality || (options.size && options.walls)) {
     const auto tri_tet = triangle_tets(mesh);
     for (std::size_t s = 0; s < mesh.num_tris(); ++s) {
-      if (mesh.tri_ghost[s] != kOwned) continue;
       const auto v = mesh.tri(s);
-      if (triangle_min_angle(mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2])) < options.min_angle)
-        marks[tri_tet[s]] |= kMarkQuality;
+      const std::array<Point, 3> p{mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2])};
+      if (options.quality && triangle_min_angle(p[0], p[1], p[2]) < options.min_angle) wall_marks[s] |= kMarkQuality;
+      if (options.size && options.walls) {
+        const double ratio = triangle_size_ratio(p, {size[v[0]], size[v[1]], size[v[2]]});
+        const double kept = accepted_ratio ? accepted_ratio->value(s) : 0.0;
+        // The accepted ratio, with 5% for a target that came from MeshSize blended at new nodes.
+        const bool no_worse =
+            kept > 0 && (ratio < 1 ? kept < 1 && ratio >= kept / 1.05 : kept > 1 && ratio <= kept * 1.05);
+        if (off_size(ratio, options.sigma) && !no_worse) wall_marks[s] |= kMarkSize;
+      }
+      if (mesh.tri_ghost[s] != kOwned) continue;  // its tet's mark comes from its owner (halo)
+      marks[tri_tet[s]] |= wall_marks[s];
+      counts.wall_triangles += wall_marks[s] != 0;
     }
   }
   phase("intersections");
@@ -452,9 +472,10 @@ MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const 
     counts.grown += (marks[t] & kMarkGrown) != 0;
     counts.marked += marks[t] != 0;
   }
-  for (auto* c : {&counts.quality, &counts.invalid, &counts.size, &counts.motion, &counts.grown, &counts.marked})
+  for (auto* c : {&counts.quality, &counts.invalid, &counts.size, &counts.motion, &counts.grown, &counts.marked,
+                 &counts.wall_triangles})
     *c = comm.sum(*c);
-  store_marks(mesh, marks);
+  store_marks(mesh, marks, wall_marks);
   return counts;
 }
 

@@ -28,6 +28,9 @@ struct MarkOptions {
   bool invalid = true;
   bool size = true;
   double sigma = 1.9;  // a tet is off size outside [h / sigma, sigma h]
+  // The size criterion on wall triangles too, for a fill that remeshes walls (remesh-fill
+  // --remesh-walls): the fill keeps walls otherwise, and would leave them to be marked again.
+  bool walls = false;
   bool motion = false;  // intersection check; needs Displacement
   std::optional<double> max_volume_change;  // relative, needs Displacement
   int grow_loops = 3;  // node layers around invalid, overlapping and moved marked tets; quality
@@ -36,6 +39,7 @@ struct MarkOptions {
 
 struct MarkCounts {
   std::int64_t quality = 0, invalid = 0, size = 0, motion = 0, grown = 0, marked = 0;
+  std::int64_t wall_triangles = 0;  // marked: their regions' walls are to be remeshed
   std::int64_t intersection_tests = 0, intersecting_pairs = 0, rounds = 0;
   std::int64_t moved_tets = 0;      // owned tets with a moved node, where the walk may start
   double intersection_seconds = 0;  // the walk, on the slowest rank
@@ -53,6 +57,14 @@ constexpr const char* kAcceptedQuality = "AcceptedQuality";
 // The AcceptedQuality array, or null; throws if it is not floating-point with two components.
 const Field* accepted_quality(const Mesh& mesh);
 
+// Cell array (Float64) written by a fill that remeshed walls: on a new wall triangle its size
+// ratio (mean edge over target, triangle_size_ratio) when the remeshing could not bring it
+// within [1 / sigma, sigma] (kept edges or features force it, or curvature: the store's nose
+// tip), 0 elsewhere and on tets. Such a triangle is marked for size again only once its ratio
+// is worse than that.
+constexpr const char* kAcceptedSize = "AcceptedSize";
+const Field* accepted_size(const Mesh& mesh);
+
 // The Displacement array, or null; throws if it has not three components.
 const Field* displacement_field(const Mesh& mesh);
 
@@ -62,8 +74,9 @@ const Field* displacement_field(const Mesh& mesh);
 // `topology`: the caller's topology of this mesh state (topology.hpp), else one is built.
 std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpec* spec, Topology* topology = nullptr);
 
-// Marks, and stores the result as the UInt8 cell array RemeshMark (0 on triangles); with the
-// size criterion on, also MeshSize (assign_mesh_size). Collective. With a stopwatch, each
+// Marks, and stores the result as the UInt8 cell array RemeshMark; with the size criterion
+// on, also MeshSize (assign_mesh_size). A wall triangle's RemeshMark is 1 below the minimum
+// angle and, with `walls`, 4 off size; the tet behind it then has that mark too. Collective. With a stopwatch, each
 // step is a phase of its own (halo, size, criteria, intersections, grow).
 MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec,
                 Stopwatch* clock = nullptr, Topology* topology = nullptr);

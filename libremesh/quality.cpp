@@ -4,16 +4,12 @@
 #include <cmath>
 #include <limits>
 
+#include "vector3.hpp"
+
 namespace remesh {
 
 namespace {
-using V = std::array<double, 3>;
-V sub(const Point& a, const Point& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-double dot(const V& a, const V& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-V cross(const V& a, const V& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-double norm(const V& a) { return std::sqrt(dot(a, a)); }
+using namespace vec;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 const double kRegularVolumeFactor = std::sqrt(2.0) / 12.0;
 }  // namespace

@@ -17,6 +17,7 @@
 #include "interpolate.hpp"
 #include "mark.hpp"
 #include "quality.hpp"
+#include "union_find.hpp"
 
 namespace remesh {
 
@@ -31,6 +32,7 @@ struct Attempt {
   FilledHole filled;
   ReplacedQuality replaced;
   bool no_worse = false;
+  WallReport walls;
 };
 
 // A hole being worked on: a region, grown by enlargements and by the regions they reached.
@@ -49,7 +51,78 @@ struct Hole {
   ReplacedQuality replaced;     // of the accepted fill's removed tets
   std::optional<Attempt> best;  // the best valid attempt past the limits so far
   std::vector<PoorSpot> finer;  // where earlier attempts were poor: the target size is halved there
+  WallReport walls;             // of the accepted fill's boundary, if it remeshed walls
 };
+
+// The mesh's owned wall triangles by their corners: the one a hole's wall face is.
+class WallTriangles {
+ public:
+  explicit WallTriangles(const Mesh& mesh) {
+    for (std::size_t s = 0; s < mesh.num_tris(); ++s)
+      if (mesh.tri_ghost[s] == kOwned) by_corners_.emplace_back(sorted({mesh.tri(s)[0], mesh.tri(s)[1], mesh.tri(s)[2]}),
+                                                                static_cast<LocalId>(s));
+    std::sort(by_corners_.begin(), by_corners_.end());
+  }
+  LocalId find(const std::array<LocalId, 3>& corners) const {
+    const auto key = sorted(corners);
+    const auto it = std::lower_bound(by_corners_.begin(), by_corners_.end(), std::make_pair(key, LocalId{-1}));
+    return it != by_corners_.end() && it->first == key ? it->second : -1;
+  }
+
+ private:
+  std::vector<std::pair<std::array<LocalId, 3>, LocalId>> by_corners_;
+};
+
+// The hole's wall triangles to remesh: those of a patch connected, within the hole, to a wall
+// triangle remesh-mark marked (the region's record that its walls are to be remeshed).
+struct ChosenWalls {
+  std::vector<std::int32_t> patch;  // per boundary triangle: its patch if chosen, else 0
+  std::vector<LocalId> mesh_triangles;
+  int order = 1;  // HoleBoundary::wall_order
+};
+
+ChosenWalls chosen_walls(const Mesh& mesh, const HoleBoundary& boundary, const WallTriangles& walls) {
+  ChosenWalls chosen;
+  const std::size_t count = boundary.num_triangles();
+  chosen.patch.assign(count, 0);
+  const Field* marks = mesh.tri_fields.find(kRemeshMark);
+  if (!marks) return chosen;
+  std::vector<LocalId> triangle(count, -1);
+  std::vector<std::pair<std::uint64_t, std::int32_t>> edges;
+  for (std::size_t t = 0; t < count; ++t) {
+    if (boundary.across[t] >= 0) continue;
+    const auto* v = &boundary.triangles[3 * t];
+    triangle[t] = walls.find({boundary.nodes[v[0]], boundary.nodes[v[1]], boundary.nodes[v[2]]});
+    if (triangle[t] < 0) continue;
+    for (int k = 0; k < 3; ++k) {
+      const auto a = std::min(v[k], v[(k + 1) % 3]), b = std::max(v[k], v[(k + 1) % 3]);
+      edges.emplace_back((static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b), static_cast<std::int32_t>(t));
+    }
+  }
+  std::sort(edges.begin(), edges.end());
+  UnionFind groups(count);
+  for (std::size_t e = 1; e < edges.size(); ++e) {
+    const auto s = edges[e - 1].second, t = edges[e].second;
+    if (edges[e].first == edges[e - 1].first && mesh.tri_patch[triangle[s]] == mesh.tri_patch[triangle[t]])
+      groups.join(static_cast<std::size_t>(s), static_cast<std::size_t>(t));
+  }
+  std::vector<char> marked(count, 0);
+  for (std::size_t t = 0; t < count; ++t)
+    if (triangle[t] >= 0 && marks->value(static_cast<std::size_t>(triangle[t])) != 0) marked[groups.find(t)] = 1;
+  for (std::size_t t = 0; t < count; ++t) {
+    if (triangle[t] < 0 || !marked[groups.find(t)]) continue;
+    chosen.patch[t] = mesh.tri_patch[triangle[t]];
+    if (chosen.mesh_triangles.empty()) {
+      const auto m = mesh.tri(static_cast<std::size_t>(triangle[t]));
+      const auto* v = &boundary.triangles[3 * t];
+      const LocalId b0 = boundary.nodes[v[0]], b1 = boundary.nodes[v[1]], b2 = boundary.nodes[v[2]];
+      const bool same = (m[0] == b0 && m[1] == b1) || (m[0] == b1 && m[1] == b2) || (m[0] == b2 && m[1] == b0);
+      chosen.order = same ? 1 : -1;
+    }
+    chosen.mesh_triangles.push_back(triangle[t]);
+  }
+  return chosen;
+}
 
 std::array<std::array<double, 3>, 2> box(const Mesh& mesh, const std::vector<LocalId>& tets) {
   std::array<double, 3> lo = mesh.point(mesh.tet(static_cast<std::size_t>(tets.front()))[0]), hi = lo;
@@ -184,6 +257,7 @@ void restore_best(std::vector<Hole>& holes, std::size_t index, std::vector<std::
   hole.boundary = std::move(best.boundary);
   hole.filled = std::move(best.filled);
   hole.replaced = best.replaced;
+  hole.walls = best.walls;
   hole.acceptance = Acceptance::NoWorse;
   hole.best.reset();
 }
@@ -203,7 +277,8 @@ constexpr double kMinInterfaceAngle = 12.0;
 // region fails.
 void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId>& neighbour, std::vector<Hole>& holes,
                std::size_t index, std::vector<std::int32_t>& hole_of, std::vector<bool>& in_hole,
-               const HoleFiller& filler, const RemeshOptions& options, const SizeSpec* spec, const Field* mesh_size) {
+               const HoleFiller& filler, const RemeshOptions& options, const SizeSpec* spec, const Field* mesh_size,
+               const WallTriangles* walls, const Geometry* geometry) {
   const auto start = std::chrono::steady_clock::now();
   const Field* marks = mesh.tet_fields.find(kRemeshMark);
   int clearing_rounds = 0;
@@ -216,7 +291,7 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
     std::vector<LocalId> in_the_way, near;  // near: mesh nodes where the fill was poor
     try {
       hole.boundary = hole_boundary(mesh, hole.tets, in_hole, neighbour);
-      const auto points = boundary_points(mesh, hole.boundary);
+      auto points = boundary_points(mesh, hole.boundary);
       if (clearing_rounds < kClearingRounds) {
         in_the_way = pinch_tets(mesh, node_tets, hole.boundary, in_hole);
         if (in_the_way.empty()) in_the_way = tets_behind_thin_faces(hole.boundary, points, kMinInterfaceAngle);
@@ -227,6 +302,25 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
         if (failure.empty()) {
           const OldCells old(mesh, hole.tets, hole.boundary.nodes);
           const auto plain = plain_target(spec, mesh_size, old);
+          hole.walls = WallReport{};
+          if (walls) {
+            const auto chosen = chosen_walls(mesh, hole.boundary, *walls);
+            if (!chosen.mesh_triangles.empty()) try {
+                WallReport report;
+                auto remeshed = remesh_walls(hole.boundary, points, chosen.patch, plain, geometry, options.walls, report);
+                auto remeshed_points = boundary_points(mesh, remeshed);
+                if (const auto defect = boundary_defect(remeshed, remeshed_points); !defect.empty())
+                  throw WallFailure("the new walls: " + defect);
+                report.volume_change = (remeshed.volume() - hole.boundary.volume()) / hole.boundary.volume();
+                remeshed.replaced_walls = chosen.mesh_triangles;
+                remeshed.wall_order = chosen.order;
+                hole.boundary = std::move(remeshed);
+                points = std::move(remeshed_points);
+                hole.walls = report;
+              } catch (const WallFailure& e) {
+                hole.failures.push_back(std::string("walls kept: ") + e.what());
+              }
+          }
           hole.replaced = replaced_quality(mesh, hole.tets, marks);
           const bool may_enlarge = hole.enlargements < options.max_enlarge;
           if (hole.finer.empty()) {
@@ -241,7 +335,8 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
       }
     } catch (const FillFailure& e) {
       failure = e.what();
-      for (auto i : e.near) near.push_back(hole.boundary.nodes[static_cast<std::size_t>(i)]);
+      for (auto i : e.near)
+        if (static_cast<std::size_t>(i) < hole.boundary.nodes.size()) near.push_back(hole.boundary.nodes[i]);
     } catch (const Error& e) {
       for (auto t : hole.tets) in_hole[t] = false;
       throw RegionFailure(describe(mesh, hole) + ": " + e.what());
@@ -263,7 +358,8 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
       }
       const bool acceptable = no_worse(hole.filled, hole.replaced, options.fill);
       failure = "quality: " + quality_text(hole.filled, options.fill);
-      for (auto i : hole.filled.poor_near) near.push_back(hole.boundary.nodes[static_cast<std::size_t>(i)]);
+      for (auto i : hole.filled.poor_near)
+        if (static_cast<std::size_t>(i) < hole.boundary.nodes.size()) near.push_back(hole.boundary.nodes[i]);
       // The size callback looks at every spot: a few dozen are what a real fill needs.
       for (const auto& spot : hole.filled.poor_spots)
         if (hole.finer.size() < kMaxFinerSpots) hole.finer.push_back(spot);
@@ -277,8 +373,8 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
       if (!hole.best || (acceptable && !hole.best->no_worse) ||
           (acceptable == hole.best->no_worse &&
            badness(hole.filled, options.fill) < badness(hole.best->filled, options.fill)))
-        hole.best = Attempt{hole.tets, hole.absorbed_holes.size(), hole.absorbed.size(), hole.boundary, hole.filled,
-                            hole.replaced, acceptable};
+        hole.best = Attempt{hole.tets,   hole.absorbed_holes.size(), hole.absorbed.size(), hole.boundary,
+                            hole.filled, hole.replaced,                acceptable,           hole.walls};
     }
     hole.failures.push_back(failure);
     std::vector<LocalId> layer;
@@ -349,11 +445,48 @@ void record_remeshed(Mesh& mesh, std::size_t t, const FillOptions& options) {
   accepted->set(t, 1, past ? kappa : 0.0);
 }
 
+// Puts a hole's new wall triangles in place of those they replace, with the cell data of one
+// of them (of the same patch), no mark and no accepted quality. `local`: mesh node of each
+// boundary node.
+void replace_walls(Mesh& mesh, const HoleBoundary& boundary, const std::vector<LocalId>& local,
+                   std::vector<bool>& keep_tri) {
+  if (boundary.replaced_walls.empty()) return;
+  std::map<std::int32_t, LocalId> model;  // patch -> a replaced triangle
+  for (auto s : boundary.replaced_walls) {
+    keep_tri[static_cast<std::size_t>(s)] = false;
+    model.try_emplace(mesh.tri_patch[static_cast<std::size_t>(s)], s);
+  }
+  std::vector<std::byte> record(mesh.tri_fields.record_bytes());
+  for (std::size_t t = 0; t < boundary.num_triangles(); ++t) {
+    const auto patch = boundary.new_wall_patch[t];
+    if (patch <= 0) continue;
+    const auto* v = &boundary.triangles[3 * t];
+    const LocalId a = local[v[0]], b = local[v[1]], c = local[v[2]];
+    if (boundary.wall_order > 0)
+      mesh.tri_nodes.insert(mesh.tri_nodes.end(), {a, b, c});
+    else
+      mesh.tri_nodes.insert(mesh.tri_nodes.end(), {a, c, b});
+    mesh.tri_gid.push_back(-1);
+    mesh.tri_ghost.push_back(kOwned);
+    mesh.tri_patch.push_back(patch);
+    mesh.tri_fields.write_record(static_cast<std::size_t>(model.at(patch)), record.data());
+    mesh.tri_fields.append_record(record);
+    const std::size_t s = mesh.num_tris() - 1;
+    if (Field* mark = mesh.tri_fields.find(kRemeshMark)) mark->set(s, 0, 0);
+    if (Field* region = mesh.tri_fields.find(kRegion)) region->set(s, 0, -1);
+    if (Field* accepted = mesh.tri_fields.find(kAcceptedQuality)) accepted->set(s, 0, 0.0), accepted->set(s, 1, 0.0);
+    mesh.tri_fields.find(kAcceptedSize)->set(s, 0, boundary.new_wall_accepted_size[t]);
+    keep_tri.push_back(true);
+  }
+}
+
 // Removes the holes' tets and puts their fills in, with data for what is new.
 void replace_holes(Mesh& mesh, const std::vector<Hole>& holes, const std::vector<std::int32_t>& hole_of,
                    const FillOptions& options) {
   std::vector<bool> keep_tet(mesh.num_tets());
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) keep_tet[t] = mesh.tet_ghost[t] == kOwned && hole_of[t] < 0;
+  std::vector<bool> keep_tri(mesh.num_tris());
+  for (std::size_t s = 0; s < mesh.num_tris(); ++s) keep_tri[s] = mesh.tri_ghost[s] == kOwned;
   std::vector<std::byte> record(mesh.tet_fields.record_bytes());
   for (const auto& hole : holes) {
     if (!hole.alive) continue;
@@ -366,12 +499,14 @@ void replace_holes(Mesh& mesh, const std::vector<Hole>& holes, const std::vector
     }
     const OldCells old(mesh, hole.tets, hole.boundary.nodes);
     std::vector<LocalId> local(hole.boundary.nodes.begin(), hole.boundary.nodes.end());
-    for (const auto& p : hole.filled.new_points) {
-      local.push_back(static_cast<LocalId>(mesh.num_nodes()));
-      mesh.coords.insert(mesh.coords.end(), p.begin(), p.end());
-      mesh.node_gid.push_back(-1);
-      append_interpolated(mesh.node_fields, old.node_weights(p));
-    }
+    for (const auto* points : {&hole.boundary.wall_points, &hole.filled.new_points})
+      for (const auto& p : *points) {
+        local.push_back(static_cast<LocalId>(mesh.num_nodes()));
+        mesh.coords.insert(mesh.coords.end(), p.begin(), p.end());
+        mesh.node_gid.push_back(-1);
+        append_interpolated(mesh.node_fields, old.node_weights(p));
+      }
+    replace_walls(mesh, hole.boundary, local, keep_tri);
     for (std::size_t t = 0; t < hole.filled.num_tets(); ++t) {
       Point centroid{0, 0, 0};
       for (int v = 0; v < 4; ++v) {
@@ -390,8 +525,6 @@ void replace_holes(Mesh& mesh, const std::vector<Hole>& holes, const std::vector
   }
   if (Field* displacement = mesh.node_fields.find(kDisplacement))
     std::fill(displacement->bytes.begin(), displacement->bytes.end(), std::byte{0});
-  std::vector<bool> keep_tri(mesh.num_tris());
-  for (std::size_t s = 0; s < mesh.num_tris(); ++s) keep_tri[s] = mesh.tri_ghost[s] == kOwned;
   mesh.keep(keep_tet, keep_tri);
 }
 
@@ -407,18 +540,22 @@ const char* acceptance_name(Acceptance acceptance) {
 }
 
 std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>& region, const RemeshOptions& options,
-                                         const SizeSpec* spec) {
+                                         const SizeSpec* spec, const Geometry* geometry) {
   const HoleFiller filler(options.fill);
-  return remesh_regions(mesh, region, options, spec, filler);
+  return remesh_regions(mesh, region, options, spec, filler, geometry);
 }
 
 std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>& region, const RemeshOptions& options,
-                                         const SizeSpec* spec, const HoleFiller& filler) {
+                                         const SizeSpec* spec, const HoleFiller& filler, const Geometry* geometry) {
   const Field* mesh_size = mesh.node_fields.find(kMeshSize);
   if (!spec && !mesh_size) throw Error("no size specification given and no point array MeshSize");
   if (!accepted_quality(mesh)) {
     mesh.tet_fields.assign(kAcceptedQuality, VTK_DOUBLE, 2, std::vector<double>(2 * mesh.num_tets(), 0.0));
     mesh.tri_fields.assign(kAcceptedQuality, VTK_DOUBLE, 2, std::vector<double>(2 * mesh.num_tris(), 0.0));
+  }
+  if (options.walls.remesh && !accepted_size(mesh)) {
+    mesh.tet_fields.assign(kAcceptedSize, VTK_DOUBLE, 1, std::vector<double>(mesh.num_tets(), 0.0));
+    mesh.tri_fields.assign(kAcceptedSize, VTK_DOUBLE, 1, std::vector<double>(mesh.num_tris(), 0.0));
   }
   std::vector<Hole> holes;
   std::vector<std::int32_t> hole_of(mesh.num_tets(), -1);
@@ -445,9 +582,12 @@ std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>
   const auto node_tets = node_to_tets(mesh);
   const auto neighbour = face_neighbours(mesh);
   std::vector<bool> in_hole(mesh.num_tets(), false);
+  std::optional<WallTriangles> walls;
+  if (options.walls.remesh) walls.emplace(mesh);
   for (std::size_t i = 0; i < holes.size(); ++i)
     if (holes[i].alive)
-      fill_hole(mesh, node_tets, neighbour, holes, i, hole_of, in_hole, filler, options, spec, mesh_size);
+      fill_hole(mesh, node_tets, neighbour, holes, i, hole_of, in_hole, filler, options, spec, mesh_size,
+                walls ? &*walls : nullptr, geometry);
 
   std::vector<RegionReport> reports;
   for (const auto& hole : holes) {
@@ -488,6 +628,8 @@ std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>
     r.filler = hole.filled.filler;
     r.algorithm = hole.filled.algorithm;
     r.why = hole.filled.why;
+    r.walls_remeshed = hole.acceptance != Acceptance::KeptAsItWas && !hole.boundary.replaced_walls.empty();
+    if (r.walls_remeshed) r.walls = hole.walls;
     const auto [lo, hi] = box(mesh, hole.tets);
     r.lo = lo;
     r.hi = hi;
@@ -539,6 +681,8 @@ std::vector<std::pair<int, RegionReport>> gather_reports(const std::vector<Regio
     put_text(w, r.why);
     w.put(r.lo);
     w.put(r.hi);
+    w.put(r.walls_remeshed);
+    w.put(r.walls);
     w.put(static_cast<std::uint64_t>(r.absorbed.size()));
     for (auto id : r.absorbed) w.put(id);
     w.put(static_cast<std::uint64_t>(r.failures.size()));
@@ -577,6 +721,8 @@ std::vector<std::pair<int, RegionReport>> gather_reports(const std::vector<Regio
       r.why = get_text(reader);
       r.lo = reader.get<std::array<double, 3>>();
       r.hi = reader.get<std::array<double, 3>>();
+      r.walls_remeshed = reader.get<bool>();
+      r.walls = reader.get<WallReport>();
       r.absorbed.resize(reader.get<std::uint64_t>());
       for (auto& id : r.absorbed) id = reader.get<GlobalId>();
       r.failures.resize(reader.get<std::uint64_t>());

@@ -21,6 +21,7 @@
 #include "fill.hpp"
 #include "mesh.hpp"
 #include "sizing.hpp"
+#include "walls.hpp"
 
 namespace remesh {
 
@@ -34,6 +35,9 @@ const char* acceptance_name(Acceptance acceptance);  // "limits", "no worse", "k
 struct RemeshOptions {
   FillOptions fill;
   int max_enlarge = 3;
+  // With walls.remesh, a hole's walls of a patch connected to a wall triangle remesh-mark
+  // marked (RemeshMark on the triangle) are remeshed before the fill (walls.hpp).
+  WallOptions walls;
 };
 
 struct RegionReport {
@@ -57,6 +61,8 @@ struct RegionReport {
   FillAlgorithm algorithm = FillAlgorithm::Hxt;  // its Gmsh algorithm, if Gmsh made it
   std::string why;                               // why that backend (FilledHole::why)
   std::array<double, 3> lo{}, hi{};  // box of the filled hole
+  bool walls_remeshed = false;
+  WallReport walls;  // when they were
 };
 
 // Every rank's reports on rank 0 (with the rank that filled each), sorted by region id; empty
@@ -70,6 +76,8 @@ struct RegionFailure : Error {
 
 // Replaces every region owned here by its fill. `region` per local tet (Region). The target
 // size is the spec's if given, else the MeshSize point array interpolated in the removed tets.
+// With options.walls.remesh, marked walls are remeshed first (on `geometry`'s CAD if given);
+// their new triangles have global id -1, RemeshMark 0 and the patch they replace.
 // Afterwards the piece has no ghosts (they are stale: merge rebuilds them); the nodes and tets
 // it created have global id -1 (merge numbers them), RemeshMark 0 and Region -1, and
 // Displacement is zero; the cell array AcceptedQuality exists (added with zeros if missing)
@@ -78,9 +86,10 @@ struct RegionFailure : Error {
 // their own (lambda, kappa). Throws RegionFailure, and leaves `mesh` unchanged, if a region
 // fails.
 std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>& region, const RemeshOptions& options,
-                                         const SizeSpec* spec);
+                                         const SizeSpec* spec, const Geometry* geometry = nullptr);
 // The same with the run's filler (one Gmsh session per process), made from `options.fill`.
 std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>& region, const RemeshOptions& options,
-                                         const SizeSpec* spec, const HoleFiller& filler);
+                                         const SizeSpec* spec, const HoleFiller& filler,
+                                         const Geometry* geometry = nullptr);
 
 }  // namespace remesh

@@ -26,6 +26,16 @@ double size_ratio(const std::array<Point, 4>& corners, const std::array<double, 
   return mean_edge / h;
 }
 
+double triangle_size_ratio(const std::array<Point, 3>& corners, const std::array<double, 3>& corner_sizes) {
+  double mean_edge = 0, h = 0;
+  for (int a = 0; a < 3; ++a) {
+    const int b = (a + 1) % 3;
+    h += corner_sizes[a] / 3;
+    mean_edge += length(corners[a][0] - corners[b][0], corners[a][1] - corners[b][1], corners[a][2] - corners[b][2]) / 3;
+  }
+  return mean_edge / h;
+}
+
 double SizeSource::distance(const Point& p, double limit) const {
   switch (shape) {
     case Shape::Spot:

@@ -41,6 +41,8 @@ namespace remesh {
 // of the target sizes at its four corners. A tet is off size when the ratio is outside
 // [1 / sigma, sigma].
 double size_ratio(const std::array<Point, 4>& corners, const std::array<double, 4>& corner_sizes);
+// The same for a wall triangle (remesh-mark with --remesh-walls, and the wall remeshing).
+double triangle_size_ratio(const std::array<Point, 3>& corners, const std::array<double, 3>& corner_sizes);
 inline bool off_size(double ratio, double sigma) { return !(ratio <= sigma && ratio * sigma >= 1); }
 
 struct SizeSource {

@@ -8,6 +8,7 @@
 #include "check.hpp"
 #include "colour.hpp"
 #include "cores.hpp"
+#include "geometry.hpp"
 #include "merge.hpp"
 #include "migrate.hpp"
 
@@ -93,6 +94,7 @@ StageReport mark_stage(Mesh& mesh, const Comm& comm, const MarkOptions& options,
   report.stats["size"] = counts.size;
   report.stats["motion"] = counts.motion;
   report.stats["grown"] = counts.grown;
+  if (options.walls) report.stats["wall_triangles"] = counts.wall_triangles;
   report.stats["intersection_tests"] = counts.intersection_tests;
   report.stats["intersecting_pairs"] = counts.intersecting_pairs;
   report.stats["intersection_rounds"] = counts.rounds;
@@ -196,12 +198,20 @@ void validate(const RemeshOptions& options) {
   require_range("sigma", options.fill.sigma, 1.0, 100.0);
   require_range("size-factor", options.fill.size_factor, 0.1, 2.0);
   require_range("fill-threads", options.fill.threads, 0, 1024);
+  require_range("feature-angle", options.walls.feature_angle, 1.0, 179.0);
 }
 
 StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& options, const SizeSpec* spec,
-                       HoleFiller& filler, Stopwatch* clock, bool mesh_size_current, Topology* topology) {
+                       HoleFiller& filler, Stopwatch* clock, bool mesh_size_current, Topology* topology,
+                       const Geometry* geometry) {
   validate(options);
   require_array(mesh, kRegion, "remesh-colour");
+  if (geometry) {
+    std::vector<std::int32_t> patches(mesh.tri_patch.begin(), mesh.tri_patch.end());
+    std::sort(patches.begin(), patches.end());
+    patches.erase(std::unique(patches.begin(), patches.end()), patches.end());
+    comm.agree([&] { geometry->check_patches(patches); });
+  }
   phase(clock, "size");
   const auto region = region_ids(mesh);
   verify_regions_local(mesh, region, comm);
@@ -210,7 +220,7 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
   const int threads =
       options.fill.threads > 0 ? options.fill.threads : threads_for_work(comm, owned_region_tets(mesh, region));
   filler.use_threads(threads);
-  const auto reports = comm.agree([&] { return remesh_regions(mesh, region, options, spec, filler); });
+  const auto reports = comm.agree([&] { return remesh_regions(mesh, region, options, spec, filler, geometry); });
   if (topology) topology->invalidate();
 
   std::int64_t tets_in = 0, tets_out = 0, new_nodes = 0, enlargements = 0;
@@ -222,6 +232,9 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
   std::vector<Json> items;
   std::int64_t kept = 0, kept_tets = 0;
   double kept_sliver = 1, kept_skewness = 1;
+  std::int64_t wall_regions = 0, walls_in = 0, walls_out = 0;
+  double wall_distance = 0, wall_shift = 0, wall_conforming = 0, wall_min_ratio = 0, wall_max_ratio = 0;
+  double wall_volume_change = 0;
   for (const auto& [rank, r] : gather_reports(reports, comm)) {
     Json item;
     item["id"] = r.id;
@@ -283,6 +296,26 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
     }
     item["filler"] = filler_name(r.filler);
     item["algorithm"] = r.filler == Filler::Cgal ? "cgal" : r.algorithm == FillAlgorithm::Hxt ? "hxt" : "delaunay";
+    if (r.walls_remeshed) {
+      const auto& w = r.walls;
+      item["wall_triangles_replaced"] = w.old_triangles;
+      item["wall_triangles_made"] = w.new_triangles;
+      item["wall_nodes_made"] = w.new_nodes;
+      item["wall_max_distance"] = w.max_distance;
+      item["wall_max_shift"] = w.max_shift;
+      item["wall_size_conformity"] = w.size_conformity;
+      item["wall_size_ratio_range"] = std::vector<double>{w.min_size_ratio, w.max_size_ratio};
+      item["volume_change"] = w.volume_change;
+      wall_min_ratio = wall_regions == 0 ? w.min_size_ratio : std::min(wall_min_ratio, w.min_size_ratio);
+      wall_max_ratio = std::max(wall_max_ratio, w.max_size_ratio);
+      ++wall_regions;
+      walls_in += w.old_triangles;
+      walls_out += w.new_triangles;
+      wall_distance = std::max(wall_distance, w.max_distance);
+      wall_shift = std::max(wall_shift, w.max_shift);
+      wall_conforming += w.size_conformity * static_cast<double>(w.new_triangles);
+      wall_volume_change = std::max(wall_volume_change, std::abs(w.volume_change));
+    }
     items.push_back(item);
   }
   const double busiest = comm.max(seconds);
@@ -321,6 +354,16 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
   stats["sized_tets"] = size_ratio.count;
   stats["size_ratio_mean"] = size_ratio.mean();
   stats["size_ratio_spread"] = size_ratio.spread();
+  if (options.walls.remesh) {
+    stats["wall_regions"] = wall_regions;
+    stats["wall_triangles_replaced"] = walls_in;
+    stats["wall_triangles_made"] = walls_out;
+    stats["wall_max_distance"] = wall_distance;
+    stats["wall_max_shift"] = wall_shift;
+    stats["wall_size_conformity"] = walls_out > 0 ? wall_conforming / static_cast<double>(walls_out) : 1.0;
+    stats["wall_size_ratio_range"] = std::vector<double>{wall_min_ratio, wall_max_ratio};
+    stats["max_volume_change"] = wall_volume_change;
+  }
   stats["region_list"] = items;
 
   const std::string by =
@@ -341,6 +384,10 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
       items.size(), by.c_str(), static_cast<long long>(tets_in), static_cast<long long>(tets_out),
       static_cast<long long>(new_nodes), static_cast<long long>(enlargements), min_dihedral, max_sliver, max_skewness,
       accepted.c_str());
+  if (options.walls.remesh)
+    report.summary += format("; walls remeshed in %lld regions: %lld triangles replaced by %lld",
+                             static_cast<long long>(wall_regions), static_cast<long long>(walls_in),
+                             static_cast<long long>(walls_out));
   return report;
 }
 

@@ -52,10 +52,11 @@ void validate(const RemeshOptions& options);
 // Leaves the mesh without ghosts and with the new entities' global ids -1 (merge_stage's
 // input). `filler`: the one filler (Gmsh session) of the run. MeshSize is set from the spec
 // (or computed where missing) first, unless `mesh_size_current`: it already holds the spec's
-// sizes at every node (mark set them from the same spec on the same points).
+// sizes at every node (mark set them from the same spec on the same points). `geometry`: the
+// CAD for options.walls (its physical surfaces must name every Patch of the mesh).
 StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& options, const SizeSpec* spec,
                        HoleFiller& filler, Stopwatch* clock = nullptr, bool mesh_size_current = false,
-                       Topology* topology = nullptr);
+                       Topology* topology = nullptr, const Geometry* geometry = nullptr);
 
 // Numbers the fill's new entities, rebuilds the ghosts and checks what the cycle changed and
 // every interface between ranks (changed_scope; remesh-check checks everything): an invalid

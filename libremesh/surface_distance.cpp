@@ -4,40 +4,44 @@
 #include <cmath>
 #include <limits>
 
+#include "vector3.hpp"
+
 namespace remesh {
 
-namespace {
-using V = std::array<double, 3>;
-V sub(const Point& a, const Point& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-double dot(const V& a, const V& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-double norm(const V& a) { return std::sqrt(dot(a, a)); }
-}  // namespace
+using namespace vec;
 
-// The closest point by the Voronoi regions of the triangle's corners, edges and face
-// (Ericson, Real-Time Collision Detection, 5.1.5).
-double point_triangle_distance(const Point& p, const Point& a, const Point& b, const Point& c) {
+// By the Voronoi regions of the triangle's corners, edges and face (Ericson, Real-Time
+// Collision Detection, 5.1.5).
+Point closest_on_triangle(const Point& p, const Point& a, const Point& b, const Point& c) {
   const V ab = sub(b, a), ac = sub(c, a), ap = sub(p, a);
   const double d1 = dot(ab, ap), d2 = dot(ac, ap);
-  if (d1 <= 0 && d2 <= 0) return norm(ap);
+  if (d1 <= 0 && d2 <= 0) return a;
   const V bp = sub(p, b);
   const double d3 = dot(ab, bp), d4 = dot(ac, bp);
-  if (d3 >= 0 && d4 <= d3) return norm(bp);
-  auto to = [&](double u, const V& along, const V& from) {
-    return norm({from[0] - u * along[0], from[1] - u * along[1], from[2] - u * along[2]});
+  if (d3 >= 0 && d4 <= d3) return b;
+  auto along = [](const Point& from, double u, const V& edge) {
+    return Point{from[0] + u * edge[0], from[1] + u * edge[1], from[2] + u * edge[2]};
   };
   const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return to(d1 / (d1 - d3), ab, ap);
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return along(a, d1 / (d1 - d3), ab);
   const V cp = sub(p, c);
   const double d5 = dot(ab, cp), d6 = dot(ac, cp);
-  if (d6 >= 0 && d5 <= d6) return norm(cp);
+  if (d6 >= 0 && d5 <= d6) return c;
   const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return to(d2 / (d2 - d6), ac, ap);
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return along(a, d2 / (d2 - d6), ac);
   const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return to((d4 - d3) / ((d4 - d3) + (d5 - d6)), sub(c, b), bp);
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return along(b, (d4 - d3) / ((d4 - d3) + (d5 - d6)), sub(c, b));
   const double denominator = va + vb + vc;
-  if (!(denominator > 0)) return std::min({norm(ap), norm(bp), norm(cp)});  // degenerate triangle
+  if (!(denominator > 0)) {  // degenerate triangle: its nearest corner
+    const double da = norm(ap), db = norm(bp), dc = norm(cp);
+    return da <= db && da <= dc ? a : (db <= dc ? b : c);
+  }
   const double v = vb / denominator, w = vc / denominator;
-  return norm({ap[0] - v * ab[0] - w * ac[0], ap[1] - v * ab[1] - w * ac[1], ap[2] - v * ab[2] - w * ac[2]});
+  return {a[0] + v * ab[0] + w * ac[0], a[1] + v * ab[1] + w * ac[1], a[2] + v * ab[2] + w * ac[2]};
+}
+
+double point_triangle_distance(const Point& p, const Point& a, const Point& b, const Point& c) {
+  return norm(sub(p, closest_on_triangle(p, a, b, c)));
 }
 
 namespace {
@@ -96,14 +100,23 @@ SurfaceDistance::SurfaceDistance(std::vector<std::array<Point, 3>> triangles) : 
 }
 
 double SurfaceDistance::distance(const Point& p, double limit) const {
-  if (triangles_.empty()) return limit;
+  return nearest(p, limit).distance;
+}
+
+Point SurfaceDistance::closest(const Point& p) const {
+  return nearest(p, std::numeric_limits<double>::infinity()).at;
+}
+
+SurfaceDistance::Nearest SurfaceDistance::nearest(const Point& p, double limit) const {
+  Nearest found{limit, p, -1};
+  if (triangles_.empty()) return found;
   // Depth first, the nearer child first; a box farther than the best so far is skipped, so the
   // answer is the minimum over every triangle nearer than `limit`, as a search of all of them.
   // The box test allows for rounding (a triangle's distance is computed from differences of
   // coordinates, each off by an ulp of their size), so it never skips what the search of all
   // would find.
   const double slack = 1e-12 * (scale_ + std::max({std::abs(p[0]), std::abs(p[1]), std::abs(p[2])}));
-  double best = limit;
+  double& best = found.distance;
   auto far_from = [&](const Node& node) {
     const double reach = best + slack;
     return box_distance_squared(p, node.lo, node.hi) > reach * reach;
@@ -117,8 +130,11 @@ double SurfaceDistance::distance(const Point& p, double limit) const {
     if (far_from(node)) continue;
     if (node.count > 0) {
       for (std::int32_t i = node.first; i < node.first + node.count; ++i) {
-        const auto& t = triangles_[static_cast<std::size_t>(order_[static_cast<std::size_t>(i)])];
-        best = std::min(best, point_triangle_distance(p, t[0], t[1], t[2]));
+        const auto which = order_[static_cast<std::size_t>(i)];
+        const auto& t = triangles_[static_cast<std::size_t>(which)];
+        const Point q = closest_on_triangle(p, t[0], t[1], t[2]);
+        const double d = norm(sub(p, q));
+        if (d < best) found = {d, q, which};
       }
       continue;
     }
@@ -128,7 +144,7 @@ double SurfaceDistance::distance(const Point& p, double limit) const {
     stack[top++] = first_nearer ? second : first;  // popped last
     stack[top++] = first_nearer ? first : second;
   }
-  return best;
+  return found;
 }
 
 }  // namespace remesh

@@ -19,7 +19,17 @@ class SurfaceDistance {
 
   // The distance to the nearest triangle, or `limit` if none is nearer (or there are none).
   double distance(const Point& p, double limit) const;
+  // The nearest point of the triangles (p itself when there are none).
+  Point closest(const Point& p) const;
+  // The nearest triangle nearer than `limit` (-1: none), the point of it and the distance.
+  struct Nearest {
+    double distance;
+    Point at;
+    std::int32_t triangle;
+  };
+  Nearest nearest(const Point& p, double limit) const;
   std::size_t num_triangles() const { return triangles_.size(); }
+  const std::array<Point, 3>& triangle(std::size_t i) const { return triangles_[i]; }
 
  private:
   // A box of triangles order_[first, first + count) (a leaf), or of its two children: the
@@ -34,7 +44,9 @@ class SurfaceDistance {
   double scale_ = 0;  // the largest coordinate magnitude, for the rounding allowance
 };
 
-// The exact distance from p to the triangle (a, b, c) (its interior, edges or corners).
+// The point of the triangle (a, b, c) (its interior, edges or corners) nearest to p, and the
+// distance to it.
+Point closest_on_triangle(const Point& p, const Point& a, const Point& b, const Point& c);
 double point_triangle_distance(const Point& p, const Point& a, const Point& b, const Point& c);
 
 }  // namespace remesh

@@ -153,11 +153,28 @@ void FillFlags::declare(CLI::App& app, RemeshOptions& options) {
                  "Gmsh threads per rank for holes of 20,000+ boundary triangles; 0: the rank's share "
                  "of its node's cores by fill work (ranks waiting for others leave their cores free)")
       ->capture_default_str();
+  app.add_flag("--remesh-walls", options.walls.remesh,
+               "remesh the wall triangles of regions whose walls remesh-mark marked (paper section 4), "
+               "feature curves first; without it every wall triangle is kept");
+  app.add_option("--geometry", geometry,
+                 "CAD the walls came from (.geo, .step, .brep; physical surface ids = Patch ids): new wall "
+                 "nodes go on its surfaces and curves (default: on the old walls)")
+      ->needs("--remesh-walls");
+  app.add_option("--feature-angle", options.walls.feature_angle,
+                 "degrees between neighbouring wall triangles' normals above which their edge is a feature "
+                 "curve the wall remeshing keeps")
+      ->capture_default_str();
 }
 
 void FillFlags::apply(RemeshOptions& options) const {
   options.fill.filler = filler == "cgal" ? Filler::Cgal : Filler::Gmsh;
   options.fill.algorithm = algorithm == "hxt" ? FillAlgorithm::Hxt : FillAlgorithm::Delaunay;
+  options.walls.sigma = options.fill.sigma;
+}
+
+std::unique_ptr<Geometry> load_geometry(const std::string& path, const Comm& comm) {
+  if (path.empty()) return nullptr;
+  return comm.agree([&] { return std::make_unique<Geometry>(path); });
 }
 
 void declare_repartition_flags(CLI::App& app, RepartitionStageOptions& options) {

@@ -4,10 +4,12 @@
 #include <CLI/CLI.hpp>
 
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 
 #include "comm.hpp"
+#include "geometry.hpp"
 #include "io.hpp"
 #include "json.hpp"
 #include "mesh.hpp"
@@ -71,11 +73,14 @@ struct MarkFlags {
   void declare(CLI::App& app, MarkOptions& options);
   void apply(MarkOptions& options) const;
 };
-struct FillFlags {  // --max-enlarge, --filler, --algorithm, --size-factor
-  std::string filler = "gmsh", algorithm = "hxt";
+struct FillFlags {  // --max-enlarge, --filler, --algorithm, --size-factor, --remesh-walls, --geometry
+  std::string filler = "gmsh", algorithm = "hxt", geometry;
   void declare(CLI::App& app, RemeshOptions& options);
   void apply(RemeshOptions& options) const;
 };
+// The CAD of --geometry on every rank, or none for an empty path. Collective: a file Gmsh
+// cannot read ends every rank with the same error.
+std::unique_ptr<Geometry> load_geometry(const std::string& path, const Comm& comm);
 void declare_repartition_flags(CLI::App& app, RepartitionStageOptions& options);  // --tolerance, --margin
 void declare_balance_flags(CLI::App& app, BalanceOptions& options);                // --threshold
 

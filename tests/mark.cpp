@@ -271,3 +271,53 @@ TEST_CASE("a relative volume change past the limit is marked as motion", "[Paral
   CHECK(none.motion == 0);
   CHECK(some.invalid == 0);
 }
+
+TEST_CASE("with walls judged, a wall triangle off size is marked, on itself and its tet, until a fill accepted it",
+          "[Parallel][mark]") {
+  Comm comm;
+  Mesh mesh = test::split_cube(4, comm);  // wall triangles of legs 0.25: mean edge 0.285
+  auto marked_walls = [&](const Mesh& m) {
+    const Field* f = m.tri_fields.find(kRemeshMark);
+    REQUIRE(f != nullptr);
+    std::int64_t count = 0, tets_too = 0;
+    const auto behind = triangle_tets(m);
+    const Field* tets = m.tet_fields.find(kRemeshMark);
+    for (std::size_t s = 0; s < m.num_tris(); ++s) {
+      if (m.tri_ghost[s] != kOwned || (static_cast<int>(f->value(s)) & kMarkSize) == 0) continue;
+      ++count;
+      tets_too += (static_cast<int>(tets->value(static_cast<std::size_t>(behind[s]))) & kMarkSize) != 0;
+    }
+    CHECK(tets_too == count);
+    return comm.sum(count);
+  };
+  const auto fine = SizeSpec::parse(R"({"default": 0.1})", "fine.json");  // ratio 2.85 > sigma
+  MarkOptions options;
+  options.grow_loops = 0;
+  {
+    Mesh copy = mesh;
+    mark(copy, comm, options, &fine);
+    CHECK(marked_walls(copy) == 0);  // walls are judged only for a fill that remeshes them
+  }
+  options.walls = true;
+  {
+    Mesh copy = mesh;
+    mark(copy, comm, options, &fine);
+    CHECK(marked_walls(copy) == 6 * 32);
+  }
+  // A fill left them at this ratio (AcceptedSize): not marked again until they are worse.
+  std::vector<double> accepted(mesh.num_tris());
+  for (std::size_t s = 0; s < mesh.num_tris(); ++s) {
+    const auto v = mesh.tri(s);
+    accepted[s] = triangle_size_ratio({mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2])}, {0.1, 0.1, 0.1});
+  }
+  mesh.tri_fields.assign(kAcceptedSize, VTK_DOUBLE, 1, accepted);
+  mesh.tet_fields.assign(kAcceptedSize, VTK_DOUBLE, 1, std::vector<double>(mesh.num_tets(), 0.0));
+  {
+    Mesh copy = mesh;
+    mark(copy, comm, options, &fine);
+    CHECK(marked_walls(copy) == 0);
+  }
+  const auto finer = SizeSpec::parse(R"({"default": 0.09})", "finer.json");  // ratio 3.17: worse by 11%
+  mark(mesh, comm, options, &finer);
+  CHECK(marked_walls(mesh) == 6 * 32);
+}

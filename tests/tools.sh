@@ -459,6 +459,51 @@ PY
     expect_error "s.pvtu: mark: --motion and --max-volume-change need the point array Displacement" 2 \
       remesh-cycle -i s.pvtu -o result.pvtu --max-volume-change 0.5
     ;;
+  walls)
+    # Wall remeshing: the sample runs of remesh-mark, remesh-fill and remesh-cycle with
+    # --remesh-walls, the adaptation pipeline (a source added at the store's nose, then removed:
+    # one cycle each way, valid, the walls refined on the CAD), and the bad inputs: a CAD without
+    # the mesh's patches, one Gmsh cannot read, --geometry without --remesh-walls.
+    split_store 2 store
+    python3 - "$data/store-size.json" finer.json <<'EOF2'
+import json, sys
+spec = json.load(open(sys.argv[1]))
+spec["sources"].append({"type": "point", "at": [0, 0, 0], "size": 0.0154, "inner": 0.06, "outer": 0.3})
+json.dump(spec, open(sys.argv[2], "w"))
+EOF2
+    run 2 remesh-mark -i store.pvtu -o marked.pvtu --size-spec finer.json --remesh-walls --stats mark.json >/dev/null
+    python3 -c 'import json, sys; assert json.load(open(sys.argv[1]))["wall_triangles"] > 0' mark.json ||
+      fail "no wall triangle marked for the finer spec"
+    run 2 remesh-colour -i marked.pvtu -o coloured.pvtu >/dev/null
+    run 2 remesh-repartition -i coloured.pvtu -o local.pvtu >/dev/null
+    run 2 remesh-fill -i local.pvtu -o filled.pvtu --size-spec finer.json --remesh-walls --geometry "$data/store.geo" \
+      --stats fill.json | tee fill.log
+    grep -q "walls remeshed in [1-9][0-9]* regions" fill.log || fail "no walls remeshed"
+    run 2 remesh-merge -i filled.pvtu -o merged.pvtu >/dev/null
+    run 2 remesh-check -i merged.pvtu >/dev/null || fail "the merged mesh is not valid"
+    run 2 remesh-cycle -i store.pvtu -o next.pvtu --size-spec finer.json --remesh-walls --geometry "$data/store.geo" >/dev/null
+    run 2 remesh-check -i next.pvtu >/dev/null || fail "the cycle's output is not valid"
+    REMESH_BIN=$tools sh "$data/../pipelines/adapt.sh" -n 2 --cycles 1 --out adapt --source 0 0 0 0.0154 0.06 0.3 |
+      tee adapt.log
+    [ "$(grep -c ' yes$' adapt.log)" -eq 3 ] || fail "adapt: not three valid meshes"
+    python3 - adapt/conform_0.json adapt/conform_1.json adapt/cycle_1.json <<'EOF2' || fail "adapt: the walls were not remeshed to the spec on the CAD"
+import json, sys
+before, after, cycle = (json.load(open(f)) for f in sys.argv[1:4])
+fill = cycle["stages"]["fill"]
+# Off size against the finer spec before the cycle, none after it (or accepted as forced).
+assert before["wall_triangles"] > 0 and after["wall_triangles"] == 0, (before["wall_triangles"], after["wall_triangles"])
+assert fill["wall_triangles_made"] > 0 and fill["wall_max_distance"] < 1e-4, fill["wall_max_distance"]
+EOF2
+    printf 'SetFactory("OpenCASCADE");\nBox(1) = {-6, -6, -7, 16, 12, 11};\nPhysical Surface(1) = {1, 2};\n' >two.geo
+    expect_error "two.geo: no physical surface 2 for the mesh's Patch 2" 2 remesh-fill -i local.pvtu -o result.pvtu \
+      --remesh-walls --geometry two.geo
+    printf 'ISO-10303-21;\nnot a step file\n' >broken.step
+    expect_error "broken.step: cannot be read as geometry" 2 remesh-cycle -i store.pvtu -o result.pvtu \
+      --remesh-walls --geometry broken.step
+    status=0
+    run 2 remesh-fill -i local.pvtu -o result.pvtu --geometry "$data/store.geo" 2>err.log || status=$?
+    [ "$status" -eq 2 ] && grep -q -- "--geometry requires --remesh-walls" err.log || fail "--geometry alone: status $status"
+    ;;
   help-version)
     for tool in remesh-split remesh-check remesh-mark remesh-move remesh-colour remesh-repartition remesh-fill remesh-merge remesh-balance remesh-cycle; do
       "$tools/$tool" --help | grep -q -- "--input" || fail "$tool --help"

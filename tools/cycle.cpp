@@ -8,6 +8,7 @@
 //
 // Sample run (CI runs it, tests/tools.sh):
 //   mpiexec.mpich -n 2 remesh-cycle -i moved.pvtu -o next.pvtu --size-spec spec.json --stats cycle.json
+//   mpiexec.mpich -n 2 remesh-cycle -i store.pvtu -o next.pvtu --size-spec finer.json --remesh-walls --geometry store.geo
 #include <cstdio>
 #include <filesystem>
 
@@ -54,6 +55,7 @@ int main(int argc, char** argv) {
             remesh::check_outputs(files.inputs(spec ? &*spec : nullptr), keep + "/" + stage + ".pvtu", "", comm);
         }
         remesh::Mesh mesh = files.read(run, remesh::PieceCount::OnePerRank, remesh::Validation::Full, spec ? &*spec : nullptr);
+        const auto geometry = remesh::load_geometry(fill_flags.geometry, comm);
         remesh::HoleFiller hole_filler(fill);
         remesh::Json stage_stats;
         const auto done = [&](const remesh::CycleStage& stage, remesh::Mesh& now) {
@@ -70,7 +72,8 @@ int main(int argc, char** argv) {
         };
         remesh::check_input(files.input, [&] {
           if (spec) spec->attach(mesh, comm);
-          remesh::run_cycle(mesh, comm, options, spec ? &*spec : nullptr, hole_filler, &run.clock(), done);
+          remesh::run_cycle(mesh, comm, options, spec ? &*spec : nullptr, hole_filler, &run.clock(), done,
+                            geometry.get());
         });
         files.write(run, mesh);
         remesh::Json stats;

@@ -7,7 +7,9 @@
 // then the best valid attempt is kept if it is no worse than the tets it replaces. No
 // communication while filling: repartition put each region with a margin of --margin layers
 // on one rank. A region that still fails stops the run with its id, size and place, and
-// nothing is written.
+// nothing is written. With --remesh-walls, the walls of regions whose wall triangles
+// remesh-mark marked (run it with --remesh-walls too) are remeshed first, at the target size,
+// feature curves and the edges shared with what stays kept (libremesh/walls.hpp).
 //
 // The output is the one intermediate mesh of the cycle: new nodes and tets carry global id -1
 // and the ghost layer is gone; remesh-merge numbers them and rebuilds the ghosts.
@@ -15,6 +17,7 @@
 // Sample run (CI runs it, tests/tools.sh):
 //   mpiexec.mpich -n 2 remesh-fill -i local.pvtu -o filled.pvtu --max-enlarge 3 --stats fill.json
 //   mpiexec.mpich -n 2 remesh-fill -i local.pvtu -o filled.pvtu --filler cgal --stats fill.json
+//   mpiexec.mpich -n 2 remesh-fill -i local.pvtu -o filled.pvtu --remesh-walls --geometry store.geo
 #include "stages.hpp"
 #include "tool.hpp"
 
@@ -43,10 +46,12 @@ int main(int argc, char** argv) {
         remesh::validate(options);
         auto spec = remesh::load_size_spec(spec_path, run.comm());
         remesh::Mesh mesh = files.read(run, remesh::PieceCount::OnePerRank, remesh::Validation::Full, spec ? &*spec : nullptr);
+        const auto geometry = remesh::load_geometry(flags.geometry, run.comm());
         remesh::HoleFiller hole_filler(options.fill);
         const auto report = remesh::check_input(files.input, [&] {
           if (spec) spec->attach(mesh, run.comm());
-          return remesh::fill_stage(mesh, run.comm(), options, spec ? &*spec : nullptr, hole_filler, &run.clock());
+          return remesh::fill_stage(mesh, run.comm(), options, spec ? &*spec : nullptr, hole_filler, &run.clock(),
+                                    false, nullptr, geometry.get());
         });
         files.finish(run, mesh, report);
       });

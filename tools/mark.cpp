@@ -1,9 +1,11 @@
 // remesh-mark: find every tet that must be remeshed (paper section 3) and write the
 // RemeshMark bits (1 quality, 2 invalid, 4 size deviation, 8 motion, 16 grown) on the tets and
-// MeshSize on the nodes.
+// MeshSize on the nodes; with --remesh-walls, wall triangles off the target size are marked too
+// (RemeshMark on the triangle and on its tet), for remesh-fill --remesh-walls.
 //
 // Sample run (CI runs it, tests/tools.sh):
 //   mpiexec.mpich -n 2 remesh-mark -i store.pvtu -o marked.pvtu --size-spec spec.json --stats mark.json
+//   mpiexec.mpich -n 2 remesh-mark -i store.pvtu -o marked.pvtu --size-spec finer.json --remesh-walls
 #include "stages.hpp"
 #include "tool.hpp"
 
@@ -18,6 +20,8 @@ int main(int argc, char** argv) {
         files.declare(app, "distributed mesh (.pvtu), one piece per rank", "marked mesh to write (.pvtu)");
         app.add_option("--size-spec", spec_path, "size specification (JSON); default: the mesh's MeshSize");
         app.add_flag("--motion", options.motion, "check for tets intersecting after the motion (needs Displacement)");
+        app.add_flag("--remesh-walls", options.walls,
+                     "judge wall triangles by size too, for a remesh-fill --remesh-walls (which remeshes them)");
         flags.declare(app, options);
       },
       [&](remesh::ToolRun& run) {

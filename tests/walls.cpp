@@ -1,0 +1,249 @@
+#include <catch2/catch.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "cycle.hpp"
+#include "geometry.hpp"
+#include "hole.hpp"
+#include "io.hpp"
+#include "migrate.hpp"
+#include "partition.hpp"
+#include "quality.hpp"
+#include "sizing.hpp"
+#include "support.hpp"
+#include "walls.hpp"
+
+using namespace remesh;
+
+namespace {
+
+// The surface of the unit cube as a hole's boundary (normals out), each face an n x n grid of
+// squares cut into two triangles; the bottom face (z = 0) is a wall of patch 1 and the top
+// face, with `top_wall`, a wall of patch 2; the other faces face kept tets.
+struct CubeHole {
+  HoleBoundary boundary;
+  std::vector<Point> points;
+};
+
+CubeHole cube_hole(int n, bool top_wall = false) {
+  CubeHole c;
+  std::map<std::array<long, 3>, std::int32_t> index;
+  auto node = [&](const Point& p) {
+    const std::array<long, 3> key{std::lround(p[0] * 1e6), std::lround(p[1] * 1e6), std::lround(p[2] * 1e6)};
+    const auto [it, added] = index.try_emplace(key, static_cast<std::int32_t>(c.points.size()));
+    if (added) c.points.push_back(p);
+    return it->second;
+  };
+  // Each face: origin, two edge directions whose cross product points out.
+  const Point faces[6][3] = {{{0, 0, 0}, {0, 1, 0}, {1, 0, 0}}, {{0, 0, 1}, {1, 0, 0}, {0, 1, 0}},
+                             {{0, 0, 0}, {1, 0, 0}, {0, 0, 1}}, {{0, 1, 0}, {0, 0, 1}, {1, 0, 0}},
+                             {{0, 0, 0}, {0, 0, 1}, {0, 1, 0}}, {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}};
+  for (int f = 0; f < 6; ++f) {
+    const auto& [o, u, v] = faces[f];
+    auto at = [&](int i, int j) {
+      return node({o[0] + (u[0] * i + v[0] * j) / n, o[1] + (u[1] * i + v[1] * j) / n, o[2] + (u[2] * i + v[2] * j) / n});
+    };
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        const auto a = at(i, j), b = at(i + 1, j), d = at(i + 1, j + 1), e = at(i, j + 1);
+        for (const auto& t : {std::array<std::int32_t, 3>{a, b, d}, std::array<std::int32_t, 3>{a, d, e}}) {
+          c.boundary.triangles.insert(c.boundary.triangles.end(), t.begin(), t.end());
+          const bool wall = f == 0 || (top_wall && f == 1);
+          c.boundary.across.push_back(wall ? -1 : 0);
+        }
+      }
+  }
+  for (std::size_t k = 0; k < c.points.size(); ++k) c.boundary.nodes.push_back(static_cast<LocalId>(k));
+  find_shells(c.boundary, c.points);
+  return c;
+}
+
+std::vector<std::int32_t> walls_of(const CubeHole& c, bool top_too = false) {
+  std::vector<std::int32_t> patch(c.boundary.num_triangles(), 0);
+  for (std::size_t t = 0; t < patch.size(); ++t) {
+    if (c.boundary.across[t] >= 0) continue;
+    const double z = c.points[c.boundary.triangles[3 * t]][2];
+    patch[t] = z < 0.5 ? 1 : (top_too ? 2 : 0);
+  }
+  return patch;
+}
+
+struct Made {
+  std::size_t triangles = 0;
+  double min_angle = 180, conforming = 0;
+};
+
+// The new wall triangles, checked: on the plane z = `z`, normals down (out of the cube) or up.
+Made made(const HoleBoundary& b, const std::vector<Point>& points, double z, const SizeAt& size) {
+  Made m;
+  std::size_t good = 0;
+  for (std::size_t t = 0; t < b.num_triangles(); ++t) {
+    if (b.new_wall_patch[t] == 0 || std::abs(points[b.triangles[3 * t]][2] - z) > 1e-12) continue;
+    const Point &p = points[b.triangles[3 * t]], &q = points[b.triangles[3 * t + 1]], &r = points[b.triangles[3 * t + 2]];
+    for (const auto* x : {&p, &q, &r}) CHECK((*x)[2] == z);
+    const double nz = (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]);
+    CHECK((z == 0 ? nz < 0 : nz > 0));
+    ++m.triangles;
+    m.min_angle = std::min(m.min_angle, triangle_min_angle(p, q, r));
+    good += !off_size(triangle_size_ratio({p, q, r}, {size(p), size(q), size(r)}), 1.9);
+  }
+  m.conforming = m.triangles ? static_cast<double>(good) / static_cast<double>(m.triangles) : 0;
+  return m;
+}
+
+std::vector<Point> points_of(const HoleBoundary& b, const std::vector<Point>& old) {
+  std::vector<Point> p;
+  for (auto n : b.nodes) p.push_back(old[static_cast<std::size_t>(n)]);
+  p.insert(p.end(), b.wall_points.begin(), b.wall_points.end());
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("walls: a wall is re-triangulated at the target size inside its kept edges") {
+  const auto cube = cube_hole(8);
+  for (const double h : {0.06, 0.25}) {  // finer and coarser than the grid's 0.125
+    const SizeAt size = [h](const Point&) { return h; };
+    WallReport report;
+    const auto out = remesh_walls(cube.boundary, cube.points, walls_of(cube), size, nullptr, WallOptions{}, report);
+    const auto points = points_of(out, cube.points);
+    CHECK(boundary_defect(out, points).empty());  // closed, oriented, no self-intersection
+    CHECK(out.volume() == Approx(1.0).epsilon(1e-12));
+    const auto m = made(out, points, 0.0, size);
+    CHECK(m.triangles == static_cast<std::size_t>(report.new_triangles));
+    CHECK(m.min_angle > 12);  // the least where a rim edge of 0.125 meets triangles of 0.06
+    CHECK(m.conforming > (h < 0.1 ? 0.95 : 0.6));  // coarser than its kept rim of 0.125 allows only so far
+    // Every kept triangle and every rim node is still there, bitwise.
+    std::size_t kept = 0;
+    for (std::size_t t = 0; t < out.num_triangles(); ++t) kept += out.new_wall_patch[t] == 0;
+    CHECK(kept == cube.boundary.num_triangles() - 128);
+    CHECK(report.old_triangles == 128);
+    CHECK(report.max_distance < 1e-12);
+    if (h < 0.1) CHECK(report.new_triangles > 400);
+    if (h > 0.1) CHECK(report.new_triangles < 100);
+  }
+}
+
+TEST_CASE("walls: a graded target refines a spot and the result stays a clean surface") {
+  const auto cube = cube_hole(6);
+  const SizeAt size = [](const Point& p) {
+    const double r = std::hypot(p[0] - 0.5, p[1] - 0.5);
+    return std::min(0.17, 0.04 + 0.3 * r);
+  };
+  WallReport report;
+  const auto out = remesh_walls(cube.boundary, cube.points, walls_of(cube), size, nullptr, WallOptions{}, report);
+  const auto points = points_of(out, cube.points);
+  CHECK(boundary_defect(out, points).empty());
+  const auto m = made(out, points, 0.0, size);
+  CHECK(m.min_angle > 20);
+  CHECK(m.conforming > 0.9);
+}
+
+TEST_CASE("walls: the edge between two remeshed walls is a curve both share, its ends kept") {
+  const auto cube = cube_hole(4, /*top_wall=*/false);
+  // The bottom (patch 1) and, as patch 1 too, the side y = 0: their common edge is a feature by
+  // its angle alone; the side x = 0 as patch 2 meets both at a change of patch.
+  std::vector<std::int32_t> patch(cube.boundary.num_triangles(), 0);
+  HoleBoundary boundary = cube.boundary;
+  for (std::size_t t = 0; t < patch.size(); ++t) {
+    const auto* v = &boundary.triangles[3 * t];
+    auto all = [&](int k, double x) {
+      return cube.points[v[0]][k] == x && cube.points[v[1]][k] == x && cube.points[v[2]][k] == x;
+    };
+    if (all(2, 0) || all(1, 0)) patch[t] = 1;
+    if (all(0, 0)) patch[t] = 2;
+    if (patch[t] > 0) boundary.across[t] = -1;
+  }
+  const SizeAt size = [](const Point&) { return 0.1; };
+  WallReport report;
+  const auto out = remesh_walls(boundary, cube.points, patch, size, nullptr, WallOptions{}, report);
+  const auto points = points_of(out, cube.points);
+  CHECK(boundary_defect(out, points).empty());
+  CHECK(out.volume() == Approx(1.0).epsilon(1e-12));
+  std::set<double> on_shared_edge;  // x of the nodes on the edge y = z = 0
+  for (std::size_t t = 0; t < out.num_triangles(); ++t) {
+    if (out.new_wall_patch[t] == 0) continue;
+    const Point &p = points[out.triangles[3 * t]], &q = points[out.triangles[3 * t + 1]], &r = points[out.triangles[3 * t + 2]];
+    // Every new triangle lies flat in one of the three faces: none cuts across a feature.
+    const bool flat = (p[2] == 0 && q[2] == 0 && r[2] == 0) || (p[1] == 0 && q[1] == 0 && r[1] == 0) ||
+                      (p[0] == 0 && q[0] == 0 && r[0] == 0);
+    CHECK(flat);
+    CHECK(out.new_wall_patch[t] == (p[0] == 0 && q[0] == 0 && r[0] == 0 ? 2 : 1));
+    for (const auto* x : {&p, &q, &r})
+      if ((*x)[1] == 0 && (*x)[2] == 0) on_shared_edge.insert((*x)[0]);
+    CHECK(triangle_min_angle(p, q, r) > 12);
+  }
+  // The shared edge from its corner (0, 0, 0) to (1, 0, 0), where it meets the kept faces,
+  // re-discretised at about 0.1.
+  CHECK(*on_shared_edge.begin() == 0);
+  CHECK(*on_shared_edge.rbegin() == 1);
+  CHECK(on_shared_edge.size() >= 9);
+  CHECK(on_shared_edge.size() <= 13);
+}
+
+TEST_CASE("walls: a source added near the store's nose refines its walls on the CAD; removed, they coarsen back",
+          "[Parallel][walls]") {
+  Comm comm;
+  Mesh mesh = read_serial(std::string(REMESH_DATA_DIR) + "/store.msh", comm);
+  migrate(mesh, parts_by_position(mesh, comm), comm);
+  migrate(mesh, partition_tets(mesh, comm), comm);
+  const std::string store = R"("default": 1.968, "sources": [
+      {"type": "patch", "patch": 3, "size": 0.0615, "inner": 0.05, "outer": 4.0},
+      {"type": "patch", "patch": 2, "size": 0.246, "inner": 0.05, "outer": 4.0})";
+  auto with_source = SizeSpec::parse("{" + store + R"(,
+      {"type": "point", "at": [0, 0, 0], "size": 0.0154, "inner": 0.06, "outer": 0.3}]})", "finer.json");
+  auto without = SizeSpec::parse("{" + store + "]}", "store.json");
+  const Geometry geometry(std::string(REMESH_DATA_DIR) + "/store.geo");
+  CycleOptions options;
+  options.fill.walls.remesh = true;
+  HoleFiller filler(options.fill.fill);
+  auto cycle = [&](SizeSpec& spec) {
+    spec.attach(mesh, comm);
+    nlohmann::json fill;
+    run_cycle(mesh, comm, options, &spec, filler, nullptr, [&](const CycleStage& stage, Mesh& now) {
+      if (stage.name == "fill") fill = nlohmann::json::parse(stage.report.stats.dump());
+      if (stage.name != "repartition") return;
+      // Every region is on one rank, its wall triangles with it: no wall group crosses ranks.
+      const Field* region = now.tet_fields.find("Region");
+      std::set<std::array<LocalId, 3>> region_faces;  // of the region tets owned here
+      for (std::size_t t = 0; t < now.num_tets(); ++t)
+        if (now.tet_ghost[t] == kOwned && region->value(t) >= 0)
+          for (int f = 0; f < 4; ++f) region_faces.insert(sorted(tet_face(now, t, f)));
+      std::int64_t elsewhere = 0, here = 0;
+      for (std::size_t s = 0; s < now.num_tris(); ++s) {
+        const auto v = now.tri(s);
+        if (!region_faces.count(sorted({v[0], v[1], v[2]}))) continue;
+        (now.tri_ghost[s] == kOwned ? here : elsewhere) += 1;
+      }
+      CHECK(comm.sum(here) > 0);
+      CHECK(comm.sum(elsewhere) == 0);
+    }, &geometry);
+    return fill;
+  };
+  auto at_nose = [&] {  // wall triangles within 0.05 of the nose tip
+    std::int64_t count = 0;
+    for (std::size_t s = 0; s < mesh.num_tris(); ++s) {
+      Point c{0, 0, 0};
+      for (auto n : mesh.tri(s))
+        for (int k = 0; k < 3; ++k) c[k] += mesh.point(n)[k] / 3;
+      count += mesh.tri_ghost[s] == kOwned && std::hypot(c[0], c[1], c[2]) < 0.05;
+    }
+    return comm.sum(count);
+  };
+  const auto before = at_nose();
+  const auto refined = cycle(with_source);  // merge_stage checked the result: valid
+  CHECK(at_nose() > 3 * before);
+  if (comm.rank() == 0) {  // the fill's figures are gathered there
+    CHECK(refined["wall_regions"].get<std::int64_t>() > 0);
+    CHECK(refined["wall_size_conformity"].get<double>() > 0.7);
+    CHECK(refined["wall_max_distance"].get<double>() < 1e-4);
+    CHECK(std::abs(refined["max_volume_change"].get<double>()) < 0.05);
+  }
+  cycle(without);
+  CHECK(at_nose() < 2 * before);
+}

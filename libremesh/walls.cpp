@@ -92,10 +92,12 @@ class WallMesh {
   V normal_with(std::int32_t t, std::int32_t node, const Point& at) const;
   double min_angle_with(std::int32_t t, std::int32_t node, const Point& at) const;
   // The target, but near a kept rim coarser than it no finer than the rim's edges less
-  // kRimGrading times the distance to them: a rim four times the target (a source added
-  // where the walls were coarse) otherwise leaves slivers along it (measured on the store's
-  // nose: triangles of 2.7 degrees, and tets of lambda 168 on them). What is still coarse is
-  // marked again next cycle, when the rim has moved out.
+  // kRimGrading times the distance to them, up to kRimCoarsest times the target: a rim four
+  // times the target (a source added where the walls were coarse) otherwise leaves slivers
+  // along it (measured on the store's nose: triangles of 2.7 degrees, and tets of lambda 168 on
+  // them); the cap keeps the graded triangles within sigma (measured there: size ratios up to
+  // 2.0 without it, 1.64 with it, the worst angle 14 degrees). What is still coarse is marked
+  // again next cycle, when the rim has moved out.
   double target(const Point& p) const;
   // Where a node near p goes: on the CAD if there is one (at every step, so that a fine wall
   // follows the CAD where the old wall was a coarse facet of it), else on the old wall
@@ -134,13 +136,16 @@ class WallMesh {
   std::vector<std::pair<Point, double>> rim_;  // kept nodes, the mean length of their kept edges
 };
 
-// How fast the target may fall away from a coarser kept rim (size per distance).
+// How fast the target may fall away from a coarser kept rim (size per distance), and how far
+// above the target it may stay.
 constexpr double kRimGrading = 1.2;
+constexpr double kRimCoarsest = 1.5;
 
 double WallMesh::target(const Point& p) const {
-  double h = size_(p);
+  const double spec = size_(p);
+  double h = spec;
   for (const auto& [at, edge] : rim_) h = std::max(h, edge - kRimGrading * distance(p, at));
-  return h;
+  return std::min(h, kRimCoarsest * spec);
 }
 
 WallMesh::WallMesh(const HoleBoundary& boundary, std::span<const Point> points,

@@ -7,7 +7,9 @@
 # the result is valid. Outputs go to out/demo/ (or $OUT_DIR), each stage's mesh kept in
 # out/demo/stages/ as <stage>.pvtu, ready for ParaView. Then
 # the main job: pipelines/store-separation.sh, 20 time steps into out/separation/ (or
-# $SEPARATION_DIR), with separation.pvd for ParaView.
+# $SEPARATION_DIR), with separation.pvd for ParaView. Last, the adaptation run (paper Figure 5):
+# pipelines/adapt.sh, a point source added at the store's nose and removed again, walls remeshed
+# on the CAD, into out/adapt/ (or $ADAPT_DIR).
 #   scripts/demo.sh [RANKS]     (default 2)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -27,3 +29,5 @@ run "$tools/remesh-check" -i "$out/cycled.pvtu" --stats "$out/check-cycled.json"
 echo "demo: outputs in $out (store, moved, cycled .pvtu; every stage's mesh in stages/; figures in the .json files)"
 # The main job: the store separation, a motion and a cycle per time step.
 REMESH_BIN=$tools "$root/pipelines/store-separation.sh" -n "$ranks" --steps 20 --out "${SEPARATION_DIR:-$root/out/separation}"
+# A changed size specification, walls included: a source at the nose added, then removed.
+REMESH_BIN=$tools "$root/pipelines/adapt.sh" -n "$ranks" --out "${ADAPT_DIR:-$root/out/adapt}"

@@ -14,11 +14,14 @@ namespace {
 // A .geo file is a script: it may set any option, and the hole fills rely on theirs (sizes from
 // the callback only, no terminal output). These are put back after reading.
 constexpr const char* kKeptOptions[] = {
-    "General.Terminal",          "General.Verbosity",         "General.NumThreads",
-    "Mesh.Algorithm",            "Mesh.Algorithm3D",          "Mesh.Optimize",
-    "Mesh.OptimizeThreshold",    "Mesh.MeshSizeFromPoints",   "Mesh.MeshSizeFromCurvature",
-    "Mesh.MeshSizeExtendFromBoundary", "Mesh.MeshSizeMin",    "Mesh.MeshSizeMax",
-    "Mesh.MeshSizeFactor",       "Mesh.MeshOnlyVisible",      "Mesh.MeshOnlyEmpty",
+    "General.Terminal",           "General.Verbosity",
+    "General.NumThreads",         "Mesh.Algorithm",
+    "Mesh.Algorithm3D",           "Mesh.Optimize",
+    "Mesh.OptimizeThreshold",     "Mesh.MeshSizeFromPoints",
+    "Mesh.MeshSizeFromCurvature", "Mesh.MeshSizeExtendFromBoundary",
+    "Mesh.MeshSizeMin",           "Mesh.MeshSizeMax",
+    "Mesh.MeshSizeFactor",        "Mesh.MeshOnlyVisible",
+    "Mesh.MeshOnlyEmpty",
 };
 
 // Makes the geometry's model current for its scope, the one before it again afterwards.
@@ -136,16 +139,15 @@ void Geometry::check_patches(std::span<const std::int32_t> patches) const {
                             [](const Patch& a, const Patch& b) { return a.id < b.id; })) {
       std::string known;
       for (const auto& p : patches_) known += (known.empty() ? "" : ", ") + std::to_string(p.id);
-      throw Error(file_.string() + ": no physical surface " + std::to_string(id) +
-                  " for the mesh's Patch " + std::to_string(id) + " (its physical surfaces: " + known + ")");
+      throw Error(file_.string() + ": no physical surface " + std::to_string(id) + " for the mesh's Patch " +
+                  std::to_string(id) + " (its physical surfaces: " + known + ")");
     }
 }
 
 const Geometry::Patch& Geometry::patch(std::int32_t id) const {
   const auto it = std::lower_bound(patches_.begin(), patches_.end(), id,
                                    [](const Patch& a, std::int32_t key) { return a.id < key; });
-  if (it == patches_.end() || it->id != id)
-    throw Error(file_.string() + ": no physical surface " + std::to_string(id));
+  if (it == patches_.end() || it->id != id) throw Error(file_.string() + ": no physical surface " + std::to_string(id));
   return *it;
 }
 
@@ -197,7 +199,8 @@ void Geometry::triangulate() const {
         reference.face.push_back(s);
       }
     }
-    if (triangles.empty()) throw Error(file_.string() + ": physical surface " + std::to_string(p.id) + " has no surface to mesh");
+    if (triangles.empty())
+      throw Error(file_.string() + ": physical surface " + std::to_string(p.id) + " has no surface to mesh");
     reference.triangles = std::make_unique<SurfaceDistance>(std::move(triangles));
     surfaces_[p.id] = std::move(reference);
     for (const auto& curves : p.curves)
@@ -229,12 +232,13 @@ Point Geometry::exact(int dim, int tag, const Point& p, const Point& near, doubl
 
 Point Geometry::on_surface(std::int32_t id, const Point& p, bool exact_point) const {
   triangulate();
-  patch(id);
+  patch(id);  // an Error naming the file for a patch it lacks
   const auto& reference = surfaces_.at(id);
   const auto found = reference.triangles->nearest(p, std::numeric_limits<double>::infinity());
   if (!exact_point || found.triangle < 0) return found.at;
   const auto& t = reference.triangles->triangle(static_cast<std::size_t>(found.triangle));
-  const double edge = std::sqrt(std::max({squared_distance(t[0], t[1]), squared_distance(t[1], t[2]), squared_distance(t[2], t[0])}));
+  const double edge =
+      std::sqrt(std::max({squared_distance(t[0], t[1]), squared_distance(t[1], t[2]), squared_distance(t[2], t[0])}));
   return exact(2, reference.face[static_cast<std::size_t>(found.triangle)], p, found.at, kExactWithin * edge);
 }
 

@@ -26,7 +26,9 @@ struct HoleBoundary {
   std::vector<std::int32_t> new_wall_patch;
   std::vector<double> new_wall_accepted_size;  // per triangle: its AcceptedSize (mark.hpp), 0 if none
   std::vector<LocalId> replaced_walls;
-  int wall_order = 1;  // -1: the mesh's wall triangles list their corners against the boundary's order
+  // Per patch of new wall triangles: -1 where the mesh's triangles of that patch list their
+  // corners against the boundary's order (a mesher orients each CAD face its own way), else 1.
+  std::vector<std::pair<std::int32_t, int>> wall_orders;
 
   std::size_t num_nodes() const { return nodes.size() + wall_points.size(); }
   std::size_t num_triangles() const { return triangles.size() / 3; }

@@ -78,7 +78,7 @@ class WallTriangles {
 struct ChosenWalls {
   std::vector<std::int32_t> patch;  // per boundary triangle: its patch if chosen, else 0
   std::vector<LocalId> mesh_triangles;
-  int order = 1;  // HoleBoundary::wall_order
+  std::vector<std::pair<std::int32_t, int>> orders;  // HoleBoundary::wall_orders
 };
 
 ChosenWalls chosen_walls(const Mesh& mesh, const HoleBoundary& boundary, const WallTriangles& walls) {
@@ -109,18 +109,18 @@ ChosenWalls chosen_walls(const Mesh& mesh, const HoleBoundary& boundary, const W
   std::vector<char> marked(count, 0);
   for (std::size_t t = 0; t < count; ++t)
     if (triangle[t] >= 0 && marks->value(static_cast<std::size_t>(triangle[t])) != 0) marked[groups.find(t)] = 1;
+  std::map<std::int32_t, int> votes;  // per patch: the mesh's triangles listed as the boundary's, less the others
   for (std::size_t t = 0; t < count; ++t) {
     if (triangle[t] < 0 || !marked[groups.find(t)]) continue;
     chosen.patch[t] = mesh.tri_patch[triangle[t]];
-    if (chosen.mesh_triangles.empty()) {
-      const auto m = mesh.tri(static_cast<std::size_t>(triangle[t]));
-      const auto* v = &boundary.triangles[3 * t];
-      const LocalId b0 = boundary.nodes[v[0]], b1 = boundary.nodes[v[1]], b2 = boundary.nodes[v[2]];
-      const bool same = (m[0] == b0 && m[1] == b1) || (m[0] == b1 && m[1] == b2) || (m[0] == b2 && m[1] == b0);
-      chosen.order = same ? 1 : -1;
-    }
+    const auto m = mesh.tri(static_cast<std::size_t>(triangle[t]));
+    const auto* v = &boundary.triangles[3 * t];
+    const LocalId b0 = boundary.nodes[v[0]], b1 = boundary.nodes[v[1]], b2 = boundary.nodes[v[2]];
+    const bool same = (m[0] == b0 && m[1] == b1) || (m[0] == b1 && m[1] == b2) || (m[0] == b2 && m[1] == b0);
+    votes[chosen.patch[t]] += same ? 1 : -1;
     chosen.mesh_triangles.push_back(triangle[t]);
   }
+  for (const auto& [patch, vote] : votes) chosen.orders.emplace_back(patch, vote >= 0 ? 1 : -1);
   return chosen;
 }
 
@@ -262,6 +262,30 @@ void restore_best(std::vector<Hole>& holes, std::size_t index, std::vector<std::
   hole.best.reset();
 }
 
+// Remeshes the hole's chosen walls (chosen_walls, remesh_walls) into its boundary and `points`.
+// A remeshing that fails its checks keeps the walls as they were, the reason in the hole's
+// failures.
+void remesh_hole_walls(const Mesh& mesh, Hole& hole, std::vector<Point>& points, const WallTriangles& walls,
+                       const SizeAt& target, const Geometry* geometry, const WallOptions& options) {
+  const auto chosen = chosen_walls(mesh, hole.boundary, walls);
+  if (chosen.mesh_triangles.empty()) return;
+  try {
+    WallReport report;
+    auto remeshed = remesh_walls(hole.boundary, points, chosen.patch, target, geometry, options, report);
+    auto remeshed_points = boundary_points(mesh, remeshed);
+    if (const auto defect = boundary_defect(remeshed, remeshed_points); !defect.empty())
+      throw WallFailure("the new walls: " + defect);
+    report.volume_change = (remeshed.volume() - hole.boundary.volume()) / hole.boundary.volume();
+    remeshed.replaced_walls = chosen.mesh_triangles;
+    remeshed.wall_orders = chosen.orders;
+    hole.boundary = std::move(remeshed);
+    points = std::move(remeshed_points);
+    hole.walls = report;
+  } catch (const WallFailure& e) {
+    hole.failures.push_back(std::string("walls kept: ") + e.what());
+  }
+}
+
 // Rounds of removing pinches and thin faces before a fill is tried anyway (each round takes
 // a few tets).
 constexpr int kClearingRounds = 8;
@@ -303,24 +327,7 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
           const OldCells old(mesh, hole.tets, hole.boundary.nodes);
           const auto plain = plain_target(spec, mesh_size, old);
           hole.walls = WallReport{};
-          if (walls) {
-            const auto chosen = chosen_walls(mesh, hole.boundary, *walls);
-            if (!chosen.mesh_triangles.empty()) try {
-                WallReport report;
-                auto remeshed = remesh_walls(hole.boundary, points, chosen.patch, plain, geometry, options.walls, report);
-                auto remeshed_points = boundary_points(mesh, remeshed);
-                if (const auto defect = boundary_defect(remeshed, remeshed_points); !defect.empty())
-                  throw WallFailure("the new walls: " + defect);
-                report.volume_change = (remeshed.volume() - hole.boundary.volume()) / hole.boundary.volume();
-                remeshed.replaced_walls = chosen.mesh_triangles;
-                remeshed.wall_order = chosen.order;
-                hole.boundary = std::move(remeshed);
-                points = std::move(remeshed_points);
-                hole.walls = report;
-              } catch (const WallFailure& e) {
-                hole.failures.push_back(std::string("walls kept: ") + e.what());
-              }
-          }
+          if (walls) remesh_hole_walls(mesh, hole, points, *walls, plain, geometry, options.walls);
           hole.replaced = replaced_quality(mesh, hole.tets, marks);
           const bool may_enlarge = hole.enlargements < options.max_enlarge;
           if (hole.finer.empty()) {
@@ -462,7 +469,9 @@ void replace_walls(Mesh& mesh, const HoleBoundary& boundary, const std::vector<L
     if (patch <= 0) continue;
     const auto* v = &boundary.triangles[3 * t];
     const LocalId a = local[v[0]], b = local[v[1]], c = local[v[2]];
-    if (boundary.wall_order > 0)
+    const auto order = std::find_if(boundary.wall_orders.begin(), boundary.wall_orders.end(),
+                                    [patch](const auto& o) { return o.first == patch; });
+    if (order == boundary.wall_orders.end() || order->second > 0)
       mesh.tri_nodes.insert(mesh.tri_nodes.end(), {a, b, c});
     else
       mesh.tri_nodes.insert(mesh.tri_nodes.end(), {a, c, b});

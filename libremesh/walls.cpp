@@ -25,9 +25,7 @@ namespace {
 
 using namespace vec;
 double distance(const Point& a, const Point& b) { return norm(sub(a, b)); }
-Point midpoint(const Point& a, const Point& b) {
-  return {(a[0] + b[0]) / 2, (a[1] + b[1]) / 2, (a[2] + b[2]) / 2};
-}
+Point midpoint(const Point& a, const Point& b) { return {(a[0] + b[0]) / 2, (a[1] + b[1]) / 2, (a[2] + b[2]) / 2}; }
 double cosine(const V& a, const V& b) {
   const double n = norm(a) * norm(b);
   return n > 0 ? dot(a, b) / n : -1;
@@ -128,11 +126,11 @@ class WallMesh {
   std::vector<std::array<std::int32_t, 3>> tri_;
   std::vector<std::int32_t> patch_;
   std::vector<char> alive_;
-  std::unordered_map<std::uint64_t, std::int32_t> curve_;  // feature edge -> its curve
+  std::unordered_map<std::uint64_t, std::int32_t> curve_;   // feature edge -> its curve
   std::vector<std::array<std::int32_t, 2>> curve_patches_;  // the patches on either side
   std::vector<std::vector<Segment>> old_curves_;
   std::map<std::int32_t, std::unique_ptr<SurfaceDistance>> old_surfaces_;  // per patch
-  std::vector<std::int32_t> replaced_;  // boundary triangles
+  std::vector<std::int32_t> replaced_;                                     // boundary triangles
   std::vector<std::pair<Point, double>> rim_;  // kept nodes, the mean length of their kept edges
 };
 
@@ -173,7 +171,8 @@ WallMesh::WallMesh(const HoleBoundary& boundary, std::span<const Point> points,
     replaced_.push_back(static_cast<std::int32_t>(t));
     by_patch[remeshed_patch[t]].push_back({points[v[0]], points[v[1]], points[v[2]]});
   }
-  for (auto& [patch, triangles] : by_patch) old_surfaces_[patch] = std::make_unique<SurfaceDistance>(std::move(triangles));
+  for (auto& [patch, triangles] : by_patch)
+    old_surfaces_[patch] = std::make_unique<SurfaceDistance>(std::move(triangles));
 
   // Kept edges (one wall triangle here: the other side stays) fix their nodes; edges between
   // patches are features, and those along a CAD curve, or without a CAD those at a sharp angle.
@@ -188,8 +187,8 @@ WallMesh::WallMesh(const HoleBoundary& boundary, std::span<const Point> points,
       ++kept_edges[a], ++kept_edges[b];
       kept_length[a] += distance(pos_[a], pos_[b]);
       kept_length[b] += distance(pos_[a], pos_[b]);
-    } else if (patch_[tris[0]] != patch_[tris[1]] ||
-               (geometry_ ? geometry_->along_curve(pos_[a], pos_[b]) : cosine(normal(tris[0]), normal(tris[1])) < sharp)) {
+    } else if (patch_[tris[0]] != patch_[tris[1]] || (geometry_ ? geometry_->along_curve(pos_[a], pos_[b])
+                                                                : cosine(normal(tris[0]), normal(tris[1])) < sharp)) {
       ++feature_edges[a], ++feature_edges[b];
       features.push_back(k);
     }
@@ -212,15 +211,15 @@ WallMesh::WallMesh(const HoleBoundary& boundary, std::span<const Point> points,
     along[b].push_back(a);
   }
   for (std::size_t n = 0; n < pos_.size(); ++n)
-    if (kind_[n] == Kind::Curve &&
-        cosine(sub(pos_[n], pos_[along[n][0]]), sub(pos_[along[n][1]], pos_[n])) < sharp)
+    if (kind_[n] == Kind::Curve && cosine(sub(pos_[n], pos_[along[n][0]]), sub(pos_[along[n][1]], pos_[n])) < sharp)
       kind_[n] = Kind::Fixed;
   // Curves: features joined at their curve nodes.
   std::sort(features.begin(), features.end());
   UnionFind chains(features.size());
   std::vector<std::int32_t> first_at(pos_.size(), -1);
   for (std::size_t e = 0; e < features.size(); ++e)
-    for (auto n : {static_cast<std::int32_t>(features[e] >> 32), static_cast<std::int32_t>(features[e] & 0xffffffffu)}) {
+    for (auto n :
+         {static_cast<std::int32_t>(features[e] >> 32), static_cast<std::int32_t>(features[e] & 0xffffffffu)}) {
       if (kind_[n] != Kind::Curve) continue;
       if (first_at[n] < 0)
         first_at[n] = static_cast<std::int32_t>(e);
@@ -238,7 +237,8 @@ WallMesh::WallMesh(const HoleBoundary& boundary, std::span<const Point> points,
     }
     const auto c = curve_of_root[root];
     curve_[features[e]] = c;
-    const auto a = static_cast<std::int32_t>(features[e] >> 32), b = static_cast<std::int32_t>(features[e] & 0xffffffffu);
+    const auto a = static_cast<std::int32_t>(features[e] >> 32),
+               b = static_cast<std::int32_t>(features[e] & 0xffffffffu);
     old_curves_[static_cast<std::size_t>(c)].push_back({pos_[a], pos_[b]});
   }
 }
@@ -251,7 +251,8 @@ WallMesh::Adjacency WallMesh::adjacency() const {
     if (!alive_[t]) continue;
     for (int k = 0; k < 3; ++k) {
       adj.node_tris[tri_[t][k]].push_back(static_cast<std::int32_t>(t));
-      auto [it, added] = adj.edge_tris.try_emplace(key(tri_[t][k], tri_[t][(k + 1) % 3]), std::array<std::int32_t, 2>{-1, -1});
+      auto [it, added] =
+          adj.edge_tris.try_emplace(key(tri_[t][k], tri_[t][(k + 1) % 3]), std::array<std::int32_t, 2>{-1, -1});
       auto& tris = it->second;
       if (tris[0] < 0)
         tris[0] = static_cast<std::int32_t>(t);
@@ -322,8 +323,8 @@ std::int32_t WallMesh::add_node(const Point& p, Kind kind) {
 }
 
 template <class Keep, class First>
-std::vector<std::pair<double, std::uint64_t>> WallMesh::edges_by_ratio(const Adjacency& adj, bool curves_only, Keep keep,
-                                                                       First first) const {
+std::vector<std::pair<double, std::uint64_t>> WallMesh::edges_by_ratio(const Adjacency& adj, bool curves_only,
+                                                                       Keep keep, First first) const {
   std::vector<std::pair<double, std::uint64_t>> edges;
   for (const auto& [k, tris] : adj.edge_tris) {
     if (tris[1] < 0) continue;  // kept
@@ -340,8 +341,8 @@ std::vector<std::pair<double, std::uint64_t>> WallMesh::edges_by_ratio(const Adj
 
 bool WallMesh::split(bool curves_only) {
   const auto adj = adjacency();
-  const auto longs =
-      edges_by_ratio(adj, curves_only, [](double r) { return r > kLongEdge; }, std::greater<double>());
+  const auto longs = edges_by_ratio(
+      adj, curves_only, [](double r) { return r > kLongEdge; }, std::greater<double>());
   std::vector<char> touched(tri_.size(), 0);
   bool changed = false;
   for (const auto& [ratio, edge] : longs) {
@@ -401,7 +402,8 @@ bool WallMesh::try_collapse(std::int32_t u, std::int32_t w, const Adjacency& adj
     if (t == edge[0] || t == edge[1]) continue;
     const V before = normal(t), after = normal_with(t, u, pos_[w]);
     if (cosine(before, after) < kMaxTurn) return false;
-    if (min_angle_with(t, u, pos_[w]) < std::min(10.0, triangle_min_angle(pos_[tri_[t][0]], pos_[tri_[t][1]], pos_[tri_[t][2]])))
+    if (min_angle_with(t, u, pos_[w]) <
+        std::min(10.0, triangle_min_angle(pos_[tri_[t][0]], pos_[tri_[t][1]], pos_[tri_[t][2]])))
       return false;
   }
   // A curve node's other curve edge moves to w.
@@ -424,7 +426,8 @@ bool WallMesh::try_collapse(std::int32_t u, std::int32_t w, const Adjacency& adj
 
 bool WallMesh::collapse(bool curves_only) {
   const auto adj = adjacency();
-  const auto shorts = edges_by_ratio(adj, curves_only, [](double r) { return r < kShortEdge; }, std::less<double>());
+  const auto shorts = edges_by_ratio(
+      adj, curves_only, [](double r) { return r < kShortEdge; }, std::less<double>());
   std::vector<char> touched(pos_.size(), 0);
   bool changed = false;
   for (const auto& [ratio, edge] : shorts) {
@@ -468,10 +471,13 @@ bool WallMesh::flip() {
     if (c == d || adj.edge_tris.count(key(c, d)) || made.count(key(c, d))) continue;
     const V n1 = normal(tris[0]), n2 = normal(tris[1]);
     if (cosine(n1, n2) < kFlatForFlip) continue;
-    const double before = std::min(triangle_min_angle(pos_[a], pos_[b], pos_[c]), triangle_min_angle(pos_[b], pos_[a], pos_[d]));
-    const double after = std::min(triangle_min_angle(pos_[c], pos_[a], pos_[d]), triangle_min_angle(pos_[c], pos_[d], pos_[b]));
+    const double before =
+        std::min(triangle_min_angle(pos_[a], pos_[b], pos_[c]), triangle_min_angle(pos_[b], pos_[a], pos_[d]));
+    const double after =
+        std::min(triangle_min_angle(pos_[c], pos_[a], pos_[d]), triangle_min_angle(pos_[c], pos_[d], pos_[b]));
     if (after <= before + 1e-9) continue;
-    const V m1 = cross(sub(pos_[a], pos_[c]), sub(pos_[d], pos_[c])), m2 = cross(sub(pos_[d], pos_[c]), sub(pos_[b], pos_[c]));
+    const V m1 = cross(sub(pos_[a], pos_[c]), sub(pos_[d], pos_[c])),
+            m2 = cross(sub(pos_[d], pos_[c]), sub(pos_[b], pos_[c]));
     const V sum{n1[0] + n2[0], n1[1] + n2[1], n1[2] + n2[2]};
     if (cosine(m1, sum) < kMaxTurn || cosine(m2, sum) < kMaxTurn) continue;
     tri_[tris[0]] = {c, a, d};
@@ -558,7 +564,8 @@ void WallMesh::project_exactly() {
       for (auto t : adj.node_tris[n])
         for (auto m : tri_[t])
           if (m != u && curve < 0) curve = curve_of(u, m);
-    const Point onto = curve >= 0 ? on_curve(curve, pos_[n], true) : on_surface(patch_[adj.node_tris[n][0]], pos_[n], true);
+    const Point onto =
+        curve >= 0 ? on_curve(curve, pos_[n], true) : on_surface(patch_[adj.node_tris[n][0]], pos_[n], true);
     for (auto t : adj.node_tris[n])
       if (cosine(normal(t), normal_with(t, u, onto)) < kMaxTurn)
         throw WallFailure("putting a new wall node exactly on the CAD surface of patch " + std::to_string(patch_[t]) +

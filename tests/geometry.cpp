@@ -1,11 +1,11 @@
-#include <catch2/catch.hpp>
+#include "geometry.hpp"
 
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <fstream>
 
 #include "error.hpp"
 #include "fill.hpp"
-#include "geometry.hpp"
 #include "support.hpp"
 
 using namespace remesh;
@@ -75,7 +75,8 @@ TEST_CASE("geometry: the CAD stays loaded while hole fills come and go") {
   const auto hole = test::cut_hole(4, 0.0, 0.3, Comm());
   {
     const HoleFiller filler{FillOptions{}};
-    const auto filled = filler.fill(hole.boundary, hole.points, [](const Point&) { return 0.2; }, ReplacedQuality{}, false);
+    const auto filled = filler.fill(
+        hole.boundary, hole.points, [](const Point&) { return 0.2; }, ReplacedQuality{}, false);
     CHECK(filled.num_tets() > 0);
   }
   CHECK(gap(store.on_surface(3, {1.5, 0.19, 0}, true), {1.5, 0.17, 0}) < 1e-7);

@@ -1,10 +1,10 @@
-#include <catch2/catch.hpp>
-
-#include <nlohmann/json.hpp>
+#include "walls.hpp"
 
 #include <algorithm>
+#include <catch2/catch.hpp>
 #include <cmath>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 
 #include "cycle.hpp"
@@ -16,7 +16,6 @@
 #include "quality.hpp"
 #include "sizing.hpp"
 #include "support.hpp"
-#include "walls.hpp"
 
 using namespace remesh;
 
@@ -46,7 +45,8 @@ CubeHole cube_hole(int n, bool top_wall = false) {
   for (int f = 0; f < 6; ++f) {
     const auto& [o, u, v] = faces[f];
     auto at = [&](int i, int j) {
-      return node({o[0] + (u[0] * i + v[0] * j) / n, o[1] + (u[1] * i + v[1] * j) / n, o[2] + (u[2] * i + v[2] * j) / n});
+      return node(
+          {o[0] + (u[0] * i + v[0] * j) / n, o[1] + (u[1] * i + v[1] * j) / n, o[2] + (u[2] * i + v[2] * j) / n});
     };
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < n; ++j) {
@@ -84,7 +84,8 @@ Made made(const HoleBoundary& b, const std::vector<Point>& points, double z, con
   std::size_t good = 0;
   for (std::size_t t = 0; t < b.num_triangles(); ++t) {
     if (b.new_wall_patch[t] == 0 || std::abs(points[b.triangles[3 * t]][2] - z) > 1e-12) continue;
-    const Point &p = points[b.triangles[3 * t]], &q = points[b.triangles[3 * t + 1]], &r = points[b.triangles[3 * t + 2]];
+    const Point &p = points[b.triangles[3 * t]], &q = points[b.triangles[3 * t + 1]],
+                &r = points[b.triangles[3 * t + 2]];
     for (const auto* x : {&p, &q, &r}) CHECK((*x)[2] == z);
     const double nz = (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]);
     CHECK((z == 0 ? nz < 0 : nz > 0));
@@ -116,7 +117,7 @@ TEST_CASE("walls: a wall is re-triangulated at the target size inside its kept e
     CHECK(out.volume() == Approx(1.0).epsilon(1e-12));
     const auto m = made(out, points, 0.0, size);
     CHECK(m.triangles == static_cast<std::size_t>(report.new_triangles));
-    CHECK(m.min_angle > 12);  // the least where a rim edge of 0.125 meets triangles of 0.06
+    CHECK(m.min_angle > 12);                       // the least where a rim edge of 0.125 meets triangles of 0.06
     CHECK(m.conforming > (h < 0.1 ? 0.95 : 0.6));  // coarser than its kept rim of 0.125 allows only so far
     // Every kept triangle and every rim node is still there, bitwise.
     std::size_t kept = 0;
@@ -168,7 +169,8 @@ TEST_CASE("walls: the edge between two remeshed walls is a curve both share, its
   std::set<double> on_shared_edge;  // x of the nodes on the edge y = z = 0
   for (std::size_t t = 0; t < out.num_triangles(); ++t) {
     if (out.new_wall_patch[t] == 0) continue;
-    const Point &p = points[out.triangles[3 * t]], &q = points[out.triangles[3 * t + 1]], &r = points[out.triangles[3 * t + 2]];
+    const Point &p = points[out.triangles[3 * t]], &q = points[out.triangles[3 * t + 1]],
+                &r = points[out.triangles[3 * t + 2]];
     // Every new triangle lies flat in one of the three faces: none cuts across a feature.
     const bool flat = (p[2] == 0 && q[2] == 0 && r[2] == 0) || (p[1] == 0 && q[1] == 0 && r[1] == 0) ||
                       (p[0] == 0 && q[0] == 0 && r[0] == 0);
@@ -196,7 +198,8 @@ TEST_CASE("walls: a source added near the store's nose refines its walls on the 
       {"type": "patch", "patch": 3, "size": 0.0615, "inner": 0.05, "outer": 4.0},
       {"type": "patch", "patch": 2, "size": 0.246, "inner": 0.05, "outer": 4.0})";
   auto with_source = SizeSpec::parse("{" + store + R"(,
-      {"type": "point", "at": [0, 0, 0], "size": 0.0154, "inner": 0.06, "outer": 0.3}]})", "finer.json");
+      {"type": "point", "at": [0, 0, 0], "size": 0.0154, "inner": 0.06, "outer": 0.3}]})",
+                                     "finer.json");
   auto without = SizeSpec::parse("{" + store + "]}", "store.json");
   const Geometry geometry(std::string(REMESH_DATA_DIR) + "/store.geo");
   CycleOptions options;
@@ -205,24 +208,27 @@ TEST_CASE("walls: a source added near the store's nose refines its walls on the 
   auto cycle = [&](SizeSpec& spec) {
     spec.attach(mesh, comm);
     nlohmann::json fill;
-    run_cycle(mesh, comm, options, &spec, filler, nullptr, [&](const CycleStage& stage, Mesh& now) {
-      if (stage.name == "fill") fill = nlohmann::json::parse(stage.report.stats.dump());
-      if (stage.name != "repartition") return;
-      // Every region is on one rank, its wall triangles with it: no wall group crosses ranks.
-      const Field* region = now.tet_fields.find("Region");
-      std::set<std::array<LocalId, 3>> region_faces;  // of the region tets owned here
-      for (std::size_t t = 0; t < now.num_tets(); ++t)
-        if (now.tet_ghost[t] == kOwned && region->value(t) >= 0)
-          for (int f = 0; f < 4; ++f) region_faces.insert(sorted(tet_face(now, t, f)));
-      std::int64_t elsewhere = 0, here = 0;
-      for (std::size_t s = 0; s < now.num_tris(); ++s) {
-        const auto v = now.tri(s);
-        if (!region_faces.count(sorted({v[0], v[1], v[2]}))) continue;
-        (now.tri_ghost[s] == kOwned ? here : elsewhere) += 1;
-      }
-      CHECK(comm.sum(here) > 0);
-      CHECK(comm.sum(elsewhere) == 0);
-    }, &geometry);
+    run_cycle(
+        mesh, comm, options, &spec, filler, nullptr,
+        [&](const CycleStage& stage, Mesh& now) {
+          if (stage.name == "fill") fill = nlohmann::json::parse(stage.report.stats.dump());
+          if (stage.name != "repartition") return;
+          // Every region is on one rank, its wall triangles with it: no wall group crosses ranks.
+          const Field* region = now.tet_fields.find("Region");
+          std::set<std::array<LocalId, 3>> region_faces;  // of the region tets owned here
+          for (std::size_t t = 0; t < now.num_tets(); ++t)
+            if (now.tet_ghost[t] == kOwned && region->value(t) >= 0)
+              for (int f = 0; f < 4; ++f) region_faces.insert(sorted(tet_face(now, t, f)));
+          std::int64_t elsewhere = 0, here = 0;
+          for (std::size_t s = 0; s < now.num_tris(); ++s) {
+            const auto v = now.tri(s);
+            if (!region_faces.count(sorted({v[0], v[1], v[2]}))) continue;
+            (now.tri_ghost[s] == kOwned ? here : elsewhere) += 1;
+          }
+          CHECK(comm.sum(here) > 0);
+          CHECK(comm.sum(elsewhere) == 0);
+        },
+        &geometry);
     return fill;
   };
   auto at_nose = [&] {  // wall triangles within 0.05 of the nose tip
@@ -235,6 +241,34 @@ TEST_CASE("walls: a source added near the store's nose refines its walls on the 
     }
     return comm.sum(count);
   };
+  // Per patch, how many owned wall triangles face out of the domain (away from their tet) and
+  // how many into it: a mesher orients each CAD face its own way, the remeshing keeps it.
+  auto facing = [&] {
+    std::map<std::int32_t, std::array<std::int64_t, 2>> count;
+    const auto behind = triangle_tets(mesh);
+    for (std::size_t s = 0; s < mesh.num_tris(); ++s) {
+      if (mesh.tri_ghost[s] != kOwned) continue;
+      const auto v = mesh.tri(s);
+      LocalId apex = -1;
+      for (auto n : mesh.tet(static_cast<std::size_t>(behind[s])))
+        if (n != v[0] && n != v[1] && n != v[2]) apex = n;
+      const bool out = orientation(mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2]), mesh.point(apex)) > 0;
+      ++count[mesh.tri_patch[s]][out ? 0 : 1];
+    }
+    std::map<std::int32_t, std::array<std::int64_t, 2>> total;
+    for (std::int32_t patch = 1; patch <= 3; ++patch)
+      total[patch] = {comm.sum(count[patch][0]), comm.sum(count[patch][1])};
+    return total;
+  };
+  auto one_way = [](const std::map<std::int32_t, std::array<std::int64_t, 2>>& count) {
+    std::map<std::int32_t, bool> out;
+    for (const auto& [patch, c] : count) {
+      CHECK((c[0] == 0 || c[1] == 0));
+      out[patch] = c[0] > 0;
+    }
+    return out;
+  };
+  const auto facing_before = one_way(facing());
   const auto before = at_nose();
   const auto refined = cycle(with_source);  // merge_stage checked the result: valid
   CHECK(at_nose() > 3 * before);
@@ -244,6 +278,8 @@ TEST_CASE("walls: a source added near the store's nose refines its walls on the 
     CHECK(refined["wall_max_distance"].get<double>() < 1e-4);
     CHECK(std::abs(refined["max_volume_change"].get<double>()) < 0.05);
   }
+  CHECK(one_way(facing()) == facing_before);
   cycle(without);
   CHECK(at_nose() < 2 * before);
+  CHECK(one_way(facing()) == facing_before);
 }

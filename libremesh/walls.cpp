@@ -580,7 +580,9 @@ void WallMesh::check(WallReport& report) const {
     if (adj.node_tris[n].empty() || kind_[n] == Kind::Fixed) continue;
     const std::int32_t patch = patch_[adj.node_tris[n].front()];
     const double h = size_(pos_[n]);
-    const double shift = old_surfaces_.at(patch)->distance(pos_[n], std::numeric_limits<double>::infinity());
+    const auto& old = *old_surfaces_.at(patch);
+    const auto nearest = old.nearest(pos_[n], std::numeric_limits<double>::infinity());
+    const double shift = nearest.distance;
     double off = shift;
     if (geometry_) off = distance(pos_[n], geometry_->on_surface(patch, pos_[n], true));
     report.max_shift = std::max(report.max_shift, shift);
@@ -588,6 +590,13 @@ void WallMesh::check(WallReport& report) const {
     if (!(off <= kOnSurface * h))
       throw WallFailure("a new wall node of patch " + std::to_string(patch) + " is " + std::to_string(off) +
                         " off its surface");
+    // A facet is never farther from the surface it approximates than it is long: a CAD farther
+    // from the walls than that is not where they are (a body that moved since the CAD was drawn).
+    const auto& t = old.triangle(static_cast<std::size_t>(nearest.triangle));
+    const double facet = std::max({distance(t[0], t[1]), distance(t[1], t[2]), distance(t[2], t[0])});
+    if (shift > facet)
+      throw WallFailure("the CAD's patch " + std::to_string(patch) + " is " + std::to_string(shift) +
+                        " from the walls, farther than their triangles are long (did the body move?)");
   }
 }
 

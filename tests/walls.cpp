@@ -283,3 +283,18 @@ TEST_CASE("walls: a source added near the store's nose refines its walls on the 
   CHECK(at_nose() < 2 * before);
   CHECK(one_way(facing()) == facing_before);
 }
+
+TEST_CASE("walls: chosen walls that are no manifold surface are an error, not a remeshing") {
+  auto cube = cube_hole(4);
+  auto patch = walls_of(cube);
+  // A second copy of a bottom triangle: its edges now have three wall triangles.
+  std::size_t bottom = 0;
+  while (patch[bottom] == 0) ++bottom;
+  for (int k = 0; k < 3; ++k) cube.boundary.triangles.push_back(cube.boundary.triangles[3 * bottom + k]);
+  cube.boundary.across.push_back(-1);
+  patch.push_back(1);
+  const SizeAt size = [](const Point&) { return 0.1; };
+  WallReport report;
+  CHECK_THROWS_WITH(remesh_walls(cube.boundary, cube.points, patch, size, nullptr, WallOptions{}, report),
+                    Catch::Contains("not a manifold surface"));
+}

@@ -15,15 +15,19 @@ namespace {
 constexpr int kGmshTriangle = 2;
 constexpr int kGmshTetrahedron = 4;
 
-// Throws the model away whatever happens, so a failed attempt leaves nothing behind; other
-// models (a Geometry's) stay.
+// Throws the model away whatever happens, so a failed attempt leaves nothing behind; a kept
+// model (a Geometry's) stays.
 struct ModelScope {
   ModelScope() { gmsh::model::add("hole"); }
   ~ModelScope() {
     try {
       gmsh::model::mesh::removeSizeCallback();
-      gmsh::model::setCurrent("hole");
-      gmsh::model::remove();
+      if (GmshSession::models_kept()) {
+        gmsh::model::setCurrent("hole");
+        gmsh::model::remove();
+      } else {
+        gmsh::clear();
+      }
     } catch (...) {
     }
   }

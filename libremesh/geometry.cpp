@@ -123,9 +123,11 @@ Geometry::Geometry(const std::filesystem::path& file)
     }
     throw Error(file.string() + ": cannot be read as geometry: " + failure);
   }
+  GmshSession::keep_model(true);
 }
 
 Geometry::~Geometry() {
+  GmshSession::keep_model(false);
   try {
     gmsh::model::setCurrent(model_);
     gmsh::model::remove();

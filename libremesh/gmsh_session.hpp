@@ -47,6 +47,13 @@ class GmshSession {
     gmsh::logger::stop();
     gmsh::logger::start();
   }
+  // Models that outlive a hole fill (a Geometry's): while there is one, a fill throws away its
+  // own model only, else all of Gmsh's state (gmsh::clear), as fills always did. The 150-step
+  // separation varies too much from run to run to tell whether that matters (four runs: 11.3 to
+  // 21.4 regions per step, tets up to +2.8% to +6.8%), so the path without a CAD keeps the state
+  // handling it was measured with.
+  static void keep_model(bool kept) { kept_models_ += kept ? 1 : -1; }
+  static bool models_kept() { return kept_models_ > 0; }
   // The first error logged since clear_log(), or "".
   static std::string first_error() {
     std::vector<std::string> log;
@@ -61,6 +68,7 @@ class GmshSession {
 
  private:
   static inline int open_ = 0;  // sessions alive in this process (Gmsh is not thread-safe anyway)
+  static inline int kept_models_ = 0;
 };
 
 }  // namespace remesh

@@ -4,11 +4,22 @@
 #include <algorithm>
 #include <cstdint>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "mesh.hpp"
 
 namespace remesh {
+
+// An edge between two nodes (indices >= 0) as one sortable key, the same either way round.
+inline std::uint64_t edge_key(std::int32_t a, std::int32_t b) {
+  if (a > b) std::swap(a, b);
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
+}
+// Its two nodes, the smaller first.
+inline std::pair<std::int32_t, std::int32_t> edge_ends(std::uint64_t key) {
+  return {static_cast<std::int32_t>(key >> 32), static_cast<std::int32_t>(key & 0xffffffffu)};
+}
 
 // Compressed sparse rows: row i is items[offset[i] .. offset[i+1]).
 struct Csr {

@@ -6,8 +6,12 @@
 
 #include "error.hpp"
 #include "gmsh_session.hpp"
+#include "vector3.hpp"
 
 namespace remesh {
+
+using vec::closest_on_segment;
+using vec::distance;
 
 namespace {
 
@@ -22,6 +26,30 @@ constexpr const char* kKeptOptions[] = {
     "Mesh.MeshSizeMin",           "Mesh.MeshSizeMax",
     "Mesh.MeshSizeFactor",        "Mesh.MeshOnlyVisible",
     "Mesh.MeshOnlyEmpty",
+};
+
+// Puts Gmsh's options back as they were when the scope began.
+class KeptOptions {
+ public:
+  explicit KeptOptions(std::span<const char* const> names) : names_(names) {
+    for (const char* name : names_) {
+      double value = 0;
+      gmsh::option::getNumber(name, value);
+      values_.push_back(value);
+    }
+  }
+  ~KeptOptions() {
+    try {
+      for (std::size_t k = 0; k < names_.size(); ++k) gmsh::option::setNumber(names_[k], values_[k]);
+    } catch (...) {
+    }
+  }
+  KeptOptions(const KeptOptions&) = delete;
+  KeptOptions& operator=(const KeptOptions&) = delete;
+
+ private:
+  std::span<const char* const> names_;
+  std::vector<double> values_;
 };
 
 // Makes the geometry's model current for its scope, the one before it again afterwards.
@@ -42,10 +70,6 @@ class CurrentModel {
   std::string previous_;
 };
 
-double squared_distance(const Point& a, const Point& b) {
-  return (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]);
-}
-
 // The fine triangulation: this many elements per 2 pi of curvature radius, a chord error of
 // about 2e-3 of the radius.
 constexpr double kElementsPerTurn = 48;
@@ -55,40 +79,28 @@ constexpr double kElementsPerTurn = 48;
 // at the store's nose pole), and the triangulation's point stays.
 constexpr double kExactWithin = 0.25;
 
-Point closest_on_segment(const Point& p, const Point& a, const Point& b) {
-  const double ab[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-  const double len2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2];
-  double t = len2 > 0 ? ((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1] + (p[2] - a[2]) * ab[2]) / len2 : 0.0;
-  t = std::clamp(t, 0.0, 1.0);
-  return {a[0] + t * ab[0], a[1] + t * ab[1], a[2] + t * ab[2]};
-}
-
 }  // namespace
 
 Geometry::Geometry(const std::filesystem::path& file)
     : file_(file), model_("geometry"), session_(std::make_unique<GmshSession>()) {
   if (!std::filesystem::is_regular_file(file)) throw Error(file.string() + ": no such file");
-  std::vector<double> kept;
-  for (const char* name : kKeptOptions) {
-    double value = 0;
-    gmsh::option::getNumber(name, value);
-    kept.push_back(value);
-  }
   std::string previous;
   gmsh::model::getCurrent(previous);
   gmsh::model::add(model_);
   GmshSession::clear_log();
   std::string failure;
-  try {
-    gmsh::option::setNumber("General.Verbosity", 1);
-    gmsh::open(file.string());
-  } catch (const std::string& e) {
-    failure = e;
-  } catch (const std::exception& e) {
-    failure = e.what();
+  {
+    const KeptOptions kept(kKeptOptions);
+    try {
+      gmsh::option::setNumber("General.Verbosity", 1);
+      gmsh::open(file.string());
+    } catch (const std::string& e) {
+      failure = e;
+    } catch (const std::exception& e) {
+      failure = e.what();
+    }
+    if (failure.empty()) failure = GmshSession::first_error();
   }
-  if (failure.empty()) failure = GmshSession::first_error();
-  for (std::size_t k = 0; k < kept.size(); ++k) gmsh::option::setNumber(kKeptOptions[k], kept[k]);
   // gmsh::open reads into the current model, which it may have replaced: find ours again.
   std::string current;
   gmsh::model::getCurrent(current);
@@ -96,7 +108,7 @@ Geometry::Geometry(const std::filesystem::path& file)
   if (failure.empty()) {
     Point lo{}, hi{};
     gmsh::model::getBoundingBox(-1, -1, lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]);
-    size_ = std::sqrt(squared_distance(lo, hi));
+    size_ = distance(lo, hi);
     gmsh::vectorpair groups;
     gmsh::model::getPhysicalGroups(groups, 2);
     for (const auto& [dim, tag] : groups) {
@@ -158,27 +170,23 @@ void Geometry::triangulate() const {
   CurrentModel scope(model_);
   constexpr const char* kSizing[] = {"Mesh.MeshSizeFromCurvature", "Mesh.MeshSizeMin", "Mesh.MeshSizeFromPoints",
                                      "Mesh.MeshSizeExtendFromBoundary", "Mesh.Algorithm"};
-  std::vector<double> kept;
-  for (const char* name : kSizing) {
-    double value = 0;
-    gmsh::option::getNumber(name, value);
-    kept.push_back(value);
-  }
-  gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", kElementsPerTurn);
-  gmsh::option::setNumber("Mesh.MeshSizeMin", 0);
-  // Sizes from the curvature (and the file's own fields), not spread from its points inwards:
-  // a plane's triangles may be as large as the plane, it is exact.
-  gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
-  gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 0);
-  gmsh::option::setNumber("Mesh.Algorithm", 6);
-  GmshSession::clear_log();
   std::string failure;
-  try {
-    gmsh::model::mesh::generate(2);
-  } catch (const std::string& e) {
-    failure = e;
+  {
+    const KeptOptions kept(kSizing);
+    gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", kElementsPerTurn);
+    gmsh::option::setNumber("Mesh.MeshSizeMin", 0);
+    // Sizes from the curvature (and the file's own fields), not spread from its points inwards:
+    // a plane's triangles may be as large as the plane, it is exact.
+    gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
+    gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 0);
+    gmsh::option::setNumber("Mesh.Algorithm", 6);
+    GmshSession::clear_log();
+    try {
+      gmsh::model::mesh::generate(2);
+    } catch (const std::string& e) {
+      failure = e;
+    }
   }
-  for (std::size_t k = 0; k < kept.size(); ++k) gmsh::option::setNumber(kSizing[k], kept[k]);
   if (failure.empty()) failure = GmshSession::first_error();
   if (!failure.empty()) throw Error(file_.string() + ": Gmsh cannot triangulate its surfaces: " + failure);
   auto node_points = [](int dim, int tag) {
@@ -229,7 +237,7 @@ Point Geometry::exact(int dim, int tag, const Point& p, const Point& near, doubl
   if (closest.size() != 3 || !std::isfinite(closest[0]) || !std::isfinite(closest[1]) || !std::isfinite(closest[2]))
     return near;
   const Point q{closest[0], closest[1], closest[2]};
-  return std::sqrt(squared_distance(q, near)) <= within ? q : near;
+  return distance(q, near) <= within ? q : near;
 }
 
 Point Geometry::on_surface(std::int32_t id, const Point& p, bool exact_point) const {
@@ -239,55 +247,58 @@ Point Geometry::on_surface(std::int32_t id, const Point& p, bool exact_point) co
   const auto found = reference.triangles->nearest(p, std::numeric_limits<double>::infinity());
   if (!exact_point || found.triangle < 0) return found.at;
   const auto& t = reference.triangles->triangle(static_cast<std::size_t>(found.triangle));
-  const double edge =
-      std::sqrt(std::max({squared_distance(t[0], t[1]), squared_distance(t[1], t[2]), squared_distance(t[2], t[0])}));
+  const double edge = std::max({distance(t[0], t[1]), distance(t[1], t[2]), distance(t[2], t[0])});
   return exact(2, reference.face[static_cast<std::size_t>(found.triangle)], p, found.at, kExactWithin * edge);
 }
 
 std::optional<Point> Geometry::on_curve(std::int32_t id, std::int32_t other, const Point& p, bool exact_point) const {
   triangulate();
+  int best_curve = -1;
+  OnCurve best{std::numeric_limits<double>::infinity(), {}, 0};
+  for (int c : shared_curves(id, other)) {
+    const auto found = nearest_on_curve(c, p);
+    if (found.distance < best.distance) best = found, best_curve = c;
+  }
+  if (best_curve < 0) return std::nullopt;
+  return exact_point ? exact(1, best_curve, p, best.at, kExactWithin * best.segment) : best.at;
+}
+
+const std::vector<int>& Geometry::shared_curves(std::int32_t id, std::int32_t other) const {
   const Patch& a = patch(id);
   const Patch& b = patch(other);
-  int best_curve = -1;
-  Point best{};
-  double segment = 0;
-  double best_distance = std::numeric_limits<double>::infinity();
+  const auto [it, added] = shared_curves_.try_emplace({id, other});
+  if (!added) return it->second;
   for (std::size_t i = 0; i < a.surfaces.size(); ++i)
     for (std::size_t j = 0; j < b.surfaces.size(); ++j) {
       if (id == other && i == j) continue;
-      for (int c : a.curves[i]) {
-        if (std::find(b.curves[j].begin(), b.curves[j].end(), c) == b.curves[j].end()) continue;
-        const auto& ends = curves_.at(c);
-        for (std::size_t k = 0; k + 1 < ends.size(); k += 2) {
-          const Point q = closest_on_segment(p, ends[k], ends[k + 1]);
-          const double d = squared_distance(p, q);
-          if (d < best_distance)
-            best_distance = d, best = q, best_curve = c, segment = std::sqrt(squared_distance(ends[k], ends[k + 1]));
-        }
-      }
+      for (int c : a.curves[i])
+        if (std::find(b.curves[j].begin(), b.curves[j].end(), c) != b.curves[j].end() &&
+            std::find(it->second.begin(), it->second.end(), c) == it->second.end())
+          it->second.push_back(c);
     }
-  if (best_curve < 0) return std::nullopt;
-  return exact_point ? exact(1, best_curve, p, best, kExactWithin * segment) : best;
+  return it->second;
 }
 
-double Geometry::curve_distance(int curve, const Point& p) const {
+Geometry::OnCurve Geometry::nearest_on_curve(int curve, const Point& p) const {
   const auto& ends = curves_.at(curve);
-  double best = std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; k + 1 < ends.size(); k += 2)
-    best = std::min(best, squared_distance(p, closest_on_segment(p, ends[k], ends[k + 1])));
-  return std::sqrt(best);
+  OnCurve best{std::numeric_limits<double>::infinity(), p, 0};
+  for (std::size_t k = 0; k + 1 < ends.size(); k += 2) {
+    const Point q = closest_on_segment(p, ends[k], ends[k + 1]);
+    if (const double d = distance(p, q); d < best.distance) best = {d, q, distance(ends[k], ends[k + 1])};
+  }
+  return best;
 }
 
 bool Geometry::along_curve(const Point& a, const Point& b) const {
   triangulate();
-  const double length = std::sqrt(squared_distance(a, b));
+  const double length = distance(a, b);
   // Mesh nodes on a curve are on it to the mesher's precision; a tenth of the edge allows for
   // the chord of a curved one at the midpoint.
   const double on = 1e-6 * size_;
   const Point mid{(a[0] + b[0]) / 2, (a[1] + b[1]) / 2, (a[2] + b[2]) / 2};
   for (const auto& [curve, ends] : curves_) {
-    if (curve_distance(curve, a) > on || curve_distance(curve, b) > on) continue;
-    if (curve_distance(curve, mid) <= 0.1 * length) return true;
+    if (nearest_on_curve(curve, a).distance > on || nearest_on_curve(curve, b).distance > on) continue;
+    if (nearest_on_curve(curve, mid).distance <= 0.1 * length) return true;
   }
   return false;
 }

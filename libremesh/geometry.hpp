@@ -17,6 +17,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "predicates.hpp"
@@ -69,8 +70,15 @@ class Geometry {
   // OpenCASCADE's projection of p onto the entity, if it is within `within` of `near` (the
   // triangulation's), else `near`.
   Point exact(int dim, int tag, const Point& p, const Point& near, double within) const;
-  // The distance from p to the curve's triangulation.
-  double curve_distance(int curve, const Point& p) const;
+  // The nearest point of a curve's triangulation, its distance and the segment's length.
+  struct OnCurve {
+    double distance;
+    Point at;
+    double segment;
+  };
+  OnCurve nearest_on_curve(int curve, const Point& p) const;
+  // The curves between a surface of `id` and one of `other` (two of its own when the same).
+  const std::vector<int>& shared_curves(std::int32_t id, std::int32_t other) const;
 
   std::filesystem::path file_;
   std::string model_;
@@ -80,6 +88,7 @@ class Geometry {
   mutable bool triangulated_ = false;
   mutable std::map<std::int32_t, Reference> surfaces_;
   mutable std::map<int, std::vector<Point>> curves_;  // per curve tag: its segments' ends
+  mutable std::map<std::pair<std::int32_t, std::int32_t>, std::vector<int>> shared_curves_;
 };
 
 }  // namespace remesh

@@ -14,6 +14,7 @@
 #include "migrate.hpp"
 #include "quality.hpp"
 #include "sizing.hpp"
+#include "vector3.hpp"
 
 namespace remesh {
 
@@ -27,9 +28,7 @@ Point old_point(const Mesh& mesh, const Field* disp, LocalId n) {
   return p;
 }
 
-double distance(const Point& a, const Point& b) {
-  return std::sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
-}
+using vec::distance;
 
 TetPoints tet_points(const Mesh& mesh, std::size_t t) {
   const auto v = mesh.tet(t);

@@ -94,10 +94,7 @@ ChosenWalls chosen_walls(const Mesh& mesh, const HoleBoundary& boundary, const W
     const auto* v = &boundary.triangles[3 * t];
     triangle[t] = walls.find({boundary.nodes[v[0]], boundary.nodes[v[1]], boundary.nodes[v[2]]});
     if (triangle[t] < 0) continue;
-    for (int k = 0; k < 3; ++k) {
-      const auto a = std::min(v[k], v[(k + 1) % 3]), b = std::max(v[k], v[(k + 1) % 3]);
-      edges.emplace_back((static_cast<std::uint64_t>(a) << 32) | static_cast<std::uint32_t>(b), static_cast<std::int32_t>(t));
-    }
+    for (int k = 0; k < 3; ++k) edges.emplace_back(edge_key(v[k], v[(k + 1) % 3]), static_cast<std::int32_t>(t));
   }
   std::sort(edges.begin(), edges.end());
   UnionFind groups(count);

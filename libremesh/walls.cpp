@@ -11,6 +11,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "adjacency.hpp"
 #include "geometry.hpp"
 #include "intersect.hpp"
 #include "quality.hpp"
@@ -24,7 +25,6 @@ namespace remesh {
 namespace {
 
 using namespace vec;
-double distance(const Point& a, const Point& b) { return norm(sub(a, b)); }
 Point midpoint(const Point& a, const Point& b) { return {(a[0] + b[0]) / 2, (a[1] + b[1]) / 2, (a[2] + b[2]) / 2}; }
 double cosine(const V& a, const V& b) {
   const double n = norm(a) * norm(b);
@@ -50,21 +50,9 @@ constexpr double kOnSurface = 1e-2;
 
 enum class Kind : std::uint8_t { Free, Curve, Fixed };  // Fixed: on a kept edge, or a corner
 
-std::uint64_t key(std::int32_t a, std::int32_t b) {
-  if (a > b) std::swap(a, b);
-  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(a)) << 32) | static_cast<std::uint32_t>(b);
-}
-
 struct Segment {
   Point a, b;
 };
-
-Point closest_on_segment(const Point& p, const Point& a, const Point& b) {
-  const V ab = sub(b, a);
-  const double len2 = dot(ab, ab);
-  const double t = len2 > 0 ? std::clamp(dot(sub(p, a), ab) / len2, 0.0, 1.0) : 0.0;
-  return {a[0] + t * ab[0], a[1] + t * ab[1], a[2] + t * ab[2]};
-}
 
 // The surface being re-triangulated, with the old one to project onto.
 class WallMesh {
@@ -103,6 +91,8 @@ class WallMesh {
   Point on_surface(std::int32_t patch, const Point& p, bool exact = false) const;
   Point on_curve(std::int32_t curve, const Point& p, bool exact = false) const;
   std::int32_t curve_of(std::int32_t a, std::int32_t b) const;
+  // The nodes joined to u by a curve edge, in the order its triangles meet them.
+  std::vector<std::int32_t> curve_neighbours(std::int32_t u, const Adjacency& adj) const;
   std::int32_t third(std::int32_t t, std::int32_t a, std::int32_t b) const;
   std::int32_t add_node(const Point& p, Kind kind);
 
@@ -182,7 +172,7 @@ WallMesh::WallMesh(const HoleBoundary& boundary, std::span<const Point> points,
   std::vector<double> kept_length(pos_.size(), 0.0);
   std::vector<std::uint64_t> features;
   for (const auto& [k, tris] : adj.edge_tris) {
-    const auto a = static_cast<std::int32_t>(k >> 32), b = static_cast<std::int32_t>(k & 0xffffffffu);
+    const auto [a, b] = edge_ends(k);
     if (tris[1] < 0) {
       ++kept_edges[a], ++kept_edges[b];
       kept_length[a] += distance(pos_[a], pos_[b]);
@@ -206,7 +196,7 @@ WallMesh::WallMesh(const HoleBoundary& boundary, std::span<const Point> points,
   // A curve node where its curve turns sharply is a corner too.
   std::vector<std::vector<std::int32_t>> along(pos_.size());
   for (auto k : features) {
-    const auto a = static_cast<std::int32_t>(k >> 32), b = static_cast<std::int32_t>(k & 0xffffffffu);
+    const auto [a, b] = edge_ends(k);
     along[a].push_back(b);
     along[b].push_back(a);
   }
@@ -217,15 +207,16 @@ WallMesh::WallMesh(const HoleBoundary& boundary, std::span<const Point> points,
   std::sort(features.begin(), features.end());
   UnionFind chains(features.size());
   std::vector<std::int32_t> first_at(pos_.size(), -1);
-  for (std::size_t e = 0; e < features.size(); ++e)
-    for (auto n :
-         {static_cast<std::int32_t>(features[e] >> 32), static_cast<std::int32_t>(features[e] & 0xffffffffu)}) {
+  for (std::size_t e = 0; e < features.size(); ++e) {
+    const auto [a, b] = edge_ends(features[e]);
+    for (auto n : {a, b}) {
       if (kind_[n] != Kind::Curve) continue;
       if (first_at[n] < 0)
         first_at[n] = static_cast<std::int32_t>(e);
       else
         chains.join(static_cast<std::size_t>(first_at[n]), e);
     }
+  }
   std::vector<std::int32_t> curve_of_root(features.size(), -1);
   for (std::size_t e = 0; e < features.size(); ++e) {
     const auto root = chains.find(e);
@@ -237,8 +228,7 @@ WallMesh::WallMesh(const HoleBoundary& boundary, std::span<const Point> points,
     }
     const auto c = curve_of_root[root];
     curve_[features[e]] = c;
-    const auto a = static_cast<std::int32_t>(features[e] >> 32),
-               b = static_cast<std::int32_t>(features[e] & 0xffffffffu);
+    const auto [a, b] = edge_ends(features[e]);
     old_curves_[static_cast<std::size_t>(c)].push_back({pos_[a], pos_[b]});
   }
 }
@@ -252,7 +242,7 @@ WallMesh::Adjacency WallMesh::adjacency() const {
     for (int k = 0; k < 3; ++k) {
       adj.node_tris[tri_[t][k]].push_back(static_cast<std::int32_t>(t));
       auto [it, added] =
-          adj.edge_tris.try_emplace(key(tri_[t][k], tri_[t][(k + 1) % 3]), std::array<std::int32_t, 2>{-1, -1});
+          adj.edge_tris.try_emplace(edge_key(tri_[t][k], tri_[t][(k + 1) % 3]), std::array<std::int32_t, 2>{-1, -1});
       auto& tris = it->second;
       if (tris[0] < 0)
         tris[0] = static_cast<std::int32_t>(t);
@@ -305,8 +295,16 @@ Point WallMesh::on_curve(std::int32_t curve, const Point& p, bool exact) const {
 }
 
 std::int32_t WallMesh::curve_of(std::int32_t a, std::int32_t b) const {
-  const auto it = curve_.find(key(a, b));
+  const auto it = curve_.find(edge_key(a, b));
   return it == curve_.end() ? -1 : it->second;
+}
+
+std::vector<std::int32_t> WallMesh::curve_neighbours(std::int32_t u, const Adjacency& adj) const {
+  std::vector<std::int32_t> ends;
+  for (auto t : adj.node_tris[static_cast<std::size_t>(u)])
+    for (auto m : tri_[static_cast<std::size_t>(t)])
+      if (m != u && curve_of(u, m) >= 0 && std::find(ends.begin(), ends.end(), m) == ends.end()) ends.push_back(m);
+  return ends;
 }
 
 std::int32_t WallMesh::third(std::int32_t t, std::int32_t a, std::int32_t b) const {
@@ -329,7 +327,7 @@ std::vector<std::pair<double, std::uint64_t>> WallMesh::edges_by_ratio(const Adj
   for (const auto& [k, tris] : adj.edge_tris) {
     if (tris[1] < 0) continue;  // kept
     if (curves_only && !curve_.count(k)) continue;
-    const auto a = static_cast<std::int32_t>(k >> 32), b = static_cast<std::int32_t>(k & 0xffffffffu);
+    const auto [a, b] = edge_ends(k);
     const double ratio = distance(pos_[a], pos_[b]) / target(midpoint(pos_[a], pos_[b]));
     if (keep(ratio)) edges.emplace_back(ratio, k);
   }
@@ -348,7 +346,7 @@ bool WallMesh::split(bool curves_only) {
   for (const auto& [ratio, edge] : longs) {
     const auto tris = adj.edge_tris.at(edge);
     if (touched[tris[0]] || touched[tris[1]]) continue;
-    const auto a = static_cast<std::int32_t>(edge >> 32), b = static_cast<std::int32_t>(edge & 0xffffffffu);
+    const auto [a, b] = edge_ends(edge);
     const auto curve = curve_of(a, b);
     const Point mid = midpoint(pos_[a], pos_[b]);
     const auto m = curve >= 0 ? add_node(on_curve(curve, mid), Kind::Curve)
@@ -364,8 +362,8 @@ bool WallMesh::split(bool curves_only) {
     }
     if (curve >= 0) {
       curve_.erase(edge);
-      curve_[key(a, m)] = curve;
-      curve_[key(m, b)] = curve;
+      curve_[edge_key(a, m)] = curve;
+      curve_[edge_key(m, b)] = curve;
     }
     changed = true;
   }
@@ -377,7 +375,7 @@ bool WallMesh::try_collapse(std::int32_t u, std::int32_t w, const Adjacency& adj
   const auto curve = curve_of(u, w);
   if (kind_[u] == Kind::Curve && curve < 0) return false;  // a curve node moves along its curve only
   const auto& around_u = adj.node_tris[u];
-  const auto edge = adj.edge_tris.at(key(u, w));
+  const auto edge = adj.edge_tris.at(edge_key(u, w));
   // Link condition: u and w have exactly the edge's two opposite nodes as common neighbours.
   std::vector<std::int32_t> ring_u, ring_w;
   for (auto t : around_u)
@@ -419,8 +417,8 @@ bool WallMesh::try_collapse(std::int32_t u, std::int32_t w, const Adjacency& adj
     for (auto& n : tri_[t])
       if (n == u) n = w;
   }
-  for (auto n : ring_u) curve_.erase(key(u, n));
-  if (further >= 0) curve_[key(w, further)] = curve;
+  for (auto n : ring_u) curve_.erase(edge_key(u, n));
+  if (further >= 0) curve_[edge_key(w, further)] = curve;
   return true;
 }
 
@@ -431,7 +429,7 @@ bool WallMesh::collapse(bool curves_only) {
   std::vector<char> touched(pos_.size(), 0);
   bool changed = false;
   for (const auto& [ratio, edge] : shorts) {
-    const auto a = static_cast<std::int32_t>(edge >> 32), b = static_cast<std::int32_t>(edge & 0xffffffffu);
+    const auto [a, b] = edge_ends(edge);
     if (touched[a] || touched[b]) continue;
     // Rings of both ends are stale after a collapse next to them: one per neighbourhood and pass.
     auto touch = [&](std::int32_t x) {
@@ -462,13 +460,13 @@ bool WallMesh::flip() {
     if (touched[tris[0]] || touched[tris[1]]) continue;
     // t1 = (a, b, c), t2 = (b, a, d) once rotated: the flip makes (c, a, d) and (c, d, b).
     auto t1 = tri_[tris[0]], t2 = tri_[tris[1]];
-    const auto a0 = static_cast<std::int32_t>(k >> 32), b0 = static_cast<std::int32_t>(k & 0xffffffffu);
+    const auto [a0, b0] = edge_ends(k);
     while (!((t1[0] == a0 || t1[0] == b0) && (t1[1] == a0 || t1[1] == b0))) t1 = {t1[1], t1[2], t1[0]};
     const auto a = t1[0], b = t1[1], c = t1[2];
     for (int turn = 0; turn < 3 && !(t2[0] == b && t2[1] == a); ++turn) t2 = {t2[1], t2[2], t2[0]};
     if (!(t2[0] == b && t2[1] == a)) continue;  // not consistently oriented: leave it
     const auto d = t2[2];
-    if (c == d || adj.edge_tris.count(key(c, d)) || made.count(key(c, d))) continue;
+    if (c == d || adj.edge_tris.count(edge_key(c, d)) || made.count(edge_key(c, d))) continue;
     const V n1 = normal(tris[0]), n2 = normal(tris[1]);
     if (cosine(n1, n2) < kFlatForFlip) continue;
     const double before =
@@ -483,7 +481,7 @@ bool WallMesh::flip() {
     tri_[tris[0]] = {c, a, d};
     tri_[tris[1]] = {c, d, b};
     touched[tris[0]] = touched[tris[1]] = 1;
-    made.insert(key(c, d));
+    made.insert(edge_key(c, d));
     changed = true;
   }
   return changed;
@@ -497,10 +495,7 @@ void WallMesh::smooth(bool curves_only) {
     const auto u = static_cast<std::int32_t>(n);
     Point moved{};
     if (kind_[n] == Kind::Curve) {
-      std::vector<std::int32_t> ends;
-      for (auto t : adj.node_tris[n])
-        for (auto m : tri_[t])
-          if (m != u && curve_of(u, m) >= 0 && std::find(ends.begin(), ends.end(), m) == ends.end()) ends.push_back(m);
+      const auto ends = curve_neighbours(u, adj);
       if (ends.size() != 2) continue;
       moved = on_curve(curve_of(u, ends[0]), midpoint(pos_[ends[0]], pos_[ends[1]]));
     } else {
@@ -561,9 +556,7 @@ void WallMesh::project_exactly() {
     const auto u = static_cast<std::int32_t>(n);
     std::int32_t curve = -1;
     if (kind_[n] == Kind::Curve)
-      for (auto t : adj.node_tris[n])
-        for (auto m : tri_[t])
-          if (m != u && curve < 0) curve = curve_of(u, m);
+      if (const auto ends = curve_neighbours(u, adj); !ends.empty()) curve = curve_of(u, ends.front());
     const Point onto =
         curve >= 0 ? on_curve(curve, pos_[n], true) : on_surface(patch_[adj.node_tris[n][0]], pos_[n], true);
     for (auto t : adj.node_tris[n])

@@ -57,6 +57,8 @@ std::vector<double> node_targets(const FilledHole& filled, std::span<const Point
 struct SizeFigures {
   double conformity = 1, mean = 0, spread = 0;
   std::int64_t tets = 0;
+  double inner_mean = 0;  // over the tets with four new corners
+  std::int64_t inner_tets = 0;
 };
 
 SizeFigures size_figures(const FilledHole& filled, std::span<const Point> points, const std::vector<double>& target,
@@ -65,7 +67,7 @@ SizeFigures size_figures(const FilledHole& filled, std::span<const Point> points
   auto point = [&](std::int32_t i) -> const Point& { return i < limit ? points[i] : filled.new_points[i - limit]; };
   SizeFigures figures;
   std::size_t conforming = 0;
-  double sum = 0, squares = 0;
+  double sum = 0, squares = 0, inner_sum = 0;
   for (std::size_t t = 0; t < filled.num_tets(); ++t) {
     const auto* v = &filled.tets[4 * t];
     const std::array<double, 4> h{target[v[0]], target[v[1]], target[v[2]], target[v[3]]};
@@ -75,7 +77,11 @@ SizeFigures size_figures(const FilledHole& filled, std::span<const Point> points
     ++figures.tets;
     sum += ratio;
     squares += ratio * ratio;
+    if (*std::min_element(v, v + 4) < limit) continue;
+    ++figures.inner_tets;
+    inner_sum += ratio;
   }
+  if (figures.inner_tets) figures.inner_mean = inner_sum / static_cast<double>(figures.inner_tets);
   if (filled.num_tets()) figures.conformity = static_cast<double>(conforming) / static_cast<double>(filled.num_tets());
   if (figures.tets) {
     const double count = static_cast<double>(figures.tets);
@@ -320,6 +326,8 @@ void finish_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<con
   filled.size_ratio_mean = figures.mean;
   filled.size_ratio_spread = figures.spread;
   filled.sized_tets = figures.tets;
+  filled.inner_size_ratio_mean = figures.inner_mean;
+  filled.inner_sized_tets = figures.inner_tets;
   sort_by_first_node(edges, static_cast<std::size_t>(limit) + filled.new_points.size());
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
   double sum = 0, squares = 0;

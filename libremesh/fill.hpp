@@ -33,7 +33,11 @@ struct FillOptions {
   Filler filler = Filler::Gmsh;  // CGAL falls back to Gmsh on a hole it cannot fill well
   FillAlgorithm algorithm = FillAlgorithm::Hxt;
   // Gmsh makes edges longer than its size callback asks, so it is asked for this fraction of
-  // the target; each large fill is then corrected by its own measured edges (fill_gmsh).
+  // the target; each large fill is then corrected by its own measured edges (fill_gmsh). This
+  // is the first fill's factor: later fills by the same filler start from the factor the
+  // earlier ones measured (how far Gmsh overshoots depends on the case: at 0.8, the demo's
+  // holes with its size spec came out at 0.98 of the target, every hole at refine 2.85 with
+  // MeshSize at 1.11-1.15, so each was filled twice).
   // Measured mean new edge / target at 0.8: 1.23 on the demo's big hole with its size spec,
   // 1.18 on a 210k-tet hole at refine 2.7 with MeshSize. At 0.65 the first attempt is within
   // 10% on both and no correction follows, but on the 150-step separation that one attempt
@@ -66,6 +70,14 @@ struct FillOptions {
                             // demo hole where 3 gave 9)
 };
 
+// One whole fill of a hole at one size factor (GmshFiller's size correction): the factor, the
+// new tets' mean size ratio it gave (all, and those with four new corners), its tets and its
+// seconds (mending and measuring included).
+struct SizeTry {
+  double factor = 0, ratio = 0, inner_ratio = 0, seconds = 0;
+  std::int64_t tets = 0;
+};
+
 // A place where a fill was poor: a poor tet's centroid and its mean edge length.
 struct PoorSpot {
   Point at{};
@@ -94,6 +106,11 @@ struct FilledHole {
   // tets than the fill replaced).
   double size_ratio_mean = 0, size_ratio_spread = 0;
   std::int64_t sized_tets = 0;
+  // The same over the tets with four new corners: those alone follow the size asked of Gmsh,
+  // where tets on the boundary take the boundary's edges too.
+  double inner_size_ratio_mean = 0;
+  std::int64_t inner_sized_tets = 0;
+  std::vector<SizeTry> size_tries;  // the whole fills that led to this one, in order (Gmsh)
   // Past the limits (finish_fill): the poor tets' corners on the boundary (indices into
   // HoleBoundary::nodes), where an enlargement helps most, and `poor_spots`, where a finer
   // target helps (poor tets with all four corners on the boundary, which no optimiser mends).

@@ -1,6 +1,7 @@
 #include "fill_gmsh.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <optional>
 #include <string>
@@ -99,6 +100,14 @@ constexpr std::int64_t kTetsToJudgeSize = 200;
 // 1.689 at 1.0 became 0.875 at 0.519): the first correction assumes a = 1, the next one uses
 // the a the two attempts measured.
 constexpr int kMaxSizeCorrections = 2;
+constexpr double kMinSizeFactor = 0.25, kMaxSizeFactor = 2.0;
+// The factor a fill starts from is learned from the earlier fills' tets with four new corners
+// (learn()), from fills with at least this many: a small hole's tets on its boundary take the
+// boundary's edges whatever Gmsh is asked (measured at refine 2.85 with MeshSize: holes of
+// 800-2,600 tets at 1.13-1.15 of the target at 0.8, still 1.05-1.07 at 0.70, where the 296k-tet
+// hole went from 1.112 to 1.030), so all their tets would teach a large hole too low a factor
+// (0.65: 0.941 of the target and 30% more tets at 12M).
+constexpr std::int64_t kInnerTetsToLearn = 50;
 
 // badness() of the tets with a corner off the walls.
 double badness_off_walls(const FilledHole& filled, const FillOptions& options) {
@@ -176,19 +185,29 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
   // decided the size of a hole (measured at refine 2.7: a 210k-tet hole came back with 27%
   // fewer tets in one run and as many in the next; at 12M tets a 1.46M-tet hole's fill within
   // the limits at 1.19 times the target was kept over its corrected fill, 28% short).
-  double factor = options_.size_factor;
+  double factor = first_factor(algorithm);
   const bool hxt_optimiser =
       boundary.num_triangles() >= kHxtOptimiserFrom || replaced.max_sliver <= kDegenerateSliver;
-  auto kept = attempt(boundary, points, size, algorithm, factor, hxt_optimiser, threads);
+  std::vector<SizeTry> tries;
+  auto timed_attempt = [&](double at) {
+    const auto start = std::chrono::steady_clock::now();
+    auto filled = attempt(boundary, points, size, algorithm, at, hxt_optimiser, threads);
+    tries.push_back({at, filled.size_ratio_mean, filled.inner_size_ratio_mean,
+                     std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                     static_cast<std::int64_t>(filled.num_tets())});
+    learn(algorithm, filled, at);
+    return filled;
+  };
+  auto kept = timed_attempt(factor);
   double exponent = 1, previous_factor = 0, previous_ratio = 0;
   for (int correction = 0; correction < kMaxSizeCorrections; ++correction) {
     const double ratio = kept.size_ratio_mean;
     if (kept.sized_tets < kTetsToJudgeSize || std::abs(ratio - 1) <= kSizeTolerance) break;
     if (previous_factor > 0 && previous_factor != factor && previous_ratio != ratio)
       exponent = std::clamp(std::log(previous_ratio / ratio) / std::log(previous_factor / factor), 0.5, 1.5);
-    const double next = std::clamp(factor / std::pow(ratio, 1 / exponent), 0.25, 2.0);
+    const double next = std::clamp(factor / std::pow(ratio, 1 / exponent), kMinSizeFactor, kMaxSizeFactor);
     try {
-      auto corrected = attempt(boundary, points, size, algorithm, next, hxt_optimiser, threads);
+      auto corrected = timed_attempt(next);
       const bool large = kept.num_tets() > options_.escalate_up_to;
       const bool keep = within_limits(corrected, options_) ||
                         ((!within_limits(kept, options_) || large) &&
@@ -203,7 +222,22 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
       break;
     }
   }
+  kept.size_tries = std::move(tries);
   return kept;
+}
+
+double GmshFiller::first_factor(FillAlgorithm algorithm) const {
+  const auto a = static_cast<std::size_t>(algorithm);
+  if (learned_weight_[a] == 0) return options_.size_factor;
+  return std::clamp(std::exp(learned_log_factor_[a] / learned_weight_[a]), kMinSizeFactor, kMaxSizeFactor);
+}
+
+void GmshFiller::learn(FillAlgorithm algorithm, const FilledHole& filled, double factor) const {
+  if (filled.inner_sized_tets < kInnerTetsToLearn || filled.inner_size_ratio_mean <= 0) return;
+  const auto a = static_cast<std::size_t>(algorithm);
+  const auto weight = static_cast<double>(filled.inner_sized_tets);
+  learned_log_factor_[a] += weight * std::log(factor / filled.inner_size_ratio_mean);
+  learned_weight_[a] += weight;
 }
 
 FilledHole GmshFiller::attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,

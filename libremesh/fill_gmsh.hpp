@@ -3,6 +3,7 @@
 // surface loop, one volume, meshed at the target size through Gmsh's size callback; where
 // poor, mended (nodes relaxed, poor spots filled again). The boundary comes back bitwise
 // (measured in DESIGN.md).
+#include <array>
 #include <memory>
 #include <span>
 
@@ -52,8 +53,15 @@ class GmshFiller {
   FilledHole mesh_hole(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                        FillAlgorithm algorithm, double size_factor, bool hxt_optimiser, int threads,
                        bool gmsh_optimisers) const;
+  // The size factor a fill by `algorithm` starts from: FillOptions::size_factor for the first
+  // one, then the factor the fills so far say would have hit the target (learn()).
+  double first_factor(FillAlgorithm algorithm) const;
+  // One whole fill's factor and the new tets' size ratio it gave, weighted by its sized tets.
+  void learn(FillAlgorithm algorithm, const FilledHole& filled, double factor) const;
   FillOptions options_;
   int threads_;
+  // Per algorithm, of the factors learn() saw: the sum of weight * log(factor / ratio), and the weight.
+  mutable std::array<double, 2> learned_log_factor_{}, learned_weight_{};
   std::unique_ptr<GmshSession> session_;
 };
 

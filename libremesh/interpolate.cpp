@@ -30,7 +30,7 @@ Weights OldCells::node_weights(const Point& p) const {
   if (const auto at = locator_.find(p)) {
     const auto v = mesh_.tet(static_cast<std::size_t>(tets_[at->tet]));
     Weights w;
-    for (int i = 0; i < 4; ++i) w.emplace_back(v[i], at->weights[i]);
+    for (int i = 0; i < 4; ++i) w.push_back({v[i], at->weights[i]});
     return w;
   }
   LocalId nearest = boundary_nodes_.front();

@@ -8,6 +8,8 @@
 // the value of the node with the largest weight, since a blend of them means nothing. A new
 // tet takes the cell data of the old tet that contains its centroid, else of the old tet with
 // the nearest centroid.
+#include <array>
+#include <initializer_list>
 #include <span>
 #include <utility>
 #include <vector>
@@ -18,7 +20,26 @@
 
 namespace remesh {
 
-using Weights = std::vector<std::pair<LocalId, double>>;  // old entity, weight
+// Old entities and their weights: the four corners of an old tet, or one node. A fixed array,
+// not a vector: the fill's size callback asks for weights at every point Gmsh considers
+// (millions per large hole, from several threads), and an allocation each was measurable.
+class Weights {
+ public:
+  using Item = std::pair<LocalId, double>;  // old entity, weight
+  Weights() = default;
+  Weights(std::initializer_list<Item> items) {
+    for (const auto& item : items) push_back(item);
+  }
+  void push_back(const Item& item) { items_.at(count_++) = item; }
+  std::size_t size() const { return count_; }
+  const Item& operator[](std::size_t i) const { return items_[i]; }
+  const Item* begin() const { return items_.data(); }
+  const Item* end() const { return items_.data() + count_; }
+
+ private:
+  std::array<Item, 4> items_{};
+  std::size_t count_ = 0;
+};
 
 // The removed tets of one hole at their current positions, for finding which contains a point.
 class OldCells {

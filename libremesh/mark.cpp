@@ -54,6 +54,9 @@ class PairSet {
     if (2 * (size_ + 1) > slots_.size()) grow();
     return place(a, b);
   }
+  // Starts loading the slot where (a, b) goes: at 12M tets the table is hundreds of MB and each
+  // lookup a cache miss (measured: 82% of the walk's lookups' time on that one load).
+  void prefetch(GlobalId a, GlobalId b) const { __builtin_prefetch(&slots_[hash(a, b) & (slots_.size() - 1)]); }
 
  private:
   struct Slot {
@@ -236,16 +239,34 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
       outbox[tet.owner].push_back({tet.at_owner, other});
   };
   // `a` is always here; `b` may be known only by the reference the walk brought along. A pair
-  // not seen before is tested with the round's others (test_pairs_spread).
+  // not seen before is tested with the round's others (test_pairs_spread). Proposed pairs are
+  // looked up in the pair set a batch at a time, each slot prefetched a few pairs ahead, so
+  // that the cache misses overlap instead of following one another.
   std::vector<std::pair<LocalId, TetRef>> candidates;
+  struct Proposed {
+    GlobalId lo, hi;  // the pair's ids in order
+    LocalId a;
+    TetRef b;
+  };
+  std::vector<Proposed> proposed;
+  auto deduplicate = [&] {
+    constexpr std::size_t kAhead = 16;
+    for (std::size_t k = 0; k < std::min(kAhead, proposed.size()); ++k) tested.prefetch(proposed[k].lo, proposed[k].hi);
+    for (std::size_t k = 0; k < proposed.size(); ++k) {
+      if (k + kAhead < proposed.size()) tested.prefetch(proposed[k + kAhead].lo, proposed[k + kAhead].hi);
+      if (tested.insert(proposed[k].lo, proposed[k].hi)) candidates.emplace_back(proposed[k].a, proposed[k].b);
+    }
+    proposed.clear();
+  };
+  constexpr std::size_t kBatch = 4096;
   auto consider = [&](LocalId a, const TetRef& b) {
     const GlobalId ga = mesh.tet_gid[a];
     if (ga == b.gid) return;
     // Boxes apart is cheaper to see again than to remember (measured on the demo's walk: the
     // pair set's inserts were a seventh of it).
     if (boxes_apart(tet_points(mesh, static_cast<std::size_t>(a)), b.points)) return;
-    if (!tested.insert(std::min(ga, b.gid), std::max(ga, b.gid))) return;
-    candidates.emplace_back(a, b);
+    proposed.push_back({std::min(ga, b.gid), std::max(ga, b.gid), a, b});
+    if (proposed.size() == kBatch) deduplicate();
   };
   auto overlapping = [&](LocalId a, const TetRef& b) {
     ++pairs;
@@ -270,6 +291,7 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
     for (int f = 0; f < 4; ++f)
       if (neighbour[4 * t + f] >= 0) consider(static_cast<LocalId>(t), ref(neighbour[4 * t + f]));
   }
+  deduplicate();
 
   // Rounds: the pairs found so far expand (here, or at the owner of their tet), the new
   // candidates are tested, spread over the ranks, until no rank has anything left.
@@ -292,6 +314,7 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
         consider(n, other);
       }
     }
+    deduplicate();
     if (comm.sum(static_cast<std::int64_t>(candidates.size())) > 0) {
       tests += static_cast<std::int64_t>(candidates.size());
       std::vector<PairOfTets> corners;

@@ -183,16 +183,21 @@ void rebuild_ghosts(Mesh& mesh, const Comm& comm) {
   const auto sharing = ranks_sharing_nodes(mesh, comm);
   const auto tri_tet = triangle_tets(mesh);
   Outbox outbox(mesh, comm.size());
-  std::vector<std::vector<int>> tet_dests(mesh.num_tets());
-  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
-    auto& to = tet_dests[t];
+  // A cell goes to every rank that shares a node of its tet (a triangle's: the tet it bounds).
+  // Found again for each triangle rather than kept per tet: a list per tet was 12M vectors at
+  // 12M tets, almost all empty.
+  std::vector<int> to;
+  auto destinations = [&](std::size_t t) -> const std::vector<int>& {
+    to.clear();
     for (auto n : mesh.tet(t)) to.insert(to.end(), sharing[n].begin(), sharing[n].end());
     std::sort(to.begin(), to.end());
     to.erase(std::unique(to.begin(), to.end()), to.end());
-    for (int r : to) outbox.add_tet(r, static_cast<LocalId>(t));
-  }
+    return to;
+  };
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    for (int r : destinations(t)) outbox.add_tet(r, static_cast<LocalId>(t));
   for (std::size_t s = 0; s < mesh.num_tris(); ++s)
-    for (int r : tet_dests[tri_tet[s]]) outbox.add_tri(r, static_cast<LocalId>(s));
+    for (int r : destinations(static_cast<std::size_t>(tri_tet[s]))) outbox.add_tri(r, static_cast<LocalId>(s));
   const auto received = comm.exchange(outbox.pack());
   Inbox inbox(mesh);
   for (int r = 0; r < comm.size(); ++r) inbox.unpack(received.from(r), kGhost);

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <cstdio>
 #include <map>
+#include <numeric>
 #include <optional>
 
 #include "adjacency.hpp"
@@ -486,6 +487,21 @@ void replace_walls(Mesh& mesh, const HoleBoundary& boundary, const std::vector<L
   }
 }
 
+// Whether every tet of `tets` carries the same cell data, but for the arrays record_remeshed()
+// sets anew on every new tet: then each new tet takes that record, and no old tet need be
+// found for its centroid (measured at 12M tets: a lookup each for 1.8M new tets).
+bool same_cell_data(const Mesh& mesh, const std::vector<LocalId>& tets) {
+  for (const auto& f : mesh.tet_fields.fields) {
+    if (f.name == kRemeshMark || f.name == kRegion || f.name == kAcceptedQuality) continue;
+    const auto first = f.tuple(static_cast<std::size_t>(tets.front()));
+    for (auto t : tets) {
+      const auto tuple = f.tuple(static_cast<std::size_t>(t));
+      if (std::memcmp(tuple.data(), first.data(), first.size()) != 0) return false;
+    }
+  }
+  return true;
+}
+
 // Removes the holes' tets and puts their fills in, with data for what is new.
 void replace_holes(Mesh& mesh, const std::vector<Hole>& holes, const std::vector<std::int32_t>& hole_of,
                    const FillOptions& options) {
@@ -513,17 +529,20 @@ void replace_holes(Mesh& mesh, const std::vector<Hole>& holes, const std::vector
         append_interpolated(mesh.node_fields, old.node_weights(p));
       }
     replace_walls(mesh, hole.boundary, local, keep_tri);
+    const bool uniform = same_cell_data(mesh, hole.tets);
+    if (uniform) mesh.tet_fields.write_record(static_cast<std::size_t>(hole.tets.front()), record.data());
     for (std::size_t t = 0; t < hole.filled.num_tets(); ++t) {
       Point centroid{0, 0, 0};
       for (int v = 0; v < 4; ++v) {
         const LocalId n = local[static_cast<std::size_t>(hole.filled.tets[4 * t + v])];
         mesh.tet_nodes.push_back(n);
+        if (uniform) continue;
         const Point corner = mesh.point(n);
         for (int k = 0; k < 3; ++k) centroid[k] += corner[k] / 4;
       }
       mesh.tet_gid.push_back(-1);
       mesh.tet_ghost.push_back(kOwned);
-      mesh.tet_fields.write_record(static_cast<std::size_t>(old.cell_for(centroid)), record.data());
+      if (!uniform) mesh.tet_fields.write_record(static_cast<std::size_t>(old.cell_for(centroid)), record.data());
       mesh.tet_fields.append_record(record);
       keep_tet.push_back(true);
       record_remeshed(mesh, mesh.num_tets() - 1, options);
@@ -590,7 +609,13 @@ std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>
   std::vector<bool> in_hole(mesh.num_tets(), false);
   std::optional<WallTriangles> walls;
   if (options.walls.remesh) walls.emplace(mesh);
-  for (std::size_t i = 0; i < holes.size(); ++i)
+  // The smaller holes first: the filler learns from them how far Gmsh overshoots the target
+  // here, so that the large ones (most of the fill's time) are not filled twice for size.
+  std::vector<std::size_t> order(holes.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return holes[a].tets.size() < holes[b].tets.size(); });
+  for (auto i : order)
     if (holes[i].alive)
       fill_hole(mesh, node_tets, neighbour, holes, i, hole_of, in_hole, filler, options, spec, mesh_size,
                 walls ? &*walls : nullptr, geometry);
@@ -629,6 +654,7 @@ std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>
     r.size_ratio_mean = hole.filled.size_ratio_mean;
     r.size_ratio_spread = hole.filled.size_ratio_spread;
     r.sized_tets = hole.filled.sized_tets;
+    r.size_tries = hole.filled.size_tries;
     r.acceptance = hole.acceptance;
     r.replaced = hole.replaced;
     r.filler = hole.filled.filler;
@@ -693,6 +719,8 @@ std::vector<std::pair<int, RegionReport>> gather_reports(const std::vector<Regio
     for (auto id : r.absorbed) w.put(id);
     w.put(static_cast<std::uint64_t>(r.failures.size()));
     for (const auto& f : r.failures) put_text(w, f);
+    w.put(static_cast<std::uint64_t>(r.size_tries.size()));
+    for (const auto& t : r.size_tries) w.put(t);
   }
   const auto in = comm.exchange(out);
   std::vector<std::pair<int, RegionReport>> all;
@@ -733,6 +761,8 @@ std::vector<std::pair<int, RegionReport>> gather_reports(const std::vector<Regio
       for (auto& id : r.absorbed) id = reader.get<GlobalId>();
       r.failures.resize(reader.get<std::uint64_t>());
       for (auto& f : r.failures) f = get_text(reader);
+      r.size_tries.resize(reader.get<std::uint64_t>());
+      for (auto& t : r.size_tries) t = reader.get<SizeTry>();
       all.emplace_back(rank, std::move(r));
     }
   }

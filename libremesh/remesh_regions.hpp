@@ -55,6 +55,7 @@ struct RegionReport {
   std::int64_t new_edges = 0;
   double size_ratio_mean = 0, size_ratio_spread = 0;  // new tets by the size criterion (fill.hpp)
   std::int64_t sized_tets = 0;
+  std::vector<SizeTry> size_tries;  // of the accepted fill (fill.hpp)
   Acceptance acceptance = Acceptance::Limits;  // KeptAsItWas: tets_in == tets_out, the same tets
   ReplacedQuality replaced;  // of the removed tets, when the fill was past the limits
   Filler filler = Filler::Gmsh;                  // the backend of the accepted fill

@@ -290,6 +290,17 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
     item["size_ratio_mean"] = r.size_ratio_mean;
     item["size_ratio_spread"] = r.size_ratio_spread;
     item["sized_tets"] = r.sized_tets;
+    std::vector<Json> tries;
+    for (const auto& t : r.size_tries) {
+      Json one;
+      one["size_factor"] = t.factor;
+      one["size_ratio"] = t.ratio;
+      one["inner_size_ratio"] = t.inner_ratio;
+      one["tets"] = t.tets;
+      one["seconds"] = t.seconds;
+      tries.push_back(one);
+    }
+    item["size_tries"] = tries;
     if (r.acceptance == Acceptance::NoWorse) {
       item["replaced_max_lambda"] = r.replaced.max_sliver;
       item["replaced_max_kappa"] = r.replaced.max_skewness;

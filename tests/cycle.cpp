@@ -43,7 +43,9 @@ TEST_CASE("every stage's mesh in the cycle is the one its tool makes from the la
   move_patch(moved, drop(0.0), comm);
   write_pvtu(moved, folder + "/moved.pvtu", comm);
   const auto options = deterministic();
-  HoleFiller filler(options.fill.fill);
+  // One filler per path, as one process per path: a filler starts each fill from the size
+  // factor its earlier fills measured.
+  HoleFiller filler(options.fill.fill), filler_of_the_tool(options.fill.fill);
 
   // In memory, from the mesh as a tool reads it.
   Mesh mesh = read_pvtu(folder + "/moved.pvtu", comm, PieceCount::OnePerRank);
@@ -70,7 +72,7 @@ TEST_CASE("every stage's mesh in the cycle is the one its tool makes from the la
       {"repartition",
        through_file("repartition", Validation::Full, [&](Mesh& m) { repartition_stage(m, comm, options.repartition); })},
       {"fill", through_file("fill", Validation::Full,
-                            [&](Mesh& m) { fill_stage(m, comm, options.fill, nullptr, filler); })},
+                            [&](Mesh& m) { fill_stage(m, comm, options.fill, nullptr, filler_of_the_tool); })},
       {"merge", through_file("merge", Validation::Unnumbered, [&](Mesh& m) { merge_stage(m, comm); })},
       {"balance", through_file("balance", Validation::Full, [&](Mesh& m) { balance_stage(m, comm, options.balance); })},
   };

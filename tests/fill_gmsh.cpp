@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include <cmath>
+
 #include "fill_gmsh.hpp"
 #include "support.hpp"
 
@@ -70,4 +72,26 @@ TEST_CASE("a fill past the limits but no worse than what it replaces takes the c
   CHECK(fill_defect(c.boundary, c.points, filled).empty());
   REQUIRE(filled.sized_tets >= 200);
   CHECK(filled.size_ratio_mean == Approx(1).margin(0.1));  // the tolerance of fill_gmsh
+}
+
+TEST_CASE("a filler starts a hole from the size factor its earlier fills measured", "[fill_gmsh]") {
+  const Comm comm;
+  if (comm.size() > 1) return;
+  const auto c = test::cut_hole(8, 0.0, 0.42, comm);
+  FillOptions options;
+  options.size_factor = 1.0;  // Gmsh overshoots this by 20-60%: the first fill is corrected
+  options.algorithm = FillAlgorithm::Delaunay;  // reproducible (see above)
+  const GmshFiller filler(options);
+  const SizeAt size = [](const Point&) { return 0.06; };
+  const auto first = filler.fill(c.boundary, c.points, size);
+  REQUIRE(first.size_tries.size() >= 2);
+  CHECK(first.size_tries.front().factor == 1.0);
+  REQUIRE(first.inner_sized_tets >= 50);
+  const auto second = filler.fill(c.boundary, c.points, size);
+  REQUIRE_FALSE(second.size_tries.empty());
+  CHECK(second.size_tries.front().factor < 0.9);
+  // Closer to the target at once (this small hole's tets on its walls may still want a
+  // correction: the factor is learned from the tets inside).
+  CHECK(std::abs(second.size_tries.front().ratio - 1) < std::abs(first.size_tries.front().ratio - 1) - 0.05);
+  CHECK(second.size_ratio_mean == Approx(1).margin(0.1));
 }

@@ -489,7 +489,7 @@ void validate_distributed(const Mesh& mesh, const Comm& comm, Topology* topology
   Topology& topo = shared_or_own(topology, own, mesh, comm);
   topo.node_halo();
   topo.tet_halo();
-  comm.agree([&] { triangle_tets(mesh); });
+  comm.agree([&] { triangle_tets(mesh, topo.node_tets()); });
 }
 
 std::vector<fs::path> pvtu_pieces(const fs::path& pvtu) {

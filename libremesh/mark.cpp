@@ -442,7 +442,7 @@ MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const 
   std::vector<std::uint8_t> wall_marks(mesh.num_tris(), 0);
   const Field* accepted_ratio = accepted_size(mesh);
   if (options.quality || (options.size && options.walls)) {
-    const auto tri_tet = triangle_tets(mesh);
+    const auto tri_tet = triangle_tets(mesh, topo.node_tets());
     for (std::size_t s = 0; s < mesh.num_tris(); ++s) {
       const auto v = mesh.tri(s);
       const std::array<Point, 3> p{mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2])};

@@ -9,8 +9,9 @@
 
 namespace remesh {
 
-std::vector<LocalId> triangle_tets(const Mesh& mesh) {
-  const auto around = node_to_tets(mesh);
+std::vector<LocalId> triangle_tets(const Mesh& mesh) { return triangle_tets(mesh, node_to_tets(mesh)); }
+
+std::vector<LocalId> triangle_tets(const Mesh& mesh, const Csr& around) {
   std::vector<LocalId> out(mesh.num_tris(), -1);
   for (std::size_t s = 0; s < mesh.num_tris(); ++s) {
     if (mesh.tri_ghost[s] != kOwned) continue;
@@ -82,15 +83,16 @@ class Outbox {
 };
 
 // Appends received tets, triangles and nodes to `mesh` with the given ghost state, skipping
-// nodes and cells already present.
+// nodes already present. Cells come once: every message holds cells its sender owns and the
+// receiver does not (migrate: the receiver has none; rebuild_ghosts: its own only), so they
+// need no map of the cells there (at 12M tets a hash map of 6M ids per rank); a cell owned
+// twice is what the halo's check reports.
 class Inbox {
  public:
   explicit Inbox(Mesh& mesh) : mesh_(mesh) {
     node_index_.reserve(mesh.num_nodes());
     for (std::size_t n = 0; n < mesh.num_nodes(); ++n)
       node_index_.emplace(mesh.node_gid[n], static_cast<LocalId>(n));
-    for (auto g : mesh.tet_gid) tets_.emplace(g, 0);
-    for (auto g : mesh.tri_gid) tris_.emplace(g, 0);
   }
 
   void unpack(std::span<const std::byte> message, std::uint8_t ghost_state) {
@@ -117,7 +119,6 @@ class Inbox {
       LocalId v[4];
       for (auto& n : v) n = node_index_.at(in.get<GlobalId>());
       const auto record = in.take(tet_bytes);
-      if (!tets_.emplace(gid, 0).second) continue;
       mesh_.tet_gid.push_back(gid);
       mesh_.tet_nodes.insert(mesh_.tet_nodes.end(), v, v + 4);
       mesh_.tet_ghost.push_back(ghost_state);
@@ -129,7 +130,6 @@ class Inbox {
       for (auto& n : v) n = node_index_.at(in.get<GlobalId>());
       const auto patch = in.get<std::int32_t>();
       const auto record = in.take(tri_bytes);
-      if (!tris_.emplace(gid, 0).second) continue;
       mesh_.tri_gid.push_back(gid);
       mesh_.tri_nodes.insert(mesh_.tri_nodes.end(), v, v + 3);
       mesh_.tri_ghost.push_back(ghost_state);
@@ -141,7 +141,6 @@ class Inbox {
  private:
   Mesh& mesh_;
   std::unordered_map<GlobalId, LocalId> node_index_;
-  std::unordered_map<GlobalId, char> tets_, tris_;
 };
 
 Mesh empty_like(const Mesh& mesh) {

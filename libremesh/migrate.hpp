@@ -3,6 +3,7 @@
 // repartition and balance all go through migrate().
 #include <vector>
 
+#include "adjacency.hpp"
 #include "comm.hpp"
 #include "mesh.hpp"
 
@@ -19,5 +20,7 @@ void rebuild_ghosts(Mesh& mesh, const Comm& comm);
 
 // For each owned triangle, the owned tet it bounds. Throws if a triangle bounds no owned tet.
 std::vector<LocalId> triangle_tets(const Mesh& mesh);
+// The same with the mesh's node -> tets map at hand (a Topology's).
+std::vector<LocalId> triangle_tets(const Mesh& mesh, const Csr& node_tets);
 
 }  // namespace remesh

@@ -17,23 +17,20 @@ Csr node_to_tets(std::span<const LocalId> tet_nodes, std::size_t nodes) {
 }
 
 Csr node_neighbours(const Mesh& mesh, const Csr& node_tets) {
+  // One pass, rows appended in node order: a counting pass first visited every tet around
+  // every node twice, each visit a cache miss on a mesh of millions of tets.
   Csr csr;
   csr.offset.assign(mesh.num_nodes() + 1, 0);
+  csr.items.reserve(14 * mesh.num_nodes());  // about what a tet mesh has per node
   std::vector<LocalId> seen(mesh.num_nodes(), -1);
-  for (int pass = 0; pass < 2; ++pass) {
-    std::fill(seen.begin(), seen.end(), -1);
-    for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
-      std::int64_t count = 0;
-      for (auto t : node_tets.row(n))
-        for (auto m : mesh.tet(t)) {
-          if (m == static_cast<LocalId>(n) || seen[m] == static_cast<LocalId>(n)) continue;
-          seen[m] = static_cast<LocalId>(n);
-          if (pass == 1) csr.items[csr.offset[n] + count] = m;
-          ++count;
-        }
-      if (pass == 0) csr.offset[n + 1] = csr.offset[n] + count;
-    }
-    if (pass == 0) csr.items.resize(csr.offset.back());
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
+    for (auto t : node_tets.row(n))
+      for (auto m : mesh.tet(t)) {
+        if (m == static_cast<LocalId>(n) || seen[m] == static_cast<LocalId>(n)) continue;
+        seen[m] = static_cast<LocalId>(n);
+        csr.items.push_back(m);
+      }
+    csr.offset[n + 1] = static_cast<std::int64_t>(csr.items.size());
   }
   return csr;
 }

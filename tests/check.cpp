@@ -106,6 +106,21 @@ TEST_CASE("the cycle's check looks at the new tets, the tets around them and the
     if (comm.rank() == 0) CHECK(mentions(report, "tet 383 "));
   }
   invert(kFirstNew);
+  {
+    // A wall triangle at the far corner taken away: the scope's face check sees the open face.
+    Mesh open = mesh;
+    std::vector<bool> keep_tet(open.num_tets(), true), keep_tri(open.num_tris(), true);
+    for (std::size_t s = 0; s < open.num_tris(); ++s) {
+      bool far = true;
+      for (auto n : open.tri(s)) far = far && open.point(n)[0] + open.point(n)[1] + open.point(n)[2] > 2.45;
+      if (far) keep_tri[s] = false;
+    }
+    open.keep(keep_tet, keep_tri);
+    Topology changed(open, comm);
+    const auto report = check_mesh(open, comm, {}, 10, &changed, changed_scope(open, comm, kFirstNew, changed));
+    CHECK_FALSE(report.valid());
+    if (comm.rank() == 0) CHECK(mentions(report, "no neighbour and no boundary triangle"));
+  }
   invert(0);  // the whole check sees a tet the cycle did not touch; the scope, on one rank, not
   Topology changed(mesh, comm);
   CHECK_FALSE(check_mesh(mesh, comm, {}, 10, &changed).valid());

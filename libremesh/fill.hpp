@@ -36,8 +36,8 @@ struct FillOptions {
   // the target; each large fill is then corrected by its own measured edges (fill_gmsh). This
   // is the first fill's factor: later fills by the same filler start from the factor the
   // earlier ones measured (how far Gmsh overshoots depends on the case: at 0.8, the demo's
-  // holes with its size spec came out at 0.98 of the target, every hole at refine 2.85 with
-  // MeshSize at 1.11-1.15, so each was filled twice).
+  // 30k-tet hole came out at 0.99 of its MeshSize, every hole of the refine-2.85 and 6.9 meshes
+  // at 1.11-1.16 of theirs, so each was filled twice).
   // Measured mean new edge / target at 0.8: 1.23 on the demo's big hole with its size spec,
   // 1.18 on a 210k-tet hole at refine 2.7 with MeshSize. At 0.65 the first attempt is within
   // 10% on both and no correction follows, but on the 150-step separation that one attempt

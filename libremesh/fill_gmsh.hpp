@@ -56,11 +56,12 @@ class GmshFiller {
   // The size factor a fill by `algorithm` starts from: FillOptions::size_factor for the first
   // one, then the factor the fills so far say would have hit the target (learn()).
   double first_factor(FillAlgorithm algorithm) const;
-  // One whole fill's factor and the new tets' size ratio it gave, weighted by its sized tets.
+  // One whole fill's factor and the size ratio of its tets with four new corners, weighted by
+  // their count.
   void learn(FillAlgorithm algorithm, const FilledHole& filled, double factor) const;
   FillOptions options_;
   int threads_;
-  // Per algorithm, of the factors learn() saw: the sum of weight * log(factor / ratio), and the weight.
+  // Per algorithm, over the fills learn() saw: the sum of count * log(factor / ratio), and of count.
   mutable std::array<double, 2> learned_log_factor_{}, learned_weight_{};
   std::unique_ptr<GmshSession> session_;
 };

@@ -383,3 +383,31 @@ TEST_CASE("the tangled demo case comes out valid on any rank count", "[Parallel]
   for (std::size_t n = 0; n < mesh.num_nodes(); ++n)
     CHECK(f->value(n) == Approx(linear(mesh.point(static_cast<LocalId>(n)))).margin(1e-12));
 }
+
+TEST_CASE("a new tet takes the cell data of the old tet holding its centroid", "[remesh_regions]") {
+  // cube_mesh's Zone is 1 where x < 0.5 and 2 beyond: a ball at the centre spans both, one at
+  // x = 0.25 lies in zone 1 alone (every new tet takes that record without a lookup).
+  const Comm comm;
+  if (comm.size() > 1) return;
+  for (const Point centre : {Point{0.5, 0.5, 0.5}, Point{0.25, 0.5, 0.5}}) {
+    Mesh mesh = test::cube_mesh(8, comm);
+    mesh.node_fields.assign(kMeshSize, VTK_DOUBLE, 1, std::vector<double>(mesh.num_nodes(), 0.08));
+    const auto ball = test::tets_around(mesh, centre, 0, centre[0] == 0.5 ? 0.3 : 0.2);
+    set_regions(mesh, ball);
+    const std::size_t first_new = mesh.num_tets() - ball.size();
+    REQUIRE(remesh_regions(mesh, region_ids(mesh), RemeshOptions{}, nullptr).size() == 1);
+    const Field* zone = mesh.tet_fields.find("Zone");
+    int zones_seen[3] = {0, 0, 0};
+    for (std::size_t t = first_new; t < mesh.num_tets(); ++t) {
+      REQUIRE(mesh.tet_gid[t] < 0);  // new
+      double x = 0;
+      for (auto n : mesh.tet(t)) x += mesh.point(n)[0] / 4;
+      const auto z = static_cast<int>(zone->value(t));
+      ++zones_seen[z];
+      if (x < 0.5 - 1e-9) CHECK(z == 1);
+      if (x > 0.5 + 1e-9) CHECK(z == 2);
+    }
+    CHECK(zones_seen[1] > 0);
+    CHECK((zones_seen[2] > 0) == (centre[0] == 0.5));
+  }
+}

@@ -52,7 +52,12 @@ int face_index(const Mesh& mesh, std::size_t t, const std::array<LocalId, 3>& no
 // cycle of the demo (52k tets, six calls): 0.12 s against 0.45 s by matching each face against
 // the tets around its first corner; one global sort of the faces was 5-7% of a 12M-tet fill's
 // rank, each bucket holds a few dozen.
-std::vector<LocalId> face_neighbours(const Mesh& mesh) {
+std::vector<LocalId> face_neighbours(const Mesh& mesh) { return face_neighbours(mesh, {}); }
+
+std::vector<LocalId> face_neighbours(const Mesh& mesh, std::span<const std::uint8_t> nodes) {
+  const auto looked_at = [&](const std::array<LocalId, 3>& face) {
+    return nodes.empty() || (nodes[face[0]] && nodes[face[1]] && nodes[face[2]]);
+  };
   struct Face {
     std::array<LocalId, 2> rest;  // the face's middle and largest corner
     LocalId tet;
@@ -61,14 +66,16 @@ std::vector<LocalId> face_neighbours(const Mesh& mesh) {
   const std::size_t tets = mesh.num_tets();
   std::vector<std::int64_t> offset(mesh.num_nodes() + 1, 0);
   for (std::size_t t = 0; t < tets; ++t)
-    for (int f = 0; f < 4; ++f) ++offset[static_cast<std::size_t>(sorted(tet_face(mesh, t, f))[0]) + 1];
+    for (int f = 0; f < 4; ++f)
+      if (const auto key = sorted(tet_face(mesh, t, f)); looked_at(key)) ++offset[static_cast<std::size_t>(key[0]) + 1];
   for (std::size_t n = 0; n < mesh.num_nodes(); ++n) offset[n + 1] += offset[n];
-  std::vector<Face> faces(4 * tets);
+  std::vector<Face> faces(static_cast<std::size_t>(offset.back()));
   {
     std::vector<std::int64_t> cursor(offset.begin(), offset.end() - 1);
     for (std::size_t t = 0; t < tets; ++t)
       for (int f = 0; f < 4; ++f) {
         const auto key = sorted(tet_face(mesh, t, f));
+        if (!looked_at(key)) continue;
         faces[static_cast<std::size_t>(cursor[static_cast<std::size_t>(key[0])]++)] = {{key[1], key[2]}, static_cast<LocalId>(t), f};
       }
   }

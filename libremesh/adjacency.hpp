@@ -47,6 +47,10 @@ constexpr LocalId kNonManifold = -2;    // three or more tets share this face
 // neighbour[4 t + f]: the tet across face f of tet t. Complete for owned tets, because every
 // tet sharing a face with an owned tet shares its nodes and so is in the ghost layer.
 std::vector<LocalId> face_neighbours(const Mesh& mesh);
+// The same for the faces whose three nodes are all flagged in `nodes` (one flag per node); the
+// other faces are not looked at and read kNoNeighbour. For a check of part of a mesh: all of
+// it was a third of the cycle's check at 12M tets.
+std::vector<LocalId> face_neighbours(const Mesh& mesh, std::span<const std::uint8_t> nodes);
 
 // Which face of tet t has these three nodes (any order): the index of the vertex opposite
 // it, or -1 if t has no such face.

@@ -85,6 +85,15 @@ class Scope {
       if (node_in_[n]) return true;
     return false;
   }
+  // For a part of the mesh: the face neighbours check_faces() asks about, across the faces of
+  // the tets in scope and behind the triangles in scope (faces of the nodes flagged here).
+  std::vector<LocalId> face_neighbours(const Mesh& mesh) const {
+    auto nodes = node_in_;
+    for (std::size_t s = 0; s < mesh.num_tris(); ++s)
+      if (tri(mesh, s))
+        for (auto n : mesh.tri(s)) nodes[n] = 1;
+    return remesh::face_neighbours(mesh, nodes);
+  }
 
  private:
   std::span<const std::uint8_t> tets_;
@@ -260,7 +269,9 @@ CheckReport check_mesh(const Mesh& mesh, const Comm& comm, const QualityThreshol
   report.whole_mesh = scope.whole();
   report.quality = measure_quality(mesh, thresholds, comm, scope, problems);
   report.checked_tets = report.quality.tets;
-  check_faces(mesh, around, topo.face_neighbours(), scope, problems);
+  std::vector<LocalId> scoped;
+  if (!scope.whole()) scoped = scope.face_neighbours(mesh);
+  check_faces(mesh, around, scope.whole() ? topo.face_neighbours() : scoped, scope, problems);
   check_ghost_layer(mesh, around, comm, scope, problems);
 
   const Halo& nodes = topo.node_halo();

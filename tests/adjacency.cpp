@@ -87,3 +87,29 @@ TEST_CASE("a triangle finds the tet it bounds", "[adjacency]") {
     CHECK(sorted(tet_face(mesh, static_cast<std::size_t>(t), face)) == sorted({v[0], v[1], v[2]}));
   }
 }
+
+TEST_CASE("face neighbours of flagged nodes' faces are those of the whole mesh, the rest not looked at",
+          "[adjacency]") {
+  Comm comm(MPI_COMM_SELF);
+  const Mesh mesh = test::cube_mesh(4, comm);
+  const auto all = face_neighbours(mesh);
+  std::vector<std::uint8_t> flagged(mesh.num_nodes(), 0);
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) flagged[n] = mesh.point(static_cast<LocalId>(n))[0] <= 0.5;
+  const auto part = face_neighbours(mesh, flagged);
+  REQUIRE(part.size() == all.size());
+  std::size_t looked_at = 0, paired = 0;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    for (int f = 0; f < 4; ++f) {
+      const auto face = tet_face(mesh, t, f);
+      if (flagged[face[0]] && flagged[face[1]] && flagged[face[2]]) {
+        ++looked_at;
+        paired += part[4 * t + f] >= 0;
+        CHECK(part[4 * t + f] == all[4 * t + f]);
+      } else {
+        CHECK(part[4 * t + f] == kNoNeighbour);
+      }
+    }
+  CHECK(looked_at > 0);
+  CHECK(paired > 0);
+  CHECK(looked_at < 4 * mesh.num_tets());
+}

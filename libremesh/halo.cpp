@@ -52,10 +52,16 @@ void build_lists(Halo& halo, const std::vector<GlobalId>& gid, const Comm& comm,
   }
 }
 
-std::unordered_map<GlobalId, LocalId> index_of(const std::vector<GlobalId>& gid) {
+// The local index of each id the answers name (the first entity with it), from one pass over
+// the entities' ids: a map of the few ids at the interfaces, not of every entity here (at 12M
+// tets a node allocated for each of 6M tet ids per rank, every time a halo was built).
+std::unordered_map<GlobalId, LocalId> index_of(const std::vector<GlobalId>& gid, std::span<const Answer> answers) {
   std::unordered_map<GlobalId, LocalId> map;
-  map.reserve(gid.size());
-  for (std::size_t i = 0; i < gid.size(); ++i) map.emplace(gid[i], static_cast<LocalId>(i));
+  map.reserve(answers.size());
+  for (const auto& a : answers) map.emplace(a.gid, -1);
+  for (std::size_t i = 0; i < gid.size(); ++i)
+    if (const auto it = map.find(gid[i]); it != map.end() && it->second < 0) it->second = static_cast<LocalId>(i);
+  std::erase_if(map, [](const auto& entry) { return entry.second < 0; });  // not here: at() throws
   return map;
 }
 
@@ -114,7 +120,7 @@ Halo build_node_halo(const Mesh& mesh, const Comm& comm) {
 
   Halo halo;
   halo.owner.assign(mesh.num_nodes(), comm.rank());
-  const auto local = index_of(mesh.node_gid);
+  const auto local = index_of(mesh.node_gid, back.data);
   std::vector<std::vector<std::pair<GlobalId, LocalId>>> send_pairs(comm.size());
   for (const auto& a : back.data) {
     const LocalId n = local.at(a.gid);
@@ -201,7 +207,7 @@ Halo build_tet_halo(const Mesh& mesh, const Comm& comm) {
 
   Halo halo;
   halo.owner.assign(mesh.num_tets(), comm.rank());
-  const auto local = index_of(mesh.tet_gid);
+  const auto local = index_of(mesh.tet_gid, back.data);
   std::vector<std::vector<std::pair<GlobalId, LocalId>>> send_pairs(comm.size());
   for (const auto& a : back.data) {
     const LocalId t = local.at(a.gid);
@@ -238,7 +244,7 @@ std::vector<std::vector<int>> ranks_sharing_nodes(const Mesh& mesh, const Comm& 
   const auto back = comm.exchange(answers);
 
   std::vector<std::vector<int>> sharing(mesh.num_nodes());
-  const auto local = index_of(mesh.node_gid);
+  const auto local = index_of(mesh.node_gid, back.data);
   for (const auto& a : back.data) sharing[local.at(a.gid)].push_back(a.rank);
   for (auto& s : sharing) std::sort(s.begin(), s.end());
   return sharing;

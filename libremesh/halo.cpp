@@ -83,8 +83,9 @@ GlobalId lowest_id(const std::vector<T>& items, Id id) {
 }
 
 // The local index of each id the answers name (the first entity with it), from one pass over
-// the entities' ids: a map of the few ids at the interfaces, not of every entity here (at 12M
-// tets a node allocated for each of 6M tet ids per rank, every time a halo was built).
+// the entities' ids: a map of those ids (for the tet halo and the shared nodes, the few at the
+// interfaces), not of every entity here (at 12M tets a map of 6M tet ids per rank, an
+// allocation each, every time a halo was built).
 std::unordered_map<GlobalId, LocalId> index_of(const std::vector<GlobalId>& gid, std::span<const Answer> answers) {
   std::unordered_map<GlobalId, LocalId> map;
   map.reserve(answers.size());

@@ -13,7 +13,7 @@ void validate(const CycleOptions& options) {
 
 std::vector<CycleStage> run_cycle(Mesh& mesh, const Comm& comm, const CycleOptions& options, const SizeSpec* spec,
                                   HoleFiller& filler, Stopwatch* clock, const StageDone& done,
-                                  const Geometry* geometry) {
+                                  const Geometry* geometry, std::optional<Halos> halos) {
   validate(options);
   std::vector<CycleStage> stages;
   auto stage = [&](const std::string& name, auto&& work) {
@@ -34,7 +34,7 @@ std::vector<CycleStage> run_cycle(Mesh& mesh, const Comm& comm, const CycleOptio
   };
 
   // Mark, colour and repartition's plan see the same tets, as do merge's check and balance.
-  Topology topology(mesh, comm);
+  Topology topology = halos ? Topology(mesh, comm, std::move(*halos)) : Topology(mesh, comm);
   MarkOptions mark = options.mark;
   mark.motion = mark.motion || mesh.node_fields.find(kDisplacement) != nullptr;
   mark.walls = mark.walls || options.fill.walls.remesh;

@@ -4,6 +4,7 @@
 // (mesh motion alone). What the separate tools do through files, with the same functions, so
 // that a stage's mesh here is the mesh its tool would write (remesh-cycle --keep).
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,7 @@
 #include "sizing.hpp"
 #include "stages.hpp"
 #include "stopwatch.hpp"
+#include "topology.hpp"
 
 namespace remesh {
 
@@ -38,9 +40,10 @@ using StageDone = std::function<void(const CycleStage& stage, Mesh& mesh)>;
 // options.fill.fill. Returns the stages run, in order. Collective; a stage's failure is a
 // CollectiveError naming the stage.
 // With options.fill.walls.remesh, mark judges wall triangles by size too, and `geometry` is the
-// CAD new wall nodes are put on (or null: the old walls).
+// CAD new wall nodes are put on (or null: the old walls). `halos`: the mesh's, if the reader
+// built them (read_pvtu), so that mark does not build them again.
 std::vector<CycleStage> run_cycle(Mesh& mesh, const Comm& comm, const CycleOptions& options, const SizeSpec* spec,
                                   HoleFiller& filler, Stopwatch* clock = nullptr, const StageDone& done = {},
-                                  const Geometry* geometry = nullptr);
+                                  const Geometry* geometry = nullptr, std::optional<Halos> halos = std::nullopt);
 
 }  // namespace remesh

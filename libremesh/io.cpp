@@ -520,7 +520,7 @@ std::vector<fs::path> pvtu_pieces(const fs::path& pvtu) {
   return pieces;
 }
 
-Mesh read_pvtu(const fs::path& pvtu, const Comm& comm, PieceCount count, Validation validation) {
+Mesh read_pvtu(const fs::path& pvtu, const Comm& comm, PieceCount count, Validation validation, Halos* halos) {
   const auto pieces = comm.agree([&] {
     auto listed = pvtu_pieces(pvtu);
     if (count == PieceCount::OnePerRank && listed.size() != static_cast<std::size_t>(comm.size()))
@@ -555,7 +555,9 @@ Mesh read_pvtu(const fs::path& pvtu, const Comm& comm, PieceCount count, Validat
   agree_on_layout(mesh, has_data, pvtu.string(), comm);
   if (validation == Validation::Unnumbered) return mesh;
   try {
-    validate_distributed(mesh, comm);
+    Topology topology(mesh, comm);
+    validate_distributed(mesh, comm, &topology);
+    if (halos) *halos = topology.take_halos();
   } catch (const CollectiveError& e) {
     throw CollectiveError(pvtu.string() + ": " + e.what());
   }

@@ -27,9 +27,10 @@ enum class Validation {
 };
 
 // Reads a distributed mesh and validates it across pieces. Collective; every rank throws the
-// same CollectiveError on bad input.
+// same CollectiveError on bad input. With `halos` (and Validation::Full), the node and tet
+// halos the validation built are handed back, for a Topology of the mesh as read.
 Mesh read_pvtu(const std::filesystem::path& pvtu, const Comm& comm, PieceCount count,
-               Validation validation = Validation::Full);
+               Validation validation = Validation::Full, Halos* halos = nullptr);
 
 // The cross-piece checks read_pvtu makes: shared nodes' coordinates, cell ids owned once,
 // ghosts matching their owners, every triangle on a tet. Collective. `topology`: the caller's

@@ -100,10 +100,11 @@ std::vector<std::filesystem::path> StageFiles::inputs(const SizeSpec* spec) cons
   return read;
 }
 
-Mesh StageFiles::read(ToolRun& run, PieceCount count, Validation validation, const SizeSpec* spec) const {
+Mesh StageFiles::read(ToolRun& run, PieceCount count, Validation validation, const SizeSpec* spec,
+                      Halos* halos) const {
   check_outputs(inputs(spec), output, stats, run.comm());
   run.phase("read");
-  return read_pvtu(input, run.comm(), count, validation);
+  return read_pvtu(input, run.comm(), count, validation, halos);
 }
 
 void StageFiles::write(ToolRun& run, Mesh& mesh) const {

@@ -54,9 +54,9 @@ struct StageFiles {
 
   void declare(CLI::App& app, const std::string& input_help, const std::string& output_help);
   // One piece per rank unless told otherwise; `spec`: the size specification the run uses, if
-  // any (load it first). Collective.
+  // any (load it first); `halos`: the reader's halos handed back (read_pvtu). Collective.
   Mesh read(ToolRun& run, PieceCount count = PieceCount::OnePerRank, Validation validation = Validation::Full,
-            const SizeSpec* spec = nullptr) const;
+            const SizeSpec* spec = nullptr, Halos* halos = nullptr) const;
   // What the run reads: the input and the size spec's files. Nothing written may be one.
   std::vector<std::filesystem::path> inputs(const SizeSpec* spec) const;
   // Records the run in RemeshHistory and writes atomically. Collective.

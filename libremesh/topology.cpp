@@ -6,6 +6,22 @@ namespace remesh {
 
 Topology::Topology(const Mesh& mesh, const Comm& comm) : mesh_(mesh), comm_(comm), built_for_(current()) {}
 
+Topology::Topology(const Mesh& mesh, const Comm& comm, Halos halos) : Topology(mesh, comm) {
+  if (halos.nodes.owner.size() != mesh.num_nodes() || halos.tets.owner.size() != mesh.num_tets())
+    throw Error("internal: halos of another mesh state");
+  node_halo_ = std::move(halos.nodes);
+  tet_halo_ = std::move(halos.tets);
+}
+
+Halos Topology::take_halos() {
+  node_halo();
+  tet_halo();
+  Halos halos{std::move(*node_halo_), std::move(*tet_halo_)};
+  node_halo_.reset();
+  tet_halo_.reset();
+  return halos;
+}
+
 Topology::State Topology::current() const {
   return {mesh_.num_tets(), mesh_.num_nodes(), mesh_.num_tris(), mesh_.tet_nodes.data(), mesh_.node_gid.data()};
 }

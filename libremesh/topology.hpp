@@ -16,9 +16,17 @@
 
 namespace remesh {
 
+// A mesh state's node and tet halos, handed from the reader's validation to the cycle's first
+// stage (at 12M tets building them again took 1.3-1.6 s).
+struct Halos {
+  Halo nodes, tets;
+};
+
 class Topology {
  public:
   Topology(const Mesh& mesh, const Comm& comm);
+  // With the halos already built for this mesh state.
+  Topology(const Mesh& mesh, const Comm& comm, Halos halos);
 
   const std::vector<LocalId>& face_neighbours();  // adjacency.hpp
   const Csr& node_tets();
@@ -27,6 +35,8 @@ class Topology {
 
   // The mesh's cells or nodes changed: everything is built again when next asked for.
   void invalidate();
+  // The halos, built if need be, moved out: they are built again if asked for after.
+  Halos take_halos();
 
  private:
   struct State {

@@ -4,6 +4,7 @@
 
 #include "adjacency.hpp"
 #include "halo.hpp"
+#include "io.hpp"
 #include "migrate.hpp"
 #include "partition.hpp"
 #include "support.hpp"
@@ -38,4 +39,20 @@ TEST_CASE("a topology answers what fresh builds answer, built once per mesh stat
   topology.invalidate();
   CHECK(topology.face_neighbours() == face_neighbours(mesh));
   CHECK(same(topology.tet_halo(), build_tet_halo(mesh, comm)));
+}
+
+TEST_CASE("the halos the reader built serve the cycle's topology", "[Parallel][topology]") {
+  const Comm comm;
+  const auto folder = test::scratch_folder(comm, "topology-halos");
+  write_pvtu(test::split_cube(4, comm), folder + "/cube.pvtu", comm);
+  Halos halos;
+  const Mesh mesh = read_pvtu(folder + "/cube.pvtu", comm, PieceCount::OnePerRank, Validation::Full, &halos);
+  const Halo fresh_nodes = build_node_halo(mesh, comm), fresh_tets = build_tet_halo(mesh, comm);
+  CHECK(same(halos.nodes, fresh_nodes));
+  CHECK(same(halos.tets, fresh_tets));
+  Topology topology(mesh, comm, std::move(halos));
+  CHECK(same(topology.tet_halo(), fresh_tets));
+  CHECK(same(topology.node_halo(), fresh_nodes));
+  Halos wrong;
+  CHECK_THROWS(Topology(mesh, comm, std::move(wrong)));  // sized for no mesh
 }

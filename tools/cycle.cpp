@@ -54,7 +54,9 @@ int main(int argc, char** argv) {
           for (const auto& stage : stages)
             remesh::check_outputs(files.inputs(spec ? &*spec : nullptr), keep + "/" + stage + ".pvtu", "", comm);
         }
-        remesh::Mesh mesh = files.read(run, remesh::PieceCount::OnePerRank, remesh::Validation::Full, spec ? &*spec : nullptr);
+        remesh::Halos halos;
+        remesh::Mesh mesh =
+            files.read(run, remesh::PieceCount::OnePerRank, remesh::Validation::Full, spec ? &*spec : nullptr, &halos);
         const auto geometry = remesh::load_geometry(fill_flags.geometry, comm);
         remesh::HoleFiller hole_filler(fill);
         remesh::Json stage_stats;
@@ -73,7 +75,7 @@ int main(int argc, char** argv) {
         remesh::check_input(files.input, [&] {
           if (spec) spec->attach(mesh, comm);
           remesh::run_cycle(mesh, comm, options, spec ? &*spec : nullptr, hole_filler, &run.clock(), done,
-                            geometry.get());
+                            geometry.get(), std::move(halos));
         });
         files.write(run, mesh);
         remesh::Json stats;

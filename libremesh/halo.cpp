@@ -53,33 +53,33 @@ void build_lists(Halo& halo, const std::vector<GlobalId>& gid, const Comm& comm,
   }
 }
 
-// Sorts `items` by key(item), keeping the order of equal keys (the notes come rank by rank, so
-// ties stay in rank order): least significant digit first, 11 bits a pass, as many passes as
-// the largest key has digits. The rendezvous sorts every cell's note by global id (std::sort of
-// them was a quarter of building the tet halo at 12M tets).
+// Sorts `items` by key(item) (a signed integer), keeping the order of equal keys (the notes come
+// rank by rank, so ties stay in rank order): least significant digit first, 11 bits a pass, as
+// many passes as the keys' range has digits. The rendezvous sorts every cell's note by global id
+// (std::sort of them was a quarter of building the tet halo at 12M tets).
 template <class T, class Key>
 void sort_by_key(std::vector<T>& items, Key key) {
+  if (items.empty()) return;
   constexpr int kBits = 11;
   constexpr std::uint64_t kDigit = (std::uint64_t{1} << kBits) - 1;
-  std::uint64_t largest = 0;
-  for (const auto& item : items) largest = std::max(largest, key(item));
+  std::int64_t lowest = key(items.front()), highest = lowest;
+  for (const auto& item : items) {
+    lowest = std::min<std::int64_t>(lowest, key(item));
+    highest = std::max<std::int64_t>(highest, key(item));
+  }
+  const auto from_zero = [&](const T& item) {
+    return static_cast<std::uint64_t>(key(item)) - static_cast<std::uint64_t>(lowest);
+  };
+  const std::uint64_t range = static_cast<std::uint64_t>(highest) - static_cast<std::uint64_t>(lowest);
   std::vector<T> sorted(items.size());
   std::vector<std::size_t> start(kDigit + 2);
-  for (int shift = 0; shift < 64 && (largest >> shift) != 0; shift += kBits) {
+  for (int shift = 0; shift < 64 && (range >> shift) != 0; shift += kBits) {
     std::fill(start.begin(), start.end(), 0);
-    for (const auto& item : items) ++start[((key(item) >> shift) & kDigit) + 1];
+    for (const auto& item : items) ++start[((from_zero(item) >> shift) & kDigit) + 1];
     for (std::size_t d = 1; d < start.size(); ++d) start[d] += start[d - 1];
-    for (const auto& item : items) sorted[start[(key(item) >> shift) & kDigit]++] = item;
+    for (const auto& item : items) sorted[start[(from_zero(item) >> shift) & kDigit]++] = item;
     items.swap(sorted);
   }
-}
-
-// The lowest id of `items`, so that keys count from 0.
-template <class T, class Id>
-GlobalId lowest_id(const std::vector<T>& items, Id id) {
-  GlobalId lowest = 0;
-  for (const auto& item : items) lowest = std::min(lowest, id(item));
-  return lowest;
 }
 
 // The local index of each id the answers name (the first entity with it), from one pass over
@@ -118,8 +118,7 @@ Halo build_node_halo(const Mesh& mesh, const Comm& comm) {
   for (int r = 0; r < comm.size(); ++r)
     for (std::size_t k = at_home.offset[r]; k < at_home.offset[r + 1]; ++k)
       held.push_back({at_home.data[k].gid, r, k});
-  const GlobalId lowest = lowest_id(held, [](const Held& h) { return h.gid; });
-  sort_by_key(held, [lowest](const Held& h) { return static_cast<std::uint64_t>(h.gid - lowest); });
+  sort_by_key(held, [](const Held& h) { return h.gid; });
 
   std::string error;
   std::vector<std::vector<Answer>> answers(comm.size());
@@ -198,10 +197,7 @@ Halo build_tet_halo(const Mesh& mesh, const Comm& comm) {
   for (int r = 0; r < comm.size(); ++r)
     for (std::size_t k = at_home.offset[r]; k < at_home.offset[r + 1]; ++k)
       held.push_back({at_home.data[k].gid, at_home.data[k].owned ? 0 : 1, r, k});
-  const GlobalId lowest = lowest_id(held, [](const Held& h) { return h.gid; });
-  sort_by_key(held, [lowest](const Held& h) {
-    return (static_cast<std::uint64_t>(h.gid - lowest) << 1) | static_cast<std::uint64_t>(h.owned_first);
-  });
+  sort_by_key(held, [](const Held& h) { return 2 * h.gid + h.owned_first; });  // owners first
 
   std::string error;
   std::vector<std::vector<Answer>> answers(comm.size());
@@ -260,8 +256,7 @@ std::vector<std::vector<int>> ranks_sharing_nodes(const Mesh& mesh, const Comm& 
   held.reserve(at_home.data.size());
   for (int r = 0; r < comm.size(); ++r)
     for (auto gid : at_home.from(r)) held.emplace_back(gid, r);
-  const GlobalId lowest = lowest_id(held, [](const std::pair<GlobalId, int>& h) { return h.first; });
-  sort_by_key(held, [lowest](const std::pair<GlobalId, int>& h) { return static_cast<std::uint64_t>(h.first - lowest); });
+  sort_by_key(held, [](const std::pair<GlobalId, int>& h) { return h.first; });
   std::vector<std::vector<Answer>> answers(comm.size());
   for (std::size_t begin = 0; begin < held.size();) {
     std::size_t end = begin;

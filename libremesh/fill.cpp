@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <limits>
 #include <optional>
 #include <tuple>
@@ -177,27 +178,21 @@ void relax_poor_nodes(FilledHole& filled, const HoleBoundary& boundary, std::spa
   if (any_moved) measure_fill(filled, boundary, points);
 }
 
-std::string fill_defect(const HoleBoundary& boundary, std::span<const Point> points, const FilledHole& filled) {
-  const std::size_t boundary_nodes = boundary.num_nodes();
-  auto point = [&](std::int32_t i) -> const Point& {
-    return i < static_cast<std::int32_t>(boundary_nodes) ? points[i] : filled.new_points[i - boundary_nodes];
-  };
-  const auto limit = static_cast<std::int32_t>(boundary_nodes + filled.new_points.size());
-  if (filled.tets.empty()) return "no tets";
-  double volume = 0;
-  std::vector<std::tuple<std::int32_t, std::int32_t, std::int32_t, bool>> faces;
-  faces.reserve(filled.tets.size());
+namespace {
+
+using FaceKey = std::tuple<std::int32_t, std::int32_t, std::int32_t, bool>;
+
+// The faces of the fill's tets (corners below `nodes`) that no other of its tets shares,
+// sorted; false if a face is shared by more than two tets or by two of one orientation.
+bool open_faces(const FilledHole& filled, std::size_t nodes, std::vector<FaceKey>& open) {
+  std::vector<FaceKey> faces;
+  faces.reserve(4 * filled.num_tets());
   for (std::size_t t = 0; t < filled.num_tets(); ++t) {
     const auto* v = &filled.tets[4 * t];
-    for (int k = 0; k < 4; ++k)
-      if (v[k] < 0 || v[k] >= limit) return "a tet refers to a node that does not exist";
-    if (orientation(point(v[0]), point(v[1]), point(v[2]), point(v[3])) <= 0)
-      return "tet " + std::to_string(t) + " of the fill is not positive";
-    volume += signed_volume(point(v[0]), point(v[1]), point(v[2]), point(v[3]));
     for (const auto& f : kTetFaces) faces.push_back(face_key(v[f[0]], v[f[1]], v[f[2]]));
   }
-  sort_by_first_node(faces, static_cast<std::size_t>(limit));
-  std::vector<std::tuple<std::int32_t, std::int32_t, std::int32_t, bool>> open;
+  sort_by_first_node(faces, nodes);
+  open.clear();
   for (std::size_t k = 0; k < faces.size();) {
     const auto [a, b, c, even] = faces[k];
     std::size_t end = k + 1;
@@ -207,19 +202,60 @@ std::string fill_defect(const HoleBoundary& boundary, std::span<const Point> poi
     if (end - k == 1)
       open.push_back(faces[k]);
     else if (end - k != 2 || std::get<3>(faces[k]) == std::get<3>(faces[k + 1]))
-      return "a face of the fill is not shared by exactly two tets of opposite orientation";
+      return false;
     k = end;
   }
-  std::vector<std::tuple<std::int32_t, std::int32_t, std::int32_t, bool>> expected;
+  return true;
+}
+
+std::vector<FaceKey> boundary_faces(const HoleBoundary& boundary) {
+  std::vector<FaceKey> faces;
+  faces.reserve(boundary.num_triangles());
   for (std::size_t t = 0; t < boundary.num_triangles(); ++t)
-    expected.push_back(face_key(boundary.triangles[3 * t], boundary.triangles[3 * t + 1], boundary.triangles[3 * t + 2]));
-  std::sort(expected.begin(), expected.end());
-  if (open != expected) return "the fill's outer faces are not the hole's boundary triangles";
+    faces.push_back(face_key(boundary.triangles[3 * t], boundary.triangles[3 * t + 1], boundary.triangles[3 * t + 2]));
+  std::sort(faces.begin(), faces.end());
+  return faces;
+}
+
+}  // namespace
+
+std::string fill_defect(const HoleBoundary& boundary, std::span<const Point> points, const FilledHole& filled) {
+  const std::size_t boundary_nodes = boundary.num_nodes();
+  auto point = [&](std::int32_t i) -> const Point& {
+    return i < static_cast<std::int32_t>(boundary_nodes) ? points[i] : filled.new_points[i - boundary_nodes];
+  };
+  const auto limit = static_cast<std::int32_t>(boundary_nodes + filled.new_points.size());
+  if (filled.tets.empty()) return "no tets";
+  double volume = 0;
+  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+    const auto* v = &filled.tets[4 * t];
+    for (int k = 0; k < 4; ++k)
+      if (v[k] < 0 || v[k] >= limit) return "a tet refers to a node that does not exist";
+    if (orientation(point(v[0]), point(v[1]), point(v[2]), point(v[3])) <= 0)
+      return "tet " + std::to_string(t) + " of the fill is not positive";
+    volume += signed_volume(point(v[0]), point(v[1]), point(v[2]), point(v[3]));
+  }
+  std::vector<FaceKey> open;
+  if (!open_faces(filled, static_cast<std::size_t>(limit), open))
+    return "a face of the fill is not shared by exactly two tets of opposite orientation";
+  if (open != boundary_faces(boundary)) return "the fill's outer faces are not the hole's boundary triangles";
   const double hole = boundary.volume();
   if (!(std::abs(volume - hole) <= 1e-9 * std::abs(hole)))
     return "the fill's volume differs from the hole's by " + std::to_string(std::abs(volume - hole) / hole) +
            " relative";
   return "";
+}
+
+std::vector<std::array<std::int32_t, 3>> gap_faces(const HoleBoundary& boundary, const FilledHole& filled) {
+  std::vector<FaceKey> open;
+  open_faces(filled, boundary.num_nodes() + filled.new_points.size(), open);
+  const auto expected = boundary_faces(boundary);
+  std::vector<FaceKey> gaps;
+  std::set_difference(open.begin(), open.end(), expected.begin(), expected.end(), std::back_inserter(gaps));
+  std::vector<std::array<std::int32_t, 3>> faces;
+  faces.reserve(gaps.size());
+  for (const auto& [a, b, c, even] : gaps) faces.push_back(even ? std::array{a, b, c} : std::array{a, c, b});
+  return faces;
 }
 
 void measure_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points) {

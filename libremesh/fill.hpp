@@ -8,6 +8,7 @@
 // fill that fails verification is a failure; a valid fill past the quality limits is returned
 // with its poor places named, and the caller decides (remesh_regions: enlarge, or keep the
 // best valid attempt when it is no worse than what it replaces).
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -72,10 +73,11 @@ struct FillOptions {
 
 // One whole fill of a hole at one size factor (GmshFiller's size correction): the factor, the
 // new tets' mean size ratio it gave (all, and those with four new corners), its tets and its
-// seconds (mending and measuring included).
+// seconds (mending and measuring included), and the gaps it closed.
 struct SizeTry {
   double factor = 0, ratio = 0, inner_ratio = 0, seconds = 0;
   std::int64_t tets = 0;
+  int closed_gaps = 0;  // FilledHole::closed_gaps
 };
 
 // A place where a fill was poor: a poor tet's centroid and its mean edge length.
@@ -111,6 +113,7 @@ struct FilledHole {
   double inner_size_ratio_mean = 0;
   std::int64_t inner_sized_tets = 0;
   std::vector<SizeTry> size_tries;  // the whole fills that led to this one, in order (Gmsh)
+  int closed_gaps = 0;              // spots filled again where the mesher had left gaps (close_gaps)
   // Past the limits (finish_fill): the poor tets' corners on the boundary (indices into
   // HoleBoundary::nodes), where an enlargement helps most, and `poor_spots`, where a finer
   // target helps (poor tets with all four corners on the boundary, which no optimiser mends).
@@ -162,6 +165,11 @@ double size_conformity(const FilledHole& filled, std::span<const Point> points, 
 // boundary triangle the face of exactly one tet with the same orientation, every other face
 // shared by two tets in opposite orientation, and the volume equal to the hole's.
 std::string fill_defect(const HoleBoundary& boundary, std::span<const Point> points, const FilledHole& filled);
+
+// The faces of the fill's tets that neither another of its tets nor a boundary triangle covers:
+// the walls of gaps a mesher left inside the hole (HXT on several threads does now and then).
+// Each as its tet has it, so its normal points into the gap.
+std::vector<std::array<std::int32_t, 3>> gap_faces(const HoleBoundary& boundary, const FilledHole& filled);
 
 // For the backends: the fill's worst dihedral angle, sliver value and skewness (over all tets
 // and over those off the walls), and its mean radius ratio.

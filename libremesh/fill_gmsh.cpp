@@ -163,10 +163,10 @@ FilledHole GmshFiller::hxt_fill(const HoleBoundary& boundary, std::span<const Po
                                 const ReplacedQuality& replaced) const {
   if (threads_ == 1 || boundary.num_triangles() < kThreadedFrom)
     return sized_attempt(boundary, points, size, FillAlgorithm::Hxt, replaced, 1);
-  // HXT on several threads now and then returns a mesh whose outer faces are not the hole's
-  // boundary (measured at 12M tets, 2 threads: 2 of 6 fills of the 1.9M-tet hole failed the
-  // verification so, none of 12 on one thread), which then went to Delaunay: 113-125 s instead of
-  // 36-42. One thread's HXT is tried before that.
+  // HXT on several threads now and then returns a mesh with gaps (measured at 12M tets, 2
+  // threads: 2 of 6 fills of the 1.9M-tet hole failed the verification so, none of 12 on one
+  // thread), which then went to Delaunay: 113-125 s instead of 36-42. attempt() closes such
+  // gaps; where that does not make the fill valid, one thread's HXT is tried before Delaunay.
   try {
     return sized_attempt(boundary, points, size, FillAlgorithm::Hxt, replaced, threads_);
   } catch (const FillFailure&) {
@@ -194,7 +194,7 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
     auto filled = attempt(boundary, points, size, algorithm, at, hxt_optimiser, threads);
     tries.push_back({at, filled.size_ratio_mean, filled.inner_size_ratio_mean,
                      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
-                     static_cast<std::int64_t>(filled.num_tets())});
+                     static_cast<std::int64_t>(filled.num_tets()), filled.closed_gaps});
     learn(algorithm, filled, at);
     return filled;
   };
@@ -250,6 +250,16 @@ FilledHole GmshFiller::attempt(const HoleBoundary& boundary, std::span<const Poi
   // where the mending had not done it, they took minutes at 12M tets (the 1.46M-tet hole, and
   // small holes of the degenerate input). The spot fills themselves keep them.
   auto filled = mesh_hole(boundary, points, size, algorithm, size_factor, hxt_optimiser, threads, !mend_spots);
+  // HXT on several threads now and then leaves a gap between the threads' parts of the hole
+  // (measured at refine 2.85: 3 of 8 fills of the 296k-tet hole on 2 threads, each an
+  // 8-face cavity between two new nodes): filling the gap's spot again costs milliseconds,
+  // where refilling the hole on one thread cost another whole fill (about 2 s there, 16-18 s at
+  // 12M tets).
+  if (threads > 1 && boundary.num_triangles() >= kThreadedFrom)
+    filled.closed_gaps =
+        close_gaps(filled, boundary, points, [&](const HoleBoundary& spot, std::span<const Point> at, int round) {
+          return fill_spot(spot, at, size, algorithm, size_factor, round);
+        });
   if (mend_spots && poor(filled)) mend(filled, boundary, points, size, algorithm, size_factor);
   filled.algorithm = algorithm;
   filled.filler = Filler::Gmsh;

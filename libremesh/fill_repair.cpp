@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <optional>
 #include <tuple>
 
 #include "adjacency.hpp"
@@ -38,17 +39,14 @@ struct Spot {
   double worst = 0;
 };
 
-// The spots of one round: the tets within `layers` node layers of a poor tet, grouped by faces.
-std::vector<Spot> find_spots(const FilledHole& filled, std::size_t nodes, const std::vector<double>& badness,
-                             int layers) {
+// The tets within `layers` node layers of the seed nodes, grouped by faces into spots; a
+// spot's faces are those no other spot tet shares, less the `excluded` ones (sorted).
+std::vector<Spot> find_spots(const FilledHole& filled, std::size_t nodes, std::vector<std::int32_t> frontier,
+                             int layers, const std::vector<double>& badness, const std::vector<Corners>& excluded) {
   const std::size_t count = filled.num_tets();
   const Csr node_tets = node_to_tets(filled.tets, nodes);
   std::vector<char> in_spot(count, 0), node_seen(nodes, 0);
-  std::vector<std::int32_t> frontier;
-  for (std::size_t t = 0; t < count; ++t)
-    if (badness[t] > 1)
-      for (int k = 0; k < 4; ++k)
-        if (const auto n = filled.tets[4 * t + k]; !node_seen[n]) node_seen[n] = 1, frontier.push_back(n);
+  for (auto n : frontier) node_seen[static_cast<std::size_t>(n)] = 1;
   std::vector<std::int32_t> members;
   for (int layer = 0; layer < layers && !frontier.empty(); ++layer) {
     std::vector<std::int32_t> next;
@@ -82,12 +80,12 @@ std::vector<Spot> find_spots(const FilledHole& filled, std::size_t nodes, const 
     if (spot_of[root] < 0) spot_of[root] = static_cast<std::int32_t>(spots.size()), spots.emplace_back();
     Spot& spot = spots[static_cast<std::size_t>(spot_of[root])];
     spot.tets.push_back(t);
-    spot.worst = std::max(spot.worst, badness[static_cast<std::size_t>(t)]);
+    spot.worst = std::max(spot.worst, badness.empty() ? 0.0 : badness[static_cast<std::size_t>(t)]);
   }
   for (std::size_t i = 0; i < faces.size(); ++i) {
     const bool shared = (i > 0 && faces[i].key == faces[i - 1].key) ||
                         (i + 1 < faces.size() && faces[i].key == faces[i + 1].key);
-    if (!shared)
+    if (!shared && !std::binary_search(excluded.begin(), excluded.end(), faces[i].key))
       spots[static_cast<std::size_t>(spot_of[connected.find(static_cast<std::size_t>(faces[i].tet))])].faces.push_back(
           faces[i]);
   }
@@ -96,76 +94,71 @@ std::vector<Spot> find_spots(const FilledHole& filled, std::size_t nodes, const 
   return spots;
 }
 
-}  // namespace
-
-SpotRepairReport repair_poor_spots(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points,
-                                   const FillOptions& options, const SpotFiller& fill_spot) {
-  SpotRepairReport report;
-  const auto limit = static_cast<std::int32_t>(points.size());
-  // The hole's wall triangles: a spot's boundary face that is one of them is a wall of the spot.
+// The hole's wall triangles, sorted: a spot's boundary face that is one of them is a wall of the spot.
+std::vector<Corners> wall_faces(const HoleBoundary& boundary) {
   std::vector<Corners> walls;
   for (std::size_t t = 0; t < boundary.num_triangles(); ++t)
     if (boundary.across[t] < 0)
-      walls.push_back(sorted_corners({boundary.triangles[3 * t], boundary.triangles[3 * t + 1], boundary.triangles[3 * t + 2]}));
+      walls.push_back(
+          sorted_corners({boundary.triangles[3 * t], boundary.triangles[3 * t + 1], boundary.triangles[3 * t + 2]}));
   std::sort(walls.begin(), walls.end());
-  bool changed = false;
-  for (int round = 0; round < kRounds; ++round) {
-    auto point = [&](std::int32_t i) -> const Point& { return i < limit ? points[i] : filled.new_points[i - limit]; };
-    std::vector<double> tet_badness(filled.num_tets());
-    bool any_poor = false;
-    for (std::size_t t = 0; t < filled.num_tets(); ++t) {
-      const auto* v = &filled.tets[4 * t];
-      const Point &a = point(v[0]), &b = point(v[1]), &c = point(v[2]), &d = point(v[3]);
-      tet_badness[t] = std::max(sliver(a, b, c, d) / options.max_sliver, skewness(a, b, c, d) / options.max_skewness);
-      any_poor = any_poor || tet_badness[t] > 1;
-    }
-    if (!any_poor) break;
-    const auto spots = find_spots(filled, points.size() + filled.new_points.size(), tet_badness, round + 1);
-    std::vector<char> removed(filled.num_tets(), 0);
-    std::vector<std::int32_t> added;
-    std::vector<Point> added_points;
-    const auto first_added = static_cast<std::int32_t>(points.size() + filled.new_points.size());
-    for (const auto& spot : spots) {
-      HoleBoundary sub;
-      for (const auto& f : spot.faces) {
-        const auto* v = &filled.tets[4 * static_cast<std::size_t>(f.tet)];
-        for (int k = 0; k < 3; ++k) sub.triangles.push_back(v[kTetFaces[f.face][k]]);
-        // Only whether it is a wall matters to the spot's fill (its off-wall figures).
-        sub.across.push_back(std::binary_search(walls.begin(), walls.end(), f.key) ? -1 : 0);
-      }
-      sub.nodes.assign(sub.triangles.begin(), sub.triangles.end());
-      std::sort(sub.nodes.begin(), sub.nodes.end());
-      sub.nodes.erase(std::unique(sub.nodes.begin(), sub.nodes.end()), sub.nodes.end());
-      for (auto& n : sub.triangles)
-        n = static_cast<std::int32_t>(std::lower_bound(sub.nodes.begin(), sub.nodes.end(), n) - sub.nodes.begin());
-      std::vector<Point> sub_points;
-      sub_points.reserve(sub.nodes.size());
-      for (auto n : sub.nodes) sub_points.push_back(point(static_cast<std::int32_t>(n)));
-      find_shells(sub, sub_points);
-      if (!boundary_defect(sub, sub_points).empty()) continue;  // pinched where layers touch
-      ++report.spots;
-      FilledHole mended;
-      try {
-        mended = fill_spot(sub, sub_points, round);
-      } catch (const FillFailure&) {
-        continue;
-      }
-      if (!(badness(mended, options) < spot.worst)) continue;
-      ++report.mended;
-      for (auto t : spot.tets) removed[static_cast<std::size_t>(t)] = 1;
-      const auto own = static_cast<std::int32_t>(sub.nodes.size());
-      const auto base = first_added + static_cast<std::int32_t>(added_points.size());
-      for (auto n : mended.tets) added.push_back(n < own ? static_cast<std::int32_t>(sub.nodes[n]) : base + n - own);
-      added_points.insert(added_points.end(), mended.new_points.begin(), mended.new_points.end());
-    }
-    if (added.empty()) break;
-    changed = true;
+  return walls;
+}
+
+// A spot as a hole of its own: its boundary, in its own node numbering (`nodes` are the fill's
+// nodes), and its points; nullopt where it cannot be filled as it is (pinched where layers touch).
+struct SpotHole {
+  HoleBoundary boundary;
+  std::vector<Point> points;
+};
+template <class PointOf>
+std::optional<SpotHole> spot_hole(const Spot& spot, const FilledHole& filled, const std::vector<Corners>& walls,
+                                  const PointOf& point) {
+  SpotHole hole;
+  HoleBoundary& sub = hole.boundary;
+  for (const auto& f : spot.faces) {
+    const auto* v = &filled.tets[4 * static_cast<std::size_t>(f.tet)];
+    for (int k = 0; k < 3; ++k) sub.triangles.push_back(v[kTetFaces[f.face][k]]);
+    // Only whether it is a wall matters to the spot's fill (its off-wall figures).
+    sub.across.push_back(std::binary_search(walls.begin(), walls.end(), f.key) ? -1 : 0);
+  }
+  sub.nodes.assign(sub.triangles.begin(), sub.triangles.end());
+  std::sort(sub.nodes.begin(), sub.nodes.end());
+  sub.nodes.erase(std::unique(sub.nodes.begin(), sub.nodes.end()), sub.nodes.end());
+  for (auto& n : sub.triangles)
+    n = static_cast<std::int32_t>(std::lower_bound(sub.nodes.begin(), sub.nodes.end(), n) - sub.nodes.begin());
+  hole.points.reserve(sub.nodes.size());
+  for (auto n : sub.nodes) hole.points.push_back(point(static_cast<std::int32_t>(n)));
+  find_shells(sub, hole.points);
+  if (!boundary_defect(sub, hole.points).empty()) return std::nullopt;
+  return hole;
+}
+
+// New tets for the fill: spots' tets to remove and what replaces them, their new nodes numbered
+// from `first_added` on.
+struct Replacement {
+  std::vector<char> removed;
+  std::vector<std::int32_t> added;
+  std::vector<Point> added_points;
+  std::int32_t first_added;
+  Replacement(const FilledHole& filled, std::size_t boundary_nodes)
+      : removed(filled.num_tets(), 0),
+        first_added(static_cast<std::int32_t>(boundary_nodes + filled.new_points.size())) {}
+  void put(const Spot& spot, const SpotHole& hole, const FilledHole& spot_fill) {
+    for (auto t : spot.tets) removed[static_cast<std::size_t>(t)] = 1;
+    const auto own = static_cast<std::int32_t>(hole.boundary.nodes.size());
+    const auto base = first_added + static_cast<std::int32_t>(added_points.size());
+    for (auto n : spot_fill.tets)
+      added.push_back(n < own ? static_cast<std::int32_t>(hole.boundary.nodes[n]) : base + n - own);
+    added_points.insert(added_points.end(), spot_fill.new_points.begin(), spot_fill.new_points.end());
+  }
+  // Replaces the removed tets in `filled`; new nodes inside a spot are no corner of anything now: they go.
+  void apply(FilledHole& filled, std::int32_t limit) && {
     std::vector<std::int32_t> tets;
     tets.reserve(filled.tets.size() + added.size());
     for (std::size_t t = 0; t < filled.num_tets(); ++t)
       if (!removed[t]) tets.insert(tets.end(), filled.tets.begin() + 4 * t, filled.tets.begin() + 4 * t + 4);
     tets.insert(tets.end(), added.begin(), added.end());
-    // New nodes inside a mended spot are no corner of anything now: they go.
     std::vector<Point> all_new = std::move(filled.new_points);
     all_new.insert(all_new.end(), added_points.begin(), added_points.end());
     std::vector<std::int32_t> renumber(all_new.size(), -1);
@@ -181,8 +174,89 @@ SpotRepairReport repair_poor_spots(FilledHole& filled, const HoleBoundary& bound
       if (n >= limit) n = renumber[static_cast<std::size_t>(n - limit)];
     filled.tets = std::move(tets);
   }
+};
+
+}  // namespace
+
+SpotRepairReport repair_poor_spots(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points,
+                                   const FillOptions& options, const SpotFiller& fill_spot) {
+  SpotRepairReport report;
+  const auto limit = static_cast<std::int32_t>(points.size());
+  const auto walls = wall_faces(boundary);
+  bool changed = false;
+  for (int round = 0; round < kRounds; ++round) {
+    auto point = [&](std::int32_t i) -> const Point& { return i < limit ? points[i] : filled.new_points[i - limit]; };
+    std::vector<double> tet_badness(filled.num_tets());
+    const std::size_t nodes = points.size() + filled.new_points.size();
+    std::vector<char> seen(nodes, 0);
+    std::vector<std::int32_t> poor_corners;
+    for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+      const auto* v = &filled.tets[4 * t];
+      const Point &a = point(v[0]), &b = point(v[1]), &c = point(v[2]), &d = point(v[3]);
+      tet_badness[t] = std::max(sliver(a, b, c, d) / options.max_sliver, skewness(a, b, c, d) / options.max_skewness);
+      if (tet_badness[t] > 1)
+        for (int k = 0; k < 4; ++k)
+          if (!seen[v[k]]) seen[v[k]] = 1, poor_corners.push_back(v[k]);
+    }
+    if (poor_corners.empty()) break;
+    const auto spots = find_spots(filled, nodes, std::move(poor_corners), round + 1, tet_badness, {});
+    Replacement replacement(filled, points.size());
+    for (const auto& spot : spots) {
+      const auto hole = spot_hole(spot, filled, walls, point);
+      if (!hole) continue;
+      ++report.spots;
+      FilledHole mended;
+      try {
+        mended = fill_spot(hole->boundary, hole->points, round);
+      } catch (const FillFailure&) {
+        continue;
+      }
+      if (!(badness(mended, options) < spot.worst)) continue;
+      ++report.mended;
+      replacement.put(spot, *hole, mended);
+    }
+    if (replacement.added.empty()) break;
+    changed = true;
+    std::move(replacement).apply(filled, limit);
+  }
   if (changed) measure_fill(filled, boundary, points);
   return report;
+}
+
+int close_gaps(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points,
+               const SpotFiller& fill_spot) {
+  const auto limit = static_cast<std::int32_t>(points.size());
+  const auto walls = wall_faces(boundary);
+  int closed = 0;
+  for (int layers = 1; layers <= kRounds; ++layers) {
+    const auto gaps = gap_faces(boundary, filled);
+    if (gaps.empty()) break;
+    auto point = [&](std::int32_t i) -> const Point& { return i < limit ? points[i] : filled.new_points[i - limit]; };
+    std::vector<Corners> gap_keys;
+    std::vector<std::int32_t> corners;
+    for (const auto& g : gaps) {
+      gap_keys.push_back(sorted_corners(g));
+      corners.insert(corners.end(), g.begin(), g.end());
+    }
+    std::sort(gap_keys.begin(), gap_keys.end());
+    std::sort(corners.begin(), corners.end());
+    corners.erase(std::unique(corners.begin(), corners.end()), corners.end());
+    const auto spots =
+        find_spots(filled, points.size() + filled.new_points.size(), std::move(corners), layers, {}, gap_keys);
+    Replacement replacement(filled, points.size());
+    for (const auto& spot : spots) {
+      const auto hole = spot_hole(spot, filled, walls, point);
+      if (!hole) continue;  // tried again with a layer more
+      try {
+        replacement.put(spot, *hole, fill_spot(hole->boundary, hole->points, 0));
+        ++closed;
+      } catch (const FillFailure&) {
+      }
+    }
+    if (!replacement.added.empty()) std::move(replacement).apply(filled, limit);
+  }
+  if (closed > 0) measure_fill(filled, boundary, points);
+  return closed;
 }
 
 }  // namespace remesh

@@ -29,4 +29,13 @@ struct SpotRepairReport {
 SpotRepairReport repair_poor_spots(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points,
                                    const FillOptions& options, const SpotFiller& fill_spot);
 
+// Closes the gaps a mesher left inside a fill (gap_faces): the fill's tets within a node layer
+// of a gap's corners (more layers where that spot's boundary is not fillable as it is) are cut
+// out and the spot, the gap with them, filled anew by `fill_spot` (round 0), its boundary kept;
+// its new tets are taken whatever their quality, as the fill was not valid without them.
+// Returns how many spots it filled, and re-measures the fill when it changed; gaps it could
+// not close stay (fill_defect names them).
+int close_gaps(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points,
+               const SpotFiller& fill_spot);
+
 }  // namespace remesh

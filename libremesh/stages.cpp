@@ -298,6 +298,7 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
       one["inner_size_ratio"] = t.inner_ratio;
       one["tets"] = t.tets;
       one["seconds"] = t.seconds;
+      one["closed_gaps"] = t.closed_gaps;
       tries.push_back(one);
     }
     item["size_tries"] = tries;

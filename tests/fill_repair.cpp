@@ -1,6 +1,7 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <array>
 #include <set>
 
 #include "fill_gmsh.hpp"
@@ -133,4 +134,135 @@ TEST_CASE("a spot that cannot be filled leaves the fill exactly as it was", "[fi
   CHECK(report.mended == 0);
   CHECK(filled.tets == tets);
   CHECK(filled.new_points == new_points);
+}
+
+namespace {
+
+// The fill without the tets around its new nodes `gone` (their stars): gaps in the fill. Returns
+// the tets it took out.
+std::vector<std::array<std::int32_t, 4>> cut_stars(FilledHole& filled, const std::vector<std::int32_t>& gone) {
+  std::vector<std::int32_t> kept;
+  std::vector<std::array<std::int32_t, 4>> cut;
+  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+    const auto* v = &filled.tets[4 * t];
+    if (std::any_of(v, v + 4, [&](std::int32_t n) { return std::count(gone.begin(), gone.end(), n) > 0; }))
+      cut.push_back({v[0], v[1], v[2], v[3]});
+    else
+      kept.insert(kept.end(), v, v + 4);
+  }
+  filled.tets = std::move(kept);
+  return cut;
+}
+
+// New nodes of the fill none of whose tets touches the hole's boundary nor the other's tets.
+std::vector<std::int32_t> inner_new_nodes(const FilledHole& filled, std::size_t boundary_nodes, std::size_t wanted) {
+  const auto limit = static_cast<std::int32_t>(boundary_nodes);
+  std::vector<char> blocked(boundary_nodes + filled.new_points.size(), 0);
+  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+    const auto* v = &filled.tets[4 * t];
+    if (std::any_of(v, v + 4, [&](std::int32_t n) { return n < limit; }))
+      for (int k = 0; k < 4; ++k) blocked[v[k]] = 1;
+  }
+  std::vector<std::int32_t> picked;
+  for (auto n = limit; n < static_cast<std::int32_t>(blocked.size()) && picked.size() < wanted; ++n) {
+    if (blocked[n]) continue;
+    picked.push_back(n);
+    // Its star and the star's neighbours are off limits to the next one.
+    std::vector<std::int32_t> near;
+    for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+      const auto* v = &filled.tets[4 * t];
+      if (std::find(v, v + 4, n) != v + 4) near.insert(near.end(), v, v + 4);
+    }
+    for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+      const auto* v = &filled.tets[4 * t];
+      if (std::any_of(v, v + 4, [&](std::int32_t m) { return std::count(near.begin(), near.end(), m) > 0; }))
+        for (int k = 0; k < 4; ++k) blocked[v[k]] = 1;
+    }
+  }
+  return picked;
+}
+
+}  // namespace
+
+TEST_CASE("gaps a mesher left in a fill are found and closed, the rest of the fill kept", "[fill_repair]") {
+  const Comm comm;
+  if (comm.size() > 1) return;
+  const auto c = test::cut_hole(8, 0.0, 0.42, comm);
+  FillOptions options;
+  const GmshFiller filler(options);
+  const SizeAt size = [](const Point&) { return 0.07; };
+  auto filled = filler.fill(c.boundary, c.points, size);
+  REQUIRE(fill_defect(c.boundary, c.points, filled).empty());
+  CHECK(gap_faces(c.boundary, filled).empty());
+  const auto gone = inner_new_nodes(filled, c.points.size(), 2);
+  REQUIRE(gone.size() == 2);
+  const auto limit = static_cast<std::int32_t>(c.points.size());
+  auto point = [&](std::int32_t i) { return i < limit ? c.points[i] : filled.new_points[i - limit]; };
+  const auto cut = cut_stars(filled, gone);
+  const auto before = tets_at(filled, c.points);
+  CHECK(fill_defect(c.boundary, c.points, filled) == "the fill's outer faces are not the hole's boundary triangles");
+
+  // Each gap face is a face of one kept tet and of one cut tet, and faces into the gap: the
+  // cut tet's fourth corner lies on its side of positive orientation (a kept tet's own faces,
+  // as kTetFaces orders them, see their tet's fourth corner on the other side).
+  const auto gaps = gap_faces(c.boundary, filled);
+  CHECK(gaps.size() >= 8);
+  for (const auto& g : gaps) {
+    int cut_tets = 0;
+    for (const auto& v : cut) {
+      if (std::any_of(g.begin(), g.end(), [&](std::int32_t n) { return std::count(v.begin(), v.end(), n) == 0; }))
+        continue;
+      ++cut_tets;
+      const auto inside =
+          *std::find_if(v.begin(), v.end(), [&](std::int32_t n) { return std::count(g.begin(), g.end(), n) == 0; });
+      CHECK(orientation(point(g[0]), point(g[1]), point(g[2]), point(inside)) > 0);
+    }
+    CHECK(cut_tets == 1);
+  }
+
+  std::vector<std::size_t> spot_sizes;
+  const auto refill = [&](const HoleBoundary& spot, std::span<const Point> at, int round) {
+    CHECK(round == 0);
+    CHECK(boundary_defect(spot, at).empty());
+    spot_sizes.push_back(spot.num_triangles());
+    return filler.fill(spot, at, size);
+  };
+  const int closed = close_gaps(filled, c.boundary, c.points, refill);
+  CHECK(closed >= 1);  // the two gaps' spots may touch, and be one
+  CHECK(spot_sizes.size() == static_cast<std::size_t>(closed));
+  CHECK(fill_defect(c.boundary, c.points, filled).empty());
+  CHECK(gap_faces(c.boundary, filled).empty());
+  // Only the spots around the two gaps changed.
+  const auto after = tets_at(filled, c.points);
+  std::size_t kept = 0;
+  for (const auto& t : before) kept += after.count(t);
+  CHECK(kept > before.size() * 7 / 10);
+  CHECK(kept < before.size());
+  std::vector<bool> used(filled.new_points.size(), false);
+  for (auto n : filled.tets)
+    if (n >= limit) used[static_cast<std::size_t>(n - limit)] = true;
+  CHECK(std::all_of(used.begin(), used.end(), [](bool u) { return u; }));
+}
+
+TEST_CASE("a gap that cannot be filled stays, and fill_defect still names it", "[fill_repair]") {
+  const Comm comm;
+  if (comm.size() > 1) return;
+  const auto c = test::cut_hole(8, 0.0, 0.42, comm);
+  const GmshFiller filler(FillOptions{});
+  const SizeAt size = [](const Point&) { return 0.07; };
+  auto filled = filler.fill(c.boundary, c.points, size);
+  const auto gone = inner_new_nodes(filled, c.points.size(), 1);
+  REQUIRE(gone.size() == 1);
+  cut_stars(filled, gone);
+  const auto tets = filled.tets;
+  int calls = 0;
+  const auto failing = [&](const HoleBoundary&, std::span<const Point>, int) -> FilledHole {
+    ++calls;
+    throw FillFailure("no fill here");
+  };
+  const int closed = close_gaps(filled, c.boundary, c.points, failing);
+  CHECK(closed == 0);
+  CHECK(calls >= 1);
+  CHECK(filled.tets == tets);
+  CHECK(!fill_defect(c.boundary, c.points, filled).empty());
 }

@@ -226,24 +226,34 @@ std::string fill_defect(const HoleBoundary& boundary, std::span<const Point> poi
   };
   const auto limit = static_cast<std::int32_t>(boundary_nodes + filled.new_points.size());
   if (filled.tets.empty()) return "no tets";
-  double volume = 0;
   for (std::size_t t = 0; t < filled.num_tets(); ++t) {
     const auto* v = &filled.tets[4 * t];
     for (int k = 0; k < 4; ++k)
       if (v[k] < 0 || v[k] >= limit) return "a tet refers to a node that does not exist";
     if (orientation(point(v[0]), point(v[1]), point(v[2]), point(v[3])) <= 0)
       return "tet " + std::to_string(t) + " of the fill is not positive";
-    volume += signed_volume(point(v[0]), point(v[1]), point(v[2]), point(v[3]));
   }
   std::vector<FaceKey> open;
   if (!open_faces(filled, static_cast<std::size_t>(limit), open))
     return "a face of the fill is not shared by exactly two tets of opposite orientation";
   if (open != boundary_faces(boundary)) return "the fill's outer faces are not the hole's boundary triangles";
-  const double hole = boundary.volume();
-  if (!(std::abs(volume - hole) <= 1e-9 * std::abs(hole)))
-    return "the fill's volume differs from the hole's by " + std::to_string(std::abs(volume - hole) / hole) +
-           " relative";
+  if (const double off = volume_mismatch(boundary, points, filled); !(off <= kSameVolume))
+    return "the fill's volume differs from the hole's by " + std::to_string(off) + " relative";
   return "";
+}
+
+double volume_mismatch(const HoleBoundary& boundary, std::span<const Point> points, const FilledHole& filled) {
+  const std::size_t boundary_nodes = boundary.num_nodes();
+  auto point = [&](std::int32_t i) -> const Point& {
+    return i < static_cast<std::int32_t>(boundary_nodes) ? points[i] : filled.new_points[i - boundary_nodes];
+  };
+  double volume = 0;
+  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+    const auto* v = &filled.tets[4 * t];
+    volume += signed_volume(point(v[0]), point(v[1]), point(v[2]), point(v[3]));
+  }
+  const double hole = boundary.volume();
+  return std::abs(volume - hole) / std::abs(hole);
 }
 
 std::vector<std::array<std::int32_t, 3>> gap_faces(const HoleBoundary& boundary, const FilledHole& filled) {

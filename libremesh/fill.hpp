@@ -166,6 +166,12 @@ double size_conformity(const FilledHole& filled, std::span<const Point> points, 
 // shared by two tets in opposite orientation, and the volume equal to the hole's.
 std::string fill_defect(const HoleBoundary& boundary, std::span<const Point> points, const FilledHole& filled);
 
+// |volume of the fill's tets - the hole's| / the hole's: past kSameVolume, the fill leaves part
+// of the hole empty (or overlaps itself). One pass over the tets, no face matched: how a gap
+// (gap_faces) is noticed without the cost of fill_defect.
+constexpr double kSameVolume = 1e-9;
+double volume_mismatch(const HoleBoundary& boundary, std::span<const Point> points, const FilledHole& filled);
+
 // The faces of the fill's tets that neither another of its tets nor a boundary triangle covers:
 // the walls of gaps a mesher left inside the hole (HXT on several threads does now and then).
 // Each as its tet has it, so its normal points into the gap.

@@ -254,8 +254,10 @@ FilledHole GmshFiller::attempt(const HoleBoundary& boundary, std::span<const Poi
   // (measured at refine 2.85: 3 of 8 fills of the 296k-tet hole on 2 threads, each an
   // 8-face cavity between two new nodes): filling the gap's spot again costs milliseconds,
   // where refilling the hole on one thread cost another whole fill (about 2 s there, 16-18 s at
-  // 12M tets).
-  if (threads > 1 && boundary.num_triangles() >= kThreadedFrom)
+  // 12M tets). A gap shows in the volume first; a flat one that does not still fails the
+  // verification and goes to one thread.
+  if (threads > 1 && boundary.num_triangles() >= kThreadedFrom &&
+      !(volume_mismatch(boundary, points, filled) <= kSameVolume))
     filled.closed_gaps =
         close_gaps(filled, boundary, points, [&](const HoleBoundary& spot, std::span<const Point> at, int round) {
           return fill_spot(spot, at, size, algorithm, size_factor, round);

@@ -34,15 +34,27 @@ struct EdgeUse {
   bool operator<(const EdgeUse& o) const { return std::tie(low, high, triangle) < std::tie(o.low, o.high, o.triangle); }
 };
 
+// Sorted as std::sort would, by a counting sort on the lower end and then each end's few
+// uses: a hole's boundary is looked at this way three times per attempt and again in every
+// clearing round (at 12M tets, 870k uses each; std::sort was 2% of a 296k-tet fill's rank).
 std::vector<EdgeUse> edge_uses(const std::vector<std::int32_t>& triangles) {
-  std::vector<EdgeUse> uses;
-  uses.reserve(triangles.size());
+  std::int32_t nodes = 0;
+  for (auto n : triangles) nodes = std::max(nodes, n + 1);
+  std::vector<std::int64_t> offset(static_cast<std::size_t>(nodes) + 1, 0);
+  for (std::size_t t = 0; t < triangles.size() / 3; ++t)
+    for (int k = 0; k < 3; ++k)
+      ++offset[static_cast<std::size_t>(std::min(triangles[3 * t + k], triangles[3 * t + (k + 1) % 3])) + 1];
+  for (std::size_t n = 0; n < static_cast<std::size_t>(nodes); ++n) offset[n + 1] += offset[n];
+  std::vector<EdgeUse> uses(triangles.size());
+  std::vector<std::int64_t> cursor(offset.begin(), offset.end() - 1);
   for (std::size_t t = 0; t < triangles.size() / 3; ++t)
     for (int k = 0; k < 3; ++k) {
       const auto u = triangles[3 * t + k], v = triangles[3 * t + (k + 1) % 3];
-      uses.push_back({std::min(u, v), std::max(u, v), static_cast<std::int32_t>(t), u < v ? 1 : -1});
+      uses[static_cast<std::size_t>(cursor[static_cast<std::size_t>(std::min(u, v))]++)] = {
+          std::min(u, v), std::max(u, v), static_cast<std::int32_t>(t), u < v ? 1 : -1};
     }
-  std::sort(uses.begin(), uses.end());
+  for (std::size_t n = 0; n < static_cast<std::size_t>(nodes); ++n)
+    std::sort(uses.begin() + offset[n], uses.begin() + offset[n + 1]);
   return uses;
 }
 
@@ -50,6 +62,13 @@ std::vector<EdgeUse> edge_uses(const std::vector<std::int32_t>& triangles) {
 
 HoleBoundary hole_boundary(const Mesh& mesh, std::span<const LocalId> hole, const std::vector<bool>& in_hole,
                            const std::vector<LocalId>& face_neighbour) {
+  auto b = hole_faces(mesh, hole, in_hole, face_neighbour);
+  find_shells(b, boundary_points(mesh, b));
+  return b;
+}
+
+HoleBoundary hole_faces(const Mesh& mesh, std::span<const LocalId> hole, const std::vector<bool>& in_hole,
+                        const std::vector<LocalId>& face_neighbour) {
   HoleBoundary b;
   std::vector<LocalId> corners;
   for (auto t : hole)
@@ -68,8 +87,6 @@ HoleBoundary hole_boundary(const Mesh& mesh, std::span<const LocalId> hole, cons
   b.triangles.reserve(corners.size());
   for (auto n : corners)
     b.triangles.push_back(static_cast<std::int32_t>(std::lower_bound(b.nodes.begin(), b.nodes.end(), n) - b.nodes.begin()));
-
-  find_shells(b, boundary_points(mesh, b));
   return b;
 }
 

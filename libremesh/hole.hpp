@@ -41,6 +41,10 @@ struct HoleBoundary {
 // local tet; every hole tet must be owned. Throws Error if a hole face is shared by three tets.
 HoleBoundary hole_boundary(const Mesh& mesh, std::span<const LocalId> hole, const std::vector<bool>& in_hole,
                            const std::vector<LocalId>& face_neighbour);
+// The same without the shells (find_shells), for a look at the faces that may change the hole
+// before it is filled (remesh_regions' clearing rounds).
+HoleBoundary hole_faces(const Mesh& mesh, std::span<const LocalId> hole, const std::vector<bool>& in_hole,
+                        const std::vector<LocalId>& face_neighbour);
 
 // Splits the triangles into shells (connected through shared edges) and sets `shell` and
 // `shell_volume`: the outer shell (the largest enclosed volume) first, then the cavities.

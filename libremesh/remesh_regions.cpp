@@ -8,6 +8,7 @@
 #include <cstring>
 #include <cstdio>
 #include <map>
+#include <memory>
 #include <numeric>
 #include <optional>
 
@@ -34,6 +35,7 @@ struct Attempt {
   ReplacedQuality replaced;
   bool no_worse = false;
   WallReport walls;
+  std::shared_ptr<const OldCells> old_cells;
 };
 
 // A hole being worked on: a region, grown by enlargements and by the regions they reached.
@@ -53,6 +55,10 @@ struct Hole {
   std::optional<Attempt> best;  // the best valid attempt past the limits so far
   std::vector<PoorSpot> finer;  // where earlier attempts were poor: the target size is halved there
   WallReport walls;             // of the accepted fill's boundary, if it remeshed walls
+  // The accepted fill's removed tets, located: the fill's size callback used them, and the
+  // new nodes and tets take their data from them (at 12M tets, building them again for that
+  // took 0.55 s).
+  std::shared_ptr<const OldCells> old_cells;
 };
 
 // The mesh's owned wall triangles by their corners: the one a hole's wall face is.
@@ -256,6 +262,7 @@ void restore_best(std::vector<Hole>& holes, std::size_t index, std::vector<std::
   hole.filled = std::move(best.filled);
   hole.replaced = best.replaced;
   hole.walls = best.walls;
+  hole.old_cells = std::move(best.old_cells);
   hole.acceptance = Acceptance::NoWorse;
   hole.best.reset();
 }
@@ -312,7 +319,7 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
     bool valid = false, stalled = false;
     std::vector<LocalId> in_the_way, near;  // near: mesh nodes where the fill was poor
     try {
-      hole.boundary = hole_boundary(mesh, hole.tets, in_hole, neighbour);
+      hole.boundary = hole_faces(mesh, hole.tets, in_hole, neighbour);
       auto points = boundary_points(mesh, hole.boundary);
       if (clearing_rounds < kClearingRounds) {
         in_the_way = pinch_tets(mesh, node_tets, hole.boundary, in_hole);
@@ -320,10 +327,11 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
         in_the_way = owned_only(mesh, std::move(in_the_way), reached_other_rank);
       }
       if (in_the_way.empty()) {
+        find_shells(hole.boundary, points);
         failure = boundary_defect(hole.boundary, points);
         if (failure.empty()) {
-          const OldCells old(mesh, hole.tets, hole.boundary.nodes);
-          const auto plain = plain_target(spec, mesh_size, old);
+          auto old = std::make_shared<const OldCells>(mesh, hole.tets, hole.boundary.nodes);
+          const auto plain = plain_target(spec, mesh_size, *old);
           hole.walls = WallReport{};
           if (walls) remesh_hole_walls(mesh, hole, points, *walls, plain, geometry, options.walls);
           hole.replaced = replaced_quality(mesh, hole.tets, marks);
@@ -335,6 +343,7 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
                                       hole.replaced, may_enlarge);
             hole.filled.size_conformity = size_conformity(hole.filled, points, plain, options.fill.sigma);
           }
+          hole.old_cells = std::move(old);
           valid = true;
         }
       }
@@ -379,7 +388,8 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
           (acceptable == hole.best->no_worse &&
            badness(hole.filled, options.fill) < badness(hole.best->filled, options.fill)))
         hole.best = Attempt{hole.tets,   hole.absorbed_holes.size(), hole.absorbed.size(), hole.boundary,
-                            hole.filled, hole.replaced,                acceptable,           hole.walls};
+                            hole.filled, hole.replaced,                acceptable,           hole.walls,
+                            hole.old_cells};
     }
     hole.failures.push_back(failure);
     std::vector<LocalId> layer;
@@ -519,7 +529,7 @@ void replace_holes(Mesh& mesh, const std::vector<Hole>& holes, const std::vector
       }
       continue;
     }
-    const OldCells old(mesh, hole.tets, hole.boundary.nodes);
+    const OldCells& old = *hole.old_cells;
     std::vector<LocalId> local(hole.boundary.nodes.begin(), hole.boundary.nodes.end());
     for (const auto* points : {&hole.boundary.wall_points, &hole.filled.new_points})
       for (const auto& p : *points) {

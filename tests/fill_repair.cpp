@@ -194,6 +194,7 @@ TEST_CASE("gaps a mesher left in a fill are found and closed, the rest of the fi
   auto filled = filler.fill(c.boundary, c.points, size);
   REQUIRE(fill_defect(c.boundary, c.points, filled).empty());
   CHECK(gap_faces(c.boundary, filled).empty());
+  CHECK(volume_mismatch(c.boundary, c.points, filled) <= kSameVolume);
   const auto gone = inner_new_nodes(filled, c.points.size(), 2);
   REQUIRE(gone.size() == 2);
   const auto limit = static_cast<std::int32_t>(c.points.size());
@@ -201,6 +202,7 @@ TEST_CASE("gaps a mesher left in a fill are found and closed, the rest of the fi
   const auto cut = cut_stars(filled, gone);
   const auto before = tets_at(filled, c.points);
   CHECK(fill_defect(c.boundary, c.points, filled) == "the fill's outer faces are not the hole's boundary triangles");
+  CHECK(volume_mismatch(c.boundary, c.points, filled) > kSameVolume);
 
   // Each gap face is a face of one kept tet and of one cut tet, and faces into the gap: the
   // cut tet's fourth corner lies on its side of positive orientation (a kept tet's own faces,
@@ -232,6 +234,7 @@ TEST_CASE("gaps a mesher left in a fill are found and closed, the rest of the fi
   CHECK(spot_sizes.size() == static_cast<std::size_t>(closed));
   CHECK(fill_defect(c.boundary, c.points, filled).empty());
   CHECK(gap_faces(c.boundary, filled).empty());
+  CHECK(volume_mismatch(c.boundary, c.points, filled) <= kSameVolume);
   // Only the spots around the two gaps changed.
   const auto after = tets_at(filled, c.points);
   std::size_t kept = 0;

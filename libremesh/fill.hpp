@@ -73,11 +73,13 @@ struct FillOptions {
 
 // One whole fill of a hole at one size factor (GmshFiller's size correction): the factor, the
 // new tets' mean size ratio it gave (all, and those with four new corners), its tets and its
-// seconds (mending and measuring included), and the gaps it closed.
+// seconds (mending and measuring included), the gaps it closed and the threads it had. A try
+// that failed has no tets (HXT on several threads, filled again on one).
 struct SizeTry {
   double factor = 0, ratio = 0, inner_ratio = 0, seconds = 0;
   std::int64_t tets = 0;
   int closed_gaps = 0;  // FilledHole::closed_gaps
+  int threads = 1;
 };
 
 // A place where a fill was poor: a poor tet's centroid and its mean edge length.

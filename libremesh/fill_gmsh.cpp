@@ -167,10 +167,17 @@ FilledHole GmshFiller::hxt_fill(const HoleBoundary& boundary, std::span<const Po
   // threads: 2 of 6 fills of the 1.9M-tet hole failed the verification so, none of 12 on one
   // thread), which then went to Delaunay: 113-125 s instead of 36-42. attempt() closes such
   // gaps; where that does not make the fill valid, one thread's HXT is tried before Delaunay.
+  const auto start = std::chrono::steady_clock::now();
+  const double factor = first_factor(FillAlgorithm::Hxt);
   try {
     return sized_attempt(boundary, points, size, FillAlgorithm::Hxt, replaced, threads_);
   } catch (const FillFailure&) {
-    return sized_attempt(boundary, points, size, FillAlgorithm::Hxt, replaced, 1);
+    // The failed try stays on record (no tets): a region's time is otherwise unexplained.
+    const SizeTry failed{factor, 0, 0, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                         0, 0, threads_};
+    auto filled = sized_attempt(boundary, points, size, FillAlgorithm::Hxt, replaced, 1);
+    filled.size_tries.insert(filled.size_tries.begin(), failed);
+    return filled;
   }
 }
 
@@ -194,7 +201,7 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
     auto filled = attempt(boundary, points, size, algorithm, at, hxt_optimiser, threads);
     tries.push_back({at, filled.size_ratio_mean, filled.inner_size_ratio_mean,
                      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
-                     static_cast<std::int64_t>(filled.num_tets()), filled.closed_gaps});
+                     static_cast<std::int64_t>(filled.num_tets()), filled.closed_gaps, threads});
     learn(algorithm, filled, at);
     return filled;
   };

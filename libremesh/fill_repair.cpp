@@ -184,19 +184,25 @@ SpotRepairReport repair_poor_spots(FilledHole& filled, const HoleBoundary& bound
   const auto limit = static_cast<std::int32_t>(points.size());
   const auto walls = wall_faces(boundary);
   bool changed = false;
+  auto point = [&](std::int32_t i) -> const Point& { return i < limit ? points[i] : filled.new_points[i - limit]; };
+  auto tet_badness_of = [&](std::size_t t) {
+    const auto* v = &filled.tets[4 * t];
+    const Point &a = point(v[0]), &b = point(v[1]), &c = point(v[2]), &d = point(v[3]);
+    return std::max(sliver(a, b, c, d) / options.max_sliver, skewness(a, b, c, d) / options.max_skewness);
+  };
+  // Each tet's badness, carried from round to round for the tets no spot replaced (the rounds
+  // change a few hundred of a large fill's millions).
+  std::vector<double> tet_badness(filled.num_tets());
+  for (std::size_t t = 0; t < filled.num_tets(); ++t) tet_badness[t] = tet_badness_of(t);
   for (int round = 0; round < kRounds; ++round) {
-    auto point = [&](std::int32_t i) -> const Point& { return i < limit ? points[i] : filled.new_points[i - limit]; };
-    std::vector<double> tet_badness(filled.num_tets());
     const std::size_t nodes = points.size() + filled.new_points.size();
     std::vector<char> seen(nodes, 0);
     std::vector<std::int32_t> poor_corners;
     for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+      if (!(tet_badness[t] > 1)) continue;
       const auto* v = &filled.tets[4 * t];
-      const Point &a = point(v[0]), &b = point(v[1]), &c = point(v[2]), &d = point(v[3]);
-      tet_badness[t] = std::max(sliver(a, b, c, d) / options.max_sliver, skewness(a, b, c, d) / options.max_skewness);
-      if (tet_badness[t] > 1)
-        for (int k = 0; k < 4; ++k)
-          if (!seen[v[k]]) seen[v[k]] = 1, poor_corners.push_back(v[k]);
+      for (int k = 0; k < 4; ++k)
+        if (!seen[v[k]]) seen[v[k]] = 1, poor_corners.push_back(v[k]);
     }
     if (poor_corners.empty()) break;
     const auto spots = find_spots(filled, nodes, std::move(poor_corners), round + 1, tet_badness, {});
@@ -217,7 +223,13 @@ SpotRepairReport repair_poor_spots(FilledHole& filled, const HoleBoundary& bound
     }
     if (replacement.added.empty()) break;
     changed = true;
+    std::vector<double> kept_badness;
+    kept_badness.reserve(tet_badness.size());
+    for (std::size_t t = 0; t < tet_badness.size(); ++t)
+      if (!replacement.removed[t]) kept_badness.push_back(tet_badness[t]);
     std::move(replacement).apply(filled, limit);
+    tet_badness = std::move(kept_badness);
+    for (std::size_t t = tet_badness.size(); t < filled.num_tets(); ++t) tet_badness.push_back(tet_badness_of(t));
   }
   if (changed) measure_fill(filled, boundary, points);
   return report;

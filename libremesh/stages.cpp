@@ -299,6 +299,7 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
       one["tets"] = t.tets;
       one["seconds"] = t.seconds;
       one["closed_gaps"] = t.closed_gaps;
+      one["threads"] = t.threads;
       tries.push_back(one);
     }
     item["size_tries"] = tries;

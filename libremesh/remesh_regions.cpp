@@ -446,19 +446,38 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
   holes[index].seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-// A tet that came out of the fill, new or kept as it was: no mark, no region, and its quality
-// in AcceptedQuality if it is past the limits (0 0 otherwise), for remesh-mark to leave alone.
-void record_remeshed(Mesh& mesh, std::size_t t, const FillOptions& options) {
-  const auto v = mesh.tet(t);
-  const Point a = mesh.point(v[0]), b = mesh.point(v[1]), c = mesh.point(v[2]), d = mesh.point(v[3]);
-  const double lambda = sliver(a, b, c, d), kappa = skewness(a, b, c, d);
-  const bool past = lambda > options.max_sliver || kappa > options.max_skewness;
-  if (Field* mark = mesh.tet_fields.find(kRemeshMark)) mark->set(t, 0, 0);
-  if (Field* region = mesh.tet_fields.find(kRegion)) region->set(t, 0, -1);
-  Field* accepted = mesh.tet_fields.find(kAcceptedQuality);
-  accepted->set(t, 0, past ? lambda : 0.0);
-  accepted->set(t, 1, past ? kappa : 0.0);
-}
+// Writes what a tet that came out of the fill (new or kept as it was) carries: no mark, no
+// region, and its quality in AcceptedQuality if it is past the limits (0 0 otherwise), for
+// remesh-mark to leave alone. The arrays are looked up once for all tets, and a tet of a fill
+// within the limits is not measured again (1.8M new tets at 12M).
+class RemeshedRecord {
+ public:
+  RemeshedRecord(Mesh& mesh, const FillOptions& options)
+      : mesh_(mesh),
+        options_(options),
+        mark_(mesh.tet_fields.find(kRemeshMark)),
+        region_(mesh.tet_fields.find(kRegion)),
+        accepted_(mesh.tet_fields.find(kAcceptedQuality)) {}
+  void write(std::size_t t, bool known_within_limits) const {
+    double lambda = 0, kappa = 0;
+    if (!known_within_limits) {
+      const auto v = mesh_.tet(t);
+      const Point a = mesh_.point(v[0]), b = mesh_.point(v[1]), c = mesh_.point(v[2]), d = mesh_.point(v[3]);
+      lambda = sliver(a, b, c, d);
+      kappa = skewness(a, b, c, d);
+    }
+    const bool past = lambda > options_.max_sliver || kappa > options_.max_skewness;
+    if (mark_) mark_->set(t, 0, 0);
+    if (region_) region_->set(t, 0, -1);
+    accepted_->set(t, 0, past ? lambda : 0.0);
+    accepted_->set(t, 1, past ? kappa : 0.0);
+  }
+
+ private:
+  const Mesh& mesh_;
+  const FillOptions& options_;
+  Field *mark_, *region_, *accepted_;
+};
 
 // Puts a hole's new wall triangles in place of those they replace, with the cell data of one
 // of them (of the same patch), no mark and no accepted quality. `local`: mesh node of each
@@ -497,7 +516,7 @@ void replace_walls(Mesh& mesh, const HoleBoundary& boundary, const std::vector<L
   }
 }
 
-// Whether every tet of `tets` carries the same cell data, but for the arrays record_remeshed()
+// Whether every tet of `tets` carries the same cell data, but for the arrays RemeshedRecord
 // sets anew on every new tet: then each new tet takes that record, and no old tet need be
 // found for its centroid (measured at 12M tets: a lookup each for 1.8M new tets).
 bool same_cell_data(const Mesh& mesh, const std::vector<LocalId>& tets) {
@@ -520,12 +539,13 @@ void replace_holes(Mesh& mesh, const std::vector<Hole>& holes, const std::vector
   std::vector<bool> keep_tri(mesh.num_tris());
   for (std::size_t s = 0; s < mesh.num_tris(); ++s) keep_tri[s] = mesh.tri_ghost[s] == kOwned;
   std::vector<std::byte> record(mesh.tet_fields.record_bytes());
+  const RemeshedRecord remeshed(mesh, options);
   for (const auto& hole : holes) {
     if (!hole.alive) continue;
     if (hole.acceptance == Acceptance::KeptAsItWas) {
       for (auto t : hole.tets) {
         keep_tet[t] = true;
-        record_remeshed(mesh, static_cast<std::size_t>(t), options);
+        remeshed.write(static_cast<std::size_t>(t), false);
       }
       continue;
     }
@@ -540,6 +560,7 @@ void replace_holes(Mesh& mesh, const std::vector<Hole>& holes, const std::vector
       }
     replace_walls(mesh, hole.boundary, local, keep_tri);
     const bool uniform = same_cell_data(mesh, hole.tets);
+    const bool fill_within_limits = within_limits(hole.filled, options);
     if (uniform) mesh.tet_fields.write_record(static_cast<std::size_t>(hole.tets.front()), record.data());
     for (std::size_t t = 0; t < hole.filled.num_tets(); ++t) {
       Point centroid{0, 0, 0};
@@ -555,7 +576,7 @@ void replace_holes(Mesh& mesh, const std::vector<Hole>& holes, const std::vector
       if (!uniform) mesh.tet_fields.write_record(static_cast<std::size_t>(old.cell_for(centroid)), record.data());
       mesh.tet_fields.append_record(record);
       keep_tet.push_back(true);
-      record_remeshed(mesh, mesh.num_tets() - 1, options);
+      remeshed.write(mesh.num_tets() - 1, fill_within_limits);
     }
   }
   if (Field* displacement = mesh.node_fields.find(kDisplacement))

@@ -549,7 +549,12 @@ void replace_holes(Mesh& mesh, const std::vector<Hole>& holes, const std::vector
       }
       continue;
     }
-    const OldCells& old = *hole.old_cells;
+    // A hole whose walls were remeshed lost old wall nodes from its boundary after the fill's
+    // old tets were located: located again, so that the nearest-node fallback sees only the
+    // accepted boundary's nodes.
+    std::optional<OldCells> relocated;
+    if (!hole.boundary.replaced_walls.empty()) relocated.emplace(mesh, hole.tets, hole.boundary.nodes);
+    const OldCells& old = relocated ? *relocated : *hole.old_cells;
     std::vector<LocalId> local(hole.boundary.nodes.begin(), hole.boundary.nodes.end());
     for (const auto* points : {&hole.boundary.wall_points, &hole.filled.new_points})
       for (const auto& p : *points) {

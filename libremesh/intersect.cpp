@@ -2,10 +2,10 @@
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Mpzf.h>
-#include <CGAL/box_intersection_d.h>
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "mesh.hpp"
 
@@ -210,7 +210,6 @@ bool tets_overlap(const TetPoints& a, const TetPoints& b) {
 namespace {
 
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using Box = CGAL::Box_intersection_d::Box_with_info_d<double, 3, std::int32_t>;
 
 Kernel::Point_3 cgal(const Point& p) { return {p[0], p[1], p[2]}; }
 
@@ -263,21 +262,111 @@ std::vector<std::pair<std::int32_t, std::int32_t>> surface_self_intersections(st
                                                                             std::size_t limit) {
   std::vector<std::pair<std::int32_t, std::int32_t>> found;
   const std::size_t count = triangles.size() / 3;
-  std::vector<Box> boxes;
-  boxes.reserve(count);
+  struct Bounds {
+    double lo[3], hi[3];
+  };
+  std::vector<Bounds> bounds(count);
+  std::vector<double> extents(count);
   for (std::size_t t = 0; t < count && found.size() < limit; ++t) {
     const auto* v = &triangles[3 * t];
-    const auto a = cgal(points[v[0]]), b = cgal(points[v[1]]), c = cgal(points[v[2]]);
-    if (CGAL::collinear(a, b, c)) found.emplace_back(static_cast<std::int32_t>(t), static_cast<std::int32_t>(t));
-    boxes.emplace_back(a.bbox() + b.bbox() + c.bbox(), static_cast<std::int32_t>(t));
+    const Point &a = points[v[0]], &b = points[v[1]], &c = points[v[2]];
+    if (CGAL::collinear(cgal(a), cgal(b), cgal(c)))
+      found.emplace_back(static_cast<std::int32_t>(t), static_cast<std::int32_t>(t));
+    double extent = 0;
+    for (int k = 0; k < 3; ++k) {
+      bounds[t].lo[k] = std::min({a[k], b[k], c[k]});
+      bounds[t].hi[k] = std::max({a[k], b[k], c[k]});
+      extent = std::max(extent, bounds[t].hi[k] - bounds[t].lo[k]);
+    }
+    extents[t] = extent;
   }
-  if (found.size() >= limit) return found;
-  CGAL::box_self_intersection_d(boxes.begin(), boxes.end(), [&](const Box& x, const Box& y) {
-    if (found.size() >= limit) return;
-    const std::int32_t i = std::min(x.info(), y.info()), j = std::max(x.info(), y.info());
-    if (improper_contact(points, &triangles[3 * static_cast<std::size_t>(i)], &triangles[3 * static_cast<std::size_t>(j)]))
-      found.emplace_back(i, j);
-  });
+  if (found.size() >= limit || count < 2) return found;
+  // Pairs of boxes that meet (touching counts), by a uniform grid of cells about the median
+  // triangle's size, coarsened while there are more cells than two per triangle or the
+  // triangles would fill more than 16 cells each on average: CGAL's box_self_intersection_d
+  // took 2.2 us per triangle of a hole's boundary (0.1 s of the 0.14 s check of a 45k-triangle
+  // boundary at refine 2.85, 1.35 s at 12M tets), where most boxes meet only their neighbours'.
+  // A pair is tested in the one cell holding the low corner of the boxes' common part, so once.
+  double lo[3], hi[3];
+  for (int k = 0; k < 3; ++k) {
+    lo[k] = bounds[0].lo[k];
+    hi[k] = bounds[0].hi[k];
+    for (const auto& b : bounds) lo[k] = std::min(lo[k], b.lo[k]), hi[k] = std::max(hi[k], b.hi[k]);
+  }
+  std::nth_element(extents.begin(), extents.begin() + static_cast<std::ptrdiff_t>(count / 2), extents.end());
+  double cell = std::max(extents[count / 2], 1e-300);
+  int cells[3];
+  auto cell_of = [&](double x, int k) {
+    return std::clamp(static_cast<int>((x - lo[k]) / cell), 0, cells[k] - 1);
+  };
+  auto entries = [&] {
+    std::size_t total = 0;
+    for (const auto& b : bounds) {
+      std::size_t n = 1;
+      for (int k = 0; k < 3; ++k) n *= static_cast<std::size_t>(cell_of(b.hi[k], k) - cell_of(b.lo[k], k) + 1);
+      total += n;
+    }
+    return total;
+  };
+  while (true) {
+    double total = 1;
+    for (int k = 0; k < 3; ++k) total *= std::floor((hi[k] - lo[k]) / cell) + 1;
+    if (total <= 2.0 * static_cast<double>(count)) {
+      for (int k = 0; k < 3; ++k) cells[k] = static_cast<int>((hi[k] - lo[k]) / cell) + 1;
+      if (entries() <= 16 * count) break;
+    }
+    cell *= 2;
+  }
+  auto cell_index = [&](int i, int j, int k) {
+    return (static_cast<std::size_t>(k) * static_cast<std::size_t>(cells[1]) + static_cast<std::size_t>(j)) *
+               static_cast<std::size_t>(cells[0]) +
+           static_cast<std::size_t>(i);
+  };
+  // The cells' triangles as compressed rows, each row in ascending low x for a sweep.
+  std::vector<std::int64_t> offset(static_cast<std::size_t>(cells[0]) * cells[1] * cells[2] + 1, 0);
+  std::vector<std::int32_t> items;
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<std::int64_t> cursor;
+    if (pass == 1) {
+      for (std::size_t c = 1; c < offset.size(); ++c) offset[c] += offset[c - 1];
+      items.resize(static_cast<std::size_t>(offset.back()));
+      cursor.assign(offset.begin(), offset.end() - 1);
+    }
+    for (std::size_t t = 0; t < count; ++t) {
+      const auto& b = bounds[t];
+      for (int k = cell_of(b.lo[2], 2); k <= cell_of(b.hi[2], 2); ++k)
+        for (int j = cell_of(b.lo[1], 1); j <= cell_of(b.hi[1], 1); ++j)
+          for (int i = cell_of(b.lo[0], 0); i <= cell_of(b.hi[0], 0); ++i) {
+            const auto c = cell_index(i, j, k);
+            if (pass == 0)
+              ++offset[c + 1];
+            else
+              items[static_cast<std::size_t>(cursor[c]++)] = static_cast<std::int32_t>(t);
+          }
+    }
+  }
+  for (std::size_t c = 0; c + 1 < offset.size() && found.size() < limit; ++c) {
+    const auto first = items.begin() + offset[c], last = items.begin() + offset[c + 1];
+    if (last - first < 2) continue;
+    std::sort(first, last, [&](std::int32_t x, std::int32_t y) {
+      return std::tie(bounds[x].lo[0], x) < std::tie(bounds[y].lo[0], y);
+    });
+    const int ci = static_cast<int>(c % static_cast<std::size_t>(cells[0]));
+    const int cj = static_cast<int>(c / static_cast<std::size_t>(cells[0]) % static_cast<std::size_t>(cells[1]));
+    const int ck = static_cast<int>(c / (static_cast<std::size_t>(cells[0]) * static_cast<std::size_t>(cells[1])));
+    for (auto x = first; x != last && found.size() < limit; ++x)
+      for (auto y = x + 1; y != last && bounds[*y].lo[0] <= bounds[*x].hi[0]; ++y) {
+        const auto &bx = bounds[*x], &by = bounds[*y];
+        if (bx.lo[1] > by.hi[1] || by.lo[1] > bx.hi[1] || bx.lo[2] > by.hi[2] || by.lo[2] > bx.hi[2]) continue;
+        if (cell_of(std::max(bx.lo[0], by.lo[0]), 0) != ci || cell_of(std::max(bx.lo[1], by.lo[1]), 1) != cj ||
+            cell_of(std::max(bx.lo[2], by.lo[2]), 2) != ck)
+          continue;  // tested in the cell of their common part's low corner
+        const std::int32_t i = std::min(*x, *y), j = std::max(*x, *y);
+        const auto* ti = &triangles[3 * static_cast<std::size_t>(i)];
+        if (improper_contact(points, ti, &triangles[3 * static_cast<std::size_t>(j)])) found.emplace_back(i, j);
+        if (found.size() >= limit) break;
+      }
+  }
   std::sort(found.begin(), found.end());
   return found;
 }

@@ -134,3 +134,52 @@ TEST_CASE("overlap agrees with an exact integer separating-axis test, degenerate
   CHECK(overlapping > 1000);
   CHECK(overlapping < 19000);
 }
+
+namespace {
+
+// Whether segment pq crosses triangle abc, for points in general position (exact signs).
+bool segment_crosses(const Point& p, const Point& q, const Point& a, const Point& b, const Point& c) {
+  const int sp = orientation(a, b, c, p), sq = orientation(a, b, c, q);
+  if (sp == 0 || sq == 0 || sp == sq) return false;
+  const int s1 = orientation(p, q, a, b), s2 = orientation(p, q, b, c), s3 = orientation(p, q, c, a);
+  return s1 == s2 && s2 == s3;
+}
+
+}  // namespace
+
+TEST_CASE("a surface's crossing triangles are all found, whatever their sizes", "[intersect]") {
+  // A soup of triangles of random corners, small ones and a few large ones across many of them
+  // (a hole's boundary is graded too): in general position two triangles meet exactly when an
+  // edge of one crosses the other, which all pairs are tested for here.
+  std::mt19937 random(5);
+  std::uniform_real_distribution<double> unit(0, 1), offset(-0.06, 0.06);
+  std::vector<Point> points;
+  std::vector<std::int32_t> triangles;
+  for (int t = 0; t < 600; ++t) {
+    const double scale = t % 50 == 0 ? 8.0 : 1.0;
+    const Point centre{unit(random), unit(random), unit(random)};
+    for (int k = 0; k < 3; ++k) {
+      triangles.push_back(static_cast<std::int32_t>(points.size()));
+      points.push_back({centre[0] + scale * offset(random), centre[1] + scale * offset(random),
+                        centre[2] + scale * offset(random)});
+    }
+  }
+  std::vector<std::pair<std::int32_t, std::int32_t>> expected;
+  const auto count = static_cast<std::int32_t>(triangles.size() / 3);
+  auto corner = [&](std::int32_t t, int k) -> const Point& { return points[triangles[3 * t + k]]; };
+  for (std::int32_t i = 0; i < count; ++i)
+    for (std::int32_t j = i + 1; j < count; ++j) {
+      bool meet = false;
+      for (int e = 0; e < 3 && !meet; ++e) {
+        meet = segment_crosses(corner(i, e), corner(i, (e + 1) % 3), corner(j, 0), corner(j, 1), corner(j, 2)) ||
+               segment_crosses(corner(j, e), corner(j, (e + 1) % 3), corner(i, 0), corner(i, 1), corner(i, 2));
+      }
+      if (meet) expected.emplace_back(i, j);
+    }
+  REQUIRE(expected.size() > 50);
+  CHECK(surface_self_intersections(points, triangles, expected.size() + 10) == expected);
+  // With a limit it stops there, with pairs from the list.
+  const auto first = surface_self_intersections(points, triangles, 1);
+  REQUIRE(first.size() == 1);
+  CHECK(std::binary_search(expected.begin(), expected.end(), first.front()));
+}

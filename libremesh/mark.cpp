@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <type_traits>
 
 #include "adjacency.hpp"
 #include "colour.hpp"
@@ -44,52 +45,91 @@ void store_marks(Mesh& mesh, const std::vector<std::uint8_t>& marks, const std::
       for (std::size_t c = 0; c < region->size(); ++c) region->set(c, 0, -1);
 }
 
-// Pairs of cell ids the walk has seen, by open addressing in one array: no allocation per
-// pair (std::unordered_set allocated a node for each: a fifth of the walk on the demo). Ids
-// are >= 0, so -1 marks an empty slot.
-class PairSet {
+// A pair of cell ids, in order, as the walk's pair set keeps it when an id may not fit 32 bits.
+struct WidePair {
+  GlobalId lo = -1, hi = -1;  // -1: an empty slot
+  bool operator==(const WidePair&) const = default;
+};
+
+// Keys by open addressing in one array: no allocation per key (std::unordered_set allocated
+// a node for each pair: a fifth of the walk on the demo). `Key` is a packed pair (std::uint64_t,
+// all ones empty: two distinct ids never make it) or a WidePair.
+template <class Key>
+class OpenSet {
  public:
-  // Adds (a, b); false if it was there already.
-  bool insert(GlobalId a, GlobalId b) {
+  // Adds the key; false if it was there already.
+  bool insert(const Key& key) {
     if (2 * (size_ + 1) > slots_.size()) grow();
-    return place(a, b);
+    return place(key);
   }
-  // Starts loading the slot where (a, b) goes: at 12M tets the table is hundreds of MB and each
-  // lookup a cache miss (measured: 82% of the walk's lookups' time on that one load).
-  void prefetch(GlobalId a, GlobalId b) const { __builtin_prefetch(&slots_[hash(a, b) & (slots_.size() - 1)]); }
+  // Starts loading the slot where the key goes: at 12M tets the table is hundreds of MB and
+  // each lookup a cache miss (measured: 82% of the walk's lookups' time on that one load).
+  void prefetch(const Key& key) const { __builtin_prefetch(&slots_[hash(key) & (slots_.size() - 1)]); }
 
  private:
-  struct Slot {
-    GlobalId a = -1, b = -1;
-  };
-  static std::size_t hash(GlobalId a, GlobalId b) {
-    // splitmix64 of the two ids: consecutive ids must not crowd into neighbouring slots.
-    std::uint64_t x = static_cast<std::uint64_t>(a) * 0x9e3779b97f4a7c15ULL + static_cast<std::uint64_t>(b);
+  static Key empty() {
+    if constexpr (std::is_same_v<Key, std::uint64_t>)
+      return ~std::uint64_t{0};
+    else
+      return WidePair{};
+  }
+  // splitmix64: consecutive ids must not crowd into neighbouring slots.
+  static std::size_t mix(std::uint64_t x) {
     x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
     x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
     return static_cast<std::size_t>(x ^ (x >> 31));
   }
-  bool place(GlobalId a, GlobalId b) {
+  static std::size_t hash(std::uint64_t key) { return mix(key * 0x9e3779b97f4a7c15ULL); }
+  static std::size_t hash(const WidePair& key) {
+    return mix(static_cast<std::uint64_t>(key.lo) * 0x9e3779b97f4a7c15ULL + static_cast<std::uint64_t>(key.hi));
+  }
+  bool place(const Key& key) {
     const std::size_t mask = slots_.size() - 1;
-    for (std::size_t i = hash(a, b) & mask;; i = (i + 1) & mask) {
-      Slot& slot = slots_[i];
-      if (slot.a < 0) {
-        slot = {a, b};
+    for (std::size_t i = hash(key) & mask;; i = (i + 1) & mask) {
+      Key& slot = slots_[i];
+      if (slot == empty()) {
+        slot = key;
         ++size_;
         return true;
       }
-      if (slot.a == a && slot.b == b) return false;
+      if (slot == key) return false;
     }
   }
   void grow() {
-    std::vector<Slot> old(2 * slots_.size());
+    std::vector<Key> old(2 * slots_.size(), empty());
     old.swap(slots_);
     size_ = 0;
     for (const auto& slot : old)
-      if (slot.a >= 0) place(slot.a, slot.b);
+      if (!(slot == empty())) place(slot);
   }
-  std::vector<Slot> slots_ = std::vector<Slot>(1024);  // a power of two
+  std::vector<Key> slots_ = std::vector<Key>(1024, empty());  // a power of two
   std::size_t size_ = 0;
+};
+
+// Pairs of cell ids the walk has seen (lo < hi). When every id fits 32 bits (fewer than 4G
+// tets), a pair is one 64-bit word: the table of 16-byte pairs set the rank's peak memory
+// (measured at refine 2.85: 2.25M pairs in 8M slots, 192 MB while it grew from 4M; remesh-mark
+// peaked at 462 MB on the rank holding the store, the fill at 356).
+class PairSet {
+ public:
+  explicit PairSet(bool narrow) : narrow_(narrow) {}
+  bool insert(GlobalId lo, GlobalId hi) {
+    return narrow_ ? narrow_set_.insert(pack(lo, hi)) : wide_set_.insert({lo, hi});
+  }
+  void prefetch(GlobalId lo, GlobalId hi) const {
+    if (narrow_)
+      narrow_set_.prefetch(pack(lo, hi));
+    else
+      wide_set_.prefetch({lo, hi});
+  }
+
+ private:
+  static std::uint64_t pack(GlobalId lo, GlobalId hi) {
+    return static_cast<std::uint64_t>(lo) << 32 | static_cast<std::uint64_t>(hi);
+  }
+  bool narrow_;
+  OpenSet<std::uint64_t> narrow_set_;
+  OpenSet<WidePair> wide_set_;
 };
 
 // A tet as the walk passes it between ranks: id, owner and the points after the motion.
@@ -224,7 +264,9 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
   std::vector<std::uint8_t> hit(mesh.num_tets(), 0);
   std::vector<std::vector<Message>> outbox(comm.size());
   std::deque<std::pair<LocalId, TetRef>> expansions;  // (owned tet, the tet it overlaps)
-  PairSet tested;
+  GlobalId largest_id = 0;
+  for (auto gid : mesh.tet_gid) largest_id = std::max(largest_id, gid);
+  PairSet tested(comm.max(largest_id) < (GlobalId{1} << 32));
   std::int64_t tests = 0, pairs = 0, moved_tets = 0;
 
   auto ref = [&](LocalId t) {

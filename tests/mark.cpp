@@ -252,6 +252,15 @@ TEST_CASE("the intersection walk finds every overlap that all pairs find, on any
     CHECK(found == brute);
   }
   CHECK(counts.intersecting_pairs > 0);
+
+  // Tet ids past 32 bits (the walk then keeps its pairs unpacked): the same tets, the same pairs.
+  constexpr GlobalId kLarge = GlobalId{1} << 33;
+  for (auto& gid : mesh.tet_gid) gid += kLarge;
+  MarkCounts wide_counts;
+  const auto wide_hit = intersecting_tets(mesh, comm, &wide_counts);
+  CHECK(wide_hit == hit);
+  CHECK(wide_counts.intersecting_pairs == counts.intersecting_pairs);
+  CHECK(wide_counts.intersection_tests == counts.intersection_tests);
 }
 
 TEST_CASE("a relative volume change past the limit is marked as motion", "[Parallel][mark]") {

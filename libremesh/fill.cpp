@@ -258,7 +258,7 @@ double volume_mismatch(const HoleBoundary& boundary, std::span<const Point> poin
 
 std::vector<std::array<std::int32_t, 3>> gap_faces(const HoleBoundary& boundary, const FilledHole& filled) {
   std::vector<FaceKey> open;
-  open_faces(filled, boundary.num_nodes() + filled.new_points.size(), open);
+  if (!open_faces(filled, boundary.num_nodes() + filled.new_points.size(), open)) return {};
   const auto expected = boundary_faces(boundary);
   std::vector<FaceKey> gaps;
   std::set_difference(open.begin(), open.end(), expected.begin(), expected.end(), std::back_inserter(gaps));

@@ -176,7 +176,8 @@ double volume_mismatch(const HoleBoundary& boundary, std::span<const Point> poin
 
 // The faces of the fill's tets that neither another of its tets nor a boundary triangle covers:
 // the walls of gaps a mesher left inside the hole (HXT on several threads does now and then).
-// Each as its tet has it, so its normal points into the gap.
+// Each as its tet has it, so its normal points into the gap. None when a face of the fill is
+// shared by more than two tets (no gap: fill_defect names that).
 std::vector<std::array<std::int32_t, 3>> gap_faces(const HoleBoundary& boundary, const FilledHole& filled);
 
 // For the backends: the fill's worst dihedral angle, sliver value and skewness (over all tets

@@ -31,6 +31,21 @@ std::set<TetAt> tets_at(const FilledHole& filled, const std::vector<Point>& poin
   return tets;
 }
 
+// How many of the tets `before` are still in `after`, bit for bit.
+std::size_t still_there(const std::set<TetAt>& before, const std::set<TetAt>& after) {
+  std::size_t kept = 0;
+  for (const auto& t : before) kept += after.count(t);
+  return kept;
+}
+
+// Whether every new node of the fill is a corner of one of its tets.
+bool every_new_node_used(const FilledHole& filled, std::size_t boundary_nodes) {
+  std::vector<bool> used(filled.new_points.size(), false);
+  for (auto n : filled.tets)
+    if (n >= static_cast<std::int32_t>(boundary_nodes)) used[static_cast<std::size_t>(n) - boundary_nodes] = true;
+  return std::all_of(used.begin(), used.end(), [](bool u) { return u; });
+}
+
 // A Delaunay fill of a ball with one new node pushed towards the opposite face of one of its
 // tets, until that tet is a sliver (every tet still positive).
 FilledHole fill_with_a_sliver(const test::CutHole& c, const GmshFiller& filler, const SizeAt& size);
@@ -107,16 +122,11 @@ TEST_CASE("a fill's poor spot is filled again in place, the rest of the fill kep
   CHECK(within_limits(filled, options));
   // What the spot fills made (at most three node layers around the sliver) is all that
   // changed: most tets are still there, bit for bit.
-  const auto after = tets_at(filled, c.points);
-  std::size_t kept = 0;
-  for (const auto& t : after) kept += before.count(t);
+  const auto kept = still_there(before, tets_at(filled, c.points));
   CHECK(kept > before.size() * 8 / 10);
   CHECK(kept < before.size());
   // No new node is left that no tet uses.
-  std::vector<bool> used(filled.new_points.size(), false);
-  for (auto n : filled.tets)
-    if (n >= static_cast<std::int32_t>(c.points.size())) used[static_cast<std::size_t>(n) - c.points.size()] = true;
-  CHECK(std::all_of(used.begin(), used.end(), [](bool u) { return u; }));
+  CHECK(every_new_node_used(filled, c.points.size()));
 }
 
 TEST_CASE("a spot that cannot be filled leaves the fill exactly as it was", "[fill_repair]") {
@@ -236,15 +246,10 @@ TEST_CASE("gaps a mesher left in a fill are found and closed, the rest of the fi
   CHECK(gap_faces(c.boundary, filled).empty());
   CHECK(volume_mismatch(c.boundary, c.points, filled) <= kSameVolume);
   // Only the spots around the two gaps changed.
-  const auto after = tets_at(filled, c.points);
-  std::size_t kept = 0;
-  for (const auto& t : before) kept += after.count(t);
+  const auto kept = still_there(before, tets_at(filled, c.points));
   CHECK(kept > before.size() * 7 / 10);
   CHECK(kept < before.size());
-  std::vector<bool> used(filled.new_points.size(), false);
-  for (auto n : filled.tets)
-    if (n >= limit) used[static_cast<std::size_t>(n - limit)] = true;
-  CHECK(std::all_of(used.begin(), used.end(), [](bool u) { return u; }));
+  CHECK(every_new_node_used(filled, c.points.size()));
 }
 
 TEST_CASE("a gap that cannot be filled stays, and fill_defect still names it", "[fill_repair]") {

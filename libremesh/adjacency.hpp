@@ -31,6 +31,25 @@ struct Csr {
   }
 };
 
+// Sorts records that each name a node below `nodes` (node_of(record)) as std::sort would, when
+// that node is what they sort by first: a counting sort on the node, then each node's few
+// records sorted. One std::sort of a fill's faces and one of its edges took 0.8-1.1 s each on
+// the 1.7M-tet fill of a 12M-tet cycle.
+template <class Record, class NodeOf>
+void sort_by_node(std::vector<Record>& records, std::size_t nodes, NodeOf node_of) {
+  std::vector<std::int64_t> offset(nodes + 1, 0);
+  for (const auto& r : records) ++offset[static_cast<std::size_t>(node_of(r)) + 1];
+  for (std::size_t n = 0; n < nodes; ++n) offset[n + 1] += offset[n];
+  std::vector<Record> sorted(records.size());
+  {
+    std::vector<std::int64_t> cursor(offset.begin(), offset.end() - 1);
+    for (const auto& r : records)
+      sorted[static_cast<std::size_t>(cursor[static_cast<std::size_t>(node_of(r))]++)] = r;
+  }
+  for (std::size_t n = 0; n < nodes; ++n) std::sort(sorted.begin() + offset[n], sorted.begin() + offset[n + 1]);
+  records.swap(sorted);
+}
+
 // Tets around each of `nodes` nodes, tets given as four node indices each (a mesh's, or a
 // fill's), in increasing tet order. A counting sort: no allocation per node.
 Csr node_to_tets(std::span<const LocalId> tet_nodes, std::size_t nodes);

@@ -28,21 +28,10 @@ std::tuple<std::int32_t, std::int32_t, std::int32_t, bool> face_key(std::int32_t
   return {a, b, c, even};
 }
 
-// Sorts records whose first member is a node index below `nodes`, as std::sort would: a
-// counting sort on that node, then each node's few records sorted. One std::sort of a fill's
-// faces and one of its edges took 0.8-1.1 s each on the 1.7M-tet fill of a 12M-tet cycle.
+// Sorts records whose first member is a node below `nodes`, as std::sort would.
 template <class Record>
 void sort_by_first_node(std::vector<Record>& records, std::size_t nodes) {
-  std::vector<std::int64_t> offset(nodes + 1, 0);
-  for (const auto& r : records) ++offset[static_cast<std::size_t>(std::get<0>(r)) + 1];
-  for (std::size_t n = 0; n < nodes; ++n) offset[n + 1] += offset[n];
-  std::vector<Record> sorted(records.size());
-  {
-    std::vector<std::int64_t> cursor(offset.begin(), offset.end() - 1);
-    for (const auto& r : records) sorted[static_cast<std::size_t>(cursor[static_cast<std::size_t>(std::get<0>(r))]++)] = r;
-  }
-  for (std::size_t n = 0; n < nodes; ++n) std::sort(sorted.begin() + offset[n], sorted.begin() + offset[n + 1]);
-  records.swap(sorted);
+  sort_by_node(records, nodes, [](const Record& r) { return std::get<0>(r); });
 }
 
 // The target size at every node of the fill: boundary nodes first, then the new ones.

@@ -34,27 +34,20 @@ struct EdgeUse {
   bool operator<(const EdgeUse& o) const { return std::tie(low, high, triangle) < std::tie(o.low, o.high, o.triangle); }
 };
 
-// Sorted as std::sort would, by a counting sort on the lower end and then each end's few
-// uses: a hole's boundary is looked at this way three times per attempt and again in every
-// clearing round (at 12M tets, 870k uses each; std::sort was 2% of a 296k-tet fill's rank).
+// Sorted by their lower end (sort_by_node): a hole's boundary is looked at this way three times
+// per attempt and again in every clearing round (at 12M tets, 870k uses each; std::sort was 2%
+// of a 296k-tet fill's rank).
 std::vector<EdgeUse> edge_uses(const std::vector<std::int32_t>& triangles) {
+  std::vector<EdgeUse> uses;
+  uses.reserve(triangles.size());
   std::int32_t nodes = 0;
-  for (auto n : triangles) nodes = std::max(nodes, n + 1);
-  std::vector<std::int64_t> offset(static_cast<std::size_t>(nodes) + 1, 0);
-  for (std::size_t t = 0; t < triangles.size() / 3; ++t)
-    for (int k = 0; k < 3; ++k)
-      ++offset[static_cast<std::size_t>(std::min(triangles[3 * t + k], triangles[3 * t + (k + 1) % 3])) + 1];
-  for (std::size_t n = 0; n < static_cast<std::size_t>(nodes); ++n) offset[n + 1] += offset[n];
-  std::vector<EdgeUse> uses(triangles.size());
-  std::vector<std::int64_t> cursor(offset.begin(), offset.end() - 1);
   for (std::size_t t = 0; t < triangles.size() / 3; ++t)
     for (int k = 0; k < 3; ++k) {
       const auto u = triangles[3 * t + k], v = triangles[3 * t + (k + 1) % 3];
-      uses[static_cast<std::size_t>(cursor[static_cast<std::size_t>(std::min(u, v))]++)] = {
-          std::min(u, v), std::max(u, v), static_cast<std::int32_t>(t), u < v ? 1 : -1};
+      uses.push_back({std::min(u, v), std::max(u, v), static_cast<std::int32_t>(t), u < v ? 1 : -1});
+      nodes = std::max(nodes, std::max(u, v) + 1);
     }
-  for (std::size_t n = 0; n < static_cast<std::size_t>(nodes); ++n)
-    std::sort(uses.begin() + offset[n], uses.begin() + offset[n + 1]);
+  sort_by_node(uses, static_cast<std::size_t>(nodes), [](const EdgeUse& e) { return e.low; });
   return uses;
 }
 

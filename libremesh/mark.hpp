@@ -94,7 +94,9 @@ void grow_across_faces(const Mesh& mesh, const std::vector<LocalId>& neighbour, 
                        std::vector<std::uint8_t>& marks, std::uint8_t added, std::uint8_t from, const Comm& comm);
 
 // The intersection walk alone: for every local tet, whether it overlaps another after the
-// motion (owners and ghosts agree). Needs Displacement. Collective.
+// motion (owners and ghosts agree). Needs Displacement; the mesh before it (points minus
+// Displacement) is taken to be valid, so two tets with no moved corner are never tested.
+// Collective.
 std::vector<bool> intersecting_tets(const Mesh& mesh, const Comm& comm, MarkCounts* counts = nullptr);
 
 }  // namespace remesh

@@ -22,13 +22,10 @@ MeshBalance measure_balance(const Mesh& mesh, const Comm& comm, Topology* topolo
 void rebalance(Mesh& mesh, const Comm& comm, Topology* topology) {
   std::optional<Topology> own;
   Topology& topo = shared_or_own(topology, own, mesh, comm);
-  if (comm.min(static_cast<std::int64_t>(mesh.num_owned_tets())) == 0) {
-    migrate(mesh, parts_by_position(mesh, comm), comm);
-    topo.invalidate();
-  }
+  if (comm.min(static_cast<std::int64_t>(mesh.num_owned_tets())) == 0)
+    topo.invalidate(migrate(mesh, parts_by_position(mesh, comm), comm));
   const auto part = partition_tets(mesh, comm, {}, &topo);
-  migrate(mesh, part, comm);
-  topo.invalidate();
+  topo.invalidate(migrate(mesh, part, comm));
 }
 
 }  // namespace remesh

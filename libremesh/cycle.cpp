@@ -53,7 +53,7 @@ std::vector<CycleStage> run_cycle(Mesh& mesh, const Comm& comm, const CycleOptio
     stage("repartition", [&] { return repartition_stage(mesh, comm, options.repartition, clock, &topology); });
     // Mark left MeshSize from this spec on these points (repartition moves nodes, not points).
     stage("fill", [&] { return fill_stage(mesh, comm, options.fill, spec, filler, clock, true, &topology, geometry); });
-    stage("merge", [&] { return merge_stage(mesh, comm, clock, &topology); });
+    stage("merge", [&] { return merge_stage(mesh, comm, clock, &topology, FilledPieces::InMemory); });
   }
   stage("balance", [&] { return balance_stage(mesh, comm, options.balance, clock, &topology); });
   return stages;

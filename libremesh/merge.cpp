@@ -8,7 +8,7 @@
 
 namespace remesh {
 
-MergeCounts merge_filled(Mesh& mesh, const Comm& comm, Topology* topology) {
+MergeCounts merge_filled(Mesh& mesh, const Comm& comm, Topology* topology, FilledPieces from) {
   mesh.remove_ghosts();
   auto unnumbered = [](const std::vector<GlobalId>& ids) {
     return static_cast<std::int64_t>(std::count_if(ids.begin(), ids.end(), [](GlobalId g) { return g < 0; }));
@@ -21,9 +21,14 @@ MergeCounts merge_filled(Mesh& mesh, const Comm& comm, Topology* topology) {
   for (auto* ids : {&mesh.tet_gid, &mesh.tri_gid})
     for (auto& g : *ids)
       if (g < 0) g = next_cell++;
-  rebuild_ghosts(mesh, comm);
-  if (topology) topology->invalidate();
-  validate_distributed(mesh, comm, topology);
+  std::optional<Topology> own;
+  Topology& topo = shared_or_own(topology, own, mesh, comm);
+  Halo tet_halo = rebuild_ghosts(mesh, comm);
+  if (from == FilledPieces::InMemory)
+    topo.invalidate(std::move(tet_halo));
+  else
+    topo.invalidate();
+  validate_distributed(mesh, comm, &topo);
   return {comm.sum(nodes), comm.sum(cells), free.cell};
 }
 

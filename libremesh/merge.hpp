@@ -16,9 +16,17 @@ struct MergeCounts {
   GlobalId first_new_cell = 0;                // every new cell's id is this or above
 };
 
+// Where the filled pieces come from. Read: files, perhaps of another run or another tool, whose
+// cell ids and ghosts are checked across pieces again (build_tet_halo's rendezvous over every
+// cell id). InMemory: this run's own fill, whose ids were checked when read and whose new ids
+// merge claims itself; the tet halo then comes from the ghost rebuild (1.7 s less at 12M tets).
+// Shared nodes' coordinates and the boundary triangles are checked either way.
+enum class FilledPieces { Read, InMemory };
+
 // Collective. Deterministic for a given input and rank count. Throws CollectiveError if the
 // pieces do not fit together. `topology`: the caller's, invalidated, then keeping the halos
 // the validation builds (for the check after, which needs them too).
-MergeCounts merge_filled(Mesh& mesh, const Comm& comm, Topology* topology = nullptr);
+MergeCounts merge_filled(Mesh& mesh, const Comm& comm, Topology* topology = nullptr,
+                         FilledPieces from = FilledPieces::Read);
 
 }  // namespace remesh

@@ -169,8 +169,7 @@ StageReport repartition_stage(Mesh& mesh, const Comm& comm, const RepartitionSta
   const auto planned = options.margin > 0 ? regions_with_margin(mesh, region, options.margin, comm, &topo) : region;
   const auto plan = plan_repartition(mesh, planned, comm, options.plan, &topo);
   phase(clock, "migrate");
-  migrate(mesh, plan.part, comm);
-  topo.invalidate();
+  topo.invalidate(migrate(mesh, plan.part, comm));
   verify_regions_local(mesh, region_ids(mesh), comm);
 
   report.stats["method"] = plan.method;
@@ -404,11 +403,11 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
   return report;
 }
 
-StageReport merge_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock, Topology* topology) {
+StageReport merge_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock, Topology* topology, FilledPieces from) {
   phase(clock, "merge");
   std::optional<Topology> own;
   Topology& topo = shared_or_own(topology, own, mesh, comm);
-  const auto counts = merge_filled(mesh, comm, &topo);
+  const auto counts = merge_filled(mesh, comm, &topo, from);
   phase(clock, "check");
   const auto scope = changed_scope(mesh, comm, counts.first_new_cell, topo);
   const auto check = check_mesh(mesh, comm, {}, 10, &topo, scope);

@@ -14,6 +14,7 @@
 #include "comm.hpp"
 #include "json.hpp"
 #include "mark.hpp"
+#include "merge.hpp"
 #include "mesh.hpp"
 #include "remesh_regions.hpp"
 #include "repartition.hpp"
@@ -60,8 +61,9 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
 
 // Numbers the fill's new entities, rebuilds the ghosts and checks what the cycle changed and
 // every interface between ranks (changed_scope; remesh-check checks everything): an invalid
-// mesh is an error.
-StageReport merge_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock = nullptr, Topology* topology = nullptr);
+// mesh is an error. `from`: merge_filled's.
+StageReport merge_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock = nullptr, Topology* topology = nullptr,
+                        FilledPieces from = FilledPieces::Read);
 
 struct BalanceOptions {
   double threshold = 1.10;  // imbalance (max / mean of owned tets or nodes) above which to repartition

@@ -38,6 +38,12 @@ void Topology::invalidate() {
   node_halo_.reset();
 }
 
+void Topology::invalidate(Halo tet_halo) {
+  invalidate();
+  if (tet_halo.owner.size() != mesh_.num_tets()) throw Error("internal: a tet halo of another mesh state");
+  tet_halo_ = std::move(tet_halo);
+}
+
 const std::vector<LocalId>& Topology::face_neighbours() {
   require_same_state();
   if (!face_neighbours_) face_neighbours_ = remesh::face_neighbours(mesh_);

@@ -35,6 +35,8 @@ class Topology {
 
   // The mesh's cells or nodes changed: everything is built again when next asked for.
   void invalidate();
+  // The same, with the new state's tet halo already known (migrate and rebuild_ghosts return it).
+  void invalidate(Halo tet_halo);
   // The halos, built if need be, moved out: they are built again if asked for after.
   Halos take_halos();
 

@@ -33,6 +33,28 @@ TEST_CASE("migration keeps the global content and builds a complete ghost layer"
   CHECK(check_mesh(mesh, comm).valid());
 }
 
+TEST_CASE("the tet halo migration returns is the one the rendezvous over every cell id finds", "[Parallel][migrate]") {
+  Comm comm;
+  Mesh mesh = test::cube_mesh(4, comm);
+  // Tet ids out of the order the tets are stored in, so that the lists' order is the ids'.
+  for (auto& gid : mesh.tet_gid) gid = (gid * 37) % (6 * 64);
+  migrate(mesh, parts_by_position(mesh, comm), comm);
+  const Halo returned = migrate(mesh, partition_tets(mesh, comm), comm);
+  const Halo found = build_tet_halo(mesh, comm);
+  CHECK(returned.owner == found.owner);
+  CHECK(returned.send == found.send);
+  CHECK(returned.recv == found.recv);
+  std::size_t ghosts = 0;
+  for (const auto& list : returned.recv) ghosts += list.size();
+  if (comm.size() > 1) CHECK(ghosts > 0);
+  // And after a rebuild from scratch of the ghost layer alone.
+  const Halo rebuilt = rebuild_ghosts(mesh, comm);
+  const Halo again = build_tet_halo(mesh, comm);
+  CHECK(rebuilt.owner == again.owner);
+  CHECK(rebuilt.send == again.send);
+  CHECK(rebuilt.recv == again.recv);
+}
+
 TEST_CASE("a rank that owns no cell takes part like any other", "[Parallel][migrate]") {
   Comm comm;
   Mesh mesh = test::cube_mesh(1, comm);  // six tets, all on rank 0

@@ -132,7 +132,10 @@ void check_faces(const Mesh& mesh, const Csr& around, const std::vector<LocalId>
         if (covered[4 * t + f] == 0)
           problems.add("face " + std::to_string(f) + " of " + tet_name(mesh, t) +
                        " has no neighbour and no boundary triangle");
-      } else {
+      } else if (mesh.tet_ghost[other] != kOwned || !scope.tet(static_cast<std::size_t>(other)) ||
+                 t < static_cast<std::size_t>(other)) {
+        // A face between two owned tets in scope is looked at once, from the first of them (both
+        // sides' exact signs were a quarter of the cycle's check at 12M tets).
         const auto face = tet_face(mesh, t, f);
         const LocalId mine = mesh.tet(t)[f];
         LocalId theirs = -1;

@@ -44,6 +44,22 @@ TEST_CASE("an inverted tet is reported with its id", "[Parallel][check]") {
   CHECK(check_mesh(mesh, comm).valid());
 }
 
+TEST_CASE("two tets on the same side of the face they share are reported once", "[check]") {
+  Comm comm(MPI_COMM_SELF);
+  Mesh mesh;
+  mesh.coords = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0.2, 0.2, 0.5};
+  mesh.node_gid = {0, 1, 2, 3, 4};
+  mesh.tet_nodes = {0, 1, 2, 3, 0, 1, 2, 4};  // the apexes 3 and 4 both above the face 0 1 2
+  mesh.tet_gid = {0, 1};
+  mesh.tet_ghost = {kOwned, kOwned};
+  orient_tets(mesh);
+  const auto report = check_mesh(mesh, comm);
+  CHECK(report.quality.non_positive == 0);
+  std::int64_t folded = 0;
+  for (const auto& line : report.examples) folded += line.find("do not lie on opposite sides") != std::string::npos;
+  CHECK(folded == 1);
+}
+
 TEST_CASE("a missing boundary triangle and a missing ghost are found", "[Parallel][check]") {
   Comm comm;
   {

@@ -2,6 +2,7 @@
 
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -46,7 +47,19 @@ double Stopwatch::elapsed() const { return std::chrono::duration<double>(Clock::
 
 Json Stopwatch::to_json() const {
   Json out;
+  // A name that comes again (the cycle's mark and fill both have a "size") adds up: the JSON
+  // had kept the last one only.
+  std::vector<Phase> totals;
   for (const auto& p : phases_) {
+    auto same = std::find_if(totals.begin(), totals.end(), [&](const Phase& q) { return q.name == p.name; });
+    if (same == totals.end()) {
+      totals.push_back(p);
+    } else {
+      same->min_seconds += p.min_seconds;
+      same->max_seconds += p.max_seconds;
+    }
+  }
+  for (const auto& p : totals) {
     out[p.name]["min"] = p.min_seconds;
     out[p.name]["max"] = p.max_seconds;
   }

@@ -25,6 +25,7 @@ add_library(remesh STATIC
   migrate.cpp
   move.cpp
   msh.cpp
+  pair_tests.cpp
   partition.cpp
   predicates.cpp
   quality.cpp

@@ -22,6 +22,16 @@ Comm::Comm(MPI_Comm comm) : comm_(comm) {
 
 void Comm::barrier() const { MPI_Barrier(comm_); }
 
+MPI_Comm PrivateComm::duplicate(const Comm& comm) {
+  MPI_Comm out;
+  MPI_Comm_dup(comm.raw(), &out);
+  return out;
+}
+
+PrivateComm::PrivateComm(const Comm& comm) : raw_(duplicate(comm)), comm_(raw_) {}
+
+PrivateComm::~PrivateComm() { MPI_Comm_free(&raw_); }
+
 void Comm::wait_for_all() const {
   MPI_Request request;
   MPI_Ibarrier(comm_, &request);

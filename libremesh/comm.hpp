@@ -143,4 +143,20 @@ class Comm {
   int size_ = 1;
 };
 
+// A duplicate of a communicator, freed with the scope, for point-to-point traffic that must not
+// meet anyone else's messages (Comm::exchange uses tags of its own on the original). Collective.
+class PrivateComm {
+ public:
+  explicit PrivateComm(const Comm& comm);
+  ~PrivateComm();
+  PrivateComm(const PrivateComm&) = delete;
+  PrivateComm& operator=(const PrivateComm&) = delete;
+  const Comm& comm() const { return comm_; }
+
+ private:
+  static MPI_Comm duplicate(const Comm& comm);
+  MPI_Comm raw_;
+  Comm comm_;
+};
+
 }  // namespace remesh

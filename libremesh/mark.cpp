@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <optional>
 #include <type_traits>
 
 #include "adjacency.hpp"
@@ -13,6 +14,7 @@
 #include "halo.hpp"
 #include "intersect.hpp"
 #include "migrate.hpp"
+#include "pair_tests.hpp"
 #include "quality.hpp"
 #include "sizing.hpp"
 #include "vector3.hpp"
@@ -147,54 +149,6 @@ struct Message {
   TetRef other;
 };
 
-// A pair of tets to test, each with its corners, as a rank hands it to another.
-struct PairOfTets {
-  TetPoints a, b;
-};
-
-// Whether each pair overlaps, the tests spread evenly over the ranks: the moved tets often sit
-// on one rank, whose walk finds every candidate pair while the others wait (measured: a fifth
-// of the walk's samples were the idle rank polling MPI). A rank with more than its share hands
-// the surplus, corners included, to ranks with less, in rank order; the answer does not depend
-// on where a pair is tested. Collective.
-std::vector<std::uint8_t> test_pairs_spread(const std::vector<PairOfTets>& pairs, const Comm& comm) {
-  const int ranks = comm.size(), me = comm.rank();
-  const auto counts = comm.allgather(static_cast<std::int64_t>(pairs.size()));
-  std::int64_t total = 0;
-  for (auto c : counts) total += c;
-  std::vector<std::int64_t> share(ranks), surplus(ranks), deficit(ranks);
-  for (int r = 0; r < ranks; ++r) {
-    share[r] = total / ranks + (r < total % ranks ? 1 : 0);
-    surplus[r] = std::max<std::int64_t>(0, counts[r] - share[r]);
-    deficit[r] = std::max<std::int64_t>(0, share[r] - counts[r]);
-  }
-  std::vector<std::uint8_t> overlap(pairs.size(), 0);
-  const auto kept = static_cast<std::size_t>(std::min(counts[me], share[me]));
-  // Surplus item i (over all ranks in order) goes to deficit slot i (over all ranks in order).
-  std::vector<std::vector<PairOfTets>> handed(ranks);
-  std::int64_t first_surplus = 0;
-  for (int r = 0; r < me; ++r) first_surplus += surplus[r];
-  {
-    int to = 0;
-    std::int64_t slots_before = 0;  // deficit slots of the ranks before `to`
-    for (std::size_t k = kept; k < pairs.size(); ++k) {
-      const std::int64_t slot = first_surplus + static_cast<std::int64_t>(k - kept);
-      while (slot >= slots_before + deficit[to]) slots_before += deficit[to++];
-      handed[to].push_back(pairs[k]);
-    }
-  }
-  const auto received = comm.exchange(handed);
-  std::vector<std::vector<std::uint8_t>> answers(ranks);
-  for (int r = 0; r < ranks; ++r)
-    for (const auto& pair : received.from(r)) answers[r].push_back(tets_overlap(pair.a, pair.b) ? 1 : 0);
-  for (std::size_t k = 0; k < kept; ++k) overlap[k] = tets_overlap(pairs[k].a, pairs[k].b) ? 1 : 0;
-  const auto returned = comm.exchange(answers);
-  std::size_t k = kept;
-  for (int r = 0; r < ranks; ++r)
-    for (auto answer : returned.from(r)) overlap[k++] = answer;
-  return overlap;
-}
-
 }  // namespace
 
 const Field* accepted_quality(const Mesh& mesh) {
@@ -281,7 +235,7 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
   GlobalId largest_id = 0;
   for (auto gid : mesh.tet_gid) largest_id = std::max(largest_id, gid);
   PairSet tested(comm.max(largest_id) < (GlobalId{1} << 32));
-  std::int64_t tests = 0, pairs = 0, moved_tets = 0;
+  std::int64_t tests = 0, shipped_tests = 0, pairs = 0, moved_tets = 0;
 
   auto ref = [&](LocalId t) {
     return TetRef{mesh.tet_gid[t], halo.owner[t], at_owner[t], tet_moved[t] != 0,
@@ -296,9 +250,12 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
       outbox[tet.owner].push_back({tet.at_owner, other});
   };
   // `a` is always here; `b` may be known only by the reference the walk brought along. A pair
-  // not seen before is tested with the round's others (test_pairs_spread). Proposed pairs are
-  // looked up in the pair set a batch at a time, each slot prefetched a few pairs ahead, so
-  // that the cache misses overlap instead of following one another.
+  // not seen before goes to the round's tests (PairTests, which share them out over the ranks
+  // while the search goes on). Proposed pairs are looked up in the pair set a batch at a time,
+  // each slot prefetched a few pairs ahead, so that the cache misses overlap instead of
+  // following one another.
+  const PrivateComm channel(comm);
+  std::optional<PairTests> round_tests;
   std::vector<std::pair<LocalId, TetRef>> candidates;
   struct Proposed {
     GlobalId lo, hi;  // the pair's ids in order
@@ -311,9 +268,12 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
     for (std::size_t k = 0; k < std::min(kAhead, proposed.size()); ++k) tested.prefetch(proposed[k].lo, proposed[k].hi);
     for (std::size_t k = 0; k < proposed.size(); ++k) {
       if (k + kAhead < proposed.size()) tested.prefetch(proposed[k + kAhead].lo, proposed[k + kAhead].hi);
-      if (tested.insert(proposed[k].lo, proposed[k].hi)) candidates.emplace_back(proposed[k].a, proposed[k].b);
+      if (!tested.insert(proposed[k].lo, proposed[k].hi)) continue;
+      candidates.emplace_back(proposed[k].a, proposed[k].b);
+      round_tests->add(tet_points(mesh, static_cast<std::size_t>(proposed[k].a)), proposed[k].b.points);
     }
     proposed.clear();
+    round_tests->serve();
   };
   constexpr std::size_t kBatch = 4096;
   auto consider = [&](LocalId a, const TetRef& b) {
@@ -335,51 +295,40 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
     expand(b, ra);
   };
 
+  // A round: the search proposes pairs, the new ones are tested, and those that overlap expand
+  // in the next round, here or at the owner of their tet. `load`: the pairs this rank's search
+  // will propose, about, for sharing out the tests.
+  auto run_round = [&](std::int64_t load, auto&& search) {
+    round_tests.emplace(channel.comm(), comm.allgather(load));
+    search();
+    deduplicate();
+    const auto overlap = round_tests->finish();
+    shipped_tests += round_tests->shipped();
+    round_tests.reset();
+    tests += static_cast<std::int64_t>(candidates.size());
+    for (std::size_t k = 0; k < candidates.size(); ++k)
+      if (overlap[k]) overlapping(candidates[k].first, candidates[k].second);
+    candidates.clear();
+  };
+
   // Seeds: owned tets with a moved node that are inverted or on the boundary.
+  std::vector<LocalId> seeds;
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
     if (mesh.tet_ghost[t] != kOwned || !tet_moved[t]) continue;
     ++moved_tets;
     const auto p = tet_points(mesh, t);
     bool seed = orientation(p[0], p[1], p[2], p[3]) <= 0;
     for (int f = 0; f < 4; ++f) seed = seed || neighbour[4 * t + f] == kNoNeighbour;
-    if (!seed) continue;
-    for (int f = 0; f < 4; ++f)
-      if (neighbour[4 * t + f] >= 0) consider(static_cast<LocalId>(t), ref(neighbour[4 * t + f]));
+    if (seed) seeds.push_back(static_cast<LocalId>(t));
   }
-  deduplicate();
-
-  // Rounds: the pairs found so far expand (here, or at the owner of their tet), the new
-  // candidates are tested, spread over the ranks, until no rank has anything left.
+  run_round(4 * static_cast<std::int64_t>(seeds.size()), [&] {
+    for (auto t : seeds)
+      for (int f = 0; f < 4; ++f)
+        if (const LocalId n = neighbour[4 * static_cast<std::size_t>(t) + f]; n >= 0) consider(t, ref(n));
+  });
+  // Then rounds until no rank has anything left to expand.
   std::int64_t rounds = 0;
   while (true) {
-    while (!expansions.empty()) {
-      const auto [t, other] = expansions.front();
-      expansions.pop_front();
-      // A tet's face neighbours need testing against the tet itself once, at its first
-      // overlap, and against each tet it overlaps. An expansion comes once per pair tested
-      // (measured on a 727k-tet walk: 300 of 1.6M came twice, from two ranks testing the
-      // same pair), so repeating one costs less than a set of expanded pairs would.
-      const bool first_overlap = hit[t] == 0;
-      hit[t] = 1;
-      const TetRef self = ref(t);
-      for (int f = 0; f < 4; ++f) {
-        const LocalId n = neighbour[4 * static_cast<std::size_t>(t) + f];
-        if (n < 0) continue;
-        if (first_overlap) consider(n, self);
-        consider(n, other);
-      }
-    }
-    deduplicate();
-    if (comm.sum(static_cast<std::int64_t>(candidates.size())) > 0) {
-      tests += static_cast<std::int64_t>(candidates.size());
-      std::vector<PairOfTets> corners;
-      corners.reserve(candidates.size());
-      for (const auto& [a, b] : candidates) corners.push_back({tet_points(mesh, static_cast<std::size_t>(a)), b.points});
-      const auto overlap = test_pairs_spread(corners, comm);
-      for (std::size_t k = 0; k < candidates.size(); ++k)
-        if (overlap[k]) overlapping(candidates[k].first, candidates[k].second);
-      candidates.clear();
-    }
     std::int64_t pending = static_cast<std::int64_t>(expansions.size());
     for (const auto& box : outbox) pending += static_cast<std::int64_t>(box.size());
     if (comm.sum(pending) == 0) break;
@@ -387,10 +336,32 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
     const auto received = comm.exchange(outbox);
     for (auto& box : outbox) box.clear();
     for (const auto& m : received.data) expansions.emplace_back(m.tet, m.other);
+    std::int64_t load = 0;
+    for (const auto& e : expansions) load += hit[e.first] ? 4 : 8;
+    run_round(load, [&] {
+      while (!expansions.empty()) {
+        const auto [t, other] = expansions.front();
+        expansions.pop_front();
+        // A tet's face neighbours need testing against the tet itself once, at its first
+        // overlap, and against each tet it overlaps. An expansion comes once per pair tested
+        // (measured on a 727k-tet walk: 300 of 1.6M came twice, from two ranks testing the
+        // same pair), so repeating one costs less than a set of expanded pairs would.
+        const bool first_overlap = hit[t] == 0;
+        hit[t] = 1;
+        const TetRef self = ref(t);
+        for (int f = 0; f < 4; ++f) {
+          const LocalId n = neighbour[4 * static_cast<std::size_t>(t) + f];
+          if (n < 0) continue;
+          if (first_overlap) consider(n, self);
+          consider(n, other);
+        }
+      }
+    });
   }
   halo.sync(comm, hit);
   if (counts) {
     counts->intersection_tests += comm.sum(tests);
+    counts->intersection_tests_shipped += comm.sum(shipped_tests);
     counts->intersecting_pairs += comm.sum(pairs);
     counts->rounds += rounds;
     counts->moved_tets += comm.sum(moved_tets);

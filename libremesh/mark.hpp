@@ -41,6 +41,7 @@ struct MarkCounts {
   std::int64_t quality = 0, invalid = 0, size = 0, motion = 0, grown = 0, marked = 0;
   std::int64_t wall_triangles = 0;  // marked: their regions' walls are to be remeshed
   std::int64_t intersection_tests = 0, intersecting_pairs = 0, rounds = 0;
+  std::int64_t intersection_tests_shipped = 0;  // tested on another rank than the one finding them
   std::int64_t moved_tets = 0;      // owned tets with a moved node, where the walk may start
   double intersection_seconds = 0;  // the walk, on the slowest rank
 };

@@ -96,6 +96,7 @@ StageReport mark_stage(Mesh& mesh, const Comm& comm, const MarkOptions& options,
   report.stats["grown"] = counts.grown;
   if (options.walls) report.stats["wall_triangles"] = counts.wall_triangles;
   report.stats["intersection_tests"] = counts.intersection_tests;
+  report.stats["intersection_tests_shipped"] = counts.intersection_tests_shipped;
   report.stats["intersecting_pairs"] = counts.intersecting_pairs;
   report.stats["intersection_rounds"] = counts.rounds;
   // What the walk costs, to compare meshes and motions: per pair tested and per moved tet.

@@ -7,7 +7,7 @@ add_executable(remesh-tests
   adjacency.cpp balance.cpp check.cpp colour.cpp comm.cpp contract.cpp cores.cpp field.cpp global_ids.cpp halo.cpp intersect.cpp io.cpp json.cpp mark.cpp mesh.cpp migrate.cpp move.cpp msh.cpp
   partition.cpp predicates.cpp quality.cpp repartition.cpp sizing.cpp
   fill.cpp fill_cgal.cpp fill_gmsh.cpp fill_repair.cpp hole.cpp interpolate.cpp locate.cpp merge.cpp remesh_regions.cpp
-  surface_distance.cpp topology.cpp union_find.cpp cycle.cpp walls.cpp geometry.cpp stopwatch.cpp)
+  surface_distance.cpp topology.cpp union_find.cpp cycle.cpp walls.cpp geometry.cpp stopwatch.cpp pair_tests.cpp)
 target_link_libraries(remesh-tests PRIVATE remesh nlohmann_json::nlohmann_json)
 target_include_directories(remesh-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(remesh-tests PRIVATE REMESH_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

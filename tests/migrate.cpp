@@ -39,20 +39,15 @@ TEST_CASE("the tet halo migration returns is the one the rendezvous over every c
   // Tet ids out of the order the tets are stored in, so that the lists' order is the ids'.
   for (auto& gid : mesh.tet_gid) gid = (gid * 37) % (6 * 64);
   migrate(mesh, parts_by_position(mesh, comm), comm);
+  auto same = [](const Halo& a, const Halo& b) { return a.owner == b.owner && a.send == b.send && a.recv == b.recv; };
   const Halo returned = migrate(mesh, partition_tets(mesh, comm), comm);
-  const Halo found = build_tet_halo(mesh, comm);
-  CHECK(returned.owner == found.owner);
-  CHECK(returned.send == found.send);
-  CHECK(returned.recv == found.recv);
+  CHECK(same(returned, build_tet_halo(mesh, comm)));
   std::size_t ghosts = 0;
   for (const auto& list : returned.recv) ghosts += list.size();
   if (comm.size() > 1) CHECK(ghosts > 0);
-  // And after a rebuild from scratch of the ghost layer alone.
+  // And after a rebuild of the ghost layer alone.
   const Halo rebuilt = rebuild_ghosts(mesh, comm);
-  const Halo again = build_tet_halo(mesh, comm);
-  CHECK(rebuilt.owner == again.owner);
-  CHECK(rebuilt.send == again.send);
-  CHECK(rebuilt.recv == again.recv);
+  CHECK(same(rebuilt, build_tet_halo(mesh, comm)));
 }
 
 TEST_CASE("a rank that owns no cell takes part like any other", "[Parallel][migrate]") {

@@ -4,15 +4,20 @@
 
 namespace remesh {
 
-Csr node_to_tets(std::span<const LocalId> tet_nodes, std::size_t nodes) {
+Csr node_to_tets(std::span<const LocalId> tet_nodes, std::size_t nodes) { return node_to_tets(tet_nodes, nodes, {}); }
+
+Csr node_to_tets(std::span<const LocalId> tet_nodes, std::size_t nodes, std::span<const std::uint8_t> only) {
+  const auto wanted = [&](LocalId n) { return only.empty() || only[static_cast<std::size_t>(n)]; };
   Csr csr;
   csr.offset.assign(nodes + 1, 0);
-  for (auto n : tet_nodes) ++csr.offset[static_cast<std::size_t>(n) + 1];
+  for (auto n : tet_nodes)
+    if (wanted(n)) ++csr.offset[static_cast<std::size_t>(n) + 1];
   for (std::size_t i = 0; i < nodes; ++i) csr.offset[i + 1] += csr.offset[i];
-  csr.items.resize(tet_nodes.size());
+  csr.items.resize(static_cast<std::size_t>(csr.offset.back()));
   std::vector<std::int64_t> fill(csr.offset.begin(), csr.offset.end() - 1);
   for (std::size_t i = 0; i < tet_nodes.size(); ++i)
-    csr.items[static_cast<std::size_t>(fill[static_cast<std::size_t>(tet_nodes[i])]++)] = static_cast<LocalId>(i / 4);
+    if (wanted(tet_nodes[i]))
+      csr.items[static_cast<std::size_t>(fill[static_cast<std::size_t>(tet_nodes[i])]++)] = static_cast<LocalId>(i / 4);
   return csr;
 }
 

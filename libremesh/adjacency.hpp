@@ -53,6 +53,8 @@ void sort_by_node(std::vector<Record>& records, std::size_t nodes, NodeOf node_o
 // Tets around each of `nodes` nodes, tets given as four node indices each (a mesh's, or a
 // fill's), in increasing tet order. A counting sort: no allocation per node.
 Csr node_to_tets(std::span<const LocalId> tet_nodes, std::size_t nodes);
+// The same with rows only for the nodes flagged in `only` (one flag per node); the others empty.
+Csr node_to_tets(std::span<const LocalId> tet_nodes, std::size_t nodes, std::span<const std::uint8_t> only);
 
 // Tets (owned and ghost) around each local node.
 inline Csr node_to_tets(const Mesh& mesh) { return node_to_tets(mesh.tet_nodes, mesh.num_nodes()); }

@@ -9,7 +9,16 @@
 
 namespace remesh {
 
-std::vector<LocalId> triangle_tets(const Mesh& mesh) { return triangle_tets(mesh, node_to_tets(mesh)); }
+std::vector<LocalId> triangle_tets(const Mesh& mesh) {
+  // Only the rows find_tet_with_face reads, those of each triangle's smallest node: a map of
+  // every node's tets was built for this twice per migration and once per merge.
+  std::vector<std::uint8_t> first_corner(mesh.num_nodes(), 0);
+  for (std::size_t s = 0; s < mesh.num_tris(); ++s) {
+    const auto v = mesh.tri(s);
+    first_corner[static_cast<std::size_t>(std::min({v[0], v[1], v[2]}))] = 1;
+  }
+  return triangle_tets(mesh, node_to_tets(mesh.tet_nodes, mesh.num_nodes(), first_corner));
+}
 
 std::vector<LocalId> triangle_tets(const Mesh& mesh, const Csr& around) {
   std::vector<LocalId> out(mesh.num_tris(), -1);

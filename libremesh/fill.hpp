@@ -80,6 +80,9 @@ struct SizeTry {
   std::int64_t tets = 0;
   int closed_gaps = 0;  // FilledHole::closed_gaps
   int threads = 1;
+  // Why a try that made no fill failed, cut short: a fixed array, as a region's report goes
+  // between ranks as bytes.
+  std::array<char, 160> failure{};
 };
 
 // A place where a fill was poor: a poor tet's centroid and its mean edge length.

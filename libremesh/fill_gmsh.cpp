@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <optional>
 #include <string>
 
@@ -171,10 +172,11 @@ FilledHole GmshFiller::hxt_fill(const HoleBoundary& boundary, std::span<const Po
   const double factor = first_factor(FillAlgorithm::Hxt);
   try {
     return sized_attempt(boundary, points, size, FillAlgorithm::Hxt, replaced, threads_);
-  } catch (const FillFailure&) {
+  } catch (const FillFailure& e) {
     // The failed try stays on record (no tets): a region's time is otherwise unexplained.
-    const SizeTry failed{factor, 0, 0, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
-                         0, 0, threads_};
+    SizeTry failed{factor, 0, 0, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                   0, 0, threads_};
+    std::snprintf(failed.failure.data(), failed.failure.size(), "%s", e.what());
     auto filled = sized_attempt(boundary, points, size, FillAlgorithm::Hxt, replaced, 1);
     filled.size_tries.insert(filled.size_tries.begin(), failed);
     return filled;

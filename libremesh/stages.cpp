@@ -300,6 +300,7 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
       one["seconds"] = t.seconds;
       one["closed_gaps"] = t.closed_gaps;
       one["threads"] = t.threads;
+      if (t.failure[0] != 0) one["failure"] = std::string(t.failure.data());
       tries.push_back(one);
     }
     item["size_tries"] = tries;

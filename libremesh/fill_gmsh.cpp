@@ -265,16 +265,29 @@ FilledHole GmshFiller::attempt(const HoleBoundary& boundary, std::span<const Poi
   // where refilling the hole on one thread cost another whole fill (about 2 s there, 16-18 s at
   // 12M tets). A gap shows in the volume first; a flat one that does not still fails the
   // verification and goes to one thread.
-  if (threads > 1 && boundary.num_triangles() >= kThreadedFrom &&
-      !(volume_mismatch(boundary, points, filled) <= kSameVolume))
-    filled.closed_gaps =
-        close_gaps(filled, boundary, points, [&](const HoleBoundary& spot, std::span<const Point> at, int round) {
-          return fill_spot(spot, at, size, algorithm, size_factor, round);
-        });
+  const bool threaded = threads > 1 && boundary.num_triangles() >= kThreadedFrom;
+  auto close = [&] {
+    return close_gaps(filled, boundary, points, [&](const HoleBoundary& spot, std::span<const Point> at, int round) {
+      return fill_spot(spot, at, size, algorithm, size_factor, round);
+    });
+  };
+  if (threaded && !(volume_mismatch(boundary, points, filled) <= kSameVolume)) filled.closed_gaps = close();
   if (mend_spots && poor(filled)) mend(filled, boundary, points, size, algorithm, size_factor);
   filled.algorithm = algorithm;
   filled.filler = Filler::Gmsh;
-  finish_fill(filled, boundary, points, size, options_);
+  try {
+    finish_fill(filled, boundary, points, size, options_);
+  } catch (const FillFailure&) {
+    // Some of HXT's gaps have no volume: measured at 12M tets, 1 in 4-5 two-thread fills of the
+    // 1.9M-tet hole failed the verification with "the fill's outer faces are not the hole's
+    // boundary triangles" and the volume right, and took another 18-20 s on one thread. Their
+    // open faces are closed the same way, and the fill verified again.
+    if (!threaded) throw;
+    const int closed = close();
+    if (closed == 0) throw;
+    filled.closed_gaps += closed;
+    finish_fill(filled, boundary, points, size, options_);
+  }
   return filled;
 }
 

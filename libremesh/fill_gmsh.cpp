@@ -263,8 +263,8 @@ FilledHole GmshFiller::attempt(const HoleBoundary& boundary, std::span<const Poi
   // (measured at refine 2.85: 3 of 8 fills of the 296k-tet hole on 2 threads, each an
   // 8-face cavity between two new nodes): filling the gap's spot again costs milliseconds,
   // where refilling the hole on one thread cost another whole fill (about 2 s there, 16-18 s at
-  // 12M tets). A gap shows in the volume first; a flat one that does not still fails the
-  // verification and goes to one thread.
+  // 12M tets). A gap shows in the volume first; one that does not fails the verification and is
+  // closed then (below).
   const bool threaded = threads > 1 && boundary.num_triangles() >= kThreadedFrom;
   auto close = [&] {
     return close_gaps(filled, boundary, points, [&](const HoleBoundary& spot, std::span<const Point> at, int round) {
@@ -286,6 +286,7 @@ FilledHole GmshFiller::attempt(const HoleBoundary& boundary, std::span<const Poi
     const int closed = close();
     if (closed == 0) throw;
     filled.closed_gaps += closed;
+    if (mend_spots && poor(filled)) mend(filled, boundary, points, size, algorithm, size_factor);
     finish_fill(filled, boundary, points, size, options_);
   }
   return filled;

@@ -106,6 +106,10 @@ std::vector<int> partition_graph(const DistributedGraph& graph, const Comm& comm
   if (SCOTCH_dgraphBuild(scotch.get(), 0, n, n, offsets.data(), offsets.data() + 1, weights.empty() ? nullptr : weights.data(),
                          nullptr, m, m, edges.data(), nullptr, nullptr) != 0)
     throw Error("PT-Scotch: cannot build the distributed graph");
+  // PT-Scotch's pseudo-random state lives in the process and advances with every call: without
+  // the reset a plan would depend on the partitionings the process made before it (a cycle's
+  // balance changes the plan of the next cycle's repartition from the same mesh).
+  SCOTCH_randomReset();
   ScotchStrategy strategy;
   std::vector<SCOTCH_Num> part(graph.vertices() + 1, 0);
   if (capacities.empty()) {

@@ -44,3 +44,16 @@ TEST_CASE("imbalance is max over mean", "[partition]") {
   CHECK(imbalance({15, 5}) == 1.5);
   CHECK(imbalance({0, 0}) == 1.0);
 }
+
+TEST_CASE("a partitioning does not depend on the ones the process made before it", "[Parallel][partition]") {
+  Comm comm;
+  Mesh mesh = test::cube_mesh(6, comm);
+  migrate(mesh, parts_by_position(mesh, comm), comm);
+  PartitionOptions four;
+  four.parts = 4;
+  const auto first = partition_tets(mesh, comm, four);
+  PartitionOptions three;
+  three.parts = 3;
+  partition_tets(mesh, comm, three);
+  CHECK(partition_tets(mesh, comm, four) == first);
+}

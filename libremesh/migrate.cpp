@@ -93,9 +93,9 @@ class Outbox {
 
 // Appends received tets, triangles and nodes to `mesh` with the given ghost state, skipping
 // nodes already present. Cells come once: every message holds cells its sender owns and the
-// receiver does not (migrate: the receiver has none; rebuild_ghosts: its own only), so they
-// need no map of the cells there (at 12M tets a hash map of 6M ids per rank); a cell owned
-// twice is what the halo's check reports.
+// receiver does not (migrate: the receiver holds only those staying with it; rebuild_ghosts:
+// its own only), so they need no map of the cells there (at 12M tets a hash map of 6M ids per
+// rank); a cell owned twice is what the halo's check reports.
 class Inbox {
  public:
   explicit Inbox(Mesh& mesh) : mesh_(mesh) {
@@ -152,37 +152,37 @@ class Inbox {
   std::unordered_map<GlobalId, LocalId> node_index_;
 };
 
-Mesh empty_like(const Mesh& mesh) {
-  Mesh out;
-  out.node_fields = mesh.node_fields.empty_like();
-  out.tet_fields = mesh.tet_fields.empty_like();
-  out.tri_fields = mesh.tri_fields.empty_like();
-  out.history = mesh.history;
-  out.patch_names = mesh.patch_names;
-  return out;
-}
-
 }  // namespace
 
 Halo migrate(Mesh& mesh, const std::vector<int>& dest, const Comm& comm) {
   const auto tri_tet = triangle_tets(mesh);
+  // Only what changes rank goes through the messages; the rest stays where it is (a cycle's
+  // repartition moves a few percent: at 12M tets packing and unpacking every tet, those that
+  // stay included, was most of the migration's 2.5-7 s).
   Outbox outbox(mesh, comm.size());
+  std::vector<bool> tet_stays(mesh.num_tets(), false), tri_stays(mesh.num_tris(), false);
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
     if (mesh.tet_ghost[t] != kOwned) continue;
     if (dest[t] < 0 || dest[t] >= comm.size())
       throw Error("migrate: destination rank " + std::to_string(dest[t]) + " out of range");
-    outbox.add_tet(dest[t], static_cast<LocalId>(t));
+    if (dest[t] == comm.rank())
+      tet_stays[t] = true;
+    else
+      outbox.add_tet(dest[t], static_cast<LocalId>(t));
   }
-  for (std::size_t s = 0; s < mesh.num_tris(); ++s)
-    if (mesh.tri_ghost[s] == kOwned) outbox.add_tri(dest[tri_tet[s]], static_cast<LocalId>(s));
+  for (std::size_t s = 0; s < mesh.num_tris(); ++s) {
+    if (mesh.tri_ghost[s] != kOwned) continue;
+    if (tet_stays[static_cast<std::size_t>(tri_tet[s])])
+      tri_stays[s] = true;
+    else
+      outbox.add_tri(dest[tri_tet[s]], static_cast<LocalId>(s));
+  }
   const auto received = comm.exchange(outbox.pack());
-
-  Mesh moved = empty_like(mesh);
+  mesh.keep(tet_stays, tri_stays);
   {
-    Inbox inbox(moved);
+    Inbox inbox(mesh);
     for (int r = 0; r < comm.size(); ++r) inbox.unpack(received.from(r), kOwned);
   }
-  mesh = std::move(moved);
   return rebuild_ghosts(mesh, comm);
 }
 

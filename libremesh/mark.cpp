@@ -3,11 +3,11 @@
 #include <vtkType.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <deque>
 #include <optional>
-#include <type_traits>
 
 #include "adjacency.hpp"
 #include "colour.hpp"
@@ -47,91 +47,42 @@ void store_marks(Mesh& mesh, const std::vector<std::uint8_t>& marks, const std::
       for (std::size_t c = 0; c < region->size(); ++c) region->set(c, 0, -1);
 }
 
-// A pair of cell ids, in order, as the walk's pair set keeps it when an id may not fit 32 bits.
-struct WidePair {
-  GlobalId lo = -1, hi = -1;  // -1: an empty slot
-  bool operator==(const WidePair&) const = default;
-};
-
-// Keys by open addressing in one array: no allocation per key (std::unordered_set allocated
-// a node for each pair: a fifth of the walk on the demo). `Key` is a packed pair (std::uint64_t,
-// all ones empty: two distinct ids never make it) or a WidePair.
-template <class Key>
-class OpenSet {
+// The pairs the walk has tested, kept by tet: a pair goes under a tet of it that this rank owns
+// (the one with the smaller id if it owns both, so that either order finds it), else under the
+// tet the walk considered. The walk's lookups follow the mesh, so the few cache lines of one
+// tet's partners are at hand; a hash table of pairs made each lookup a cache and TLB miss
+// (measured at refine 2.85: two thirds of the walk's search on the load of the slot, prefetched
+// 16 lookups ahead; at 6.9 12% of the store's rank).
+class TestedPairs {
  public:
-  // Adds the key; false if it was there already.
-  bool insert(const Key& key) {
-    if (2 * (size_ + 1) > slots_.size()) grow();
-    return place(key);
-  }
-  // Starts loading the slot where the key goes: at 12M tets the table is hundreds of MB and
-  // each lookup a cache miss (measured: 82% of the walk's lookups' time on that one load).
-  void prefetch(const Key& key) const { __builtin_prefetch(&slots_[hash(key) & (slots_.size() - 1)]); }
-
- private:
-  static Key empty() {
-    if constexpr (std::is_same_v<Key, std::uint64_t>)
-      return ~std::uint64_t{0};
-    else
-      return WidePair{};
-  }
-  // splitmix64: consecutive ids must not crowd into neighbouring slots.
-  static std::size_t mix(std::uint64_t x) {
-    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-    return static_cast<std::size_t>(x ^ (x >> 31));
-  }
-  static std::size_t hash(std::uint64_t key) { return mix(key * 0x9e3779b97f4a7c15ULL); }
-  static std::size_t hash(const WidePair& key) {
-    return mix(static_cast<std::uint64_t>(key.lo) * 0x9e3779b97f4a7c15ULL + static_cast<std::uint64_t>(key.hi));
-  }
-  bool place(const Key& key) {
-    const std::size_t mask = slots_.size() - 1;
-    for (std::size_t i = hash(key) & mask;; i = (i + 1) & mask) {
-      Key& slot = slots_[i];
-      if (slot == empty()) {
-        slot = key;
-        ++size_;
-        return true;
-      }
-      if (slot == key) return false;
+  explicit TestedPairs(std::size_t tets) : head_(tets, kNone) {}
+  // Adds `partner` to the partners of `tet`; false if it was there already.
+  bool insert(LocalId tet, GlobalId partner) {
+    std::int32_t& head = head_[static_cast<std::size_t>(tet)];
+    for (std::int32_t c = head; c != kNone; c = chunks_[static_cast<std::size_t>(c)].next) {
+      const Chunk& chunk = chunks_[static_cast<std::size_t>(c)];
+      for (std::int32_t k = 0; k < chunk.size; ++k)
+        if (chunk.partners[static_cast<std::size_t>(k)] == partner) return false;
     }
-  }
-  void grow() {
-    std::vector<Key> old(2 * slots_.size(), empty());
-    old.swap(slots_);
-    size_ = 0;
-    for (const auto& slot : old)
-      if (!(slot == empty())) place(slot);
-  }
-  std::vector<Key> slots_ = std::vector<Key>(1024, empty());  // a power of two
-  std::size_t size_ = 0;
-};
-
-// Pairs of cell ids the walk has seen (lo < hi). When every id fits 32 bits (fewer than 4G
-// tets), a pair is one 64-bit word: the table of 16-byte pairs set the rank's peak memory
-// (measured at refine 2.85: 2.25M pairs in 8M slots, 192 MB while it grew from 4M; remesh-mark
-// peaked at 462 MB on the rank holding the store, the fill at 356).
-class PairSet {
- public:
-  explicit PairSet(bool narrow) : narrow_(narrow) {}
-  bool insert(GlobalId lo, GlobalId hi) {
-    return narrow_ ? narrow_set_.insert(pack(lo, hi)) : wide_set_.insert({lo, hi});
-  }
-  void prefetch(GlobalId lo, GlobalId hi) const {
-    if (narrow_)
-      narrow_set_.prefetch(pack(lo, hi));
-    else
-      wide_set_.prefetch({lo, hi});
+    if (head == kNone || chunks_[static_cast<std::size_t>(head)].size == kPerChunk) {
+      chunks_.push_back(Chunk{{}, 0, head});
+      head = static_cast<std::int32_t>(chunks_.size() - 1);
+    }
+    Chunk& chunk = chunks_[static_cast<std::size_t>(head)];
+    chunk.partners[static_cast<std::size_t>(chunk.size++)] = partner;
+    return true;
   }
 
  private:
-  static std::uint64_t pack(GlobalId lo, GlobalId hi) {
-    return static_cast<std::uint64_t>(lo) << 32 | static_cast<std::uint64_t>(hi);
-  }
-  bool narrow_;
-  OpenSet<std::uint64_t> narrow_set_;
-  OpenSet<WidePair> wide_set_;
+  static constexpr std::int32_t kNone = -1;
+  static constexpr std::int32_t kPerChunk = 7;
+  struct Chunk {  // one cache line
+    std::array<GlobalId, kPerChunk> partners;
+    std::int32_t size;
+    std::int32_t next;  // the tet's older chunk
+  };
+  std::vector<std::int32_t> head_;  // per local tet: its newest chunk
+  std::vector<Chunk> chunks_;
 };
 
 // A tet as the walk passes it between ranks: id, owner and the points after the motion.
@@ -235,9 +186,7 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
   std::vector<std::uint8_t> hit(mesh.num_tets(), 0);
   std::vector<std::vector<Message>> outbox(comm.size());
   std::deque<std::pair<LocalId, TetRef>> expansions;  // (owned tet, the tet it overlaps)
-  GlobalId largest_id = 0;
-  for (auto gid : mesh.tet_gid) largest_id = std::max(largest_id, gid);
-  PairSet tested(comm.max(largest_id) < (GlobalId{1} << 32));
+  TestedPairs tested(mesh.num_tets());
   std::int64_t tests = 0, shipped_tests = 0, pairs = 0, moved_tets = 0;
 
   auto ref = [&](LocalId t) {
@@ -254,31 +203,12 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
   };
   // `a` is always here; `b` may be known only by the reference the walk brought along. A pair
   // not seen before goes to the round's tests (PairTests, which share them out over the ranks
-  // while the search goes on). Proposed pairs are looked up in the pair set a batch at a time,
-  // each slot prefetched a few pairs ahead, so that the cache misses overlap instead of
-  // following one another.
+  // while the search goes on, served every few thousand pairs).
   const PrivateComm channel(comm);
   std::optional<PairTests> round_tests;
   std::vector<std::pair<LocalId, TetRef>> candidates;
-  struct Proposed {
-    GlobalId lo, hi;  // the pair's ids in order
-    LocalId a;
-    TetRef b;
-  };
-  std::vector<Proposed> proposed;
-  auto deduplicate = [&] {
-    constexpr std::size_t kAhead = 16;
-    for (std::size_t k = 0; k < std::min(kAhead, proposed.size()); ++k) tested.prefetch(proposed[k].lo, proposed[k].hi);
-    for (std::size_t k = 0; k < proposed.size(); ++k) {
-      if (k + kAhead < proposed.size()) tested.prefetch(proposed[k + kAhead].lo, proposed[k + kAhead].hi);
-      if (!tested.insert(proposed[k].lo, proposed[k].hi)) continue;
-      candidates.emplace_back(proposed[k].a, proposed[k].b);
-      round_tests->add(tet_points(mesh, static_cast<std::size_t>(proposed[k].a)), proposed[k].b.points);
-    }
-    proposed.clear();
-    round_tests->serve();
-  };
-  constexpr std::size_t kBatch = 4096;
+  constexpr std::size_t kServeEvery = 4096;
+  std::size_t unserved = 0;
   auto consider = [&](LocalId a, const TetRef& b) {
     const GlobalId ga = mesh.tet_gid[a];
     if (ga == b.gid) return;
@@ -286,10 +216,18 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
     // 5% of the pairs the walk tested at refine 2.85, 7% at 6.9).
     if (!tet_moved[a] && !b.moved) return;
     // Boxes apart is cheaper to see again than to remember (measured on the demo's walk: the
-    // pair set's inserts were a seventh of it).
-    if (boxes_apart(tet_points(mesh, static_cast<std::size_t>(a)), b.points)) return;
-    proposed.push_back({std::min(ga, b.gid), std::max(ga, b.gid), a, b});
-    if (proposed.size() == kBatch) deduplicate();
+    // inserts of the tested pairs were a seventh of it).
+    const auto points = tet_points(mesh, static_cast<std::size_t>(a));
+    if (boxes_apart(points, b.points)) return;
+    const bool a_owned = mesh.tet_ghost[a] == kOwned, b_owned = b.owner == comm.rank();
+    const bool under_b = b_owned && (!a_owned || b.gid < ga);
+    if (!tested.insert(under_b ? b.at_owner : a, under_b ? ga : b.gid)) return;
+    candidates.emplace_back(a, b);
+    round_tests->add(points, b.points);
+    if (++unserved == kServeEvery) {
+      round_tests->serve();
+      unserved = 0;
+    }
   };
   auto overlapping = [&](LocalId a, const TetRef& b) {
     ++pairs;
@@ -304,7 +242,6 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
   auto run_round = [&](std::int64_t load, auto&& search) {
     round_tests.emplace(channel.comm(), comm.allgather(load));
     search();
-    deduplicate();
     const auto overlap = round_tests->finish();
     shipped_tests += round_tests->shipped();
     round_tests.reset();

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 namespace remesh {
 
@@ -36,7 +37,13 @@ TetLocator::TetLocator(const std::vector<TetCorners>& tets) : maps_(tets.size())
   const double volume = std::max(extent[0] * extent[1] * extent[2], 1e-300);
   const double side = std::cbrt(volume / static_cast<double>(tets.size()));
   for (int k = 0; k < 3; ++k) cells_[k] = std::clamp(static_cast<int>(extent[k] / side), 1, 512);
-  std::vector<std::array<int, 6>> range(tets.size());
+  // A bucket lists its tets by the distance of their centroid from its centre, in steps of half
+  // a bucket: a point is most often in one of the first. Measured on the 297k-tet hole of
+  // refine 2.85 with the 661k points its fill asked about: a query looked at 30 of its bucket's
+  // 61 tets in the order given, at 11 so; queries 0.37 -> 0.20 s, building 0.09 -> 0.13 s.
+  constexpr int kLevels = 8;
+  std::vector<std::array<int, 6>> range(tets.size());  // lowest and highest cell
+  std::vector<std::array<float, 3>> centroid(tets.size());  // in cells
   for (std::size_t t = 0; t < tets.size(); ++t)
     for (int k = 0; k < 3; ++k) {
       double mn = tets[t][0][k], mx = mn;
@@ -46,25 +53,34 @@ TetLocator::TetLocator(const std::vector<TetCorners>& tets) : maps_(tets.size())
       }
       range[t][k] = cell(mn, k);
       range[t][3 + k] = cell(mx, k);
+      const double c = (tets[t][0][k] + tets[t][1][k] + tets[t][2][k] + tets[t][3][k]) / 4;
+      centroid[t][k] = static_cast<float>(extent[k] > 0 ? (c - lo_[k]) / extent[k] * cells_[k] : 0.0);
     }
-  bucket_offset_.assign(static_cast<std::size_t>(cells_[0]) * cells_[1] * cells_[2] + 1, 0);
+  const std::size_t buckets = static_cast<std::size_t>(cells_[0]) * cells_[1] * cells_[2];
+  // Entries counted, then placed, by (bucket, level).
+  std::vector<std::int64_t> start(kLevels * buckets + 1, 0);
   for (int pass = 0; pass < 2; ++pass) {
-    std::vector<std::int64_t> fill(bucket_offset_.begin(), bucket_offset_.end() - 1);
     for (std::size_t t = 0; t < tets.size(); ++t) {
       if (maps_[t].flat) continue;
       const auto& r = range[t];
-      for (int i = r[0]; i <= r[3]; ++i)
+      for (int k = r[2]; k <= r[5]; ++k)
         for (int j = r[1]; j <= r[4]; ++j)
-          for (int k = r[2]; k <= r[5]; ++k) {
+          for (int i = r[0]; i <= r[3]; ++i) {
+            const auto& c = centroid[t];
+            const float di = c[0] - (i + 0.5f), dj = c[1] - (j + 0.5f), dk = c[2] - (k + 0.5f);
+            const int level = std::min(kLevels - 1, static_cast<int>(2 * std::sqrt(di * di + dj * dj + dk * dk)));
+            const std::size_t slot = kLevels * bucket(i, j, k) + static_cast<std::size_t>(level);
             if (pass == 0)
-              ++bucket_offset_[bucket(i, j, k) + 1];
+              ++start[slot + 1];
             else
-              bucket_tets_[fill[bucket(i, j, k)]++] = static_cast<std::int32_t>(t);
+              bucket_tets_[static_cast<std::size_t>(start[slot]++)] = static_cast<std::int32_t>(t);
           }
     }
     if (pass == 0) {
-      for (std::size_t b = 1; b < bucket_offset_.size(); ++b) bucket_offset_[b] += bucket_offset_[b - 1];
-      bucket_tets_.resize(bucket_offset_.back());
+      for (std::size_t b = 1; b < start.size(); ++b) start[b] += start[b - 1];
+      bucket_tets_.resize(static_cast<std::size_t>(start.back()));
+      bucket_offset_.resize(buckets + 1);
+      for (std::size_t b = 0; b <= buckets; ++b) bucket_offset_[b] = start[kLevels * b];
     }
   }
 }

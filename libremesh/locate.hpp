@@ -20,10 +20,9 @@ struct Location {
 class TetLocator {
  public:
   explicit TetLocator(const std::vector<TetCorners>& tets);
-  // The first tet (in the order given) that contains p, faces included; flat tets are never
-  // found. Tets need not be positive nor disjoint.
+  // A tet that contains p, faces included; flat tets are never found. Tets need not be
+  // positive nor disjoint: of overlapping ones, which is found depends only on the tets and p.
   std::optional<Location> find(const Point& p) const;
-  std::size_t size() const { return maps_.size(); }
 
  private:
   // A tet's barycentric coordinates as an affine map: weights 1-3 are inverse * (p - origin).

@@ -66,10 +66,11 @@ TEST_CASE("in a strongly graded mesh the locator finds what a search of every te
     const auto at = locator.find(p);
     REQUIRE(at);
     CHECK(smallest_weight(static_cast<std::size_t>(at->tet), p) >= -1e-9);
-    // No earlier tet holds it clearly inside (ties on shared faces may go either way).
-    int earlier = 0;
-    for (std::size_t t = 0; t < static_cast<std::size_t>(at->tet); ++t) earlier += smallest_weight(t, p) > 1e-9;
-    CHECK(earlier == 0);
+    // No other tet holds it clearly inside (ties on shared faces may go either way).
+    int others = 0;
+    for (std::size_t t = 0; t < tets.size(); ++t)
+      others += t != static_cast<std::size_t>(at->tet) && smallest_weight(t, p) > 1e-9;
+    CHECK(others == 0);
   }
   CHECK(near_corner > 50);
 }

@@ -8,6 +8,7 @@ namespace remesh {
 
 TetLocator::TetLocator(const std::vector<TetCorners>& tets) : maps_(tets.size()) {
   if (tets.empty()) return;
+  std::vector<bool> flat(tets.size());
   for (std::size_t t = 0; t < tets.size(); ++t) {
     const auto& v = tets[t];
     const double e[3][3] = {{v[1][0] - v[0][0], v[2][0] - v[0][0], v[3][0] - v[0][0]},
@@ -21,8 +22,8 @@ TetLocator::TetLocator(const std::vector<TetCorners>& tets) : maps_(tets.size())
     const double det = e[0][0] * c[0] + e[0][1] * c[3] + e[0][2] * c[6];
     auto& map = maps_[t];
     map.origin = v[0];
-    map.flat = det == 0;
-    if (!map.flat)
+    flat[t] = det == 0;
+    if (!flat[t])
       for (int k = 0; k < 9; ++k) map.inverse[k] = c[k] / det;
   }
   lo_ = hi_ = tets.front()[0];
@@ -61,7 +62,7 @@ TetLocator::TetLocator(const std::vector<TetCorners>& tets) : maps_(tets.size())
   std::vector<std::int64_t> start(kLevels * buckets + 1, 0);
   for (int pass = 0; pass < 2; ++pass) {
     for (std::size_t t = 0; t < tets.size(); ++t) {
-      if (maps_[t].flat) continue;
+      if (flat[t]) continue;
       const auto& r = range[t];
       for (int k = r[2]; k <= r[5]; ++k)
         for (int j = r[1]; j <= r[4]; ++j)

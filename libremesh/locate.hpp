@@ -31,7 +31,6 @@ class TetLocator {
   struct BarycentricMap {
     Point origin{};
     std::array<double, 9> inverse{};
-    bool flat = true;
   };
   std::vector<BarycentricMap> maps_;
   Point lo_{}, hi_{};

@@ -35,6 +35,20 @@ TEST_CASE("the radius ratio of the corner tet is known and an inverted tet has n
   CHECK(radius_ratio(o, x, y, {1, 1, 1e-6}) < 1e-4);
 }
 
+TEST_CASE("the corner tet's dihedral angles come out in either orientation; a flat tet's are 0 and 180", "[quality]") {
+  // Right angles at the three edges through the corner, acos(1 / sqrt 3) at the other three.
+  const Point o{0, 0, 0}, x{1, 0, 0}, y{0, 1, 0}, z{0, 0, 1};
+  for (const auto& d : {dihedral_angles(o, x, y, z), dihedral_angles(o, y, x, z), dihedral_angles(z, x, y, o)}) {
+    CHECK(d.min == Approx(std::acos(1 / std::sqrt(3.0)) * 180 / kPi).epsilon(1e-12));
+    CHECK(d.max == Approx(90.0).epsilon(1e-12));
+  }
+  const auto flat = dihedral_angles(o, x, y, {0.3, 0.3, 0});
+  CHECK(flat.min == Approx(0.0).margin(1e-9));
+  CHECK(flat.max == Approx(180.0).epsilon(1e-12));
+  const auto no_area = dihedral_angles(o, x, x, z);
+  CHECK(no_area.min == 0.0);
+}
+
 TEST_CASE("a sliver, a needle and a flat tet are caught by the paper's thresholds", "[quality]") {
   // Sliver: four nearly coplanar points on a square, edges all about equal.
   const Point a{0, 0, 0}, b{1, 0, 0.02}, c{1, 1, 0}, d{0, 1, 0.02};

@@ -31,18 +31,6 @@ void keep_entries(std::vector<T>& values, const std::vector<bool>& mask, std::si
   values.resize(out * width);
 }
 
-// The same into a new array: a Topology tells a changed mesh state by the arrays of tet
-// corners and node ids (Topology::State), which an in-place compaction would keep.
-template <class T>
-std::vector<T> kept_copy(const std::vector<T>& values, const std::vector<bool>& mask, std::size_t width) {
-  std::vector<T> out(static_cast<std::size_t>(std::count(mask.begin(), mask.end(), true)) * width);
-  std::size_t at = 0;
-  for (std::size_t i = 0; i < mask.size(); ++i)
-    if (mask[i])
-      for (std::size_t k = 0; k < width; ++k) out[at++] = values[i * width + k];
-  return out;
-}
-
 std::vector<LocalId> kept_indices(const std::vector<bool>& mask) {
   std::vector<LocalId> out;
   for (std::size_t i = 0; i < mask.size(); ++i)
@@ -52,7 +40,8 @@ std::vector<LocalId> kept_indices(const std::vector<bool>& mask) {
 }  // namespace
 
 void Mesh::keep(const std::vector<bool>& keep_tet, const std::vector<bool>& keep_tri) {
-  tet_nodes = kept_copy(tet_nodes, keep_tet, 4);
+  ++kept;
+  keep_entries(tet_nodes, keep_tet, 4);
   keep_entries(tet_gid, keep_tet, 1);
   keep_entries(tet_ghost, keep_tet, 1);
   tet_fields.select(kept_indices(keep_tet));
@@ -72,7 +61,7 @@ void Mesh::keep(const std::vector<bool>& keep_tet, const std::vector<bool>& keep
   for (auto& n : tet_nodes) n = renumber[n];
   for (auto& n : tri_nodes) n = renumber[n];
   keep_entries(coords, used, 3);
-  node_gid = kept_copy(node_gid, used, 1);
+  keep_entries(node_gid, used, 1);
   node_fields.select(kept_indices(used));
 }
 

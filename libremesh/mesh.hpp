@@ -45,6 +45,10 @@ struct Mesh {
   std::vector<std::string> history;      // RemeshHistory, one line per tool run
   std::vector<std::string> patch_names;  // PatchNames, "id=name"
 
+  // How many times keep() ran: a Topology tells a changed state by it, as a keep() compacts in
+  // place and may leave every size as it was (a migration that moves nothing).
+  std::uint64_t kept = 0;
+
   std::size_t num_nodes() const { return node_gid.size(); }
   std::size_t num_tets() const { return tet_gid.size(); }
   std::size_t num_tris() const { return tri_gid.size(); }

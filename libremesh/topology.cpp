@@ -23,7 +23,8 @@ Halos Topology::take_halos() {
 }
 
 Topology::State Topology::current() const {
-  return {mesh_.num_tets(), mesh_.num_nodes(), mesh_.num_tris(), mesh_.tet_nodes.data(), mesh_.node_gid.data()};
+  return {mesh_.num_tets(), mesh_.num_nodes(), mesh_.num_tris(), mesh_.tet_nodes.data(), mesh_.node_gid.data(),
+          mesh_.kept};
 }
 
 void Topology::require_same_state() const {

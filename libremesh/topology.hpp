@@ -45,6 +45,7 @@ class Topology {
     std::size_t tets = 0, nodes = 0, tris = 0;
     const LocalId* tet_nodes = nullptr;
     const GlobalId* node_gid = nullptr;
+    std::uint64_t kept = 0;  // Mesh::kept
     bool operator==(const State&) const = default;
   };
   State current() const;

@@ -31,6 +31,7 @@ include(CTest)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 
 find_package(MPI REQUIRED COMPONENTS C CXX)
+find_package(Threads REQUIRED)
 find_package(PTScotch REQUIRED)
 find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOXMLParser)
 find_package(CGAL 5.5 REQUIRED)

@@ -44,7 +44,7 @@ add_library(remesh STATIC
 target_include_directories(remesh PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(remesh PUBLIC REMESH_VERSION="${PROJECT_VERSION}")
 target_link_libraries(remesh
-  PUBLIC MPI::MPI_CXX
+  PUBLIC MPI::MPI_CXX Threads::Threads
   PRIVATE PTScotch::PTScotch Gmsh::Gmsh CGAL::CGAL CLI11::CLI11 nlohmann_json::nlohmann_json
           VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOXMLParser)
 vtk_module_autoinit(TARGETS remesh MODULES VTK::CommonCore VTK::CommonDataModel VTK::IOXML)

@@ -57,9 +57,9 @@ int face_index(const Mesh& mesh, std::size_t t, const std::array<LocalId, 3>& no
 // cycle of the demo (52k tets, six calls): 0.12 s against 0.45 s by matching each face against
 // the tets around its first corner; one global sort of the faces was 5-7% of a 12M-tet fill's
 // rank, each bucket holds a few dozen.
-std::vector<LocalId> face_neighbours(const Mesh& mesh) { return face_neighbours(mesh, {}); }
+std::vector<LocalId> face_neighbours(const Mesh& mesh, int threads) { return face_neighbours(mesh, {}, threads); }
 
-std::vector<LocalId> face_neighbours(const Mesh& mesh, std::span<const std::uint8_t> nodes) {
+std::vector<LocalId> face_neighbours(const Mesh& mesh, std::span<const std::uint8_t> nodes, int threads) {
   const auto looked_at = [&](const std::array<LocalId, 3>& face) {
     return nodes.empty() || (nodes[face[0]] && nodes[face[1]] && nodes[face[2]]);
   };
@@ -89,22 +89,25 @@ std::vector<LocalId> face_neighbours(const Mesh& mesh, std::span<const std::uint
                                                                                      static_cast<LocalId>(t), f};
       }
   }
+  // Each face is in the bucket of its lowest node alone: the buckets write disjoint entries.
   std::vector<LocalId> neighbour(4 * tets, kNoNeighbour);
-  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
-    const auto first = faces.begin() + offset[n], last = faces.begin() + offset[n + 1];
-    std::sort(first, last, [](const Face& a, const Face& b) { return a.rest < b.rest; });
-    for (auto k = first; k != last;) {
-      auto end = k + 1;
-      while (end != last && end->rest == k->rest) ++end;
-      if (end - k == 2) {
-        neighbour[4 * static_cast<std::size_t>(k->tet) + k->face] = (k + 1)->tet;
-        neighbour[4 * static_cast<std::size_t>((k + 1)->tet) + (k + 1)->face] = k->tet;
-      } else if (end - k > 2) {
-        for (auto m = k; m != end; ++m) neighbour[4 * static_cast<std::size_t>(m->tet) + m->face] = kNonManifold;
+  parallel_for(threads, mesh.num_nodes(), [&](std::size_t begin, std::size_t end_node, std::size_t) {
+    for (std::size_t n = begin; n < end_node; ++n) {
+      const auto first = faces.begin() + offset[n], last = faces.begin() + offset[n + 1];
+      std::sort(first, last, [](const Face& a, const Face& b) { return a.rest < b.rest; });
+      for (auto k = first; k != last;) {
+        auto end = k + 1;
+        while (end != last && end->rest == k->rest) ++end;
+        if (end - k == 2) {
+          neighbour[4 * static_cast<std::size_t>(k->tet) + k->face] = (k + 1)->tet;
+          neighbour[4 * static_cast<std::size_t>((k + 1)->tet) + (k + 1)->face] = k->tet;
+        } else if (end - k > 2) {
+          for (auto m = k; m != end; ++m) neighbour[4 * static_cast<std::size_t>(m->tet) + m->face] = kNonManifold;
+        }
+        k = end;
       }
-      k = end;
     }
-  }
+  });
   return neighbour;
 }
 

@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "cores.hpp"
 #include "mesh.hpp"
 
 namespace remesh {
@@ -33,10 +34,10 @@ struct Csr {
 
 // Sorts records that each name a node below `nodes` (node_of(record)) as std::sort would, when
 // that node is what they sort by first: a counting sort on the node, then each node's few
-// records sorted. One std::sort of a fill's faces and one of its edges took 0.8-1.1 s each on
-// the 1.7M-tet fill of a 12M-tet cycle.
+// records sorted (on `threads`, cores.hpp). One std::sort of a fill's faces and one of its edges
+// took 0.8-1.1 s each on the 1.7M-tet fill of a 12M-tet cycle.
 template <class Record, class NodeOf>
-void sort_by_node(std::vector<Record>& records, std::size_t nodes, NodeOf node_of) {
+void sort_by_node(std::vector<Record>& records, std::size_t nodes, NodeOf node_of, int threads = 1) {
   std::vector<std::int64_t> offset(nodes + 1, 0);
   for (const auto& r : records) ++offset[static_cast<std::size_t>(node_of(r)) + 1];
   for (std::size_t n = 0; n < nodes; ++n) offset[n + 1] += offset[n];
@@ -46,7 +47,9 @@ void sort_by_node(std::vector<Record>& records, std::size_t nodes, NodeOf node_o
     for (const auto& r : records)
       sorted[static_cast<std::size_t>(cursor[static_cast<std::size_t>(node_of(r))]++)] = r;
   }
-  for (std::size_t n = 0; n < nodes; ++n) std::sort(sorted.begin() + offset[n], sorted.begin() + offset[n + 1]);
+  parallel_for(threads, nodes, [&](std::size_t begin, std::size_t end, std::size_t) {
+    for (std::size_t n = begin; n < end; ++n) std::sort(sorted.begin() + offset[n], sorted.begin() + offset[n + 1]);
+  });
   records.swap(sorted);
 }
 
@@ -66,12 +69,13 @@ constexpr LocalId kNoNeighbour = -1;    // a boundary face, or the mesh ends her
 constexpr LocalId kNonManifold = -2;    // three or more tets share this face
 
 // neighbour[4 t + f]: the tet across face f of tet t. Complete for owned tets, because every
-// tet sharing a face with an owned tet shares its nodes and so is in the ghost layer.
-std::vector<LocalId> face_neighbours(const Mesh& mesh);
+// tet sharing a face with an owned tet shares its nodes and so is in the ghost layer. The faces
+// are matched on `threads` (cores.hpp).
+std::vector<LocalId> face_neighbours(const Mesh& mesh, int threads = 1);
 // The same for the faces whose three nodes are all flagged in `nodes` (one flag per node); the
 // other faces are not looked at and read kNoNeighbour. For a check of part of a mesh: all of
 // it was a third of the cycle's check at 12M tets.
-std::vector<LocalId> face_neighbours(const Mesh& mesh, std::span<const std::uint8_t> nodes);
+std::vector<LocalId> face_neighbours(const Mesh& mesh, std::span<const std::uint8_t> nodes, int threads = 1);
 
 // Which face of tet t has these three nodes (any order): the index of the vertex opposite
 // it, or -1 if t has no such face.

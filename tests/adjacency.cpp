@@ -29,6 +29,16 @@ TEST_CASE("face neighbours of a cube mesh pair up and leave exactly the boundary
   CHECK(open == mesh.num_tris());
 }
 
+TEST_CASE("face neighbours matched on several threads are those matched on one", "[adjacency]") {
+  Comm comm(MPI_COMM_SELF);
+  const Mesh mesh = test::cube_mesh(34, comm);  // nodes for three blocks of cores.hpp's loops
+  REQUIRE(mesh.num_nodes() > 2 * kBlock);
+  const auto one = face_neighbours(mesh, 1);
+  CHECK(face_neighbours(mesh, 2) == one);
+  CHECK(face_neighbours(mesh, 3) == one);
+  CHECK(std::count(one.begin(), one.end(), kNoNeighbour) == static_cast<long>(mesh.num_tris()));
+}
+
 TEST_CASE("a face of three tets is non-manifold in all of them, a face of two pairs them", "[adjacency]") {
   Comm comm(MPI_COMM_SELF);
   Mesh mesh = test::cube_mesh(2, comm);

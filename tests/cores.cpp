@@ -2,6 +2,8 @@
 #include <sched.h>
 
 #include <algorithm>
+#include <stdexcept>
+#include <vector>
 
 #include "comm.hpp"
 #include "cores.hpp"
@@ -46,4 +48,44 @@ TEST_CASE("threads follow the share of the node's work, between 1 and the rank's
   if (comm.size() == 1) CHECK(even == own_cores());
   // No work anywhere: one thread each.
   CHECK(threads_for_work(comm, 0) == 1);
+}
+
+TEST_CASE("a parallel loop visits every item once, in blocks that do not depend on the threads", "[cores]") {
+  const std::size_t n = 3 * kBlock + 17;
+  for (int threads : {1, 2, 3, 8}) {
+    std::vector<int> visits(n, 0);
+    std::vector<std::size_t> block_of(n, 0);
+    std::vector<double> sums(block_count(n), 0.0);
+    parallel_for(threads, n, [&](std::size_t begin, std::size_t end, std::size_t block) {
+      for (std::size_t i = begin; i < end; ++i) {
+        ++visits[i];
+        block_of[i] = block;
+        sums[block] += 1.0 / static_cast<double>(i + 1);
+      }
+    });
+    CHECK(std::all_of(visits.begin(), visits.end(), [](int v) { return v == 1; }));
+    for (std::size_t i = 0; i < n; i += 997) CHECK(block_of[i] == i / kBlock);
+    // Partial sums per block, each in item order: the same bits on any number of threads.
+    std::vector<double> expected(block_count(n), 0.0);
+    for (std::size_t i = 0; i < n; ++i) expected[i / kBlock] += 1.0 / static_cast<double>(i + 1);
+    CHECK(sums == expected);
+  }
+  // No items: the body never runs.
+  bool ran = false;
+  parallel_for(2, 0, [&](std::size_t, std::size_t, std::size_t) { ran = true; });
+  CHECK_FALSE(ran);
+}
+
+TEST_CASE("a parallel loop rethrows what a block threw, after every thread has ended", "[cores]") {
+  const std::size_t n = 4 * kBlock;
+  std::vector<int> visits(n, 0);
+  auto loop = [&] {
+    parallel_for(2, n, [&](std::size_t begin, std::size_t end, std::size_t block) {
+      if (block == 3) throw std::runtime_error("block 3");
+      for (std::size_t i = begin; i < end; ++i) ++visits[i];
+    });
+  };
+  CHECK_THROWS_WITH(loop(), "block 3");
+  // The other run's blocks all ran to their end (none is cut off by the throw elsewhere).
+  CHECK(std::count(visits.begin(), visits.begin() + 2 * kBlock, 1) == static_cast<long>(2 * kBlock));
 }

@@ -10,6 +10,7 @@
 #include <tuple>
 
 #include "adjacency.hpp"
+#include "cores.hpp"
 #include "fill_cgal.hpp"
 #include "fill_gmsh.hpp"
 #include "quality.hpp"
@@ -30,15 +31,18 @@ std::tuple<std::int32_t, std::int32_t, std::int32_t, bool> face_key(std::int32_t
 
 // Sorts records whose first member is a node below `nodes`, as std::sort would.
 template <class Record>
-void sort_by_first_node(std::vector<Record>& records, std::size_t nodes) {
-  sort_by_node(records, nodes, [](const Record& r) { return std::get<0>(r); });
+void sort_by_first_node(std::vector<Record>& records, std::size_t nodes, int threads) {
+  sort_by_node(records, nodes, [](const Record& r) { return std::get<0>(r); }, threads);
 }
 
 // The target size at every node of the fill: boundary nodes first, then the new ones.
-std::vector<double> node_targets(const FilledHole& filled, std::span<const Point> points, const SizeAt& size) {
+std::vector<double> node_targets(const FilledHole& filled, std::span<const Point> points, const SizeAt& size,
+                                 int threads) {
   std::vector<double> target(points.size() + filled.new_points.size());
-  for (std::size_t n = 0; n < points.size(); ++n) target[n] = size(points[n]);
-  for (std::size_t n = 0; n < filled.new_points.size(); ++n) target[points.size() + n] = size(filled.new_points[n]);
+  parallel_for(threads, target.size(), [&](std::size_t begin, std::size_t end, std::size_t) {
+    for (std::size_t n = begin; n < end; ++n)
+      target[n] = size(n < points.size() ? points[n] : filled.new_points[n - points.size()]);
+  });
   return target;
 }
 
@@ -52,31 +56,50 @@ struct SizeFigures {
 };
 
 SizeFigures size_figures(const FilledHole& filled, std::span<const Point> points, const std::vector<double>& target,
-                         double sigma) {
+                         double sigma, int threads) {
   const auto limit = static_cast<std::int32_t>(points.size());
   auto point = [&](std::int32_t i) -> const Point& { return i < limit ? points[i] : filled.new_points[i - limit]; };
-  SizeFigures figures;
-  std::size_t conforming = 0;
-  double sum = 0, squares = 0, inner_sum = 0;
-  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
-    const auto* v = &filled.tets[4 * t];
-    const std::array<double, 4> h{target[v[0]], target[v[1]], target[v[2]], target[v[3]]};
-    const double ratio = size_ratio({point(v[0]), point(v[1]), point(v[2]), point(v[3])}, h);
-    conforming += !off_size(ratio, sigma);
-    if (*std::max_element(v, v + 4) < limit) continue;
-    ++figures.tets;
-    sum += ratio;
-    squares += ratio * ratio;
-    if (*std::min_element(v, v + 4) < limit) continue;
-    ++figures.inner_tets;
-    inner_sum += ratio;
+  struct Sums {
+    std::size_t conforming = 0;
+    std::int64_t tets = 0, inner_tets = 0;
+    double sum = 0, squares = 0, inner_sum = 0;
+  };
+  std::vector<Sums> blocks(block_count(filled.num_tets()));
+  parallel_for(threads, filled.num_tets(), [&](std::size_t begin, std::size_t end, std::size_t block) {
+    Sums& b = blocks[block];
+    for (std::size_t t = begin; t < end; ++t) {
+      const auto* v = &filled.tets[4 * t];
+      const std::array<double, 4> h{target[v[0]], target[v[1]], target[v[2]], target[v[3]]};
+      const double ratio = size_ratio({point(v[0]), point(v[1]), point(v[2]), point(v[3])}, h);
+      b.conforming += !off_size(ratio, sigma);
+      if (*std::max_element(v, v + 4) < limit) continue;
+      ++b.tets;
+      b.sum += ratio;
+      b.squares += ratio * ratio;
+      if (*std::min_element(v, v + 4) < limit) continue;
+      ++b.inner_tets;
+      b.inner_sum += ratio;
+    }
+  });
+  Sums all;
+  for (const auto& b : blocks) {
+    all.conforming += b.conforming;
+    all.tets += b.tets;
+    all.inner_tets += b.inner_tets;
+    all.sum += b.sum;
+    all.squares += b.squares;
+    all.inner_sum += b.inner_sum;
   }
-  if (figures.inner_tets) figures.inner_mean = inner_sum / static_cast<double>(figures.inner_tets);
-  if (filled.num_tets()) figures.conformity = static_cast<double>(conforming) / static_cast<double>(filled.num_tets());
+  SizeFigures figures;
+  figures.tets = all.tets;
+  figures.inner_tets = all.inner_tets;
+  if (figures.inner_tets) figures.inner_mean = all.inner_sum / static_cast<double>(figures.inner_tets);
+  if (filled.num_tets())
+    figures.conformity = static_cast<double>(all.conforming) / static_cast<double>(filled.num_tets());
   if (figures.tets) {
     const double count = static_cast<double>(figures.tets);
-    figures.mean = sum / count;
-    figures.spread = std::sqrt(std::max(0.0, squares / count - figures.mean * figures.mean));
+    figures.mean = all.sum / count;
+    figures.spread = std::sqrt(std::max(0.0, all.squares / count - figures.mean * figures.mean));
   }
   return figures;
 }
@@ -84,7 +107,7 @@ SizeFigures size_figures(const FilledHole& filled, std::span<const Point> points
 }  // namespace
 
 void relax_poor_nodes(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points, double max_sliver,
-                      double max_skewness) {
+                      double max_skewness, int threads) {
   const auto boundary_nodes = static_cast<std::int32_t>(points.size());
   auto point = [&](std::int32_t i) -> const Point& {
     return i < boundary_nodes ? points[i] : filled.new_points[i - boundary_nodes];
@@ -112,7 +135,9 @@ void relax_poor_nodes(FilledHole& filled, const HoleBoundary& boundary, std::spa
   // pass (measured on a 1.7M-tet fill of the 12M cycle, where the relaxation runs twice per
   // attempt: the mending 1.1-1.4 s before, 0.7-1.0 s after).
   std::vector<double> bad(filled.num_tets());
-  for (std::size_t t = 0; t < filled.num_tets(); ++t) bad[t] = badness(t);
+  parallel_for(threads, filled.num_tets(), [&](std::size_t begin, std::size_t end, std::size_t) {
+    for (std::size_t t = begin; t < end; ++t) bad[t] = badness(t);
+  });
   bool any_moved = false;
   for (int pass = 0; pass < 4; ++pass) {
     bool moved = false;
@@ -164,7 +189,7 @@ void relax_poor_nodes(FilledHole& filled, const HoleBoundary& boundary, std::spa
     any_moved = any_moved || moved;
     if (!moved) break;
   }
-  if (any_moved) measure_fill(filled, boundary, points);
+  if (any_moved) measure_fill(filled, boundary, points, threads);
 }
 
 namespace {
@@ -173,14 +198,16 @@ using FaceKey = std::tuple<std::int32_t, std::int32_t, std::int32_t, bool>;
 
 // The faces of the fill's tets (corners below `nodes`) that no other of its tets shares,
 // sorted; false if a face is shared by more than two tets or by two of one orientation.
-bool open_faces(const FilledHole& filled, std::size_t nodes, std::vector<FaceKey>& open) {
-  std::vector<FaceKey> faces;
-  faces.reserve(4 * filled.num_tets());
-  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
-    const auto* v = &filled.tets[4 * t];
-    for (const auto& f : kTetFaces) faces.push_back(face_key(v[f[0]], v[f[1]], v[f[2]]));
-  }
-  sort_by_first_node(faces, nodes);
+bool open_faces(const FilledHole& filled, std::size_t nodes, std::vector<FaceKey>& open, int threads) {
+  std::vector<FaceKey> faces(4 * filled.num_tets());
+  parallel_for(threads, filled.num_tets(), [&](std::size_t begin, std::size_t end, std::size_t) {
+    for (std::size_t t = begin; t < end; ++t) {
+      const auto* v = &filled.tets[4 * t];
+      for (int f = 0; f < 4; ++f)
+        faces[4 * t + f] = face_key(v[kTetFaces[f][0]], v[kTetFaces[f][1]], v[kTetFaces[f][2]]);
+    }
+  });
+  sort_by_first_node(faces, nodes, threads);
   open.clear();
   for (std::size_t k = 0; k < faces.size();) {
     const auto [a, b, c, even] = faces[k];
@@ -208,22 +235,40 @@ std::vector<FaceKey> boundary_faces(const HoleBoundary& boundary) {
 
 }  // namespace
 
-std::string fill_defect(const HoleBoundary& boundary, std::span<const Point> points, const FilledHole& filled) {
+std::string fill_defect(const HoleBoundary& boundary, std::span<const Point> points, const FilledHole& filled,
+                        int threads) {
   const std::size_t boundary_nodes = boundary.num_nodes();
   auto point = [&](std::int32_t i) -> const Point& {
     return i < static_cast<std::int32_t>(boundary_nodes) ? points[i] : filled.new_points[i - boundary_nodes];
   };
   const auto limit = static_cast<std::int32_t>(boundary_nodes + filled.new_points.size());
   if (filled.tets.empty()) return "no tets";
-  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
-    const auto* v = &filled.tets[4 * t];
-    for (int k = 0; k < 4; ++k)
-      if (v[k] < 0 || v[k] >= limit) return "a tet refers to a node that does not exist";
-    if (orientation(point(v[0]), point(v[1]), point(v[2]), point(v[3])) <= 0)
-      return "tet " + std::to_string(t) + " of the fill is not positive";
+  // The first tet with a corner that does not exist or not positive, as a serial loop finds it.
+  struct Bad {
+    std::size_t tet = std::numeric_limits<std::size_t>::max();
+    bool missing_node = false;
+  };
+  std::vector<Bad> blocks(block_count(filled.num_tets()));
+  parallel_for(threads, filled.num_tets(), [&](std::size_t begin, std::size_t end, std::size_t block) {
+    for (std::size_t t = begin; t < end; ++t) {
+      const auto* v = &filled.tets[4 * t];
+      if (std::any_of(v, v + 4, [&](std::int32_t n) { return n < 0 || n >= limit; })) {
+        blocks[block] = {t, true};
+        return;
+      }
+      if (orientation(point(v[0]), point(v[1]), point(v[2]), point(v[3])) <= 0) {
+        blocks[block] = {t, false};
+        return;
+      }
+    }
+  });
+  for (const auto& bad : blocks) {
+    if (bad.tet == std::numeric_limits<std::size_t>::max()) continue;
+    if (bad.missing_node) return "a tet refers to a node that does not exist";
+    return "tet " + std::to_string(bad.tet) + " of the fill is not positive";
   }
   std::vector<FaceKey> open;
-  if (!open_faces(filled, static_cast<std::size_t>(limit), open))
+  if (!open_faces(filled, static_cast<std::size_t>(limit), open, threads))
     return "a face of the fill is not shared by exactly two tets of opposite orientation";
   if (open != boundary_faces(boundary)) return "the fill's outer faces are not the hole's boundary triangles";
   if (const double off = volume_mismatch(boundary, points, filled); !(off <= kSameVolume))
@@ -245,9 +290,10 @@ double volume_mismatch(const HoleBoundary& boundary, std::span<const Point> poin
   return std::abs(volume - hole) / std::abs(hole);
 }
 
-std::vector<std::array<std::int32_t, 3>> gap_faces(const HoleBoundary& boundary, const FilledHole& filled) {
+std::vector<std::array<std::int32_t, 3>> gap_faces(const HoleBoundary& boundary, const FilledHole& filled,
+                                                   int threads) {
   std::vector<FaceKey> open;
-  if (!open_faces(filled, boundary.num_nodes() + filled.new_points.size(), open)) return {};
+  if (!open_faces(filled, boundary.num_nodes() + filled.new_points.size(), open, threads)) return {};
   const auto expected = boundary_faces(boundary);
   std::vector<FaceKey> gaps;
   std::set_difference(open.begin(), open.end(), expected.begin(), expected.end(), std::back_inserter(gaps));
@@ -257,7 +303,7 @@ std::vector<std::array<std::int32_t, 3>> gap_faces(const HoleBoundary& boundary,
   return faces;
 }
 
-void measure_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points) {
+void measure_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points, int threads) {
   const auto boundary_nodes = static_cast<std::int32_t>(points.size());
   auto point = [&](std::int32_t i) -> const Point& {
     return i < boundary_nodes ? points[i] : filled.new_points[i - boundary_nodes];
@@ -266,25 +312,45 @@ void measure_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<co
   for (std::size_t t = 0; t < boundary.num_triangles(); ++t)
     if (boundary.across[t] < 0)
       for (int k = 0; k < 3; ++k) on_wall[static_cast<std::size_t>(boundary.triangles[3 * t + k])] = true;
-  filled.min_dihedral = 180;
-  filled.max_sliver = filled.max_skewness = 1;
-  filled.max_sliver_off_walls = filled.max_skewness_off_walls = 1;
-  double ratios = 0;
-  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
-    const auto* v = &filled.tets[4 * t];
-    const Point &a = point(v[0]), &b = point(v[1]), &c = point(v[2]), &d = point(v[3]);
-    const double lambda = sliver(a, b, c, d), kappa = skewness(a, b, c, d);
-    filled.min_dihedral = std::min(filled.min_dihedral, dihedral_angles(a, b, c, d).min);
-    filled.max_sliver = std::max(filled.max_sliver, lambda);
-    filled.max_skewness = std::max(filled.max_skewness, kappa);
-    const bool walls_only = std::all_of(v, v + 4, [&](std::int32_t n) { return n < boundary_nodes && on_wall[n]; });
-    if (!walls_only) {
-      filled.max_sliver_off_walls = std::max(filled.max_sliver_off_walls, lambda);
-      filled.max_skewness_off_walls = std::max(filled.max_skewness_off_walls, kappa);
+  struct Worst {
+    double min_dihedral = 180, max_sliver = 1, max_skewness = 1;
+    double max_sliver_off_walls = 1, max_skewness_off_walls = 1;
+    double ratios = 0;
+  };
+  std::vector<Worst> blocks(block_count(filled.num_tets()));
+  parallel_for(threads, filled.num_tets(), [&](std::size_t begin, std::size_t end, std::size_t block) {
+    Worst& w = blocks[block];
+    for (std::size_t t = begin; t < end; ++t) {
+      const auto* v = &filled.tets[4 * t];
+      const Point &a = point(v[0]), &b = point(v[1]), &c = point(v[2]), &d = point(v[3]);
+      const double lambda = sliver(a, b, c, d), kappa = skewness(a, b, c, d);
+      w.min_dihedral = std::min(w.min_dihedral, dihedral_angles(a, b, c, d).min);
+      w.max_sliver = std::max(w.max_sliver, lambda);
+      w.max_skewness = std::max(w.max_skewness, kappa);
+      const bool walls_only =
+          std::all_of(v, v + 4, [&](std::int32_t n) { return n < boundary_nodes && on_wall[n]; });
+      if (!walls_only) {
+        w.max_sliver_off_walls = std::max(w.max_sliver_off_walls, lambda);
+        w.max_skewness_off_walls = std::max(w.max_skewness_off_walls, kappa);
+      }
+      w.ratios += radius_ratio(a, b, c, d);
     }
-    ratios += radius_ratio(a, b, c, d);
+  });
+  Worst all;
+  for (const auto& w : blocks) {
+    all.min_dihedral = std::min(all.min_dihedral, w.min_dihedral);
+    all.max_sliver = std::max(all.max_sliver, w.max_sliver);
+    all.max_skewness = std::max(all.max_skewness, w.max_skewness);
+    all.max_sliver_off_walls = std::max(all.max_sliver_off_walls, w.max_sliver_off_walls);
+    all.max_skewness_off_walls = std::max(all.max_skewness_off_walls, w.max_skewness_off_walls);
+    all.ratios += w.ratios;
   }
-  filled.mean_radius_ratio = filled.num_tets() ? ratios / static_cast<double>(filled.num_tets()) : 0.0;
+  filled.min_dihedral = all.min_dihedral;
+  filled.max_sliver = all.max_sliver;
+  filled.max_skewness = all.max_skewness;
+  filled.max_sliver_off_walls = all.max_sliver_off_walls;
+  filled.max_skewness_off_walls = all.max_skewness_off_walls;
+  filled.mean_radius_ratio = filled.num_tets() ? all.ratios / static_cast<double>(filled.num_tets()) : 0.0;
 }
 
 bool within_limits(const FilledHole& filled, const FillOptions& options) {
@@ -314,9 +380,10 @@ FilledHole& better_fill(FilledHole& a, FilledHole& b, const FillOptions& options
 
 void finish_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                  const FillOptions& options) {
+  const int threads = options.threads;
   if (!within_limits(filled, options))
-    relax_poor_nodes(filled, boundary, points, options.max_sliver, options.max_skewness);
-  if (const auto defect = fill_defect(boundary, points, filled); !defect.empty())
+    relax_poor_nodes(filled, boundary, points, options.max_sliver, options.max_skewness, threads);
+  if (const auto defect = fill_defect(boundary, points, filled, threads); !defect.empty())
     throw FillFailure("verification: " + defect);
   const auto limit = static_cast<std::int32_t>(points.size());
   auto point = [&](std::int32_t i) -> const Point& { return i < limit ? points[i] : filled.new_points[i - limit]; };
@@ -327,43 +394,62 @@ void finish_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<con
   filled.poor_near.clear();
   filled.poor_spots.clear();
   if (!within_limits(filled, options)) {
-    for (std::size_t t = 0; t < filled.num_tets(); ++t) {
-      const auto* v = &filled.tets[4 * t];
-      const auto p = corners(t);
-      if (sliver(p[0], p[1], p[2], p[3]) <= options.max_sliver &&
-          skewness(p[0], p[1], p[2], p[3]) <= options.max_skewness)
-        continue;
-      int on_boundary = 0;
-      for (int k = 0; k < 4; ++k)
-        if (v[k] < limit) filled.poor_near.push_back(v[k]), ++on_boundary;
-      if (on_boundary < 4) continue;
-      PoorSpot spot;
-      for (int i = 0; i < 4; ++i) {
-        for (int k = 0; k < 3; ++k) spot.at[k] += p[i][k] / 4;
-        for (int j = i + 1; j < 4; ++j)
-          spot.edge += std::hypot(p[i][0] - p[j][0], p[i][1] - p[j][1], p[i][2] - p[j][2]) / 6;
+    std::vector<std::vector<std::size_t>> poor(block_count(filled.num_tets()));
+    parallel_for(threads, filled.num_tets(), [&](std::size_t begin, std::size_t end, std::size_t block) {
+      for (std::size_t t = begin; t < end; ++t) {
+        const auto p = corners(t);
+        if (sliver(p[0], p[1], p[2], p[3]) > options.max_sliver ||
+            skewness(p[0], p[1], p[2], p[3]) > options.max_skewness)
+          poor[block].push_back(t);
       }
-      filled.poor_spots.push_back(spot);
-    }
+    });
+    for (const auto& block : poor)
+      for (const auto t : block) {
+        const auto* v = &filled.tets[4 * t];
+        const auto p = corners(t);
+        int on_boundary = 0;
+        for (int k = 0; k < 4; ++k)
+          if (v[k] < limit) filled.poor_near.push_back(v[k]), ++on_boundary;
+        if (on_boundary < 4) continue;
+        PoorSpot spot;
+        for (int i = 0; i < 4; ++i) {
+          for (int k = 0; k < 3; ++k) spot.at[k] += p[i][k] / 4;
+          for (int j = i + 1; j < 4; ++j)
+            spot.edge += std::hypot(p[i][0] - p[j][0], p[i][1] - p[j][1], p[i][2] - p[j][2]) / 6;
+        }
+        filled.poor_spots.push_back(spot);
+      }
   }
   // Gmsh's sizing: the new edges against the target asked for, at their ends.
-  const auto target = node_targets(filled, points, size);
-  std::vector<std::pair<std::int32_t, std::int32_t>> edges;
-  edges.reserve(6 * filled.num_tets());
-  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+  const auto target = node_targets(filled, points, size, threads);
+  // The new edges, each tet's in tet order: counted per block, then written in place.
+  using Edge = std::pair<std::int32_t, std::int32_t>;
+  auto for_new_edges = [&](std::size_t t, auto&& take) {
     const auto* v = &filled.tets[4 * t];
     for (int i = 0; i < 4; ++i)
       for (int j = i + 1; j < 4; ++j)
-        if (v[i] >= limit || v[j] >= limit) edges.emplace_back(std::min(v[i], v[j]), std::max(v[i], v[j]));
-  }
-  const auto figures = size_figures(filled, points, target, options.sigma);
+        if (v[i] >= limit || v[j] >= limit) take(Edge{std::min(v[i], v[j]), std::max(v[i], v[j])});
+  };
+  std::vector<std::size_t> edge_offset(block_count(filled.num_tets()) + 1, 0);
+  parallel_for(threads, filled.num_tets(), [&](std::size_t begin, std::size_t end, std::size_t block) {
+    std::size_t count = 0;
+    for (std::size_t t = begin; t < end; ++t) for_new_edges(t, [&](const Edge&) { ++count; });
+    edge_offset[block + 1] = count;
+  });
+  for (std::size_t b = 1; b < edge_offset.size(); ++b) edge_offset[b] += edge_offset[b - 1];
+  std::vector<Edge> edges(edge_offset.back());
+  parallel_for(threads, filled.num_tets(), [&](std::size_t begin, std::size_t end, std::size_t block) {
+    std::size_t at = edge_offset[block];
+    for (std::size_t t = begin; t < end; ++t) for_new_edges(t, [&](const Edge& e) { edges[at++] = e; });
+  });
+  const auto figures = size_figures(filled, points, target, options.sigma, threads);
   filled.size_conformity = figures.conformity;
   filled.size_ratio_mean = figures.mean;
   filled.size_ratio_spread = figures.spread;
   filled.sized_tets = figures.tets;
   filled.inner_size_ratio_mean = figures.inner_mean;
   filled.inner_sized_tets = figures.inner_tets;
-  sort_by_first_node(edges, static_cast<std::size_t>(limit) + filled.new_points.size());
+  sort_by_first_node(edges, static_cast<std::size_t>(limit) + filled.new_points.size(), threads);
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
   double sum = 0, squares = 0;
   for (const auto& [a, b] : edges) {
@@ -379,7 +465,7 @@ void finish_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<con
 }
 
 double size_conformity(const FilledHole& filled, std::span<const Point> points, const SizeAt& size, double sigma) {
-  return size_figures(filled, points, node_targets(filled, points, size), sigma).conformity;
+  return size_figures(filled, points, node_targets(filled, points, size, 1), sigma, 1).conformity;
 }
 
 std::string quality_text(const FilledHole& filled, const FillOptions& options) {
@@ -409,7 +495,10 @@ HoleFiller::HoleFiller(FillOptions options) : options_(options), gmsh_(std::make
 
 HoleFiller::~HoleFiller() = default;
 
-void HoleFiller::use_threads(int threads) { gmsh_->use_threads(threads); }
+void HoleFiller::use_threads(int threads) {
+  options_.threads = threads;
+  gmsh_->use_threads(threads);
+}
 
 FilledHole HoleFiller::fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                             const ReplacedQuality& replaced, bool may_enlarge) const {

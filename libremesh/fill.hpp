@@ -8,6 +8,7 @@
 // fill that fails verification is a failure; a valid fill past the quality limits is returned
 // with its poor places named, and the caller decides (remesh_regions: enlarge, or keep the
 // best valid attempt when it is no worse than what it replaces).
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <functional>
@@ -60,7 +61,9 @@ struct FillOptions {
   // refine 2.7, Delaunay's two fills of a 210k-tet hole were 60% of its fill time). Such a
   // fill at the corrected size is also preferred to one within the limits at the wrong size.
   std::size_t escalate_up_to = 100000;
-  // Gmsh threads for a hole of 20,000+ boundary triangles (HXT meshes in parallel); 0: as
+  // Threads of a rank's fills: Gmsh's for a hole of 20,000+ boundary triangles (HXT meshes in
+  // parallel), and those of the loops that measure, mend and verify a fill (cores.hpp: fills of
+  // more than a block of tets); 0: as
   // many as the rank's share of its node's fill work gives it (threads_for_work): while one
   // rank fills a large region the ranks done with theirs wait without holding their cores
   // (Comm::wait_for_all), so the cores of the other ranks on its node can help fill it.
@@ -169,7 +172,8 @@ double size_conformity(const FilledHole& filled, std::span<const Point> points, 
 // Why `filled` is not an exact fill of `boundary`, or "": all tets positive (exact), every
 // boundary triangle the face of exactly one tet with the same orientation, every other face
 // shared by two tets in opposite orientation, and the volume equal to the hole's.
-std::string fill_defect(const HoleBoundary& boundary, std::span<const Point> points, const FilledHole& filled);
+std::string fill_defect(const HoleBoundary& boundary, std::span<const Point> points, const FilledHole& filled,
+                        int threads = 1);
 
 // |volume of the fill's tets - the hole's| / the hole's: past kSameVolume, the fill leaves part
 // of the hole empty (or overlaps itself). One pass over the tets, no face matched: how a gap
@@ -181,11 +185,13 @@ double volume_mismatch(const HoleBoundary& boundary, std::span<const Point> poin
 // the walls of gaps a mesher left inside the hole (HXT on several threads does now and then).
 // Each as its tet has it, so its normal points into the gap. None when a face of the fill is
 // shared by more than two tets (no gap: fill_defect names that).
-std::vector<std::array<std::int32_t, 3>> gap_faces(const HoleBoundary& boundary, const FilledHole& filled);
+std::vector<std::array<std::int32_t, 3>> gap_faces(const HoleBoundary& boundary, const FilledHole& filled,
+                                                   int threads = 1);
 
 // For the backends: the fill's worst dihedral angle, sliver value and skewness (over all tets
-// and over those off the walls), and its mean radius ratio.
-void measure_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points);
+// and over those off the walls), and its mean radius ratio. `threads`: cores.hpp's loops, here
+// and below (the same figures on any number).
+void measure_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points, int threads = 1);
 
 // For the backends: lowers the worst sliver value of the tets around each new node of a poor
 // tet by moving that node towards the centroid of its neighbours or towards the apex of the
@@ -194,7 +200,7 @@ void measure_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<co
 // demo: what Gmsh's optimisers leave are mostly tets with three corners on the boundary and a
 // new node too close to it.
 void relax_poor_nodes(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points, double max_sliver,
-                      double max_skewness);
+                      double max_skewness, int threads = 1);
 
 // For the backends: takes a fill as it came out of a mesher, measured by measure_fill(); where
 // it is past the quality limits, relaxes the new nodes of poor tets and names the poor places;
@@ -239,8 +245,9 @@ class HoleFiller {
   // could, and the corners of the interface triangles it loses are such a failure's `near`.
   FilledHole fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                   const ReplacedQuality& replaced = {}, bool may_enlarge = false) const;
-  // The Gmsh threads of the fills from now on (FillOptions::threads, resolved), >= 1.
+  // The threads of the fills from now on (FillOptions::threads, resolved), >= 1.
   void use_threads(int threads);
+  int threads() const { return std::max(options_.threads, 1); }
 
  private:
   FilledHole cgal_after_gmsh(const FillFailure& gmsh, const HoleBoundary& boundary, std::span<const Point> points,

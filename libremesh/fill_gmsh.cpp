@@ -40,7 +40,7 @@ void fail_on_logged_error() {
 }
 
 // The volume mesh Gmsh holds now, in the boundary's numbering, with its quality.
-FilledHole extract(const HoleBoundary& boundary, std::span<const Point> points) {
+FilledHole extract(const HoleBoundary& boundary, std::span<const Point> points, int threads) {
   std::vector<std::size_t> tet_tags, tet_node_tags, node_tags;
   std::vector<double> xyz, parametric;
   gmsh::model::mesh::getElementsByType(kGmshTetrahedron, tet_tags, tet_node_tags, -1);
@@ -67,7 +67,7 @@ FilledHole extract(const HoleBoundary& boundary, std::span<const Point> points) 
   // Gmsh's tets all have one orientation; make it ours.
   if (orientation(point(filled.tets[0]), point(filled.tets[1]), point(filled.tets[2]), point(filled.tets[3])) < 0)
     for (std::size_t t = 0; t < filled.num_tets(); ++t) std::swap(filled.tets[4 * t + 2], filled.tets[4 * t + 3]);
-  measure_fill(filled, boundary, points);
+  measure_fill(filled, boundary, points, threads);
   return filled;
 }
 
@@ -119,7 +119,8 @@ double badness_off_walls(const FilledHole& filled, const FillOptions& options) {
 }  // namespace
 
 GmshFiller::GmshFiller(FillOptions options)
-    : options_(options), threads_(std::max(options.threads, 1)), session_(std::make_unique<GmshSession>()) {
+    : options_(options), session_(std::make_unique<GmshSession>()) {
+  options_.threads = std::max(options.threads, 1);
   GmshSession::log_errors_instead_of_throwing();
   gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
   gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
@@ -162,7 +163,7 @@ FilledHole GmshFiller::fill(const HoleBoundary& boundary, std::span<const Point>
 
 FilledHole GmshFiller::hxt_fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                                 const ReplacedQuality& replaced) const {
-  if (threads_ == 1 || boundary.num_triangles() < kThreadedFrom)
+  if (options_.threads == 1 || boundary.num_triangles() < kThreadedFrom)
     return sized_attempt(boundary, points, size, FillAlgorithm::Hxt, replaced, 1);
   // HXT on several threads now and then returns a mesh with gaps (measured at 12M tets, 2
   // threads: 2 of 6 fills of the 1.9M-tet hole failed the verification so, none of 12 on one
@@ -171,11 +172,11 @@ FilledHole GmshFiller::hxt_fill(const HoleBoundary& boundary, std::span<const Po
   const auto start = std::chrono::steady_clock::now();
   const double factor = first_factor(FillAlgorithm::Hxt);
   try {
-    return sized_attempt(boundary, points, size, FillAlgorithm::Hxt, replaced, threads_);
+    return sized_attempt(boundary, points, size, FillAlgorithm::Hxt, replaced, options_.threads);
   } catch (const FillFailure& e) {
     // The failed try stays on record (no tets): a region's time is otherwise unexplained.
     SizeTry failed{factor, 0, 0, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
-                   0, 0, threads_};
+                   0, 0, options_.threads};
     std::snprintf(failed.failure.data(), failed.failure.size(), "%s", e.what());
     auto filled = sized_attempt(boundary, points, size, FillAlgorithm::Hxt, replaced, 1);
     filled.size_tries.insert(filled.size_tries.begin(), failed);
@@ -267,9 +268,12 @@ FilledHole GmshFiller::attempt(const HoleBoundary& boundary, std::span<const Poi
   // closed then (below).
   const bool threaded = threads > 1 && boundary.num_triangles() >= kThreadedFrom;
   auto close = [&] {
-    return close_gaps(filled, boundary, points, [&](const HoleBoundary& spot, std::span<const Point> at, int round) {
-      return fill_spot(spot, at, size, algorithm, size_factor, round);
-    });
+    return close_gaps(
+        filled, boundary, points,
+        [&](const HoleBoundary& spot, std::span<const Point> at, int round) {
+          return fill_spot(spot, at, size, algorithm, size_factor, round);
+        },
+        options_.threads);
   };
   if (threaded && !(volume_mismatch(boundary, points, filled) <= kSameVolume)) filled.closed_gaps = close();
   if (mend_spots && poor(filled)) mend(filled, boundary, points, size, algorithm, size_factor);
@@ -294,7 +298,7 @@ FilledHole GmshFiller::attempt(const HoleBoundary& boundary, std::span<const Poi
 
 void GmshFiller::mend(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points,
                       const SizeAt& size, FillAlgorithm algorithm, double size_factor) const {
-  relax_poor_nodes(filled, boundary, points, options_.max_sliver, options_.max_skewness);
+  relax_poor_nodes(filled, boundary, points, options_.max_sliver, options_.max_skewness, options_.threads);
   if (within_limits(filled, options_)) return;
   repair_poor_spots(filled, boundary, points, options_,
                     [&](const HoleBoundary& spot, std::span<const Point> at, int round) {
@@ -378,14 +382,14 @@ FilledHole GmshFiller::mesh_hole(const HoleBoundary& boundary, std::span<const P
       GmshSession::clear_log();
       gmsh::model::mesh::generate(3);
       fail_on_logged_error();
-      filled = extract(boundary, points);
+      filled = extract(boundary, points, options_.threads);
       // Poor tets left by the default optimisation (measured: slivers where the target size is
       // much finer than the boundary): first relocate nodes (cheap), then optimise with a
       // higher threshold (about ten times slower, so only where needed).
       if (gmsh_optimisers && poor(filled)) {
         gmsh::model::mesh::optimize("Relocate3D");
         fail_on_logged_error();
-        filled = extract(boundary, points);
+        filled = extract(boundary, points, options_.threads);
       }
       if (gmsh_optimisers && poor(filled)) {
         double threshold = 0;
@@ -394,7 +398,7 @@ FilledHole GmshFiller::mesh_hole(const HoleBoundary& boundary, std::span<const P
         gmsh::model::mesh::optimize("");
         gmsh::option::setNumber("Mesh.OptimizeThreshold", threshold);
         fail_on_logged_error();
-        filled = extract(boundary, points);
+        filled = extract(boundary, points, options_.threads);
       }
     } catch (const FillFailure&) {
       throw;

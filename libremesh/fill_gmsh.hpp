@@ -26,10 +26,10 @@ class GmshFiller {
   FilledHole fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                   const ReplacedQuality& replaced = {}) const;
   // Threads for holes of kThreadedFrom boundary triangles or more, >= 1.
-  void use_threads(int threads) { threads_ = threads; }
+  void use_threads(int threads) { options_.threads = threads; }
 
  private:
-  // HXT's fill on threads_, and on one thread where that failed.
+  // HXT's fill on options_.threads, and on one thread where that failed.
   FilledHole hxt_fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                       const ReplacedQuality& replaced) const;
   FilledHole sized_attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
@@ -60,7 +60,6 @@ class GmshFiller {
   // their count.
   void learn(FillAlgorithm algorithm, const FilledHole& filled, double factor) const;
   FillOptions options_;
-  int threads_;
   // Per algorithm, over the fills learn() saw: the sum of count * log(factor / ratio), and of count.
   mutable std::array<double, 2> learned_log_factor_{}, learned_weight_{};
   std::unique_ptr<GmshSession> session_;

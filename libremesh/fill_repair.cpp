@@ -6,6 +6,7 @@
 #include <tuple>
 
 #include "adjacency.hpp"
+#include "cores.hpp"
 #include "quality.hpp"
 #include "union_find.hpp"
 
@@ -193,7 +194,9 @@ SpotRepairReport repair_poor_spots(FilledHole& filled, const HoleBoundary& bound
   // Each tet's badness, carried from round to round for the tets no spot replaced (the rounds
   // change a few hundred of a large fill's millions).
   std::vector<double> tet_badness(filled.num_tets());
-  for (std::size_t t = 0; t < filled.num_tets(); ++t) tet_badness[t] = tet_badness_of(t);
+  parallel_for(options.threads, filled.num_tets(), [&](std::size_t begin, std::size_t end, std::size_t) {
+    for (std::size_t t = begin; t < end; ++t) tet_badness[t] = tet_badness_of(t);
+  });
   for (int round = 0; round < kRounds; ++round) {
     const std::size_t nodes = points.size() + filled.new_points.size();
     std::vector<char> seen(nodes, 0);
@@ -231,17 +234,17 @@ SpotRepairReport repair_poor_spots(FilledHole& filled, const HoleBoundary& bound
     tet_badness = std::move(kept_badness);
     for (std::size_t t = tet_badness.size(); t < filled.num_tets(); ++t) tet_badness.push_back(tet_badness_of(t));
   }
-  if (changed) measure_fill(filled, boundary, points);
+  if (changed) measure_fill(filled, boundary, points, options.threads);
   return report;
 }
 
 int close_gaps(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points,
-               const SpotFiller& fill_spot) {
+               const SpotFiller& fill_spot, int threads) {
   const auto limit = static_cast<std::int32_t>(points.size());
   const auto walls = wall_faces(boundary);
   int closed = 0;
   for (int layers = 1; layers <= kRounds; ++layers) {
-    const auto gaps = gap_faces(boundary, filled);
+    const auto gaps = gap_faces(boundary, filled, threads);
     if (gaps.empty()) break;
     auto point = [&](std::int32_t i) -> const Point& { return i < limit ? points[i] : filled.new_points[i - limit]; };
     std::vector<Corners> gap_keys;
@@ -267,7 +270,7 @@ int close_gaps(FilledHole& filled, const HoleBoundary& boundary, std::span<const
     }
     if (!replacement.added.empty()) std::move(replacement).apply(filled, limit);
   }
-  if (closed > 0) measure_fill(filled, boundary, points);
+  if (closed > 0) measure_fill(filled, boundary, points, threads);
   return closed;
 }
 

@@ -36,6 +36,6 @@ SpotRepairReport repair_poor_spots(FilledHole& filled, const HoleBoundary& bound
 // Returns how many spots it filled, and re-measures the fill when it changed; gaps it could
 // not close stay (fill_defect names them).
 int close_gaps(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points,
-               const SpotFiller& fill_spot);
+               const SpotFiller& fill_spot, int threads = 1);
 
 }  // namespace remesh

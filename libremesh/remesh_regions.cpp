@@ -1,5 +1,6 @@
 #include "remesh_regions.hpp"
 
+#include <malloc.h>
 #include <vtkType.h>
 
 #include <algorithm>
@@ -7,6 +8,7 @@
 #include <cmath>
 #include <cstring>
 #include <cstdio>
+#include <future>
 #include <map>
 #include <memory>
 #include <numeric>
@@ -15,6 +17,7 @@
 #include "adjacency.hpp"
 #include "bytes.hpp"
 #include "colour.hpp"
+#include "cores.hpp"
 #include "hole.hpp"
 #include "interpolate.hpp"
 #include "mark.hpp"
@@ -179,13 +182,39 @@ std::string describe(const Mesh& mesh, const Hole& hole) {
   return text;
 }
 
+using OldCellsSoon = std::shared_future<std::shared_ptr<const OldCells>>;
+
+// The hole's removed tets for the size callback and the interpolation. With threads to spare
+// they are indexed on another one while the filler starts: Gmsh asks for sizes only once it
+// has triangulated the hole's boundary points and recovered its triangles (one thread in HXT),
+// longer than the index takes (measured at 12M tets: 0.84 s of locator against 8.3 s before
+// the first size was asked for).
+OldCellsSoon old_cells_soon(const Mesh& mesh, std::vector<LocalId> tets, std::vector<LocalId> boundary_nodes,
+                            int threads) {
+  auto build = [&mesh, tets = std::move(tets), nodes = std::move(boundary_nodes)] {
+    return std::make_shared<const OldCells>(mesh, tets, nodes);
+  };
+  if (threads > 1)
+    return std::async(std::launch::async, [build = std::move(build)] {
+             auto built = build();
+             // The index's scratch arrays were freed into this thread's own malloc arena, which
+             // keeps their pages unless asked (measured at refine 2.85: 60 MB more peak memory).
+             malloc_trim(0);
+             return built;
+           })
+        .share();
+  std::promise<std::shared_ptr<const OldCells>> built;
+  built.set_value(build());
+  return built.get_future().share();
+}
+
 // The target edge length inside a hole as remesh-mark will judge it: the spec's, or MeshSize
 // blended like any point data.
-SizeAt plain_target(const SizeSpec* spec, const Field* mesh_size, const OldCells& old) {
-  return [spec, mesh_size, &old](const Point& p) {
+SizeAt plain_target(const SizeSpec* spec, const Field* mesh_size, const OldCellsSoon& old) {
+  return [spec, mesh_size, old](const Point& p) {
     if (spec) return spec->at(p);
     double h = 0;
-    for (const auto& [node, w] : old.node_weights(p)) h += w * mesh_size->value(static_cast<std::size_t>(node));
+    for (const auto& [node, w] : old.get()->node_weights(p)) h += w * mesh_size->value(static_cast<std::size_t>(node));
     return h;
   };
 }
@@ -330,8 +359,8 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
         find_shells(hole.boundary, points);
         failure = boundary_defect(hole.boundary, points);
         if (failure.empty()) {
-          auto old = std::make_shared<const OldCells>(mesh, hole.tets, hole.boundary.nodes);
-          const auto plain = plain_target(spec, mesh_size, *old);
+          const auto old = old_cells_soon(mesh, hole.tets, hole.boundary.nodes, filler.threads());
+          const auto plain = plain_target(spec, mesh_size, old);
           hole.walls = WallReport{};
           if (walls) remesh_hole_walls(mesh, hole, points, *walls, plain, geometry, options.walls);
           hole.replaced = replaced_quality(mesh, hole.tets, marks);
@@ -343,7 +372,7 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
                                       hole.replaced, may_enlarge);
             hole.filled.size_conformity = size_conformity(hole.filled, points, plain, options.fill.sigma);
           }
-          hole.old_cells = std::move(old);
+          hole.old_cells = old.get();
           valid = true;
         }
       }
@@ -533,7 +562,7 @@ bool same_cell_data(const Mesh& mesh, const std::vector<LocalId>& tets) {
 
 // Removes the holes' tets and puts their fills in, with data for what is new.
 void replace_holes(Mesh& mesh, const std::vector<Hole>& holes, const std::vector<std::int32_t>& hole_of,
-                   const FillOptions& options) {
+                   const FillOptions& options, int threads) {
   std::vector<bool> keep_tet(mesh.num_tets());
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) keep_tet[t] = mesh.tet_ghost[t] == kOwned && hole_of[t] < 0;
   std::vector<bool> keep_tri(mesh.num_tris());
@@ -555,30 +584,48 @@ void replace_holes(Mesh& mesh, const std::vector<Hole>& holes, const std::vector
     std::optional<OldCells> relocated;
     if (!hole.boundary.replaced_walls.empty()) relocated.emplace(mesh, hole.tets, hole.boundary.nodes);
     const OldCells& old = relocated ? *relocated : *hole.old_cells;
+    // Where each new node and tet takes its data from: located on `threads` (a million
+    // lookups in a large hole), appended in order.
+    const auto& wall_points = hole.boundary.wall_points;
+    const auto& new_points = hole.filled.new_points;
+    std::vector<Weights> weights(wall_points.size() + new_points.size());
+    parallel_for(threads, weights.size(), [&](std::size_t begin, std::size_t end, std::size_t) {
+      for (std::size_t i = begin; i < end; ++i)
+        weights[i] = old.node_weights(i < wall_points.size() ? wall_points[i] : new_points[i - wall_points.size()]);
+    });
     std::vector<LocalId> local(hole.boundary.nodes.begin(), hole.boundary.nodes.end());
-    for (const auto* points : {&hole.boundary.wall_points, &hole.filled.new_points})
-      for (const auto& p : *points) {
-        local.push_back(static_cast<LocalId>(mesh.num_nodes()));
-        mesh.coords.insert(mesh.coords.end(), p.begin(), p.end());
-        mesh.node_gid.push_back(-1);
-        append_interpolated(mesh.node_fields, old.node_weights(p));
-      }
+    for (std::size_t i = 0; i < weights.size(); ++i) {
+      const Point& p = i < wall_points.size() ? wall_points[i] : new_points[i - wall_points.size()];
+      local.push_back(static_cast<LocalId>(mesh.num_nodes()));
+      mesh.coords.insert(mesh.coords.end(), p.begin(), p.end());
+      mesh.node_gid.push_back(-1);
+      append_interpolated(mesh.node_fields, weights[i]);
+    }
     replace_walls(mesh, hole.boundary, local, keep_tri);
     const bool uniform = same_cell_data(mesh, hole.tets);
     const bool fill_within_limits = within_limits(hole.filled, options);
-    if (uniform) mesh.tet_fields.write_record(static_cast<std::size_t>(hole.tets.front()), record.data());
+    std::vector<LocalId> source;
+    if (uniform) {
+      mesh.tet_fields.write_record(static_cast<std::size_t>(hole.tets.front()), record.data());
+    } else {
+      source.resize(hole.filled.num_tets());
+      parallel_for(threads, source.size(), [&](std::size_t begin, std::size_t end, std::size_t) {
+        for (std::size_t t = begin; t < end; ++t) {
+          Point centroid{0, 0, 0};
+          for (int v = 0; v < 4; ++v) {
+            const Point corner = mesh.point(local[static_cast<std::size_t>(hole.filled.tets[4 * t + v])]);
+            for (int k = 0; k < 3; ++k) centroid[k] += corner[k] / 4;
+          }
+          source[t] = old.cell_for(centroid);
+        }
+      });
+    }
     for (std::size_t t = 0; t < hole.filled.num_tets(); ++t) {
-      Point centroid{0, 0, 0};
-      for (int v = 0; v < 4; ++v) {
-        const LocalId n = local[static_cast<std::size_t>(hole.filled.tets[4 * t + v])];
-        mesh.tet_nodes.push_back(n);
-        if (uniform) continue;
-        const Point corner = mesh.point(n);
-        for (int k = 0; k < 3; ++k) centroid[k] += corner[k] / 4;
-      }
+      for (int v = 0; v < 4; ++v)
+        mesh.tet_nodes.push_back(local[static_cast<std::size_t>(hole.filled.tets[4 * t + v])]);
       mesh.tet_gid.push_back(-1);
       mesh.tet_ghost.push_back(kOwned);
-      if (!uniform) mesh.tet_fields.write_record(static_cast<std::size_t>(old.cell_for(centroid)), record.data());
+      if (!uniform) mesh.tet_fields.write_record(static_cast<std::size_t>(source[t]), record.data());
       mesh.tet_fields.append_record(record);
       keep_tet.push_back(true);
       remeshed.write(mesh.num_tets() - 1, fill_within_limits);
@@ -637,11 +684,11 @@ std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>
     }
   }
   if (holes.empty()) {
-    replace_holes(mesh, holes, hole_of, options.fill);
+    replace_holes(mesh, holes, hole_of, options.fill, filler.threads());
     return {};
   }
   const auto node_tets = node_to_tets(mesh);
-  const auto neighbour = face_neighbours(mesh);
+  const auto neighbour = face_neighbours(mesh, filler.threads());
   std::vector<bool> in_hole(mesh.num_tets(), false);
   std::optional<WallTriangles> walls;
   if (options.walls.remesh) walls.emplace(mesh);
@@ -703,7 +750,7 @@ std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>
     r.hi = hi;
     reports.push_back(r);
   }
-  replace_holes(mesh, holes, hole_of, options.fill);
+  replace_holes(mesh, holes, hole_of, options.fill, filler.threads());
   return reports;
 }
 

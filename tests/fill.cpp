@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include <cmath>
+
 #include "fill.hpp"
 #include "fill_cgal.hpp"
 #include "sizing.hpp"
@@ -152,4 +154,82 @@ TEST_CASE("a hole neither of Gmsh's algorithms fills goes to CGAL, and the failu
     CHECK(what.rfind("Gmsh: ", 0) == 0);
     CHECK_THAT(what, Catch::Contains("by Delaunay: ") && Catch::Contains("; cgal: "));
   }
+}
+
+// The tets cut out of the cube as a fill of their own hole, the inner nodes new points moved
+// by a fixed pattern (a fraction of the cube's spacing `h`) so that the tets' quality varies.
+FilledHole cut_tets_as_fill(const test::CutHole& c, double r_out, double h) {
+  FilledHole filled;
+  std::vector<std::int32_t> index(c.mesh.num_nodes(), -1);
+  for (std::size_t i = 0; i < c.boundary.nodes.size(); ++i)
+    index[static_cast<std::size_t>(c.boundary.nodes[i])] = static_cast<std::int32_t>(i);
+  std::size_t moved = 0;
+  for (auto t : test::tets_around_centre(c.mesh, 0, r_out))
+    for (auto n : c.mesh.tet(static_cast<std::size_t>(t))) {
+      auto& i = index[static_cast<std::size_t>(n)];
+      if (i < 0) {
+        Point p = c.mesh.point(n);
+        for (int k = 0; k < 3; ++k) p[k] += 0.2 * h * std::sin(1.7 * static_cast<double>(3 * moved + k));
+        ++moved;
+        filled.new_points.push_back(p);
+        i = static_cast<std::int32_t>(c.points.size() + filled.new_points.size() - 1);
+      }
+      filled.tets.push_back(i);
+    }
+  return filled;
+}
+
+TEST_CASE("a large fill is measured, verified and judged the same on any number of threads", "[fill]") {
+  const Comm comm;
+  if (comm.size() > 1) return;
+  constexpr int n = 36;
+  const auto c = cut_hole(n, 0, 0.35, comm);
+  const auto filled = cut_tets_as_fill(c, 0.35, 1.0 / n);
+  REQUIRE(filled.num_tets() > 2 * kBlock);  // blocks for three threads
+  REQUIRE(fill_defect(c.boundary, c.points, filled, 1).empty());
+  const SizeAt size = [](const Point& p) { return 0.02 + 0.02 * p[0]; };
+  for (int threads : {2, 3}) {
+    auto serial = filled, parallel = filled;
+    measure_fill(serial, c.boundary, c.points, 1);
+    measure_fill(parallel, c.boundary, c.points, threads);
+    CHECK(parallel.min_dihedral == serial.min_dihedral);
+    CHECK(parallel.max_sliver == serial.max_sliver);
+    CHECK(parallel.max_skewness_off_walls == serial.max_skewness_off_walls);
+    CHECK(parallel.mean_radius_ratio == serial.mean_radius_ratio);  // the same bits, not nearly
+    CHECK(fill_defect(c.boundary, c.points, parallel, threads).empty());
+    // The first bad tet is named, wherever its block ran.
+    auto flipped = filled;
+    const std::size_t late = filled.num_tets() - 5, later = filled.num_tets() - 2;
+    std::swap(flipped.tets[4 * later], flipped.tets[4 * later + 1]);
+    std::swap(flipped.tets[4 * late], flipped.tets[4 * late + 1]);
+    CHECK(fill_defect(c.boundary, c.points, flipped, threads) == fill_defect(c.boundary, c.points, flipped, 1));
+    CHECK(fill_defect(c.boundary, c.points, flipped, threads).find(std::to_string(late)) != std::string::npos);
+    auto missing = filled;
+    missing.tets.resize(missing.tets.size() - 4);
+    CHECK(fill_defect(c.boundary, c.points, missing, threads) == fill_defect(c.boundary, c.points, missing, 1));
+    CHECK(gap_faces(c.boundary, missing, threads) == gap_faces(c.boundary, missing, 1));
+    CHECK_FALSE(gap_faces(c.boundary, missing, threads).empty());
+  }
+  // Sizes judged and poor places named alike, limits tight enough that the relaxation of poor
+  // nodes runs and leaves some poor.
+  auto measured = filled;
+  measure_fill(measured, c.boundary, c.points, 1);
+  FillOptions tight;
+  tight.max_sliver = 1.6;
+  tight.max_skewness = 1e6;
+  FillOptions tight_parallel = tight;
+  tight_parallel.threads = 3;
+  auto judged = measured, judged_parallel = measured;
+  finish_fill(judged, c.boundary, c.points, size, tight);
+  finish_fill(judged_parallel, c.boundary, c.points, size, tight_parallel);
+  REQUIRE(judged.new_points != filled.new_points);
+  REQUIRE_FALSE(judged.poor_near.empty());
+  CHECK(judged_parallel.new_points == judged.new_points);  // the relaxation moved the same nodes
+  CHECK(judged_parallel.max_sliver == judged.max_sliver);
+  CHECK(judged_parallel.poor_near == judged.poor_near);
+  CHECK(judged_parallel.size_ratio_mean == judged.size_ratio_mean);
+  CHECK(judged_parallel.inner_size_ratio_mean == judged.inner_size_ratio_mean);
+  CHECK(judged_parallel.size_conformity == judged.size_conformity);
+  CHECK(judged_parallel.new_edges == judged.new_edges);
+  CHECK(judged_parallel.edge_ratio_mean == judged.edge_ratio_mean);
 }

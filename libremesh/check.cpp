@@ -6,6 +6,7 @@
 #include <unordered_map>
 
 #include "adjacency.hpp"
+#include "cores.hpp"
 #include "halo.hpp"
 #include "predicates.hpp"
 #include "quality.hpp"
@@ -17,6 +18,11 @@ void Histogram::add(double value) {
   std::size_t bin = 0;
   while (bin + 1 < edges.size() && !(value < edges[bin + 1])) ++bin;
   ++counts[bin];
+}
+
+void Histogram::absorb(const Histogram& other) {
+  if (counts.size() != edges.size()) counts.assign(edges.size(), 0);
+  for (std::size_t k = 0; k < other.counts.size() && k < counts.size(); ++k) counts[k] += other.counts[k];
 }
 
 void Histogram::reduce(const Comm& comm) {
@@ -52,9 +58,16 @@ std::string tet_name(const Mesh& mesh, std::size_t t) {
 class Problems {
  public:
   explicit Problems(std::size_t keep) : keep_(keep) {}
+  std::size_t keep() const { return keep_; }
   void add(const std::string& text) {
     if (examples_.size() < keep_) examples_.push_back(text);
     ++count_;
+  }
+  // Another's problems after this one's (a block of a parallel loop, in block order).
+  void absorb(const Problems& later) {
+    for (const auto& text : later.examples_)
+      if (examples_.size() < keep_) examples_.push_back(text);
+    count_ += later.count_;
   }
   std::int64_t count() const { return count_; }
   const std::vector<std::string>& examples() const { return examples_; }
@@ -87,12 +100,12 @@ class Scope {
   }
   // For a part of the mesh: the face neighbours check_faces() asks about, across the faces of
   // the tets in scope and behind the triangles in scope (faces of the nodes flagged here).
-  std::vector<LocalId> face_neighbours(const Mesh& mesh) const {
+  std::vector<LocalId> face_neighbours(const Mesh& mesh, int threads) const {
     auto nodes = node_in_;
     for (std::size_t s = 0; s < mesh.num_tris(); ++s)
       if (tri(mesh, s))
         for (auto n : mesh.tri(s)) nodes[n] = 1;
-    return remesh::face_neighbours(mesh, nodes);
+    return remesh::face_neighbours(mesh, nodes, threads);
   }
 
  private:
@@ -100,8 +113,41 @@ class Scope {
   std::vector<std::uint8_t> node_in_;
 };
 
+// check_faces() for the faces of one tet.
+void check_tet_faces(const Mesh& mesh, const std::vector<LocalId>& neighbour, const std::vector<std::uint8_t>& covered,
+                     const Scope& scope, std::size_t t, Problems& problems) {
+  if (mesh.tet_ghost[t] != kOwned || !scope.tet(t)) return;
+  for (int f = 0; f < 4; ++f) {
+    const LocalId other = neighbour[4 * t + f];
+    if (other == kNonManifold) {
+      problems.add("face " + std::to_string(f) + " of " + tet_name(mesh, t) + " is shared by three or more tets");
+    } else if (other == kNoNeighbour) {
+      if (covered[4 * t + f] == 0)
+        problems.add("face " + std::to_string(f) + " of " + tet_name(mesh, t) +
+                     " has no neighbour and no boundary triangle");
+    } else if (mesh.tet_ghost[other] != kOwned || !scope.tet(static_cast<std::size_t>(other)) ||
+               t < static_cast<std::size_t>(other)) {
+      // A face between two owned tets in scope is looked at once, from the first of them (both
+      // sides' exact signs were a quarter of the cycle's check at 12M tets).
+      const auto face = tet_face(mesh, t, f);
+      const LocalId mine = mesh.tet(t)[f];
+      LocalId theirs = -1;
+      for (auto n : mesh.tet(static_cast<std::size_t>(other)))
+        if (n != face[0] && n != face[1] && n != face[2]) theirs = n;
+      const auto a = mesh.point(face[0]), b = mesh.point(face[1]), c = mesh.point(face[2]);
+      const int s_mine = orientation(a, b, c, mesh.point(mine));
+      const int s_theirs = orientation(a, b, c, mesh.point(theirs));
+      if (s_mine == 0 || s_theirs == 0 || s_mine == s_theirs)
+        problems.add("face " + std::to_string(f) + " of " + tet_name(mesh, t) + " and tet " +
+                     std::to_string(mesh.tet_gid[other]) + " do not lie on opposite sides of it");
+    }
+  }
+}
+
+// Every triangle a face of exactly one tet, every tet face shared by exactly two tets on
+// opposite sides or covered by a triangle; the tets' faces looked at on `threads`.
 void check_faces(const Mesh& mesh, const Csr& around, const std::vector<LocalId>& neighbour, const Scope& scope,
-                 Problems& problems) {
+                 int threads, Problems& problems) {
   // Which tet face each triangle covers, and how many triangles cover each face.
   std::vector<std::uint8_t> covered(4 * mesh.num_tets(), 0);
   for (std::size_t s = 0; s < mesh.num_tris(); ++s) {
@@ -122,34 +168,11 @@ void check_faces(const Mesh& mesh, const Csr& around, const std::vector<LocalId>
       problems.add("triangle " + std::to_string(mesh.tri_gid[s]) + " at " + where(mesh, v[0]) +
                    " lies on an interior face");
   }
-  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
-    if (mesh.tet_ghost[t] != kOwned || !scope.tet(t)) continue;
-    for (int f = 0; f < 4; ++f) {
-      const LocalId other = neighbour[4 * t + f];
-      if (other == kNonManifold) {
-        problems.add("face " + std::to_string(f) + " of " + tet_name(mesh, t) + " is shared by three or more tets");
-      } else if (other == kNoNeighbour) {
-        if (covered[4 * t + f] == 0)
-          problems.add("face " + std::to_string(f) + " of " + tet_name(mesh, t) +
-                       " has no neighbour and no boundary triangle");
-      } else if (mesh.tet_ghost[other] != kOwned || !scope.tet(static_cast<std::size_t>(other)) ||
-                 t < static_cast<std::size_t>(other)) {
-        // A face between two owned tets in scope is looked at once, from the first of them (both
-        // sides' exact signs were a quarter of the cycle's check at 12M tets).
-        const auto face = tet_face(mesh, t, f);
-        const LocalId mine = mesh.tet(t)[f];
-        LocalId theirs = -1;
-        for (auto n : mesh.tet(static_cast<std::size_t>(other)))
-          if (n != face[0] && n != face[1] && n != face[2]) theirs = n;
-        const auto a = mesh.point(face[0]), b = mesh.point(face[1]), c = mesh.point(face[2]);
-        const int s_mine = orientation(a, b, c, mesh.point(mine));
-        const int s_theirs = orientation(a, b, c, mesh.point(theirs));
-        if (s_mine == 0 || s_theirs == 0 || s_mine == s_theirs)
-          problems.add("face " + std::to_string(f) + " of " + tet_name(mesh, t) + " and tet " +
-                       std::to_string(mesh.tet_gid[other]) + " do not lie on opposite sides of it");
-      }
-    }
-  }
+  std::vector<Problems> found(block_count(mesh.num_tets()), Problems(problems.keep()));
+  parallel_for(threads, mesh.num_tets(), [&](std::size_t begin, std::size_t end, std::size_t block) {
+    for (std::size_t t = begin; t < end; ++t) check_tet_faces(mesh, neighbour, covered, scope, t, found[block]);
+  });
+  for (const auto& block : found) problems.absorb(block);
 }
 
 // Every tet around a node of an owned tet must be here: compare the local count of tets
@@ -200,35 +223,59 @@ void check_ghost_layer(const Mesh& mesh, const Csr& around, const Comm& comm, co
 }
 
 QualityStats measure_quality(const Mesh& mesh, const QualityThresholds& limits, const Comm& comm, const Scope& scope,
-                             Problems& problems) {
+                             int threads, Problems& problems) {
   QualityStats q;
   q.dihedral.edges = {0, 5, 10, 15, 20, 30, 40, 50, 60, 70, 80, 90, 100, 110, 120, 135, 150, 165, 175};
   q.sliver.edges = {1, 1.25, 1.5, 2, 3, 5, 10, 100, 1e4};
   q.skewness.edges = {1, 1.25, 1.5, 2, 3, 5, 10, 100, 1e4};
   q.angle.edges = {0, 1, 5, 10, 20, 30, 40, 50, 60};
-  double min_volume = std::numeric_limits<double>::infinity();
-  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
-    if (mesh.tet_ghost[t] != kOwned || !scope.tet(t)) continue;
-    const auto v = mesh.tet(t);
-    const auto a = mesh.point(v[0]), b = mesh.point(v[1]), c = mesh.point(v[2]), d = mesh.point(v[3]);
-    ++q.tets;
-    min_volume = std::min(min_volume, signed_volume(a, b, c, d));
-    q.volume += signed_volume(a, b, c, d);
-    if (orientation(a, b, c, d) <= 0) {
-      ++q.non_positive;
-      problems.add(tet_name(mesh, t) + " has non-positive volume");
+  // The tets on `threads`, each block's figures and problems kept apart and added in block order.
+  QualityStats empty = q;
+  empty.min_volume = std::numeric_limits<double>::infinity();
+  std::vector<std::pair<QualityStats, Problems>> blocks(block_count(mesh.num_tets()),
+                                                        {empty, Problems(problems.keep())});
+  parallel_for(threads, mesh.num_tets(), [&](std::size_t begin, std::size_t end, std::size_t block) {
+    auto& [part, found] = blocks[block];
+    for (std::size_t t = begin; t < end; ++t) {
+      if (mesh.tet_ghost[t] != kOwned || !scope.tet(t)) continue;
+      const auto v = mesh.tet(t);
+      const auto a = mesh.point(v[0]), b = mesh.point(v[1]), c = mesh.point(v[2]), d = mesh.point(v[3]);
+      ++part.tets;
+      part.min_volume = std::min(part.min_volume, signed_volume(a, b, c, d));
+      part.volume += signed_volume(a, b, c, d);
+      if (orientation(a, b, c, d) <= 0) {
+        ++part.non_positive;
+        found.add(tet_name(mesh, t) + " has non-positive volume");
+      }
+      const double lambda = sliver(a, b, c, d), kappa = skewness(a, b, c, d);
+      const auto dihedral = dihedral_angles(a, b, c, d);
+      part.max_sliver = std::max(part.max_sliver, lambda);
+      part.max_skewness = std::max(part.max_skewness, kappa);
+      part.min_dihedral = std::min(part.min_dihedral, dihedral.min);
+      part.max_dihedral = std::max(part.max_dihedral, dihedral.max);
+      part.poor_sliver += lambda > limits.max_sliver;
+      part.poor_skewness += kappa > limits.max_skewness;
+      part.sliver.add(lambda);
+      part.skewness.add(kappa);
+      part.dihedral.add(dihedral.min);
     }
-    const double lambda = sliver(a, b, c, d), kappa = skewness(a, b, c, d);
-    const auto dihedral = dihedral_angles(a, b, c, d);
-    q.max_sliver = std::max(q.max_sliver, lambda);
-    q.max_skewness = std::max(q.max_skewness, kappa);
-    q.min_dihedral = std::min(q.min_dihedral, dihedral.min);
-    q.max_dihedral = std::max(q.max_dihedral, dihedral.max);
-    q.poor_sliver += lambda > limits.max_sliver;
-    q.poor_skewness += kappa > limits.max_skewness;
-    q.sliver.add(lambda);
-    q.skewness.add(kappa);
-    q.dihedral.add(dihedral.min);
+  });
+  double min_volume = empty.min_volume;
+  for (const auto& [part, found] : blocks) {
+    q.tets += part.tets;
+    min_volume = std::min(min_volume, part.min_volume);
+    q.volume += part.volume;
+    q.non_positive += part.non_positive;
+    q.max_sliver = std::max(q.max_sliver, part.max_sliver);
+    q.max_skewness = std::max(q.max_skewness, part.max_skewness);
+    q.min_dihedral = std::min(q.min_dihedral, part.min_dihedral);
+    q.max_dihedral = std::max(q.max_dihedral, part.max_dihedral);
+    q.poor_sliver += part.poor_sliver;
+    q.poor_skewness += part.poor_skewness;
+    q.sliver.absorb(part.sliver);
+    q.skewness.absorb(part.skewness);
+    q.dihedral.absorb(part.dihedral);
+    problems.absorb(found);
   }
   for (std::size_t s = 0; s < mesh.num_tris(); ++s) {
     if (mesh.tri_ghost[s] != kOwned || !scope.tri(mesh, s)) continue;
@@ -268,13 +315,18 @@ CheckReport check_mesh(const Mesh& mesh, const Comm& comm, const QualityThreshol
   Topology& topo = shared_or_own(topology, own, mesh, comm);
   const auto& around = topo.node_tets();
   const Scope scope(mesh, scope_tets);
+  // A cycle's check is of what it changed, most of it on the rank that filled the largest
+  // region: that rank takes the cores of the ranks that wait for it.
+  std::int64_t in_scope = 0;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) in_scope += mesh.tet_ghost[t] == kOwned && scope.tet(t);
+  const int threads = threads_for_work(comm, in_scope);
   CheckReport report;
   report.whole_mesh = scope.whole();
-  report.quality = measure_quality(mesh, thresholds, comm, scope, problems);
+  report.quality = measure_quality(mesh, thresholds, comm, scope, threads, problems);
   report.checked_tets = report.quality.tets;
   std::vector<LocalId> scoped;
-  if (!scope.whole()) scoped = scope.face_neighbours(mesh);
-  check_faces(mesh, around, scope.whole() ? topo.face_neighbours() : scoped, scope, problems);
+  if (!scope.whole()) scoped = scope.face_neighbours(mesh, threads);
+  check_faces(mesh, around, scope.whole() ? topo.face_neighbours() : scoped, scope, threads, problems);
   check_ghost_layer(mesh, around, comm, scope, problems);
 
   const Halo& nodes = topo.node_halo();

@@ -25,6 +25,7 @@ struct Histogram {
   std::vector<double> edges;  // bin k holds values in [edges[k], edges[k+1]); last bin open
   std::vector<std::int64_t> counts;
   void add(double value);
+  void absorb(const Histogram& other);  // adds its counts (the same edges)
   void reduce(const Comm& comm);
   Json to_json() const;
 };

@@ -1,5 +1,7 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+
 #include "check.hpp"
 #include "support.hpp"
 
@@ -42,6 +44,27 @@ TEST_CASE("an inverted tet is reported with its id", "[Parallel][check]") {
   orient_tets(mesh);
   CHECK(count_inverted(mesh, comm) == 0);
   CHECK(check_mesh(mesh, comm).valid());
+}
+
+TEST_CASE("a mesh of many blocks is checked as one: every problem counted, the first ones named in order",
+          "[check]") {
+  Comm comm(MPI_COMM_SELF);
+  Mesh mesh = test::cube_mesh(20, comm);  // 48,000 tets: blocks for the threads of cores.hpp
+  REQUIRE(mesh.num_tets() > 2 * kBlock);
+  const std::size_t first = 5, last = mesh.num_tets() - 5;
+  for (auto t : {last, first}) std::swap(mesh.tet_nodes[4 * t + 2], mesh.tet_nodes[4 * t + 3]);
+  const auto report = check_mesh(mesh, comm, {}, 1000);
+  CHECK(report.quality.non_positive == 2);
+  CHECK(report.quality.tets == static_cast<std::int64_t>(mesh.num_tets()));
+  std::int64_t histogram_total = 0;
+  for (auto c : report.quality.sliver.counts) histogram_total += c;
+  CHECK(histogram_total == report.quality.tets);
+  // An inverted tet is all that is wrong (its faces still lie between the same points): named
+  // in tet order, wherever their blocks ran.
+  REQUIRE(report.problems == 2);
+  REQUIRE(report.examples.size() == 2);
+  CHECK(report.examples[0].rfind("tet " + std::to_string(first) + " (", 0) == 0);
+  CHECK(report.examples[1].rfind("tet " + std::to_string(last) + " (", 0) == 0);
 }
 
 TEST_CASE("two tets on the same side of the face they share are reported once", "[check]") {

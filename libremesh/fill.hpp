@@ -63,10 +63,10 @@ struct FillOptions {
   std::size_t escalate_up_to = 100000;
   // Threads of a rank's fills: Gmsh's for a hole of 20,000+ boundary triangles (HXT meshes in
   // parallel), and those of the loops that measure, mend and verify a fill (cores.hpp: fills of
-  // more than a block of tets); 0: as
-  // many as the rank's share of its node's fill work gives it (threads_for_work): while one
-  // rank fills a large region the ranks done with theirs wait without holding their cores
-  // (Comm::wait_for_all), so the cores of the other ranks on its node can help fill it.
+  // more than a block of tets); 0: as many as the rank's share of its node's fill work gives it
+  // (threads_for_work): while one rank fills a large region the ranks done with theirs wait
+  // without holding their cores (Comm::wait_for_all), so the cores of the other ranks on its
+  // node can help fill it.
   // Measured at 12M tets on 2 cores, 2 ranks: 11.5-12.7 s per HXT fill of a 1.3M-tet hole on
   // one thread, 9.7-10.8 s on two.
   int threads = 0;

@@ -25,7 +25,8 @@ class GmshFiller {
   // quality of the tets it replaces. Throws FillFailure when Gmsh fails or its fill is not valid.
   FilledHole fill(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                   const ReplacedQuality& replaced = {}) const;
-  // Threads for holes of kThreadedFrom boundary triangles or more, >= 1.
+  // Threads, >= 1: Gmsh's for holes of kThreadedFrom boundary triangles or more, and the loops'
+  // that measure, mend and verify the fills.
   void use_threads(int threads) { options_.threads = threads; }
 
  private:

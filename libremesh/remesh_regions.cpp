@@ -185,10 +185,10 @@ std::string describe(const Mesh& mesh, const Hole& hole) {
 using OldCellsSoon = std::shared_future<std::shared_ptr<const OldCells>>;
 
 // The hole's removed tets for the size callback and the interpolation. With threads to spare
-// they are indexed on another one while the filler starts: Gmsh asks for sizes only once it
-// has triangulated the hole's boundary points and recovered its triangles (one thread in HXT),
-// longer than the index takes (measured at 12M tets: 0.84 s of locator against 8.3 s before
-// the first size was asked for).
+// they are indexed on another one while the filler starts: HXT asks for sizes only once it has
+// triangulated the hole's boundary points and recovered its triangles (one thread), longer
+// than the index takes (at 12M tets the locator took 0.84 s, those two steps 8.3 s; at refine
+// 2.85 the callback never had to wait).
 OldCellsSoon old_cells_soon(const Mesh& mesh, std::vector<LocalId> tets, std::vector<LocalId> boundary_nodes,
                             int threads) {
   auto build = [&mesh, tets = std::move(tets), nodes = std::move(boundary_nodes)] {

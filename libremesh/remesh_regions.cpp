@@ -13,6 +13,7 @@
 #include <memory>
 #include <numeric>
 #include <optional>
+#include <span>
 
 #include "adjacency.hpp"
 #include "bytes.hpp"
@@ -210,11 +211,11 @@ OldCellsSoon old_cells_soon(const Mesh& mesh, std::vector<LocalId> tets, std::ve
 
 // The target edge length inside a hole as remesh-mark will judge it: the spec's, or MeshSize
 // blended like any point data.
-SizeAt plain_target(const SizeSpec* spec, const Field* mesh_size, const OldCellsSoon& old) {
-  return [spec, mesh_size, old](const Point& p) {
+SizeAt plain_target(const SizeSpec* spec, std::span<const double> node_size, const OldCellsSoon& old) {
+  return [spec, node_size, old](const Point& p) {
     if (spec) return spec->at(p);
     double h = 0;
-    for (const auto& [node, w] : old.get()->node_weights(p)) h += w * mesh_size->value(static_cast<std::size_t>(node));
+    for (const auto& [node, w] : old.get()->node_weights(p)) h += w * node_size[static_cast<std::size_t>(node)];
     return h;
   };
 }
@@ -335,8 +336,8 @@ constexpr double kMinInterfaceAngle = 12.0;
 // region fails.
 void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId>& neighbour, std::vector<Hole>& holes,
                std::size_t index, std::vector<std::int32_t>& hole_of, std::vector<bool>& in_hole,
-               const HoleFiller& filler, const RemeshOptions& options, const SizeSpec* spec, const Field* mesh_size,
-               const WallTriangles* walls, const Geometry* geometry) {
+               const HoleFiller& filler, const RemeshOptions& options, const SizeSpec* spec,
+               std::span<const double> node_size, const WallTriangles* walls, const Geometry* geometry) {
   const auto start = std::chrono::steady_clock::now();
   const Field* marks = mesh.tet_fields.find(kRemeshMark);
   int clearing_rounds = 0;
@@ -360,7 +361,7 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
         failure = boundary_defect(hole.boundary, points);
         if (failure.empty()) {
           const auto old = old_cells_soon(mesh, hole.tets, hole.boundary.nodes, filler.threads());
-          const auto plain = plain_target(spec, mesh_size, old);
+          const auto plain = plain_target(spec, node_size, old);
           hole.walls = WallReport{};
           if (walls) remesh_hole_walls(mesh, hole, points, *walls, plain, geometry, options.walls);
           hole.replaced = replaced_quality(mesh, hole.tets, marks);
@@ -689,6 +690,13 @@ std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>
   }
   const auto node_tets = node_to_tets(mesh);
   const auto neighbour = face_neighbours(mesh, filler.threads());
+  // MeshSize as plain doubles: the size callback reads four of them for every point Gmsh asks
+  // about (millions per large hole), a type dispatch each through Field::value.
+  std::vector<double> node_size;
+  if (!spec) {
+    node_size.resize(mesh.num_nodes());
+    for (std::size_t n = 0; n < mesh.num_nodes(); ++n) node_size[n] = mesh_size->value(n);
+  }
   std::vector<bool> in_hole(mesh.num_tets(), false);
   std::optional<WallTriangles> walls;
   if (options.walls.remesh) walls.emplace(mesh);
@@ -700,7 +708,7 @@ std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>
                    [&](std::size_t a, std::size_t b) { return holes[a].tets.size() < holes[b].tets.size(); });
   for (auto i : order)
     if (holes[i].alive)
-      fill_hole(mesh, node_tets, neighbour, holes, i, hole_of, in_hole, filler, options, spec, mesh_size,
+      fill_hole(mesh, node_tets, neighbour, holes, i, hole_of, in_hole, filler, options, spec, node_size,
                 walls ? &*walls : nullptr, geometry);
 
   std::vector<RegionReport> reports;

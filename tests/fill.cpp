@@ -156,6 +156,7 @@ TEST_CASE("a hole neither of Gmsh's algorithms fills goes to CGAL, and the failu
   }
 }
 
+namespace {
 // The tets cut out of the cube as a fill of their own hole, the inner nodes new points moved
 // by a fixed pattern (a fraction of the cube's spacing `h`) so that the tets' quality varies.
 FilledHole cut_tets_as_fill(const test::CutHole& c, double r_out, double h) {
@@ -178,6 +179,7 @@ FilledHole cut_tets_as_fill(const test::CutHole& c, double r_out, double h) {
     }
   return filled;
 }
+}  // namespace
 
 TEST_CASE("a large fill is measured, verified and judged the same on any number of threads", "[fill]") {
   const Comm comm;

@@ -168,11 +168,12 @@ void check_faces(const Mesh& mesh, const Csr& around, const std::vector<LocalId>
       problems.add("triangle " + std::to_string(mesh.tri_gid[s]) + " at " + where(mesh, v[0]) +
                    " lies on an interior face");
   }
-  std::vector<Problems> found(block_count(mesh.num_tets()), Problems(problems.keep()));
-  parallel_for(threads, mesh.num_tets(), [&](std::size_t begin, std::size_t end, std::size_t block) {
-    for (std::size_t t = begin; t < end; ++t) check_tet_faces(mesh, neighbour, covered, scope, t, found[block]);
-  });
-  for (const auto& block : found) problems.absorb(block);
+  problems.absorb(parallel_reduce(
+      threads, mesh.num_tets(), Problems(problems.keep()),
+      [&](std::size_t begin, std::size_t end, Problems& found) {
+        for (std::size_t t = begin; t < end; ++t) check_tet_faces(mesh, neighbour, covered, scope, t, found);
+      },
+      [](Problems& all, const Problems& found) { all.absorb(found); }));
 }
 
 // Every tet around a node of an owned tet must be here: compare the local count of tets
@@ -232,51 +233,55 @@ QualityStats measure_quality(const Mesh& mesh, const QualityThresholds& limits, 
   // The tets on `threads`, each block's figures and problems kept apart and added in block order.
   QualityStats empty = q;
   empty.min_volume = std::numeric_limits<double>::infinity();
-  std::vector<std::pair<QualityStats, Problems>> blocks(block_count(mesh.num_tets()),
-                                                        {empty, Problems(problems.keep())});
-  parallel_for(threads, mesh.num_tets(), [&](std::size_t begin, std::size_t end, std::size_t block) {
-    auto& [part, found] = blocks[block];
-    for (std::size_t t = begin; t < end; ++t) {
-      if (mesh.tet_ghost[t] != kOwned || !scope.tet(t)) continue;
-      const auto v = mesh.tet(t);
-      const auto a = mesh.point(v[0]), b = mesh.point(v[1]), c = mesh.point(v[2]), d = mesh.point(v[3]);
-      ++part.tets;
-      part.min_volume = std::min(part.min_volume, signed_volume(a, b, c, d));
-      part.volume += signed_volume(a, b, c, d);
-      if (orientation(a, b, c, d) <= 0) {
-        ++part.non_positive;
-        found.add(tet_name(mesh, t) + " has non-positive volume");
-      }
-      const double lambda = sliver(a, b, c, d), kappa = skewness(a, b, c, d);
-      const auto dihedral = dihedral_angles(a, b, c, d);
-      part.max_sliver = std::max(part.max_sliver, lambda);
-      part.max_skewness = std::max(part.max_skewness, kappa);
-      part.min_dihedral = std::min(part.min_dihedral, dihedral.min);
-      part.max_dihedral = std::max(part.max_dihedral, dihedral.max);
-      part.poor_sliver += lambda > limits.max_sliver;
-      part.poor_skewness += kappa > limits.max_skewness;
-      part.sliver.add(lambda);
-      part.skewness.add(kappa);
-      part.dihedral.add(dihedral.min);
-    }
-  });
-  double min_volume = empty.min_volume;
-  for (const auto& [part, found] : blocks) {
-    q.tets += part.tets;
-    min_volume = std::min(min_volume, part.min_volume);
-    q.volume += part.volume;
-    q.non_positive += part.non_positive;
-    q.max_sliver = std::max(q.max_sliver, part.max_sliver);
-    q.max_skewness = std::max(q.max_skewness, part.max_skewness);
-    q.min_dihedral = std::min(q.min_dihedral, part.min_dihedral);
-    q.max_dihedral = std::max(q.max_dihedral, part.max_dihedral);
-    q.poor_sliver += part.poor_sliver;
-    q.poor_skewness += part.poor_skewness;
-    q.sliver.absorb(part.sliver);
-    q.skewness.absorb(part.skewness);
-    q.dihedral.absorb(part.dihedral);
-    problems.absorb(found);
-  }
+  using Part = std::pair<QualityStats, Problems>;
+  auto [measured, found] = parallel_reduce(
+      threads, mesh.num_tets(), Part{empty, Problems(problems.keep())},
+      [&](std::size_t begin, std::size_t end, Part& block) {
+        auto& [part, block_problems] = block;
+        for (std::size_t t = begin; t < end; ++t) {
+          if (mesh.tet_ghost[t] != kOwned || !scope.tet(t)) continue;
+          const auto v = mesh.tet(t);
+          const auto a = mesh.point(v[0]), b = mesh.point(v[1]), c = mesh.point(v[2]), d = mesh.point(v[3]);
+          ++part.tets;
+          part.min_volume = std::min(part.min_volume, signed_volume(a, b, c, d));
+          part.volume += signed_volume(a, b, c, d);
+          if (orientation(a, b, c, d) <= 0) {
+            ++part.non_positive;
+            block_problems.add(tet_name(mesh, t) + " has non-positive volume");
+          }
+          const double lambda = sliver(a, b, c, d), kappa = skewness(a, b, c, d);
+          const auto dihedral = dihedral_angles(a, b, c, d);
+          part.max_sliver = std::max(part.max_sliver, lambda);
+          part.max_skewness = std::max(part.max_skewness, kappa);
+          part.min_dihedral = std::min(part.min_dihedral, dihedral.min);
+          part.max_dihedral = std::max(part.max_dihedral, dihedral.max);
+          part.poor_sliver += lambda > limits.max_sliver;
+          part.poor_skewness += kappa > limits.max_skewness;
+          part.sliver.add(lambda);
+          part.skewness.add(kappa);
+          part.dihedral.add(dihedral.min);
+        }
+      },
+      [](Part& into, const Part& block) {
+        auto& [stats, all_problems] = into;
+        const auto& [part, block_problems] = block;
+        stats.tets += part.tets;
+        stats.min_volume = std::min(stats.min_volume, part.min_volume);
+        stats.volume += part.volume;
+        stats.non_positive += part.non_positive;
+        stats.max_sliver = std::max(stats.max_sliver, part.max_sliver);
+        stats.max_skewness = std::max(stats.max_skewness, part.max_skewness);
+        stats.min_dihedral = std::min(stats.min_dihedral, part.min_dihedral);
+        stats.max_dihedral = std::max(stats.max_dihedral, part.max_dihedral);
+        stats.poor_sliver += part.poor_sliver;
+        stats.poor_skewness += part.poor_skewness;
+        stats.sliver.absorb(part.sliver);
+        stats.skewness.absorb(part.skewness);
+        stats.dihedral.absorb(part.dihedral);
+        all_problems.absorb(block_problems);
+      });
+  q = std::move(measured);
+  problems.absorb(found);
   for (std::size_t s = 0; s < mesh.num_tris(); ++s) {
     if (mesh.tri_ghost[s] != kOwned || !scope.tri(mesh, s)) continue;
     const auto v = mesh.tri(s);
@@ -288,7 +293,7 @@ QualityStats measure_quality(const Mesh& mesh, const QualityThresholds& limits, 
   }
   q.tets = comm.sum(q.tets);
   q.triangles = comm.sum(q.triangles);
-  q.min_volume = comm.min(min_volume);
+  q.min_volume = comm.min(q.min_volume);
   q.volume = comm.sum(q.volume);
   q.min_dihedral = comm.min(q.min_dihedral);
   q.max_dihedral = comm.max(q.max_dihedral);

@@ -58,4 +58,17 @@ void parallel_for(int threads, std::size_t n, Body&& body) {
     if (e) std::rethrow_exception(e);
 }
 
+// parallel_for where each block makes a partial result, from a copy of `empty`, by
+// body(begin, end, part); the parts are combined in block order, combine(all, part), starting
+// from `empty`: the same result on any number of threads.
+template <class Part, class Body, class Combine>
+Part parallel_reduce(int threads, std::size_t n, const Part& empty, Body&& body, Combine&& combine) {
+  std::vector<Part> parts(block_count(n), empty);
+  parallel_for(threads, n,
+               [&](std::size_t begin, std::size_t end, std::size_t block) { body(begin, end, parts[block]); });
+  Part all = empty;
+  for (const auto& part : parts) combine(all, part);
+  return all;
+}
+
 }  // namespace remesh

@@ -64,32 +64,31 @@ SizeFigures size_figures(const FilledHole& filled, std::span<const Point> points
     std::int64_t tets = 0, inner_tets = 0;
     double sum = 0, squares = 0, inner_sum = 0;
   };
-  std::vector<Sums> blocks(block_count(filled.num_tets()));
-  parallel_for(threads, filled.num_tets(), [&](std::size_t begin, std::size_t end, std::size_t block) {
-    Sums& b = blocks[block];
-    for (std::size_t t = begin; t < end; ++t) {
-      const auto* v = &filled.tets[4 * t];
-      const std::array<double, 4> h{target[v[0]], target[v[1]], target[v[2]], target[v[3]]};
-      const double ratio = size_ratio({point(v[0]), point(v[1]), point(v[2]), point(v[3])}, h);
-      b.conforming += !off_size(ratio, sigma);
-      if (*std::max_element(v, v + 4) < limit) continue;
-      ++b.tets;
-      b.sum += ratio;
-      b.squares += ratio * ratio;
-      if (*std::min_element(v, v + 4) < limit) continue;
-      ++b.inner_tets;
-      b.inner_sum += ratio;
-    }
-  });
-  Sums all;
-  for (const auto& b : blocks) {
-    all.conforming += b.conforming;
-    all.tets += b.tets;
-    all.inner_tets += b.inner_tets;
-    all.sum += b.sum;
-    all.squares += b.squares;
-    all.inner_sum += b.inner_sum;
-  }
+  const auto all = parallel_reduce(
+      threads, filled.num_tets(), Sums{},
+      [&](std::size_t begin, std::size_t end, Sums& part) {
+        for (std::size_t t = begin; t < end; ++t) {
+          const auto* v = &filled.tets[4 * t];
+          const std::array<double, 4> h{target[v[0]], target[v[1]], target[v[2]], target[v[3]]};
+          const double ratio = size_ratio({point(v[0]), point(v[1]), point(v[2]), point(v[3])}, h);
+          part.conforming += !off_size(ratio, sigma);
+          if (*std::max_element(v, v + 4) < limit) continue;
+          ++part.tets;
+          part.sum += ratio;
+          part.squares += ratio * ratio;
+          if (*std::min_element(v, v + 4) < limit) continue;
+          ++part.inner_tets;
+          part.inner_sum += ratio;
+        }
+      },
+      [](Sums& into, const Sums& part) {
+        into.conforming += part.conforming;
+        into.tets += part.tets;
+        into.inner_tets += part.inner_tets;
+        into.sum += part.sum;
+        into.squares += part.squares;
+        into.inner_sum += part.inner_sum;
+      });
   SizeFigures figures;
   figures.tets = all.tets;
   figures.inner_tets = all.inner_tets;
@@ -248,25 +247,27 @@ std::string fill_defect(const HoleBoundary& boundary, std::span<const Point> poi
     std::size_t tet = std::numeric_limits<std::size_t>::max();
     bool missing_node = false;
   };
-  std::vector<Bad> blocks(block_count(filled.num_tets()));
-  parallel_for(threads, filled.num_tets(), [&](std::size_t begin, std::size_t end, std::size_t block) {
-    for (std::size_t t = begin; t < end; ++t) {
-      const auto* v = &filled.tets[4 * t];
-      if (std::any_of(v, v + 4, [&](std::int32_t n) { return n < 0 || n >= limit; })) {
-        blocks[block] = {t, true};
-        return;
-      }
-      if (orientation(point(v[0]), point(v[1]), point(v[2]), point(v[3])) <= 0) {
-        blocks[block] = {t, false};
-        return;
-      }
-    }
-  });
-  for (const auto& bad : blocks) {
-    if (bad.tet == std::numeric_limits<std::size_t>::max()) continue;
-    if (bad.missing_node) return "a tet refers to a node that does not exist";
-    return "tet " + std::to_string(bad.tet) + " of the fill is not positive";
-  }
+  const auto bad = parallel_reduce(
+      threads, filled.num_tets(), Bad{},
+      [&](std::size_t begin, std::size_t end, Bad& first) {
+        for (std::size_t t = begin; t < end; ++t) {
+          const auto* v = &filled.tets[4 * t];
+          if (std::any_of(v, v + 4, [&](std::int32_t n) { return n < 0 || n >= limit; })) {
+            first = {t, true};
+            return;
+          }
+          if (orientation(point(v[0]), point(v[1]), point(v[2]), point(v[3])) <= 0) {
+            first = {t, false};
+            return;
+          }
+        }
+      },
+      [](Bad& first, const Bad& later) {
+        if (later.tet < first.tet) first = later;
+      });
+  if (bad.tet != std::numeric_limits<std::size_t>::max())
+    return bad.missing_node ? "a tet refers to a node that does not exist"
+                            : "tet " + std::to_string(bad.tet) + " of the fill is not positive";
   std::vector<FaceKey> open;
   if (!open_faces(filled, static_cast<std::size_t>(limit), open, threads))
     return "a face of the fill is not shared by exactly two tets of opposite orientation";
@@ -317,34 +318,33 @@ void measure_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<co
     double max_sliver_off_walls = 1, max_skewness_off_walls = 1;
     double ratios = 0;
   };
-  std::vector<Worst> blocks(block_count(filled.num_tets()));
-  parallel_for(threads, filled.num_tets(), [&](std::size_t begin, std::size_t end, std::size_t block) {
-    Worst& w = blocks[block];
-    for (std::size_t t = begin; t < end; ++t) {
-      const auto* v = &filled.tets[4 * t];
-      const Point &a = point(v[0]), &b = point(v[1]), &c = point(v[2]), &d = point(v[3]);
-      const double lambda = sliver(a, b, c, d), kappa = skewness(a, b, c, d);
-      w.min_dihedral = std::min(w.min_dihedral, dihedral_angles(a, b, c, d).min);
-      w.max_sliver = std::max(w.max_sliver, lambda);
-      w.max_skewness = std::max(w.max_skewness, kappa);
-      const bool walls_only =
-          std::all_of(v, v + 4, [&](std::int32_t n) { return n < boundary_nodes && on_wall[n]; });
-      if (!walls_only) {
-        w.max_sliver_off_walls = std::max(w.max_sliver_off_walls, lambda);
-        w.max_skewness_off_walls = std::max(w.max_skewness_off_walls, kappa);
-      }
-      w.ratios += radius_ratio(a, b, c, d);
-    }
-  });
-  Worst all;
-  for (const auto& w : blocks) {
-    all.min_dihedral = std::min(all.min_dihedral, w.min_dihedral);
-    all.max_sliver = std::max(all.max_sliver, w.max_sliver);
-    all.max_skewness = std::max(all.max_skewness, w.max_skewness);
-    all.max_sliver_off_walls = std::max(all.max_sliver_off_walls, w.max_sliver_off_walls);
-    all.max_skewness_off_walls = std::max(all.max_skewness_off_walls, w.max_skewness_off_walls);
-    all.ratios += w.ratios;
-  }
+  const auto all = parallel_reduce(
+      threads, filled.num_tets(), Worst{},
+      [&](std::size_t begin, std::size_t end, Worst& w) {
+        for (std::size_t t = begin; t < end; ++t) {
+          const auto* v = &filled.tets[4 * t];
+          const Point &a = point(v[0]), &b = point(v[1]), &c = point(v[2]), &d = point(v[3]);
+          const double lambda = sliver(a, b, c, d), kappa = skewness(a, b, c, d);
+          w.min_dihedral = std::min(w.min_dihedral, dihedral_angles(a, b, c, d).min);
+          w.max_sliver = std::max(w.max_sliver, lambda);
+          w.max_skewness = std::max(w.max_skewness, kappa);
+          const bool walls_only =
+              std::all_of(v, v + 4, [&](std::int32_t n) { return n < boundary_nodes && on_wall[n]; });
+          if (!walls_only) {
+            w.max_sliver_off_walls = std::max(w.max_sliver_off_walls, lambda);
+            w.max_skewness_off_walls = std::max(w.max_skewness_off_walls, kappa);
+          }
+          w.ratios += radius_ratio(a, b, c, d);
+        }
+      },
+      [](Worst& into, const Worst& w) {
+        into.min_dihedral = std::min(into.min_dihedral, w.min_dihedral);
+        into.max_sliver = std::max(into.max_sliver, w.max_sliver);
+        into.max_skewness = std::max(into.max_skewness, w.max_skewness);
+        into.max_sliver_off_walls = std::max(into.max_sliver_off_walls, w.max_sliver_off_walls);
+        into.max_skewness_off_walls = std::max(into.max_skewness_off_walls, w.max_skewness_off_walls);
+        into.ratios += w.ratios;
+      });
   filled.min_dihedral = all.min_dihedral;
   filled.max_sliver = all.max_sliver;
   filled.max_skewness = all.max_skewness;
@@ -394,31 +394,34 @@ void finish_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<con
   filled.poor_near.clear();
   filled.poor_spots.clear();
   if (!within_limits(filled, options)) {
-    std::vector<std::vector<std::size_t>> poor(block_count(filled.num_tets()));
-    parallel_for(threads, filled.num_tets(), [&](std::size_t begin, std::size_t end, std::size_t block) {
-      for (std::size_t t = begin; t < end; ++t) {
-        const auto p = corners(t);
-        if (sliver(p[0], p[1], p[2], p[3]) > options.max_sliver ||
-            skewness(p[0], p[1], p[2], p[3]) > options.max_skewness)
-          poor[block].push_back(t);
+    const auto poor = parallel_reduce(
+        threads, filled.num_tets(), std::vector<std::size_t>{},
+        [&](std::size_t begin, std::size_t end, std::vector<std::size_t>& found) {
+          for (std::size_t t = begin; t < end; ++t) {
+            const auto p = corners(t);
+            if (sliver(p[0], p[1], p[2], p[3]) > options.max_sliver ||
+                skewness(p[0], p[1], p[2], p[3]) > options.max_skewness)
+              found.push_back(t);
+          }
+        },
+        [](std::vector<std::size_t>& all, const std::vector<std::size_t>& found) {
+          all.insert(all.end(), found.begin(), found.end());
+        });
+    for (const auto t : poor) {
+      const auto* v = &filled.tets[4 * t];
+      const auto p = corners(t);
+      int on_boundary = 0;
+      for (int k = 0; k < 4; ++k)
+        if (v[k] < limit) filled.poor_near.push_back(v[k]), ++on_boundary;
+      if (on_boundary < 4) continue;
+      PoorSpot spot;
+      for (int i = 0; i < 4; ++i) {
+        for (int k = 0; k < 3; ++k) spot.at[k] += p[i][k] / 4;
+        for (int j = i + 1; j < 4; ++j)
+          spot.edge += std::hypot(p[i][0] - p[j][0], p[i][1] - p[j][1], p[i][2] - p[j][2]) / 6;
       }
-    });
-    for (const auto& block : poor)
-      for (const auto t : block) {
-        const auto* v = &filled.tets[4 * t];
-        const auto p = corners(t);
-        int on_boundary = 0;
-        for (int k = 0; k < 4; ++k)
-          if (v[k] < limit) filled.poor_near.push_back(v[k]), ++on_boundary;
-        if (on_boundary < 4) continue;
-        PoorSpot spot;
-        for (int i = 0; i < 4; ++i) {
-          for (int k = 0; k < 3; ++k) spot.at[k] += p[i][k] / 4;
-          for (int j = i + 1; j < 4; ++j)
-            spot.edge += std::hypot(p[i][0] - p[j][0], p[i][1] - p[j][1], p[i][2] - p[j][2]) / 6;
-        }
-        filled.poor_spots.push_back(spot);
-      }
+      filled.poor_spots.push_back(spot);
+    }
   }
   // Gmsh's sizing: the new edges against the target asked for, at their ends.
   const auto target = node_targets(filled, points, size, threads);

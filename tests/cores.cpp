@@ -76,6 +76,30 @@ TEST_CASE("a parallel loop visits every item once, in blocks that do not depend 
   CHECK_FALSE(ran);
 }
 
+TEST_CASE("a parallel reduction combines the blocks' parts in block order, the same on any number of threads",
+          "[cores]") {
+  const std::size_t n = 3 * kBlock + 17;
+  auto sum = [&](int threads) {
+    return parallel_reduce(
+        threads, n, std::pair<double, std::vector<std::size_t>>{},
+        [](std::size_t begin, std::size_t end, auto& part) {
+          for (std::size_t i = begin; i < end; ++i) part.first += 1.0 / static_cast<double>(i + 1);
+          part.second.push_back(begin);
+        },
+        [](auto& all, const auto& part) {
+          all.first += part.first;
+          all.second.insert(all.second.end(), part.second.begin(), part.second.end());
+        });
+  };
+  const auto one = sum(1);
+  CHECK(one.second == std::vector<std::size_t>{0, kBlock, 2 * kBlock, 3 * kBlock});
+  for (int threads : {2, 3, 8}) {
+    const auto many = sum(threads);
+    CHECK(many.first == one.first);  // the same bits
+    CHECK(many.second == one.second);
+  }
+}
+
 TEST_CASE("a parallel loop rethrows what a block threw, after every thread has ended", "[cores]") {
   const std::size_t n = 4 * kBlock;
   std::vector<int> visits(n, 0);

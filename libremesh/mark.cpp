@@ -52,24 +52,28 @@ void store_marks(Mesh& mesh, const std::vector<std::uint8_t>& marks, const std::
 // tet the walk considered. The walk's lookups follow the mesh, so the few cache lines of one
 // tet's partners are at hand; a hash table of pairs made each lookup a cache and TLB miss
 // (measured at refine 2.85: two thirds of the walk's search on the load of the slot, prefetched
-// 16 lookups ahead; at 6.9 12% of the store's rank).
+// 16 lookups ahead; at 6.9 12% of the store's rank). The chunks are kept in segments of fixed
+// size: one growing array was copied into fresh pages at every doubling. With PairTests' arrays
+// also kept from round to round, measured at 12M tets: the store rank's page faults over the
+// cycle 2.68M -> 1.86M, the walk 9.1-9.9 s -> 6.8-7.6.
 class TestedPairs {
  public:
   explicit TestedPairs(std::size_t tets) : head_(tets, kNone) {}
   // Adds `partner` to the partners of `tet`; false if it was there already.
   bool insert(LocalId tet, GlobalId partner) {
     std::int32_t& head = head_[static_cast<std::size_t>(tet)];
-    for (std::int32_t c = head; c != kNone; c = chunks_[static_cast<std::size_t>(c)].next) {
-      const Chunk& chunk = chunks_[static_cast<std::size_t>(c)];
-      for (std::int32_t k = 0; k < chunk.size; ++k)
-        if (chunk.partners[static_cast<std::size_t>(k)] == partner) return false;
+    for (std::int32_t c = head; c != kNone; c = chunk(c).next) {
+      const Chunk& at = chunk(c);
+      for (std::int32_t k = 0; k < at.size; ++k)
+        if (at.partners[static_cast<std::size_t>(k)] == partner) return false;
     }
-    if (head == kNone || chunks_[static_cast<std::size_t>(head)].size == kPerChunk) {
-      chunks_.push_back(Chunk{{}, 0, head});
-      head = static_cast<std::int32_t>(chunks_.size() - 1);
+    if (head == kNone || chunk(head).size == kPerChunk) {
+      if (segments_.empty() || segments_.back().size() == kPerSegment) segments_.emplace_back().reserve(kPerSegment);
+      segments_.back().push_back(Chunk{{}, 0, head});
+      head = static_cast<std::int32_t>((segments_.size() - 1) * kPerSegment + segments_.back().size() - 1);
     }
-    Chunk& chunk = chunks_[static_cast<std::size_t>(head)];
-    chunk.partners[static_cast<std::size_t>(chunk.size++)] = partner;
+    Chunk& at = chunk(head);
+    at.partners[static_cast<std::size_t>(at.size++)] = partner;
     return true;
   }
 
@@ -81,8 +85,13 @@ class TestedPairs {
     std::int32_t size;
     std::int32_t next;  // the tet's older chunk
   };
+  static constexpr std::size_t kPerSegment = std::size_t{1} << 15;  // 2 MB
+  Chunk& chunk(std::int32_t c) {
+    const auto at = static_cast<std::size_t>(c);
+    return segments_[at / kPerSegment][at % kPerSegment];
+  }
   std::vector<std::int32_t> head_;  // per local tet: its newest chunk
-  std::vector<Chunk> chunks_;
+  std::vector<std::vector<Chunk>> segments_;
 };
 
 // A tet as the walk passes it between ranks: id, owner and the points after the motion.
@@ -205,7 +214,7 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
   // not seen before goes to the round's tests (PairTests, which share them out over the ranks
   // while the search goes on, served every few thousand pairs).
   const PrivateComm channel(comm);
-  std::optional<PairTests> round_tests;
+  PairTests round_tests(channel.comm());
   std::vector<std::pair<LocalId, TetRef>> candidates;
   constexpr std::size_t kServeEvery = 4096;
   std::size_t unserved = 0;
@@ -223,9 +232,9 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
     const bool under_b = b_owned && (!a_owned || b.gid < ga);
     if (!tested.insert(under_b ? b.at_owner : a, under_b ? ga : b.gid)) return;
     candidates.emplace_back(a, b);
-    round_tests->add(points, b.points);
+    round_tests.add(points, b.points);
     if (++unserved == kServeEvery) {
-      round_tests->serve();
+      round_tests.serve();
       unserved = 0;
     }
   };
@@ -240,11 +249,10 @@ std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topolog
   // in the next round, here or at the owner of their tet. `load`: the pairs this rank's search
   // will propose, about, for sharing out the tests.
   auto run_round = [&](std::int64_t load, auto&& search) {
-    round_tests.emplace(channel.comm(), comm.allgather(load));
+    round_tests.start(comm.allgather(load));
     search();
-    const auto overlap = round_tests->finish();
-    shipped_tests += round_tests->shipped();
-    round_tests.reset();
+    const auto& overlap = round_tests.finish();
+    shipped_tests += round_tests.shipped();
     tests += static_cast<std::int64_t>(candidates.size());
     for (std::size_t k = 0; k < candidates.size(); ++k)
       if (overlap[k]) overlapping(candidates[k].first, candidates[k].second);

@@ -13,12 +13,19 @@ constexpr int kBatchTag = 1;   // pairs to test; an empty one: the sender has no
 constexpr int kAnswerTag = 2;  // one byte per pair of a batch, in its order
 }  // namespace
 
-PairTests::PairTests(const Comm& channel, const std::vector<std::int64_t>& loads)
-    : channel_(channel),
-      helper_room_(channel.size(), 0.0),
-      shipped_to_(channel.size(), 0),
-      awaiting_(channel.size()) {
-  const int ranks = channel.size(), me = channel.rank();
+PairTests::PairTests(const Comm& channel) : channel_(channel), awaiting_(channel.size()) {}
+
+void PairTests::start(const std::vector<std::int64_t>& loads) {
+  ship_fraction_ = 0;
+  helper_room_.assign(channel_.size(), 0.0);
+  shipped_to_.assign(channel_.size(), 0);
+  pairs_.clear();
+  overlap_.clear();
+  kept_.clear();
+  batch_begin_ = 0;
+  shipped_pairs_ = served_pairs_ = 0;
+  ranks_done_ = 0;
+  const int ranks = channel_.size(), me = channel_.rank();
   const double total = static_cast<double>(std::accumulate(loads.begin(), loads.end(), std::int64_t{0}));
   if (ranks == 1 || total == 0) return;
   // Every rank's work in tests: its search (kSearchPerTest per pair it finds) and the tests it
@@ -126,7 +133,7 @@ void PairTests::serve() {
   forget_completed_sends();
 }
 
-std::vector<std::uint8_t> PairTests::finish() {
+const std::vector<std::uint8_t>& PairTests::finish() {
   close_batch();
   for (int r = 0; r < channel_.size(); ++r)
     if (r != channel_.rank()) send(r, kBatchTag, {});
@@ -151,7 +158,7 @@ std::vector<std::uint8_t> PairTests::finish() {
   }
   for (auto& s : sent_) MPI_Wait(&s.request, MPI_STATUS_IGNORE);
   sent_.clear();
-  return std::move(overlap_);
+  return overlap_;
 }
 
 }  // namespace remesh

@@ -24,23 +24,28 @@ struct PairOfTets {
 // refine 2.85 (0.8 us per exact test; 0.75 s of expansions for 2.25M pairs): 0.45.
 constexpr double kSearchPerTest = 0.45;
 
-// One round's tests. Every rank of `channel` makes one, with every rank's expected count of
-// pairs this round (`loads`, the same vector everywhere), then add()s its own pairs in order,
-// calls serve() now and then while it searches, and finish() at the end; finish() returns the
-// answers in the order added. `channel` carries nothing else during the round (a PrivateComm).
+// The tests of a walk's rounds. Every rank of `channel` starts each round with every rank's
+// expected count of pairs in it (`loads`, the same vector everywhere), then add()s its own pairs
+// in order, calls serve() now and then while it searches, and finish() at the end; finish()
+// returns the answers in the order added. `channel` carries nothing else during a round (a
+// PrivateComm). One object serves all rounds, so that its arrays keep their pages: a round's
+// pairs take 192 bytes each, tens of MB at 12M tets, and a fresh array each round was faulted
+// in from the kernel again (TestedPairs in mark.cpp has the figures).
 class PairTests {
  public:
-  PairTests(const Comm& channel, const std::vector<std::int64_t>& loads);
+  explicit PairTests(const Comm& channel);
   ~PairTests();
+  void start(const std::vector<std::int64_t>& loads);
   PairTests(const PairTests&) = delete;
   PairTests& operator=(const PairTests&) = delete;
 
   void add(const TetPoints& a, const TetPoints& b);
   // Tests the batches that came from other ranks, takes in answers to those sent: never waits.
   void serve();
-  // Collective: tests what this rank kept, serves the others until every rank is done.
-  std::vector<std::uint8_t> finish();
-  // Pairs of this rank tested elsewhere, and pairs from elsewhere tested here.
+  // Collective: tests what this rank kept, serves the others until every rank is done. The
+  // answers stay valid until the next start().
+  const std::vector<std::uint8_t>& finish();
+  // This round's pairs of this rank tested elsewhere, and pairs from elsewhere tested here.
   std::int64_t shipped() const { return shipped_pairs_; }
   std::int64_t served() const { return served_pairs_; }
 

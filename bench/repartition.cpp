@@ -30,7 +30,7 @@ std::vector<bool> many_small(const remesh::Mesh& mesh, const remesh::Comm& comm)
   std::vector<std::uint8_t> marked(mesh.num_tets(), 0);
   for (std::size_t t = 0; t < mesh.num_tets(); ++t)
     for (auto n : mesh.tet(t)) marked[t] = marked[t] || node_hit[n];
-  remesh::build_tet_halo(mesh, comm).sync(comm, marked);
+  remesh::build_tet_halo(mesh, comm, remesh::build_node_halo(mesh, comm)).sync(comm, marked);
   return {marked.begin(), marked.end()};
 }
 

@@ -171,11 +171,26 @@ struct CellNote {
 };
 }  // namespace
 
-Halo build_tet_halo(const Mesh& mesh, const Comm& comm) {
+Halo build_tet_halo(const Mesh& mesh, const Comm& comm, const Halo& node_halo) {
+  // An owned tet without a corner on another rank can have no copy elsewhere that agrees with
+  // it, so its id goes to the rendezvous alone, for the check that no other piece owns it too,
+  // and a copy of it elsewhere is an error by that alone (its nodes cannot be the owner's). At
+  // 12M tets nearly all are such: their notes were 48 bytes each, most of the read's checks.
+  std::vector<std::uint8_t> shared(mesh.num_nodes(), 0);
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) shared[n] = node_halo.owner[n] != comm.rank();
+  for (const auto& list : node_halo.send)
+    for (auto n : list) shared[static_cast<std::size_t>(n)] = 1;
   std::vector<std::vector<CellNote>> notes(comm.size());
+  std::vector<std::vector<GlobalId>> alone(comm.size());  // owned tets' ids without their nodes
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
-    CellNote note{mesh.tet_gid[t], {}, mesh.tet_ghost[t] == kOwned ? 1 : 0, 0};
-    for (int k = 0; k < 4; ++k) note.nodes[k] = mesh.node_gid[mesh.tet(t)[k]];
+    const auto v = mesh.tet(t);
+    const bool owned = mesh.tet_ghost[t] == kOwned;
+    if (owned && !shared[v[0]] && !shared[v[1]] && !shared[v[2]] && !shared[v[3]]) {
+      alone[home_rank(mesh.tet_gid[t], comm.size())].push_back(mesh.tet_gid[t]);
+      continue;
+    }
+    CellNote note{mesh.tet_gid[t], {}, owned ? 1 : 0, 0};
+    for (int k = 0; k < 4; ++k) note.nodes[k] = mesh.node_gid[v[k]];
     notes[home_rank(note.gid, comm.size())].push_back(note);
   }
   for (std::size_t t = 0; t < mesh.num_tris(); ++t) {
@@ -186,17 +201,24 @@ Halo build_tet_halo(const Mesh& mesh, const Comm& comm) {
     notes[home_rank(note.gid, comm.size())].push_back(note);
   }
   const auto at_home = comm.exchange(notes);
+  const auto alone_at_home = comm.exchange(alone);
+  alone = {};
 
+  constexpr std::size_t kAlone = std::size_t{1} << 63;  // Held::index of an id that came alone
   struct Held {
     GlobalId gid;
     int owned_first;  // 0 for owned, so owners sort first
     int rank;
-    std::size_t index;
+    std::size_t index;  // into at_home, or kAlone | index into alone_at_home
   };
   std::vector<Held> held;
-  for (int r = 0; r < comm.size(); ++r)
+  held.reserve(at_home.data.size() + alone_at_home.data.size());
+  for (int r = 0; r < comm.size(); ++r) {
     for (std::size_t k = at_home.offset[r]; k < at_home.offset[r + 1]; ++k)
       held.push_back({at_home.data[k].gid, at_home.data[k].owned ? 0 : 1, r, k});
+    for (std::size_t k = alone_at_home.offset[r]; k < alone_at_home.offset[r + 1]; ++k)
+      held.push_back({alone_at_home.data[k], 0, r, kAlone | k});
+  }
   sort_by_key(held, [](const Held& h) { return 2 * h.gid + h.owned_first; });  // owners first
 
   std::string error;
@@ -205,7 +227,6 @@ Halo build_tet_halo(const Mesh& mesh, const Comm& comm) {
     std::size_t end = begin;
     while (end < held.size() && held[end].gid == held[begin].gid) ++end;
     const GlobalId gid = held[begin].gid;
-    const auto& owner_note = at_home.data[held[begin].index];
     if (held[begin].owned_first != 0) {
       if (error.empty())
         error = "ghost cell " + std::to_string(gid) + " in piece " +
@@ -216,9 +237,10 @@ Halo build_tet_halo(const Mesh& mesh, const Comm& comm) {
                 std::to_string(held[begin].rank) + " and " + std::to_string(held[begin + 1].rank);
     } else {
       const int owner = held[begin].rank;
+      const CellNote* owner_note = (held[begin].index & kAlone) ? nullptr : &at_home.data[held[begin].index];
       for (std::size_t k = begin + 1; k < end; ++k) {
         const auto& copy = at_home.data[held[k].index];
-        if (error.empty() && std::memcmp(copy.nodes, owner_note.nodes, sizeof copy.nodes) != 0)
+        if (error.empty() && (!owner_note || std::memcmp(copy.nodes, owner_note->nodes, sizeof copy.nodes) != 0))
           error = "ghost cell " + std::to_string(gid) + " in piece " + std::to_string(held[k].rank) +
                   " has other nodes than in its owner piece " + std::to_string(owner);
         answers[held[k].rank].push_back({gid, owner, 0});

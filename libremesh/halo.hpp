@@ -63,9 +63,10 @@ struct Halo {
 // CollectiveError if a node's copies have different coordinates.
 Halo build_node_halo(const Mesh& mesh, const Comm& comm);
 
-// Ghost tets' owners. Collective. Throws CollectiveError if a cell id (tet or triangle) is
-// owned twice, a ghost tet is owned nowhere, or a ghost's nodes differ from its owner's.
-Halo build_tet_halo(const Mesh& mesh, const Comm& comm);
+// Ghost tets' owners, given the nodes' (build_node_halo). Collective. Throws CollectiveError if
+// a cell id (tet or triangle) is owned twice, a ghost tet is owned nowhere, or a ghost's nodes
+// differ from its owner's.
+Halo build_tet_halo(const Mesh& mesh, const Comm& comm, const Halo& node_halo);
 
 // For every local node, the other ranks whose owned tets use it (sorted). Collective.
 std::vector<std::vector<int>> ranks_sharing_nodes(const Mesh& mesh, const Comm& comm);

@@ -59,7 +59,7 @@ const Csr& Topology::node_tets() {
 
 const Halo& Topology::tet_halo() {
   require_same_state();
-  if (!tet_halo_) tet_halo_ = build_tet_halo(mesh_, comm_);
+  if (!tet_halo_) tet_halo_ = build_tet_halo(mesh_, comm_, node_halo());
   return *tet_halo_;
 }
 

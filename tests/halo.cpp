@@ -34,7 +34,7 @@ TEST_CASE("a node is owned by the lowest rank owning a tet around it", "[Paralle
 TEST_CASE("ghost tets get their owners' values", "[Parallel][halo]") {
   Comm comm;
   const Mesh mesh = test::split_cube(4, comm);
-  const Halo halo = build_tet_halo(mesh, comm);
+  const Halo halo = build_tet_halo(mesh, comm, build_node_halo(mesh, comm));
   std::vector<std::int64_t> value(2 * mesh.num_tets(), -1);
   for (std::size_t t = 0; t < mesh.num_tets(); ++t)
     if (mesh.tet_ghost[t] == kOwned) {
@@ -77,5 +77,42 @@ TEST_CASE("a cell id owned twice is caught", "[Parallel][halo]") {
   const GlobalId taken = comm.min(owned.empty() ? std::numeric_limits<GlobalId>::max() : owned[1]);
   for (auto& gid : mesh.tet_gid)
     if (gid == renamed) gid = taken;
-  CHECK_THROWS_WITH(build_tet_halo(mesh, comm), Catch::Contains("duplicate owned GlobalCellIds"));
+  CHECK_THROWS_WITH(build_tet_halo(mesh, comm, build_node_halo(mesh, comm)),
+                    Catch::Contains("duplicate owned GlobalCellIds"));
+}
+
+TEST_CASE("ghosts that do not match an owner are caught", "[Parallel][halo]") {
+  Comm comm;
+  if (comm.size() == 1) return;
+  // Rank 1's first ghost tet takes the id of an owned tet of rank 0 with no corner on another
+  // rank (whose id goes to the rendezvous without its nodes), of one at the interface (whose
+  // nodes differ), or an id no piece owns.
+  for (const std::string what : {"inner", "interface", "nowhere"}) {
+    Mesh mesh = test::split_cube(8, comm);
+    const Halo nodes = build_node_halo(mesh, comm);
+    std::vector<bool> shared(mesh.num_nodes(), false);
+    for (std::size_t n = 0; n < mesh.num_nodes(); ++n) shared[n] = nodes.owner[n] != comm.rank();
+    for (const auto& list : nodes.send)
+      for (auto n : list) shared[static_cast<std::size_t>(n)] = true;
+    const auto first_ghost = static_cast<std::size_t>(
+        std::find(mesh.tet_ghost.begin(), mesh.tet_ghost.end(), kGhost) - mesh.tet_ghost.begin());
+    const GlobalId renamed = comm.max(comm.rank() == 1 ? mesh.tet_gid.at(first_ghost) : GlobalId{-1});
+    GlobalId inner = -1, interface = -1;
+    for (std::size_t t = 0; t < mesh.num_tets() && comm.rank() == 0; ++t) {
+      if (mesh.tet_ghost[t] != kOwned || mesh.tet_gid[t] == renamed) continue;
+      const auto v = mesh.tet(t);
+      const bool at_interface = std::any_of(v.begin(), v.end(), [&](LocalId n) { return shared[n]; });
+      (at_interface ? interface : inner) = mesh.tet_gid[t];
+    }
+    inner = comm.max(inner);
+    interface = comm.max(interface);
+    REQUIRE(inner >= 0);
+    REQUIRE(interface >= 0);
+    if (comm.rank() == 1)
+      mesh.tet_gid[first_ghost] = what == "inner"       ? inner
+                                  : what == "interface" ? interface
+                                                        : std::numeric_limits<GlobalId>::max() / 4;
+    CHECK_THROWS_WITH(build_tet_halo(mesh, comm, nodes),
+                      Catch::Contains(what == "nowhere" ? "is owned by no piece" : "has other nodes"));
+  }
 }

@@ -41,13 +41,13 @@ TEST_CASE("the tet halo migration returns is the one the rendezvous over every c
   migrate(mesh, parts_by_position(mesh, comm), comm);
   auto same = [](const Halo& a, const Halo& b) { return a.owner == b.owner && a.send == b.send && a.recv == b.recv; };
   const Halo returned = migrate(mesh, partition_tets(mesh, comm), comm);
-  CHECK(same(returned, build_tet_halo(mesh, comm)));
+  CHECK(same(returned, build_tet_halo(mesh, comm, build_node_halo(mesh, comm))));
   std::size_t ghosts = 0;
   for (const auto& list : returned.recv) ghosts += list.size();
   if (comm.size() > 1) CHECK(ghosts > 0);
   // And after a rebuild of the ghost layer alone.
   const Halo rebuilt = rebuild_ghosts(mesh, comm);
-  CHECK(same(rebuilt, build_tet_halo(mesh, comm)));
+  CHECK(same(rebuilt, build_tet_halo(mesh, comm, build_node_halo(mesh, comm))));
 }
 
 TEST_CASE("a rank that owns no cell takes part like any other", "[Parallel][migrate]") {

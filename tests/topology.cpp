@@ -24,7 +24,7 @@ TEST_CASE("a topology answers what fresh builds answer, built once per mesh stat
   CHECK(neighbours == face_neighbours(mesh));
   CHECK(&topology.face_neighbours() == &neighbours);  // the same array, not built again
   CHECK(topology.node_tets().items == node_to_tets(mesh).items);
-  CHECK(same(topology.tet_halo(), build_tet_halo(mesh, comm)));
+  CHECK(same(topology.tet_halo(), build_tet_halo(mesh, comm, build_node_halo(mesh, comm))));
   CHECK(same(topology.node_halo(), build_node_halo(mesh, comm)));
 
   // Arrays added to the mesh do not change its state.
@@ -38,7 +38,7 @@ TEST_CASE("a topology answers what fresh builds answer, built once per mesh stat
   CHECK_THROWS_WITH(topology.face_neighbours(), Catch::Contains("without Topology::invalidate()"));
   topology.invalidate();
   CHECK(topology.face_neighbours() == face_neighbours(mesh));
-  CHECK(same(topology.tet_halo(), build_tet_halo(mesh, comm)));
+  CHECK(same(topology.tet_halo(), build_tet_halo(mesh, comm, build_node_halo(mesh, comm))));
 }
 
 TEST_CASE("the halos the reader built serve the cycle's topology", "[Parallel][topology]") {
@@ -47,7 +47,7 @@ TEST_CASE("the halos the reader built serve the cycle's topology", "[Parallel][t
   write_pvtu(test::split_cube(4, comm), folder + "/cube.pvtu", comm);
   Halos halos;
   const Mesh mesh = read_pvtu(folder + "/cube.pvtu", comm, PieceCount::OnePerRank, Validation::Full, &halos);
-  const Halo fresh_nodes = build_node_halo(mesh, comm), fresh_tets = build_tet_halo(mesh, comm);
+  const Halo fresh_nodes = build_node_halo(mesh, comm), fresh_tets = build_tet_halo(mesh, comm, fresh_nodes);
   CHECK(same(halos.nodes, fresh_nodes));
   CHECK(same(halos.tets, fresh_tets));
   Topology topology(mesh, comm, std::move(halos));

@@ -1,9 +1,12 @@
 #include "fill_gmsh.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
+#include <mutex>
 #include <optional>
 #include <string>
 
@@ -34,6 +37,13 @@ struct ModelScope {
     }
   }
 };
+
+double box_diagonal(std::span<const Point> points) {
+  Point lo = points.front(), hi = points.front();
+  for (const auto& p : points)
+    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
+  return std::hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
+}
 
 void fail_on_logged_error() {
   if (const auto error = GmshSession::first_error(); !error.empty()) throw FillFailure("Gmsh: " + error);
@@ -376,11 +386,28 @@ FilledHole GmshFiller::mesh_hole(const HoleBoundary& boundary, std::span<const P
       }
       gmsh::model::geo::addVolume(loops);
       gmsh::model::geo::synchronize();
-      const double factor = size_factor;
-      gmsh::model::mesh::setSizeCallback(
-          [&size, factor](int, int, double x, double y, double z) { return factor * size(Point{x, y, z}); });
+      // An exception from the size callback must not unwind through Gmsh's mesher: measured, it
+      // left Gmsh unable to mesh for the rest of the process ("made no tets" for every later
+      // hole). The first one is kept and rethrown once Gmsh has returned; meanwhile every size
+      // asked is the hole's extent, so that Gmsh ends soon.
+      const double factor = size_factor, extent = box_diagonal(points);
+      std::atomic<bool> size_failed{false};
+      std::exception_ptr size_error;  // the first, set under the lock
+      std::mutex size_error_lock;
+      gmsh::model::mesh::setSizeCallback([&](int, int, double x, double y, double z) {
+        if (size_failed.load(std::memory_order_relaxed)) return extent;
+        try {
+          return factor * size(Point{x, y, z});
+        } catch (...) {
+          const std::lock_guard<std::mutex> hold(size_error_lock);
+          if (!size_error) size_error = std::current_exception();
+          size_failed = true;
+          return extent;
+        }
+      });
       GmshSession::clear_log();
       gmsh::model::mesh::generate(3);
+      if (size_failed) std::rethrow_exception(size_error);
       fail_on_logged_error();
       filled = extract(boundary, points, options_.threads);
       // Poor tets left by the default optimisation (measured: slivers where the target size is

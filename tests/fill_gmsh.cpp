@@ -95,3 +95,23 @@ TEST_CASE("a filler starts a hole from the size factor its earlier fills measure
   CHECK(std::abs(second.size_tries.front().ratio - 1) < std::abs(first.size_tries.front().ratio - 1) - 0.05);
   CHECK(second.size_ratio_mean == Approx(1).margin(0.1));
 }
+
+TEST_CASE("a size callback that throws ends the fill with its error, not the process", "[fill_gmsh]") {
+  // The exception must not unwind through Gmsh's mesher (HXT is C): it used to end the process.
+  const Comm comm;
+  if (comm.size() > 1) return;
+  const auto c = test::cut_hole(8, 0.0, 0.42, comm);
+  for (auto algorithm : {FillAlgorithm::Hxt, FillAlgorithm::Delaunay}) {
+    FillOptions options;
+    options.algorithm = algorithm;
+    const GmshFiller filler(options);
+    int calls = 0;
+    const auto failing = [&calls](const Point&) -> double {
+      if (++calls > 3) throw std::runtime_error("no size here");
+      return 0.1;
+    };
+    CHECK_THROWS_WITH(filler.fill(c.boundary, c.points, failing), Catch::Contains("no size here"));
+    const auto filled = filler.fill(c.boundary, c.points, [](const Point&) { return 0.1; });
+    CHECK(fill_defect(c.boundary, c.points, filled).empty());
+  }
+}

@@ -55,7 +55,7 @@ void store_marks(Mesh& mesh, const std::vector<std::uint8_t>& marks, const std::
 // 16 lookups ahead; at 6.9 12% of the store's rank). The chunks are kept in segments of fixed
 // size: one growing array was copied into fresh pages at every doubling. With PairTests' arrays
 // also kept from round to round, measured at 12M tets: the store rank's page faults over the
-// cycle 2.68M -> 1.86M, the walk 9.1-9.9 s -> 6.8-7.6.
+// cycle 2.68M -> 1.86-2.15M, the walk 9.1-9.9 s -> 6.8-10.1 (median 7.7 in eight runs).
 class TestedPairs {
  public:
   explicit TestedPairs(std::size_t tets) : head_(tets, kNone) {}

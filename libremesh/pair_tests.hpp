@@ -35,9 +35,11 @@ class PairTests {
  public:
   explicit PairTests(const Comm& channel);
   ~PairTests();
-  void start(const std::vector<std::int64_t>& loads);
   PairTests(const PairTests&) = delete;
   PairTests& operator=(const PairTests&) = delete;
+
+  // A new round, after the last one's finish().
+  void start(const std::vector<std::int64_t>& loads);
 
   void add(const TetPoints& a, const TetPoints& b);
   // Tests the batches that came from other ranks, takes in answers to those sent: never waits.

@@ -96,8 +96,8 @@ TEST_CASE("a filler starts a hole from the size factor its earlier fills measure
   CHECK(second.size_ratio_mean == Approx(1).margin(0.1));
 }
 
-TEST_CASE("a size callback that throws ends the fill with its error, not the process", "[fill_gmsh]") {
-  // The exception must not unwind through Gmsh's mesher (HXT is C): it used to end the process.
+TEST_CASE("a size callback that throws fails that fill only, with its error", "[fill_gmsh]") {
+  // Unwound through Gmsh's mesher, the exception left Gmsh making no tets for every later hole.
   const Comm comm;
   if (comm.size() > 1) return;
   const auto c = test::cut_hole(8, 0.0, 0.42, comm);

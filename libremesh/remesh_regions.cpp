@@ -321,6 +321,14 @@ void remesh_hole_walls(const Mesh& mesh, Hole& hole, std::vector<Point>& points,
   }
 }
 
+// How close to the best attempt's worst tet (relative, both measures) an enlarged fill's worst
+// is taken as the same tet again. Exact equality missed the mesher's own bad tets: at refine
+// 2.85 unmoved but for 0.14% marked, a 6,159-tet region came back at lambda 15.9, kappa 15.5
+// four times, each a little different, and was kept as it was (fill 0.94 -> 0.44 s with 1%,
+// same outcome). With 1%: scripts/bench-robust the same (849 of 849 regions within the limits,
+// the same retries), the 150-step separation valid throughout (remesh 124.2 s against 130.6,
+// min dihedral at the end 10.61 against 9.50).
+constexpr double kStalled = 0.01;
 // Rounds of removing pinches and thin faces before a fill is tried anyway (each round takes
 // a few tets).
 constexpr int kClearingRounds = 8;
@@ -407,11 +415,12 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
       // The size callback looks at every spot: a few dozen are what a real fill needs.
       for (const auto& spot : hole.filled.poor_spots)
         if (hole.finer.size() < kMaxFinerSpots) hole.finer.push_back(spot);
-      // An enlargement that left the worst tet exactly as it was did not reach what makes it
-      // poor (measured at refine 2.7: the same lambda 5.49 in all four attempts on a 214k-tet
-      // region, 60 s each): escalating further only costs time.
-      stalled = (hole.best && hole.filled.max_sliver == hole.best->filled.max_sliver &&
-                 hole.filled.max_skewness == hole.best->filled.max_skewness) ||
+      // An enlargement that left the worst tet as it was, within kStalled in both measures, did
+      // not reach what makes it poor (measured at refine 2.7: the same lambda 5.49 in all four
+      // attempts on a 214k-tet region, 60 s each): escalating further only costs time.
+      auto about = [](double a, double b) { return std::abs(a - b) <= kStalled * std::max(a, b); };
+      stalled = (hole.best && about(hole.filled.max_sliver, hole.best->filled.max_sliver) &&
+                 about(hole.filled.max_skewness, hole.best->filled.max_skewness)) ||
                 (acceptable && hole.filled.num_tets() > options.fill.escalate_up_to);
       // The best attempt: an acceptable one before any other, then the least bad.
       if (!hole.best || (acceptable && !hole.best->no_worse) ||

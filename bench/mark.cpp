@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
         timed("grow (2)", only([](remesh::MarkOptions& o) { o.quality = true, o.grow_loops = 2; }));
         // The store (patch 3) down 0.12 and pitched 6 degrees: the tangle the tests use.
         remesh::Mesh moved = original;
-        remesh::move_patch(moved, remesh::RigidMotion{3, {0, 0, -0.12}, 6.0, {0, 1, 0}, {1.5, 0, 0}, 0.0}, comm);
+        remesh::move_patch(moved, remesh::RigidMotion{3, {0, 0, -0.12}, 6.0, {0, 1, 0}, {1.5, 0, 0}, 0.0, {}}, comm);
         comm.barrier();
         const double start = MPI_Wtime();
         remesh::MarkCounts counts;

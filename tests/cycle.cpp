@@ -24,7 +24,7 @@ Mesh demo_mesh(const Comm& comm) {
 
 // One step of the store's drop: it inverts tets next to the store from the first step on.
 RigidMotion drop(double centre_z) {
-  return RigidMotion{3, {0, 0, -0.05}, 1.5, {0, 1, 0}, {1.5, 0, centre_z}, 0.0};
+  return RigidMotion{3, {0, 0, -0.05}, 1.5, {0, 1, 0}, {1.5, 0, centre_z}, 0.0, {}};
 }
 
 CycleOptions deterministic() {

@@ -221,7 +221,7 @@ TEST_CASE("the intersection walk finds every overlap that all pairs find, on any
   distribute(mesh, comm);
   // Store (patch 3) down by 0.12 and pitched 6 degrees nose down about its middle: more than
   // two of its cell sizes (0.05) at the nose; only its surface nodes move.
-  move_patch(mesh, RigidMotion{3, {0, 0, -0.12}, 6.0, {0, 1, 0}, {1.5, 0, 0}, 0.0}, comm);
+  move_patch(mesh, RigidMotion{3, {0, 0, -0.12}, 6.0, {0, 1, 0}, {1.5, 0, 0}, 0.0, {}}, comm);
   CHECK(count_inverted(mesh, comm) > 0);
   MarkCounts counts;
   const auto hit = intersecting_tets(mesh, comm, &counts);
@@ -267,7 +267,7 @@ TEST_CASE("a relative volume change past the limit is marked as motion", "[Paral
   Comm comm;
   Mesh mesh = test::split_cube(4, comm);
   // Squeeze the side x = 0 inwards by 0.1, fading out over 0.5: the tets there shrink.
-  move_patch(mesh, RigidMotion{1, {0.1, 0, 0}, 0, {0, 0, 1}, {0, 0, 0}, 0.5}, comm);
+  move_patch(mesh, RigidMotion{1, {0.1, 0, 0}, 0, {0, 0, 1}, {0, 0, 0}, 0.5, {}}, comm);
   MarkOptions options;
   options.quality = options.size = false;
   options.grow_loops = 0;

@@ -320,7 +320,7 @@ TEST_CASE("the tangled demo case comes out valid on any rank count", "[Parallel]
   Mesh mesh = read_serial(std::string(REMESH_DATA_DIR) + "/store.msh", comm);
   migrate(mesh, parts_by_position(mesh, comm), comm);
   migrate(mesh, partition_tets(mesh, comm), comm);
-  move_patch(mesh, RigidMotion{3, {0, 0, -0.12}, 6.0, {0, 1, 0}, {1.5, 0, 0}, 0.0}, comm);
+  move_patch(mesh, RigidMotion{3, {0, 0, -0.12}, 6.0, {0, 1, 0}, {1.5, 0, 0}, 0.0, {}}, comm);
   REQUIRE(count_inverted(mesh, comm) > 0);
   const double input_volume = check_mesh(mesh, comm).quality.volume;
   add_linear_field(mesh);

@@ -1,7 +1,7 @@
 // remesh-move: a prescribed motion standing in for the flow solver's. Moves one boundary
 // patch rigidly (rotation about a point, then translation) and the volume nodes within the
-// decay distance with a weight falling smoothly from 1 to 0 (libremesh/move.hpp); writes
-// Displacement. Large motions tangle the mesh on purpose: that is what the cycle repairs.
+// decay distance with a weight falling smoothly from 1 to 0 (libremesh/move.hpp); nodes of
+// other walls stay, those of --slide planes follow within them. Writes Displacement. Large motions tangle the mesh on purpose: that is what the cycle repairs.
 //
 // Sample run (CI runs it, tests/tools.sh):
 //   mpiexec.mpich -n 2 remesh-move -i store.pvtu -o moved.pvtu --patch 3 --translate 0 0 -0.12
@@ -27,6 +27,9 @@ int main(int argc, char** argv) {
         app.add_option("--decay", motion.decay, "distance over which the volume's motion fades to 0")
             ->capture_default_str()
             ->check(CLI::NonNegativeNumber);
+        app.add_option("--slide", motion.slide,
+                       "PATCH...: planar patches (symmetry planes) whose nodes follow the motion within their plane; "
+                       "nodes of other walls never move");
       },
       [&](remesh::ToolRun& run) {
         const auto& comm = run.comm();
@@ -50,13 +53,18 @@ int main(int argc, char** argv) {
         remesh::Json stats;
         stats["patch_nodes"] = result.patch_nodes;
         stats["moved_nodes"] = result.moved_nodes;
+        stats["held_nodes"] = result.held_nodes;
+        stats["slid_nodes"] = result.slid_nodes;
         stats["max_displacement"] = result.max_displacement;
         stats["inverted_tets"] = inverted;
         run.write_stats(files.stats, stats);
-        char line[256];
-        std::snprintf(line, sizeof line, "moved %lld nodes (%lld on patch %d), max displacement %.4g, %lld inverted tets",
+        char line[320];
+        std::snprintf(line, sizeof line,
+                      "moved %lld nodes (%lld on patch %d, %lld slid in their plane), %lld held on other walls, "
+                      "max displacement %.4g, %lld inverted tets",
                       static_cast<long long>(result.moved_nodes), static_cast<long long>(result.patch_nodes),
-                      motion.patch, result.max_displacement, static_cast<long long>(inverted));
+                      motion.patch, static_cast<long long>(result.slid_nodes), static_cast<long long>(result.held_nodes),
+                      result.max_displacement, static_cast<long long>(inverted));
         run.say(line);
       });
 }

@@ -1,4 +1,4 @@
-foreach(bench io mark repartition)
+foreach(bench cad io mark repartition)
   add_executable(remesh-bench-${bench} ${bench}.cpp)
   target_link_libraries(remesh-bench-${bench} PRIVATE remesh CLI11::CLI11)
 endforeach()

@@ -1,6 +1,7 @@
 add_library(remesh STATIC
   adjacency.cpp
   balance.cpp
+  cad_match.cpp
   check.cpp
   colour.cpp
   contract.cpp
@@ -27,6 +28,7 @@ add_library(remesh STATIC
   msh.cpp
   pair_tests.cpp
   partition.cpp
+  plane_triangulation.cpp
   predicates.cpp
   quality.cpp
   remesh_regions.cpp

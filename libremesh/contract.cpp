@@ -9,7 +9,7 @@ namespace remesh {
 
 namespace {
 
-constexpr int kAllMarkBits = kMarkQuality | kMarkInvalid | kMarkSize | kMarkMotion | kMarkGrown;
+constexpr int kAllMarkBits = kMarkQuality | kMarkInvalid | kMarkSize | kMarkMotion | kMarkGrown | kMarkFoldedWall;
 
 template <std::size_t N>
 std::string repeated_corner(std::span<const LocalId, N> v, std::size_t cell, const char* what) {
@@ -67,7 +67,7 @@ std::string contract_defect(const Mesh& mesh) {
   if (marks) {
     if (auto d = shape_defect(*marks, "cell", 1, false); !d.empty()) return d;
     auto bits = [](double v) { return integral(v) && v >= 0 && (static_cast<int>(v) & ~kAllMarkBits) == 0 && v <= kAllMarkBits; };
-    if (auto d = values_defect(*marks, tets, "cell", "a set of RemeshMark bits (1, 2, 4, 8, 16)", bits); !d.empty())
+    if (auto d = values_defect(*marks, tets, "cell", "a set of RemeshMark bits (1, 2, 4, 8, 16, 32)", bits); !d.empty())
       return d;
   }
   if (const Field* f = mesh.tet_fields.find(kRegion)) {

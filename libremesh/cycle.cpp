@@ -13,7 +13,7 @@ void validate(const CycleOptions& options) {
 
 std::vector<CycleStage> run_cycle(Mesh& mesh, const Comm& comm, const CycleOptions& options, const SizeSpec* spec,
                                   HoleFiller& filler, Stopwatch* clock, const StageDone& done,
-                                  const Geometry* geometry, std::optional<Halos> halos) {
+                                  Geometry* geometry, std::optional<Halos> halos) {
   validate(options);
   std::vector<CycleStage> stages;
   auto stage = [&](const std::string& name, auto&& work) {

@@ -44,6 +44,6 @@ using StageDone = std::function<void(const CycleStage& stage, Mesh& mesh)>;
 // built them (read_pvtu), so that mark does not build them again.
 std::vector<CycleStage> run_cycle(Mesh& mesh, const Comm& comm, const CycleOptions& options, const SizeSpec* spec,
                                   HoleFiller& filler, Stopwatch* clock = nullptr, const StageDone& done = {},
-                                  const Geometry* geometry = nullptr, std::optional<Halos> halos = std::nullopt);
+                                  Geometry* geometry = nullptr, std::optional<Halos> halos = std::nullopt);
 
 }  // namespace remesh

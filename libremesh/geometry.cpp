@@ -10,8 +10,7 @@
 
 namespace remesh {
 
-using vec::closest_on_segment;
-using vec::distance;
+using namespace vec;
 
 namespace {
 
@@ -70,14 +69,39 @@ class CurrentModel {
   std::string previous_;
 };
 
-// The fine triangulation: this many elements per 2 pi of curvature radius, a chord error of
-// about 2e-3 of the radius.
-constexpr double kElementsPerTurn = 48;
-// An exact projection is taken if it is this near the triangulation's point, as a multiple of
-// the triangle's longest edge (its chord error is ~1/60 of it at 48 per turn); farther, it is
-// one OpenCASCADE did not find (it logs "projection failed" and returns another point, seen
-// at the store's nose pole), and the triangulation's point stays.
-constexpr double kExactWithin = 0.25;
+// Samples of a face: a grid in its parameters, this many apart at most (in 3D, relative to the
+// face's box), within these counts; a curve's polyline: split until a chord is this close to
+// the curve relative to its length, within this count. Bounded either way.
+constexpr double kFaceSpacing = 1.0 / 48;
+constexpr int kFirstGrid = 17, kMostGrid = 257, kMostFaceSamples = 16384;
+constexpr double kChordError = 1e-3;
+constexpr std::size_t kFirstCurveSamples = 65, kMostCurveSamples = 4097;
+// Gauss-Newton steps, and halvings of a step that does not bring the point nearer.
+constexpr int kSteps = 24, kHalvings = 8;
+
+double clamp(double x, double lo, double hi) { return x < lo ? lo : x > hi ? hi : x; }
+
+std::vector<double> values(int dim, int tag, const std::vector<double>& parameters) {
+  std::vector<double> xyz;
+  gmsh::model::getValue(dim, tag, parameters, xyz);
+  if (xyz.size() != parameters.size() / static_cast<std::size_t>(dim) * 3) throw std::runtime_error("no value");
+  return xyz;
+}
+
+Point value(int dim, int tag, const std::vector<double>& parameters) {
+  const auto xyz = values(dim, tag, parameters);
+  return {xyz[0], xyz[1], xyz[2]};
+}
+
+std::size_t nearest_sample(std::span<const Point> samples, const Point& q) {
+  std::size_t best = 0;
+  double best_d2 = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const double dx = samples[i][0] - q[0], dy = samples[i][1] - q[1], dz = samples[i][2] - q[2];
+    if (const double d2 = dx * dx + dy * dy + dz * dz; d2 < best_d2) best_d2 = d2, best = i;
+  }
+  return best;
+}
 
 }  // namespace
 
@@ -106,25 +130,14 @@ Geometry::Geometry(const std::filesystem::path& file)
   gmsh::model::getCurrent(current);
   model_ = current;
   if (failure.empty()) {
-    Point lo{}, hi{};
-    gmsh::model::getBoundingBox(-1, -1, lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]);
-    size_ = distance(lo, hi);
-    gmsh::vectorpair groups;
-    gmsh::model::getPhysicalGroups(groups, 2);
-    for (const auto& [dim, tag] : groups) {
-      Patch p;
-      p.id = tag;
-      gmsh::model::getEntitiesForPhysicalGroup(2, tag, p.surfaces);
-      for (int s : p.surfaces) {
-        std::vector<int> up, down;
-        gmsh::model::getAdjacencies(2, s, up, down);
-        for (auto& c : down) c = std::abs(c);
-        p.curves.push_back(down);
-      }
-      patches_.push_back(std::move(p));
+    try {
+      read_entities();
+    } catch (const std::string& e) {
+      failure = e;
+    } catch (const std::exception& e) {
+      failure = e.what();
     }
-    std::sort(patches_.begin(), patches_.end(), [](const Patch& a, const Patch& b) { return a.id < b.id; });
-    if (patches_.empty()) failure = "it has no physical surface (the mesh's Patch ids name physical surfaces)";
+    if (failure.empty() && faces_.empty()) failure = "it has no surface";
   }
   if (!previous.empty() && previous != model_) gmsh::model::setCurrent(previous);
   if (!failure.empty()) {
@@ -138,6 +151,66 @@ Geometry::Geometry(const std::filesystem::path& file)
   GmshSession::keep_model(true);
 }
 
+void Geometry::read_entities() {
+  Point lo{}, hi{};
+  gmsh::model::getBoundingBox(-1, -1, lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]);
+  size_ = distance(lo, hi);
+  auto box_of = [](int dim, int tag) {
+    Box box;
+    gmsh::model::getBoundingBox(dim, tag, box.lo[0], box.lo[1], box.lo[2], box.hi[0], box.hi[1], box.hi[2]);
+    return box;
+  };
+  gmsh::vectorpair entities;
+  gmsh::model::getEntities(entities, 2);
+  for (const auto& [dim, tag] : entities) {
+    Face f;
+    f.tag = tag;
+    std::vector<double> min, max;
+    try {  // a face without a parametrisation is left to the mesh's own triangles
+      gmsh::model::getParametrizationBounds(2, tag, min, max);
+    } catch (...) {
+      continue;
+    }
+    if (min.size() != 2 || max.size() != 2 || !std::isfinite(min[0] + min[1] + max[0] + max[1])) continue;
+    f.lo = {min[0], min[1]};
+    f.hi = {max[0], max[1]};
+    f.box = box_of(2, tag);
+    std::vector<int> up, down;
+    gmsh::model::getAdjacencies(2, tag, up, down);
+    for (int c : down) f.curves.push_back(std::abs(c));
+    faces_.push_back(std::move(f));
+  }
+  std::sort(faces_.begin(), faces_.end(), [](const Face& a, const Face& b) { return a.tag < b.tag; });
+  for (const auto& f : faces_) face_tags_.push_back(f.tag);
+  gmsh::model::getEntities(entities, 1);
+  for (const auto& [dim, tag] : entities) {
+    Curve c;
+    c.tag = tag;
+    std::vector<double> min, max;
+    try {
+      gmsh::model::getParametrizationBounds(1, tag, min, max);
+    } catch (...) {
+      continue;
+    }
+    if (min.size() != 1 || max.size() != 1 || !std::isfinite(min[0] + max[0]) || !(max[0] > min[0])) continue;
+    c.lo = min[0], c.hi = max[0];
+    c.box = box_of(1, tag);
+    curves_.push_back(std::move(c));
+  }
+  std::sort(curves_.begin(), curves_.end(), [](const Curve& a, const Curve& b) { return a.tag < b.tag; });
+  gmsh::vectorpair groups;
+  gmsh::model::getPhysicalGroups(groups, 2);
+  for (const auto& [dim, tag] : groups) {
+    std::vector<int> surfaces;
+    gmsh::model::getEntitiesForPhysicalGroup(2, tag, surfaces);
+    std::vector<int> known;
+    for (int s : surfaces)
+      if (std::binary_search(face_tags_.begin(), face_tags_.end(), s)) known.push_back(s);
+    groups_[tag] = known;
+  }
+  patch_faces_ = groups_;
+}
+
 Geometry::~Geometry() {
   GmshSession::keep_model(false);
   try {
@@ -147,158 +220,307 @@ Geometry::~Geometry() {
   }
 }
 
-void Geometry::check_patches(std::span<const std::int32_t> patches) const {
-  for (auto id : patches)
-    if (!std::binary_search(patches_.begin(), patches_.end(), Patch{id, {}, {}},
-                            [](const Patch& a, const Patch& b) { return a.id < b.id; })) {
-      std::string known;
-      for (const auto& p : patches_) known += (known.empty() ? "" : ", ") + std::to_string(p.id);
-      throw Error(file_.string() + ": no physical surface " + std::to_string(id) + " for the mesh's Patch " +
-                  std::to_string(id) + " (its physical surfaces: " + known + ")");
-    }
+void Geometry::assign(double scale, std::map<std::int32_t, std::vector<int>> patch_faces) {
+  if (!(scale > 0) || !std::isfinite(scale)) throw Error(file_.string() + ": the CAD scale must be positive");
+  scale_ = scale;
+  patch_faces_ = std::move(patch_faces);
+  shared_curves_.clear();
 }
 
-const Geometry::Patch& Geometry::patch(std::int32_t id) const {
-  const auto it = std::lower_bound(patches_.begin(), patches_.end(), id,
-                                   [](const Patch& a, std::int32_t key) { return a.id < key; });
-  if (it == patches_.end() || it->id != id) throw Error(file_.string() + ": no physical surface " + std::to_string(id));
+double Geometry::Box::distance(const Point& p) const {
+  double d2 = 0;
+  for (int k = 0; k < 3; ++k) {
+    const double out = std::max({lo[k] - p[k], p[k] - hi[k], 0.0});
+    d2 += out * out;
+  }
+  return std::sqrt(d2);
+}
+
+const Geometry::Face& Geometry::face(int tag) const {
+  const auto it = std::lower_bound(faces_.begin(), faces_.end(), tag, [](const Face& f, int t) { return f.tag < t; });
+  if (it == faces_.end() || it->tag != tag) throw Error(file_.string() + ": no face " + std::to_string(tag));
   return *it;
 }
 
-void Geometry::triangulate() const {
-  if (triangulated_) return;
-  CurrentModel scope(model_);
-  constexpr const char* kSizing[] = {"Mesh.MeshSizeFromCurvature", "Mesh.MeshSizeMin", "Mesh.MeshSizeFromPoints",
-                                     "Mesh.MeshSizeExtendFromBoundary", "Mesh.Algorithm"};
-  std::string failure;
-  {
-    const KeptOptions kept(kSizing);
-    gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", kElementsPerTurn);
-    gmsh::option::setNumber("Mesh.MeshSizeMin", 0);
-    // Sizes from the curvature (and the file's own fields), not spread from its points inwards:
-    // a plane's triangles may be as large as the plane, it is exact.
-    gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
-    gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 0);
-    gmsh::option::setNumber("Mesh.Algorithm", 6);
-    GmshSession::clear_log();
-    try {
-      gmsh::model::mesh::generate(2);
-    } catch (const std::string& e) {
-      failure = e;
-    }
-  }
-  if (failure.empty()) failure = GmshSession::first_error();
-  if (!failure.empty()) throw Error(file_.string() + ": Gmsh cannot triangulate its surfaces: " + failure);
-  auto node_points = [](int dim, int tag) {
-    std::vector<std::size_t> tags;
-    std::vector<double> xyz, parametric;
-    gmsh::model::mesh::getNodes(tags, xyz, parametric, dim, tag, true, false);
-    std::map<std::size_t, Point> at;
-    for (std::size_t k = 0; k < tags.size(); ++k) at[tags[k]] = {xyz[3 * k], xyz[3 * k + 1], xyz[3 * k + 2]};
-    return at;
+std::array<Point, 2> Geometry::box(int tag) const {
+  const Face& f = face(tag);
+  return {to_mesh(f.box.lo), to_mesh(f.box.hi)};
+}
+
+const Geometry::Curve* Geometry::find_curve(int tag) const {
+  const auto it =
+      std::lower_bound(curves_.begin(), curves_.end(), tag, [](const Curve& c, int t) { return c.tag < t; });
+  return it == curves_.end() || it->tag != tag ? nullptr : &*it;
+}
+
+const Geometry::Curve& Geometry::curve(int tag) const {
+  if (const Curve* c = find_curve(tag)) return *c;
+  throw Error(file_.string() + ": no curve " + std::to_string(tag));
+}
+
+void Geometry::sample(const Face& f) const {
+  if (!f.samples.empty()) return;
+  auto grid = [&](int nu, int nv) {
+    std::vector<double> uv;
+    uv.reserve(2 * static_cast<std::size_t>(nu * nv));
+    for (int j = 0; j < nv; ++j)
+      for (int i = 0; i < nu; ++i)
+        uv.insert(uv.end(), {f.lo[0] + (f.hi[0] - f.lo[0]) * i / (nu - 1), f.lo[1] + (f.hi[1] - f.lo[1]) * j / (nv - 1)});
+    return uv;
   };
-  for (const auto& p : patches_) {
-    std::vector<std::array<Point, 3>> triangles;
-    Reference reference;
-    for (int s : p.surfaces) {
-      const auto at = node_points(2, s);
-      std::vector<std::size_t> element_tags, element_nodes;
-      gmsh::model::mesh::getElementsByType(2, element_tags, element_nodes, s);
-      for (std::size_t k = 0; k + 2 < element_nodes.size(); k += 3) {
-        triangles.push_back({at.at(element_nodes[k]), at.at(element_nodes[k + 1]), at.at(element_nodes[k + 2])});
-        reference.face.push_back(s);
+  int nu = kFirstGrid, nv = kFirstGrid;
+  auto uv = grid(nu, nv);
+  auto xyz = values(2, f.tag, uv);
+  auto at = [&](int i, int j) {
+    const std::size_t k = 3 * static_cast<std::size_t>(j * nu + i);
+    return Point{xyz[k], xyz[k + 1], xyz[k + 2]};
+  };
+  // As many samples along each parameter as its longest iso-line needs at the spacing.
+  double along_u = 0, along_v = 0;
+  for (int j = 0; j < nv; ++j) {
+    double length = 0;
+    for (int i = 1; i < nu; ++i) length += distance(at(i - 1, j), at(i, j));
+    along_u = std::max(along_u, length);
+  }
+  for (int i = 0; i < nu; ++i) {
+    double length = 0;
+    for (int j = 1; j < nv; ++j) length += distance(at(i, j - 1), at(i, j));
+    along_v = std::max(along_v, length);
+  }
+  const double spacing = kFaceSpacing * std::max(distance(f.box.lo, f.box.hi), 1e-12 * size_);
+  int want_u = std::clamp(static_cast<int>(std::ceil(along_u / spacing)) + 1, kFirstGrid, kMostGrid);
+  int want_v = std::clamp(static_cast<int>(std::ceil(along_v / spacing)) + 1, kFirstGrid, kMostGrid);
+  while (want_u * want_v > kMostFaceSamples) {
+    if (want_u >= want_v) want_u = std::max(kFirstGrid, want_u * 3 / 4);
+    if (want_u * want_v > kMostFaceSamples && want_v > want_u) want_v = std::max(kFirstGrid, want_v * 3 / 4);
+  }
+  if (want_u != nu || want_v != nv) {
+    nu = want_u, nv = want_v;
+    uv = grid(nu, nv);
+    xyz = values(2, f.tag, uv);
+  }
+  f.samples.resize(uv.size() / 2);
+  f.sample_uv.resize(uv.size() / 2);
+  for (std::size_t k = 0; k < f.samples.size(); ++k) {
+    f.samples[k] = {xyz[3 * k], xyz[3 * k + 1], xyz[3 * k + 2]};
+    f.sample_uv[k] = {uv[2 * k], uv[2 * k + 1]};
+  }
+}
+
+void Geometry::sample(const Curve& c) const {
+  if (!c.samples.empty()) return;
+  std::vector<double> t(kFirstCurveSamples);
+  for (std::size_t k = 0; k < t.size(); ++k) t[k] = c.lo + (c.hi - c.lo) * static_cast<double>(k) / (t.size() - 1);
+  auto xyz = values(1, c.tag, t);
+  std::vector<Point> at(t.size());
+  for (std::size_t k = 0; k < t.size(); ++k) at[k] = {xyz[3 * k], xyz[3 * k + 1], xyz[3 * k + 2]};
+  // Halve the segments whose midpoint is off their chord, while the count allows.
+  for (bool split = true; split && at.size() < kMostCurveSamples;) {
+    std::vector<double> mid(t.size() - 1);
+    for (std::size_t k = 0; k + 1 < t.size(); ++k) mid[k] = (t[k] + t[k + 1]) / 2;
+    const auto mxyz = values(1, c.tag, mid);
+    std::vector<double> next_t{t[0]};
+    std::vector<Point> next_at{at[0]};
+    split = false;
+    for (std::size_t k = 0; k + 1 < t.size(); ++k) {
+      const Point m{mxyz[3 * k], mxyz[3 * k + 1], mxyz[3 * k + 2]};
+      const double chord = distance(at[k], at[k + 1]);
+      const bool off = distance(m, closest_on_segment(m, at[k], at[k + 1])) > kChordError * chord;
+      if (off && next_at.size() + (t.size() - k) < kMostCurveSamples) {
+        next_t.push_back(mid[k]);
+        next_at.push_back(m);
+        split = true;
       }
+      next_t.push_back(t[k + 1]);
+      next_at.push_back(at[k + 1]);
     }
-    if (triangles.empty())
-      throw Error(file_.string() + ": physical surface " + std::to_string(p.id) + " has no surface to mesh");
-    reference.triangles = std::make_unique<SurfaceDistance>(std::move(triangles));
-    surfaces_[p.id] = std::move(reference);
-    for (const auto& curves : p.curves)
-      for (int c : curves) {
-        if (curves_.count(c)) continue;
-        const auto at = node_points(1, c);
-        std::vector<std::size_t> element_tags, element_nodes;
-        gmsh::model::mesh::getElementsByType(1, element_tags, element_nodes, c);
-        auto& ends = curves_[c];
-        for (auto n : element_nodes) ends.push_back(at.at(n));
-      }
+    t = std::move(next_t);
+    at = std::move(next_at);
   }
-  triangulated_ = true;
+  c.samples = std::move(at);
+  c.sample_t = std::move(t);
 }
 
-Point Geometry::exact(int dim, int tag, const Point& p, const Point& near, double within) const {
-  CurrentModel scope(model_);
-  std::vector<double> closest, parametric;
+std::optional<Geometry::Foot> Geometry::onto(const Face& f, const Point& q) const {
   try {
-    gmsh::model::getClosestPoint(dim, tag, {p[0], p[1], p[2]}, closest, parametric);
+    sample(f);
+    const std::size_t seed = nearest_sample(f.samples, q);
+    std::array<double, 2> uv = f.sample_uv[seed];
+    Point at = f.samples[seed];
+    double d = distance(at, q);
+    for (int step = 0; step < kSteps && d > 0; ++step) {
+      std::vector<double> derivatives;
+      gmsh::model::getDerivative(2, f.tag, {uv[0], uv[1]}, derivatives);
+      if (derivatives.size() != 6) break;
+      const V su{derivatives[0], derivatives[1], derivatives[2]}, sv{derivatives[3], derivatives[4], derivatives[5]};
+      const V r = sub(at, q);
+      const double a = dot(su, su), b = dot(su, sv), c = dot(sv, sv), g1 = dot(su, r), g2 = dot(sv, r);
+      const double det = a * c - b * b;
+      double du = 0, dv = 0;
+      if (det > 1e-12 * a * c && det > 0) {
+        du = -(c * g1 - b * g2) / det, dv = -(a * g2 - b * g1) / det;
+      } else if (a + c > 0) {  // a pole or a degenerate edge: down the gradient
+        du = -g1 / (a + c), dv = -g2 / (a + c);
+      } else {
+        break;
+      }
+      bool nearer = false;
+      for (int halving = 0; halving < kHalvings && !nearer; ++halving) {
+        const double scale = std::ldexp(1.0, -halving);
+        const std::array<double, 2> next{clamp(uv[0] + scale * du, f.lo[0], f.hi[0]),
+                                         clamp(uv[1] + scale * dv, f.lo[1], f.hi[1])};
+        const Point there = value(2, f.tag, {next[0], next[1]});
+        if (const double dn = distance(there, q); dn < d) {
+          const double moved = distance(there, at);
+          uv = next, at = there, d = dn, nearer = true;
+          if (moved <= 1e-14 * size_) step = kSteps;  // converged
+        }
+      }
+      if (!nearer) break;
+    }
+    if (!std::isfinite(d)) return std::nullopt;
+    return Foot{{at, d, f.tag}, uv};
+  } catch (...) {  // Gmsh throws strings, OpenCASCADE its own exceptions
+    return std::nullopt;
+  }
+}
+
+std::optional<OnCad> Geometry::onto(const Curve& c, const Point& q) const {
+  try {
+    sample(c);
+    const std::size_t seed = nearest_sample(c.samples, q);
+    double t = c.sample_t[seed];
+    Point at = c.samples[seed];
+    double d = distance(at, q);
+    for (int step = 0; step < kSteps && d > 0; ++step) {
+      std::vector<double> derivative;
+      gmsh::model::getDerivative(1, c.tag, {t}, derivative);
+      if (derivative.size() != 3) break;
+      const V ct{derivative[0], derivative[1], derivative[2]};
+      const double a = dot(ct, ct);
+      if (!(a > 0)) break;
+      const double dt = -dot(ct, sub(at, q)) / a;
+      bool nearer = false;
+      for (int halving = 0; halving < kHalvings && !nearer; ++halving) {
+        const double next = clamp(t + std::ldexp(dt, -halving), c.lo, c.hi);
+        const Point there = value(1, c.tag, {next});
+        if (const double dn = distance(there, q); dn < d) {
+          const double moved = distance(there, at);
+          t = next, at = there, d = dn, nearer = true;
+          if (moved <= 1e-14 * size_) step = kSteps;
+        }
+      }
+      if (!nearer) break;
+    }
+    if (!std::isfinite(d)) return std::nullopt;
+    return OnCad{at, d, c.tag};
   } catch (...) {
-    return near;
+    return std::nullopt;
   }
-  if (closest.size() != 3 || !std::isfinite(closest[0]) || !std::isfinite(closest[1]) || !std::isfinite(closest[2]))
-    return near;
-  const Point q{closest[0], closest[1], closest[2]};
-  return distance(q, near) <= within ? q : near;
 }
 
-Point Geometry::on_surface(std::int32_t id, const Point& p, bool exact_point) const {
-  triangulate();
-  patch(id);  // an Error naming the file for a patch it lacks
-  const auto& reference = surfaces_.at(id);
-  const auto found = reference.triangles->nearest(p, std::numeric_limits<double>::infinity());
-  if (!exact_point || found.triangle < 0) return found.at;
-  const auto& t = reference.triangles->triangle(static_cast<std::size_t>(found.triangle));
-  const double edge = std::max({distance(t[0], t[1]), distance(t[1], t[2]), distance(t[2], t[0])});
-  return exact(2, reference.face[static_cast<std::size_t>(found.triangle)], p, found.at, kExactWithin * edge);
-}
-
-std::optional<Point> Geometry::on_curve(std::int32_t id, std::int32_t other, const Point& p, bool exact_point) const {
-  triangulate();
-  int best_curve = -1;
-  OnCurve best{std::numeric_limits<double>::infinity(), {}, 0};
-  for (int c : shared_curves(id, other)) {
-    const auto found = nearest_on_curve(c, p);
-    if (found.distance < best.distance) best = found, best_curve = c;
+bool Geometry::holds(const Face& f, const std::array<double, 2>& uv) const {
+  try {
+    return gmsh::model::isInside(2, f.tag, {uv[0], uv[1]}) > 0;
+  } catch (...) {
+    return true;  // nothing known against it
   }
-  if (best_curve < 0) return std::nullopt;
-  return exact_point ? exact(1, best_curve, p, best.at, kExactWithin * best.segment) : best.at;
 }
 
-const std::vector<int>& Geometry::shared_curves(std::int32_t id, std::int32_t other) const {
-  const Patch& a = patch(id);
-  const Patch& b = patch(other);
-  const auto [it, added] = shared_curves_.try_emplace({id, other});
+std::optional<OnCad> Geometry::nearest_face(std::span<const int> tags, const Point& p) const {
+  CurrentModel scope(model_);
+  const Point q = to_cad(p);
+  std::vector<std::pair<double, const Face*>> order;
+  for (int tag : tags) {
+    const Face& f = face(tag);
+    order.emplace_back(f.box.distance(q), &f);
+  }
+  std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  // Untrimmed surfaces this much nearer than twice the best are taken as passing as near.
+  const double rounding = 1e-9 * size_;
+  auto window = [&](double best) { return 2 * best + rounding; };
+  std::vector<Foot> found;
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& [box, f] : order) {
+    if (box > window(best)) break;
+    if (auto foot = onto(*f, q)) {
+      best = std::min(best, foot->on.distance);
+      found.push_back(*foot);
+    }
+  }
+  if (found.empty()) return std::nullopt;
+  std::sort(found.begin(), found.end(), [](const Foot& a, const Foot& b) { return a.on.distance < b.on.distance; });
+  const auto near = std::count_if(found.begin(), found.end(), [&](const Foot& f) { return f.on.distance <= window(best); });
+  const Foot* chosen = &found.front();
+  if (near > 1)
+    for (auto it = found.begin(); it != found.begin() + near; ++it)
+      if (holds(face(it->on.entity), it->uv)) {
+        chosen = &*it;
+        break;
+      }
+  return OnCad{to_mesh(chosen->on.at), chosen->on.distance * scale_, chosen->on.entity};
+}
+
+std::optional<OnCad> Geometry::on_trimmed_face(int tag, const Point& p) const {
+  CurrentModel scope(model_);
+  const Face& f = face(tag);
+  const auto foot = onto(f, to_cad(p));
+  if (!foot || !holds(f, foot->uv)) return std::nullopt;
+  return OnCad{to_mesh(foot->on.at), foot->on.distance * scale_, tag};
+}
+
+std::optional<Point> Geometry::on_surface(std::int32_t patch, const Point& p) const {
+  const auto it = patch_faces_.find(patch);
+  if (it == patch_faces_.end()) return std::nullopt;
+  const auto found = nearest_face(it->second, p);
+  if (!found) return std::nullopt;
+  return found->at;
+}
+
+std::optional<Point> Geometry::on_curve(std::int32_t patch, std::int32_t other, const Point& p) const {
+  if (!covers(patch) || !covers(other)) return std::nullopt;
+  CurrentModel scope(model_);
+  const Point q = to_cad(p);
+  std::optional<OnCad> best;
+  for (int tag : shared_curves(patch, other))
+    if (const auto found = onto(curve(tag), q); found && (!best || found->distance < best->distance)) best = found;
+  if (!best) return std::nullopt;
+  return to_mesh(best->at);
+}
+
+const std::vector<int>& Geometry::shared_curves(std::int32_t patch, std::int32_t other) const {
+  const auto [it, added] = shared_curves_.try_emplace({patch, other});
   if (!added) return it->second;
-  for (std::size_t i = 0; i < a.surfaces.size(); ++i)
-    for (std::size_t j = 0; j < b.surfaces.size(); ++j) {
-      if (id == other && i == j) continue;
-      for (int c : a.curves[i])
-        if (std::find(b.curves[j].begin(), b.curves[j].end(), c) != b.curves[j].end() &&
-            std::find(it->second.begin(), it->second.end(), c) == it->second.end())
+  const auto& a = patch_faces_.at(patch);
+  const auto& b = patch_faces_.at(other);
+  for (int fa : a)
+    for (int fb : b) {
+      if (fa == fb) continue;
+      const auto& ca = face(fa).curves;
+      const auto& cb = face(fb).curves;
+      for (int c : ca)
+        if (std::find(cb.begin(), cb.end(), c) != cb.end() &&
+            std::find(it->second.begin(), it->second.end(), c) == it->second.end() && find_curve(c))
           it->second.push_back(c);
     }
   return it->second;
 }
 
-Geometry::OnCurve Geometry::nearest_on_curve(int curve, const Point& p) const {
-  const auto& ends = curves_.at(curve);
-  OnCurve best{std::numeric_limits<double>::infinity(), p, 0};
-  for (std::size_t k = 0; k + 1 < ends.size(); k += 2) {
-    const Point q = closest_on_segment(p, ends[k], ends[k + 1]);
-    if (const double d = distance(p, q); d < best.distance) best = {d, q, distance(ends[k], ends[k + 1])};
-  }
-  return best;
-}
-
 bool Geometry::along_curve(const Point& a, const Point& b) const {
-  triangulate();
-  const double length = distance(a, b);
+  CurrentModel scope(model_);
+  const Point qa = to_cad(a), qb = to_cad(b);
+  const double length = distance(qa, qb);
   // Mesh nodes on a curve are on it to the mesher's precision; a tenth of the edge allows for
   // the chord of a curved one at the midpoint.
-  const double on = 1e-6 * size_;
-  const Point mid{(a[0] + b[0]) / 2, (a[1] + b[1]) / 2, (a[2] + b[2]) / 2};
-  for (const auto& [curve, ends] : curves_) {
-    if (nearest_on_curve(curve, a).distance > on || nearest_on_curve(curve, b).distance > on) continue;
-    if (nearest_on_curve(curve, mid).distance <= 0.1 * length) return true;
+  const double on = 1e-3 * length + 1e-9 * size_;
+  const Point mid{(qa[0] + qb[0]) / 2, (qa[1] + qb[1]) / 2, (qa[2] + qb[2]) / 2};
+  for (const auto& c : curves_) {
+    if (c.box.distance(qa) > on || c.box.distance(qb) > on) continue;
+    const auto at_a = onto(c, qa);
+    if (!at_a || at_a->distance > on) continue;
+    const auto at_b = onto(c, qb);
+    if (!at_b || at_b->distance > on) continue;
+    if (const auto at_mid = onto(c, mid); at_mid && at_mid->distance <= 0.1 * length) return true;
   }
   return false;
 }

@@ -1,15 +1,21 @@
 #pragma once
 // The CAD model the walls were meshed from (paper section 4: new wall nodes lie on the CAD
-// surfaces, new nodes of feature curves on the CAD curves). Read by Gmsh (its OpenCASCADE
-// kernel for .step/.brep, its own parser for .geo); a mesh's Patch id is the id of a
-// physical surface of the file. Lives in a Gmsh model of its own beside the hole fills'.
+// surfaces, new nodes of feature curves on the CAD curves). Read by Gmsh: OpenCASCADE for
+// .step/.stp, .iges/.igs and .brep, Gmsh's own parser for .geo. Lives in a Gmsh model of its
+// own beside the hole fills'.
 //
-// OpenCASCADE projects onto a face's untrimmed surface (measured on data/store.geo: a point at
-// the store's nose went onto the plane of a tail fin, 2.5 m away along the fin's plane), and
-// its projection and inverse mapping are slow near the nose's degenerate pole. So a fine
-// triangulation of the CAD (curvature-adapted, Gmsh's own surface mesher, made on the first
-// query) says which face and curve a point is nearest to, and serves the remeshing's many
-// intermediate projections; the exact projection onto that one face or curve comes last.
+// Which faces a mesh patch lies on, and the CAD's unit, come from the match (cad_match.hpp), or
+// until then from the file's physical surfaces (a group's id is a Patch id) at scale 1. A patch
+// without faces is no concern of the CAD's: the walls code serves it from its own triangles.
+//
+// No surface mesh of the CAD is made: Gmsh's surface mesher can run without end on faces it
+// cannot recover edges of (degenerate edges of exported tip caps, seen). A point goes onto a
+// face by Gauss-Newton on the face's own parametrisation, started from the nearest of a fixed
+// number of samples of it; curves are sampled into polylines the same way. The cost per face
+// and per curve is bounded, and a projection that fails is reported to the caller as none.
+// OpenCASCADE's own projection is not used: 1-2 ms a point (measured on the shared STEP
+// files, against ~20 us here), onto the untrimmed surface all the same.
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -17,77 +23,110 @@
 #include <optional>
 #include <span>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "predicates.hpp"
-#include "surface_distance.hpp"
 
 namespace remesh {
 
 class GmshSession;
 
+// A point on a CAD face or curve (mesh coordinates), how far from the point it was asked for
+// and which entity.
+struct OnCad {
+  Point at;
+  double distance = 0;
+  int entity = -1;
+};
+
 class Geometry {
  public:
-  // Throws Error naming the file if Gmsh cannot read it or it has no physical surface.
+  // Throws Error naming the file if Gmsh cannot read it or it has no surface.
   explicit Geometry(const std::filesystem::path& file);
   ~Geometry();
   Geometry(const Geometry&) = delete;
   Geometry& operator=(const Geometry&) = delete;
 
   const std::filesystem::path& file() const { return file_; }
-  // Throws Error naming the file and the first patch id without a physical surface.
-  void check_patches(std::span<const std::int32_t> patches) const;
+  std::span<const int> faces() const { return face_tags_; }
+  // The faces of each physical surface of the file, by its id (empty if it has none).
+  const std::map<std::int32_t, std::vector<int>>& groups() const { return groups_; }
+  // The CAD's box diagonal, in CAD units.
+  double size() const { return size_; }
+  // A face's bounding box (at least; mesh units): its low and high corners.
+  std::array<Point, 2> box(int face) const;
 
-  // The nearest point of the patch's CAD surfaces: on their fine triangulation, or `exact`ly
-  // on the face that triangulation finds nearest.
-  Point on_surface(std::int32_t patch, const Point& p, bool exact) const;
-  // The same on the CAD curves between a surface of `patch` and one of `other` (the same
-  // patch: curves between two of its surfaces); none if there are none.
-  std::optional<Point> on_curve(std::int32_t patch, std::int32_t other, const Point& p, bool exact) const;
+  // Mesh units per CAD unit, and the faces of each patch the CAD serves.
+  void assign(double scale, std::map<std::int32_t, std::vector<int>> patch_faces);
+  double scale() const { return scale_; }
+  bool covers(std::int32_t patch) const { return patch_faces_.count(patch) > 0; }
+  const std::map<std::int32_t, std::vector<int>>& patch_faces() const { return patch_faces_; }
+
+  // The nearest point of the given faces (mesh coordinates), nearer faces by their boxes
+  // first; where the untrimmed surfaces of two or more pass about as near, the nearest whose
+  // trimmed face holds its point. None if no face could be projected onto.
+  std::optional<OnCad> nearest_face(std::span<const int> faces, const Point& p) const;
+  // The nearest point of one face if it lies on the trimmed face, else none.
+  std::optional<OnCad> on_trimmed_face(int face, const Point& p) const;
+  // The same on the patch's faces; none if the CAD does not cover it or projection failed.
+  std::optional<Point> on_surface(std::int32_t patch, const Point& p) const;
+  // The nearest point of the CAD curves between a face of `patch` and one of `other` (the
+  // same patch: curves between two of its faces); none if there are none or both failed.
+  std::optional<Point> on_curve(std::int32_t patch, std::int32_t other, const Point& p) const;
   // Whether the edge from a to b lies along a CAD curve (its ends on one, its midpoint within
   // a tenth of its length of it): the mesh's own feature edges, which a dihedral angle cannot
-  // tell where the mesh is coarse for the curvature (the store's nose: 80 degrees between
-  // neighbouring triangles of one smooth face).
+  // tell where the mesh is coarse for the curvature (80 degrees between neighbouring triangles
+  // of one smooth face at a store's nose).
   bool along_curve(const Point& a, const Point& b) const;
 
  private:
-  struct Patch {
-    std::int32_t id = 0;
-    std::vector<int> surfaces;
-    std::vector<std::vector<int>> curves;  // per surface, its boundary curves (tags >= 0)
+  struct Box {
+    Point lo, hi;
+    double distance(const Point& p) const;  // 0 inside
   };
-  struct Reference {  // a patch's fine triangulation, each triangle's face
-    std::unique_ptr<SurfaceDistance> triangles;
-    std::vector<int> face;
+  struct Face {
+    int tag = 0;
+    Box box;
+    std::array<double, 2> lo{}, hi{};  // parameter bounds
+    std::vector<int> curves;
+    mutable std::vector<Point> samples;  // made at first use
+    mutable std::vector<std::array<double, 2>> sample_uv;
   };
-  struct CurveReference {
-    std::vector<Point> nodes;  // segments (2k, 2k + 1)
-    std::vector<int> curve;    // per segment
+  struct Curve {
+    int tag = 0;
+    Box box;
+    double lo = 0, hi = 0;
+    mutable std::vector<Point> samples;  // a polyline, made at first use
+    mutable std::vector<double> sample_t;
   };
-  const Patch& patch(std::int32_t id) const;
-  void triangulate() const;
-  // OpenCASCADE's projection of p onto the entity, if it is within `within` of `near` (the
-  // triangulation's), else `near`.
-  Point exact(int dim, int tag, const Point& p, const Point& near, double within) const;
-  // The nearest point of a curve's triangulation, its distance and the segment's length.
-  struct OnCurve {
-    double distance;
-    Point at;
-    double segment;
+  struct Foot {  // a projection onto a face, with its parameters
+    OnCad on;
+    std::array<double, 2> uv;
   };
-  OnCurve nearest_on_curve(int curve, const Point& p) const;
-  // The curves between a surface of `id` and one of `other` (two of its own when the same).
-  const std::vector<int>& shared_curves(std::int32_t id, std::int32_t other) const;
+  void read_entities();
+  const Face& face(int tag) const;
+  const Curve& curve(int tag) const;
+  const Curve* find_curve(int tag) const;
+  void sample(const Face& f) const;
+  void sample(const Curve& c) const;
+  // Projections in CAD coordinates, none if Gmsh failed.
+  std::optional<Foot> onto(const Face& f, const Point& q) const;
+  std::optional<OnCad> onto(const Curve& c, const Point& q) const;
+  bool holds(const Face& f, const std::array<double, 2>& uv) const;  // on the trimmed face
+  const std::vector<int>& shared_curves(std::int32_t patch, std::int32_t other) const;
+  Point to_cad(const Point& p) const { return {p[0] / scale_, p[1] / scale_, p[2] / scale_}; }
+  Point to_mesh(const Point& q) const { return {q[0] * scale_, q[1] * scale_, q[2] * scale_}; }
 
   std::filesystem::path file_;
   std::string model_;
   std::unique_ptr<GmshSession> session_;
-  std::vector<Patch> patches_;
-  double size_ = 0;  // the model's box diagonal
-  mutable bool triangulated_ = false;
-  mutable std::map<std::int32_t, Reference> surfaces_;
-  mutable std::map<int, std::vector<Point>> curves_;  // per curve tag: its segments' ends
+  double size_ = 0;
+  std::vector<int> face_tags_;
+  std::vector<Face> faces_;    // by tag order
+  std::vector<Curve> curves_;  // by tag order
+  std::map<std::int32_t, std::vector<int>> groups_;
+  double scale_ = 1;
+  std::map<std::int32_t, std::vector<int>> patch_faces_;
   mutable std::map<std::pair<std::int32_t, std::int32_t>, std::vector<int>> shared_curves_;
 };
 

@@ -123,7 +123,7 @@ std::vector<Point> boundary_points(const Mesh& mesh, const HoleBoundary& boundar
   return points;
 }
 
-std::string boundary_defect(const HoleBoundary& boundary, std::span<const Point> points) {
+std::string boundary_defect(const HoleBoundary& boundary, std::span<const Point> points, bool crossings) {
   const auto edges = edge_uses(boundary.triangles);
   for (std::size_t e = 0; e < edges.size();) {
     std::size_t end = e;
@@ -136,13 +136,22 @@ std::string boundary_defect(const HoleBoundary& boundary, std::span<const Point>
   if (!(boundary.shell_volume[0] > 0)) return "the boundary encloses no volume (tangled beyond repair here)";
   if (boundary.num_shells() > 1 && boundary.shell_volume[1] > 0)
     return "the boundary has " + std::to_string(boundary.num_shells()) + " shells and more than one is outer";
+  if (!crossings) return "";
   const auto crossing = surface_self_intersections(points, boundary.triangles, 1);
   if (!crossing.empty()) {
-    const auto* t = &boundary.triangles[3 * static_cast<std::size_t>(crossing.front().first)];
+    const auto [first, second] = crossing.front();
+    const auto* t = &boundary.triangles[3 * static_cast<std::size_t>(first)];
     const Point &a = points[t[0]], &b = points[t[1]], &c = points[t[2]];
-    char text[160];
-    std::snprintf(text, sizeof text, "the boundary intersects itself near (%g, %g, %g)", (a[0] + b[0] + c[0]) / 3,
-                  (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3);
+    // Walls crossing walls are the motion's doing, not a cut of the hole's: say which.
+    const int walls = (boundary.across[static_cast<std::size_t>(first)] < 0) +
+                      (boundary.across[static_cast<std::size_t>(second)] < 0);
+    const char* what = walls == 2   ? "two wall triangles cross each other (a wall the motion folded, or moved into "
+                                      "another)"
+                       : walls == 1 ? "a wall triangle crosses the hole's cut through the volume"
+                                    : "the boundary intersects itself";
+    char text[240];
+    std::snprintf(text, sizeof text, "%s near (%g, %g, %g)", what, (a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3,
+                  (a[2] + b[2] + c[2]) / 3);
     return text;
   }
   return "";

@@ -56,8 +56,8 @@ std::vector<Point> boundary_points(const Mesh& mesh, const HoleBoundary& boundar
 
 // Why the boundary cannot be filled as it is, or "" when it can: it must be closed and
 // consistently oriented (every edge used as often in each direction), have exactly one outer
-// shell enclosing positive volume, and not intersect itself (exact).
-std::string boundary_defect(const HoleBoundary& boundary, std::span<const Point> points);
+// shell enclosing positive volume, and, with `crossings`, not intersect itself (exact).
+std::string boundary_defect(const HoleBoundary& boundary, std::span<const Point> points, bool crossings = true);
 
 // The tets outside the hole around the pinches of its boundary: edges shared by more than two
 // boundary triangles, and nodes where the triangles around them form more than one fan. A

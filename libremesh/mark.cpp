@@ -360,6 +360,21 @@ void grow_across_faces(const Mesh& mesh, const std::vector<LocalId>& neighbour, 
   tet_halo.sync(comm, marks);
 }
 
+namespace {
+
+// Whether the triangle's normal now points against (or has no direction, unlike) its normal
+// before the motion.
+bool turned_over(const std::array<Point, 3>& p, const Field& displacement, std::span<const LocalId, 3> v) {
+  std::array<Point, 3> before;
+  for (int i = 0; i < 3; ++i)
+    for (int k = 0; k < 3; ++k) before[i][k] = p[i][k] - displacement.value(static_cast<std::size_t>(v[i]), k);
+  const auto now = vec::cross(vec::sub(p[1], p[0]), vec::sub(p[2], p[0]));
+  const auto then = vec::cross(vec::sub(before[1], before[0]), vec::sub(before[2], before[0]));
+  return vec::dot(then, then) > 0 && vec::dot(now, then) <= 0;
+}
+
+}  // namespace
+
 MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec, Stopwatch* clock,
                 Topology* topology) {
   const Field* disp = displacement_field(mesh);
@@ -415,12 +430,13 @@ MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const 
   // Wall triangles, ghosts too: their criteria give every copy the same bits.
   std::vector<std::uint8_t> wall_marks(mesh.num_tris(), 0);
   const Field* accepted_ratio = accepted_size(mesh);
-  if (options.quality || (options.size && options.walls)) {
+  if (options.quality || (options.size && options.walls) || disp) {
     const auto tri_tet = triangle_tets(mesh, topo.node_tets());
     for (std::size_t s = 0; s < mesh.num_tris(); ++s) {
       const auto v = mesh.tri(s);
       const std::array<Point, 3> p{mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2])};
       if (options.quality && triangle_min_angle(p[0], p[1], p[2]) < options.min_angle) wall_marks[s] |= kMarkQuality;
+      if (disp && turned_over(p, *disp, v)) wall_marks[s] |= kMarkFoldedWall;
       if (options.size && options.walls) {
         const double ratio = triangle_size_ratio(p, {size[v[0]], size[v[1]], size[v[2]]});
         const double kept = accepted_ratio ? accepted_ratio->value(s) : 0.0;
@@ -432,6 +448,7 @@ MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const 
       if (mesh.tri_ghost[s] != kOwned) continue;  // its tet's mark comes from its owner (halo)
       marks[tri_tet[s]] |= wall_marks[s];
       counts.wall_triangles += wall_marks[s] != 0;
+      counts.folded_walls += (wall_marks[s] & kMarkFoldedWall) != 0;
     }
   }
   phase("intersections");
@@ -469,7 +486,7 @@ MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const 
     counts.marked += marks[t] != 0;
   }
   for (auto* c : {&counts.quality, &counts.invalid, &counts.size, &counts.motion, &counts.grown, &counts.marked,
-                 &counts.wall_triangles})
+                 &counts.wall_triangles, &counts.folded_walls})
     *c = comm.sum(*c);
   store_marks(mesh, marks, wall_marks);
   return counts;

@@ -19,6 +19,11 @@ constexpr std::uint8_t kMarkInvalid = 2;
 constexpr std::uint8_t kMarkSize = 4;
 constexpr std::uint8_t kMarkMotion = 8;  // intersection after motion, or too large a volume change
 constexpr std::uint8_t kMarkGrown = 16;
+// A wall triangle the motion turned over: its normal against what it was before the motion
+// (points - Displacement), as a body pitching on a symmetry plane leaves the plane's
+// triangles at its root. On the triangle and the tet behind it; the fill repairs such walls
+// even without --remesh-walls (walls.hpp).
+constexpr std::uint8_t kMarkFoldedWall = 32;
 
 struct MarkOptions {
   bool quality = true;
@@ -40,6 +45,7 @@ struct MarkOptions {
 struct MarkCounts {
   std::int64_t quality = 0, invalid = 0, size = 0, motion = 0, grown = 0, marked = 0;
   std::int64_t wall_triangles = 0;  // marked: their regions' walls are to be remeshed
+  std::int64_t folded_walls = 0;    // wall triangles marked kMarkFoldedWall
   std::int64_t intersection_tests = 0, intersecting_pairs = 0, rounds = 0;
   std::int64_t intersection_tests_shipped = 0;  // tested on another rank than the one finding them
   std::int64_t moved_tets = 0;      // owned tets with a moved node, where the walk may start
@@ -77,7 +83,8 @@ std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpe
 
 // Marks, and stores the result as the UInt8 cell array RemeshMark; with the size criterion
 // on, also MeshSize (assign_mesh_size). A wall triangle's RemeshMark is 1 below the minimum
-// angle and, with `walls`, 4 off size; the tet behind it then has that mark too. Collective. With a stopwatch, each
+// angle, 32 folded by the motion (with Displacement) and, with `walls`, 4 off size; the tet
+// behind it then has that mark too. Collective. With a stopwatch, each
 // step is a phase of its own (halo, size, criteria, intersections, grow).
 MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec,
                 Stopwatch* clock = nullptr, Topology* topology = nullptr);

@@ -65,10 +65,12 @@ struct Hole {
   std::shared_ptr<const OldCells> old_cells;
 };
 
-// The mesh's owned wall triangles by their corners: the one a hole's wall face is.
+// The mesh's owned wall triangles by their corners: the one a hole's wall face is; and the
+// RemeshMark bits that choose a triangle's walls for remeshing (all with --remesh-walls, else
+// only a fold, which the fill repairs whatever the options).
 class WallTriangles {
  public:
-  explicit WallTriangles(const Mesh& mesh) {
+  WallTriangles(const Mesh& mesh, std::uint8_t choosing) : choosing_(choosing) {
     for (std::size_t s = 0; s < mesh.num_tris(); ++s)
       if (mesh.tri_ghost[s] == kOwned) by_corners_.emplace_back(sorted({mesh.tri(s)[0], mesh.tri(s)[1], mesh.tri(s)[2]}),
                                                                 static_cast<LocalId>(s));
@@ -79,15 +81,27 @@ class WallTriangles {
     const auto it = std::lower_bound(by_corners_.begin(), by_corners_.end(), std::make_pair(key, LocalId{-1}));
     return it != by_corners_.end() && it->first == key ? it->second : -1;
   }
+  std::uint8_t choosing() const { return choosing_; }
 
  private:
   std::vector<std::pair<std::array<LocalId, 3>, LocalId>> by_corners_;
+  std::uint8_t choosing_;
 };
 
+bool has_folded_walls(const Mesh& mesh) {
+  const Field* marks = mesh.tri_fields.find(kRemeshMark);
+  if (!marks) return false;
+  for (std::size_t s = 0; s < mesh.num_tris(); ++s)
+    if (static_cast<int>(marks->value(s)) & kMarkFoldedWall) return true;
+  return false;
+}
+
 // The hole's wall triangles to remesh: those of a patch connected, within the hole, to a wall
-// triangle remesh-mark marked (the region's record that its walls are to be remeshed).
+// triangle remesh-mark marked with a choosing bit (the region's record that its walls are to be
+// remeshed).
 struct ChosenWalls {
   std::vector<std::int32_t> patch;  // per boundary triangle: its patch if chosen, else 0
+  std::vector<char> folded;         // per boundary triangle: remesh-mark found it folded
   std::vector<LocalId> mesh_triangles;
   std::vector<std::pair<std::int32_t, int>> orders;  // HoleBoundary::wall_orders
 };
@@ -96,6 +110,7 @@ ChosenWalls chosen_walls(const Mesh& mesh, const HoleBoundary& boundary, const W
   ChosenWalls chosen;
   const std::size_t count = boundary.num_triangles();
   chosen.patch.assign(count, 0);
+  chosen.folded.assign(count, 0);
   const Field* marks = mesh.tri_fields.find(kRemeshMark);
   if (!marks) return chosen;
   std::vector<LocalId> triangle(count, -1);
@@ -116,11 +131,13 @@ ChosenWalls chosen_walls(const Mesh& mesh, const HoleBoundary& boundary, const W
   }
   std::vector<char> marked(count, 0);
   for (std::size_t t = 0; t < count; ++t)
-    if (triangle[t] >= 0 && marks->value(static_cast<std::size_t>(triangle[t])) != 0) marked[groups.find(t)] = 1;
+    if (triangle[t] >= 0 && (static_cast<int>(marks->value(static_cast<std::size_t>(triangle[t]))) & walls.choosing()))
+      marked[groups.find(t)] = 1;
   std::map<std::int32_t, int> votes;  // per patch: the mesh's triangles listed as the boundary's, less the others
   for (std::size_t t = 0; t < count; ++t) {
     if (triangle[t] < 0 || !marked[groups.find(t)]) continue;
     chosen.patch[t] = mesh.tri_patch[triangle[t]];
+    chosen.folded[t] = (static_cast<int>(marks->value(static_cast<std::size_t>(triangle[t]))) & kMarkFoldedWall) != 0;
     const auto m = mesh.tri(static_cast<std::size_t>(triangle[t]));
     const auto* v = &boundary.triangles[3 * t];
     const LocalId b0 = boundary.nodes[v[0]], b1 = boundary.nodes[v[1]], b2 = boundary.nodes[v[2]];
@@ -306,7 +323,7 @@ void remesh_hole_walls(const Mesh& mesh, Hole& hole, std::vector<Point>& points,
   if (chosen.mesh_triangles.empty()) return;
   try {
     WallReport report;
-    auto remeshed = remesh_walls(hole.boundary, points, chosen.patch, target, geometry, options, report);
+    auto remeshed = remesh_walls(hole.boundary, points, chosen.patch, target, geometry, options, report, chosen.folded);
     auto remeshed_points = boundary_points(mesh, remeshed);
     if (const auto defect = boundary_defect(remeshed, remeshed_points); !defect.empty())
       throw WallFailure("the new walls: " + defect);
@@ -366,23 +383,30 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
       }
       if (in_the_way.empty()) {
         find_shells(hole.boundary, points);
-        failure = boundary_defect(hole.boundary, points);
+        // Walls the motion folded cross each other: they are repaired first, and the crossings
+        // looked for in what that leaves (remesh_hole_walls checks walls it remeshed).
+        failure = boundary_defect(hole.boundary, points, walls == nullptr);
         if (failure.empty()) {
           const auto old = old_cells_soon(mesh, hole.tets, hole.boundary.nodes, filler.threads());
           const auto plain = plain_target(spec, node_size, old);
           hole.walls = WallReport{};
-          if (walls) remesh_hole_walls(mesh, hole, points, *walls, plain, geometry, options.walls);
-          hole.replaced = replaced_quality(mesh, hole.tets, marks);
-          const bool may_enlarge = hole.enlargements < options.max_enlarge;
-          if (hole.finer.empty()) {
-            hole.filled = filler.fill(hole.boundary, points, plain, hole.replaced, may_enlarge);
-          } else {
-            hole.filled = filler.fill(hole.boundary, points, asked_target(plain, hole.finer, options.fill.sigma),
-                                      hole.replaced, may_enlarge);
-            hole.filled.size_conformity = size_conformity(hole.filled, points, plain, options.fill.sigma);
+          if (walls) {
+            remesh_hole_walls(mesh, hole, points, *walls, plain, geometry, options.walls);
+            if (hole.boundary.replaced_walls.empty()) failure = boundary_defect(hole.boundary, points);
           }
-          hole.old_cells = old.get();
-          valid = true;
+          if (failure.empty()) {
+            hole.replaced = replaced_quality(mesh, hole.tets, marks);
+            const bool may_enlarge = hole.enlargements < options.max_enlarge;
+            if (hole.finer.empty()) {
+              hole.filled = filler.fill(hole.boundary, points, plain, hole.replaced, may_enlarge);
+            } else {
+              hole.filled = filler.fill(hole.boundary, points, asked_target(plain, hole.finer, options.fill.sigma),
+                                        hole.replaced, may_enlarge);
+              hole.filled.size_conformity = size_conformity(hole.filled, points, plain, options.fill.sigma);
+            }
+            hole.old_cells = old.get();
+            valid = true;
+          }
         }
       }
     } catch (const FillFailure& e) {
@@ -550,7 +574,8 @@ void replace_walls(Mesh& mesh, const HoleBoundary& boundary, const std::vector<L
     if (Field* mark = mesh.tri_fields.find(kRemeshMark)) mark->set(s, 0, 0);
     if (Field* region = mesh.tri_fields.find(kRegion)) region->set(s, 0, -1);
     if (Field* accepted = mesh.tri_fields.find(kAcceptedQuality)) accepted->set(s, 0, 0.0), accepted->set(s, 1, 0.0);
-    mesh.tri_fields.find(kAcceptedSize)->set(s, 0, boundary.new_wall_accepted_size[t]);
+    // Without --remesh-walls (a fold repaired) sizes are not judged, and there is no such array.
+    if (Field* accepted = mesh.tri_fields.find(kAcceptedSize)) accepted->set(s, 0, boundary.new_wall_accepted_size[t]);
     keep_tri.push_back(true);
   }
 }
@@ -708,7 +733,10 @@ std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>
   }
   std::vector<bool> in_hole(mesh.num_tets(), false);
   std::optional<WallTriangles> walls;
-  if (options.walls.remesh) walls.emplace(mesh);
+  if (options.walls.remesh)
+    walls.emplace(mesh, 0xff);
+  else if (has_folded_walls(mesh))
+    walls.emplace(mesh, kMarkFoldedWall);
   // The smaller holes first: the filler learns from them how far Gmsh overshoots the target
   // here, so that the large ones (most of the fill's time) are not filled twice for size.
   std::vector<std::size_t> order(holes.size());

@@ -21,6 +21,7 @@
 #include "fill.hpp"
 #include "mesh.hpp"
 #include "sizing.hpp"
+#include "cad_match.hpp"
 #include "walls.hpp"
 
 namespace remesh {
@@ -38,6 +39,7 @@ struct RemeshOptions {
   // With walls.remesh, a hole's walls of a patch connected to a wall triangle remesh-mark
   // marked (RemeshMark on the triangle) are remeshed before the fill (walls.hpp).
   WallOptions walls;
+  CadOptions cad;  // how --geometry's faces are matched to the patches (cad_match.hpp)
 };
 
 struct RegionReport {

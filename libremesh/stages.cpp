@@ -8,6 +8,7 @@
 #include "check.hpp"
 #include "colour.hpp"
 #include "cores.hpp"
+#include "cad_match.hpp"
 #include "geometry.hpp"
 #include "merge.hpp"
 #include "migrate.hpp"
@@ -95,6 +96,7 @@ StageReport mark_stage(Mesh& mesh, const Comm& comm, const MarkOptions& options,
   report.stats["motion"] = counts.motion;
   report.stats["grown"] = counts.grown;
   if (options.walls) report.stats["wall_triangles"] = counts.wall_triangles;
+  report.stats["folded_walls"] = counts.folded_walls;
   report.stats["intersection_tests"] = counts.intersection_tests;
   report.stats["intersection_tests_shipped"] = counts.intersection_tests_shipped;
   report.stats["intersecting_pairs"] = counts.intersecting_pairs;
@@ -109,11 +111,14 @@ StageReport mark_stage(Mesh& mesh, const Comm& comm, const MarkOptions& options,
       counts.moved_tets > 0 ? 1e6 * counts.intersection_seconds / static_cast<double>(counts.moved_tets) : 0.0;
   report.summary = format(
       "marked %lld of %lld tets: quality %lld, invalid %lld, size %lld, motion %lld, grown %lld "
-      "(%lld intersecting pairs, %lld rounds)",
+      "(%lld intersecting pairs, %lld rounds)%s",
       static_cast<long long>(counts.marked), static_cast<long long>(tets), static_cast<long long>(counts.quality),
       static_cast<long long>(counts.invalid), static_cast<long long>(counts.size),
       static_cast<long long>(counts.motion), static_cast<long long>(counts.grown),
-      static_cast<long long>(counts.intersecting_pairs), static_cast<long long>(counts.rounds));
+      static_cast<long long>(counts.intersecting_pairs), static_cast<long long>(counts.rounds),
+      counts.folded_walls > 0
+          ? format("; %lld wall triangles folded by the motion", static_cast<long long>(counts.folded_walls)).c_str()
+          : "");
   return report;
 }
 
@@ -203,14 +208,13 @@ void validate(const RemeshOptions& options) {
 
 StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& options, const SizeSpec* spec,
                        HoleFiller& filler, Stopwatch* clock, bool mesh_size_current, Topology* topology,
-                       const Geometry* geometry) {
+                       Geometry* geometry) {
   validate(options);
   require_array(mesh, kRegion, "remesh-colour");
+  std::optional<CadMatch> cad;
   if (geometry) {
-    std::vector<std::int32_t> patches(mesh.tri_patch.begin(), mesh.tri_patch.end());
-    std::sort(patches.begin(), patches.end());
-    patches.erase(std::unique(patches.begin(), patches.end()), patches.end());
-    comm.agree([&] { geometry->check_patches(patches); });
+    phase(clock, "cad match");
+    cad = match_cad(*geometry, mesh, comm, options.cad);
   }
   phase(clock, "size");
   const auto region = region_ids(mesh);
@@ -235,6 +239,7 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
   std::int64_t wall_regions = 0, walls_in = 0, walls_out = 0;
   double wall_distance = 0, wall_shift = 0, wall_conforming = 0, wall_min_ratio = 0, wall_max_ratio = 0;
   double wall_volume_change = 0;
+  std::int64_t unfolded = 0;
   for (const auto& [rank, r] : gather_reports(reports, comm)) {
     Json item;
     item["id"] = r.id;
@@ -320,6 +325,9 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
       item["wall_size_conformity"] = w.size_conformity;
       item["wall_size_ratio_range"] = std::vector<double>{w.min_size_ratio, w.max_size_ratio};
       item["volume_change"] = w.volume_change;
+      item["wall_cad_fallbacks"] = w.cad_fallbacks;
+      item["wall_unfolded_patches"] = w.unfolded_patches;
+      unfolded += w.unfolded_patches;
       wall_min_ratio = wall_regions == 0 ? w.min_size_ratio : std::min(wall_min_ratio, w.min_size_ratio);
       wall_max_ratio = std::max(wall_max_ratio, w.max_size_ratio);
       ++wall_regions;
@@ -368,8 +376,9 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
   stats["sized_tets"] = size_ratio.count;
   stats["size_ratio_mean"] = size_ratio.mean();
   stats["size_ratio_spread"] = size_ratio.spread();
-  if (options.walls.remesh) {
+  if (options.walls.remesh || wall_regions > 0) {
     stats["wall_regions"] = wall_regions;
+    stats["wall_unfolded_patches"] = unfolded;
     stats["wall_triangles_replaced"] = walls_in;
     stats["wall_triangles_made"] = walls_out;
     stats["wall_max_distance"] = wall_distance;
@@ -377,6 +386,10 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
     stats["wall_size_conformity"] = walls_out > 0 ? wall_conforming / static_cast<double>(walls_out) : 1.0;
     stats["wall_size_ratio_range"] = std::vector<double>{wall_min_ratio, wall_max_ratio};
     stats["max_volume_change"] = wall_volume_change;
+  }
+  if (cad) {
+    stats["cad"] = cad->json();
+    report.notes.push_back(cad->summary(geometry->file().string()));
   }
   stats["region_list"] = items;
 
@@ -400,6 +413,11 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
       accepted.c_str());
   if (options.walls.remesh)
     report.summary += format("; walls remeshed in %lld regions: %lld triangles replaced by %lld",
+                             static_cast<long long>(wall_regions), static_cast<long long>(walls_in),
+                             static_cast<long long>(walls_out));
+  else if (wall_regions > 0)
+    report.summary += format("; folded walls repaired in %lld regions: %lld triangles replaced by %lld (walls "
+                             "changed only to restore validity)",
                              static_cast<long long>(wall_regions), static_cast<long long>(walls_in),
                              static_cast<long long>(walls_out));
   return report;

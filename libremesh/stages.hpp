@@ -54,10 +54,11 @@ void validate(const RemeshOptions& options);
 // input). `filler`: the one filler (Gmsh session) of the run. MeshSize is set from the spec
 // (or computed where missing) first, unless `mesh_size_current`: it already holds the spec's
 // sizes at every node (mark set them from the same spec on the same points). `geometry`: the
-// CAD for options.walls (its physical surfaces must name every Patch of the mesh).
+// CAD for options.walls, matched to the mesh's patches here (options.cad, cad_match.hpp); the
+// match is a note of the report and its "cad" figures.
 StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& options, const SizeSpec* spec,
                        HoleFiller& filler, Stopwatch* clock = nullptr, bool mesh_size_current = false,
-                       Topology* topology = nullptr, const Geometry* geometry = nullptr);
+                       Topology* topology = nullptr, Geometry* geometry = nullptr);
 
 // Numbers the fill's new entities, rebuilds the ghosts and checks what the cycle changed and
 // every interface between ranks (changed_scope; remesh-check checks everything): an invalid

@@ -157,10 +157,19 @@ void FillFlags::declare(CLI::App& app, RemeshOptions& options) {
   app.add_flag("--remesh-walls", options.walls.remesh,
                "remesh the wall triangles of regions whose walls remesh-mark marked (paper section 4), "
                "feature curves first; without it every wall triangle is kept");
-  app.add_option("--geometry", geometry,
-                 "CAD the walls came from (.geo, .step, .brep; physical surface ids = Patch ids): new wall "
-                 "nodes go on its surfaces and curves (default: on the old walls)")
-      ->needs("--remesh-walls");
+  auto* cad = app.add_option("--geometry", geometry,
+                              "CAD the walls came from (.step/.stp, .iges/.igs, .brep, .geo): new wall nodes go on "
+                              "its faces and curves, for the patches whose walls lie on it (default: on the old walls)")
+                  ->needs("--remesh-walls");
+  app.add_flag("--match-patches", options.cad.match_patches,
+               "match patches to CAD faces by where their walls lie even if the file has physical surfaces "
+               "(without physical surfaces that is what is done)")
+      ->needs(cad);
+  app.add_option("--cad-scale", options.cad.scale,
+                 "mesh units per CAD unit (OpenCASCADE reads STEP and IGES in mm: 0.001 for a mesh in metres); "
+                 "default: found by the match")
+      ->needs(cad)
+      ->check(CLI::PositiveNumber);
   app.add_option("--feature-angle", options.walls.feature_angle,
                  "degrees between neighbouring wall triangles' normals above which their edge is a feature "
                  "curve the wall remeshing keeps")

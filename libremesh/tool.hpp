@@ -73,7 +73,7 @@ struct MarkFlags {
   void declare(CLI::App& app, MarkOptions& options);
   void apply(MarkOptions& options) const;
 };
-struct FillFlags {  // --max-enlarge, --filler, --algorithm, --size-factor, --remesh-walls, --geometry
+struct FillFlags {  // --filler, --algorithm, --size-factor, --remesh-walls, --geometry, --cad-scale, ...
   std::string filler = "gmsh", algorithm = "hxt", geometry;
   void declare(CLI::App& app, RemeshOptions& options);
   void apply(RemeshOptions& options) const;

@@ -8,12 +8,14 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <unordered_map>
 #include <unordered_set>
 
 #include "adjacency.hpp"
 #include "geometry.hpp"
 #include "intersect.hpp"
+#include "plane_triangulation.hpp"
 #include "quality.hpp"
 #include "sizing.hpp"
 #include "surface_distance.hpp"
@@ -43,10 +45,15 @@ constexpr double kShortEdge = 4.0 / 5.0;
 constexpr double kMaxTurn = 0.5;
 constexpr double kFlatForFlip = 0.866;
 // A new wall node may lie this far (relative to the target size there) from its surface. On
-// the old walls and where OpenCASCADE projects, nodes are on it to rounding; where it does not
-// (geometry.hpp), they stay on the fine triangulation, within its chord error: measured at the
-// store's nose pole, 2e-6 off at a target of 0.015 where the wall's own chords are 8e-4 off.
+// the old walls and on the CAD (geometry.hpp projects to convergence) nodes are on it to
+// rounding; one whose projection onto the CAD failed stays on the old walls, within their
+// chord error of the CAD.
 constexpr double kOnSurface = 1e-2;
+// A feature node is on a curve or a chord of it, far nearer than half the target size.
+constexpr double kOffCurve = 0.5;
+// Nodes this near one plane (relative to the extent of their patch part) are in it: a plane's
+// mesh nodes lie on it to the mesher's rounding, or to a motion's sliding in it.
+constexpr double kPlanar = 1e-9;
 
 enum class Kind : std::uint8_t { Free, Curve, Fixed };  // Fixed: on a kept edge, or a corner
 
@@ -58,11 +65,13 @@ struct Segment {
 class WallMesh {
  public:
   WallMesh(const HoleBoundary& boundary, std::span<const Point> points, std::span<const std::int32_t> remeshed_patch,
-           const SizeAt& size, const Geometry* geometry, const WallOptions& options);
+           const SizeAt& size, const Geometry* geometry, const WallOptions& options, std::span<const char> folded);
 
+  // Triangulates afresh, in their plane, the chosen triangles of a patch with a folded one: the
+  // local operations keep every orientation and cannot untangle a fold. Throws WallFailure
+  // where such a patch part is not planar or its outline crosses itself.
+  void unfold_planes();
   void run();
-  // Puts the new nodes exactly on the CAD (they are on its fine triangulation until then).
-  void project_exactly();
   void check(WallReport& report) const;
   // The boundary with the new walls, and the coordinates of its nodes.
   HoleBoundary result(const HoleBoundary& boundary, std::span<const Point> points, std::vector<Point>& coords,
@@ -88,8 +97,9 @@ class WallMesh {
   // Where a node near p goes: on the CAD if there is one (at every step, so that a fine wall
   // follows the CAD where the old wall was a coarse facet of it), else on the old wall
   // triangles and feature polylines.
-  Point on_surface(std::int32_t patch, const Point& p, bool exact = false) const;
-  Point on_curve(std::int32_t curve, const Point& p, bool exact = false) const;
+  Point on_surface(std::int32_t patch, const Point& p) const;
+  Point on_curve(std::int32_t curve, const Point& p) const;
+  bool on_cad(std::int32_t patch) const { return geometry_ && geometry_->covers(patch); }
   std::int32_t curve_of(std::int32_t a, std::int32_t b) const;
   // The nodes joined to u by a curve edge, in the order its triangles meet them.
   std::vector<std::int32_t> curve_neighbours(std::int32_t u, const Adjacency& adj) const;
@@ -122,6 +132,13 @@ class WallMesh {
   std::map<std::int32_t, std::unique_ptr<SurfaceDistance>> old_surfaces_;  // per patch
   std::vector<std::int32_t> replaced_;                                     // boundary triangles
   std::vector<std::pair<Point, double>> rim_;  // kept nodes, the mean length of their kept edges
+  mutable std::int64_t cad_fallbacks_ = 0;      // projections onto the CAD that failed
+  struct Plane {
+    Point at;
+    V normal;
+  };
+  std::map<std::int32_t, Plane> planes_;  // patches unfolded in their plane, projected onto it
+  std::vector<char> folded_;              // per triangle as chosen: remesh-mark found it folded
 };
 
 // How fast the target may fall away from a coarser kept rim (size per distance), and how far
@@ -138,7 +155,7 @@ double WallMesh::target(const Point& p) const {
 
 WallMesh::WallMesh(const HoleBoundary& boundary, std::span<const Point> points,
                    std::span<const std::int32_t> remeshed_patch, const SizeAt& size, const Geometry* geometry,
-                   const WallOptions& options)
+                   const WallOptions& options, std::span<const char> folded)
     : size_(size), geometry_(geometry), options_(options) {
   std::unordered_map<std::int32_t, std::int32_t> local;
   auto node = [&](std::int32_t b) {
@@ -159,10 +176,12 @@ WallMesh::WallMesh(const HoleBoundary& boundary, std::span<const Point> points,
     patch_.push_back(remeshed_patch[t]);
     alive_.push_back(1);
     replaced_.push_back(static_cast<std::int32_t>(t));
+    folded_.push_back(!folded.empty() && folded[t]);
     by_patch[remeshed_patch[t]].push_back({points[v[0]], points[v[1]], points[v[2]]});
   }
   for (auto& [patch, triangles] : by_patch)
     old_surfaces_[patch] = std::make_unique<SurfaceDistance>(std::move(triangles));
+  unfold_planes();
 
   // Kept edges (one wall triangle here: the other side stays) fix their nodes; edges between
   // patches are features, and those along a CAD curve, or without a CAD those at a sharp angle.
@@ -177,8 +196,9 @@ WallMesh::WallMesh(const HoleBoundary& boundary, std::span<const Point> points,
       ++kept_edges[a], ++kept_edges[b];
       kept_length[a] += distance(pos_[a], pos_[b]);
       kept_length[b] += distance(pos_[a], pos_[b]);
-    } else if (patch_[tris[0]] != patch_[tris[1]] || (geometry_ ? geometry_->along_curve(pos_[a], pos_[b])
-                                                                : cosine(normal(tris[0]), normal(tris[1])) < sharp)) {
+    } else if (patch_[tris[0]] != patch_[tris[1]] || (on_cad(patch_[tris[0]])
+                                                          ? geometry_->along_curve(pos_[a], pos_[b])
+                                                          : cosine(normal(tris[0]), normal(tris[1])) < sharp)) {
       ++feature_edges[a], ++feature_edges[b];
       features.push_back(k);
     }
@@ -233,6 +253,82 @@ WallMesh::WallMesh(const HoleBoundary& boundary, std::span<const Point> points,
   }
 }
 
+void WallMesh::unfold_planes() {
+  std::map<std::int32_t, std::vector<std::size_t>> by_patch;
+  for (std::size_t t = 0; t < tri_.size(); ++t)
+    if (alive_[t]) by_patch[patch_[t]].push_back(t);
+  for (const auto& [patch, tris] : by_patch) {
+    const auto folded = std::find_if(tris.begin(), tris.end(), [&](std::size_t t) { return folded_[t] != 0; });
+    if (folded == tris.end()) continue;
+    // The outline: the edges no other triangle of the part runs back along, as they run.
+    std::set<std::pair<std::int32_t, std::int32_t>> directed;
+    for (auto t : tris)
+      for (int k = 0; k < 3; ++k) directed.insert({tri_[t][k], tri_[t][(k + 1) % 3]});
+    std::vector<std::array<std::int32_t, 2>> outline;
+    V area{0, 0, 0};  // twice the part's vector area (Newell)
+    for (const auto& [a, b] : directed)
+      if (!directed.count({b, a})) {
+        outline.push_back({a, b});
+        const V c = cross(pos_[a], pos_[b]);
+        for (int k = 0; k < 3; ++k) area[k] += c[k];
+      }
+    char where[200];
+    const auto& f = tri_[*folded];
+    std::snprintf(where, sizeof where, "a wall triangle of patch %d near (%.6g, %.6g, %.6g) is folded: ", patch,
+                  (pos_[f[0]][0] + pos_[f[1]][0] + pos_[f[2]][0]) / 3, (pos_[f[0]][1] + pos_[f[1]][1] + pos_[f[2]][1]) / 3,
+                  (pos_[f[0]][2] + pos_[f[1]][2] + pos_[f[2]][2]) / 3);
+    const double twice = norm(area);
+    if (!(twice > 0)) throw WallFailure(std::string(where) + "its outline encloses no area");
+    const V n{area[0] / twice, area[1] / twice, area[2] / twice};
+    const Point at = pos_[outline.front()[0]];
+    Point lo = at, hi = at;
+    double off = 0;
+    for (auto t : tris)
+      for (auto v : tri_[t]) {
+        off = std::max(off, std::abs(dot(sub(pos_[v], at), n)));
+        for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], pos_[v][k]), hi[k] = std::max(hi[k], pos_[v][k]);
+      }
+    if (off > kPlanar * distance(lo, hi)) throw WallFailure(std::string(where) + "its patch is not planar there");
+    // In-plane coordinates (e1, e2, n right-handed): the outline turns counter-clockwise.
+    const int least = std::abs(n[0]) <= std::abs(n[1]) && std::abs(n[0]) <= std::abs(n[2]) ? 0
+                      : std::abs(n[1]) <= std::abs(n[2])                                   ? 1
+                                                                                          : 2;
+    V axis{0, 0, 0};
+    axis[least] = 1;
+    V e1 = cross(n, axis);
+    const double length = norm(e1);
+    for (auto& x : e1) x /= length;
+    const V e2 = cross(n, e1);
+    std::map<std::int32_t, std::int32_t> local;
+    std::vector<std::int32_t> node;
+    std::vector<std::array<double, 2>> points;
+    auto index = [&](std::int32_t v) {
+      const auto [it, added] = local.try_emplace(v, static_cast<std::int32_t>(node.size()));
+      if (added) {
+        node.push_back(v);
+        points.push_back({dot(sub(pos_[v], at), e1), dot(sub(pos_[v], at), e2)});
+      }
+      return it->second;
+    };
+    std::vector<std::array<std::int32_t, 2>> edges;
+    for (const auto& [a, b] : outline) edges.push_back({index(a), index(b)});
+    std::vector<std::array<std::int32_t, 3>> fresh;
+    try {
+      fresh = triangulate_plane_region(points, edges);
+    } catch (const Error& e) {
+      throw WallFailure(std::string(where) + e.what());
+    }
+    for (auto t : tris) alive_[t] = 0;
+    for (const auto& t : fresh) {
+      tri_.push_back({node[static_cast<std::size_t>(t[0])], node[static_cast<std::size_t>(t[1])],
+                      node[static_cast<std::size_t>(t[2])]});
+      patch_.push_back(patch);
+      alive_.push_back(1);
+    }
+    planes_[patch] = {at, n};
+  }
+}
+
 WallMesh::Adjacency WallMesh::adjacency() const {
   Adjacency adj;
   adj.node_tris.resize(pos_.size());
@@ -272,17 +368,29 @@ double WallMesh::min_angle_with(std::int32_t t, std::int32_t node, const Point& 
   return triangle_min_angle(p(0), p(1), p(2));
 }
 
-Point WallMesh::on_surface(std::int32_t patch, const Point& p, bool exact) const {
-  if (geometry_) return geometry_->on_surface(patch, p, exact);
+Point WallMesh::on_surface(std::int32_t patch, const Point& p) const {
+  if (const auto plane = planes_.find(patch); plane != planes_.end()) {
+    const auto& [at, n] = plane->second;
+    const double off = dot(sub(p, at), n);
+    return {p[0] - off * n[0], p[1] - off * n[1], p[2] - off * n[2]};
+  }
+  if (on_cad(patch)) {
+    if (const auto q = geometry_->on_surface(patch, p)) return *q;
+    ++cad_fallbacks_;
+  }
   return old_surfaces_.at(patch)->closest(p);
 }
 
-Point WallMesh::on_curve(std::int32_t curve, const Point& p, bool exact) const {
-  if (geometry_) {
-    // A feature of the mesh that is no CAD curve (a crease of a curved face) stays on the face.
-    const auto& sides = curve_patches_[static_cast<std::size_t>(curve)];
-    if (const auto q = geometry_->on_curve(sides[0], sides[1], p, exact)) return *q;
-    return geometry_->on_surface(sides[0], p, exact);
+Point WallMesh::on_curve(std::int32_t curve, const Point& p) const {
+  const auto& sides = curve_patches_[static_cast<std::size_t>(curve)];
+  if (on_cad(sides[0]) && on_cad(sides[1])) {
+    // The nearest of the CAD curves between the two patches, unless it is another curve than
+    // the one the node is on (a junction of two solids is no CAD curve of either).
+    if (const auto q = geometry_->on_curve(sides[0], sides[1], p); q && distance(*q, p) <= kOffCurve * target(p))
+      return *q;
+    // A feature of the mesh that is no CAD curve (a crease of a curved face) stays on the face;
+    // between two patches without a common CAD curve (separate solids), on the old polyline.
+    if (sides[0] == sides[1]) return on_surface(sides[0], p);
   }
   Point best = p;
   double best_distance = std::numeric_limits<double>::infinity();
@@ -549,24 +657,6 @@ void WallMesh::run() {
   }
 }
 
-void WallMesh::project_exactly() {
-  const auto adj = adjacency();
-  for (std::size_t n = 0; n < pos_.size(); ++n) {
-    if (kind_[n] == Kind::Fixed || adj.node_tris[n].empty()) continue;
-    const auto u = static_cast<std::int32_t>(n);
-    std::int32_t curve = -1;
-    if (kind_[n] == Kind::Curve)
-      if (const auto ends = curve_neighbours(u, adj); !ends.empty()) curve = curve_of(u, ends.front());
-    const Point onto =
-        curve >= 0 ? on_curve(curve, pos_[n], true) : on_surface(patch_[adj.node_tris[n][0]], pos_[n], true);
-    for (auto t : adj.node_tris[n])
-      if (cosine(normal(t), normal_with(t, u, onto)) < kMaxTurn)
-        throw WallFailure("putting a new wall node exactly on the CAD surface of patch " + std::to_string(patch_[t]) +
-                          " turns a triangle");
-    pos_[n] = onto;
-  }
-}
-
 void WallMesh::check(WallReport& report) const {
   const auto adj = adjacency();
   for (std::size_t n = 0; n < pos_.size(); ++n) {
@@ -577,7 +667,10 @@ void WallMesh::check(WallReport& report) const {
     const auto nearest = old.nearest(pos_[n], std::numeric_limits<double>::infinity());
     const double shift = nearest.distance;
     double off = shift;
-    if (geometry_) off = distance(pos_[n], geometry_->on_surface(patch, pos_[n], true));
+    if (const auto plane = planes_.find(patch); plane != planes_.end())
+      off = std::abs(dot(sub(pos_[n], plane->second.at), plane->second.normal));
+    else if (on_cad(patch))
+      if (const auto q = geometry_->on_surface(patch, pos_[n])) off = distance(pos_[n], *q);
     report.max_shift = std::max(report.max_shift, shift);
     report.max_distance = std::max(report.max_distance, off);
     if (!(off <= kOnSurface * h))
@@ -661,6 +754,8 @@ HoleBoundary WallMesh::result(const HoleBoundary& boundary, std::span<const Poin
   report.old_triangles = static_cast<std::int64_t>(replaced_.size());
   report.new_triangles = made;
   report.new_nodes = static_cast<std::int64_t>(out.wall_points.size());
+  report.cad_fallbacks = cad_fallbacks_;
+  report.unfolded_patches = static_cast<std::int64_t>(planes_.size());
   report.size_conformity = made > 0 ? static_cast<double>(conforming) / static_cast<double>(made) : 1.0;
   if (made == 0) report.min_size_ratio = 0;
   find_shells(out, coords);
@@ -671,10 +766,9 @@ HoleBoundary WallMesh::result(const HoleBoundary& boundary, std::span<const Poin
 
 HoleBoundary remesh_walls(const HoleBoundary& boundary, std::span<const Point> points,
                           std::span<const std::int32_t> remeshed_patch, const SizeAt& size, const Geometry* geometry,
-                          const WallOptions& options, WallReport& report) {
-  WallMesh walls(boundary, points, remeshed_patch, size, geometry, options);
+                          const WallOptions& options, WallReport& report, std::span<const char> folded) {
+  WallMesh walls(boundary, points, remeshed_patch, size, geometry, options, folded);
   walls.run();
-  if (geometry) walls.project_exactly();
   walls.check(report);
   std::vector<Point> coords;
   auto out = walls.result(boundary, points, coords, report);

@@ -6,8 +6,9 @@
 // between neighbouring wall triangles above the feature angle) are re-discretised first, their
 // corners fixed; then the surfaces between them. New nodes lie on the old wall triangles (and
 // feature nodes on the old feature polylines), or, with a Geometry, on its CAD surfaces and
-// curves. Every region is on one rank (remesh-repartition), so no wall group is cut by a rank
-// boundary and the interfaces between ranks never move (the paper's first strategy).
+// curves for the patches the CAD covers (cad_match.hpp). Every region is on one rank
+// (remesh-repartition), so no wall group is cut by a rank boundary and the interfaces between
+// ranks never move (the paper's first strategy).
 //
 // The method is local re-triangulation (split edges longer than 4/3 of the target, collapse
 // those shorter than 4/5, flip towards Delaunay, smooth tangentially, project back), which keeps
@@ -42,6 +43,10 @@ struct WallReport {
   // at their corners), as a fraction; and the extreme ratios.
   double size_conformity = 1, min_size_ratio = 0, max_size_ratio = 0;
   double volume_change = 0;  // of the hole, relative to it (set by the caller)
+  // Projections onto the CAD that failed (Gmsh could not evaluate the face, or did not come
+  // nearer than its samples): those points went onto the old wall triangles instead.
+  std::int64_t cad_fallbacks = 0;
+  std::int64_t unfolded_patches = 0;  // planar patch parts a fold was triangulated afresh in
 };
 
 // A wall remeshing that did not give a usable surface (a projection onto the CAD folded a
@@ -57,9 +62,11 @@ struct WallFailure : Error {
 // caller's). The chosen triangles, part of a closed boundary (boundary_defect), are bounded by
 // closed loops of kept edges. Throws Error if they are not a manifold surface (an edge of three
 // of them), WallFailure if the result fails its checks (watertight with the kept boundary, no
-// fold, no node off its surface).
+// fold, no node off its surface). `folded` (per boundary triangle, or empty): the triangles
+// remesh-mark found folded by the motion; the chosen part of their patch is triangulated
+// afresh in its plane first (WallFailure if it is not planar or its outline crosses itself).
 HoleBoundary remesh_walls(const HoleBoundary& boundary, std::span<const Point> points,
                           std::span<const std::int32_t> remeshed_patch, const SizeAt& size, const Geometry* geometry,
-                          const WallOptions& options, WallReport& report);
+                          const WallOptions& options, WallReport& report, std::span<const char> folded = {});
 
 }  // namespace remesh

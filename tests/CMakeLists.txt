@@ -7,10 +7,12 @@ add_executable(remesh-tests
   adjacency.cpp balance.cpp check.cpp colour.cpp comm.cpp contract.cpp cores.cpp field.cpp global_ids.cpp halo.cpp intersect.cpp io.cpp json.cpp mark.cpp mesh.cpp migrate.cpp move.cpp msh.cpp
   partition.cpp predicates.cpp quality.cpp repartition.cpp sizing.cpp
   fill.cpp fill_cgal.cpp fill_gmsh.cpp fill_repair.cpp hole.cpp interpolate.cpp locate.cpp merge.cpp remesh_regions.cpp
-  surface_distance.cpp topology.cpp union_find.cpp cycle.cpp walls.cpp geometry.cpp stopwatch.cpp pair_tests.cpp)
+  surface_distance.cpp topology.cpp union_find.cpp cycle.cpp walls.cpp cad_match.cpp geometry.cpp plane_triangulation.cpp stopwatch.cpp pair_tests.cpp)
 target_link_libraries(remesh-tests PRIVATE remesh nlohmann_json::nlohmann_json)
 target_include_directories(remesh-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(remesh-tests PRIVATE REMESH_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
+# ../shared/cad: public STEP files made elsewhere (CI has shared/ beside the clone)
+target_compile_definitions(remesh-tests PRIVATE REMESH_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  REMESH_SHARED_CAD_DIR="${PROJECT_SOURCE_DIR}/../shared/cad")
 # vtkType.h for the tests' arrays
 target_link_libraries(remesh-tests PRIVATE VTK::CommonCore)
 
@@ -26,7 +28,7 @@ set(TOOL_CASES
   missing-piece piece-outside truncated no-point-ids bad-connectivity non-finite cell-type
   shared-node-differs duplicate-cell-ids piece-count mark-run mark-bad-spec mark-negative-size
   mark-no-displacement move-mark-motion colour-run repartition-run fill-merge-1 fill-merge-2 fill-merge-3 fill-cgal fill-fails
-  other-geometry scattered-quality pipelines cycle walls
+  other-geometry scattered-quality pipelines cycle walls cad-step fold
   balance-run help-version usage no-openmpi)
 foreach(case ${TOOL_CASES})
   add_test(NAME tool-${case} COMMAND sh ${TOOLS_SH} ${case})

@@ -266,8 +266,9 @@ TEST_CASE("the intersection walk finds every overlap that all pairs find, on any
 TEST_CASE("a relative volume change past the limit is marked as motion", "[Parallel][mark]") {
   Comm comm;
   Mesh mesh = test::split_cube(4, comm);
-  // Squeeze the side x = 0 inwards by 0.1, fading out over 0.5: the tets there shrink.
-  move_patch(mesh, RigidMotion{1, {0.1, 0, 0}, 0, {0, 0, 1}, {0, 0, 0}, 0.5, {}}, comm);
+  // Squeeze the side x = 0 inwards by 0.1, fading out over 0.5: the tets there shrink (the
+  // four sides along x slide with it).
+  move_patch(mesh, RigidMotion{1, {0.1, 0, 0}, 0, {0, 0, 1}, {0, 0, 0}, 0.5, {3, 4, 5, 6}}, comm);
   MarkOptions options;
   options.quality = options.size = false;
   options.grow_loops = 0;

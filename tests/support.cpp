@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <unistd.h>
 
+#include "error.hpp"
 #include "migrate.hpp"
 #include "msh.hpp"
 #include "quality.hpp"
@@ -208,6 +209,15 @@ std::string scratch_folder(const Comm& comm, const std::string& name) {
   }
   comm.barrier();
   return folder.string();
+}
+
+std::string error_of(const std::function<void()>& work) {
+  try {
+    work();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
 }
 
 }  // namespace remesh::test

@@ -61,4 +61,7 @@ std::vector<GlobalId> flagged_ids(const Mesh& mesh, const std::vector<bool>& fla
 // A fresh empty folder for this test run, the same on every rank. Collective.
 std::string scratch_folder(const Comm& comm, const std::string& name);
 
+// The message of the Error that `work` throws, or "" if it throws none.
+std::string error_of(const std::function<void()>& work);
+
 }  // namespace remesh::test

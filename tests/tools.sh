@@ -462,8 +462,9 @@ PY
   walls)
     # Wall remeshing: the sample runs of remesh-mark, remesh-fill and remesh-cycle with
     # --remesh-walls, the adaptation pipeline (a source added at the store's nose, then removed:
-    # one cycle each way, valid, the walls refined on the CAD), and the bad inputs: a CAD without
-    # the mesh's patches, one Gmsh cannot read, --geometry without --remesh-walls.
+    # one cycle each way, valid, the walls refined on the CAD), a CAD of the far field alone
+    # (the other patches keep to their own triangles), and the bad inputs: a CAD of another
+    # body, a wrong --cad-scale, one Gmsh cannot read, --geometry without --remesh-walls.
     split_store 2 store
     python3 - "$data/store-size.json" finer.json <<'EOF2'
 import json, sys
@@ -492,17 +493,89 @@ before, after, cycle = (json.load(open(f)) for f in sys.argv[1:4])
 fill = cycle["stages"]["fill"]
 # Off size against the finer spec before the cycle, none after it (or accepted as forced).
 assert before["wall_triangles"] > 0 and after["wall_triangles"] == 0, (before["wall_triangles"], after["wall_triangles"])
-assert fill["wall_triangles_made"] > 0 and fill["wall_max_distance"] < 1e-4, fill["wall_max_distance"]
+assert fill["wall_triangles_made"] > 0 and fill["wall_max_distance"] < 1e-9, fill["wall_max_distance"]
 EOF2
-    printf 'SetFactory("OpenCASCADE");\nBox(1) = {-6, -6, -7, 16, 12, 11};\nPhysical Surface(1) = {1, 2};\n' >two.geo
-    expect_error "two.geo: no physical surface 2 for the mesh's Patch 2" 2 remesh-fill -i local.pvtu -o result.pvtu \
-      --remesh-walls --geometry two.geo
+    grep -q "store.geo: scale 1 (found), patches by physical groups: 1 -> 6 faces" fill.log ||
+      fail "the fill does not report the CAD's match"
+    # A CAD of the far field alone, without physical groups: it serves the far field, the
+    # aircraft and the store keep to their own triangles.
+    printf 'SetFactory("OpenCASCADE");\nBox(1) = {-6, -6, -7, 16, 12, 11};\n' >far.geo
+    run 2 remesh-fill -i local.pvtu -o far.pvtu --size-spec finer.json --remesh-walls --geometry far.geo >far.log
+    grep -q "far.geo: scale 1 (found), patches by their walls: 1 -> 6 faces (worst .*); 2 -> own triangles (0 of" far.log ||
+      fail "a CAD of the far field alone: $(grep far.geo far.log)"
+    printf 'SetFactory("OpenCASCADE");\nBox(1) = {40, 40, 40, 1, 1, 1};\n' >elsewhere.geo
+    expect_error "elsewhere.geo: no wall of the mesh lies on its faces (at any usual unit scale)" 2 remesh-fill \
+      -i local.pvtu -o result.pvtu --remesh-walls --geometry elsewhere.geo
+    expect_error "store.geo: no wall of the mesh lies on its faces (at --cad-scale 1000)" 2 remesh-cycle \
+      -i store.pvtu -o result.pvtu --remesh-walls --geometry "$data/store.geo" --cad-scale 1000
     printf 'ISO-10303-21;\nnot a step file\n' >broken.step
     expect_error "broken.step: cannot be read as geometry" 2 remesh-cycle -i store.pvtu -o result.pvtu \
       --remesh-walls --geometry broken.step
     status=0
     run 2 remesh-fill -i local.pvtu -o result.pvtu --geometry "$data/store.geo" 2>err.log || status=$?
     [ "$status" -eq 2 ] && grep -q -- "--geometry requires --remesh-walls" err.log || fail "--geometry alone: status $status"
+    ;;
+  cad-step)
+    # Walls on a STEP file made elsewhere, given as it comes: ../shared/cad's wing-fuselage
+    # (two solids, B-spline faces, no physical groups, read in millimetres against a mesh in
+    # metres). One cycle with a point source at the wing tip: the match finds the unit and the
+    # aircraft's faces, leaves the far field (not in the CAD) to its own triangles, and the
+    # walls near the tip are remeshed on the CAD. Another body's CAD and a wrong --cad-scale
+    # are one-line errors.
+    cad_dir=$data/../../shared/cad
+    [ -f "$cad_dir/wing_fuselage.step" ] || fail "$cad_dir/wing_fuselage.step: missing (shared/ beside the clone)"
+    gmsh -3 -format msh22 -nt 1 "$data/wing-fuselage.geo" -o wf.msh >gmsh.log 2>&1 || { tail -3 gmsh.log; fail "gmsh"; }
+    run 2 remesh-split -i wf.msh -o wf.pvtu >/dev/null
+    python3 - "$data/wing-fuselage-size.json" tip.json <<'EOF2'
+import json, sys
+spec = json.load(open(sys.argv[1]))
+spec["sources"].append({"type": "point", "at": [0.1, 0.38, 0], "size": 0.006, "inner": 0.03, "outer": 0.1})
+json.dump(spec, open(sys.argv[2], "w"))
+EOF2
+    run 2 remesh-cycle -i wf.pvtu -o next.pvtu --size-spec tip.json --remesh-walls \
+      --geometry "$cad_dir/wing_fuselage.step" --stats cycle.json | tee cycle.log
+    run 2 remesh-check -i next.pvtu >/dev/null || fail "the cycle's output is not valid"
+    python3 - cycle.json <<'EOF2' || fail "the STEP's match or its walls"
+import json, sys
+fill = json.load(open(sys.argv[1]))["stages"]["fill"]
+cad = {p["patch"]: p for p in fill["cad"]["patches"]}
+assert fill["cad"]["scale"] == 0.001 and fill["cad"]["scale_found"], fill["cad"]
+assert cad[1]["faces"] == [] and cad[1]["on_faces"] == 0, cad[1]
+assert len(cad[2]["faces"]) >= 12 and cad[2]["on_faces"] >= 0.9 * cad[2]["samples"], cad[2]  # coarse at the leading edges
+assert fill["wall_triangles_made"] > 0, fill["wall_triangles_made"]
+assert fill["wall_max_distance"] < 1e-5, fill["wall_max_distance"]
+EOF2
+    expect_error "turbine_blade_T106.step: no wall of the mesh lies on its faces" 2 remesh-cycle -i wf.pvtu \
+      -o result.pvtu --remesh-walls --geometry "$cad_dir/turbine_blade_T106.step"
+    expect_error "wing_fuselage.step: no wall of the mesh lies on its faces (at --cad-scale 1)" 2 remesh-cycle \
+      -i wf.pvtu -o result.pvtu --remesh-walls --geometry "$cad_dir/wing_fuselage.step" --cad-scale 1
+    ;;
+  fold)
+    # A wing on a symmetry plane pitched rigidly 3 degrees (no --decay): the plane's triangles
+    # at the root's trailing edge turn over. remesh-mark marks them (RemeshMark 32) and the
+    # cycle repairs them in their plane without --remesh-walls: valid, every node of the plane
+    # still on it (remesh-move --slide keeps the plane's own nodes in it too).
+    gmsh -3 -format msh22 -nt 1 -setnumber h_wing 0.06 -setnumber h_edge 0.02 "$data/wing.geo" -o wing.msh \
+      >gmsh.log 2>&1 || { tail -3 gmsh.log; fail "gmsh"; }
+    run 2 remesh-split -i wing.msh -o wing.pvtu >/dev/null
+    run 2 remesh-move -i wing.pvtu -o pitched.pvtu --patch 2 --rotate 3 0 1 0 --about 0.25 0 0 >/dev/null
+    run 2 remesh-cycle -i pitched.pvtu -o next.pvtu --stats cycle.json | tee cycle.log
+    grep -q "wall triangles folded by the motion" cycle.log || fail "no folded wall triangle marked"
+    grep -q "folded walls repaired in [1-9][0-9]* regions" cycle.log || fail "no folded wall repaired"
+    run 2 remesh-check -i next.pvtu >/dev/null || fail "the repaired mesh is not valid"
+    python3 - cycle.json <<'EOF2' || fail "the fold's figures"
+import json, sys
+stages = json.load(open(sys.argv[1]))["stages"]
+assert stages["mark"]["folded_walls"] > 0, stages["mark"]["folded_walls"]
+fill = stages["fill"]
+assert fill["wall_unfolded_patches"] >= 1 and fill["wall_max_distance"] == 0, (fill["wall_unfolded_patches"], fill["wall_max_distance"])
+EOF2
+    # The same pitch with the volume following (--decay) and the plane sliding: no fold at all.
+    run 2 remesh-move -i wing.pvtu -o slid.pvtu --patch 2 --rotate 3 0 1 0 --about 0.25 0 0 --decay 0.5 --slide 3 |
+      tee move.log
+    grep -q ", 0 held on other walls" move.log || fail "a node of the far field or the plane held: $(cat move.log)"
+    run 2 remesh-mark -i slid.pvtu -o marked.pvtu --motion | tee mark.log
+    if grep -q "folded by the motion" mark.log; then fail "a sliding plane folded"; fi
     ;;
   help-version)
     for tool in remesh-split remesh-check remesh-mark remesh-move remesh-colour remesh-repartition remesh-fill remesh-merge remesh-balance remesh-cycle; do

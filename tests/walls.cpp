@@ -201,7 +201,7 @@ TEST_CASE("walls: a source added near the store's nose refines its walls on the 
       {"type": "point", "at": [0, 0, 0], "size": 0.0154, "inner": 0.06, "outer": 0.3}]})",
                                      "finer.json");
   auto without = SizeSpec::parse("{" + store + "]}", "store.json");
-  const Geometry geometry(std::string(REMESH_DATA_DIR) + "/store.geo");
+  Geometry geometry(std::string(REMESH_DATA_DIR) + "/store.geo");
   CycleOptions options;
   options.fill.walls.remesh = true;
   HoleFiller filler(options.fill.fill);
@@ -275,7 +275,10 @@ TEST_CASE("walls: a source added near the store's nose refines its walls on the 
   if (comm.rank() == 0) {  // the fill's figures are gathered there
     CHECK(refined["wall_regions"].get<std::int64_t>() > 0);
     CHECK(refined["wall_size_conformity"].get<double>() > 0.7);
-    CHECK(refined["wall_max_distance"].get<double>() < 1e-4);
+    CHECK(refined["wall_max_distance"].get<double>() < 1e-9);  // on the CAD, to its projection's convergence
+    CHECK(refined["cad"]["by_groups"].get<bool>());
+    CHECK(refined["cad"]["scale"].get<double>() == 1);
+    for (const auto& p : refined["cad"]["patches"]) CHECK(p["faces"].size() > 0);
     CHECK(std::abs(refined["max_volume_change"].get<double>()) < 0.05);
   }
   CHECK(one_way(facing()) == facing_before);
@@ -297,4 +300,51 @@ TEST_CASE("walls: chosen walls that are no manifold surface are an error, not a 
   WallReport report;
   CHECK_THROWS_WITH(remesh_walls(cube.boundary, cube.points, patch, size, nullptr, WallOptions{}, report),
                     Catch::Contains("not a manifold surface"));
+}
+
+TEST_CASE("walls: a planar wall the motion folded is triangulated afresh in its plane; a curved one is kept") {
+  auto cube = cube_hole(4);
+  const auto patch = walls_of(cube);
+  // Drag the bottom's inner node at (0.25, 0.25, 0) in its plane past its neighbours at x = 0.5:
+  // the triangles around it turn over, as a symmetry plane's do at a pitching body's root.
+  std::int32_t dragged = -1;
+  for (std::size_t k = 0; k < cube.points.size(); ++k)
+    if (cube.points[k] == Point{0.25, 0.25, 0}) dragged = static_cast<std::int32_t>(k);
+  REQUIRE(dragged >= 0);
+  auto folded = cube.points;
+  folded[static_cast<std::size_t>(dragged)] = {0.7, 0.3, 0};
+  auto faces_up = [](const std::array<Point, 3>& t) {  // the bottom's normal is -z (out of the cube)
+    return (t[1][0] - t[0][0]) * (t[2][1] - t[0][1]) - (t[1][1] - t[0][1]) * (t[2][0] - t[0][0]) > 0;
+  };
+  std::vector<char> turned(patch.size(), 0);  // as remesh-mark finds them
+  for (std::size_t t = 0; t < patch.size(); ++t)
+    if (patch[t] > 0) {
+      const auto* v = &cube.boundary.triangles[3 * t];
+      turned[t] = faces_up({folded[v[0]], folded[v[1]], folded[v[2]]});
+    }
+  REQUIRE(std::count(turned.begin(), turned.end(), 1) > 0);
+  const SizeAt size = [](const Point&) { return 0.25; };
+  WallReport report;
+  const auto out = remesh_walls(cube.boundary, folded, patch, size, nullptr, WallOptions{}, report, turned);
+  CHECK(report.unfolded_patches == 1);
+  std::vector<Point> coords;
+  for (auto n : out.nodes) coords.push_back(folded[static_cast<std::size_t>(n)]);
+  coords.insert(coords.end(), out.wall_points.begin(), out.wall_points.end());
+  CHECK(boundary_defect(out, coords).empty());  // closed, oriented, not crossing itself
+  std::int64_t bottom = 0;
+  for (std::size_t t = 0; t < out.num_triangles(); ++t) {
+    if (out.new_wall_patch[t] != 1) continue;
+    const auto* v = &out.triangles[3 * t];
+    const std::array<Point, 3> p{coords[v[0]], coords[v[1]], coords[v[2]]};
+    CHECK_FALSE(faces_up(p));
+    for (const auto& q : p) CHECK(q[2] == 0.0);  // in the plane, exactly
+    ++bottom;
+  }
+  CHECK(bottom > 0);
+
+  // The same fold with the node also lifted off the plane: not planar, so not repaired here.
+  folded[static_cast<std::size_t>(dragged)][2] = 0.05;
+  CHECK_THROWS_WITH(remesh_walls(cube.boundary, folded, patch, size, nullptr, WallOptions{}, report, turned),
+                    Catch::Contains("a wall triangle of patch 1 near") && Catch::Contains("is folded: its patch is "
+                                                                                           "not planar there"));
 }

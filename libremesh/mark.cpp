@@ -363,11 +363,22 @@ void grow_across_faces(const Mesh& mesh, const std::vector<LocalId>& neighbour, 
 namespace {
 
 // Whether the triangle's normal now points against (or has no direction, unlike) its normal
-// before the motion.
+// before the motion, while some of its corners moved and some did not: a wall that stays,
+// dragged at a corner by a body that moves. A body's own triangles all move (a rigid turn of
+// more than 90 degrees in one step is no fold).
 bool turned_over(const std::array<Point, 3>& p, const Field& displacement, std::span<const LocalId, 3> v) {
   std::array<Point, 3> before;
-  for (int i = 0; i < 3; ++i)
-    for (int k = 0; k < 3; ++k) before[i][k] = p[i][k] - displacement.value(static_cast<std::size_t>(v[i]), k);
+  int moved = 0;
+  for (int i = 0; i < 3; ++i) {
+    bool corner_moved = false;
+    for (int k = 0; k < 3; ++k) {
+      const double d = displacement.value(static_cast<std::size_t>(v[i]), k);
+      before[i][k] = p[i][k] - d;
+      corner_moved = corner_moved || d != 0.0;
+    }
+    moved += corner_moved;
+  }
+  if (moved == 0 || moved == 3) return false;
   const auto now = vec::cross(vec::sub(p[1], p[0]), vec::sub(p[2], p[0]));
   const auto then = vec::cross(vec::sub(before[1], before[0]), vec::sub(before[2], before[0]));
   return vec::dot(then, then) > 0 && vec::dot(now, then) <= 0;

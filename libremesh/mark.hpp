@@ -19,10 +19,10 @@ constexpr std::uint8_t kMarkInvalid = 2;
 constexpr std::uint8_t kMarkSize = 4;
 constexpr std::uint8_t kMarkMotion = 8;  // intersection after motion, or too large a volume change
 constexpr std::uint8_t kMarkGrown = 16;
-// A wall triangle the motion turned over: its normal against what it was before the motion
-// (points - Displacement), as a body pitching on a symmetry plane leaves the plane's
-// triangles at its root. On the triangle and the tet behind it; the fill repairs such walls
-// even without --remesh-walls (walls.hpp).
+// A wall triangle the motion turned over: some corners moved, some did not, and its normal
+// points against what it was before the motion (points - Displacement), as a body pitching on
+// a symmetry plane leaves the plane's triangles at its root. On the triangle and the tet behind
+// it; the fill repairs such walls even without --remesh-walls (walls.hpp).
 constexpr std::uint8_t kMarkFoldedWall = 32;
 
 struct MarkOptions {

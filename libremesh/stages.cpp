@@ -5,10 +5,10 @@
 #include <cstdio>
 
 #include "balance.hpp"
+#include "cad_match.hpp"
 #include "check.hpp"
 #include "colour.hpp"
 #include "cores.hpp"
-#include "cad_match.hpp"
 #include "geometry.hpp"
 #include "merge.hpp"
 #include "migrate.hpp"

@@ -94,9 +94,9 @@ class WallMesh {
   // 2.0 without it, 1.64 with it, the worst angle 14 degrees). What is still coarse is marked
   // again next cycle, when the rim has moved out.
   double target(const Point& p) const;
-  // Where a node near p goes: on the CAD if there is one (at every step, so that a fine wall
-  // follows the CAD where the old wall was a coarse facet of it), else on the old wall
-  // triangles and feature polylines.
+  // Where a node near p goes: onto the plane of a patch unfolded in it; on the CAD if it covers
+  // the patch (at every step, so that a fine wall follows the CAD where the old wall was a
+  // coarse facet of it); else on the old wall triangles and feature polylines.
   Point on_surface(std::int32_t patch, const Point& p) const;
   Point on_curve(std::int32_t curve, const Point& p) const;
   bool on_cad(std::int32_t patch) const { return geometry_ && geometry_->covers(patch); }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <map>
 
 #include "check.hpp"
 #include "intersect.hpp"
@@ -330,4 +331,50 @@ TEST_CASE("with walls judged, a wall triangle off size is marked, on itself and 
   const auto finer = SizeSpec::parse(R"({"default": 0.09})", "finer.json");  // ratio 3.17: worse by 11%
   mark(mesh, comm, options, &finer);
   CHECK(marked_walls(mesh) == 6 * 32);
+}
+
+TEST_CASE("a wall the motion turned over is marked folded; a body's own turned triangles are not",
+          "[Parallel][mark]") {
+  Comm comm;
+  MarkOptions options;
+  options.quality = options.size = false;
+  options.grow_loops = 0;
+  auto folded_patches = [&](const Mesh& mesh) {
+    const Field* marks = mesh.tri_fields.find(kRemeshMark);
+    REQUIRE(marks != nullptr);
+    std::map<int, std::int64_t> count;
+    for (std::size_t s = 0; s < mesh.num_tris(); ++s)
+      if (mesh.tri_ghost[s] == kOwned && (static_cast<int>(marks->value(s)) & kMarkFoldedWall))
+        ++count[mesh.tri_patch[s]];
+    std::map<int, std::int64_t> total;
+    for (int patch = 1; patch <= 6; ++patch) total[patch] = comm.sum(count[patch]);
+    return total;
+  };
+  // The floor's inner node at (0.25, 0.25, 0) dragged within the floor past its neighbours.
+  Mesh dragged = test::split_cube(4, comm);
+  std::vector<double> displacement(dragged.coords.size(), 0.0);
+  for (std::size_t n = 0; n < dragged.num_nodes(); ++n)
+    if (dragged.point(static_cast<LocalId>(n)) == Point{0.25, 0.25, 0}) {
+      displacement[3 * n] = 0.45;
+      dragged.coords[3 * n] += 0.45;
+    }
+  dragged.node_fields.assign(kDisplacement, VTK_DOUBLE, 3, displacement);
+  const auto counts = mark(dragged, comm, options, nullptr);
+  const auto on = folded_patches(dragged);
+  CHECK(counts.folded_walls > 0);
+  CHECK(on.at(5) == counts.folded_walls);  // the floor's, nothing else
+  const Field* marks = dragged.tet_fields.find(kRemeshMark);
+  std::int64_t tets = 0;
+  for (std::size_t t = 0; t < dragged.num_tets(); ++t)
+    tets += dragged.tet_ghost[t] == kOwned && (static_cast<int>(marks->value(t)) & kMarkFoldedWall);
+  CHECK(comm.sum(tets) > 0);  // the tets behind them
+
+  // The floor turned upside down about the x axis through the cube's middle: its own triangles
+  // turn with it (no fold), those of the sides dragged at their bottom corners do fold.
+  Mesh turned = test::split_cube(4, comm);
+  move_patch(turned, RigidMotion{5, {0, 0, 0}, 180.0, {1, 0, 0}, {0.5, 0.5, 0.5}, 0.0, {}}, comm);
+  mark(turned, comm, options, nullptr);
+  const auto after = folded_patches(turned);
+  CHECK(after.at(5) == 0);
+  CHECK(after.at(3) > 0);
 }

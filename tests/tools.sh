@@ -520,8 +520,8 @@ EOF2
     # (two solids, B-spline faces, no physical groups, read in millimetres against a mesh in
     # metres). One cycle with a point source at the wing tip: the match finds the unit and the
     # aircraft's faces, leaves the far field (not in the CAD) to its own triangles, and the
-    # walls near the tip are remeshed on the CAD. Another body's CAD and a wrong --cad-scale
-    # are one-line errors.
+    # walls near the tip are remeshed on the CAD; the same from a .brep of it. Another body's
+    # CAD and a wrong --cad-scale are one-line errors.
     cad_dir=$data/../../shared/cad
     [ -f "$cad_dir/wing_fuselage.step" ] || fail "$cad_dir/wing_fuselage.step: missing (shared/ beside the clone)"
     gmsh -3 -format msh22 -nt 1 "$data/wing-fuselage.geo" -o wf.msh >gmsh.log 2>&1 || { tail -3 gmsh.log; fail "gmsh"; }
@@ -545,6 +545,12 @@ assert len(cad[2]["faces"]) >= 12 and cad[2]["on_faces"] >= 0.9 * cad[2]["sample
 assert fill["wall_triangles_made"] > 0, fill["wall_triangles_made"]
 assert fill["wall_max_distance"] < 1e-5, fill["wall_max_distance"]
 EOF2
+    # The same CAD as another tool writes it (OpenCASCADE's .brep, through Gmsh), no unit in it.
+    gmsh -0 "$cad_dir/wing_fuselage.step" -o wf.brep >brep.log 2>&1 || { tail -3 brep.log; fail "gmsh -0"; }
+    run 2 remesh-cycle -i wf.pvtu -o brep.pvtu --size-spec tip.json --remesh-walls --geometry wf.brep | tee brep-cycle.log
+    grep -q "wf.brep: scale 0.001 (found), patches by their walls: 1 -> own triangles" brep-cycle.log ||
+      fail "the .brep's match: $(grep wf.brep brep-cycle.log)"
+    run 2 remesh-check -i brep.pvtu >/dev/null || fail "the cycle on the .brep is not valid"
     expect_error "turbine_blade_T106.step: no wall of the mesh lies on its faces" 2 remesh-cycle -i wf.pvtu \
       -o result.pvtu --remesh-walls --geometry "$cad_dir/turbine_blade_T106.step"
     expect_error "wing_fuselage.step: no wall of the mesh lies on its faces (at --cad-scale 1)" 2 remesh-cycle \

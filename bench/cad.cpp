@@ -37,8 +37,8 @@ double occ_distance(const Point& p, const std::vector<int>& faces) {
     try {
       gmsh::model::getClosestPoint(dim, tag, {p[0], p[1], p[2]}, closest, parameters);
       if (closest.size() != 3) return;
-      // The parameters it returns are not those isInside expects (measured: a quarter of the
-      // points Gmsh itself put on a face came out "outside"); ask for them anew.
+      // The parameters it returns are not always those isInside expects (points Gmsh itself put
+      // on a face came out "outside"); ask for them anew.
       if (dim == 2) gmsh::model::getParametrization(2, tag, closest, parameters);
     } catch (...) {
       return;

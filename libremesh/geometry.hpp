@@ -13,8 +13,8 @@
 // face by Gauss-Newton on the face's own parametrisation, started from the nearest of a fixed
 // number of samples of it; curves are sampled into polylines the same way. The cost per face
 // and per curve is bounded, and a projection that fails is reported to the caller as none.
-// OpenCASCADE's own projection is not used: 1-2 ms a point (measured on the shared STEP
-// files, against ~20 us here), onto the untrimmed surface all the same.
+// OpenCASCADE's own projection is not used: it is far slower per point, and projects onto the
+// untrimmed surface all the same.
 #include <array>
 #include <cstdint>
 #include <filesystem>

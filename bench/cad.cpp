@@ -99,7 +99,8 @@ int main(int argc, char** argv) {
           std::vector<double> lo, hi;
           gmsh::model::getParametrizationBounds(2, face, lo, hi);
           for (int k = 0, tries = 0; k < per_face && tries < 50 * per_face; ++tries) {
-            const std::vector<double> uv{lo[0] + (hi[0] - lo[0]) * unit(random), lo[1] + (hi[1] - lo[1]) * unit(random)};
+            const std::vector<double> uv{lo[0] + (hi[0] - lo[0]) * unit(random),
+                                         lo[1] + (hi[1] - lo[1]) * unit(random)};
             if (gmsh::model::isInside(2, face, uv) == 0) continue;
             std::vector<double> xyz, n;
             gmsh::model::getValue(2, face, uv, xyz);

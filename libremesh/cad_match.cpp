@@ -206,10 +206,10 @@ CadMatch match_cad(Geometry& geometry, const Mesh& mesh, const Comm& comm, const
   if (patch_faces.empty()) {
     char scale[64];
     std::snprintf(scale, sizeof scale, "%g", match.scale);
-    throw CollectiveError(geometry.file().string() + ": no wall of the mesh lies on its faces (" +
-                          (match.scale_found ? std::string("at any usual unit scale")
-                                             : "at --cad-scale " + std::string(scale)) +
-                          "): the CAD of another body, or walls that moved since?");
+    throw CollectiveError(
+        geometry.file().string() + ": no wall of the mesh lies on its faces (" +
+        (match.scale_found ? std::string("at any usual unit scale") : "at --cad-scale " + std::string(scale)) +
+        "): the CAD of another body, or walls that moved since?");
   }
   geometry.assign(match.scale, std::move(patch_faces));
   return match;

@@ -265,7 +265,8 @@ void Geometry::sample(const Face& f) const {
     uv.reserve(2 * static_cast<std::size_t>(nu * nv));
     for (int j = 0; j < nv; ++j)
       for (int i = 0; i < nu; ++i)
-        uv.insert(uv.end(), {f.lo[0] + (f.hi[0] - f.lo[0]) * i / (nu - 1), f.lo[1] + (f.hi[1] - f.lo[1]) * j / (nv - 1)});
+        uv.insert(uv.end(),
+                  {f.lo[0] + (f.hi[0] - f.lo[0]) * i / (nu - 1), f.lo[1] + (f.hi[1] - f.lo[1]) * j / (nv - 1)});
     return uv;
   };
   int nu = kFirstGrid, nv = kFirstGrid;
@@ -450,7 +451,8 @@ std::optional<OnCad> Geometry::nearest_face(std::span<const int> tags, const Poi
   }
   if (found.empty()) return std::nullopt;
   std::sort(found.begin(), found.end(), [](const Foot& a, const Foot& b) { return a.on.distance < b.on.distance; });
-  const auto near = std::count_if(found.begin(), found.end(), [&](const Foot& f) { return f.on.distance <= window(best); });
+  const auto near =
+      std::count_if(found.begin(), found.end(), [&](const Foot& f) { return f.on.distance <= window(best); });
   const Foot* chosen = &found.front();
   if (near > 1)
     for (auto it = found.begin(); it != found.begin() + near; ++it)

@@ -6,8 +6,8 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <string>
 #include <optional>
+#include <string>
 #include <unordered_map>
 
 #include "halo.hpp"
@@ -130,7 +130,8 @@ vec::V within_planes(const vec::V& d, std::uint32_t walls, const std::vector<Pla
   for (std::size_t k = 0; k < planes.size(); ++k) {
     if (!(walls >> (kSliding + k) & 1u)) continue;
     const auto& n = planes[k].normal;
-    if (std::none_of(normals.begin(), normals.end(), [&](const vec::V& m) { return vec::norm(vec::cross(m, n)) < 1e-9; }))
+    if (std::none_of(normals.begin(), normals.end(),
+                     [&](const vec::V& m) { return vec::norm(vec::cross(m, n)) < 1e-9; }))
       normals.push_back(n);
   }
   if (normals.size() == 1) {
@@ -155,13 +156,14 @@ MoveResult move_patch(Mesh& mesh, const RigidMotion& motion, const Comm& comm) {
   if (motion.slide.size() > kMostSliding)
     throw CollectiveError("--slide: at most " + std::to_string(kMostSliding) + " patches");
   for (int patch : motion.slide)
-    if (patch == motion.patch) throw CollectiveError("--slide: patch " + std::to_string(patch) + " is the moving patch");
+    if (patch == motion.patch)
+      throw CollectiveError("--slide: patch " + std::to_string(patch) + " is the moving patch");
   const Halo halo = build_node_halo(mesh, comm);
   std::vector<std::uint32_t> walls(mesh.num_nodes(), 0);
   for (std::size_t s = 0; s < mesh.num_tris(); ++s) {
     const int patch = mesh.tri_patch[s];
     const auto sliding = std::find(motion.slide.begin(), motion.slide.end(), patch);
-    const std::uint32_t bit = patch == motion.patch         ? kOnMoving
+    const std::uint32_t bit = patch == motion.patch           ? kOnMoving
                               : sliding != motion.slide.end() ? 1u << (kSliding + (sliding - motion.slide.begin()))
                                                               : kOnFixed;
     for (auto n : mesh.tri(s)) walls[n] |= bit;
@@ -176,7 +178,8 @@ MoveResult move_patch(Mesh& mesh, const RigidMotion& motion, const Comm& comm) {
     std::vector<std::vector<double>> send(comm.size());
     for (std::size_t n = 0; n < mesh.num_nodes(); ++n)
       if (walls[n] & kOnMoving && halo.owned(n, comm))
-        for (int r = 0; r < comm.size(); ++r) send[r].insert(send[r].end(), &mesh.coords[3 * n], &mesh.coords[3 * n] + 3);
+        for (int r = 0; r < comm.size(); ++r)
+          send[r].insert(send[r].end(), &mesh.coords[3 * n], &mesh.coords[3 * n] + 3);
     patch_xyz = comm.exchange(send).data;
   }
   result.patch_nodes = static_cast<std::int64_t>(patch_xyz.size() / 3);

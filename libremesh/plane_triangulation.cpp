@@ -22,8 +22,9 @@ struct Nesting {
 using VertexBase = CGAL::Triangulation_vertex_base_with_info_2<std::int32_t, Kernel>;
 using FaceBase =
     CGAL::Constrained_triangulation_face_base_2<Kernel, CGAL::Triangulation_face_base_with_info_2<Nesting, Kernel>>;
-using Cdt = CGAL::Constrained_Delaunay_triangulation_2<
-    Kernel, CGAL::Triangulation_data_structure_2<VertexBase, FaceBase>, CGAL::No_constraint_intersection_tag>;
+using Cdt =
+    CGAL::Constrained_Delaunay_triangulation_2<Kernel, CGAL::Triangulation_data_structure_2<VertexBase, FaceBase>,
+                                               CGAL::No_constraint_intersection_tag>;
 
 // Every face's depth: 0 for those reached from the infinite face without crossing a constraint,
 // one more across each.
@@ -60,14 +61,16 @@ std::vector<std::array<std::int32_t, 3>> triangulate_plane_region(std::span<cons
   }
   if (cdt.number_of_vertices() != points.size()) throw Error("two points of the outline coincide in its plane");
   try {
-    for (const auto& [a, b] : edges) cdt.insert_constraint(vertex[static_cast<std::size_t>(a)], vertex[static_cast<std::size_t>(b)]);
+    for (const auto& [a, b] : edges)
+      cdt.insert_constraint(vertex[static_cast<std::size_t>(a)], vertex[static_cast<std::size_t>(b)]);
   } catch (const Cdt::Intersection_of_constraints_exception&) {
     throw Error("the outline crosses itself in its plane");
   }
   nest(cdt);
   std::vector<std::array<std::int32_t, 3>> triangles;
   for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f)
-    if (f->info().depth % 2 == 1) triangles.push_back({f->vertex(0)->info(), f->vertex(1)->info(), f->vertex(2)->info()});
+    if (f->info().depth % 2 == 1)
+      triangles.push_back({f->vertex(0)->info(), f->vertex(1)->info(), f->vertex(2)->info()});
   // Each edge of the outline must be an edge of one triangle, in its own direction.
   std::vector<std::array<std::int32_t, 2>> made;
   for (const auto& t : triangles)

@@ -54,6 +54,10 @@ constexpr double kOffCurve = 0.5;
 // Nodes this near one plane (relative to the extent of their patch part) are in it: a plane's
 // mesh nodes lie on it to the mesher's rounding, or to a motion's sliding in it.
 constexpr double kPlanar = 1e-9;
+// Around a fold on a curved wall: the rings of triangles laid flat with it, and the steepest a
+// triangle there may stand to the piece's plane (the cosine of 60 degrees).
+constexpr int kFoldRings = 2;
+constexpr double kSteepest = 0.5;
 
 enum class Kind : std::uint8_t { Free, Curve, Fixed };  // Fixed: on a kept edge, or a corner
 
@@ -67,10 +71,22 @@ class WallMesh {
   WallMesh(const HoleBoundary& boundary, std::span<const Point> points, std::span<const std::int32_t> remeshed_patch,
            const SizeAt& size, const Geometry* geometry, const WallOptions& options, std::span<const char> folded);
 
-  // Triangulates afresh, in their plane, the chosen triangles of a patch with a folded one: the
-  // local operations keep every orientation and cannot untangle a fold. Throws WallFailure
-  // where such a patch part is not planar or its outline crosses itself.
-  void unfold_planes();
+  // Triangulates afresh the chosen triangles of a patch with a folded one: the local operations
+  // keep every orientation and cannot untangle a fold. A planar part is laid flat whole and its
+  // nodes projected onto its plane from then on; on a curved part each fold with a few rings of
+  // triangles around it is laid flat over its own plane, the rest kept, and its nodes go onto
+  // the old wall triangles as elsewhere. Throws WallFailure where an outline crosses itself in
+  // its plane or the wall is too curved around a fold to be a graph over one.
+  void unfold();
+  struct Outline {
+    std::vector<std::array<std::int32_t, 2>> edges;  // as the triangles run along them
+    V area{0, 0, 0};                                 // twice the vector area (Newell)
+  };
+  // The edges of the triangles no other one of them runs back along.
+  Outline outline(const std::vector<std::size_t>& tris) const;
+  // Replaces the triangles by the constrained Delaunay triangulation of their outline in the
+  // plane normal to n (throws WallFailure, after `where`, if that fails).
+  void lay_flat(const std::vector<std::size_t>& tris, const Outline& outline, const V& n, const std::string& where);
   void run();
   void check(WallReport& report) const;
   // The boundary with the new walls, and the coordinates of its nodes.
@@ -132,7 +148,7 @@ class WallMesh {
   std::map<std::int32_t, std::unique_ptr<SurfaceDistance>> old_surfaces_;  // per patch
   std::vector<std::int32_t> replaced_;                                     // boundary triangles
   std::vector<std::pair<Point, double>> rim_;  // kept nodes, the mean length of their kept edges
-  mutable std::int64_t cad_fallbacks_ = 0;      // projections onto the CAD that failed
+  mutable std::int64_t cad_fallbacks_ = 0;     // projections onto the CAD that failed
   struct Plane {
     Point at;
     V normal;
@@ -181,7 +197,7 @@ WallMesh::WallMesh(const HoleBoundary& boundary, std::span<const Point> points,
   }
   for (auto& [patch, triangles] : by_patch)
     old_surfaces_[patch] = std::make_unique<SurfaceDistance>(std::move(triangles));
-  unfold_planes();
+  unfold();
 
   // Kept edges (one wall triangle here: the other side stays) fix their nodes; edges between
   // patches are features, and those along a CAD curve, or without a CAD those at a sharp angle.
@@ -196,9 +212,9 @@ WallMesh::WallMesh(const HoleBoundary& boundary, std::span<const Point> points,
       ++kept_edges[a], ++kept_edges[b];
       kept_length[a] += distance(pos_[a], pos_[b]);
       kept_length[b] += distance(pos_[a], pos_[b]);
-    } else if (patch_[tris[0]] != patch_[tris[1]] || (on_cad(patch_[tris[0]])
-                                                          ? geometry_->along_curve(pos_[a], pos_[b])
-                                                          : cosine(normal(tris[0]), normal(tris[1])) < sharp)) {
+    } else if (patch_[tris[0]] != patch_[tris[1]] ||
+               (on_cad(patch_[tris[0]]) ? geometry_->along_curve(pos_[a], pos_[b])
+                                        : cosine(normal(tris[0]), normal(tris[1])) < sharp)) {
       ++feature_edges[a], ++feature_edges[b];
       features.push_back(k);
     }
@@ -253,34 +269,82 @@ WallMesh::WallMesh(const HoleBoundary& boundary, std::span<const Point> points,
   }
 }
 
-void WallMesh::unfold_planes() {
+WallMesh::Outline WallMesh::outline(const std::vector<std::size_t>& tris) const {
+  std::set<std::pair<std::int32_t, std::int32_t>> directed;
+  for (auto t : tris)
+    for (int k = 0; k < 3; ++k) directed.insert({tri_[t][k], tri_[t][(k + 1) % 3]});
+  Outline out;
+  for (const auto& [a, b] : directed)
+    if (!directed.count({b, a})) {
+      out.edges.push_back({a, b});
+      const V c = cross(pos_[a], pos_[b]);
+      for (int k = 0; k < 3; ++k) out.area[k] += c[k];
+    }
+  return out;
+}
+
+void WallMesh::lay_flat(const std::vector<std::size_t>& tris, const Outline& outline, const V& n,
+                        const std::string& where) {
+  // In-plane coordinates (e1, e2, n right-handed): the outline turns counter-clockwise.
+  const int least = std::abs(n[0]) <= std::abs(n[1]) && std::abs(n[0]) <= std::abs(n[2]) ? 0
+                    : std::abs(n[1]) <= std::abs(n[2])                                   ? 1
+                                                                                         : 2;
+  V axis{0, 0, 0};
+  axis[least] = 1;
+  V e1 = cross(n, axis);
+  const double length = norm(e1);
+  for (auto& x : e1) x /= length;
+  const V e2 = cross(n, e1);
+  const Point at = pos_[outline.edges.front()[0]];
+  std::map<std::int32_t, std::int32_t> local;
+  std::vector<std::int32_t> node;
+  std::vector<std::array<double, 2>> points;
+  auto index = [&](std::int32_t v) {
+    const auto [it, added] = local.try_emplace(v, static_cast<std::int32_t>(node.size()));
+    if (added) {
+      node.push_back(v);
+      points.push_back({dot(sub(pos_[v], at), e1), dot(sub(pos_[v], at), e2)});
+    }
+    return it->second;
+  };
+  std::vector<std::array<std::int32_t, 2>> edges;
+  for (const auto& [a, b] : outline.edges) edges.push_back({index(a), index(b)});
+  std::vector<std::array<std::int32_t, 3>> fresh;
+  try {
+    fresh = triangulate_plane_region(points, edges);
+  } catch (const Error& e) {
+    throw WallFailure(where + e.what());
+  }
+  const std::int32_t patch = patch_[tris.front()];
+  for (auto t : tris) alive_[t] = 0;
+  for (const auto& t : fresh) {
+    tri_.push_back({node[static_cast<std::size_t>(t[0])], node[static_cast<std::size_t>(t[1])],
+                    node[static_cast<std::size_t>(t[2])]});
+    patch_.push_back(patch);
+    alive_.push_back(1);
+    folded_.push_back(0);
+  }
+}
+
+void WallMesh::unfold() {
   std::map<std::int32_t, std::vector<std::size_t>> by_patch;
   for (std::size_t t = 0; t < tri_.size(); ++t)
     if (alive_[t]) by_patch[patch_[t]].push_back(t);
   for (const auto& [patch, tris] : by_patch) {
     const auto folded = std::find_if(tris.begin(), tris.end(), [&](std::size_t t) { return folded_[t] != 0; });
     if (folded == tris.end()) continue;
-    // The outline: the edges no other triangle of the part runs back along, as they run.
-    std::set<std::pair<std::int32_t, std::int32_t>> directed;
-    for (auto t : tris)
-      for (int k = 0; k < 3; ++k) directed.insert({tri_[t][k], tri_[t][(k + 1) % 3]});
-    std::vector<std::array<std::int32_t, 2>> outline;
-    V area{0, 0, 0};  // twice the part's vector area (Newell)
-    for (const auto& [a, b] : directed)
-      if (!directed.count({b, a})) {
-        outline.push_back({a, b});
-        const V c = cross(pos_[a], pos_[b]);
-        for (int k = 0; k < 3; ++k) area[k] += c[k];
-      }
-    char where[200];
+    char text[200];
     const auto& f = tri_[*folded];
-    std::snprintf(where, sizeof where, "a wall triangle of patch %d near (%.6g, %.6g, %.6g) is folded: ", patch,
-                  (pos_[f[0]][0] + pos_[f[1]][0] + pos_[f[2]][0]) / 3, (pos_[f[0]][1] + pos_[f[1]][1] + pos_[f[2]][1]) / 3,
+    std::snprintf(text, sizeof text, "a wall triangle of patch %d near (%.6g, %.6g, %.6g) is folded: ", patch,
+                  (pos_[f[0]][0] + pos_[f[1]][0] + pos_[f[2]][0]) / 3,
+                  (pos_[f[0]][1] + pos_[f[1]][1] + pos_[f[2]][1]) / 3,
                   (pos_[f[0]][2] + pos_[f[1]][2] + pos_[f[2]][2]) / 3);
-    const double twice = norm(area);
-    if (!(twice > 0)) throw WallFailure(std::string(where) + "its outline encloses no area");
-    const V n{area[0] / twice, area[1] / twice, area[2] / twice};
-    const Point at = pos_[outline.front()[0]];
+    const std::string where = text;
+    const auto whole = outline(tris);
+    const double twice = norm(whole.area);
+    if (!(twice > 0)) throw WallFailure(where + "its outline encloses no area");
+    const V n{whole.area[0] / twice, whole.area[1] / twice, whole.area[2] / twice};
+    const Point at = pos_[whole.edges.front()[0]];
     Point lo = at, hi = at;
     double off = 0;
     for (auto t : tris)
@@ -288,44 +352,48 @@ void WallMesh::unfold_planes() {
         off = std::max(off, std::abs(dot(sub(pos_[v], at), n)));
         for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], pos_[v][k]), hi[k] = std::max(hi[k], pos_[v][k]);
       }
-    if (off > kPlanar * distance(lo, hi)) throw WallFailure(std::string(where) + "its patch is not planar there");
-    // In-plane coordinates (e1, e2, n right-handed): the outline turns counter-clockwise.
-    const int least = std::abs(n[0]) <= std::abs(n[1]) && std::abs(n[0]) <= std::abs(n[2]) ? 0
-                      : std::abs(n[1]) <= std::abs(n[2])                                   ? 1
-                                                                                          : 2;
-    V axis{0, 0, 0};
-    axis[least] = 1;
-    V e1 = cross(n, axis);
-    const double length = norm(e1);
-    for (auto& x : e1) x /= length;
-    const V e2 = cross(n, e1);
-    std::map<std::int32_t, std::int32_t> local;
-    std::vector<std::int32_t> node;
-    std::vector<std::array<double, 2>> points;
-    auto index = [&](std::int32_t v) {
-      const auto [it, added] = local.try_emplace(v, static_cast<std::int32_t>(node.size()));
-      if (added) {
-        node.push_back(v);
-        points.push_back({dot(sub(pos_[v], at), e1), dot(sub(pos_[v], at), e2)});
+    if (off <= kPlanar * distance(lo, hi)) {
+      lay_flat(tris, whole, n, where);
+      planes_[patch] = {at, n};
+      continue;
+    }
+    // A curved wall: each fold with kFoldRings rings of triangles around it is laid flat over
+    // its own plane, where the wall is a graph over it; the rest of the part stays.
+    std::vector<char> near(tri_.size(), 0);
+    for (auto t : tris) near[t] = folded_[t];
+    for (int ring = 0; ring < kFoldRings; ++ring) {
+      std::unordered_set<std::int32_t> nodes;
+      for (auto t : tris)
+        if (near[t]) nodes.insert(tri_[t].begin(), tri_[t].end());
+      for (auto t : tris)
+        for (auto v : tri_[t])
+          if (nodes.count(v)) near[t] = 1;
+    }
+    std::vector<std::size_t> pieces;
+    for (auto t : tris)
+      if (near[t]) pieces.push_back(t);
+    UnionFind joined(pieces.size());
+    std::map<std::uint64_t, std::size_t> first_at_edge;
+    for (std::size_t i = 0; i < pieces.size(); ++i)
+      for (int k = 0; k < 3; ++k) {
+        const auto key = edge_key(tri_[pieces[i]][k], tri_[pieces[i]][(k + 1) % 3]);
+        const auto [it, added] = first_at_edge.try_emplace(key, i);
+        if (!added) joined.join(it->second, i);
       }
-      return it->second;
-    };
-    std::vector<std::array<std::int32_t, 2>> edges;
-    for (const auto& [a, b] : outline) edges.push_back({index(a), index(b)});
-    std::vector<std::array<std::int32_t, 3>> fresh;
-    try {
-      fresh = triangulate_plane_region(points, edges);
-    } catch (const Error& e) {
-      throw WallFailure(std::string(where) + e.what());
+    std::map<std::size_t, std::vector<std::size_t>> by_piece;
+    for (std::size_t i = 0; i < pieces.size(); ++i) by_piece[joined.find(i)].push_back(pieces[i]);
+    for (const auto& [root, piece] : by_piece) {
+      const auto around = outline(piece);
+      const double piece_area = norm(around.area);
+      if (!(piece_area > 0)) throw WallFailure(where + "its outline encloses no area");
+      const V m{around.area[0] / piece_area, around.area[1] / piece_area, around.area[2] / piece_area};
+      for (auto t : piece) {
+        const V normal_t = normal(static_cast<std::int32_t>(t));
+        if (!folded_[t] && dot(normal_t, m) < kSteepest * norm(normal_t))
+          throw WallFailure(where + "its patch is too curved there to be laid flat");
+      }
+      lay_flat(piece, around, m, where);
     }
-    for (auto t : tris) alive_[t] = 0;
-    for (const auto& t : fresh) {
-      tri_.push_back({node[static_cast<std::size_t>(t[0])], node[static_cast<std::size_t>(t[1])],
-                      node[static_cast<std::size_t>(t[2])]});
-      patch_.push_back(patch);
-      alive_.push_back(1);
-    }
-    planes_[patch] = {at, n};
   }
 }
 

@@ -77,9 +77,11 @@ TEST_CASE("cad match: the CAD's unit is found from the walls, or taken as given"
   const Mesh in_mm = demo_mesh(comm, 1e3);
   Geometry store(kStore);
   CHECK(match_cad(store, in_mm, comm, {false, 1e3}).scale == 1e3);
-  CHECK(test::error_of([&] { match_cad(store, in_mm, comm, {false, 1}); }) ==
-        kStore + ": no wall of the mesh lies on its faces (at --cad-scale 1): the CAD of another body, or walls "
-                 "that moved since?");
+  CHECK(test::error_of([&] {
+          match_cad(store, in_mm, comm, {false, 1});
+        }) == kStore +
+                  ": no wall of the mesh lies on its faces (at --cad-scale 1): the CAD of another body, or walls "
+                  "that moved since?");
 }
 
 TEST_CASE("cad match: a CAD of part of the walls serves those; one of another body is an error",
@@ -104,6 +106,7 @@ TEST_CASE("cad match: a CAD of part of the walls serves those; one of another bo
   CHECK(match.summary("far.geo").find("; 3 -> own triangles (0 of ") != std::string::npos);
   Geometry elsewhere(folder + "/elsewhere.geo");
   CHECK(test::error_of([&] { match_cad(elsewhere, mesh, comm, {}); }) ==
-        folder + "/elsewhere.geo: no wall of the mesh lies on its faces (at any usual unit scale): the CAD of "
-                 "another body, or walls that moved since?");
+        folder +
+            "/elsewhere.geo: no wall of the mesh lies on its faces (at any usual unit scale): the CAD of "
+            "another body, or walls that moved since?");
 }

@@ -134,8 +134,9 @@ TEST_CASE("geometry: a file Gmsh cannot read, or with no surface, is a one-line 
   CHECK(broken.find('\n') == std::string::npos);
   CHECK(test::error_of([&] { Geometry(folder + "/points.geo"); }) ==
         folder + "/points.geo: cannot be read as geometry: it has no surface");
-  CHECK(test::error_of([&] { Geometry(folder + "/empty.step"); }).find(folder + "/empty.step: cannot be read as geometry") ==
-        0);
+  CHECK(test::error_of([&] {
+          Geometry(folder + "/empty.step");
+        }).find(folder + "/empty.step: cannot be read as geometry") == 0);
   const Geometry box(folder + "/no-physicals.geo");  // readable; its faces are matched to walls
   CHECK(box.groups().empty());
   CHECK(box.faces().size() == 6);

@@ -1,12 +1,12 @@
-#include <catch2/catch.hpp>
+#include "move.hpp"
 
+#include <catch2/catch.hpp>
 #include <cmath>
 
 #include "check.hpp"
 #include "io.hpp"
 #include "mark.hpp"
 #include "migrate.hpp"
-#include "move.hpp"
 #include "partition.hpp"
 #include "support.hpp"
 
@@ -35,8 +35,9 @@ double enclosed_volume(const Mesh& mesh, int patch, const Comm& comm) {
     if (mesh.tri_patch[s] != patch || mesh.tri_ghost[s] != kOwned) continue;
     const auto v = mesh.tri(s);
     const Point a = mesh.point(v[0]), b = mesh.point(v[1]), c = mesh.point(v[2]);
-    volume += (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
-               a[2] * (b[0] * c[1] - b[1] * c[0])) / 6;
+    volume +=
+        (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0])) /
+        6;
   }
   return comm.sum(volume);
 }

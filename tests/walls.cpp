@@ -342,9 +342,57 @@ TEST_CASE("walls: a planar wall the motion folded is triangulated afresh in its 
   }
   CHECK(bottom > 0);
 
-  // The same fold with the node also lifted off the plane: not planar, so not repaired here.
-  folded[static_cast<std::size_t>(dragged)][2] = 0.05;
-  CHECK_THROWS_WITH(remesh_walls(cube.boundary, folded, patch, size, nullptr, WallOptions{}, report, turned),
-                    Catch::Contains("a wall triangle of patch 1 near") && Catch::Contains("is folded: its patch is "
-                                                                                           "not planar there"));
+}
+
+TEST_CASE("walls: a fold in a curved wall is laid flat around it, the rest of the wall kept") {
+  auto cube = cube_hole(6);
+  const auto patch = walls_of(cube);
+  // The floor bent up into the cube (z = 0.3 x (1 - x)), then its node at (1/6, 1/2) dragged
+  // along it past its neighbours to x = 0.45, as a body sliding on a curved wall drags it.
+  auto floor = [](double x) { return 0.3 * x * (1 - x); };
+  auto bent = cube.points;
+  std::int32_t dragged = -1;
+  for (std::size_t k = 0; k < bent.size(); ++k) {
+    if (bent[k][2] == 0) bent[k][2] = floor(bent[k][0]);
+    if (std::abs(bent[k][0] - 1.0 / 6) < 1e-12 && std::abs(bent[k][1] - 0.5) < 1e-12 && cube.points[k][2] == 0)
+      dragged = static_cast<std::int32_t>(k);
+  }
+  REQUIRE(dragged >= 0);
+  bent[static_cast<std::size_t>(dragged)] = {0.45, 0.52, floor(0.45)};
+  auto facing_in = [](const std::array<Point, 3>& t) {  // the floor's normal points down, out of the cube
+    return (t[1][0] - t[0][0]) * (t[2][1] - t[0][1]) - (t[1][1] - t[0][1]) * (t[2][0] - t[0][0]) > 0;
+  };
+  std::vector<char> turned(patch.size(), 0);
+  for (std::size_t t = 0; t < patch.size(); ++t)
+    if (patch[t] > 0) {
+      const auto* v = &cube.boundary.triangles[3 * t];
+      turned[t] = facing_in({bent[v[0]], bent[v[1]], bent[v[2]]});
+    }
+  REQUIRE(std::count(turned.begin(), turned.end(), 1) > 0);
+  const SizeAt size = [](const Point&) { return 1.0 / 6; };
+  WallReport report;
+  const auto out = remesh_walls(cube.boundary, bent, patch, size, nullptr, WallOptions{}, report, turned);
+  CHECK(report.unfolded_patches == 0);  // no plane: the pieces go onto the old walls
+  std::vector<Point> coords;
+  for (auto n : out.nodes) coords.push_back(bent[static_cast<std::size_t>(n)]);
+  coords.insert(coords.end(), out.wall_points.begin(), out.wall_points.end());
+  CHECK(boundary_defect(out, coords).empty());
+  std::int64_t floor_triangles = 0;
+  for (std::size_t t = 0; t < out.num_triangles(); ++t) {
+    if (out.new_wall_patch[t] != 1) continue;
+    const auto* v = &out.triangles[3 * t];
+    const std::array<Point, 3> p{coords[v[0]], coords[v[1]], coords[v[2]]};
+    CHECK_FALSE(facing_in(p));
+    for (const auto& q : p) CHECK(std::abs(q[2] - floor(q[0])) < 0.01);  // on the bent floor, to its chords
+    ++floor_triangles;
+  }
+  CHECK(floor_triangles > 0);
+
+  // A fold where the wall stands steep to the fold's plane is refused by name.
+  auto steep = bent;
+  for (std::size_t k = 0; k < steep.size(); ++k)
+    if (cube.points[k][2] == 0) steep[k][2] = 10 * floor(steep[k][0]);
+  CHECK_THROWS_WITH(remesh_walls(cube.boundary, steep, patch, size, nullptr, WallOptions{}, report, turned),
+                    Catch::Contains("a wall triangle of patch 1 near") &&
+                        Catch::Contains("is folded: its patch is too curved there"));
 }

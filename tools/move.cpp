@@ -1,7 +1,8 @@
 // remesh-move: a prescribed motion standing in for the flow solver's. Moves one boundary
 // patch rigidly (rotation about a point, then translation) and the volume nodes within the
 // decay distance with a weight falling smoothly from 1 to 0 (libremesh/move.hpp); nodes of
-// other walls stay, those of --slide planes follow within them. Writes Displacement. Large motions tangle the mesh on purpose: that is what the cycle repairs.
+// other walls stay, those of --slide planes follow within them. Writes Displacement. Large
+// motions tangle the mesh on purpose: that is what the cycle repairs.
 //
 // Sample run (CI runs it, tests/tools.sh):
 //   mpiexec.mpich -n 2 remesh-move -i store.pvtu -o moved.pvtu --patch 3 --translate 0 0 -0.12

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 
 #include "error.hpp"
@@ -21,6 +22,13 @@ constexpr double kScales[] = {1, 1e-3, 1e-2, 1e-1, 1 / 25.4, 1 / 304.8, 10, 100,
 // that many walls on a CAD as well.
 constexpr double kClearly = 0.9;
 constexpr double kCovered = 0.5;
+// A unit that makes the CAD this much larger than the walls, or puts it beside them, is not
+// the CAD's: a plane through the origin at a thousandfold scale holds any wall on that plane.
+constexpr double kLargerThanWalls = 100;
+// The walls on the faces at the right unit span much of the CAD; a wrong one that still puts
+// some on it puts them on a corner of it. (Walls on a plane through the origin, which holds a
+// symmetry plane's walls at any scale, are not counted at all.)
+constexpr double kSpans = 0.3;
 // A face no sampled triangle lies on (a fin's tip, a sliver face) is tried with at most this
 // many of each rank's wall triangles in its box.
 constexpr int kPerSmallFace = 16;
@@ -49,6 +57,32 @@ std::vector<std::int32_t> all_patches(const Mesh& mesh, const Comm& comm) {
   std::sort(all.begin(), all.end());
   all.erase(std::unique(all.begin(), all.end()), all.end());
   return all;
+}
+
+// The box of the mesh's wall nodes (every rank's).
+std::array<Point, 2> wall_box(const Mesh& mesh, const Comm& comm) {
+  constexpr double kFar = std::numeric_limits<double>::infinity();
+  std::array<Point, 2> box{Point{kFar, kFar, kFar}, Point{-kFar, -kFar, -kFar}};
+  for (std::size_t s = 0; s < mesh.num_tris(); ++s)
+    for (auto n : mesh.tri(s))
+      for (int k = 0; k < 3; ++k) {
+        box[0][k] = std::min(box[0][k], mesh.coords[3 * n + k]);
+        box[1][k] = std::max(box[1][k], mesh.coords[3 * n + k]);
+      }
+  for (int k = 0; k < 3; ++k) box[0][k] = comm.min(box[0][k]), box[1][k] = comm.max(box[1][k]);
+  return box;
+}
+
+// Whether the CAD at this scale could be the walls': not far larger than they are, and meeting
+// their box.
+bool plausible(const Geometry& geometry, double scale, const std::array<Point, 2>& walls) {
+  const double diagonal = vec::distance(walls[0], walls[1]);
+  if (scale * geometry.size() > kLargerThanWalls * diagonal) return false;
+  const auto& [lo, hi] = geometry.extent();
+  const double slack = 0.01 * diagonal;
+  for (int k = 0; k < 3; ++k)
+    if (scale * lo[k] > walls[1][k] + slack || scale * hi[k] < walls[0][k] - slack) return false;
+  return true;
 }
 
 std::vector<Sample> samples(const Mesh& mesh, const Comm& comm, const std::vector<std::int32_t>& patches) {
@@ -114,6 +148,15 @@ void vote_small_faces(const Geometry& geometry, const Mesh& mesh, const Comm& co
       votes[static_cast<int>(in.data[i + 1])][static_cast<std::int32_t>(in.data[i])] += in.data[i + 2];
 }
 
+CollectiveError no_wall_on(const Geometry& geometry, const CadOptions& options) {
+  char scale[64];
+  std::snprintf(scale, sizeof scale, "%g", options.scale);
+  return CollectiveError(geometry.file().string() + ": no wall of the mesh lies on its faces (" +
+                         (options.scale > 0 ? "at --cad-scale " + std::string(scale)
+                                            : std::string("at any usual unit scale")) +
+                         "): the CAD of another body, or walls that moved since?");
+}
+
 }  // namespace
 
 CadMatch match_cad(Geometry& geometry, const Mesh& mesh, const Comm& comm, const CadOptions& options) {
@@ -139,23 +182,38 @@ CadMatch match_cad(Geometry& geometry, const Mesh& mesh, const Comm& comm, const
   };
 
   std::vector<double> scales;
-  if (options.scale > 0)
+  if (options.scale > 0) {
     scales.push_back(options.scale);
-  else
-    scales.assign(std::begin(kScales), std::end(kScales));
+  } else {
+    const auto walls = wall_box(mesh, comm);
+    for (double scale : kScales)
+      if (plausible(geometry, scale, walls)) scales.push_back(scale);
+  }
+  if (scales.empty()) throw no_wall_on(geometry, options);
   std::int64_t probes = 0;
   for (const auto& s : tried) probes += s.probe;
   probes = comm.sum(probes);
-  std::int64_t best_on = -1;
+  std::int64_t best_on = 0;
+  match.scale = options.scale > 0 ? options.scale : 1;
   for (double scale : scales) {
     geometry.assign(scale, {});
     std::int64_t on = 0;
-    for (const auto& s : tried)
-      if (s.probe) on += on_face(s).has_value();
+    constexpr double kFar = std::numeric_limits<double>::infinity();
+    Point lo{kFar, kFar, kFar}, hi{-kFar, -kFar, -kFar};  // of the probes on faces
+    for (const auto& s : tried) {
+      if (!s.probe) continue;
+      const auto found = on_face(s);
+      if (!found || geometry.scale_free(found->entity)) continue;
+      ++on;
+      for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], s.centroid[k]), hi[k] = std::max(hi[k], s.centroid[k]);
+    }
     on = comm.sum(on);
-    if (on > best_on) best_on = on, match.scale = scale;
-    if (on >= kClearly * static_cast<double>(probes)) break;
+    for (int k = 0; k < 3; ++k) lo[k] = comm.min(lo[k]), hi[k] = comm.max(hi[k]);
+    const bool spans = on > 0 && vec::distance(lo, hi) >= kSpans * scale * geometry.size();
+    if (spans && on > best_on) best_on = on, match.scale = scale;
+    if (spans && on >= kClearly * static_cast<double>(probes)) break;
   }
+  if (best_on == 0 && options.scale <= 0) throw no_wall_on(geometry, options);
   match.scale_found = options.scale <= 0;
   geometry.assign(match.scale, {});
 
@@ -203,14 +261,7 @@ CadMatch match_cad(Geometry& geometry, const Mesh& mesh, const Comm& comm, const
     match.patches.push_back(std::move(p));
   }
   match.seconds = comm.max(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  if (patch_faces.empty()) {
-    char scale[64];
-    std::snprintf(scale, sizeof scale, "%g", match.scale);
-    throw CollectiveError(
-        geometry.file().string() + ": no wall of the mesh lies on its faces (" +
-        (match.scale_found ? std::string("at any usual unit scale") : "at --cad-scale " + std::string(scale)) +
-        "): the CAD of another body, or walls that moved since?");
-  }
+  if (patch_faces.empty()) throw no_wall_on(geometry, options);
   geometry.assign(match.scale, std::move(patch_faces));
   return match;
 }

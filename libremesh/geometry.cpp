@@ -152,7 +152,7 @@ Geometry::Geometry(const std::filesystem::path& file)
 }
 
 void Geometry::read_entities() {
-  Point lo{}, hi{};
+  auto& [lo, hi] = extent_;
   gmsh::model::getBoundingBox(-1, -1, lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]);
   size_ = distance(lo, hi);
   auto box_of = [](int dim, int tag) {
@@ -175,6 +175,15 @@ void Geometry::read_entities() {
     f.lo = {min[0], min[1]};
     f.hi = {max[0], max[1]};
     f.box = box_of(2, tag);
+    std::string type;
+    gmsh::model::getType(2, tag, type);
+    if (type == "Plane") {
+      const std::vector<double> middle{(min[0] + max[0]) / 2, (min[1] + max[1]) / 2};
+      std::vector<double> normal;
+      gmsh::model::getNormal(tag, middle, normal);
+      const Point at = value(2, tag, middle);
+      f.scale_free = normal.size() == 3 && std::abs(dot({normal[0], normal[1], normal[2]}, at)) <= 1e-9 * size_;
+    }
     std::vector<int> up, down;
     gmsh::model::getAdjacencies(2, tag, up, down);
     for (int c : down) f.curves.push_back(std::abs(c));

@@ -51,10 +51,14 @@ class Geometry {
   std::span<const int> faces() const { return face_tags_; }
   // The faces of each physical surface of the file, by its id (empty if it has none).
   const std::map<std::int32_t, std::vector<int>>& groups() const { return groups_; }
-  // The CAD's box diagonal, in CAD units.
+  // The CAD's box diagonal, and the box's low and high corners, in CAD units.
   double size() const { return size_; }
+  const std::array<Point, 2>& extent() const { return extent_; }
   // A face's bounding box (at least; mesh units): its low and high corners.
   std::array<Point, 2> box(int face) const;
+  // Whether the face is a plane through the origin: it holds the same walls at any scale, so
+  // walls on it say nothing of the CAD's unit.
+  bool scale_free(int face) const { return this->face(face).scale_free; }
 
   // Mesh units per CAD unit, and the faces of each patch the CAD serves.
   void assign(double scale, std::map<std::int32_t, std::vector<int>> patch_faces);
@@ -89,6 +93,7 @@ class Geometry {
     Box box;
     std::array<double, 2> lo{}, hi{};  // parameter bounds
     std::vector<int> curves;
+    bool scale_free = false;
     mutable std::vector<Point> samples;  // made at first use
     mutable std::vector<std::array<double, 2>> sample_uv;
   };
@@ -121,6 +126,7 @@ class Geometry {
   std::string model_;
   std::unique_ptr<GmshSession> session_;
   double size_ = 0;
+  std::array<Point, 2> extent_{};
   std::vector<int> face_tags_;
   std::vector<Face> faces_;    // by tag order
   std::vector<Curve> curves_;  // by tag order

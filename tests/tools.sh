@@ -558,7 +558,7 @@ EOF2
     ;;
   fold)
     # A wing on a symmetry plane pitched rigidly 3 degrees (no --decay): the plane's triangles
-    # at the root's trailing edge turn over. remesh-mark marks them (RemeshMark 32) and the
+    # at the root's trailing edge turn over; then the same with the STEP's aircraft. remesh-mark marks them (RemeshMark 32) and the
     # cycle repairs them in their plane without --remesh-walls: valid, every node of the plane
     # still on it (remesh-move --slide keeps the plane's own nodes in it too).
     gmsh -3 -format msh22 -nt 1 -setnumber h_wing 0.06 -setnumber h_edge 0.02 "$data/wing.geo" -o wing.msh \
@@ -582,6 +582,24 @@ EOF2
     grep -q ", 0 held on other walls" move.log || fail "a node of the far field or the plane held: $(cat move.log)"
     run 2 remesh-mark -i slid.pvtu -o marked.pvtu --motion | tee mark.log
     if grep -q "folded by the motion" mark.log; then fail "a sliding plane folded"; fi
+    # The STEP of ../shared/cad cut at its symmetry plane, as a half model: unmoved, the raw
+    # STEP matches the aircraft at its unit (the plane, through the origin, says nothing of the
+    # unit); pitched, the aircraft is no longer where its CAD is (a one-line error with the
+    # CAD, a repaired fold of the plane without it).
+    cad=$data/../../shared/cad/wing_fuselage.step
+    gmsh -3 -format msh22 -nt 1 -setnumber half 1 "$data/wing-fuselage.geo" -o half.msh >gmsh.log 2>&1 ||
+      { tail -3 gmsh.log; fail "gmsh half"; }
+    run 2 remesh-split -i half.msh -o half.pvtu >/dev/null
+    run 2 remesh-cycle -i half.pvtu -o half-next.pvtu --size-spec "$data/wing-fuselage-size.json" --remesh-walls \
+      --geometry "$cad" | tee half.log
+    grep -q "wing_fuselage.step: scale 0.001 (found), patches by their walls: 1 -> own triangles.*; 2 -> [0-9]* faces.*; 3 -> own triangles" half.log ||
+      fail "the half model's match: $(grep wing_fuselage half.log)"
+    run 2 remesh-move -i half.pvtu -o half-pitched.pvtu --patch 2 --rotate 3 0 1 0 --about 0.1 0 0 >/dev/null
+    expect_error "wing_fuselage.step: no wall of the mesh lies on its faces (at any usual unit scale)" 2 remesh-cycle \
+      -i half-pitched.pvtu -o result.pvtu --remesh-walls --geometry "$cad"
+    run 2 remesh-cycle -i half-pitched.pvtu -o half-repaired.pvtu | tee half-fold.log
+    grep -q "folded walls repaired in [1-9][0-9]* regions" half-fold.log || fail "the half model's fold not repaired"
+    run 2 remesh-check -i half-repaired.pvtu >/dev/null || fail "the repaired half model is not valid"
     ;;
   help-version)
     for tool in remesh-split remesh-check remesh-mark remesh-move remesh-colour remesh-repartition remesh-fill remesh-merge remesh-balance remesh-cycle; do

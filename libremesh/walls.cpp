@@ -341,21 +341,21 @@ void WallMesh::unfold() {
                   (pos_[f[0]][2] + pos_[f[1]][2] + pos_[f[2]][2]) / 3);
     const std::string where = text;
     const auto whole = outline(tris);
-    const double twice = norm(whole.area);
-    if (!(twice > 0)) throw WallFailure(where + "its outline encloses no area");
-    const V n{whole.area[0] / twice, whole.area[1] / twice, whole.area[2] / twice};
-    const Point at = pos_[whole.edges.front()[0]];
-    Point lo = at, hi = at;
-    double off = 0;
-    for (auto t : tris)
-      for (auto v : tri_[t]) {
-        off = std::max(off, std::abs(dot(sub(pos_[v], at), n)));
-        for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], pos_[v][k]), hi[k] = std::max(hi[k], pos_[v][k]);
+    if (const double twice = norm(whole.area); twice > 0) {  // a closed part is no plane
+      const V n{whole.area[0] / twice, whole.area[1] / twice, whole.area[2] / twice};
+      const Point at = pos_[whole.edges.front()[0]];
+      Point lo = at, hi = at;
+      double off = 0;
+      for (auto t : tris)
+        for (auto v : tri_[t]) {
+          off = std::max(off, std::abs(dot(sub(pos_[v], at), n)));
+          for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], pos_[v][k]), hi[k] = std::max(hi[k], pos_[v][k]);
+        }
+      if (off <= kPlanar * distance(lo, hi)) {
+        lay_flat(tris, whole, n, where);
+        planes_[patch] = {at, n};
+        continue;
       }
-    if (off <= kPlanar * distance(lo, hi)) {
-      lay_flat(tris, whole, n, where);
-      planes_[patch] = {at, n};
-      continue;
     }
     // A curved wall: each fold with kFoldRings rings of triangles around it is laid flat over
     // its own plane, where the wall is a graph over it; the rest of the part stays.

@@ -446,7 +446,8 @@ std::optional<OnCad> Geometry::nearest_face(std::span<const int> tags, const Poi
     order.emplace_back(f.box.distance(q), &f);
   }
   std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  // Untrimmed surfaces this much nearer than twice the best are taken as passing as near.
+  // Faces whose untrimmed surface comes within twice the best distance pass about as near: the
+  // trimmed face decides between them.
   const double rounding = 1e-9 * size_;
   auto window = [&](double best) { return 2 * best + rounding; };
   std::vector<Foot> found;

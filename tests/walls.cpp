@@ -104,6 +104,23 @@ std::vector<Point> points_of(const HoleBoundary& b, const std::vector<Point>& ol
   return p;
 }
 
+// Whether a floor triangle (normal down, out of the cube) faces up: turned over.
+bool faces_up(const std::array<Point, 3>& t) {
+  return (t[1][0] - t[0][0]) * (t[2][1] - t[0][1]) - (t[1][1] - t[0][1]) * (t[2][0] - t[0][0]) > 0;
+}
+
+// The chosen wall triangles that face up at `points`, as remesh-mark finds them folded.
+std::vector<char> turned_over(const CubeHole& cube, const std::vector<std::int32_t>& patch,
+                              const std::vector<Point>& points) {
+  std::vector<char> turned(patch.size(), 0);
+  for (std::size_t t = 0; t < patch.size(); ++t)
+    if (patch[t] > 0) {
+      const auto* v = &cube.boundary.triangles[3 * t];
+      turned[t] = faces_up({points[v[0]], points[v[1]], points[v[2]]});
+    }
+  return turned;
+}
+
 }  // namespace
 
 TEST_CASE("walls: a wall is re-triangulated at the target size inside its kept edges") {
@@ -313,23 +330,13 @@ TEST_CASE("walls: a planar wall the motion folded is triangulated afresh in its 
   REQUIRE(dragged >= 0);
   auto folded = cube.points;
   folded[static_cast<std::size_t>(dragged)] = {0.7, 0.3, 0};
-  auto faces_up = [](const std::array<Point, 3>& t) {  // the bottom's normal is -z (out of the cube)
-    return (t[1][0] - t[0][0]) * (t[2][1] - t[0][1]) - (t[1][1] - t[0][1]) * (t[2][0] - t[0][0]) > 0;
-  };
-  std::vector<char> turned(patch.size(), 0);  // as remesh-mark finds them
-  for (std::size_t t = 0; t < patch.size(); ++t)
-    if (patch[t] > 0) {
-      const auto* v = &cube.boundary.triangles[3 * t];
-      turned[t] = faces_up({folded[v[0]], folded[v[1]], folded[v[2]]});
-    }
+  const auto turned = turned_over(cube, patch, folded);
   REQUIRE(std::count(turned.begin(), turned.end(), 1) > 0);
   const SizeAt size = [](const Point&) { return 0.25; };
   WallReport report;
   const auto out = remesh_walls(cube.boundary, folded, patch, size, nullptr, WallOptions{}, report, turned);
   CHECK(report.unfolded_patches == 1);
-  std::vector<Point> coords;
-  for (auto n : out.nodes) coords.push_back(folded[static_cast<std::size_t>(n)]);
-  coords.insert(coords.end(), out.wall_points.begin(), out.wall_points.end());
+  const auto coords = points_of(out, folded);
   CHECK(boundary_defect(out, coords).empty());  // closed, oriented, not crossing itself
   std::int64_t bottom = 0;
   for (std::size_t t = 0; t < out.num_triangles(); ++t) {
@@ -341,7 +348,6 @@ TEST_CASE("walls: a planar wall the motion folded is triangulated afresh in its 
     ++bottom;
   }
   CHECK(bottom > 0);
-
 }
 
 TEST_CASE("walls: a fold in a curved wall is laid flat around it, the rest of the wall kept") {
@@ -359,30 +365,20 @@ TEST_CASE("walls: a fold in a curved wall is laid flat around it, the rest of th
   }
   REQUIRE(dragged >= 0);
   bent[static_cast<std::size_t>(dragged)] = {0.45, 0.52, floor(0.45)};
-  auto facing_in = [](const std::array<Point, 3>& t) {  // the floor's normal points down, out of the cube
-    return (t[1][0] - t[0][0]) * (t[2][1] - t[0][1]) - (t[1][1] - t[0][1]) * (t[2][0] - t[0][0]) > 0;
-  };
-  std::vector<char> turned(patch.size(), 0);
-  for (std::size_t t = 0; t < patch.size(); ++t)
-    if (patch[t] > 0) {
-      const auto* v = &cube.boundary.triangles[3 * t];
-      turned[t] = facing_in({bent[v[0]], bent[v[1]], bent[v[2]]});
-    }
+  const auto turned = turned_over(cube, patch, bent);
   REQUIRE(std::count(turned.begin(), turned.end(), 1) > 0);
   const SizeAt size = [](const Point&) { return 1.0 / 6; };
   WallReport report;
   const auto out = remesh_walls(cube.boundary, bent, patch, size, nullptr, WallOptions{}, report, turned);
   CHECK(report.unfolded_patches == 0);  // no plane: the pieces go onto the old walls
-  std::vector<Point> coords;
-  for (auto n : out.nodes) coords.push_back(bent[static_cast<std::size_t>(n)]);
-  coords.insert(coords.end(), out.wall_points.begin(), out.wall_points.end());
+  const auto coords = points_of(out, bent);
   CHECK(boundary_defect(out, coords).empty());
   std::int64_t floor_triangles = 0;
   for (std::size_t t = 0; t < out.num_triangles(); ++t) {
     if (out.new_wall_patch[t] != 1) continue;
     const auto* v = &out.triangles[3 * t];
     const std::array<Point, 3> p{coords[v[0]], coords[v[1]], coords[v[2]]};
-    CHECK_FALSE(facing_in(p));
+    CHECK_FALSE(faces_up(p));
     for (const auto& q : p) CHECK(std::abs(q[2] - floor(q[0])) < 0.01);  // on the bent floor, to its chords
     ++floor_triangles;
   }

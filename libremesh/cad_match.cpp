@@ -47,6 +47,26 @@ struct Sample {
   bool probe = false;
 };
 
+// A wall triangle as the match sees it: its centroid, to lie on a face within a tenth of its
+// longest edge.
+void measure(const Mesh& mesh, std::size_t s, Sample& out) {
+  const auto v = mesh.tri(s);
+  const Point a = mesh.point(v[0]), b = mesh.point(v[1]), c = mesh.point(v[2]);
+  for (int i = 0; i < 3; ++i) out.centroid[i] = (a[i] + b[i] + c[i]) / 3;
+  out.edge = std::max({vec::distance(a, b), vec::distance(b, c), vec::distance(c, a)});
+}
+
+using Votes = std::map<int, std::map<std::int32_t, std::int64_t>>;  // face -> patch -> triangles on it
+
+// Adds every rank's (patch, face) -> count to `votes`. Collective.
+void add_votes(const std::map<std::pair<std::int32_t, int>, std::int64_t>& local, const Comm& comm, Votes& votes) {
+  std::vector<std::int64_t> flat;
+  for (const auto& [key, n] : local) flat.insert(flat.end(), {key.first, key.second, n});
+  const auto in = comm.exchange(std::vector<std::vector<std::int64_t>>(comm.size(), flat));
+  for (std::size_t i = 0; i + 2 < in.data.size(); i += 3)
+    votes[static_cast<int>(in.data[i + 1])][static_cast<std::int32_t>(in.data[i])] += in.data[i + 2];
+}
+
 std::vector<std::int32_t> all_patches(const Mesh& mesh, const Comm& comm) {
   std::vector<std::int32_t> mine(mesh.tri_patch.begin(), mesh.tri_patch.end());
   std::sort(mine.begin(), mine.end());
@@ -103,12 +123,9 @@ std::vector<Sample> samples(const Mesh& mesh, const Comm& comm, const std::vecto
     const std::uint64_t h = mix(static_cast<std::uint64_t>(mesh.tri_gid[s]));
     const bool sample = h % every(kSamplesPerPatch) == 0, probe = (h >> 32) % every(kProbesPerPatch) == 0;
     if (!sample && !probe) continue;
-    const auto v = mesh.tri(s);
-    const Point a = mesh.point(v[0]), b = mesh.point(v[1]), c = mesh.point(v[2]);
     Sample one;
     one.patch = k;
-    for (int i = 0; i < 3; ++i) one.centroid[i] = (a[i] + b[i] + c[i]) / 3;
-    one.edge = std::max({vec::distance(a, b), vec::distance(b, c), vec::distance(c, a)});
+    measure(mesh, s, one);
     one.probe = probe;
     out.push_back(one);
   }
@@ -117,44 +134,36 @@ std::vector<Sample> samples(const Mesh& mesh, const Comm& comm, const std::vecto
 
 // Adds the votes of wall triangles for the faces that have none yet, from the triangles inside
 // each such face's box that lie on the trimmed face.
-void vote_small_faces(const Geometry& geometry, const Mesh& mesh, const Comm& comm,
-                      const std::vector<std::int32_t>& patches,
-                      std::map<int, std::map<std::int32_t, std::int64_t>>& votes) {
-  std::vector<std::int64_t> flat;
+void vote_small_faces(const Geometry& geometry, const Mesh& mesh, const Comm& comm, Votes& votes) {
+  std::vector<std::pair<std::size_t, Sample>> owned;  // (triangle, measured), once for every face
+  for (std::size_t s = 0; s < mesh.num_tris(); ++s)
+    if (mesh.tri_ghost[s] == kOwned) measure(mesh, s, owned.emplace_back(s, Sample{}).second);
+  std::map<std::pair<std::int32_t, int>, std::int64_t> local;
   for (int face : geometry.faces()) {
     if (votes.count(face)) continue;
     const auto [lo, hi] = geometry.box(face);
-    std::map<std::int32_t, std::int64_t> on;
     int tried = 0;
-    for (std::size_t s = 0; s < mesh.num_tris() && tried < kPerSmallFace; ++s) {
-      if (mesh.tri_ghost[s] != kOwned) continue;
-      const auto v = mesh.tri(s);
-      const Point a = mesh.point(v[0]), b = mesh.point(v[1]), c = mesh.point(v[2]);
-      const double edge = std::max({vec::distance(a, b), vec::distance(b, c), vec::distance(c, a)});
-      const Point centroid{(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3};
+    for (auto it = owned.begin(); it != owned.end() && tried < kPerSmallFace; ++it) {
+      const auto& [triangle, t] = *it;
+      const double reach = kOnFace * t.edge;
       bool inside = true;
-      for (int k = 0; k < 3; ++k)
-        inside = inside && centroid[k] >= lo[k] - kOnFace * edge && centroid[k] <= hi[k] + kOnFace * edge;
+      for (int k = 0; k < 3; ++k) inside = inside && t.centroid[k] >= lo[k] - reach && t.centroid[k] <= hi[k] + reach;
       if (!inside) continue;
       ++tried;
-      if (const auto found = geometry.on_trimmed_face(face, centroid); found && found->distance <= kOnFace * edge)
-        ++on[mesh.tri_patch[s]];
+      if (const auto found = geometry.on_trimmed_face(face, t.centroid); found && found->distance <= reach)
+        ++local[{mesh.tri_patch[triangle], face}];
     }
-    for (const auto& [patch, n] : on) flat.insert(flat.end(), {patch, face, n});
   }
-  const auto in = comm.exchange(std::vector<std::vector<std::int64_t>>(comm.size(), flat));
-  for (std::size_t i = 0; i + 2 < in.data.size(); i += 3)
-    if (std::binary_search(patches.begin(), patches.end(), static_cast<std::int32_t>(in.data[i])))
-      votes[static_cast<int>(in.data[i + 1])][static_cast<std::int32_t>(in.data[i])] += in.data[i + 2];
+  add_votes(local, comm, votes);
 }
 
 CollectiveError no_wall_on(const Geometry& geometry, const CadOptions& options) {
   char scale[64];
   std::snprintf(scale, sizeof scale, "%g", options.scale);
-  return CollectiveError(geometry.file().string() + ": no wall of the mesh lies on its faces (" +
-                         (options.scale > 0 ? "at --cad-scale " + std::string(scale)
-                                            : std::string("at any usual unit scale")) +
-                         "): the CAD of another body, or walls that moved since?");
+  return CollectiveError(
+      geometry.file().string() + ": no wall of the mesh lies on its faces (" +
+      (options.scale > 0 ? "at --cad-scale " + std::string(scale) : std::string("at any usual unit scale")) +
+      "): the CAD of another body, or walls that moved since?");
 }
 
 }  // namespace
@@ -231,14 +240,9 @@ CadMatch match_cad(Geometry& geometry, const Mesh& mesh, const Comm& comm, const
   tried_count = comm.sum(tried_count);
   on_count = comm.sum(on_count);
   for (auto& w : worst) w = comm.max(w);
-  std::vector<std::int64_t> flat;
-  for (const auto& [key, n] : local_votes) flat.insert(flat.end(), {key.first, key.second, n});
-  const auto in = comm.exchange(std::vector<std::vector<std::int64_t>>(comm.size(), flat));
-  std::map<int, std::map<std::int32_t, std::int64_t>> votes;  // face -> patch -> count
-  for (std::size_t i = 0; i + 2 < in.data.size(); i += 3)
-    votes[static_cast<int>(in.data[i + 1])][static_cast<std::int32_t>(in.data[i])] += in.data[i + 2];
-
-  if (!match.by_groups) vote_small_faces(geometry, mesh, comm, patches, votes);
+  Votes votes;
+  add_votes(local_votes, comm, votes);
+  if (!match.by_groups) vote_small_faces(geometry, mesh, comm, votes);
 
   std::map<std::int32_t, std::vector<int>> patch_faces;
   for (std::size_t k = 0; k < patches.size(); ++k) {

@@ -351,43 +351,51 @@ void Geometry::sample(const Curve& c) const {
   c.sample_t = std::move(t);
 }
 
+template <std::size_t N, class Direction>
+double Geometry::descend(int tag, const Point& q, std::array<double, N>& parameters, Point& at,
+                         const std::array<double, N>& lo, const std::array<double, N>& hi,
+                         const Direction& direction) const {
+  double d = distance(at, q);
+  for (int step = 0; step < kSteps && d > 0; ++step) {
+    const auto towards = direction(parameters, at);
+    if (!towards) break;
+    bool nearer = false;
+    for (int halving = 0; halving < kHalvings && !nearer; ++halving) {
+      std::array<double, N> next;
+      for (std::size_t i = 0; i < N; ++i)
+        next[i] = clamp(parameters[i] + std::ldexp((*towards)[i], -halving), lo[i], hi[i]);
+      const Point there = value(static_cast<int>(N), tag, std::vector<double>(next.begin(), next.end()));
+      if (const double dn = distance(there, q); dn < d) {
+        const double moved = distance(there, at);
+        parameters = next, at = there, d = dn, nearer = true;
+        if (moved <= 1e-14 * size_) step = kSteps;  // converged
+      }
+    }
+    if (!nearer) break;
+  }
+  return d;
+}
+
 std::optional<Geometry::Foot> Geometry::onto(const Face& f, const Point& q) const {
   try {
     sample(f);
     const std::size_t seed = nearest_sample(f.samples, q);
     std::array<double, 2> uv = f.sample_uv[seed];
     Point at = f.samples[seed];
-    double d = distance(at, q);
-    for (int step = 0; step < kSteps && d > 0; ++step) {
+    const double d = descend(f.tag, q, uv, at, f.lo, f.hi, [&](const std::array<double, 2>& p, const Point& x) {
       std::vector<double> derivatives;
-      gmsh::model::getDerivative(2, f.tag, {uv[0], uv[1]}, derivatives);
-      if (derivatives.size() != 6) break;
+      gmsh::model::getDerivative(2, f.tag, {p[0], p[1]}, derivatives);
+      if (derivatives.size() != 6) return std::optional<std::array<double, 2>>();
       const V su{derivatives[0], derivatives[1], derivatives[2]}, sv{derivatives[3], derivatives[4], derivatives[5]};
-      const V r = sub(at, q);
+      const V r = sub(x, q);
       const double a = dot(su, su), b = dot(su, sv), c = dot(sv, sv), g1 = dot(su, r), g2 = dot(sv, r);
       const double det = a * c - b * b;
-      double du = 0, dv = 0;
-      if (det > 1e-12 * a * c && det > 0) {
-        du = -(c * g1 - b * g2) / det, dv = -(a * g2 - b * g1) / det;
-      } else if (a + c > 0) {  // a pole or a degenerate edge: down the gradient
-        du = -g1 / (a + c), dv = -g2 / (a + c);
-      } else {
-        break;
-      }
-      bool nearer = false;
-      for (int halving = 0; halving < kHalvings && !nearer; ++halving) {
-        const double scale = std::ldexp(1.0, -halving);
-        const std::array<double, 2> next{clamp(uv[0] + scale * du, f.lo[0], f.hi[0]),
-                                         clamp(uv[1] + scale * dv, f.lo[1], f.hi[1])};
-        const Point there = value(2, f.tag, {next[0], next[1]});
-        if (const double dn = distance(there, q); dn < d) {
-          const double moved = distance(there, at);
-          uv = next, at = there, d = dn, nearer = true;
-          if (moved <= 1e-14 * size_) step = kSteps;  // converged
-        }
-      }
-      if (!nearer) break;
-    }
+      if (det > 1e-12 * a * c && det > 0)
+        return std::optional<std::array<double, 2>>({-(c * g1 - b * g2) / det, -(a * g2 - b * g1) / det});
+      if (a + c > 0)  // a pole or a degenerate edge: down the gradient
+        return std::optional<std::array<double, 2>>({-g1 / (a + c), -g2 / (a + c)});
+      return std::optional<std::array<double, 2>>();
+    });
     if (!std::isfinite(d)) return std::nullopt;
     return Foot{{at, d, f.tag}, uv};
   } catch (...) {  // Gmsh throws strings, OpenCASCADE its own exceptions
@@ -399,29 +407,17 @@ std::optional<OnCad> Geometry::onto(const Curve& c, const Point& q) const {
   try {
     sample(c);
     const std::size_t seed = nearest_sample(c.samples, q);
-    double t = c.sample_t[seed];
+    std::array<double, 1> t{c.sample_t[seed]};
     Point at = c.samples[seed];
-    double d = distance(at, q);
-    for (int step = 0; step < kSteps && d > 0; ++step) {
+    const double d = descend(c.tag, q, t, at, {c.lo}, {c.hi}, [&](const std::array<double, 1>& p, const Point& x) {
       std::vector<double> derivative;
-      gmsh::model::getDerivative(1, c.tag, {t}, derivative);
-      if (derivative.size() != 3) break;
+      gmsh::model::getDerivative(1, c.tag, {p[0]}, derivative);
+      if (derivative.size() != 3) return std::optional<std::array<double, 1>>();
       const V ct{derivative[0], derivative[1], derivative[2]};
       const double a = dot(ct, ct);
-      if (!(a > 0)) break;
-      const double dt = -dot(ct, sub(at, q)) / a;
-      bool nearer = false;
-      for (int halving = 0; halving < kHalvings && !nearer; ++halving) {
-        const double next = clamp(t + std::ldexp(dt, -halving), c.lo, c.hi);
-        const Point there = value(1, c.tag, {next});
-        if (const double dn = distance(there, q); dn < d) {
-          const double moved = distance(there, at);
-          t = next, at = there, d = dn, nearer = true;
-          if (moved <= 1e-14 * size_) step = kSteps;
-        }
-      }
-      if (!nearer) break;
-    }
+      if (!(a > 0)) return std::optional<std::array<double, 1>>();
+      return std::optional<std::array<double, 1>>({-dot(ct, sub(x, q)) / a});
+    });
     if (!std::isfinite(d)) return std::nullopt;
     return OnCad{at, d, c.tag};
   } catch (...) {

@@ -117,6 +117,12 @@ class Geometry {
   // Projections in CAD coordinates, none if Gmsh failed.
   std::optional<Foot> onto(const Face& f, const Point& q) const;
   std::optional<OnCad> onto(const Curve& c, const Point& q) const;
+  // Gauss-Newton from (parameters, at) towards q on the entity of dimension N: `direction`
+  // gives the step in the parameters (none: stop); a step is halved until it brings the point
+  // nearer, within [lo, hi]. Returns the distance left; parameters and at are where it ends.
+  template <std::size_t N, class Direction>
+  double descend(int tag, const Point& q, std::array<double, N>& parameters, Point& at, const std::array<double, N>& lo,
+                 const std::array<double, N>& hi, const Direction& direction) const;
   bool holds(const Face& f, const std::array<double, 2>& uv) const;  // on the trimmed face
   const std::vector<int>& shared_curves(std::int32_t patch, std::int32_t other) const;
   Point to_cad(const Point& p) const { return {p[0] / scale_, p[1] / scale_, p[2] / scale_}; }

@@ -411,15 +411,13 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
       items.size(), by.c_str(), static_cast<long long>(tets_in), static_cast<long long>(tets_out),
       static_cast<long long>(new_nodes), static_cast<long long>(enlargements), min_dihedral, max_sliver, max_skewness,
       accepted.c_str());
-  if (options.walls.remesh)
-    report.summary += format("; walls remeshed in %lld regions: %lld triangles replaced by %lld",
+  // Without --remesh-walls the only walls a fill changes are folded ones it repaired.
+  if (options.walls.remesh || wall_regions > 0)
+    report.summary += format("; %s in %lld regions: %lld triangles replaced by %lld%s",
+                             options.walls.remesh ? "walls remeshed" : "folded walls repaired",
                              static_cast<long long>(wall_regions), static_cast<long long>(walls_in),
-                             static_cast<long long>(walls_out));
-  else if (wall_regions > 0)
-    report.summary += format("; folded walls repaired in %lld regions: %lld triangles replaced by %lld (walls "
-                             "changed only to restore validity)",
-                             static_cast<long long>(wall_regions), static_cast<long long>(walls_in),
-                             static_cast<long long>(walls_out));
+                             static_cast<long long>(walls_out),
+                             options.walls.remesh ? "" : " (walls changed only to restore validity)");
   return report;
 }
 

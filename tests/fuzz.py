@@ -21,9 +21,7 @@ import subprocess
 import sys
 import tempfile
 
-TYPES = {"Float64": ("d", 8), "Float32": ("f", 4), "Int64": ("q", 8), "Int32": ("i", 4),
-         "UInt8": ("B", 1), "UInt64": ("Q", 8), "Int8": ("b", 1), "UInt32": ("I", 4)}
-
+from vtu import TYPES, arrays
 
 def digest(folder):
     h = hashlib.sha256()
@@ -32,24 +30,6 @@ def digest(folder):
         with open(os.path.join(folder, name), "rb") as f:
             h.update(f.read())
     return h.hexdigest()
-
-
-def arrays(data):
-    """The appended arrays of a piece: (name, type, components, start of values, count)."""
-    head_end = data.find(b"<AppendedData")
-    start = data.find(b"_", head_end) + 1
-    out = []
-    for m in re.finditer(rb"<(?:DataArray|Array)([^>]*)>", data[:head_end]):
-        attrs = dict(re.findall(rb'(\w+)="([^"]*)"', m.group(1)))
-        kind = attrs.get(b"type", b"").decode()
-        if kind not in TYPES or b"offset" not in attrs:
-            continue
-        at = start + int(attrs[b"offset"])
-        size = struct.unpack_from("<Q", data, at)[0]
-        width = TYPES[kind][1]
-        out.append((attrs.get(b"Name", b"Points").decode(), kind, int(attrs.get(b"NumberOfComponents", b"1")),
-                    at + 8, size // width))
-    return out
 
 
 def damage(rng, folder, pvtu):

@@ -6,6 +6,7 @@ set -eu
 case_name=$1
 tools=${REMESH_TOOLS:?}
 data=${REMESH_DATA:?}
+tests=$(cd "$(dirname "$0")" && pwd)
 mpiexec=${MPIEXEC:-mpiexec.mpich}
 work=$(mktemp -d "${TMPDIR:-/tmp}/remesh-tools-$case_name.XXXXXX")
 trap 'rm -rf "$work"' EXIT
@@ -555,6 +556,62 @@ EOF2
       -o result.pvtu --remesh-walls --geometry "$cad_dir/turbine_blade_T106.step"
     expect_error "wing_fuselage.step: no wall of the mesh lies on its faces (at --cad-scale 1)" 2 remesh-cycle \
       -i wf.pvtu -o result.pvtu --remesh-walls --geometry "$cad_dir/wing_fuselage.step" --cad-scale 1
+    ;;
+  cad-iges)
+    # Walls on an IGES body as commercial systems often export one: a single untrimmed rational
+    # B-spline surface with a pole at each end (degenerate edges) and a seam, no solid, no
+    # groups, in inches (tests/iges_sphere.py), against a mesh in metres of the same sphere in a
+    # box. A point source at a pole: the match finds the unit and the face, the box keeps its
+    # own triangles, the walls at the pole are remeshed, and every node of the sphere's
+    # triangles is on the sphere (measured from the pieces against the radius, by tests/vtu.py).
+    python3 "$tests/iges_sphere.py" sphere.igs 0.5
+    cat >sphere.geo <<'EOF2'
+SetFactory("OpenCASCADE");
+Box(1) = {-2, -2, -2, 4, 4, 4};
+Sphere(2) = {0, 0, 0, 0.5};
+BooleanDifference{ Volume{1}; Delete; }{ Volume{2}; Delete; }
+sphere() = Surface In BoundingBox{-0.6, -0.6, -0.6, 0.6, 0.6, 0.6};
+far() = Boundary{ Volume{1}; };
+far() -= sphere();
+Physical Surface(1) = {far()};
+Physical Surface(2) = {sphere()};
+Physical Volume(1) = {1};
+MeshSize{ PointsOf{ Volume{1}; } } = 0.5;
+MeshSize{ PointsOf{ Surface{sphere()}; } } = 0.08;
+EOF2
+    gmsh -3 -format msh22 -nt 1 sphere.geo -o sphere.msh >gmsh.log 2>&1 || { tail -3 gmsh.log; fail "gmsh"; }
+    run 2 remesh-split -i sphere.msh -o sphere.pvtu >/dev/null
+    cat >pole.json <<'EOF2'
+{"default": 0.5, "sources": [{"type": "patch", "patch": 2, "size": 0.08, "inner": 0.05, "outer": 1.0},
+  {"type": "point", "at": [0, 0, 0.5], "size": 0.025, "inner": 0.15, "outer": 0.5}]}
+EOF2
+    run 2 remesh-cycle -i sphere.pvtu -o next.pvtu --size-spec pole.json --remesh-walls --geometry sphere.igs \
+      --stats cycle.json | tee cycle.log
+    grep -q "sphere.igs: scale 0.001 (found), patches by their walls: 1 -> own triangles (0 of [0-9]* on the CAD); 2 -> 1 face" \
+      cycle.log || fail "the IGES's match: $(grep sphere.igs cycle.log)"
+    run 2 remesh-check -i next.pvtu >/dev/null || fail "the cycle's output is not valid"
+    python3 - "$tests" sphere.pvtu next.pvtu cycle.json <<'EOF2' || fail "the sphere's walls"
+import json, math, sys
+sys.path.insert(0, sys.argv[1])
+from vtu import pieces, read_piece
+def sphere_nodes(pvtu):
+    nodes = {}
+    for path in pieces(pvtu):
+        p = read_piece(path)
+        starts = [0] + p["offsets"][:-1]
+        for cell, (start, kind) in enumerate(zip(starts, p["types"])):
+            if kind == 5 and p["Patch"][cell] == 2:
+                for n in p["connectivity"][start:start + 3]:
+                    nodes[p["GlobalPointIds"][n]] = p["Points"][n]
+    return nodes
+before, after = sphere_nodes(sys.argv[2]), sphere_nodes(sys.argv[3])
+off = max(abs(math.dist(x, (0, 0, 0)) - 0.5) for x in after.values())
+assert off < 1e-9, off
+near_pole = lambda nodes: sum(1 for x in nodes.values() if math.dist(x, (0, 0, 0.5)) < 0.15)
+assert near_pole(after) > 2 * near_pole(before), (near_pole(before), near_pole(after))
+fill = json.load(open(sys.argv[4]))["stages"]["fill"]
+assert fill["wall_triangles_made"] > fill["wall_triangles_replaced"] > 0, fill
+EOF2
     ;;
   fold)
     # A wing on a symmetry plane pitched rigidly 3 degrees (no --decay): the plane's triangles

@@ -533,4 +533,79 @@ bool Geometry::along_curve(const Point& a, const Point& b) const {
   return false;
 }
 
+std::vector<int> Geometry::faces_at(std::int32_t patch, const Point& p, double within) const {
+  std::vector<int> out;
+  const auto it = patch_faces_.find(patch);
+  if (it == patch_faces_.end()) return out;
+  CurrentModel scope(model_);
+  const Point q = to_cad(p);
+  const double reach = within / scale_ + 1e-9 * size_;
+  for (int tag : it->second) {
+    const Face& f = face(tag);
+    if (f.box.distance(q) > reach) continue;
+    if (const auto foot = onto(f, q); foot && foot->on.distance <= reach && holds(f, foot->uv)) out.push_back(tag);
+  }
+  return out;
+}
+
+std::optional<std::array<int, 2>> Geometry::junction(std::span<const int> at_a, std::span<const int> at_b,
+                                                     const Point& a, const Point& b) const {
+  std::vector<int> both;
+  for (int tag : at_a)
+    if (std::find(at_b.begin(), at_b.end(), tag) != at_b.end()) both.push_back(tag);
+  if (both.size() < 2) return std::nullopt;
+  CurrentModel scope(model_);
+  const Point qa = to_cad(a), qb = to_cad(b);
+  const double length = distance(qa, qb);
+  const Point mid{(qa[0] + qb[0]) / 2, (qa[1] + qb[1]) / 2, (qa[2] + qb[2]) / 2};
+  auto near_mid = [&](int tag) {
+    const auto foot = onto(face(tag), mid);
+    return foot && foot->on.distance <= 0.1 * length;
+  };
+  for (std::size_t i = 0; i < both.size(); ++i)
+    for (std::size_t j = i + 1; j < both.size(); ++j) {
+      const auto& ci = face(both[i]).curves;
+      const auto& cj = face(both[j]).curves;
+      const bool share =
+          std::any_of(ci.begin(), ci.end(), [&](int c) { return std::find(cj.begin(), cj.end(), c) != cj.end(); });
+      if (!share && near_mid(both[i]) && near_mid(both[j])) return std::array<int, 2>{both[i], both[j]};
+    }
+  return std::nullopt;
+}
+
+std::optional<Point> Geometry::on_junction(const std::array<int, 2>& faces, const Point& p) const {
+  CurrentModel scope(model_);
+  Point q = to_cad(p);
+  const double converged = 1e-12 * size_;
+  for (int step = 0; step < 24; ++step) {
+    std::array<Point, 2> foot;
+    std::array<V, 2> normal;
+    for (int k = 0; k < 2; ++k) {
+      const auto on = onto(face(faces[k]), q);
+      if (!on) return std::nullopt;
+      std::vector<double> n;
+      try {
+        gmsh::model::getNormal(faces[k], {on->uv[0], on->uv[1]}, n);
+      } catch (...) {
+        return std::nullopt;
+      }
+      if (n.size() != 3) return std::nullopt;
+      foot[k] = on->on.at;
+      normal[k] = {n[0], n[1], n[2]};
+      const double length = norm(normal[k]);
+      if (!(length > 0)) return std::nullopt;
+      for (auto& x : normal[k]) x /= length;
+    }
+    if (distance(foot[0], q) <= converged && distance(foot[1], q) <= converged) return to_mesh(q);
+    // The nearest point to q on both tangent planes: q + alpha n0 + beta n1.
+    const double c = dot(normal[0], normal[1]);
+    const double det = 1 - c * c;
+    if (det < 1e-6) return std::nullopt;  // about tangent: no line to go to
+    const double r0 = dot(normal[0], sub(foot[0], q)), r1 = dot(normal[1], sub(foot[1], q));
+    const double alpha = (r0 - c * r1) / det, beta = (r1 - c * r0) / det;
+    for (int k = 0; k < 3; ++k) q[k] += alpha * normal[0][k] + beta * normal[1][k];
+  }
+  return std::nullopt;
+}
+
 }  // namespace remesh

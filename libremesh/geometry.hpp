@@ -82,6 +82,19 @@ class Geometry {
   // tell where the mesh is coarse for the curvature (80 degrees between neighbouring triangles
   // of one smooth face at a store's nose).
   bool along_curve(const Point& a, const Point& b) const;
+  // The faces of the patch whose trimmed face holds p within `within` (mesh units, plus the
+  // CAD's rounding).
+  std::vector<int> faces_at(std::int32_t patch, const Point& p, double within) const;
+  // Where two solids meet without a CAD curve between them (a wing put into a fuselage as a
+  // separate body): two faces, one from each end's list (faces_at), sharing no curve, that the
+  // edge from a to b lies on both of, its midpoint within a tenth of its length of each; none
+  // if there are no such faces.
+  std::optional<std::array<int, 2>> junction(std::span<const int> at_a, std::span<const int> at_b, const Point& a,
+                                             const Point& b) const;
+  // The point of the intersection of two faces nearest p, by Newton steps onto the line where
+  // their tangent planes meet; none if a projection failed, the faces are about tangent there,
+  // or it did not converge.
+  std::optional<Point> on_junction(const std::array<int, 2>& faces, const Point& p) const;
 
  private:
   struct Box {

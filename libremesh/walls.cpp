@@ -144,6 +144,7 @@ class WallMesh {
   std::vector<char> alive_;
   std::unordered_map<std::uint64_t, std::int32_t> curve_;   // feature edge -> its curve
   std::vector<std::array<std::int32_t, 2>> curve_patches_;  // the patches on either side
+  std::vector<std::optional<std::array<int, 2>>> curve_faces_;  // a junction's two CAD faces
   std::vector<std::vector<Segment>> old_curves_;
   std::map<std::int32_t, std::unique_ptr<SurfaceDistance>> old_surfaces_;  // per patch
   std::vector<std::int32_t> replaced_;                                     // boundary triangles
@@ -156,6 +157,11 @@ class WallMesh {
   std::map<std::int32_t, Plane> planes_;  // patches unfolded in their plane, projected onto it
   std::vector<char> folded_;              // per triangle as chosen: remesh-mark found it folded
 };
+
+// Only creases sharper than this are looked at as junctions of two solids: flatter, the solids
+// are about tangent (no intersection line to go to), and the test, a few projections, would
+// run on every edge of a smooth face.
+constexpr double kJunctionAngle = 5;
 
 // How fast the target may fall away from a coarser kept rim (size per distance), and how far
 // above the target it may stay.
@@ -200,21 +206,52 @@ WallMesh::WallMesh(const HoleBoundary& boundary, std::span<const Point> points,
   unfold();
 
   // Kept edges (one wall triangle here: the other side stays) fix their nodes; edges between
-  // patches are features, and those along a CAD curve, or without a CAD those at a sharp angle.
+  // patches are features, and those along a CAD curve or where two CAD solids meet, or without
+  // a CAD those at a sharp angle.
   const auto adj = adjacency();
   const double sharp = std::cos(options_.feature_angle * M_PI / 180);
+  const double crease = std::cos(kJunctionAngle * M_PI / 180);
   std::vector<int> kept_edges(pos_.size(), 0), feature_edges(pos_.size(), 0);
   std::vector<double> kept_length(pos_.size(), 0.0);
   std::vector<std::uint64_t> features;
+  std::unordered_map<std::uint64_t, std::array<int, 2>> junctions;
+  // The CAD faces a node lies on (to a thousandth of its shortest edge), asked once per node
+  // and patch, and only at creases.
+  std::vector<double> shortest(pos_.size(), std::numeric_limits<double>::infinity());
+  for (const auto& [k, tris] : adj.edge_tris) {
+    const auto [a, b] = edge_ends(k);
+    shortest[a] = std::min(shortest[a], distance(pos_[a], pos_[b]));
+    shortest[b] = std::min(shortest[b], distance(pos_[a], pos_[b]));
+  }
+  std::map<std::pair<std::int32_t, std::int32_t>, std::vector<int>> faces_at;
+  auto faces_of = [&](std::int32_t n, const std::array<std::int32_t, 2>& sides) {
+    std::vector<int> out;
+    for (auto patch : std::set<std::int32_t>(sides.begin(), sides.end())) {
+      const auto [it, added] = faces_at.try_emplace({n, patch});
+      if (added) it->second = geometry_->faces_at(patch, pos_[n], 1e-3 * shortest[n]);
+      out.insert(out.end(), it->second.begin(), it->second.end());
+    }
+    return out;
+  };
   for (const auto& [k, tris] : adj.edge_tris) {
     const auto [a, b] = edge_ends(k);
     if (tris[1] < 0) {
       ++kept_edges[a], ++kept_edges[b];
       kept_length[a] += distance(pos_[a], pos_[b]);
       kept_length[b] += distance(pos_[a], pos_[b]);
-    } else if (patch_[tris[0]] != patch_[tris[1]] ||
-               (on_cad(patch_[tris[0]]) ? geometry_->along_curve(pos_[a], pos_[b])
-                                        : cosine(normal(tris[0]), normal(tris[1])) < sharp)) {
+      continue;
+    }
+    const auto sides = std::array{patch_[tris[0]], patch_[tris[1]]};
+    const bool cad = on_cad(sides[0]) && on_cad(sides[1]);
+    const double angle = cosine(normal(tris[0]), normal(tris[1]));
+    const bool along = cad && geometry_->along_curve(pos_[a], pos_[b]);
+    bool feature = sides[0] != sides[1] || (cad ? along : angle < sharp);
+    if (cad && !along && angle < crease)
+      if (const auto faces = geometry_->junction(faces_of(a, sides), faces_of(b, sides), pos_[a], pos_[b])) {
+        junctions[k] = *faces;
+        feature = true;
+      }
+    if (feature) {
       ++feature_edges[a], ++feature_edges[b];
       features.push_back(k);
     }
@@ -260,6 +297,8 @@ WallMesh::WallMesh(const HoleBoundary& boundary, std::span<const Point> points,
       curve_of_root[root] = static_cast<std::int32_t>(old_curves_.size());
       const auto& tris = adj.edge_tris.at(features[e]);
       curve_patches_.push_back({patch_[tris[0]], patch_[tris[1]]});
+      const auto junction = junctions.find(features[e]);
+      curve_faces_.push_back(junction == junctions.end() ? std::nullopt : std::optional(junction->second));
       old_curves_.emplace_back();
     }
     const auto c = curve_of_root[root];
@@ -451,7 +490,9 @@ Point WallMesh::on_surface(std::int32_t patch, const Point& p) const {
 
 Point WallMesh::on_curve(std::int32_t curve, const Point& p) const {
   const auto& sides = curve_patches_[static_cast<std::size_t>(curve)];
-  if (on_cad(sides[0]) && on_cad(sides[1])) {
+  if (const auto& faces = curve_faces_[static_cast<std::size_t>(curve)]) {
+    if (const auto q = geometry_->on_junction(*faces, p); q && distance(*q, p) <= kOffCurve * target(p)) return *q;
+  } else if (on_cad(sides[0]) && on_cad(sides[1])) {
     // The nearest of the CAD curves between the two patches, unless it is another curve than
     // the one the node is on (a junction of two solids is no CAD curve of either).
     if (const auto q = geometry_->on_curve(sides[0], sides[1], p); q && distance(*q, p) <= kOffCurve * target(p))

@@ -154,3 +154,45 @@ TEST_CASE("geometry: the CAD stays loaded while hole fills come and go") {
   }
   CHECK(gap(*store.on_surface(3, {1.5, 0.19, 0}), {1.5, 0.17, 0}) < 1e-9);
 }
+
+TEST_CASE("geometry: where two solids meet without a CAD curve, edges along it and points onto it") {
+  // A rod (radius 0.1, along y) put through a fuselage (radius 0.3, along x) as a separate
+  // solid, as wing_fuselage.step holds its wing: their intersection is no curve of the CAD.
+  const auto folder = test::scratch_folder(Comm(), "geometry-junction");
+  std::ofstream(folder + "/rod.geo") << "SetFactory(\"OpenCASCADE\");\n"
+                                        "Cylinder(1) = {-1, 0, 0, 2, 0, 0, 0.3};\n"
+                                        "Cylinder(2) = {0, -0.7, 0, 0, 1.4, 0, 0.1};\n";
+  Geometry cad(folder + "/rod.geo");
+  std::vector<int> faces(cad.faces().begin(), cad.faces().end());
+  cad.assign(1, {{2, faces}});
+  // The intersection at the rod's angle phi: x = 0.1 cos, z = 0.1 sin, y^2 + z^2 = 0.09.
+  auto junction_at = [](double phi) {
+    const double z = 0.1 * std::sin(phi);
+    return Point{0.1 * std::cos(phi), std::sqrt(0.09 - z * z), z};
+  };
+  auto off_rod = [](const Point& p) { return std::abs(std::hypot(p[0], p[2]) - 0.1); };
+  auto off_fuselage = [](const Point& p) { return std::abs(std::hypot(p[1], p[2]) - 0.3); };
+  int found = 0;
+  auto along = [&](const Point& a, const Point& b) {
+    return cad.junction(cad.faces_at(2, a, 1e-6), cad.faces_at(2, b, 1e-6), a, b);
+  };
+  for (double phi = 0.1; phi < 6.2; phi += 0.5) {
+    const Point a = junction_at(phi), b = junction_at(phi + 0.3);
+    CHECK(cad.faces_at(2, a, 1e-6).size() == 2);
+    const auto faces_met = along(a, b);
+    REQUIRE(faces_met);
+    CHECK((*faces_met)[0] != (*faces_met)[1]);
+    // The chord's midpoint, pushed off both, comes back onto the line they meet along.
+    const Point mid{(a[0] + b[0]) / 2 + 0.01, (a[1] + b[1]) / 2 + 0.01, (a[2] + b[2]) / 2};
+    const auto on = cad.on_junction(*faces_met, mid);
+    REQUIRE(on);
+    CHECK(off_rod(*on) < 1e-9);
+    CHECK(off_fuselage(*on) < 1e-9);
+    CHECK(gap(*on, mid) < 0.05);
+    ++found;
+  }
+  CHECK(found == 13);
+  // An edge on the rod alone, or one across the junction, is none.
+  CHECK_FALSE(along({0.1, 0.4, 0}, {0, 0.45, 0.1}));
+  CHECK_FALSE(along(junction_at(0.5), {0.1 * std::cos(0.5), 0.45, 0.1 * std::sin(0.5)}));
+}

@@ -613,6 +613,67 @@ fill = json.load(open(sys.argv[4]))["stages"]["fill"]
 assert fill["wall_triangles_made"] > fill["wall_triangles_replaced"] > 0, fill
 EOF2
     ;;
+  cad-junction)
+    # Two solids that meet with no CAD curve between them, as wing_fuselage.step holds its wing:
+    # a rod through a fuselage, meshed as one body in a box, its CAD the two cylinders apart.
+    # A point source where they meet: the remeshed walls follow the line the two surfaces meet
+    # along (new nodes on both cylinders, measured against their radii) instead of bridging
+    # the corner with triangles from one surface to the other.
+    cat >body.geo <<'EOF2'
+SetFactory("OpenCASCADE");
+Cylinder(1) = {-1, 0, 0, 2, 0, 0, 0.3};
+Cylinder(2) = {0, -0.7, 0, 0, 1.4, 0, 0.1};
+BooleanUnion(3) = { Volume{1}; Delete; }{ Volume{2}; Delete; };
+Box(4) = {-2.5, -2.5, -2.5, 5, 5, 5};
+BooleanDifference(5) = { Volume{4}; Delete; }{ Volume{3}; Delete; };
+body() = Surface In BoundingBox{-1.1, -0.8, -0.4, 1.1, 0.8, 0.4};
+far() = Boundary{ Volume{5}; };
+far() -= body();
+Physical Surface(1) = {far()};
+Physical Surface(2) = {body()};
+Physical Volume(1) = {5};
+MeshSize{ PointsOf{ Volume{5}; } } = 0.6;
+MeshSize{ PointsOf{ Surface{body()}; } } = 0.06;
+EOF2
+    printf 'SetFactory("OpenCASCADE");\nCylinder(1) = {-1, 0, 0, 2, 0, 0, 0.3};\nCylinder(2) = {0, -0.7, 0, 0, 1.4, 0, 0.1};\n' >apart.geo
+    cat >root.json <<'EOF2'
+{"default": 0.6, "sources": [{"type": "patch", "patch": 2, "size": 0.06, "inner": 0.05, "outer": 1.5},
+  {"type": "point", "at": [0, 0.283, 0.1], "size": 0.015, "inner": 0.1, "outer": 0.4}]}
+EOF2
+    gmsh -3 -format msh22 -nt 1 body.geo -o body.msh >gmsh.log 2>&1 || { tail -3 gmsh.log; fail "gmsh"; }
+    run 2 remesh-split -i body.msh -o body.pvtu >/dev/null
+    run 2 remesh-cycle -i body.pvtu -o next.pvtu --size-spec root.json --remesh-walls --geometry apart.geo | tee cycle.log
+    grep -q "walls remeshed in [1-9]" cycle.log || fail "no wall remeshed"
+    run 2 remesh-check -i next.pvtu >/dev/null || fail "the cycle's output is not valid"
+    python3 - "$tests" body.pvtu next.pvtu <<'EOF2' || fail "the junction"
+import math, sys
+sys.path.insert(0, sys.argv[1])
+from vtu import pieces, read_piece
+rod = lambda x: abs(math.hypot(x[0], x[2]) - 0.1) < 1e-8
+fuselage = lambda x: abs(math.hypot(x[1], x[2]) - 0.3) < 1e-8
+def figures(pvtu):
+    """Nodes on both cylinders near the source; owned triangles from one cylinder to the other."""
+    both, bridging = set(), 0
+    for path in pieces(pvtu):
+        p = read_piece(path)
+        starts = [0] + p["offsets"][:-1]
+        for cell, (start, kind) in enumerate(zip(starts, p["types"])):
+            if kind != 5 or p["Patch"][cell] != 2:
+                continue
+            nodes = p["connectivity"][start:start + 3]
+            xs = [p["Points"][n] for n in nodes]
+            both |= {p["GlobalPointIds"][n] for n, x in zip(nodes, xs)
+                     if rod(x) and fuselage(x) and math.dist(x, (0, 0.283, 0.1)) < 0.15}
+            if p["vtkGhostType"][cell] == 0 and any(rod(x) and not fuselage(x) for x in xs) and \
+                    any(fuselage(x) and not rod(x) for x in xs):
+                bridging += 1
+    return len(both), bridging
+before, after = figures(sys.argv[2]), figures(sys.argv[3])
+print("nodes on the junction near the source, triangles bridging it:", before, "->", after)
+assert after[0] >= 3 * before[0], (before, after)
+assert after[1] <= before[1], (before, after)
+EOF2
+    ;;
   fold)
     # A wing on a symmetry plane pitched rigidly 3 degrees (no --decay): the plane's triangles
     # at the root's trailing edge turn over; then the same with the STEP's aircraft. remesh-mark marks them (RemeshMark 32) and the

@@ -7,6 +7,7 @@
 #include <iterator>
 #include <limits>
 #include <optional>
+#include <set>
 #include <tuple>
 
 #include "adjacency.hpp"
@@ -359,6 +360,44 @@ bool within_limits(const FilledHole& filled, const FillOptions& options) {
 
 bool within_limits_off_walls(const FilledHole& filled, const FillOptions& options) {
   return filled.max_sliver_off_walls <= options.max_sliver && filled.max_skewness_off_walls <= options.max_skewness;
+}
+
+// How near the best tet a wall triangle allows a fill's tet on it must be to count as forced.
+constexpr double kNearBest = 1.1;
+
+bool past_limits_only_where_forced(const FilledHole& filled, const HoleBoundary& boundary,
+                                   std::span<const Point> points, const FillOptions& options) {
+  const auto boundary_nodes = static_cast<std::int32_t>(points.size());
+  auto point = [&](std::int32_t i) -> const Point& {
+    return i < boundary_nodes ? points[i] : filled.new_points[i - boundary_nodes];
+  };
+  std::set<std::array<std::int32_t, 3>> walls;
+  std::vector<bool> on_wall(points.size(), false);
+  for (std::size_t t = 0; t < boundary.num_triangles(); ++t) {
+    if (boundary.across[t] >= 0) continue;
+    std::array<std::int32_t, 3> v{boundary.triangles[3 * t], boundary.triangles[3 * t + 1], boundary.triangles[3 * t + 2]};
+    for (auto n : v) on_wall[static_cast<std::size_t>(n)] = true;
+    std::sort(v.begin(), v.end());
+    walls.insert(v);
+  }
+  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+    const auto* v = &filled.tets[4 * t];
+    const double lambda = sliver(point(v[0]), point(v[1]), point(v[2]), point(v[3]));
+    const double kappa = skewness(point(v[0]), point(v[1]), point(v[2]), point(v[3]));
+    if (lambda <= options.max_sliver && kappa <= options.max_skewness) continue;
+    if (std::all_of(v, v + 4, [&](std::int32_t n) { return n < boundary_nodes && on_wall[n]; })) continue;
+    bool forced = false;
+    for (int f = 0; f < 4 && !forced; ++f) {
+      std::array<std::int32_t, 3> face{v[(f + 1) % 4], v[(f + 2) % 4], v[(f + 3) % 4]};
+      std::sort(face.begin(), face.end());
+      if (face[2] >= boundary_nodes || !walls.count(face)) continue;
+      const double least = best_badness_on(points[face[0]], points[face[1]], points[face[2]], options.max_sliver,
+                                           options.max_skewness);
+      forced = least > 1 && std::max(lambda / options.max_sliver, kappa / options.max_skewness) <= kNearBest * least;
+    }
+    if (!forced) return false;
+  }
+  return true;
 }
 
 // A fill that puts the worst removed tet back on its four kept nodes measures it from its

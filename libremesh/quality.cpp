@@ -32,11 +32,15 @@ double triangle_min_angle(const Point& a, const Point& b, const Point& c) {
   return smallest;
 }
 
+double mean_edge_length(const Point& a, const Point& b, const Point& c, const Point& d) {
+  return (norm(sub(b, a)) + norm(sub(c, a)) + norm(sub(d, a)) + norm(sub(c, b)) + norm(sub(d, b)) + norm(sub(d, c))) /
+         6.0;
+}
+
 double sliver(const Point& a, const Point& b, const Point& c, const Point& d) {
   const double volume = signed_volume(a, b, c, d);
   if (!(volume > 0.0)) return kInf;
-  const double mean = (norm(sub(b, a)) + norm(sub(c, a)) + norm(sub(d, a)) + norm(sub(c, b)) +
-                       norm(sub(d, b)) + norm(sub(d, c))) / 6.0;
+  const double mean = mean_edge_length(a, b, c, d);
   return kRegularVolumeFactor * mean * mean * mean / volume;
 }
 
@@ -94,6 +98,57 @@ DihedralRange dihedral_angles(const Point& a, const Point& b, const Point& c, co
       highest = std::max(highest, cosine);
     }
   return {std::acos(highest) * 180.0 / kPi, std::acos(lowest) * 180.0 / kPi};
+}
+
+namespace {
+
+// The least of measure(a, b, c, apex) over apexes g + L (u e1 + v e2 + h n): a 9 x 9 x 8 grid
+// over the triangle's box and up to 1.5 L above it, then a 3 x 3 x 3 stencil around the best,
+// its step halved five times.
+template <class Measure>
+double least_over_apexes(const Point& a, const Point& b, const Point& c, const Measure& measure) {
+  const double length = std::max({norm(sub(b, a)), norm(sub(c, b)), norm(sub(a, c))});
+  const V normal_raw = cross(sub(b, a), sub(c, a));
+  const double area2 = norm(normal_raw);
+  if (!(area2 > 0) || !(length > 0)) return kInf;
+  const V n{normal_raw[0] / area2, normal_raw[1] / area2, normal_raw[2] / area2};
+  const V e1 = [&] {
+    const V d = sub(b, a);
+    const double l = norm(d);
+    return V{d[0] / l, d[1] / l, d[2] / l};
+  }();
+  const V e2 = cross(n, e1);
+  const Point g{(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3, (a[2] + b[2] + c[2]) / 3};
+  auto at = [&](double u, double v, double h) {  // h > 0: the side a b c turns positive to
+    return measure(a, b, c,
+                   Point{g[0] + length * (u * e1[0] + v * e2[0] + h * n[0]),
+                         g[1] + length * (u * e1[1] + v * e2[1] + h * n[1]),
+                         g[2] + length * (u * e1[2] + v * e2[2] + h * n[2])});
+  };
+  double best = kInf, bu = 0, bv = 0, bh = 0.5;
+  for (int i = -4; i <= 4; ++i)
+    for (int j = -4; j <= 4; ++j)
+      for (int k = 0; k < 8; ++k)
+        if (const double q = at(0.125 * i, 0.125 * j, 0.1 + 0.2 * k); q < best) best = q, bu = 0.125 * i, bv = 0.125 * j, bh = 0.1 + 0.2 * k;
+  for (double step = 0.0625; step > 0.002; step /= 2) {
+    const double cu = bu, cv = bv, ch = bh;
+    for (int i = -1; i <= 1; ++i)
+      for (int j = -1; j <= 1; ++j)
+        for (int k = -1; k <= 1; ++k) {
+          const double h = ch + step * k;
+          if (h <= 0) continue;
+          if (const double q = at(cu + step * i, cv + step * j, h); q < best) best = q, bu = cu + step * i, bv = cv + step * j, bh = h;
+        }
+  }
+  return best;
+}
+
+}  // namespace
+
+double best_badness_on(const Point& a, const Point& b, const Point& c, double max_sliver, double max_skewness) {
+  return least_over_apexes(a, b, c, [&](const Point& p, const Point& q, const Point& r, const Point& s) {
+    return std::max(sliver(p, q, r, s) / max_sliver, skewness(p, q, r, s) / max_skewness);
+  });
 }
 
 }  // namespace remesh

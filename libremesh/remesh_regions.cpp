@@ -371,7 +371,7 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
     Hole& hole = holes[index];
     for (auto t : hole.tets) in_hole[t] = true;
     std::string failure;
-    bool valid = false, stalled = false;
+    bool valid = false, stalled = false, forced = false;
     std::vector<LocalId> in_the_way, near;  // near: mesh nodes where the fill was poor
     try {
       hole.boundary = hole_faces(mesh, hole.tets, in_hole, neighbour);
@@ -406,6 +406,8 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
             }
             hole.old_cells = old.get();
             valid = true;
+            forced = !within_limits(hole.filled, options.fill) &&
+                     past_limits_only_where_forced(hole.filled, hole.boundary, points, options.fill);
           }
         }
       }
@@ -428,8 +430,9 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
         hole.acceptance = Acceptance::Limits;
         break;
       }
-      if (within_limits_off_walls(hole.filled, options.fill)) {
-        hole.acceptance = Acceptance::NoWorse;  // only wall-bound tets are past: no enlargement moves a wall node
+      if (within_limits_off_walls(hole.filled, options.fill) || forced) {
+        // Only tets the walls force are past: no enlargement moves a wall node or a wall triangle.
+        hole.acceptance = Acceptance::NoWorse;
         break;
       }
       const bool acceptable = no_worse(hole.filled, hole.replaced, options.fill);

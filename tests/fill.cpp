@@ -4,6 +4,7 @@
 
 #include "fill.hpp"
 #include "fill_cgal.hpp"
+#include "quality.hpp"
 #include "sizing.hpp"
 #include "support.hpp"
 
@@ -67,6 +68,38 @@ TEST_CASE("tets with all four corners on the walls are measured apart", "[fill]"
   one.across[0] = 7;  // one face towards a tet that stays: its corners are still wall nodes
   measure_fill(filled, one, flat);
   CHECK(filled.max_sliver_off_walls == 1);
+}
+
+TEST_CASE("a fill past the limits only on tets its wall triangles force is not tried again", "[fill]") {
+  const Comm comm;
+  if (comm.size() > 1) return;
+  // A hole of one tet: its face 0 1 2 a wall triangle with a 170 degree angle, the other faces
+  // towards tets that stay; the apex first where the best tet on that triangle has it (found by
+  // a scan), then far above it.
+  const Point a{0, 0, 0}, b{1, 0, 0}, c{0.5, 0.5 * std::tan(5 * M_PI / 180), 0};
+  FillOptions options;
+  auto badness_at = [&](const Point& apex) {
+    return std::max(sliver(a, b, c, apex) / options.max_sliver, skewness(a, b, c, apex) / options.max_skewness);
+  };
+  Point best_apex{0.5, 0, 0.1};
+  for (double x = 0; x <= 1; x += 0.01)
+    for (double y = -0.5; y <= 0.5; y += 0.01)
+      for (double z = 0.01; z <= 1; z += 0.01)
+        if (badness_at({x, y, z}) < badness_at(best_apex)) best_apex = {x, y, z};
+  HoleBoundary hole;
+  hole.nodes = {0, 1, 2, 3};
+  hole.triangles = {0, 2, 1, 0, 1, 3, 1, 2, 3, 2, 0, 3};  // normals out of the hole
+  hole.shell = {0, 0, 0, 0};
+  hole.across = {-1, 7, 8, 9};
+  FilledHole filled;
+  filled.tets = {0, 1, 2, 3};
+  CHECK(badness_at(best_apex) > 1);
+  CHECK(past_limits_only_where_forced(filled, hole, std::vector<Point>{a, b, c, best_apex}, options));
+  CHECK_FALSE(past_limits_only_where_forced(filled, hole, std::vector<Point>{a, b, c, {0.5, 0, 2.0}}, options));
+  // The same tet whose poor triangle is no wall (a face towards a tet that stays): an
+  // enlargement can change it.
+  hole.across[0] = 6;
+  CHECK_FALSE(past_limits_only_where_forced(filled, hole, std::vector<Point>{a, b, c, best_apex}, options));
 }
 
 TEST_CASE("a fill's sizes are judged by the marker's own size criterion", "[fill]") {

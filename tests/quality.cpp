@@ -72,3 +72,25 @@ TEST_CASE("triangle angles are accurate when tiny", "[quality]") {
   CHECK(angle < 1.0);
   CHECK(triangle_min_angle({0, 0, 0}, {0, 0, 0}, {1, 0, 0}) == 0.0);
 }
+
+TEST_CASE("the best tet on a triangle: the regular one on an equilateral triangle, a poor one on a flat triangle",
+          "[quality]") {
+  const double s = std::sqrt(3.0) / 2;
+  // The regular tet: lambda and kappa 1, so the badness at limits 5 and 10 is 1 / 5.
+  const double equilateral = best_badness_on({0, 0, 0}, {1, 0, 0}, {0.5, s, 0}, 5, 10);
+  CHECK(equilateral == Approx(0.2).epsilon(0.01));
+  // Orientation and position do not matter.
+  CHECK(best_badness_on({5, 5, 5}, {5.5, 5 + s, 5}, {6, 5, 5}, 5, 10) == Approx(equilateral).epsilon(1e-6));
+  // A triangle with a 170 degree angle: every tet on it is past the limits, and the search
+  // finds no worse a tet than a fine scan of apexes above it does.
+  const Point a{0, 0, 0}, b{1, 0, 0}, c{0.5, 0.5 * std::tan(5 * M_PI / 180), 0};
+  const double flat = best_badness_on(a, b, c, 5, 10);
+  double scanned = std::numeric_limits<double>::infinity();
+  for (double x = -0.5; x <= 1.5; x += 0.01)
+    for (double y = -1; y <= 1; y += 0.01)
+      for (double z = 0.05; z <= 1.5; z += 0.05)
+        scanned = std::min(scanned, std::max(sliver(a, b, c, {x, y, z}) / 5, skewness(a, b, c, {x, y, z}) / 10));
+  CHECK(flat > 1);
+  CHECK(flat <= scanned * 1.01);
+  CHECK(flat >= scanned * 0.9);
+}

@@ -326,24 +326,31 @@ std::vector<bool> intersecting_tets(const Mesh& mesh, const Comm& comm, MarkCoun
   return walk_intersections(mesh, comm, topology, counts);
 }
 
+int room_needed(std::uint8_t mark, double swept, double edge) {
+  if (mark == 0) return 0;
+  if (swept > 0) return std::clamp(static_cast<int>(std::ceil(swept / edge)) + 1, kMinRoom, kMaxRoom);
+  return (mark & (kMarkInvalid | kMarkMotion)) ? kMinRoom : 0;
+}
+
 void grow_marks(const Mesh& mesh, const Halo& tet_halo, std::vector<std::uint8_t>& marks, std::uint8_t added,
-                int layers, const Comm& comm, const std::vector<bool>& seeds) {
-  std::vector<bool> grows = seeds;
-  if (grows.empty())
-    for (std::size_t t = 0; t < mesh.num_tets(); ++t) grows.push_back(marks[t] != 0);
+                std::vector<std::uint8_t> room, const Comm& comm) {
+  const int layers = static_cast<int>(comm.max(static_cast<std::int64_t>(
+      room.empty() ? 0 : *std::max_element(room.begin(), room.end()))));
   for (int layer = 0; layer < layers; ++layer) {
-    std::vector<bool> node_hit(mesh.num_nodes(), false);
+    std::vector<std::uint8_t> node_room(mesh.num_nodes(), 0);
     for (std::size_t t = 0; t < mesh.num_tets(); ++t)
-      if (grows[t])
-        for (auto n : mesh.tet(t)) node_hit[n] = true;
+      for (auto n : mesh.tet(t)) node_room[n] = std::max(node_room[n], room[t]);
     for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
-      if (mesh.tet_ghost[t] != kOwned || marks[t] != 0) continue;
-      for (auto n : mesh.tet(t))
-        if (node_hit[n]) marks[t] |= added;
+      if (mesh.tet_ghost[t] != kOwned) continue;
+      std::uint8_t reach = 0;
+      for (auto n : mesh.tet(t)) reach = std::max(reach, node_room[n]);
+      if (reach == 0) continue;
+      if (marks[t] == 0) marks[t] = added;
+      // Room passes on through tets marked for their own reasons too: they are no wall.
+      room[t] = std::max<std::uint8_t>(room[t], reach - 1);
     }
     tet_halo.sync(comm, marks);
-    // What this layer added grows on (ghosts included, now that they are synced).
-    for (std::size_t t = 0; t < mesh.num_tets(); ++t) grows[t] = grows[t] || (marks[t] & added);
+    tet_halo.sync(comm, room);
   }
 }
 
@@ -471,22 +478,28 @@ MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const 
   halo.sync(comm, marks);
 
   phase("grow");
-  // Invalid and overlapping tets, and tets the motion made poor or off size, need room around
-  // them (the paper's node-neighbour loops). Poor or off-size tets that did not move are local
-  // and often scattered through a mesh from another generator: node loops around each would
-  // join them into one region of most of the mesh, so they take in only the tets across their
-  // faces, and the fill enlarges where that is not enough.
-  std::vector<bool> needs_room(mesh.num_tets(), false);
+  // Room by need (room_needed): node layers around moved, invalid and overlapping marks by how
+  // far the motion went, then the tets across the faces of every mark (all an unmoved poor or
+  // off-size tet gets). With --grow, every invalid, overlapping or moved mark takes that many
+  // node layers (the paper's loops).
+  std::vector<std::uint8_t> room(mesh.num_tets(), 0);
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
-    bool moved = false;
-    if (disp)
-      for (auto n : mesh.tet(t))
-        for (int k = 0; k < 3; ++k) moved = moved || disp->value(static_cast<std::size_t>(n), k) != 0.0;
-    needs_room[t] = (marks[t] & (kMarkInvalid | kMarkMotion)) || (moved && marks[t] != 0);
+    if (marks[t] == 0) continue;
+    const auto v = mesh.tet(t);
+    double swept = 0;
+    for (auto n : v) swept = std::max(swept, distance(mesh.point(n), old_point(mesh, disp, n)));
+    if (options.grow_loops) {
+      if (swept > 0 || (marks[t] & (kMarkInvalid | kMarkMotion))) room[t] = static_cast<std::uint8_t>(*options.grow_loops);
+      continue;
+    }
+    room[t] = static_cast<std::uint8_t>(room_needed(
+        marks[t], swept,
+        mean_edge_length(old_point(mesh, disp, v[0]), old_point(mesh, disp, v[1]), old_point(mesh, disp, v[2]),
+                         old_point(mesh, disp, v[3]))));
   }
-  grow_marks(mesh, halo, marks, kMarkGrown, options.grow_loops, comm, needs_room);
-  grow_across_faces(mesh, topo.face_neighbours(), halo, marks, kMarkGrown, kMarkQuality | kMarkSize, comm);
-
+  grow_marks(mesh, halo, marks, kMarkGrown, room, comm);
+  grow_across_faces(mesh, topo.face_neighbours(), halo, marks, kMarkGrown, static_cast<std::uint8_t>(~kMarkGrown),
+                    comm);
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
     if (mesh.tet_ghost[t] != kOwned) continue;
     counts.quality += (marks[t] & kMarkQuality) != 0;

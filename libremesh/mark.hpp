@@ -38,8 +38,9 @@ struct MarkOptions {
   bool walls = false;
   bool motion = false;  // intersection check; needs Displacement
   std::optional<double> max_volume_change;  // relative, needs Displacement
-  int grow_loops = 3;  // node layers around invalid, overlapping and moved marked tets; quality
-                       // and size marks on unmoved tets take one face layer (mark.cpp)
+  // Node layers around invalid, overlapping and moved marked tets: by default what each needs
+  // (room_needed); given (--grow), that many around every one of them.
+  std::optional<int> grow_loops;
 };
 
 struct MarkCounts {
@@ -89,12 +90,23 @@ std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpe
 MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec,
                 Stopwatch* clock = nullptr, Topology* topology = nullptr);
 
-// Growing: every unmarked tet sharing a node with a seed (by default every marked tet; what
-// an earlier layer added grows on too) gets the bits `added`, `layers` times (the paper's
-// region growing, and repartition's margin). `seeds` per local tet, ghosts agreeing with their
-// owners; ghosts' marks follow their owners through `tet_halo` (build_tet_halo). Collective.
+// The node layers a marked tet's region takes in around it (the growth rules; README): a tet
+// the motion moved (`swept`: the farthest any of its corners moved) one more than that
+// distance in its mean edge length before the motion (`edge`), rounded up, from kMinRoom to
+// kMaxRoom; an invalid or overlapping tet that did not move, kMinRoom; a tet marked only for
+// quality or size that did not move, none. Every marked tet also takes the tets across its
+// faces (mark.cpp). The fill enlarges a hole whose fill fails or ends poor
+// (remesh_regions.hpp).
+constexpr int kMinRoom = 2;
+constexpr int kMaxRoom = 3;
+int room_needed(std::uint8_t mark, double swept, double edge);
+
+// Growing: every unmarked tet sharing a node with a tet that has room gets the bits `added`
+// and that room less one, layer by layer, until no room is left (the paper's region growing,
+// and repartition's margin). `room` per local tet, ghosts agreeing with their owners; ghosts'
+// marks follow their owners through `tet_halo` (build_tet_halo). Collective.
 void grow_marks(const Mesh& mesh, const Halo& tet_halo, std::vector<std::uint8_t>& marks, std::uint8_t added,
-                int layers, const Comm& comm, const std::vector<bool>& seeds = {});
+                std::vector<std::uint8_t> room, const Comm& comm);
 
 // One face layer: every unmarked tet sharing a face with a tet that has one of the bits `from`
 // gets the bits `added`. `neighbour`: face_neighbours(mesh). Collective.

@@ -348,9 +348,12 @@ std::vector<GlobalId> regions_with_margin(const Mesh& mesh, const std::vector<Gl
                                           const Comm& comm, Topology* topology) {
   std::optional<Topology> own;
   Topology& topo = shared_or_own(topology, own, mesh, comm);
-  std::vector<std::uint8_t> marks(mesh.num_tets());
-  for (std::size_t t = 0; t < mesh.num_tets(); ++t) marks[t] = region[t] >= 0;
-  grow_marks(mesh, topo.tet_halo(), marks, 1, layers, comm);
+  std::vector<std::uint8_t> marks(mesh.num_tets()), room(mesh.num_tets());
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    marks[t] = region[t] >= 0;
+    room[t] = static_cast<std::uint8_t>(marks[t] ? layers : 0);
+  }
+  grow_marks(mesh, topo.tet_halo(), marks, 1, room, comm);
   return colour_regions(mesh, std::vector<bool>(marks.begin(), marks.end()), comm, &topo).region;
 }
 

@@ -70,7 +70,7 @@ void validate(const MarkOptions& options) {
   require_range("max-sliver", options.max_sliver, 1.0, 1e6);
   require_range("max-skewness", options.max_skewness, 1.0, 1e6);
   require_range("sigma", options.sigma, 1.0, 100.0);
-  require_range("grow", options.grow_loops, 0, 3);
+  if (options.grow_loops) require_range("grow", *options.grow_loops, 0, kMaxRoom);
   if (options.max_volume_change) require_range("max-volume-change", *options.max_volume_change, 1e-12, 1e6);
 }
 
@@ -90,6 +90,7 @@ StageReport mark_stage(Mesh& mesh, const Comm& comm, const MarkOptions& options,
   StageReport report;
   report.stats["tets"] = tets;
   report.stats["marked"] = counts.marked;
+  report.stats["marked_for_a_reason"] = counts.marked - counts.grown;  // the rest is room around them
   report.stats["quality"] = counts.quality;
   report.stats["invalid"] = counts.invalid;
   report.stats["size"] = counts.size;
@@ -433,12 +434,16 @@ StageReport merge_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock, Topology
     throw CollectiveError("the merged mesh is invalid: " + std::to_string(check.problems) + " problems" +
                           (check.examples.empty() ? std::string() : ", the first: " + check.examples.front()));
   StageReport report;
+  // A new node's solution fields are interpolated from the old cells; every other node keeps its own.
+  const double interpolated = check.nodes > 0 ? static_cast<double>(counts.new_nodes) / check.nodes : 0.0;
   report.stats["new_nodes"] = counts.new_nodes;
   report.stats["new_cells"] = counts.new_cells;
+  report.stats["interpolated_fraction"] = interpolated;
   report.stats["check"] = check.to_json();
-  report.summary = format("%lld new nodes and %lld new cells numbered; %lld nodes, %lld tets, valid",
+  report.summary = format("%lld new nodes and %lld new cells numbered; %lld nodes (%.2f%% interpolated), %lld tets, valid",
                           static_cast<long long>(counts.new_nodes), static_cast<long long>(counts.new_cells),
-                          static_cast<long long>(check.nodes), static_cast<long long>(check.owned_tets));
+                          static_cast<long long>(check.nodes), 100 * interpolated,
+                          static_cast<long long>(check.owned_tets));
   return report;
 }
 

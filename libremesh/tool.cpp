@@ -129,7 +129,8 @@ void MarkFlags::declare(CLI::App& app, MarkOptions& options) {
   app.add_option("--max-sliver", options.max_sliver, "sliver value lambda threshold")->capture_default_str();
   app.add_option("--max-skewness", options.max_skewness, "skewness kappa threshold")->capture_default_str();
   app.add_option("--sigma", options.sigma, "size relaxation factor")->capture_default_str();
-  app.add_option("--grow", options.grow_loops, "growing/smoothing loops")->capture_default_str();
+  app.add_option("--grow", options.grow_loops,
+                 "node layers around every invalid, overlapping or moved mark (default: what each needs)");
 }
 
 void MarkFlags::apply(MarkOptions& options) const {

@@ -11,7 +11,7 @@
 #   store-separation.sh [-n RANKS] [--steps K] [--trajectory FILE] [--out DIR] [--stages]
 #                       [--mesh MESH --centre X Z]          (another case: its body is patch 3)
 #                       [--size-spec SPEC] [--max-enlarge N] [--margin N] [--filler gmsh|cgal]
-#                       [--size-factor F]                   (passed to the cycle)
+#                       [--size-factor F] [--grow N]        (passed to the cycle)
 #
 # Defaults: 2 ranks, 150 steps, data/store-trajectory.txt (one line per step: dx dy dz pitch;
 # a trajectory shorter than K is repeated from its start), out/separation, and the size
@@ -30,7 +30,7 @@ spec=$root/data/store-size.json mesh=$root/data/store.msh centre_x=1.5 centre_z=
 usage() {
   echo "usage: store-separation.sh [-n RANKS] [--steps K] [--trajectory FILE] [--out DIR] [--stages] [--mesh MESH --centre X Z]" \
     "[--size-spec SPEC]" \
-    "[--max-enlarge N] [--margin N] [--filler gmsh|cgal] [--size-factor F]" >&2
+    "[--max-enlarge N] [--margin N] [--filler gmsh|cgal] [--size-factor F] [--grow N]" >&2
   exit 2
 }
 cycle_options= stages=no
@@ -44,7 +44,7 @@ while [ $# -gt 0 ]; do
     --out) [ $# -ge 2 ] || usage; out=$2; shift 2 ;;
     --stages) stages=yes; shift ;;
     --size-spec) [ $# -ge 2 ] || usage; spec=$2; shift 2 ;;
-    --max-enlarge | --margin | --filler | --size-factor) [ $# -ge 2 ] || usage; cycle_options="$cycle_options $1 $2"; shift 2 ;;
+    --max-enlarge | --margin | --filler | --size-factor | --grow) [ $# -ge 2 ] || usage; cycle_options="$cycle_options $1 $2"; shift 2 ;;
     *) usage ;;
   esac
 done
@@ -66,8 +66,9 @@ print(d)' "$1" "$2"; }
 run "$bin/remesh-split" -i "$mesh" -o "$out/step_0.pvtu" --stats "$out/split.json" >/dev/null
 run "$bin/remesh-check" -i "$out/step_0.pvtu" --stats "$out/check_0.json" >/dev/null
 table=$out/steps.txt
-printf '%4s %8s %7s %9s %8s %8s %8s %8s %6s\n' step marked regions imbalance remesh_s min_dih nodes tets valid | tee "$table"
-printf '%4s %8s %7s %9s %8s %8.2f %8s %8s %6s\n' 0 - - - - "$(figure "$out/check_0.json" quality.min_dihedral_deg)" \
+printf '%4s %8s %8s %7s %9s %8s %8s %8s %8s %6s\n' step marked remeshed regions imbalance remesh_s min_dih nodes tets \
+  valid | tee "$table"
+printf '%4s %8s %8s %7s %9s %8s %8.2f %8s %8s %6s\n' 0 - - - - - "$(figure "$out/check_0.json" quality.min_dihedral_deg)" \
   "$(figure "$out/check_0.json" nodes)" "$(figure "$out/check_0.json" tets)" yes | tee -a "$table"
 step=1
 while [ "$step" -le "$steps" ]; do
@@ -92,16 +93,19 @@ while [ "$step" -le "$steps" ]; do
     { echo "store-separation: step $step: the mesh is not valid (see $out/check_$step.json)" >&2; exit 1; }
   if [ "$stages" = yes ]; then
     marked=$(figure "$out/cycle/mark.json" marked)
-    regions=0
+    regions=0 remeshed=0
     [ "$marked" = 0 ] || regions=$(figure "$out/cycle/colour.json" regions)
+    [ "$marked" = 0 ] || remeshed=$(figure "$out/cycle/fill.json" tets_in)
     imbalance=$(figure "$out/cycle/balance.json" tet_imbalance_after)
   else
     marked=$(figure "$out/cycle_$step.json" stages.mark.marked)
-    regions=0
+    regions=0 remeshed=0
     [ "$marked" = 0 ] || regions=$(figure "$out/cycle_$step.json" stages.colour.regions)
+    [ "$marked" = 0 ] || remeshed=$(figure "$out/cycle_$step.json" stages.fill.tets_in)
     imbalance=$(figure "$out/cycle_$step.json" stages.balance.tet_imbalance_after)
   fi
-  printf '%4s %8s %7s %9.3f %8s %8.2f %8s %8s %6s\n' "$step" "$marked" "$regions" "$imbalance" "$seconds" \
+  printf '%4s %8s %8s %7s %9.3f %8s %8.2f %8s %8s %6s\n' "$step" "$marked" "$remeshed" "$regions" "$imbalance" \
+    "$seconds" \
     "$(figure "$out/check_$step.json" quality.min_dihedral_deg)" "$(figure "$out/check_$step.json" nodes)" \
     "$(figure "$out/check_$step.json" tets)" yes | tee -a "$table"
   [ "$stages" = no ] || rm -f "$out/cycle"/*.vtu "$out/cycle"/*.pvtu
@@ -120,12 +124,15 @@ rm -f "$out/moved.pvtu" "$out"/moved_*.vtu
 } >"$out/separation.pvd.tmp"
 mv "$out/separation.pvd.tmp" "$out/separation.pvd"
 python3 - "$table" <<'PY'
-import sys
+import statistics, sys
 rows = [line.split() for line in open(sys.argv[1])][1:]
 first, last = rows[0], rows[-1]
-remeshed = [r for r in rows[1:] if r[1] != "0"]
-print(f"store-separation: {len(rows) - 1} steps, {len(remeshed)} remeshed, all valid; nodes {first[6]} -> {last[6]}, "
-      f"tets {first[7]} -> {last[7]}; min dihedral at the end {last[5]} deg; "
-      f"remesh time {sum(float(r[4]) for r in rows[1:]):.1f} s")
+steps = rows[1:]
+remeshed = [int(r[2]) for r in steps if r[1] != "0"]
+tets = [int(r[8]) / int(first[8]) - 1 for r in steps]
+print(f"store-separation: {len(steps)} steps, {len(remeshed)} remeshed, all valid; nodes {first[7]} -> {last[7]}, "
+      f"tets {first[8]} -> {last[8]} ({100 * min(tets):+.1f}% to {100 * max(tets):+.1f}%); tets remeshed per step "
+      f"{statistics.median(remeshed or [0]):.0f} median, {max(remeshed or [0])} at most; min dihedral at the end "
+      f"{last[6]} deg; remesh time {sum(float(r[5]) for r in steps):.1f} s")
 PY
 echo "store-separation: time series in $out/separation.pvd"

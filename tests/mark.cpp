@@ -378,3 +378,84 @@ TEST_CASE("a wall the motion turned over is marked folded; a body's own turned t
   CHECK(after.at(5) == 0);
   CHECK(after.at(3) > 0);
 }
+
+TEST_CASE("room by need: a moved tet's node layers follow its swept distance in edges", "[mark]") {
+  CHECK(room_needed(0, 5.0, 1.0) == 0);             // not marked
+  CHECK(room_needed(kMarkQuality, 0.0, 1.0) == 0);  // poor, not moved: the face layer alone
+  CHECK(room_needed(kMarkSize, 0.0, 1.0) == 0);
+  CHECK(room_needed(kMarkInvalid, 0.0, 1.0) == kMinRoom);  // invalid input, not moved
+  CHECK(room_needed(kMarkMotion, 0.3, 1.0) == kMinRoom);   // moved less than an edge
+  CHECK(room_needed(kMarkMotion, 1.0, 1.0) == kMinRoom);
+  CHECK(room_needed(kMarkInvalid, 1.4, 1.0) == 3);
+  CHECK(room_needed(kMarkQuality, 40.0, 1.0) == kMaxRoom);
+  CHECK(kMinRoom == 2);
+  CHECK(kMaxRoom == 3);
+}
+
+TEST_CASE("growth by need: node layers around moved and invalid marks by the motion, the face layer around "
+          "the others, the same on any rank count",
+          "[Parallel][mark]") {
+  Comm comm;
+  // The node at (0.75, 0.75, 0.75) of the 8^3 cube (edges 0.125 to 0.217, mean 0.158 per tet)
+  // moved by d along x, with the Displacement that says so, or without (an invalid input).
+  // Its tets change volume by more than 20%: marked for motion, or invalid. A point source at
+  // the far corner marks unmoved tets there for size.
+  const GlobalId moved_node = 6 + 9 * (6 + 9 * 6);
+  const auto spec = SizeSpec::parse(R"({"default": 0.16, "sources": [
+      {"type": "point", "at": [0, 0, 0], "size": 0.01, "inner": 0.26, "outer": 0.27}]})", "spec.json");
+  auto marks_after = [&](double d, bool with_displacement) {
+    MarkOptions options;
+    options.quality = false;
+    if (with_displacement) options.max_volume_change = 0.2;
+    Mesh mesh = test::split_cube(8, comm);
+    std::vector<double> disp(3 * mesh.num_nodes(), 0.0);
+    for (std::size_t n = 0; n < mesh.num_nodes(); ++n)
+      if (mesh.node_gid[n] == moved_node) mesh.coords[3 * n] += d, disp[3 * n] = d;
+    if (with_displacement) mesh.node_fields.assign(kDisplacement, VTK_DOUBLE, 3, disp);
+    mark(mesh, comm, options, &spec);
+    return marks_by_id(mesh, comm);
+  };
+  // The layers, on the whole cube: tets sharing a face, or a node, with a tet of the set.
+  Comm self(MPI_COMM_SELF);
+  const Mesh cube = test::cube_mesh(8, self);
+  auto node_layer = [&](std::vector<bool> in) {
+    std::vector<bool> hit(cube.num_nodes(), false);
+    for (std::size_t t = 0; t < in.size(); ++t)
+      if (in[t])
+        for (auto n : cube.tet(t)) hit[n] = true;
+    for (std::size_t t = 0; t < in.size(); ++t)
+      for (auto n : cube.tet(t)) in[t] = in[t] || hit[n];
+    return in;
+  };
+  auto face_layer = [&](std::vector<bool> in) {
+    std::map<std::array<LocalId, 3>, std::vector<std::size_t>> by_face;
+    for (std::size_t t = 0; t < in.size(); ++t)
+      for (int f = 0; f < 4; ++f) by_face[sorted(tet_face(cube, t, f))].push_back(t);
+    auto out = in;
+    for (const auto& [face, tets] : by_face)
+      if (tets.size() == 2 && (in[tets[0]] || in[tets[1]])) out[tets[0]] = out[tets[1]] = true;
+    return out;
+  };
+  auto check = [&](double d, bool with_displacement, int node_layers) {
+    const auto marks = marks_after(d, with_displacement);
+    if (comm.rank() != 0) return;
+    REQUIRE(marks.size() == cube.num_tets());
+    std::vector<bool> moved_core(marks.size()), sized(marks.size()), marked(marks.size());
+    for (std::size_t t = 0; t < marks.size(); ++t) {
+      moved_core[t] = (marks[t] & (kMarkMotion | kMarkInvalid)) != 0;
+      sized[t] = marks[t] == kMarkSize;
+      marked[t] = marks[t] != 0;
+    }
+    CHECK(std::count(moved_core.begin(), moved_core.end(), true) > 0);
+    CHECK(std::count(sized.begin(), sized.end(), true) > 0);
+    auto expected = moved_core;
+    for (int layer = 0; layer < node_layers; ++layer) expected = node_layer(expected);
+    const auto around_sized = face_layer(sized);
+    for (std::size_t t = 0; t < expected.size(); ++t) expected[t] = expected[t] || around_sized[t];
+    CHECK(marked == expected);
+  };
+  check(0.05, true, 2);   // 0.32 of the mean edge: two node layers
+  check(0.2, true, 3);    // 1.27 edges: three
+  check(0.6, true, 3);    // 3.8 edges: three, the most
+  check(0.2, false, 2);   // the same tets, not moved (invalid): two
+}

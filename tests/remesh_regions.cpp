@@ -1,4 +1,5 @@
 #include <catch2/catch.hpp>
+#include <set>
 
 #include <vtkType.h>
 
@@ -183,7 +184,17 @@ TEST_CASE("a hole whose boundary crosses itself is repaired by enlargement, or f
   CHECK(reports[0].enlargements == 1);
   REQUIRE(reports[0].failures.size() == 1);
   CHECK(reports[0].failures[0].find("intersects itself") != std::string::npos);
-  CHECK(reports[0].tets_in > static_cast<std::int64_t>(star.size()));
+  // The growth rule of a failed fill with no poor place named: one whole node layer around the
+  // hole (remesh_regions.cpp), every tet with a corner on the star (in the mesh before).
+  std::set<LocalId> star_nodes;
+  for (auto t : star)
+    for (auto n : before.tet(static_cast<std::size_t>(t))) star_nodes.insert(n);
+  std::int64_t node_layer = 0;
+  for (std::size_t t = 0; t < before.num_tets(); ++t) {
+    const auto v = before.tet(t);
+    node_layer += std::any_of(v.begin(), v.end(), [&](LocalId n) { return star_nodes.count(n) > 0; });
+  }
+  CHECK(reports[0].tets_in == node_layer);
   merge_filled(mesh, comm);
   const auto report = check_mesh(mesh, comm);
   CHECK(report.valid());

@@ -593,17 +593,9 @@ EOF2
     python3 - "$tests" sphere.pvtu next.pvtu cycle.json <<'EOF2' || fail "the sphere's walls"
 import json, math, sys
 sys.path.insert(0, sys.argv[1])
-from vtu import pieces, read_piece
+from vtu import wall_triangles
 def sphere_nodes(pvtu):
-    nodes = {}
-    for path in pieces(pvtu):
-        p = read_piece(path)
-        starts = [0] + p["offsets"][:-1]
-        for cell, (start, kind) in enumerate(zip(starts, p["types"])):
-            if kind == 5 and p["Patch"][cell] == 2:
-                for n in p["connectivity"][start:start + 3]:
-                    nodes[p["GlobalPointIds"][n]] = p["Points"][n]
-    return nodes
+    return {gid: x for _, corners in wall_triangles(pvtu, 2) for gid, x in corners}
 before, after = sphere_nodes(sys.argv[2]), sphere_nodes(sys.argv[3])
 off = max(abs(math.dist(x, (0, 0, 0)) - 0.5) for x in after.values())
 assert off < 1e-9, off
@@ -648,25 +640,16 @@ EOF2
     python3 - "$tests" body.pvtu next.pvtu <<'EOF2' || fail "the junction"
 import math, sys
 sys.path.insert(0, sys.argv[1])
-from vtu import pieces, read_piece
+from vtu import wall_triangles
 rod = lambda x: abs(math.hypot(x[0], x[2]) - 0.1) < 1e-8
 fuselage = lambda x: abs(math.hypot(x[1], x[2]) - 0.3) < 1e-8
 def figures(pvtu):
     """Nodes on both cylinders near the source; owned triangles from one cylinder to the other."""
     both, bridging = set(), 0
-    for path in pieces(pvtu):
-        p = read_piece(path)
-        starts = [0] + p["offsets"][:-1]
-        for cell, (start, kind) in enumerate(zip(starts, p["types"])):
-            if kind != 5 or p["Patch"][cell] != 2:
-                continue
-            nodes = p["connectivity"][start:start + 3]
-            xs = [p["Points"][n] for n in nodes]
-            both |= {p["GlobalPointIds"][n] for n, x in zip(nodes, xs)
-                     if rod(x) and fuselage(x) and math.dist(x, (0, 0.283, 0.1)) < 0.15}
-            if p["vtkGhostType"][cell] == 0 and any(rod(x) and not fuselage(x) for x in xs) and \
-                    any(fuselage(x) and not rod(x) for x in xs):
-                bridging += 1
+    for owned, corners in wall_triangles(pvtu, 2):
+        both |= {gid for gid, x in corners if rod(x) and fuselage(x) and math.dist(x, (0, 0.283, 0.1)) < 0.15}
+        xs = [x for _, x in corners]
+        bridging += owned and any(rod(x) and not fuselage(x) for x in xs) and any(fuselage(x) and not rod(x) for x in xs)
     return len(both), bridging
 before, after = figures(sys.argv[2]), figures(sys.argv[3])
 print("nodes on the junction near the source, triangles bridging it:", before, "->", after)

@@ -45,3 +45,17 @@ def pieces(pvtu):
     with open(pvtu) as f:
         sources = re.findall(r'Source="([^"]*)"', f.read())
     return [os.path.join(os.path.dirname(pvtu), s) for s in sources]
+
+
+def wall_triangles(pvtu, patch):
+    """The triangles of one patch in every piece: (owned, [(global id, point)] * 3) each."""
+    out = []
+    for path in pieces(pvtu):
+        p = read_piece(path)
+        starts = [0] + p["offsets"][:-1]
+        for cell, (start, kind) in enumerate(zip(starts, p["types"])):
+            if kind == 5 and p["Patch"][cell] == patch:
+                corners = [(p["GlobalPointIds"][n], p["Points"][n]) for n in p["connectivity"][start:start + 3]]
+                out.append((p["vtkGhostType"][cell] == 0, corners))
+    return out
+

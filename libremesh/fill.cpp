@@ -365,8 +365,8 @@ bool within_limits_off_walls(const FilledHole& filled, const FillOptions& option
 // How near the best tet a wall triangle allows a fill's tet on it must be to count as forced.
 constexpr double kNearBest = 1.1;
 
-bool past_limits_only_where_forced(const FilledHole& filled, const HoleBoundary& boundary,
-                                   std::span<const Point> points, const FillOptions& options) {
+bool worst_forced_by_walls(const FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points,
+                           const FillOptions& options) {
   const auto boundary_nodes = static_cast<std::int32_t>(points.size());
   auto point = [&](std::int32_t i) -> const Point& {
     return i < boundary_nodes ? points[i] : filled.new_points[i - boundary_nodes];
@@ -380,24 +380,26 @@ bool past_limits_only_where_forced(const FilledHole& filled, const HoleBoundary&
     std::sort(v.begin(), v.end());
     walls.insert(v);
   }
+  // The worst badness the walls force, and the worst of the other tets past the limits.
+  double forced = 0, unforced = 0;
   for (std::size_t t = 0; t < filled.num_tets(); ++t) {
     const auto* v = &filled.tets[4 * t];
-    const double lambda = sliver(point(v[0]), point(v[1]), point(v[2]), point(v[3]));
-    const double kappa = skewness(point(v[0]), point(v[1]), point(v[2]), point(v[3]));
-    if (lambda <= options.max_sliver && kappa <= options.max_skewness) continue;
-    if (std::all_of(v, v + 4, [&](std::int32_t n) { return n < boundary_nodes && on_wall[n]; })) continue;
-    bool forced = false;
-    for (int f = 0; f < 4 && !forced; ++f) {
+    const double badness = std::max(sliver(point(v[0]), point(v[1]), point(v[2]), point(v[3])) / options.max_sliver,
+                                    skewness(point(v[0]), point(v[1]), point(v[2]), point(v[3])) / options.max_skewness);
+    if (badness <= 1) continue;
+    bool held = std::all_of(v, v + 4, [&](std::int32_t n) { return n < boundary_nodes && on_wall[n]; });
+    for (int f = 0; f < 4 && !held; ++f) {
       std::array<std::int32_t, 3> face{v[(f + 1) % 4], v[(f + 2) % 4], v[(f + 3) % 4]};
       std::sort(face.begin(), face.end());
       if (face[2] >= boundary_nodes || !walls.count(face)) continue;
       const double least = best_badness_on(points[face[0]], points[face[1]], points[face[2]], options.max_sliver,
                                            options.max_skewness);
-      forced = least > 1 && std::max(lambda / options.max_sliver, kappa / options.max_skewness) <= kNearBest * least;
+      held = least > 1 && badness <= kNearBest * least;
     }
-    if (!forced) return false;
+    double& worst = held ? forced : unforced;
+    worst = std::max(worst, badness);
   }
-  return true;
+  return forced > 1 && unforced <= forced;
 }
 
 // A fill that puts the worst removed tet back on its four kept nodes measures it from its

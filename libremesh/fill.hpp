@@ -137,12 +137,13 @@ struct FilledHole {
 bool within_limits(const FilledHole& filled, const FillOptions& options);
 // Whether every tet with a corner off the walls is: no enlargement moves a wall node.
 bool within_limits_off_walls(const FilledHole& filled, const FillOptions& options);
-// Whether every tet of the fill past the limits is one that no fill can bring within them: all
-// four corners on the hole's walls, or standing on a wall triangle whose best tet is past the
-// limits itself, and within 10% of that best (best_badness_on: every fill puts one tet on each
-// kept wall triangle, so enlarging the hole cannot help there).
-bool past_limits_only_where_forced(const FilledHole& filled, const HoleBoundary& boundary,
-                                   std::span<const Point> points, const FillOptions& options);
+// Whether the fill's worst tet can no longer get better: some tets past the limits are forced
+// (all four corners on the hole's walls, or standing on a wall triangle whose best tet is past
+// the limits itself, within 10% of that best: best_badness_on; every fill puts one tet on each
+// kept wall triangle, so no enlargement helps there), and every other tet past the limits is
+// no worse than the worst of those.
+bool worst_forced_by_walls(const FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points,
+                           const FillOptions& options);
 
 // The worst lambda and kappa among a hole's removed tets that were valid (positive, and not
 // overlapping another after a motion); 1 when there were none.

@@ -407,7 +407,8 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
             hole.old_cells = old.get();
             valid = true;
             forced = !within_limits(hole.filled, options.fill) &&
-                     past_limits_only_where_forced(hole.filled, hole.boundary, points, options.fill);
+                     worst_forced_by_walls(hole.filled, hole.boundary, points, options.fill) &&
+                     no_worse(hole.filled, hole.replaced, options.fill);
           }
         }
       }
@@ -431,7 +432,8 @@ void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId
         break;
       }
       if (within_limits_off_walls(hole.filled, options.fill) || forced) {
-        // Only tets the walls force are past: no enlargement moves a wall node or a wall triangle.
+        // What is past the limits is what the walls force, or no worse: no enlargement moves a
+        // wall node or a wall triangle.
         hole.acceptance = Acceptance::NoWorse;
         break;
       }

@@ -70,7 +70,7 @@ TEST_CASE("tets with all four corners on the walls are measured apart", "[fill]"
   CHECK(filled.max_sliver_off_walls == 1);
 }
 
-TEST_CASE("a fill past the limits only on tets its wall triangles force is not tried again", "[fill]") {
+TEST_CASE("a fill whose worst tet its wall triangles force is not tried again", "[fill]") {
   const Comm comm;
   if (comm.size() > 1) return;
   // A hole of one tet: its face 0 1 2 a wall triangle with a 170 degree angle, the other faces
@@ -94,12 +94,35 @@ TEST_CASE("a fill past the limits only on tets its wall triangles force is not t
   FilledHole filled;
   filled.tets = {0, 1, 2, 3};
   CHECK(badness_at(best_apex) > 1);
-  CHECK(past_limits_only_where_forced(filled, hole, std::vector<Point>{a, b, c, best_apex}, options));
-  CHECK_FALSE(past_limits_only_where_forced(filled, hole, std::vector<Point>{a, b, c, {0.5, 0, 2.0}}, options));
-  // The same tet whose poor triangle is no wall (a face towards a tet that stays): an
-  // enlargement can change it.
+  CHECK(worst_forced_by_walls(filled, hole, std::vector<Point>{a, b, c, best_apex}, options));
+  CHECK_FALSE(worst_forced_by_walls(filled, hole, std::vector<Point>{a, b, c, {0.5, 0, 2.0}}, options));
+  // A second tet beyond face 1 2 3, past the limits too and free to change: no worse than the
+  // forced one, the fill is taken; worse, it is not.
+  const Point m{(b[0] + c[0] + best_apex[0]) / 3, (b[1] + c[1] + best_apex[1]) / 3, (b[2] + c[2] + best_apex[2]) / 3};
+  const Point away{m[0] - a[0], m[1] - a[1], m[2] - a[2]};
+  auto beyond = [&](double t) { return Point{m[0] + t * away[0], m[1] + t * away[1], m[2] + t * away[2]}; };
+  auto second_badness = [&](double t) {
+    return std::max(sliver(b, c, best_apex, beyond(t)) / options.max_sliver,
+                    skewness(b, c, best_apex, beyond(t)) / options.max_skewness);
+  };
+  double t_milder = 0, t_worse = 0;
+  for (double t = 0.001; t < 2; t *= 1.05) {
+    const double badness = second_badness(t);
+    if (badness > badness_at(best_apex) * 1.5) t_worse = t;
+    if (badness > 1 && badness < badness_at(best_apex) && t_milder == 0) t_milder = t;
+  }
+  REQUIRE(t_worse > 0);
+  REQUIRE(t_milder > 0);
+  hole.triangles = {0, 2, 1, 0, 1, 3, 2, 0, 3, 1, 2, 4, 2, 3, 4, 3, 1, 4};
+  hole.shell = {0, 0, 0, 0, 0, 0};
+  hole.across = {-1, 7, 9, 10, 11, 12};
+  hole.nodes = {0, 1, 2, 3, 4};
+  filled.tets = {0, 1, 2, 3, 1, 2, 3, 4};
+  CHECK(worst_forced_by_walls(filled, hole, std::vector<Point>{a, b, c, best_apex, beyond(t_milder)}, options));
+  CHECK_FALSE(worst_forced_by_walls(filled, hole, std::vector<Point>{a, b, c, best_apex, beyond(t_worse)}, options));
+  // The poor triangle no wall (a face towards a tet that stays): an enlargement can change it.
   hole.across[0] = 6;
-  CHECK_FALSE(past_limits_only_where_forced(filled, hole, std::vector<Point>{a, b, c, best_apex}, options));
+  CHECK_FALSE(worst_forced_by_walls(filled, hole, std::vector<Point>{a, b, c, best_apex, beyond(t_milder)}, options));
 }
 
 TEST_CASE("a fill's sizes are judged by the marker's own size criterion", "[fill]") {

@@ -1,5 +1,5 @@
 #pragma once
-// The on-disk contract of ../shared/CONVENTIONS.md, checked where a mesh enters a tool: cells
+// The on-disk contract of docs/file-format.md, checked where a mesh enters a tool: cells
 // with distinct corners, boundary patches above 0, and every array the stages rely on (the
 // point arrays Displacement and MeshSize, the cell arrays RemeshMark, Region and
 // AcceptedQuality) of the right kind, with finite values in their ranges. A piece that breaks it

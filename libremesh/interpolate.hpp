@@ -1,5 +1,5 @@
 #pragma once
-// Data for the nodes and tets a fill creates, taken from the tets it removed (CONVENTIONS.md:
+// Data for the nodes and tets a fill creates, taken from the tets it removed (docs/file-format.md:
 // "remesh gives new nodes interpolated values").
 //
 // A new node inside an old tet gets the old tet's barycentric blend of its four nodes' values;

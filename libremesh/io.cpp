@@ -367,7 +367,7 @@ vtkSmartPointer<vtkUnstructuredGrid> read_vtu(const fs::path& file) {
   return out;
 }
 
-// The piece, if its coordinates are finite and it keeps the contract of CONVENTIONS.md
+// The piece, if its coordinates are finite and it keeps the contract of docs/file-format.md
 // (contract.hpp): every reader passes what it read through here once.
 Mesh checked(Mesh piece, const std::string& file) {
   for (std::size_t n = 0; n < piece.coords.size(); ++n)

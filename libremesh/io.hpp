@@ -1,5 +1,5 @@
 #pragma once
-// Partitioned VTU files as CONVENTIONS.md lays them out: NAME.pvtu plus NAME_<i>.vtu beside
+// Partitioned VTU files as docs/file-format.md lays them out: NAME.pvtu plus NAME_<i>.vtu beside
 // it, appended raw binary, piece i read and written by rank i, output renamed into place with
 // the .pvtu last, so a .pvtu that exists is complete.
 #include <filesystem>

@@ -1,5 +1,5 @@
 #pragma once
-// What must be remeshed (paper section 3): the RemeshMark bits of CONVENTIONS.md on every
+// What must be remeshed (paper section 3): the RemeshMark bits of docs/file-format.md on every
 // tet, ghost copies equal to their owners'. All results are independent of the rank count.
 #include <cstdint>
 #include <optional>

@@ -1,7 +1,7 @@
 #pragma once
 // One rank's part of a distributed tetrahedral mesh, struct-of-arrays.
 //
-// Ownership, as CONVENTIONS.md defines it: every tet is owned by exactly one rank; a rank also
+// Ownership, as docs/file-format.md defines it: every tet is owned by exactly one rank; a rank also
 // holds, as ghosts, every tet owned elsewhere that shares a node with one of its owned tets.
 // A boundary triangle lives with the tet it bounds and has that tet's ghost state. A node is
 // present wherever a tet using it is; its owner is the lowest rank owning a tet that uses it

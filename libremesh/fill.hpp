@@ -86,6 +86,7 @@ struct SizeTry {
   // Why a try that made no fill failed, cut short: a fixed array, as a region's report goes
   // between ranks as bytes.
   std::array<char, 160> failure{};
+  bool operator==(const SizeTry&) const = default;
 };
 
 // A place where a fill was poor: a poor tet's centroid and its mean edge length.
@@ -149,6 +150,7 @@ bool worst_forced_by_walls(const FilledHole& filled, const HoleBoundary& boundar
 // overlapping another after a motion); 1 when there were none.
 struct ReplacedQuality {
   double max_sliver = 1, max_skewness = 1;
+  bool operator==(const ReplacedQuality&) const = default;
 };
 // Whether a valid fill is no worse than the tets it replaces: its tets with a corner off the
 // walls within the limits or within the worst valid tet removed, whichever is larger.

@@ -805,56 +805,54 @@ std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>
 }
 
 namespace {
-void put_text(ByteWriter& w, const std::string& text) {
+
+// Every field of a report, in one order: the one list the transport writes and reads.
+template <class Report, class Visit>
+void each_field(Report& r, Visit&& visit) {
+  visit(r.id), visit(r.absorbed), visit(r.tets_in), visit(r.tets_out), visit(r.new_nodes), visit(r.enlargements);
+  visit(r.wall_triangles), visit(r.failures), visit(r.seconds), visit(r.min_dihedral), visit(r.max_sliver);
+  visit(r.max_skewness), visit(r.mean_radius_ratio), visit(r.size_conformity), visit(r.edge_ratio_mean);
+  visit(r.edge_ratio_spread), visit(r.new_edges), visit(r.size_ratio_mean), visit(r.size_ratio_spread);
+  visit(r.sized_tets), visit(r.size_tries), visit(r.acceptance), visit(r.replaced), visit(r.filler);
+  visit(r.algorithm), visit(r.why), visit(r.lo), visit(r.hi), visit(r.walls_remeshed), visit(r.walls);
+}
+
+template <class T>
+void put_field(ByteWriter& w, const T& value) {
+  w.put(value);
+}
+void put_field(ByteWriter& w, const std::string& text) {
   w.put(static_cast<std::uint64_t>(text.size()));
   std::memcpy(w.grow(text.size()), text.data(), text.size());
 }
-std::string get_text(ByteReader& r) {
+template <class T>
+void put_field(ByteWriter& w, const std::vector<T>& items) {
+  w.put(static_cast<std::uint64_t>(items.size()));
+  for (const auto& item : items) put_field(w, item);
+}
+
+template <class T>
+void get_field(ByteReader& r, T& value) {
+  value = r.get<T>();
+}
+void get_field(ByteReader& r, std::string& text) {
   const auto n = r.get<std::uint64_t>();
   const auto bytes = r.take(n);
-  return std::string(reinterpret_cast<const char*>(bytes.data()), n);
+  text.assign(reinterpret_cast<const char*>(bytes.data()), n);
 }
+template <class T>
+void get_field(ByteReader& r, std::vector<T>& items) {
+  items.resize(r.get<std::uint64_t>());
+  for (auto& item : items) get_field(r, item);
+}
+
 }  // namespace
 
 std::vector<std::pair<int, RegionReport>> gather_reports(const std::vector<RegionReport>& reports, const Comm& comm) {
   std::vector<std::vector<std::byte>> out(comm.size());
   ByteWriter w(out[0]);
   w.put(static_cast<std::uint64_t>(reports.size()));
-  for (const auto& r : reports) {
-    w.put(r.id);
-    w.put(r.tets_in);
-    w.put(r.tets_out);
-    w.put(r.new_nodes);
-    w.put(r.enlargements);
-    w.put(r.wall_triangles);
-    w.put(r.seconds);
-    w.put(r.min_dihedral);
-    w.put(r.max_sliver);
-    w.put(r.max_skewness);
-    w.put(r.mean_radius_ratio);
-    w.put(r.size_conformity);
-    w.put(r.edge_ratio_mean);
-    w.put(r.edge_ratio_spread);
-    w.put(r.new_edges);
-    w.put(r.size_ratio_mean);
-    w.put(r.size_ratio_spread);
-    w.put(r.sized_tets);
-    w.put(r.acceptance);
-    w.put(r.replaced);
-    w.put(r.filler);
-    w.put(r.algorithm);
-    put_text(w, r.why);
-    w.put(r.lo);
-    w.put(r.hi);
-    w.put(r.walls_remeshed);
-    w.put(r.walls);
-    w.put(static_cast<std::uint64_t>(r.absorbed.size()));
-    for (auto id : r.absorbed) w.put(id);
-    w.put(static_cast<std::uint64_t>(r.failures.size()));
-    for (const auto& f : r.failures) put_text(w, f);
-    w.put(static_cast<std::uint64_t>(r.size_tries.size()));
-    for (const auto& t : r.size_tries) w.put(t);
-  }
+  for (const auto& r : reports) each_field(r, [&](const auto& field) { put_field(w, field); });
   const auto in = comm.exchange(out);
   std::vector<std::pair<int, RegionReport>> all;
   if (comm.rank() != 0) return all;
@@ -863,39 +861,7 @@ std::vector<std::pair<int, RegionReport>> gather_reports(const std::vector<Regio
     const auto count = reader.get<std::uint64_t>();
     for (std::uint64_t k = 0; k < count; ++k) {
       RegionReport r;
-      r.id = reader.get<GlobalId>();
-      r.tets_in = reader.get<std::int64_t>();
-      r.tets_out = reader.get<std::int64_t>();
-      r.new_nodes = reader.get<std::int64_t>();
-      r.enlargements = reader.get<int>();
-      r.wall_triangles = reader.get<std::int64_t>();
-      r.seconds = reader.get<double>();
-      r.min_dihedral = reader.get<double>();
-      r.max_sliver = reader.get<double>();
-      r.max_skewness = reader.get<double>();
-      r.mean_radius_ratio = reader.get<double>();
-      r.size_conformity = reader.get<double>();
-      r.edge_ratio_mean = reader.get<double>();
-      r.edge_ratio_spread = reader.get<double>();
-      r.new_edges = reader.get<std::int64_t>();
-      r.size_ratio_mean = reader.get<double>();
-      r.size_ratio_spread = reader.get<double>();
-      r.sized_tets = reader.get<std::int64_t>();
-      r.acceptance = reader.get<Acceptance>();
-      r.replaced = reader.get<ReplacedQuality>();
-      r.filler = reader.get<Filler>();
-      r.algorithm = reader.get<FillAlgorithm>();
-      r.why = get_text(reader);
-      r.lo = reader.get<std::array<double, 3>>();
-      r.hi = reader.get<std::array<double, 3>>();
-      r.walls_remeshed = reader.get<bool>();
-      r.walls = reader.get<WallReport>();
-      r.absorbed.resize(reader.get<std::uint64_t>());
-      for (auto& id : r.absorbed) id = reader.get<GlobalId>();
-      r.failures.resize(reader.get<std::uint64_t>());
-      for (auto& f : r.failures) f = get_text(reader);
-      r.size_tries.resize(reader.get<std::uint64_t>());
-      for (auto& t : r.size_tries) t = reader.get<SizeTry>();
+      each_field(r, [&](auto& field) { get_field(reader, field); });
       all.emplace_back(rank, std::move(r));
     }
   }

@@ -66,6 +66,9 @@ struct RegionReport {
   std::array<double, 3> lo{}, hi{};  // box of the filled hole
   bool walls_remeshed = false;
   WallReport walls;  // when they were
+  // A field added here goes into each_field (remesh_regions.cpp), the one list gather_reports
+  // sends, and into the round-trip test (tests/remesh_regions.cpp).
+  bool operator==(const RegionReport&) const = default;
 };
 
 // Every rank's reports on rank 0 (with the rank that filled each), sorted by region id; empty

@@ -47,6 +47,7 @@ struct WallReport {
   // nearer than its samples): those points went onto the old wall triangles instead.
   std::int64_t cad_fallbacks = 0;
   std::int64_t unfolded_patches = 0;  // planar patch parts a fold was triangulated afresh in
+  bool operator==(const WallReport&) const = default;
 };
 
 // A wall remeshing that did not give a usable surface (a projection onto the CAD folded a

@@ -59,7 +59,7 @@ struct SizeFigures {
 SizeFigures size_figures(const FilledHole& filled, std::span<const Point> points, const std::vector<double>& target,
                          double sigma, int threads) {
   const auto limit = static_cast<std::int32_t>(points.size());
-  auto point = [&](std::int32_t i) -> const Point& { return i < limit ? points[i] : filled.new_points[i - limit]; };
+  auto point = [&](std::int32_t i) -> const Point& { return filled.point(i, points); };
   struct Sums {
     std::size_t conforming = 0;
     std::int64_t tets = 0, inner_tets = 0;
@@ -109,9 +109,7 @@ SizeFigures size_figures(const FilledHole& filled, std::span<const Point> points
 void relax_poor_nodes(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points, double max_sliver,
                       double max_skewness, int threads) {
   const auto boundary_nodes = static_cast<std::int32_t>(points.size());
-  auto point = [&](std::int32_t i) -> const Point& {
-    return i < boundary_nodes ? points[i] : filled.new_points[i - boundary_nodes];
-  };
+  auto point = [&](std::int32_t i) -> const Point& { return filled.point(i, points); };
   const std::size_t nodes = points.size() + filled.new_points.size();
   const Csr around = node_to_tets(filled.tets, nodes);
   auto tet_points = [&](std::size_t t) {
@@ -238,9 +236,7 @@ std::vector<FaceKey> boundary_faces(const HoleBoundary& boundary) {
 std::string fill_defect(const HoleBoundary& boundary, std::span<const Point> points, const FilledHole& filled,
                         int threads) {
   const std::size_t boundary_nodes = boundary.num_nodes();
-  auto point = [&](std::int32_t i) -> const Point& {
-    return i < static_cast<std::int32_t>(boundary_nodes) ? points[i] : filled.new_points[i - boundary_nodes];
-  };
+  auto point = [&](std::int32_t i) -> const Point& { return filled.point(i, points); };
   const auto limit = static_cast<std::int32_t>(boundary_nodes + filled.new_points.size());
   if (filled.tets.empty()) return "no tets";
   // The first tet with a corner that does not exist or not positive, as a serial loop finds it.
@@ -279,10 +275,7 @@ std::string fill_defect(const HoleBoundary& boundary, std::span<const Point> poi
 }
 
 double volume_mismatch(const HoleBoundary& boundary, std::span<const Point> points, const FilledHole& filled) {
-  const std::size_t boundary_nodes = boundary.num_nodes();
-  auto point = [&](std::int32_t i) -> const Point& {
-    return i < static_cast<std::int32_t>(boundary_nodes) ? points[i] : filled.new_points[i - boundary_nodes];
-  };
+  auto point = [&](std::int32_t i) -> const Point& { return filled.point(i, points); };
   double volume = 0;
   for (std::size_t t = 0; t < filled.num_tets(); ++t) {
     const auto* v = &filled.tets[4 * t];
@@ -305,15 +298,29 @@ std::vector<std::array<std::int32_t, 3>> gap_faces(const HoleBoundary& boundary,
   return faces;
 }
 
-void measure_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points, int threads) {
-  const auto boundary_nodes = static_cast<std::int32_t>(points.size());
-  auto point = [&](std::int32_t i) -> const Point& {
-    return i < boundary_nodes ? points[i] : filled.new_points[i - boundary_nodes];
-  };
-  std::vector<bool> on_wall(points.size(), false);
+namespace {
+
+// Per boundary node, whether it is a corner of a wall triangle (one with no tet behind it).
+std::vector<bool> wall_nodes(const HoleBoundary& boundary) {
+  std::vector<bool> on_wall(boundary.num_nodes(), false);
   for (std::size_t t = 0; t < boundary.num_triangles(); ++t)
     if (boundary.across[t] < 0)
       for (int k = 0; k < 3; ++k) on_wall[static_cast<std::size_t>(boundary.triangles[3 * t + k])] = true;
+  return on_wall;
+}
+
+// Whether all four corners of a fill's tet are wall nodes: what the walls allow, no fill's choice.
+bool on_walls_only(const std::int32_t* corners, const std::vector<bool>& on_wall) {
+  return std::all_of(corners, corners + 4, [&](std::int32_t n) {
+    return static_cast<std::size_t>(n) < on_wall.size() && on_wall[static_cast<std::size_t>(n)];
+  });
+}
+
+}  // namespace
+
+void measure_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points, int threads) {
+  auto point = [&](std::int32_t i) -> const Point& { return filled.point(i, points); };
+  const auto on_wall = wall_nodes(boundary);
   struct Worst {
     double min_dihedral = 180, max_sliver = 1, max_skewness = 1;
     double max_sliver_off_walls = 1, max_skewness_off_walls = 1;
@@ -329,8 +336,7 @@ void measure_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<co
           w.min_dihedral = std::min(w.min_dihedral, dihedral_angles(a, b, c, d).min);
           w.max_sliver = std::max(w.max_sliver, lambda);
           w.max_skewness = std::max(w.max_skewness, kappa);
-          const bool walls_only =
-              std::all_of(v, v + 4, [&](std::int32_t n) { return n < boundary_nodes && on_wall[n]; });
+          const bool walls_only = on_walls_only(v, on_wall);
           if (!walls_only) {
             w.max_sliver_off_walls = std::max(w.max_sliver_off_walls, lambda);
             w.max_skewness_off_walls = std::max(w.max_skewness_off_walls, kappa);
@@ -368,15 +374,12 @@ constexpr double kNearBest = 1.1;
 bool worst_forced_by_walls(const FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points,
                            const FillOptions& options) {
   const auto boundary_nodes = static_cast<std::int32_t>(points.size());
-  auto point = [&](std::int32_t i) -> const Point& {
-    return i < boundary_nodes ? points[i] : filled.new_points[i - boundary_nodes];
-  };
+  auto point = [&](std::int32_t i) -> const Point& { return filled.point(i, points); };
+  const auto on_wall = wall_nodes(boundary);
   std::set<std::array<std::int32_t, 3>> walls;
-  std::vector<bool> on_wall(points.size(), false);
   for (std::size_t t = 0; t < boundary.num_triangles(); ++t) {
     if (boundary.across[t] >= 0) continue;
     std::array<std::int32_t, 3> v{boundary.triangles[3 * t], boundary.triangles[3 * t + 1], boundary.triangles[3 * t + 2]};
-    for (auto n : v) on_wall[static_cast<std::size_t>(n)] = true;
     std::sort(v.begin(), v.end());
     walls.insert(v);
   }
@@ -387,7 +390,7 @@ bool worst_forced_by_walls(const FilledHole& filled, const HoleBoundary& boundar
     const double badness = std::max(sliver(point(v[0]), point(v[1]), point(v[2]), point(v[3])) / options.max_sliver,
                                     skewness(point(v[0]), point(v[1]), point(v[2]), point(v[3])) / options.max_skewness);
     if (badness <= 1) continue;
-    bool held = std::all_of(v, v + 4, [&](std::int32_t n) { return n < boundary_nodes && on_wall[n]; });
+    bool held = on_walls_only(v, on_wall);
     for (int f = 0; f < 4 && !held; ++f) {
       std::array<std::int32_t, 3> face{v[(f + 1) % 4], v[(f + 2) % 4], v[(f + 3) % 4]};
       std::sort(face.begin(), face.end());
@@ -427,7 +430,7 @@ void finish_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<con
   if (const auto defect = fill_defect(boundary, points, filled, threads); !defect.empty())
     throw FillFailure("verification: " + defect);
   const auto limit = static_cast<std::int32_t>(points.size());
-  auto point = [&](std::int32_t i) -> const Point& { return i < limit ? points[i] : filled.new_points[i - limit]; };
+  auto point = [&](std::int32_t i) -> const Point& { return filled.point(i, points); };
   auto corners = [&](std::size_t t) {
     const auto* v = &filled.tets[4 * t];
     return std::array<Point, 4>{point(v[0]), point(v[1]), point(v[2]), point(v[3])};

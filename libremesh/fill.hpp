@@ -99,6 +99,12 @@ struct FilledHole {
   std::vector<Point> new_points;   // inside the hole
   std::vector<std::int32_t> tets;  // 4 per tet, positive: index i < boundary nodes is boundary node i,
                                    // otherwise new_points[i - boundary nodes]
+  // Where a tet corner is: a boundary node's point (of `boundary_points`) or a new point.
+  const Point& point(std::int32_t i, std::span<const Point> boundary_points) const {
+    const auto boundary_nodes = static_cast<std::int32_t>(boundary_points.size());
+    return i < boundary_nodes ? boundary_points[static_cast<std::size_t>(i)]
+                              : new_points[static_cast<std::size_t>(i - boundary_nodes)];
+  }
   double min_dihedral = 180, max_sliver = 1, max_skewness = 1;
   // The worst lambda and kappa of the tets that have a corner off the hole's walls: a tet with
   // all four corners on kept wall triangles' nodes is what the wall discretisation allows

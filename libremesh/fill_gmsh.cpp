@@ -58,7 +58,6 @@ FilledHole extract(const HoleBoundary& boundary, std::span<const Point> points, 
   if (tet_tags.empty()) {
     throw FillFailure("Gmsh made no tets");
   }
-  const std::size_t boundary_nodes = boundary.num_nodes();
   FilledHole filled;
   FillNumbering numbering(points, filled);
   std::size_t max_tag = 0;
@@ -71,9 +70,7 @@ FilledHole extract(const HoleBoundary& boundary, std::span<const Point> points, 
     if (tag > max_tag || index_of_tag[tag] < 0) throw FillFailure("Gmsh returned a tet on an unknown node");
     filled.tets.push_back(index_of_tag[tag]);
   }
-  auto point = [&](std::int32_t i) -> const Point& {
-    return i < static_cast<std::int32_t>(boundary_nodes) ? points[i] : filled.new_points[i - boundary_nodes];
-  };
+  auto point = [&](std::int32_t i) -> const Point& { return filled.point(i, points); };
   // Gmsh's tets all have one orientation; make it ours.
   if (orientation(point(filled.tets[0]), point(filled.tets[1]), point(filled.tets[2]), point(filled.tets[3])) < 0)
     for (std::size_t t = 0; t < filled.num_tets(); ++t) std::swap(filled.tets[4 * t + 2], filled.tets[4 * t + 3]);

@@ -185,7 +185,7 @@ SpotRepairReport repair_poor_spots(FilledHole& filled, const HoleBoundary& bound
   const auto limit = static_cast<std::int32_t>(points.size());
   const auto walls = wall_faces(boundary);
   bool changed = false;
-  auto point = [&](std::int32_t i) -> const Point& { return i < limit ? points[i] : filled.new_points[i - limit]; };
+  auto point = [&](std::int32_t i) -> const Point& { return filled.point(i, points); };
   auto tet_badness_of = [&](std::size_t t) {
     const auto* v = &filled.tets[4 * t];
     const Point &a = point(v[0]), &b = point(v[1]), &c = point(v[2]), &d = point(v[3]);
@@ -246,7 +246,7 @@ int close_gaps(FilledHole& filled, const HoleBoundary& boundary, std::span<const
   for (int layers = 1; layers <= kRounds; ++layers) {
     const auto gaps = gap_faces(boundary, filled, threads);
     if (gaps.empty()) break;
-    auto point = [&](std::int32_t i) -> const Point& { return i < limit ? points[i] : filled.new_points[i - limit]; };
+    auto point = [&](std::int32_t i) -> const Point& { return filled.point(i, points); };
     std::vector<Corners> gap_keys;
     std::vector<std::int32_t> corners;
     for (const auto& g : gaps) {

@@ -486,16 +486,18 @@ MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const 
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
     if (marks[t] == 0) continue;
     const auto v = mesh.tet(t);
+    std::array<Point, 4> before;
     double swept = 0;
-    for (auto n : v) swept = std::max(swept, distance(mesh.point(n), old_point(mesh, disp, n)));
+    for (int k = 0; k < 4; ++k) {
+      before[k] = old_point(mesh, disp, v[k]);
+      swept = std::max(swept, distance(mesh.point(v[k]), before[k]));
+    }
     if (options.grow_loops) {
       if (swept > 0 || (marks[t] & (kMarkInvalid | kMarkMotion))) room[t] = static_cast<std::uint8_t>(*options.grow_loops);
       continue;
     }
-    room[t] = static_cast<std::uint8_t>(room_needed(
-        marks[t], swept,
-        mean_edge_length(old_point(mesh, disp, v[0]), old_point(mesh, disp, v[1]), old_point(mesh, disp, v[2]),
-                         old_point(mesh, disp, v[3]))));
+    room[t] = static_cast<std::uint8_t>(
+        room_needed(marks[t], swept, mean_edge_length(before[0], before[1], before[2], before[3])));
   }
   grow_marks(mesh, halo, marks, kMarkGrown, room, comm);
   grow_across_faces(mesh, topo.face_neighbours(), halo, marks, kMarkGrown, static_cast<std::uint8_t>(~kMarkGrown),

@@ -244,8 +244,10 @@ WallMesh::WallMesh(const HoleBoundary& boundary, std::span<const Point> points,
     const auto sides = std::array{patch_[tris[0]], patch_[tris[1]]};
     const bool cad = on_cad(sides[0]) && on_cad(sides[1]);
     const double angle = cosine(normal(tris[0]), normal(tris[1]));
-    const bool along = cad && geometry_->along_curve(pos_[a], pos_[b]);
-    bool feature = sides[0] != sides[1] || (cad ? along : angle < sharp);
+    const bool same = sides[0] == sides[1];
+    // Along a CAD curve: asked where it decides a feature, or whether to look for a junction.
+    const bool along = cad && (same || angle < crease) && geometry_->along_curve(pos_[a], pos_[b]);
+    bool feature = !same || (cad ? along : angle < sharp);
     if (cad && !along && angle < crease)
       if (const auto faces = geometry_->junction(faces_of(a, sides), faces_of(b, sides), pos_[a], pos_[b])) {
         junctions[k] = *faces;

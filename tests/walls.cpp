@@ -104,6 +104,18 @@ std::vector<Point> points_of(const HoleBoundary& b, const std::vector<Point>& ol
   return p;
 }
 
+// The corners of the triangles a wall remeshing made on `patch`.
+std::vector<std::array<Point, 3>> made_on(const HoleBoundary& out, const std::vector<Point>& coords,
+                                          std::int32_t patch) {
+  std::vector<std::array<Point, 3>> made;
+  for (std::size_t t = 0; t < out.num_triangles(); ++t)
+    if (out.new_wall_patch[t] == patch) {
+      const auto* v = &out.triangles[3 * t];
+      made.push_back({coords[v[0]], coords[v[1]], coords[v[2]]});
+    }
+  return made;
+}
+
 // Whether a floor triangle (normal down, out of the cube) faces up: turned over.
 bool faces_up(const std::array<Point, 3>& t) {
   return (t[1][0] - t[0][0]) * (t[2][1] - t[0][1]) - (t[1][1] - t[0][1]) * (t[2][0] - t[0][0]) > 0;
@@ -338,16 +350,12 @@ TEST_CASE("walls: a planar wall the motion folded is triangulated afresh in its 
   CHECK(report.unfolded_patches == 1);
   const auto coords = points_of(out, folded);
   CHECK(boundary_defect(out, coords).empty());  // closed, oriented, not crossing itself
-  std::int64_t bottom = 0;
-  for (std::size_t t = 0; t < out.num_triangles(); ++t) {
-    if (out.new_wall_patch[t] != 1) continue;
-    const auto* v = &out.triangles[3 * t];
-    const std::array<Point, 3> p{coords[v[0]], coords[v[1]], coords[v[2]]};
+  const auto bottom = made_on(out, coords, 1);
+  for (const auto& p : bottom) {
     CHECK_FALSE(faces_up(p));
     for (const auto& q : p) CHECK(q[2] == 0.0);  // in the plane, exactly
-    ++bottom;
   }
-  CHECK(bottom > 0);
+  CHECK(bottom.size() > 0);
 }
 
 TEST_CASE("walls: a fold in a curved wall is laid flat around it, the rest of the wall kept") {
@@ -373,16 +381,12 @@ TEST_CASE("walls: a fold in a curved wall is laid flat around it, the rest of th
   CHECK(report.unfolded_patches == 0);  // no plane: the pieces go onto the old walls
   const auto coords = points_of(out, bent);
   CHECK(boundary_defect(out, coords).empty());
-  std::int64_t floor_triangles = 0;
-  for (std::size_t t = 0; t < out.num_triangles(); ++t) {
-    if (out.new_wall_patch[t] != 1) continue;
-    const auto* v = &out.triangles[3 * t];
-    const std::array<Point, 3> p{coords[v[0]], coords[v[1]], coords[v[2]]};
+  const auto floor_triangles = made_on(out, coords, 1);
+  for (const auto& p : floor_triangles) {
     CHECK_FALSE(faces_up(p));
     for (const auto& q : p) CHECK(std::abs(q[2] - floor(q[0])) < 0.01);  // on the bent floor, to its chords
-    ++floor_triangles;
   }
-  CHECK(floor_triangles > 0);
+  CHECK(floor_triangles.size() > 0);
 
   // A fold where the wall stands steep to the fold's plane is refused by name.
   auto steep = bent;

@@ -29,6 +29,7 @@ endif()
 include(CTest)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
 
 find_package(MPI REQUIRED COMPONENTS C CXX)
 find_package(Threads REQUIRED)
@@ -50,3 +51,15 @@ add_subdirectory(bench)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
+
+# cmake --install: the tools, the library with its headers, and the CMake package remesh
+# (find_package(remesh); target remesh::remesh), which finds the same dependencies again.
+include(CMakePackageConfigHelpers)
+set(REMESH_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/remesh)
+install(EXPORT remeshTargets NAMESPACE remesh:: DESTINATION ${REMESH_CMAKE_DIR})
+configure_package_config_file(cmake/remeshConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/remeshConfig.cmake
+  INSTALL_DESTINATION ${REMESH_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/remeshConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/remeshConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/remeshConfigVersion.cmake
+  cmake/FindGmsh.cmake cmake/FindPTScotch.cmake DESTINATION ${REMESH_CMAKE_DIR})

@@ -1,6 +1,6 @@
-# Finds the Gmsh C++ API (Debian libgmsh-dev). Defines Gmsh::Gmsh.
-find_path(GMSH_INCLUDE_DIR gmsh.h)
-find_library(GMSH_LIBRARY gmsh)
+# Finds the Gmsh C++ API (Debian libgmsh-dev; elsewhere the prefix in GMSH_ROOT). Defines Gmsh::Gmsh.
+find_path(GMSH_INCLUDE_DIR gmsh.h HINTS ${GMSH_ROOT}/include)
+find_library(GMSH_LIBRARY gmsh HINTS ${GMSH_ROOT}/lib)
 include(FindPackageHandleStandardArgs)
 find_package_handle_standard_args(Gmsh REQUIRED_VARS GMSH_LIBRARY GMSH_INCLUDE_DIR)
 if(Gmsh_FOUND AND NOT TARGET Gmsh::Gmsh)

@@ -19,7 +19,9 @@ add_library(remesh STATIC
   hole.cpp
   interpolate.cpp
   intersect.cpp
-  io.cpp
+  vtu_layout.cpp
+  vtu_read.cpp
+  vtu_write.cpp
   locate.cpp
   merge.cpp
   mesh.cpp
@@ -31,6 +33,7 @@ add_library(remesh STATIC
   plane_triangulation.cpp
   predicates.cpp
   quality.cpp
+  region_report.cpp
   remesh_regions.cpp
   repartition.cpp
   sizing.cpp
@@ -43,10 +46,15 @@ add_library(remesh STATIC
   walls.cpp
   topology.cpp
 )
-target_include_directories(remesh PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(remesh PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+                                         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/remesh>)
 target_compile_definitions(remesh PUBLIC REMESH_VERSION="${PROJECT_VERSION}")
 target_link_libraries(remesh
   PUBLIC MPI::MPI_CXX Threads::Threads
   PRIVATE PTScotch::PTScotch Gmsh::Gmsh CGAL::CGAL CLI11::CLI11 nlohmann_json::nlohmann_json
           VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOXMLParser)
 vtk_module_autoinit(TARGETS remesh MODULES VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
+
+install(TARGETS remesh EXPORT remeshTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+file(GLOB remesh_headers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.hpp)
+install(FILES ${remesh_headers} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/remesh)

@@ -53,10 +53,9 @@ int face_index(const Mesh& mesh, std::size_t t, const std::array<LocalId, 3>& no
 }
 
 // Every face once per tet, bucketed by its smallest corner (a counting sort), then sorted by
-// the other two within its bucket: the tets of one face are then adjacent. Measured over one
-// cycle of the demo (52k tets, six calls): 0.12 s against 0.45 s by matching each face against
-// the tets around its first corner; one global sort of the faces was 5-7% of a 12M-tet fill's
-// rank, each bucket holds a few dozen.
+// the other two within its bucket: the tets of one face are then adjacent. Matching each face
+// against the tets around its first corner, or one global sort of the faces, cost several
+// times more; each bucket holds a few dozen.
 std::vector<LocalId> face_neighbours(const Mesh& mesh, int threads) { return face_neighbours(mesh, {}, threads); }
 
 std::vector<LocalId> face_neighbours(const Mesh& mesh, std::span<const std::uint8_t> nodes, int threads) {
@@ -65,7 +64,7 @@ std::vector<LocalId> face_neighbours(const Mesh& mesh, std::span<const std::uint
   };
   struct Face {
     std::uint64_t rest;  // the face's middle and largest corner as one key: compared as two
-                         // ids, the buckets' sorts made the whole 20% slower at 12M tets
+                         // ids, the buckets' sorts made the whole slower
     LocalId tet;
     int face;
   };

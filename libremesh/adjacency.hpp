@@ -34,8 +34,8 @@ struct Csr {
 
 // Sorts records that each name a node below `nodes` (node_of(record)) as std::sort would, when
 // that node is what they sort by first: a counting sort on the node, then each node's few
-// records sorted (on `threads`, cores.hpp). One std::sort of a fill's faces and one of its edges
-// took 0.8-1.1 s each on the 1.7M-tet fill of a 12M-tet cycle.
+// records sorted (on `threads`, cores.hpp): one std::sort of a large fill's faces or edges
+// costs about a second.
 template <class Record, class NodeOf>
 void sort_by_node(std::vector<Record>& records, std::size_t nodes, NodeOf node_of, int threads = 1) {
   std::vector<std::int64_t> offset(nodes + 1, 0);
@@ -73,8 +73,8 @@ constexpr LocalId kNonManifold = -2;    // three or more tets share this face
 // are matched on `threads` (cores.hpp).
 std::vector<LocalId> face_neighbours(const Mesh& mesh, int threads = 1);
 // The same for the faces whose three nodes are all flagged in `nodes` (one flag per node); the
-// other faces are not looked at and read kNoNeighbour. For a check of part of a mesh: all of
-// it was a third of the cycle's check at 12M tets.
+// other faces are not looked at and read kNoNeighbour. For a check of part of a mesh, where
+// all of it was a third of the check.
 std::vector<LocalId> face_neighbours(const Mesh& mesh, std::span<const std::uint8_t> nodes, int threads = 1);
 
 // Which face of tet t has these three nodes (any order): the index of the vertex opposite

@@ -128,7 +128,7 @@ void check_tet_faces(const Mesh& mesh, const std::vector<LocalId>& neighbour, co
     } else if (mesh.tet_ghost[other] != kOwned || !scope.tet(static_cast<std::size_t>(other)) ||
                t < static_cast<std::size_t>(other)) {
       // A face between two owned tets in scope is looked at once, from the first of them (both
-      // sides' exact signs were a quarter of the cycle's check at 12M tets).
+      // sides' exact signs doubled the cost of the check's largest part).
       const auto face = tet_face(mesh, t, f);
       const LocalId mine = mesh.tet(t)[f];
       LocalId theirs = -1;

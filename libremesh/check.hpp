@@ -60,8 +60,8 @@ CheckReport check_mesh(const Mesh& mesh, const Comm& comm, const QualityThreshol
 // What a cycle can have made invalid, for check_mesh's scope: the tets with an id at or above
 // `first_new_cell` (what the fill made, as merge numbered it), and every tet sharing a node with
 // one of them or with a ghost tet (the faces around the fill, and every interface between
-// ranks). The rest is as it was in a mesh that was valid and is not looked at again (measured
-// at 12M tets: the whole check was 10.6 s of the cycle). The same on every copy. Collective.
+// ranks). The rest is as it was in a mesh that was valid and is not looked at again (the
+// whole mesh's check was the cycle's largest stage). The same on every copy. Collective.
 std::vector<std::uint8_t> changed_scope(const Mesh& mesh, const Comm& comm, GlobalId first_new_cell,
                                         Topology& topology);
 

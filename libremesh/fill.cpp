@@ -130,8 +130,7 @@ void relax_poor_nodes(FilledHole& filled, const HoleBoundary& boundary, std::spa
     return worst;
   };
   // Each tet's badness, kept as nodes move, instead of evaluated afresh for every tet in every
-  // pass (measured on a 1.7M-tet fill of the 12M cycle, where the relaxation runs twice per
-  // attempt: the mending 1.1-1.4 s before, 0.7-1.0 s after).
+  // pass: on large fills the relaxation runs twice per attempt.
   std::vector<double> bad(filled.num_tets());
   parallel_for(threads, filled.num_tets(), [&](std::size_t begin, std::size_t end, std::size_t) {
     for (std::size_t t = begin; t < end; ++t) bad[t] = badness(t);
@@ -406,8 +405,8 @@ bool worst_forced_by_walls(const FilledHole& filled, const HoleBoundary& boundar
 }
 
 // A fill that puts the worst removed tet back on its four kept nodes measures it from its
-// corners in another order: equal up to rounding (measured at 12M tets: lambda 23.1 both ways,
-// and the region failed on "no worse" after the enlargements had only made it worse).
+// corners in another order: equal up to rounding, and an exact comparison failed a region on
+// "no worse" after its enlargements had only made it worse.
 constexpr double kSameQuality = 1e-9;  // relative
 bool no_worse(const FilledHole& filled, const ReplacedQuality& replaced, const FillOptions& options) {
   return filled.max_sliver_off_walls <= std::max(options.max_sliver, replaced.max_sliver) * (1 + kSameQuality) &&
@@ -558,14 +557,14 @@ FilledHole HoleFiller::fill(const HoleBoundary& boundary, std::span<const Point>
       filled.filler = Filler::Cgal;
       filled.why = "chosen";
       if (within_limits(filled, options_)) return filled;
-      // Measured around the moved demo store: enlarging around CGAL's poor tets did not help
-      // (3 enlargements, 3x the time, then Gmsh anyway), so a poor CGAL fill goes to Gmsh at
-      // once, and the better of the two is kept.
+      // Enlarging around CGAL's poor tets did not help (around the moved demo store: three
+      // enlargements, then Gmsh anyway), so a poor CGAL fill goes to Gmsh at once, and the
+      // better of the two is kept.
       why = "cgal: quality: " + quality_text(filled, options_);
       poor_cgal = std::move(filled);
     } catch (const BoundaryNotRecovered& e) {
-      // Measured around the moved demo store: one enlargement around its two lost interface
-      // triangles let CGAL fill the smaller region.
+      // Around the moved demo store, one enlargement around its lost interface triangles let
+      // CGAL fill the smaller region.
       if (may_enlarge && e.walls_lost == 0) throw FillFailure(std::string("cgal: ") + e.what(), e.near);
       why = std::string("cgal: ") + e.what();
     } catch (const std::exception& e) {  // CGAL's own assertions included
@@ -583,10 +582,10 @@ FilledHole HoleFiller::fill(const HoleBoundary& boundary, std::span<const Point>
   }
 }
 
-// The other backend for a hole neither of Gmsh's algorithms filled (measured on the store
-// separation: HXT failed and Delaunay lost boundary triangles on a 1,331-tet hole CGAL
-// filled). Where CGAL loses interface triangles too, their corners are where an enlargement
-// helps: the tets around them, not a whole layer around the hole.
+// The other backend for a hole neither of Gmsh's algorithms filled (on the store separation,
+// a hole where HXT failed and Delaunay lost boundary triangles was filled by CGAL). Where
+// CGAL loses interface triangles too, their corners are where an enlargement helps: the tets
+// around them, not a whole layer around the hole.
 FilledHole HoleFiller::cgal_after_gmsh(const FillFailure& gmsh, const HoleBoundary& boundary,
                                        std::span<const Point> points, const SizeAt& size) const {
   const std::string what = gmsh.what();

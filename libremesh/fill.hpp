@@ -37,14 +37,9 @@ struct FillOptions {
   // Gmsh makes edges longer than its size callback asks, so it is asked for this fraction of
   // the target; each large fill is then corrected by its own measured edges (fill_gmsh). This
   // is the first fill's factor: later fills by the same filler start from the factor the
-  // earlier ones measured (how far Gmsh overshoots depends on the case: at 0.8, the demo's
-  // 30k-tet hole came out at 0.99 of its MeshSize, every hole of the refine-2.85 and 6.9 meshes
-  // at 1.11-1.16 of theirs, so each was filled twice).
-  // Measured mean new edge / target at 0.8: 1.23 on the demo's big hole with its size spec,
-  // 1.18 on a 210k-tet hole at refine 2.7 with MeshSize. At 0.65 the first attempt is within
-  // 10% on both and no correction follows, but on the 150-step separation that one attempt
-  // was past the limits more often (76 steps enlarged a region, against 65 at 0.8, and the
-  // finer spots of those enlargements took the mesh to +17.8% at most instead of +13.9%).
+  // earlier ones measured (how far Gmsh overshoots depends on the case). A lower first factor
+  // needs fewer corrections but its fills are past the limits more often, and the finer spots
+  // of their enlargements grow the mesh (docs/design.md).
   double size_factor = 0.8;
   // The quality a fill aims at (lambda, kappa, DESIGN.md): past them a fill is escalated
   // (optimised, refilled by the other algorithm, enlarged), never rejected for that alone.
@@ -56,10 +51,8 @@ struct FillOptions {
   double sigma = 1.9;
   // A fill of more tets than this that is past the limits but no worse than what it replaces
   // is taken as it is: neither filled again by Delaunay nor enlarged, each of which refills the
-  // whole hole to change a few tets (measured at 12M tets: three attempts of 200 s each on a
-  // 1.46M-tet hole for one tet at lambda 5.74, then 5.39, where the first was no worse; at
-  // refine 2.7, Delaunay's two fills of a 210k-tet hole were 60% of its fill time). Such a
-  // fill at the corrected size is also preferred to one within the limits at the wrong size.
+  // whole hole to change a few tets. Such a fill at the corrected size is also preferred to
+  // one within the limits at the wrong size.
   std::size_t escalate_up_to = 100000;
   // Threads of a rank's fills: Gmsh's for a hole of 20,000+ boundary triangles (HXT meshes in
   // parallel), and those of the loops that measure, mend and verify a fill (cores.hpp: fills of
@@ -67,8 +60,6 @@ struct FillOptions {
   // (threads_for_work): while one rank fills a large region the ranks done with theirs wait
   // without holding their cores (Comm::wait_for_all), so the cores of the other ranks on its
   // node can help fill it.
-  // Measured at 12M tets on 2 cores, 2 ranks: 11.5-12.7 s per HXT fill of a 1.3M-tet hole on
-  // one thread, 9.7-10.8 s on two.
   int threads = 0;
   int cgal_iterations = 3;  // of CGAL's remeshing (DESIGN.md: 1 leaves slivers; 5 gave lambda 19 on a
                             // demo hole where 3 gave 9)
@@ -119,8 +110,7 @@ struct FilledHole {
   // The tets with a new corner by the size criterion (sizing.hpp: each tet's mean edge over its
   // corners' target, as remesh-mark judges it): the mean and standard deviation of that ratio.
   // It weighs edges by the tets around them, so it follows the tet count; the edges' mean does
-  // not (measured on the store separation: new edges 1.04 of the target, the tets 0.93, 27% more
-  // tets than the fill replaced).
+  // not (edges on target can come with many more tets than the fill replaced).
   double size_ratio_mean = 0, size_ratio_spread = 0;
   std::int64_t sized_tets = 0;
   // The same over the tets with four new corners: those alone follow the size asked of Gmsh,
@@ -211,9 +201,9 @@ void measure_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<co
 // For the backends: lowers the worst sliver value of the tets around each new node of a poor
 // tet by moving that node towards the centroid of its neighbours or towards the apex of the
 // regular tet on the poor tet's opposite face, where every tet around it stays positive
-// (exact); then measure_fill() if it moved any (`filled` comes measured). Measured on the
-// demo: what Gmsh's optimisers leave are mostly tets with three corners on the boundary and a
-// new node too close to it.
+// (exact); then measure_fill() if it moved any (`filled` comes measured). What Gmsh's
+// optimisers leave are mostly tets with three corners on the boundary and a new node too
+// close to it.
 void relax_poor_nodes(FilledHole& filled, const HoleBoundary& boundary, std::span<const Point> points, double max_sliver,
                       double max_skewness, int threads = 1);
 

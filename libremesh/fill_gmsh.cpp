@@ -83,14 +83,10 @@ constexpr double kThoroughThreshold = 0.5;
 // HXT's own optimiser (Gmsh's Mesh.Optimize) is left out on a hole with fewer boundary
 // triangles than this whose replaced tets include one past kDegenerateSliver: tets no mesher
 // improves, of an input we did not make, on which it spins (hxtSPR_opti, seen by gdb); the
-// mending does its work there. Measured at 12M tets (the HXT input's own slivers, lambda up
-// to 2,071): with it on every hole the fill took 113.9 s (rank 1's small regions 108 s, one
-// attempt at a hole with a lambda-2,071 tet 8-10 s), 49.4 s with this rule. Without it on
-// every hole below 20,000 triangles, 48.6 s, but the 150-step separation's fills took twice
-// as long (50 steps: 54.5 s against 28.1) and marked more again each step: the mending stops
-// at the limits, HXT's optimiser goes past them. Without it on the 1.46M-tet hole too, that
-// one took 115 s instead of 37-53 and kept a tet of lambda 35. In 30 separation steps the
-// replaced tets' worst lambda was 5.0 at the median, 188 at the 99th percentile, 764 at most.
+// mending does its work there. Left out on every small hole instead, the separation's fills
+// took twice as long and marked more again each step (the mending stops at the limits, HXT's
+// optimiser goes past them); left out on large holes too, they kept worse tets and took
+// longer (docs/design.md has the figures).
 constexpr std::size_t kHxtOptimiserFrom = 20000;
 constexpr double kDegenerateSliver = 1000;
 // Threads (use_threads) are for holes of this many boundary triangles: below, a fill is too
@@ -98,23 +94,18 @@ constexpr double kDegenerateSliver = 1000;
 constexpr std::size_t kThreadedFrom = 20000;
 // A fill's new tets may miss the target on average (their size ratio, the criterion of
 // remesh-mark) by this much before it is asked again with a corrected size factor (each
-// attempt costs as much as the first: on the demo's 14k-tet hole, a second correction from
-// 1.064 to 0.996 was a third of its fill time), judged when it has at least this many tets
-// with a new corner (fewer say more about the boundary than about Gmsh's sizing).
+// attempt costs as much as the first), judged when it has at least this many tets with a new
+// corner (fewer say more about the boundary than about Gmsh's sizing).
 constexpr double kSizeTolerance = 0.1;
 constexpr std::int64_t kTetsToJudgeSize = 200;
-// Gmsh's sizes follow the factor as factor^a with a from 0.7 (measured at refine 2.7, new
-// edges: 1.274 at 0.8 became 1.077 at 0.628) to 1.0 (a coarse ball asked for half its edges:
-// 1.689 at 1.0 became 0.875 at 0.519): the first correction assumes a = 1, the next one uses
-// the a the two attempts measured.
+// Gmsh's sizes follow the factor as factor^a, with a between 0.7 and 1 depending on the hole:
+// the first correction assumes a = 1, the next one uses the a the two attempts measured.
 constexpr int kMaxSizeCorrections = 2;
 constexpr double kMinSizeFactor = 0.25, kMaxSizeFactor = 2.0;
 // The factor a fill starts from is learned from the earlier fills' tets with four new corners
 // (learn()), from fills with at least this many: a small hole's tets on its boundary take the
-// boundary's edges whatever Gmsh is asked (measured at refine 2.85 with MeshSize: holes of
-// 800-2,600 tets at 1.13-1.15 of the target at 0.8, still 1.05-1.07 at 0.70, where the 296k-tet
-// hole went from 1.112 to 1.030), so all their tets would teach a large hole too low a factor
-// (0.65: 0.941 of the target and 30% more tets at 12M).
+// boundary's edges whatever Gmsh is asked, so all their tets would teach a large hole too low
+// a factor, and too many tets.
 constexpr std::int64_t kInnerTetsToLearn = 50;
 
 // badness() of the tets with a corner off the walls.
@@ -144,7 +135,7 @@ FilledHole GmshFiller::fill(const HoleBoundary& boundary, std::span<const Point>
   try {
     first = hxt_fill(boundary, points, size, replaced);
   } catch (const FillFailure& hxt) {
-    // Measured on the store separation: "HXT 3D mesh failed" on holes that Delaunay fills.
+    // On the store separation, "HXT 3D mesh failed" on holes that Delaunay fills.
     try {
       return sized_attempt(boundary, points, size, FillAlgorithm::Delaunay, replaced, 1);
     } catch (const FillFailure& delaunay) {
@@ -153,13 +144,12 @@ FilledHole GmshFiller::fill(const HoleBoundary& boundary, std::span<const Point>
   }
   // A large fill that is no worse than what it replaces is not worth Delaunay's slower one
   // (FillOptions::escalate_up_to). A small one is: even where HXT's only poor tets have four
-  // wall corners, Delaunay's fill may not make those tets at all (measured on the demo: one
-  // region accepted at lambda 5.12 without it, within the limits with it).
+  // wall corners, Delaunay's fill may not make those tets at all.
   if (within_limits(first, options_) ||
       (first.num_tets() > options_.escalate_up_to && no_worse(first, replaced, options_)))
     return first;
   // HXT's fills vary from run to run and Delaunay's differ from them: a hole whose HXT fill
-  // was poor often fills well by Delaunay (measured on the demo), cheaper than enlarging.
+  // was poor often fills well by Delaunay, cheaper than enlarging.
   try {
     auto second = sized_attempt(boundary, points, size, FillAlgorithm::Delaunay, replaced, 1);
     return better_fill(first, second, options_);
@@ -172,10 +162,9 @@ FilledHole GmshFiller::hxt_fill(const HoleBoundary& boundary, std::span<const Po
                                 const ReplacedQuality& replaced) const {
   if (options_.threads == 1 || boundary.num_triangles() < kThreadedFrom)
     return sized_attempt(boundary, points, size, FillAlgorithm::Hxt, replaced, 1);
-  // HXT on several threads now and then returns a mesh with gaps (measured at 12M tets, 2
-  // threads: 2 of 6 fills of the 1.9M-tet hole failed the verification so, none of 12 on one
-  // thread), which then went to Delaunay: 113-125 s instead of 36-42. attempt() closes such
-  // gaps; where that does not make the fill valid, one thread's HXT is tried before Delaunay.
+  // HXT on several threads now and then returns a mesh with gaps, which then went to Delaunay,
+  // three times slower on large holes. attempt() closes such gaps; where that does not make
+  // the fill valid, one thread's HXT is tried before Delaunay.
   const auto start = std::chrono::steady_clock::now();
   const double factor = first_factor(FillAlgorithm::Hxt);
   try {
@@ -194,14 +183,12 @@ FilledHole GmshFiller::hxt_fill(const HoleBoundary& boundary, std::span<const Po
 FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<const Point> points, const SizeAt& size,
                                      FillAlgorithm algorithm, const ReplacedQuality& replaced, int threads) const {
   // How far Gmsh's edges overshoot its size callback depends on the hole (with one factor for
-  // all, holes of other meshes came out with 26-32% fewer tets than the demo's): ask
-  // again, corrected by what the kept fill's new tets measured. A corrected fill is kept if
+  // all, holes of other meshes came out with far fewer tets than the demo's): ask again,
+  // corrected by what the kept fill's new tets measured. A corrected fill is kept if
   // it is within the limits, or the kept one was not (or is a large fill, which is not
   // escalated further: FillOptions::escalate_up_to) and the corrected one is no worse than
   // the tets it replaces or than the kept one. Judged by the whole fill, a stray sliver
-  // decided the size of a hole (measured at refine 2.7: a 210k-tet hole came back with 27%
-  // fewer tets in one run and as many in the next; at 12M tets a 1.46M-tet hole's fill within
-  // the limits at 1.19 times the target was kept over its corrected fill, 28% short).
+  // decided the size of a hole, which then changed from run to run.
   double factor = first_factor(algorithm);
   const bool hxt_optimiser =
       boundary.num_triangles() >= kHxtOptimiserFrom || replaced.max_sliver <= kDegenerateSliver;
@@ -261,18 +248,15 @@ FilledHole GmshFiller::attempt(const HoleBoundary& boundary, std::span<const Poi
                                FillAlgorithm algorithm, double size_factor, bool hxt_optimiser, int threads,
                                bool mend_spots) const {
   auto poor = [&](const FilledHole& f) { return !within_limits(f, options_); };
-  // Our mending instead of Gmsh's optimisers: they cost half a generation and, on the demo's
-  // 25k-tet hole, left HXT's worst tet as it was (lambda 8.5) or worse (10.1 -> 11.8), where
-  // the node relaxation and the spot fills took it within the limits; run again on a new mesh
-  // where the mending had not done it, they took minutes at 12M tets (the 1.46M-tet hole, and
-  // small holes of the degenerate input). The spot fills themselves keep them.
+  // Our mending instead of Gmsh's optimisers: they cost half a generation and left HXT's worst
+  // tet as it was or worse, where the node relaxation and the spot fills took it within the
+  // limits; run again where the mending had not done it, they took minutes on large holes.
+  // The spot fills themselves keep them.
   auto filled = mesh_hole(boundary, points, size, algorithm, size_factor, hxt_optimiser, threads, !mend_spots);
   // HXT on several threads now and then leaves a gap between the threads' parts of the hole
-  // (measured at refine 2.85: 3 of 8 fills of the 296k-tet hole on 2 threads, each an
-  // 8-face cavity between two new nodes): filling the gap's spot again costs milliseconds,
-  // where refilling the hole on one thread cost another whole fill (about 2 s there, 16-18 s at
-  // 12M tets). A gap shows in the volume first; one that does not fails the verification and is
-  // closed then (below).
+  // (a small cavity between two new nodes): filling the gap's spot again costs milliseconds,
+  // where refilling the hole on one thread costs another whole fill. A gap shows in the volume
+  // first; one that does not fails the verification and is closed then (below).
   const bool threaded = threads > 1 && boundary.num_triangles() >= kThreadedFrom;
   auto close = [&] {
     return close_gaps(
@@ -289,10 +273,9 @@ FilledHole GmshFiller::attempt(const HoleBoundary& boundary, std::span<const Poi
   try {
     finish_fill(filled, boundary, points, size, options_);
   } catch (const FillFailure&) {
-    // Some of HXT's gaps have no volume: measured at 12M tets, 1 in 4-5 two-thread fills of the
-    // 1.9M-tet hole failed the verification with "the fill's outer faces are not the hole's
-    // boundary triangles" and the volume right, and took another 18-20 s on one thread. Their
-    // open faces are closed the same way, and the fill verified again.
+    // Some of HXT's gaps have no volume: the fill fails the verification ("the fill's outer
+    // faces are not the hole's boundary triangles") with the volume right. Their open faces are
+    // closed the same way, and the fill verified again.
     if (!threaded) throw;
     const int closed = close();
     if (closed == 0) throw;
@@ -316,14 +299,12 @@ void GmshFiller::mend(FilledHole& filled, const HoleBoundary& boundary, std::spa
 FilledHole GmshFiller::fill_spot(const HoleBoundary& spot, std::span<const Point> points, const SizeAt& size,
                                  FillAlgorithm algorithm, double size_factor, int round) const {
   // In the mending's first round, a spot of an HXT fill goes to HXT first, with Gmsh's
-  // optimisers where poor but never HXT's own (hxtSPR_opti ran for minutes on one small spot of
-  // the degenerate 12M-tet input): about a millisecond a spot, where Delaunay's fixed cost is
-  // 5-12 ms, most of it Gmsh setting up its point insertion. Delaunay where HXT's is still
-  // poor, and for the later rounds' larger spots: with HXT in every round, 2 of 12 fills of the
-  // demo's 30k-tet hole stayed past the limits and were filled again whole by Delaunay. Measured
-  // on that hole, 20 alternating runs each: fill 0.464 s median (1 escalated) with Delaunay
-  // spots only, 0.373 s (none) so. A Delaunay fill's spots are Delaunay's only, so that its
-  // fills stay the same in every run.
+  // optimisers where poor but never HXT's own (hxtSPR_opti can run for minutes on one small
+  // spot of a degenerate input): HXT's fixed cost per spot is a fraction of Delaunay's, most
+  // of which is Gmsh setting up its point insertion. Delaunay where HXT's is still poor, and
+  // for the later rounds' larger spots: with HXT in every round, some fills stayed past the
+  // limits and were filled again whole by Delaunay. A Delaunay fill's spots are Delaunay's
+  // only, so that its fills stay the same in every run.
   std::optional<FilledHole> quick;
   if (algorithm == FillAlgorithm::Hxt && round == 0) {
     try {
@@ -383,9 +364,9 @@ FilledHole GmshFiller::mesh_hole(const HoleBoundary& boundary, std::span<const P
       }
       gmsh::model::geo::addVolume(loops);
       gmsh::model::geo::synchronize();
-      // An exception from the size callback must not unwind through Gmsh's mesher: measured, it
-      // left Gmsh unable to mesh for the rest of the process ("made no tets" for every later
-      // hole). The first one is kept and rethrown once Gmsh has returned; meanwhile every size
+      // An exception from the size callback must not unwind through Gmsh's mesher: it left Gmsh
+      // unable to mesh for the rest of the process ("made no tets" for every later hole). The
+      // first one is kept and rethrown once Gmsh has returned; meanwhile every size
       // asked is the hole's extent, so that Gmsh ends soon.
       const double factor = size_factor, extent = box_diagonal(points);
       std::atomic<bool> size_failed{false};
@@ -407,8 +388,8 @@ FilledHole GmshFiller::mesh_hole(const HoleBoundary& boundary, std::span<const P
       if (size_failed) std::rethrow_exception(size_error);
       fail_on_logged_error();
       filled = extract(boundary, points, options_.threads);
-      // Poor tets left by the default optimisation (measured: slivers where the target size is
-      // much finer than the boundary): first relocate nodes (cheap), then optimise with a
+      // Poor tets left by the default optimisation (slivers where the target size is much finer
+      // than the boundary): first relocate nodes (cheap), then optimise with a
       // higher threshold (about ten times slower, so only where needed).
       if (gmsh_optimisers && poor(filled)) {
         gmsh::model::mesh::optimize("Relocate3D");

@@ -2,9 +2,9 @@
 // Mending a fill where it is poor, in place: the fill's own tets around its poor tets are cut
 // out again and that small hole is filled anew, its boundary (faces of the fill's other tets
 // and of the hole) kept exactly; the rest of the fill stays as it was. What a mesher leaves
-// poor is mostly a few tets in one spot (measured on the demo: HXT's fill of a 25k-tet hole
-// past lambda 5 at 3-10 tets on wall triangles), so mending the spots costs a few small fills
-// where filling the whole hole again, or enlarging it, costs as much as the first fill.
+// poor is mostly a few tets in one spot (often on wall triangles), so mending the spots costs
+// a few small fills where filling the whole hole again, or enlarging it, costs as much as the
+// first fill.
 #include <functional>
 #include <span>
 

@@ -39,8 +39,8 @@ class GmshSession {
 
   // Gmsh 4.8 throws from inside its mesher by default (General.AbortOnError = 2), which leaves
   // its busy flag set: every later generate() or optimize() of the process then returns at once
-  // with "I'm busy! Ask me that later..." and no mesh (measured: after one "HXT 3D mesh failed",
-  // the Delaunay retry and three enlargements of that hole all "made no tets"). Meshing with
+  // with "I'm busy! Ask me that later..." and no mesh (after one "HXT 3D mesh failed", the
+  // Delaunay retry and every enlargement of that hole "made no tets"). Meshing with
   // errors only logged lets Gmsh unwind; the caller asks first_error() after each call.
   static void log_errors_instead_of_throwing() { gmsh::option::setNumber("General.AbortOnError", 1); }
   static void clear_log() {
@@ -48,10 +48,9 @@ class GmshSession {
     gmsh::logger::start();
   }
   // Models that outlive a hole fill (a Geometry's): while there is one, a fill throws away its
-  // own model only, else all of Gmsh's state (gmsh::clear), as fills always did. The 150-step
-  // separation varies too much from run to run to tell whether that matters (four runs: 11.3 to
-  // 21.4 regions per step, tets up to +2.8% to +6.8%), so the path without a CAD keeps the state
-  // handling it was measured with.
+  // own model only, else all of Gmsh's state (gmsh::clear), as fills always did: the
+  // separation varies too much from run to run to tell whether that matters, so the path
+  // without a CAD keeps the state handling it was measured with.
   static void keep_model(bool kept) { kept_models_ += kept ? 1 : -1; }
   static bool models_kept() { return kept_models_ > 0; }
   // The first error logged since clear_log(), or "".

@@ -55,8 +55,8 @@ void build_lists(Halo& halo, const std::vector<GlobalId>& gid, const Comm& comm,
 
 // Sorts `items` by key(item) (a signed integer), keeping the order of equal keys (the notes come
 // rank by rank, so ties stay in rank order): least significant digit first, 11 bits a pass, as
-// many passes as the keys' range has digits. The rendezvous sorts every cell's note by global id
-// (std::sort of them was a quarter of building the tet halo at 12M tets).
+// many passes as the keys' range has digits. The rendezvous sorts every cell's note by global id,
+// where std::sort was a large part of building the tet halo.
 template <class T, class Key>
 void sort_by_key(std::vector<T>& items, Key key) {
   if (items.empty()) return;
@@ -84,8 +84,7 @@ void sort_by_key(std::vector<T>& items, Key key) {
 
 // The local index of each id the answers name (the first entity with it), from one pass over
 // the entities' ids: a map of those ids (for the tet halo and the shared nodes, the few at the
-// interfaces), not of every entity here (at 12M tets a map of 6M tet ids per rank, an
-// allocation each, every time a halo was built).
+// interfaces), not of every entity here (an allocation per tet every time a halo is built).
 std::unordered_map<GlobalId, LocalId> index_of(const std::vector<GlobalId>& gid, std::span<const Answer> answers) {
   std::unordered_map<GlobalId, LocalId> map;
   map.reserve(answers.size());
@@ -174,8 +173,9 @@ struct CellNote {
 Halo build_tet_halo(const Mesh& mesh, const Comm& comm, const Halo& node_halo) {
   // An owned tet without a corner on another rank can have no copy elsewhere that agrees with
   // it, so its id goes to the rendezvous alone, for the check that no other piece owns it too,
-  // and a copy of it elsewhere is an error by that alone (its nodes cannot be the owner's). At
-  // 12M tets nearly all are such: their notes were 48 bytes each, most of the read's checks.
+  // and a copy of it elsewhere is an error by that alone (its nodes cannot be the owner's).
+  // Nearly all tets of a large mesh are such, and their full notes were most of the read's
+  // checks.
   std::vector<std::uint8_t> shared(mesh.num_nodes(), 0);
   for (std::size_t n = 0; n < mesh.num_nodes(); ++n) shared[n] = node_halo.owner[n] != comm.rank();
   for (const auto& list : node_halo.send)

@@ -34,9 +34,8 @@ struct EdgeUse {
   bool operator<(const EdgeUse& o) const { return std::tie(low, high, triangle) < std::tie(o.low, o.high, o.triangle); }
 };
 
-// Sorted by their lower end (sort_by_node): a hole's boundary is looked at this way three times
-// per attempt and again in every clearing round (at 12M tets, 870k uses each; std::sort was 2%
-// of a 296k-tet fill's rank).
+// Sorted by their lower end (sort_by_node, cheaper than std::sort): a hole's boundary is
+// looked at this way three times per attempt and again in every clearing round.
 std::vector<EdgeUse> edge_uses(const std::vector<std::int32_t>& triangles) {
   std::vector<EdgeUse> uses;
   uses.reserve(triangles.size());

@@ -62,13 +62,13 @@ std::string boundary_defect(const HoleBoundary& boundary, std::span<const Point>
 // The tets outside the hole around the pinches of its boundary: edges shared by more than two
 // boundary triangles, and nodes where the triangles around them form more than one fan. A
 // pinch makes the mesher see two volumes that touch (a pocket of the untouched mesh held by
-// an edge, measured to make HXT fail); taking these tets into the hole removes it. Ascending.
+// an edge makes HXT fail); taking these tets into the hole removes it. Ascending.
 std::vector<LocalId> pinch_tets(const Mesh& mesh, const Csr& node_tets, const HoleBoundary& boundary,
                                 const std::vector<bool>& in_hole);
 
 // The tets behind the boundary triangles (not walls) with an angle below `min_angle` degrees.
-// A fill keeps such a triangle and must put a tet on it, which is then poor too (measured:
-// faces of tets squashed by a moving body, 1.8 degrees, gave new tets with lambda 18);
+// A fill keeps such a triangle and must put a tet on it, which is then poor too (faces of tets
+// squashed by a moving body gave new tets with lambda past 10);
 // taking the tet behind into the hole moves the boundary past it. Ascending.
 std::vector<LocalId> tets_behind_thin_faces(const HoleBoundary& boundary, std::span<const Point> points,
                                             double min_angle);

@@ -35,8 +35,7 @@ constexpr double kSideErrorBound = 7.8e-16;
 
 // A candidate separating direction (u1 - u0) x (v1 - v0), with its cofactors in doubles, so
 // that the sign of each det(p - q, u, v) costs a dot product and, only when that is too close
-// to zero to trust, exact arithmetic. Measured on the demo's intersection walk: interval
-// arithmetic on every sign was a tenth of the walk.
+// to zero to trust, exact arithmetic (interval arithmetic on every sign slowed the walk).
 struct Direction {
   const Point &u0, &u1, &v0, &v1;
   double cofactor[3], magnitude[3];
@@ -63,8 +62,7 @@ struct Direction {
   }
   // Whether p - q lies in the span of the two edges because of which corners the points are:
   // the tets of a pair tested by the walk share corners, so most determinants too close to
-  // zero for the filter are zero this way (measured on a 727k-tet walk: 86% of them, which
-  // exact arithmetic had cost a tenth of the walk).
+  // zero for the filter are zero this way, and need no exact arithmetic.
   bool zero_by_construction(const Point& p, const Point& q) const {
     auto on = [](const Point& x, const Point& e0, const Point& e1) { return x == e0 || x == e1; };
     if (p == q) return true;
@@ -148,8 +146,8 @@ bool tets_overlap(const TetPoints& a, const TetPoints& b) {
   }
   // A face plane separates when the other tet lies wholly on its outer side (or on it). The
   // same signs show a vertex strictly inside the other tet, which proves the overlap without
-  // the edge directions (measured on the demo's walk: a third of the pairs tested overlap,
-  // and those paid all 36 edge directions).
+  // the edge directions (a good part of the pairs tested overlap, and those would pay all 36
+  // edge directions).
   bool vertex_inside = false;
   int sides[2][4][4] = {};  // [which][face][vertex of other]: +1 inner, -1 outer, 0 on
   int which = -1;
@@ -182,9 +180,8 @@ bool tets_overlap(const TetPoints& a, const TetPoints& b) {
   if (vertex_inside) return true;
   // An edge of one tet through the inside of a face of the other (its ends strictly on either
   // side of the face's plane, the line strictly inside the triangle) puts points of that edge
-  // inside the other tet: overlap, again without the edge directions. Measured on the demo's
-  // walk: every overlapping pair without a vertex inside (45k of 150k per rank) was found so,
-  // and the tests took a third less time.
+  // inside the other tet: overlap, again without the edge directions (on the demo's walk,
+  // every overlapping pair without a vertex inside was found so).
   which = -1;
   for (const auto& [t, other] : {std::pair{&a, &b}, std::pair{&b, &a}}) {
     ++which;
@@ -284,8 +281,7 @@ std::vector<std::pair<std::int32_t, std::int32_t>> surface_self_intersections(st
   // Pairs of boxes that meet (touching counts), by a uniform grid of cells about the median
   // triangle's size, coarsened while there are more cells than two per triangle or the
   // triangles would fill more than 16 cells each on average: CGAL's box_self_intersection_d
-  // took 2.2 us per triangle of a hole's boundary (0.1 s of the 0.14 s check of a 45k-triangle
-  // boundary at refine 2.85, 1.35 s at 12M tets), where most boxes meet only their neighbours'.
+  // was most of the check, where most boxes meet only their neighbours'.
   // A pair is tested in the one cell holding the low corner of the boxes' common part, so once.
   double lo[3], hi[3];
   for (int k = 0; k < 3; ++k) {

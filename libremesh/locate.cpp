@@ -38,9 +38,8 @@ TetLocator::TetLocator(const std::vector<TetCorners>& tets) : maps_(tets.size())
   const double side = std::cbrt(volume / static_cast<double>(tets.size()));
   for (int k = 0; k < 3; ++k) cells_[k] = std::clamp(static_cast<int>(extent[k] / side), 1, 512);
   // A bucket lists its tets by the distance of their centroid from its centre, in steps of half
-  // a bucket: a point is most often in one of the first. Measured on the 297k-tet hole of
-  // refine 2.85 with the 661k points its fill asked about: a query looked at 30 of its bucket's
-  // 61 tets in the order given, at 11 so; queries 0.37 -> 0.20 s, building 0.09 -> 0.13 s.
+  // a bucket: a point is most often in one of the first, so a query looks at a third as many
+  // tets as in the order given, for a little more building.
   constexpr int kLevels = 8;
   std::vector<std::array<int, 6>> range(tets.size());  // lowest and highest cell
   std::vector<std::array<float, 3>> centroid(tets.size());  // in cells

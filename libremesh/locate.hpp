@@ -26,8 +26,8 @@ class TetLocator {
 
  private:
   // A tet's barycentric coordinates as an affine map: weights 1-3 are inverse * (p - origin).
-  // The fill's size callback locates every point Gmsh asks about (measured at refine 2.7: 15%
-  // of a 210k-tet hole's fill time with five determinants per candidate tet).
+  // The fill's size callback locates every point Gmsh asks about: five determinants per
+  // candidate tet were a sizeable part of a large fill.
   struct BarycentricMap {
     Point origin{};
     std::array<double, 9> inverse{};

@@ -50,12 +50,9 @@ void store_marks(Mesh& mesh, const std::vector<std::uint8_t>& marks, const std::
 // The pairs the walk has tested, kept by tet: a pair goes under a tet of it that this rank owns
 // (the one with the smaller id if it owns both, so that either order finds it), else under the
 // tet the walk considered. The walk's lookups follow the mesh, so the few cache lines of one
-// tet's partners are at hand; a hash table of pairs made each lookup a cache and TLB miss
-// (measured at refine 2.85: two thirds of the walk's search on the load of the slot, prefetched
-// 16 lookups ahead; at 6.9 12% of the store's rank). The chunks are kept in segments of fixed
-// size: one growing array was copied into fresh pages at every doubling. With PairTests' arrays
-// also kept from round to round, measured at 12M tets: the store rank's page faults over the
-// cycle 2.68M -> 1.86-2.15M, the walk 9.1-9.9 s -> 6.8-10.1 (median 7.7 in eight runs).
+// tet's partners are at hand; a hash table of pairs made each lookup a cache and TLB miss, most
+// of the walk's search. The chunks are kept in segments of fixed size: one growing array was
+// copied into fresh pages at every doubling.
 class TestedPairs {
  public:
   explicit TestedPairs(std::size_t tets) : head_(tets, kNone) {}
@@ -141,9 +138,8 @@ std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpe
   } else {
     // Mean edge length at each node in the last valid mesh, summed in global-id order so every
     // piece computes the same bits; ghost-only nodes, whose edges are not all here, get the
-    // owner's value. The old points once per node: looked up through the displacement array
-    // at both ends of every edge they were a quarter of this (12M tets: 1.64-1.90 s, now
-    // 1.30-1.42).
+    // owner's value. The old points once per node, not through the displacement array at both
+    // ends of every edge.
     const Field* disp = displacement_field(mesh);
     std::vector<Point> old(mesh.num_nodes());
     for (std::size_t n = 0; n < mesh.num_nodes(); ++n) old[n] = old_point(mesh, disp, static_cast<LocalId>(n));
@@ -167,156 +163,202 @@ std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpe
 
 namespace {
 
-std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topology& topology, MarkCounts* counts) {
-  const Field* disp = displacement_field(mesh);
-  if (!disp) throw Error(std::string("the intersection check needs the point array ") + kDisplacement);
-  const auto& neighbour = topology.face_neighbours();
-  const Halo& halo = topology.tet_halo();
-  const auto start = std::chrono::steady_clock::now();
-  // Every tet's index on its owner, so that a pair found anywhere reaches its tets' owners
-  // without a map of every tet's id (a hash map whose cost followed the mesh, not the motion).
-  std::vector<LocalId> at_owner(mesh.num_tets());
-  for (std::size_t t = 0; t < mesh.num_tets(); ++t) at_owner[t] = static_cast<LocalId>(t);
-  halo.sync(comm, at_owner);
-  // Whether a corner of each tet moved, as its owner sees it, so that every rank filters the
-  // same pairs.
+// Whether a corner of each tet moved, as its owner sees it, so that every rank filters the
+// same pairs.
+std::vector<std::uint8_t> moved_tets(const Mesh& mesh, const Comm& comm, const Field& disp, const Halo& halo) {
+  std::vector<std::uint8_t> node_moved(mesh.num_nodes(), 0);
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n)
+    node_moved[n] = disp.value(n, 0) != 0.0 || disp.value(n, 1) != 0.0 || disp.value(n, 2) != 0.0;
   std::vector<std::uint8_t> tet_moved(mesh.num_tets(), 0);
-  {
-    std::vector<std::uint8_t> node_moved(mesh.num_nodes(), 0);
-    for (std::size_t n = 0; n < mesh.num_nodes(); ++n)
-      node_moved[n] = disp->value(n, 0) != 0.0 || disp->value(n, 1) != 0.0 || disp->value(n, 2) != 0.0;
-    for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
-      const auto v = mesh.tet(t);
-      tet_moved[t] = node_moved[v[0]] | node_moved[v[1]] | node_moved[v[2]] | node_moved[v[3]];
-    }
-    halo.sync(comm, tet_moved);
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    const auto v = mesh.tet(t);
+    tet_moved[t] = node_moved[v[0]] | node_moved[v[1]] | node_moved[v[2]] | node_moved[v[3]];
+  }
+  halo.sync(comm, tet_moved);
+  return tet_moved;
+}
+
+// The paper's walk for overlapping tets: from the moved tets that are inverted or on the
+// boundary, pairs of tets that overlap expand to their face neighbours, round after round, on
+// whichever ranks hold them, until no rank has anything left to expand.
+class IntersectionWalk {
+ public:
+  IntersectionWalk(const Mesh& mesh, const Comm& comm, Topology& topology)
+      : mesh_(mesh),
+        comm_(comm),
+        neighbour_(topology.face_neighbours()),
+        halo_(topology.tet_halo()),
+        at_owner_(mesh.num_tets()),
+        tet_moved_(moved_tets(mesh, comm, *displacement_or_throw(mesh), halo_)),
+        hit_(mesh.num_tets(), 0),
+        outbox_(comm.size()),
+        tested_(mesh.num_tets()),
+        channel_(comm),
+        round_tests_(channel_.comm()) {
+    // Every tet's index on its owner, so that a pair found anywhere reaches its tets' owners
+    // without a map of every tet's id (a hash map whose cost followed the mesh, not the motion).
+    for (std::size_t t = 0; t < mesh.num_tets(); ++t) at_owner_[t] = static_cast<LocalId>(t);
+    halo_.sync(comm, at_owner_);
   }
 
-  std::vector<std::uint8_t> hit(mesh.num_tets(), 0);
-  std::vector<std::vector<Message>> outbox(comm.size());
-  std::deque<std::pair<LocalId, TetRef>> expansions;  // (owned tet, the tet it overlaps)
-  TestedPairs tested(mesh.num_tets());
-  std::int64_t tests = 0, shipped_tests = 0, pairs = 0, moved_tets = 0;
+  // Seeds: owned tets with a moved node that are inverted or on the boundary, against their
+  // face neighbours.
+  void seed_round() {
+    std::vector<LocalId> seeds;
+    for (std::size_t t = 0; t < mesh_.num_tets(); ++t) {
+      if (mesh_.tet_ghost[t] != kOwned || !tet_moved_[t]) continue;
+      ++moved_tets_;
+      const auto p = tet_points(mesh_, t);
+      bool seed = orientation(p[0], p[1], p[2], p[3]) <= 0;
+      for (int f = 0; f < 4; ++f) seed = seed || neighbour_[4 * t + f] == kNoNeighbour;
+      if (seed) seeds.push_back(static_cast<LocalId>(t));
+    }
+    run_round(4 * static_cast<std::int64_t>(seeds.size()), [&] {
+      for (auto t : seeds)
+        for (int f = 0; f < 4; ++f)
+          if (const LocalId n = neighbour_[4 * static_cast<std::size_t>(t) + f]; n >= 0) consider(t, ref(n));
+    });
+  }
 
-  auto ref = [&](LocalId t) {
-    return TetRef{mesh.tet_gid[t], halo.owner[t], at_owner[t], tet_moved[t] != 0,
-                  tet_points(mesh, static_cast<std::size_t>(t))};
-  };
+  // One round of expansions, those sent here included; false (on every rank) once no rank has
+  // any left.
+  bool expansion_round() {
+    std::int64_t pending = static_cast<std::int64_t>(expansions_.size());
+    for (const auto& box : outbox_) pending += static_cast<std::int64_t>(box.size());
+    if (comm_.sum(pending) == 0) return false;
+    ++rounds_;
+    const auto received = comm_.exchange(outbox_);
+    for (auto& box : outbox_) box.clear();
+    for (const auto& m : received.data) expansions_.emplace_back(m.tet, m.other);
+    std::int64_t load = 0;
+    for (const auto& e : expansions_) load += hit_[e.first] ? 4 : 8;
+    run_round(load, [&] {
+      while (!expansions_.empty()) {
+        const auto [t, other] = expansions_.front();
+        expansions_.pop_front();
+        expand_at(t, other);
+      }
+    });
+    return true;
+  }
+
+  // Per local tet: it overlaps another (ghosts as their owners found). Collective.
+  std::vector<bool> hits(MarkCounts* counts) {
+    halo_.sync(comm_, hit_);
+    if (counts) {
+      counts->intersection_tests += comm_.sum(tests_);
+      counts->intersection_tests_shipped += comm_.sum(shipped_tests_);
+      counts->intersecting_pairs += comm_.sum(pairs_);
+      counts->rounds += rounds_;
+      counts->moved_tets += comm_.sum(moved_tets_);
+      counts->intersection_seconds +=
+          comm_.max(std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count());
+    }
+    return {hit_.begin(), hit_.end()};
+  }
+
+ private:
+  static const Field* displacement_or_throw(const Mesh& mesh) {
+    const Field* disp = displacement_field(mesh);
+    if (!disp) throw Error(std::string("the intersection check needs the point array ") + kDisplacement);
+    return disp;
+  }
+
+  TetRef ref(LocalId t) const {
+    return TetRef{mesh_.tet_gid[t], halo_.owner[t], at_owner_[t], tet_moved_[t] != 0,
+                  tet_points(mesh_, static_cast<std::size_t>(t))};
+  }
+
   // Every tet of an overlapping pair expands at its owner, against the other one, and is
   // marked there (the halo gives its copies the mark at the end).
-  auto expand = [&](const TetRef& tet, const TetRef& other) {
-    if (tet.owner == comm.rank())
-      expansions.emplace_back(tet.at_owner, other);
+  void expand(const TetRef& tet, const TetRef& other) {
+    if (tet.owner == comm_.rank())
+      expansions_.emplace_back(tet.at_owner, other);
     else
-      outbox[tet.owner].push_back({tet.at_owner, other});
-  };
+      outbox_[tet.owner].push_back({tet.at_owner, other});
+  }
+
+  // A tet's face neighbours need testing against the tet itself once, at its first overlap,
+  // and against each tet it overlaps. An expansion comes once per pair tested (two ranks
+  // rarely test the same pair), so repeating one costs less than a set of expanded pairs would.
+  void expand_at(LocalId t, const TetRef& other) {
+    const bool first_overlap = hit_[t] == 0;
+    hit_[t] = 1;
+    const TetRef self = ref(t);
+    for (int f = 0; f < 4; ++f) {
+      const LocalId n = neighbour_[4 * static_cast<std::size_t>(t) + f];
+      if (n < 0) continue;
+      if (first_overlap) consider(n, self);
+      consider(n, other);
+    }
+  }
+
   // `a` is always here; `b` may be known only by the reference the walk brought along. A pair
   // not seen before goes to the round's tests (PairTests, which share them out over the ranks
   // while the search goes on, served every few thousand pairs).
-  const PrivateComm channel(comm);
-  PairTests round_tests(channel.comm());
-  std::vector<std::pair<LocalId, TetRef>> candidates;
-  constexpr std::size_t kServeEvery = 4096;
-  std::size_t unserved = 0;
-  auto consider = [&](LocalId a, const TetRef& b) {
-    const GlobalId ga = mesh.tet_gid[a];
+  void consider(LocalId a, const TetRef& b) {
+    const GlobalId ga = mesh_.tet_gid[a];
     if (ga == b.gid) return;
-    // Tets of the last valid mesh that are both still where they were do not overlap (measured:
-    // 5% of the pairs the walk tested at refine 2.85, 7% at 6.9).
-    if (!tet_moved[a] && !b.moved) return;
-    // Boxes apart is cheaper to see again than to remember (measured on the demo's walk: the
-    // inserts of the tested pairs were a seventh of it).
-    const auto points = tet_points(mesh, static_cast<std::size_t>(a));
+    // Tets of the last valid mesh that are both still where they were do not overlap.
+    if (!tet_moved_[a] && !b.moved) return;
+    // Boxes apart is cheaper to see again than to remember.
+    const auto points = tet_points(mesh_, static_cast<std::size_t>(a));
     if (boxes_apart(points, b.points)) return;
-    const bool a_owned = mesh.tet_ghost[a] == kOwned, b_owned = b.owner == comm.rank();
+    const bool a_owned = mesh_.tet_ghost[a] == kOwned, b_owned = b.owner == comm_.rank();
     const bool under_b = b_owned && (!a_owned || b.gid < ga);
-    if (!tested.insert(under_b ? b.at_owner : a, under_b ? ga : b.gid)) return;
-    candidates.emplace_back(a, b);
-    round_tests.add(points, b.points);
-    if (++unserved == kServeEvery) {
-      round_tests.serve();
-      unserved = 0;
+    if (!tested_.insert(under_b ? b.at_owner : a, under_b ? ga : b.gid)) return;
+    candidates_.emplace_back(a, b);
+    round_tests_.add(points, b.points);
+    if (++unserved_ == kServeEvery) {
+      round_tests_.serve();
+      unserved_ = 0;
     }
-  };
-  auto overlapping = [&](LocalId a, const TetRef& b) {
-    ++pairs;
-    const TetRef ra = ref(a);
-    expand(ra, b);
-    expand(b, ra);
-  };
+  }
 
   // A round: the search proposes pairs, the new ones are tested, and those that overlap expand
   // in the next round, here or at the owner of their tet. `load`: the pairs this rank's search
   // will propose, about, for sharing out the tests.
-  auto run_round = [&](std::int64_t load, auto&& search) {
-    round_tests.start(comm.allgather(load));
+  template <class Search>
+  void run_round(std::int64_t load, Search&& search) {
+    round_tests_.start(comm_.allgather(load));
     search();
-    const auto& overlap = round_tests.finish();
-    shipped_tests += round_tests.shipped();
-    tests += static_cast<std::int64_t>(candidates.size());
-    for (std::size_t k = 0; k < candidates.size(); ++k)
-      if (overlap[k]) overlapping(candidates[k].first, candidates[k].second);
-    candidates.clear();
-  };
-
-  // Seeds: owned tets with a moved node that are inverted or on the boundary.
-  std::vector<LocalId> seeds;
-  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
-    if (mesh.tet_ghost[t] != kOwned || !tet_moved[t]) continue;
-    ++moved_tets;
-    const auto p = tet_points(mesh, t);
-    bool seed = orientation(p[0], p[1], p[2], p[3]) <= 0;
-    for (int f = 0; f < 4; ++f) seed = seed || neighbour[4 * t + f] == kNoNeighbour;
-    if (seed) seeds.push_back(static_cast<LocalId>(t));
-  }
-  run_round(4 * static_cast<std::int64_t>(seeds.size()), [&] {
-    for (auto t : seeds)
-      for (int f = 0; f < 4; ++f)
-        if (const LocalId n = neighbour[4 * static_cast<std::size_t>(t) + f]; n >= 0) consider(t, ref(n));
-  });
-  // Then rounds until no rank has anything left to expand.
-  std::int64_t rounds = 0;
-  while (true) {
-    std::int64_t pending = static_cast<std::int64_t>(expansions.size());
-    for (const auto& box : outbox) pending += static_cast<std::int64_t>(box.size());
-    if (comm.sum(pending) == 0) break;
-    ++rounds;
-    const auto received = comm.exchange(outbox);
-    for (auto& box : outbox) box.clear();
-    for (const auto& m : received.data) expansions.emplace_back(m.tet, m.other);
-    std::int64_t load = 0;
-    for (const auto& e : expansions) load += hit[e.first] ? 4 : 8;
-    run_round(load, [&] {
-      while (!expansions.empty()) {
-        const auto [t, other] = expansions.front();
-        expansions.pop_front();
-        // A tet's face neighbours need testing against the tet itself once, at its first
-        // overlap, and against each tet it overlaps. An expansion comes once per pair tested
-        // (measured on a 727k-tet walk: 300 of 1.6M came twice, from two ranks testing the
-        // same pair), so repeating one costs less than a set of expanded pairs would.
-        const bool first_overlap = hit[t] == 0;
-        hit[t] = 1;
-        const TetRef self = ref(t);
-        for (int f = 0; f < 4; ++f) {
-          const LocalId n = neighbour[4 * static_cast<std::size_t>(t) + f];
-          if (n < 0) continue;
-          if (first_overlap) consider(n, self);
-          consider(n, other);
-        }
+    const auto& overlap = round_tests_.finish();
+    shipped_tests_ += round_tests_.shipped();
+    tests_ += static_cast<std::int64_t>(candidates_.size());
+    for (std::size_t k = 0; k < candidates_.size(); ++k)
+      if (overlap[k]) {
+        ++pairs_;
+        const TetRef a = ref(candidates_[k].first);
+        expand(a, candidates_[k].second);
+        expand(candidates_[k].second, a);
       }
-    });
+    candidates_.clear();
   }
-  halo.sync(comm, hit);
-  if (counts) {
-    counts->intersection_tests += comm.sum(tests);
-    counts->intersection_tests_shipped += comm.sum(shipped_tests);
-    counts->intersecting_pairs += comm.sum(pairs);
-    counts->rounds += rounds;
-    counts->moved_tets += comm.sum(moved_tets);
-    counts->intersection_seconds +=
-        comm.max(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+
+  static constexpr std::size_t kServeEvery = 4096;
+  const Mesh& mesh_;
+  const Comm& comm_;
+  const std::vector<LocalId>& neighbour_;
+  const Halo& halo_;
+  const std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  std::vector<LocalId> at_owner_;
+  std::vector<std::uint8_t> tet_moved_, hit_;
+  std::vector<std::vector<Message>> outbox_;
+  std::deque<std::pair<LocalId, TetRef>> expansions_;  // (owned tet, the tet it overlaps)
+  TestedPairs tested_;
+  PrivateComm channel_;
+  PairTests round_tests_;
+  std::vector<std::pair<LocalId, TetRef>> candidates_;
+  std::size_t unserved_ = 0;
+  std::int64_t tests_ = 0, shipped_tests_ = 0, pairs_ = 0, moved_tets_ = 0, rounds_ = 0;
+};
+
+std::vector<bool> walk_intersections(const Mesh& mesh, const Comm& comm, Topology& topology, MarkCounts* counts) {
+  IntersectionWalk walk(mesh, comm, topology);
+  walk.seed_round();
+  while (walk.expansion_round()) {
   }
-  return {hit.begin(), hit.end()};
+  return walk.hits(counts);
 }
 
 }  // namespace
@@ -391,32 +433,14 @@ bool turned_over(const std::array<Point, 3>& p, const Field& displacement, std::
   return vec::dot(then, then) > 0 && vec::dot(now, then) <= 0;
 }
 
-}  // namespace
-
-MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec, Stopwatch* clock,
-                Topology* topology) {
-  const Field* disp = displacement_field(mesh);
-  if ((options.motion || options.max_volume_change) && !disp)
-    throw Error(std::string("--motion and --max-volume-change need the point array ") + kDisplacement);
-  auto phase = [clock](const char* name) {
-    if (clock) clock->phase(name);
-  };
-  MarkCounts counts;
-  phase("halo");
-  std::optional<Topology> own;
-  Topology& topo = shared_or_own(topology, own, mesh, comm);
-  const Halo& halo = topo.tet_halo();
+// Per local tet, the bits of the criteria a tet fails on its own (owned tets only). Quality and
+// size marks only where a volume fill can change something: not on tets whose four corners
+// are wall nodes (the fill keeps every wall triangle and node, so what the walls'
+// discretisation forces there stays), and no quality mark on tets a fill already accepted
+// past the limits (AcceptedQuality) unless they have become worse since.
+std::vector<std::uint8_t> tet_marks(const Mesh& mesh, const MarkOptions& options, const std::vector<double>& size,
+                                    const Field* disp) {
   std::vector<std::uint8_t> marks(mesh.num_tets(), 0);
-  phase("size");
-  const std::vector<double> size = options.size ? assign_mesh_size(mesh, comm, spec, &topo) : std::vector<double>{};
-  disp = displacement_field(mesh);  // adding MeshSize may have moved the point arrays
-  phase("criteria");
-
-  // Quality and size marks only where a volume fill can change something: not on tets whose
-  // four corners are wall nodes (the fill keeps every wall triangle and node, so what the
-  // walls' discretisation forces there stays: measured, a tet spanning the wedge's gap was cut
-  // out and put back unchanged every step), and no quality mark on tets a fill already
-  // accepted past the limits (AcceptedQuality) unless they have become worse since.
   std::vector<bool> on_wall(mesh.num_nodes(), false);
   for (std::size_t s = 0; s < mesh.num_tris(); ++s)
     for (auto n : mesh.tri(s)) on_wall[n] = true;
@@ -445,43 +469,43 @@ MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const 
       if (before > 0 && std::abs(after - before) > *options.max_volume_change * before) marks[t] |= kMarkMotion;
     }
   }
-  // Wall triangles, ghosts too: their criteria give every copy the same bits.
-  std::vector<std::uint8_t> wall_marks(mesh.num_tris(), 0);
-  const Field* accepted_ratio = accepted_size(mesh);
-  if (options.quality || (options.size && options.walls) || disp) {
-    const auto tri_tet = triangle_tets(mesh, topo.node_tets());
-    for (std::size_t s = 0; s < mesh.num_tris(); ++s) {
-      const auto v = mesh.tri(s);
-      const std::array<Point, 3> p{mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2])};
-      if (options.quality && triangle_min_angle(p[0], p[1], p[2]) < options.min_angle) wall_marks[s] |= kMarkQuality;
-      if (disp && turned_over(p, *disp, v)) wall_marks[s] |= kMarkFoldedWall;
-      if (options.size && options.walls) {
-        const double ratio = triangle_size_ratio(p, {size[v[0]], size[v[1]], size[v[2]]});
-        const double kept = accepted_ratio ? accepted_ratio->value(s) : 0.0;
-        // The accepted ratio, with 5% for a target that came from MeshSize blended at new nodes.
-        const bool no_worse =
-            kept > 0 && (ratio < 1 ? kept < 1 && ratio >= kept / 1.05 : kept > 1 && ratio <= kept * 1.05);
-        if (off_size(ratio, options.sigma) && !no_worse) wall_marks[s] |= kMarkSize;
-      }
-      if (mesh.tri_ghost[s] != kOwned) continue;  // its tet's mark comes from its owner (halo)
-      marks[tri_tet[s]] |= wall_marks[s];
-      counts.wall_triangles += wall_marks[s] != 0;
-      counts.folded_walls += (wall_marks[s] & kMarkFoldedWall) != 0;
-    }
-  }
-  phase("intersections");
-  if (options.motion) {
-    const auto hit = walk_intersections(mesh, comm, topo, &counts);
-    for (std::size_t t = 0; t < mesh.num_tets(); ++t)
-      if (hit[t] && mesh.tet_ghost[t] == kOwned) marks[t] |= kMarkMotion;
-  }
-  halo.sync(comm, marks);
+  return marks;
+}
 
-  phase("grow");
-  // Room by need (room_needed): node layers around moved, invalid and overlapping marks by how
-  // far the motion went, then the tets across the faces of every mark (all an unmoved poor or
-  // off-size tet gets). With --grow, every invalid, overlapping or moved mark takes that many
-  // node layers (the paper's loops).
+// Per wall triangle, ghosts too (their criteria give every copy the same bits): poor angles,
+// folds, size. An owned triangle's bits go onto its tet in `marks` too.
+std::vector<std::uint8_t> wall_marks(const Mesh& mesh, Topology& topo, const MarkOptions& options,
+                                     const std::vector<double>& size, const Field* disp,
+                                     std::vector<std::uint8_t>& marks, MarkCounts& counts) {
+  std::vector<std::uint8_t> walls(mesh.num_tris(), 0);
+  if (!options.quality && !(options.size && options.walls) && !disp) return walls;
+  const Field* accepted_ratio = accepted_size(mesh);
+  const auto tri_tet = triangle_tets(mesh, topo.node_tets());
+  for (std::size_t s = 0; s < mesh.num_tris(); ++s) {
+    const auto v = mesh.tri(s);
+    const std::array<Point, 3> p{mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2])};
+    if (options.quality && triangle_min_angle(p[0], p[1], p[2]) < options.min_angle) walls[s] |= kMarkQuality;
+    if (disp && turned_over(p, *disp, v)) walls[s] |= kMarkFoldedWall;
+    if (options.size && options.walls) {
+      const double ratio = triangle_size_ratio(p, {size[v[0]], size[v[1]], size[v[2]]});
+      const double kept = accepted_ratio ? accepted_ratio->value(s) : 0.0;
+      // The accepted ratio, with 5% for a target that came from MeshSize blended at new nodes.
+      const bool no_worse =
+          kept > 0 && (ratio < 1 ? kept < 1 && ratio >= kept / 1.05 : kept > 1 && ratio <= kept * 1.05);
+      if (off_size(ratio, options.sigma) && !no_worse) walls[s] |= kMarkSize;
+    }
+    if (mesh.tri_ghost[s] != kOwned) continue;  // its tet's mark comes from its owner (halo)
+    marks[tri_tet[s]] |= walls[s];
+    counts.wall_triangles += walls[s] != 0;
+    counts.folded_walls += (walls[s] & kMarkFoldedWall) != 0;
+  }
+  return walls;
+}
+
+// The node layers each mark takes (room_needed), from how far its corners moved; with --grow,
+// every invalid, overlapping or moved mark takes that many (the paper's loops).
+std::vector<std::uint8_t> room_for(const Mesh& mesh, const MarkOptions& options, const Field* disp,
+                                   const std::vector<std::uint8_t>& marks) {
   std::vector<std::uint8_t> room(mesh.num_tets(), 0);
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
     if (marks[t] == 0) continue;
@@ -499,9 +523,11 @@ MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const 
     room[t] = static_cast<std::uint8_t>(
         room_needed(marks[t], swept, mean_edge_length(before[0], before[1], before[2], before[3])));
   }
-  grow_marks(mesh, halo, marks, kMarkGrown, room, comm);
-  grow_across_faces(mesh, topo.face_neighbours(), halo, marks, kMarkGrown, static_cast<std::uint8_t>(~kMarkGrown),
-                    comm);
+  return room;
+}
+
+// The owned tets by the bits they carry, summed over the ranks with the wall counts.
+void count_marks(const Mesh& mesh, const Comm& comm, const std::vector<std::uint8_t>& marks, MarkCounts& counts) {
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
     if (mesh.tet_ghost[t] != kOwned) continue;
     counts.quality += (marks[t] & kMarkQuality) != 0;
@@ -514,7 +540,43 @@ MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const 
   for (auto* c : {&counts.quality, &counts.invalid, &counts.size, &counts.motion, &counts.grown, &counts.marked,
                  &counts.wall_triangles, &counts.folded_walls})
     *c = comm.sum(*c);
-  store_marks(mesh, marks, wall_marks);
+}
+
+}  // namespace
+
+MarkCounts mark(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec, Stopwatch* clock,
+                Topology* topology) {
+  if ((options.motion || options.max_volume_change) && !displacement_field(mesh))
+    throw Error(std::string("--motion and --max-volume-change need the point array ") + kDisplacement);
+  auto phase = [clock](const char* name) {
+    if (clock) clock->phase(name);
+  };
+  MarkCounts counts;
+  phase("halo");
+  std::optional<Topology> own;
+  Topology& topo = shared_or_own(topology, own, mesh, comm);
+  const Halo& halo = topo.tet_halo();
+  phase("size");
+  const std::vector<double> size = options.size ? assign_mesh_size(mesh, comm, spec, &topo) : std::vector<double>{};
+  const Field* disp = displacement_field(mesh);  // after MeshSize, which may have moved the point arrays
+  phase("criteria");
+  auto marks = tet_marks(mesh, options, size, disp);
+  const auto walls = wall_marks(mesh, topo, options, size, disp, marks, counts);
+  phase("intersections");
+  if (options.motion) {
+    const auto hit = walk_intersections(mesh, comm, topo, &counts);
+    for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+      if (hit[t] && mesh.tet_ghost[t] == kOwned) marks[t] |= kMarkMotion;
+  }
+  halo.sync(comm, marks);
+  phase("grow");
+  // Node layers by need, then the tets across the faces of every mark (all an unmoved poor or
+  // off-size tet gets).
+  grow_marks(mesh, halo, marks, kMarkGrown, room_for(mesh, options, disp, marks), comm);
+  grow_across_faces(mesh, topo.face_neighbours(), halo, marks, kMarkGrown, static_cast<std::uint8_t>(~kMarkGrown),
+                    comm);
+  count_marks(mesh, comm, marks, counts);
+  store_marks(mesh, marks, walls);
   return counts;
 }
 

@@ -3,7 +3,8 @@
 #include <algorithm>
 
 #include "global_ids.hpp"
-#include "io.hpp"
+#include "vtu_read.hpp"
+#include "vtu_write.hpp"
 #include "migrate.hpp"
 
 namespace remesh {

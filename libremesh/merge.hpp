@@ -19,7 +19,7 @@ struct MergeCounts {
 // Where the filled pieces come from. Read: files, perhaps of another run or another tool, whose
 // cell ids and ghosts are checked across pieces again (build_tet_halo's rendezvous over every
 // cell id). InMemory: this run's own fill, whose ids were checked when read and whose new ids
-// merge claims itself; the tet halo then comes from the ghost rebuild (1.7 s less at 12M tets).
+// merge claims itself; the tet halo then comes from the ghost rebuild, without a rendezvous.
 // Shared nodes' coordinates and the boundary triangles are checked either way.
 enum class FilledPieces { Read, InMemory };
 

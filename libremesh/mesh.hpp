@@ -82,7 +82,7 @@ inline std::array<LocalId, 3> tet_face(const Mesh& mesh, std::size_t t, int f) {
 }
 
 // The face's node indices sorted ascending: the key under which two tets share it. Inline,
-// by three compare-exchanges: as a call to std::sort it was 8% of a 12M-tet merge.
+// by three compare-exchanges, not a call to std::sort: merges and checks call it per face.
 inline std::array<LocalId, 3> sorted(std::array<LocalId, 3> face) {
   if (face[0] > face[1]) std::swap(face[0], face[1]);
   if (face[1] > face[2]) std::swap(face[1], face[2]);

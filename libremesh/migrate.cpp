@@ -94,8 +94,8 @@ class Outbox {
 // Appends received tets, triangles and nodes to `mesh` with the given ghost state, skipping
 // nodes already present. Cells come once: every message holds cells its sender owns and the
 // receiver does not (migrate: the receiver holds only those staying with it; rebuild_ghosts:
-// its own only), so they need no map of the cells there (at 12M tets a hash map of 6M ids per
-// rank); a cell owned twice is what the halo's check reports.
+// its own only), so they need no map of the cells there (a hash map of every id per rank); a
+// cell owned twice is what the halo's check reports.
 class Inbox {
  public:
   explicit Inbox(Mesh& mesh) : mesh_(mesh) {
@@ -157,8 +157,7 @@ class Inbox {
 Halo migrate(Mesh& mesh, const std::vector<int>& dest, const Comm& comm) {
   const auto tri_tet = triangle_tets(mesh);
   // Only what changes rank goes through the messages; the rest stays where it is (a cycle's
-  // repartition moves a few percent: at 12M tets packing and unpacking every tet, those that
-  // stay included, was most of the migration's 2.5-7 s).
+  // repartition moves a few percent, and packing every tet was most of the migration).
   Outbox outbox(mesh, comm.size());
   std::vector<bool> tet_stays(mesh.num_tets(), false), tri_stays(mesh.num_tris(), false);
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
@@ -192,8 +191,7 @@ Halo rebuild_ghosts(Mesh& mesh, const Comm& comm) {
   const auto tri_tet = triangle_tets(mesh);
   Outbox outbox(mesh, comm.size());
   // A cell goes to every rank that shares a node of its tet (a triangle's: the tet it bounds).
-  // Found again for each triangle rather than kept per tet: a list per tet was 12M vectors at
-  // 12M tets, almost all empty.
+  // Found again for each triangle rather than kept per tet: a list per tet, almost all empty.
   std::vector<int> to;
   auto destinations = [&](std::size_t t) -> const std::vector<int>& {
     to.clear();
@@ -203,8 +201,8 @@ Halo rebuild_ghosts(Mesh& mesh, const Comm& comm) {
     return to;
   };
   // The tet halo follows from what goes where, both sides listing by id: the rendezvous over
-  // every cell id that build_tet_halo does (to catch pieces that disagree) was 1.7 s of the
-  // 3.2-s merge at 12M tets, for ghosts this function has just made.
+  // every cell id that build_tet_halo does (to catch pieces that disagree) was half of the
+  // merge, for ghosts this function has just made.
   Halo halo;
   halo.owner.assign(mesh.num_tets(), comm.rank());
   halo.send.assign(comm.size(), {});

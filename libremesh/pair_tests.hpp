@@ -2,7 +2,7 @@
 // The intersection walk's exact tests of tet pairs, shared out over the ranks while the pairs
 // are still being found. The walk's moved tets usually sit on one rank, whose expansions find
 // every candidate pair of a round; tested only after the round's search, the other ranks waited
-// through it (measured at refine 2.85: 0.77 s of a 1.8-s walk). Here a rank with more than its
+// through it, most of the walk. Here a rank with more than its
 // share of the round's work sends batches of pairs, corners included, to ranks with less as soon
 // as each batch is full, and those test them while it goes on searching. Where a pair is tested
 // does not change its answer, so the walk finds the same on any rank count.
@@ -20,8 +20,8 @@ struct PairOfTets {
   TetPoints a, b;
 };
 
-// Test cost of a pair against the search cost of the walk per pair it finds, both measured at
-// refine 2.85 (0.8 us per exact test; 0.75 s of expansions for 2.25M pairs): 0.45.
+// Test cost of a pair against the search cost of the walk per pair it finds, both measured
+// (docs/design.md).
 constexpr double kSearchPerTest = 0.45;
 
 // The tests of a walk's rounds. Every rank of `channel` starts each round with every rank's
@@ -29,8 +29,8 @@ constexpr double kSearchPerTest = 0.45;
 // in order, calls serve() now and then while it searches, and finish() at the end; finish()
 // returns the answers in the order added. `channel` carries nothing else during a round (a
 // PrivateComm). One object serves all rounds, so that its arrays keep their pages: a round's
-// pairs take 192 bytes each, tens of MB at 12M tets, and a fresh array each round was faulted
-// in from the kernel again (TestedPairs in mark.cpp has the figures).
+// pairs take 192 bytes each, and a fresh array each round was faulted in from the kernel
+// again.
 class PairTests {
  public:
   explicit PairTests(const Comm& channel);

@@ -97,8 +97,7 @@ std::vector<int> partition_graph(const DistributedGraph& graph, const Comm& comm
   };
   std::vector<SCOTCH_Num> offsets = narrow(graph.offsets), edges = narrow(graph.edges), weights = narrow(graph.weights);
   // PT-Scotch 7 starts worker threads in every rank by default; on a node already running one
-  // rank per core they only compete (measured here: 44k tets on 2 ranks, 1.6 s with threads,
-  // 0.15 s without). A user's own setting wins.
+  // rank per core they only compete, ten times slower. A user's own setting wins.
   ::setenv("SCOTCH_PTHREAD_NUMBER", "1", 0);
   ScotchGraph scotch(comm.raw());
   const auto n = static_cast<SCOTCH_Num>(graph.vertices());

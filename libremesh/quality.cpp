@@ -78,8 +78,8 @@ DihedralRange dihedral_angles(const Point& a, const Point& b, const Point& c, co
   // The angle at the edge two faces share is 180 degrees less the angle between their outward
   // normals (all inward for an inverted tet: the same angles), so the smallest and largest
   // come from the largest and smallest cosine: two acos for the tet, where an atan2 per edge
-  // cost 2.6 times as much (measured on 2M random tets; the results differ by 1.2e-6 degrees at
-  // most, near flat tets). A face without area makes its edges' angles 0.
+  // cost more than twice as much for results that differ by rounding near flat tets. A face
+  // without area makes its edges' angles 0.
   const Point* p[4] = {&a, &b, &c, &d};
   static constexpr int face[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};  // opposite each corner
   V normal[4];

@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstring>
 #include <cstdio>
 #include <future>
 #include <map>
@@ -16,7 +15,6 @@
 #include <span>
 
 #include "adjacency.hpp"
-#include "bytes.hpp"
 #include "colour.hpp"
 #include "cores.hpp"
 #include "hole.hpp"
@@ -60,8 +58,7 @@ struct Hole {
   std::vector<PoorSpot> finer;  // where earlier attempts were poor: the target size is halved there
   WallReport walls;             // of the accepted fill's boundary, if it remeshed walls
   // The accepted fill's removed tets, located: the fill's size callback used them, and the
-  // new nodes and tets take their data from them (at 12M tets, building them again for that
-  // took 0.55 s).
+  // new nodes and tets take their data from them, without building them again.
   std::shared_ptr<const OldCells> old_cells;
 };
 
@@ -204,9 +201,8 @@ using OldCellsSoon = std::shared_future<std::shared_ptr<const OldCells>>;
 
 // The hole's removed tets for the size callback and the interpolation. With threads to spare
 // they are indexed on another one while the filler starts: HXT asks for sizes only once it has
-// triangulated the hole's boundary points and recovered its triangles (one thread), longer
-// than the index takes (at 12M tets the locator took 0.84 s, those two steps 8.3 s; at refine
-// 2.85 the callback never had to wait).
+// triangulated the hole's boundary points and recovered its triangles (one thread), several
+// times longer than the index takes.
 OldCellsSoon old_cells_soon(const Mesh& mesh, std::vector<LocalId> tets, std::vector<LocalId> boundary_nodes,
                             int threads) {
   auto build = [&mesh, tets = std::move(tets), nodes = std::move(boundary_nodes)] {
@@ -216,7 +212,7 @@ OldCellsSoon old_cells_soon(const Mesh& mesh, std::vector<LocalId> tets, std::ve
     return std::async(std::launch::async, [build = std::move(build)] {
              auto built = build();
              // The index's scratch arrays were freed into this thread's own malloc arena, which
-             // keeps their pages unless asked (measured at refine 2.85: 60 MB more peak memory).
+             // keeps their pages unless asked.
              malloc_trim(0);
              return built;
            })
@@ -239,9 +235,8 @@ SizeAt plain_target(const SizeSpec* spec, std::span<const double> node_size, con
 
 // The target asked of the filler: the plain one, but half the poor tet's edge within two edges
 // of a spot where an earlier attempt was poor, never below h / sqrt(sigma). Gmsh's edges
-// spread around what it is asked for; asked for h / sigma, the edge of the size criterion
-// (measured: a third of such tets below it), the spot's tets would be cut out again by the
-// next mark.
+// spread around what it is asked for; asked for h / sigma, the edge of the size criterion,
+// many of the spot's tets would fall below it and be cut out again by the next mark.
 SizeAt asked_target(const SizeAt& plain, const std::vector<PoorSpot>& finer, double sigma) {
   return [plain, &finer, sigma](const Point& p) {
     double h = plain(p);
@@ -339,12 +334,8 @@ void remesh_hole_walls(const Mesh& mesh, Hole& hole, std::vector<Point>& points,
 }
 
 // How close to the best attempt's worst tet (relative, both measures) an enlarged fill's worst
-// is taken as the same tet again. Exact equality missed the mesher's own bad tets: at refine
-// 2.85 unmoved but for 0.14% marked, a 6,159-tet region came back at lambda 15.9, kappa 15.5
-// four times, each a little different, and was kept as it was (fill 0.94 -> 0.44 s with 1%,
-// same outcome). With 1%: scripts/bench-robust the same (849 of 849 regions within the limits,
-// the same retries), the 150-step separation valid throughout (remesh 124.2 s against 130.6,
-// min dihedral at the end 10.61 against 9.50).
+// is taken as the same tet again. Exact equality missed the mesher's own bad tets, which come
+// back a little different after every enlargement.
 constexpr double kStalled = 0.01;
 // Rounds of removing pinches and thin faces before a fill is tried anyway (each round takes
 // a few tets).
@@ -354,170 +345,249 @@ constexpr std::size_t kMaxFinerSpots = 64;
 // Boundary triangles (not walls) with a smaller angle are moved out of the way (degrees).
 constexpr double kMinInterfaceAngle = 12.0;
 
-// Tries the hole until a fill is accepted or the escalation runs out; grows it in between. A
+// What one attempt at a hole gave.
+struct AttemptOutcome {
+  std::vector<LocalId> in_the_way;  // pinching or thin-faced tets to take in first: no fill was tried
+  std::vector<LocalId> near;        // mesh nodes where the fill failed or was poor
+  std::string failure;
+  bool valid = false;   // a valid fill, in hole.filled
+  bool forced = false;  // ... whose worst tet the walls force (worst_forced_by_walls), no worse
+};
+
+// Tries a hole until a fill is accepted or the escalation runs out, growing it in between. A
 // fill within the limits ends the escalation; so does one whose only tets past them have all
-// four corners on walls. When the enlargements run out, or one left the worst tet as it was,
-// the best valid attempt is taken if it is no worse than what it replaces; otherwise the
-// region fails.
-void fill_hole(const Mesh& mesh, const Csr& node_tets, const std::vector<LocalId>& neighbour, std::vector<Hole>& holes,
-               std::size_t index, std::vector<std::int32_t>& hole_of, std::vector<bool>& in_hole,
-               const HoleFiller& filler, const RemeshOptions& options, const SizeSpec* spec,
-               std::span<const double> node_size, const WallTriangles* walls, const Geometry* geometry) {
-  const auto start = std::chrono::steady_clock::now();
-  const Field* marks = mesh.tet_fields.find(kRemeshMark);
-  int clearing_rounds = 0;
-  bool reached_other_rank = false;
-  while (true) {
-    Hole& hole = holes[index];
-    for (auto t : hole.tets) in_hole[t] = true;
-    std::string failure;
-    bool valid = false, stalled = false, forced = false;
-    std::vector<LocalId> in_the_way, near;  // near: mesh nodes where the fill was poor
-    try {
-      hole.boundary = hole_faces(mesh, hole.tets, in_hole, neighbour);
-      auto points = boundary_points(mesh, hole.boundary);
-      if (clearing_rounds < kClearingRounds) {
-        in_the_way = pinch_tets(mesh, node_tets, hole.boundary, in_hole);
-        if (in_the_way.empty()) in_the_way = tets_behind_thin_faces(hole.boundary, points, kMinInterfaceAngle);
-        in_the_way = owned_only(mesh, std::move(in_the_way), reached_other_rank);
+// four corners on walls, or whose worst tet the walls force. When the enlargements run out,
+// or one left the worst tet as it was, the best valid attempt is taken if it is no worse than
+// what it replaces; otherwise the region stays as it was if it is valid, or fails.
+class HoleFilling {
+ public:
+  struct Context {
+    const Mesh& mesh;
+    const Csr& node_tets;
+    const std::vector<LocalId>& neighbour;
+    const HoleFiller& filler;
+    const RemeshOptions& options;
+    const SizeSpec* spec;
+    std::span<const double> node_size;
+    const WallTriangles* walls;
+    const Geometry* geometry;
+  };
+  HoleFilling(const Context& context, std::vector<Hole>& holes, std::vector<std::int32_t>& hole_of,
+              std::vector<bool>& in_hole)
+      : c_(context),
+        holes_(holes),
+        hole_of_(hole_of),
+        in_hole_(in_hole),
+        marks_(c_.mesh.tet_fields.find(kRemeshMark)) {}
+
+  void run(std::size_t index) {
+    const auto start = std::chrono::steady_clock::now();
+    int clearing_rounds = 0;
+    reached_other_rank_ = false;
+    while (true) {
+      Hole& hole = holes_[index];
+      auto outcome = attempt(hole, clearing_rounds < kClearingRounds);
+      if (!outcome.in_the_way.empty()) {
+        ++clearing_rounds;
+        grow(holes_, index, outcome.in_the_way, hole_of_);
+        continue;
       }
-      if (in_the_way.empty()) {
-        find_shells(hole.boundary, points);
-        // Walls the motion folded cross each other: they are repaired first, and the crossings
-        // looked for in what that leaves (remesh_hole_walls checks walls it remeshed).
-        failure = boundary_defect(hole.boundary, points, walls == nullptr);
-        if (failure.empty()) {
-          const auto old = old_cells_soon(mesh, hole.tets, hole.boundary.nodes, filler.threads());
-          const auto plain = plain_target(spec, node_size, old);
-          hole.walls = WallReport{};
-          if (walls) {
-            remesh_hole_walls(mesh, hole, points, *walls, plain, geometry, options.walls);
-            if (hole.boundary.replaced_walls.empty()) failure = boundary_defect(hole.boundary, points);
-          }
-          if (failure.empty()) {
-            hole.replaced = replaced_quality(mesh, hole.tets, marks);
-            const bool may_enlarge = hole.enlargements < options.max_enlarge;
-            if (hole.finer.empty()) {
-              hole.filled = filler.fill(hole.boundary, points, plain, hole.replaced, may_enlarge);
-            } else {
-              hole.filled = filler.fill(hole.boundary, points, asked_target(plain, hole.finer, options.fill.sigma),
-                                        hole.replaced, may_enlarge);
-              hole.filled.size_conformity = size_conformity(hole.filled, points, plain, options.fill.sigma);
-            }
-            hole.old_cells = old.get();
-            valid = true;
-            forced = !within_limits(hole.filled, options.fill) &&
-                     worst_forced_by_walls(hole.filled, hole.boundary, points, options.fill) &&
-                     no_worse(hole.filled, hole.replaced, options.fill);
-          }
-        }
-      }
-    } catch (const FillFailure& e) {
-      failure = e.what();
-      for (auto i : e.near)
-        if (static_cast<std::size_t>(i) < hole.boundary.nodes.size()) near.push_back(hole.boundary.nodes[i]);
-    } catch (const Error& e) {
-      for (auto t : hole.tets) in_hole[t] = false;
-      throw RegionFailure(describe(mesh, hole) + ": " + e.what());
-    }
-    for (auto t : hole.tets) in_hole[t] = false;
-    if (!in_the_way.empty()) {
-      ++clearing_rounds;
-      grow(holes, index, in_the_way, hole_of);
-      continue;
-    }
-    if (valid) {
-      if (within_limits(hole.filled, options.fill)) {
-        hole.acceptance = Acceptance::Limits;
+      if (outcome.valid && accepted(hole, outcome.forced)) break;
+      const bool stalled = outcome.valid && keep_as_candidate(hole, outcome);
+      hole.failures.push_back(outcome.failure);
+      const auto layer = hole.enlargements < c_.options.max_enlarge && !stalled ? enlargement(hole, outcome.near)
+                                                                                : std::vector<LocalId>{};
+      if (layer.empty()) {
+        end_escalation(index, outcome.failure);
         break;
       }
-      if (within_limits_off_walls(hole.filled, options.fill) || forced) {
-        // What is past the limits is what the walls force, or no worse: no enlargement moves a
-        // wall node or a wall triangle.
-        hole.acceptance = Acceptance::NoWorse;
-        break;
-      }
-      const bool acceptable = no_worse(hole.filled, hole.replaced, options.fill);
-      failure = "quality: " + quality_text(hole.filled, options.fill);
-      for (auto i : hole.filled.poor_near)
-        if (static_cast<std::size_t>(i) < hole.boundary.nodes.size()) near.push_back(hole.boundary.nodes[i]);
-      // The size callback looks at every spot: a few dozen are what a real fill needs.
-      for (const auto& spot : hole.filled.poor_spots)
-        if (hole.finer.size() < kMaxFinerSpots) hole.finer.push_back(spot);
-      // An enlargement that left the worst tet as it was, within kStalled in both measures, did
-      // not reach what makes it poor (measured at refine 2.7: the same lambda 5.49 in all four
-      // attempts on a 214k-tet region, 60 s each): escalating further only costs time.
-      auto about = [](double a, double b) { return std::abs(a - b) <= kStalled * std::max(a, b); };
-      stalled = (hole.best && about(hole.filled.max_sliver, hole.best->filled.max_sliver) &&
-                 about(hole.filled.max_skewness, hole.best->filled.max_skewness)) ||
-                (acceptable && hole.filled.num_tets() > options.fill.escalate_up_to);
-      // The best attempt: an acceptable one before any other, then the least bad.
-      if (!hole.best || (acceptable && !hole.best->no_worse) ||
-          (acceptable == hole.best->no_worse &&
-           badness(hole.filled, options.fill) < badness(hole.best->filled, options.fill)))
-        hole.best = Attempt{hole.tets,   hole.absorbed_holes.size(), hole.absorbed.size(), hole.boundary,
-                            hole.filled, hole.replaced,                acceptable,           hole.walls,
-                            hole.old_cells};
+      ++hole.enlargements;
+      clearing_rounds = 0;
+      grow(holes_, index, layer, hole_of_);
     }
-    hole.failures.push_back(failure);
-    std::vector<LocalId> layer;
-    if (hole.enlargements < options.max_enlarge && !stalled) {
-      for (auto t : hole.tets) in_hole[t] = true;
-      // Where a few tets were poor, the tets around their boundary corners go in (the trouble is
-      // local), one node layer more with every enlargement (measured on the store separation:
-      // one layer each time left a 310-tet region at lambda 5.74 after three); otherwise, or if
-      // there are none left there, a whole layer.
-      layer = owned_only(mesh, tets_around_nodes(node_tets, near, in_hole), reached_other_rank);
-      for (int ring = 0; ring < hole.enlargements && !layer.empty(); ++ring) {
-        std::vector<LocalId> ring_nodes;
-        for (auto t : layer) {
-          in_hole[t] = true;
-          for (auto n : mesh.tet(static_cast<std::size_t>(t))) ring_nodes.push_back(n);
-        }
-        std::sort(ring_nodes.begin(), ring_nodes.end());
-        ring_nodes.erase(std::unique(ring_nodes.begin(), ring_nodes.end()), ring_nodes.end());
-        const auto more = owned_only(mesh, tets_around_nodes(node_tets, ring_nodes, in_hole), reached_other_rank);
-        layer.insert(layer.end(), more.begin(), more.end());
-      }
-      if (layer.empty()) layer = owned_only(mesh, hole_layer(mesh, node_tets, hole.tets, in_hole), reached_other_rank);
-      for (auto t : layer) in_hole[t] = false;
-      for (auto t : hole.tets) in_hole[t] = false;
-      std::sort(layer.begin(), layer.end());
-    }
-    if (layer.empty()) {
-      if (hole.best && hole.best->no_worse) {
-        restore_best(holes, index, hole_of);
-        break;
-      }
-      // Nothing the fillers made is as good as what is there, and what is there is valid.
-      if (valid_as_it_is(mesh, hole.tets, marks)) {
-        hole.acceptance = Acceptance::KeptAsItWas;
-        hole.replaced = replaced_quality(mesh, hole.tets, marks);
-        hole.filled = FilledHole{};
-        hole.filled.why = "no valid fill was no worse than these tets";
-        hole.best.reset();
-        break;
-      }
-      std::string text = describe(mesh, hole) + ": no valid fill ";
-      if (hole.best)
-        text = describe(mesh, hole) + ": no fill within the quality limits or no worse than the tets it replaces (" +
-               replaced_text(hole.best->replaced) + ") ";
-      text += "after " + std::to_string(hole.enlargements) + " enlargements";
-      if (reached_other_rank) text += " (an enlargement reached tets owned by another rank: run remesh-repartition "
-                                      "with a larger --margin)";
-      throw RegionFailure(text + "; last attempt: " + failure);
-    }
-    ++hole.enlargements;
-    clearing_rounds = 0;
-    grow(holes, index, layer, hole_of);
+    holes_[index].seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
-  holes[index].seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
+
+ private:
+  // Marks the hole's tets in in_hole for as long as it lives.
+  class InHole {
+   public:
+    InHole(std::vector<bool>& in_hole, const std::vector<LocalId>& tets) : in_hole_(in_hole), tets_(tets) {
+      for (auto t : tets_) in_hole_[t] = true;
+    }
+    ~InHole() {
+      for (auto t : tets_) in_hole_[t] = false;
+    }
+    InHole(const InHole&) = delete;
+    InHole& operator=(const InHole&) = delete;
+
+   private:
+    std::vector<bool>& in_hole_;
+    const std::vector<LocalId>& tets_;
+  };
+
+  // The hole's boundary, the tets in its way if clearing is still allowed, else a fill.
+  AttemptOutcome attempt(Hole& hole, bool may_clear) {
+    const InHole marked(in_hole_, hole.tets);
+    AttemptOutcome outcome;
+    try {
+      hole.boundary = hole_faces(c_.mesh, hole.tets, in_hole_, c_.neighbour);
+      auto points = boundary_points(c_.mesh, hole.boundary);
+      if (may_clear) outcome.in_the_way = tets_in_the_way(hole, points);
+      if (outcome.in_the_way.empty()) fill(hole, points, outcome);
+    } catch (const FillFailure& e) {
+      outcome.failure = e.what();
+      add_mesh_nodes(hole, e.near, outcome.near);
+    } catch (const Error& e) {
+      throw RegionFailure(describe(c_.mesh, hole) + ": " + e.what());
+    }
+    return outcome;
+  }
+
+  std::vector<LocalId> tets_in_the_way(const Hole& hole, const std::vector<Point>& points) {
+    auto found = pinch_tets(c_.mesh, c_.node_tets, hole.boundary, in_hole_);
+    if (found.empty()) found = tets_behind_thin_faces(hole.boundary, points, kMinInterfaceAngle);
+    return owned_only(c_.mesh, std::move(found), reached_other_rank_);
+  }
+
+  // Walls the motion folded cross each other: they are repaired first (remesh_hole_walls),
+  // and the boundary's crossings looked for in what that leaves.
+  void fill(Hole& hole, std::vector<Point>& points, AttemptOutcome& outcome) {
+    find_shells(hole.boundary, points);
+    outcome.failure = boundary_defect(hole.boundary, points, c_.walls == nullptr);
+    if (!outcome.failure.empty()) return;
+    const auto old = old_cells_soon(c_.mesh, hole.tets, hole.boundary.nodes, c_.filler.threads());
+    const auto plain = plain_target(c_.spec, c_.node_size, old);
+    hole.walls = WallReport{};
+    if (c_.walls) {
+      remesh_hole_walls(c_.mesh, hole, points, *c_.walls, plain, c_.geometry, c_.options.walls);
+      if (hole.boundary.replaced_walls.empty()) outcome.failure = boundary_defect(hole.boundary, points);
+      if (!outcome.failure.empty()) return;
+    }
+    const auto& limits = c_.options.fill;
+    hole.replaced = replaced_quality(c_.mesh, hole.tets, marks_);
+    const bool may_enlarge = hole.enlargements < c_.options.max_enlarge;
+    if (hole.finer.empty()) {
+      hole.filled = c_.filler.fill(hole.boundary, points, plain, hole.replaced, may_enlarge);
+    } else {
+      hole.filled = c_.filler.fill(hole.boundary, points, asked_target(plain, hole.finer, limits.sigma), hole.replaced,
+                                   may_enlarge);
+      hole.filled.size_conformity = size_conformity(hole.filled, points, plain, limits.sigma);
+    }
+    hole.old_cells = old.get();
+    outcome.valid = true;
+    outcome.forced = !within_limits(hole.filled, limits) &&
+                     worst_forced_by_walls(hole.filled, hole.boundary, points, limits) &&
+                     no_worse(hole.filled, hole.replaced, limits);
+  }
+
+  // What is past the limits is what the walls force, or no worse: no enlargement moves a wall
+  // node or a wall triangle.
+  bool accepted(Hole& hole, bool forced) const {
+    if (within_limits(hole.filled, c_.options.fill)) {
+      hole.acceptance = Acceptance::Limits;
+      return true;
+    }
+    if (!within_limits_off_walls(hole.filled, c_.options.fill) && !forced) return false;
+    hole.acceptance = Acceptance::NoWorse;
+    return true;
+  }
+
+  // A valid fill past the limits: where it was poor goes into the outcome and the hole's finer
+  // spots, and it becomes the best attempt if it is (an acceptable one before any other, then
+  // the least bad). Returns whether escalating further is pointless: the enlargement left the
+  // worst tet as it was, within kStalled in both measures, so it did not reach what makes it
+  // poor; or the fill is acceptable and already past the size escalation is for.
+  bool keep_as_candidate(Hole& hole, AttemptOutcome& outcome) const {
+    const auto& limits = c_.options.fill;
+    const bool acceptable = no_worse(hole.filled, hole.replaced, limits);
+    outcome.failure = "quality: " + quality_text(hole.filled, limits);
+    add_mesh_nodes(hole, hole.filled.poor_near, outcome.near);
+    // The size callback looks at every spot: a few dozen are what a real fill needs.
+    for (const auto& spot : hole.filled.poor_spots)
+      if (hole.finer.size() < kMaxFinerSpots) hole.finer.push_back(spot);
+    auto about = [](double a, double b) { return std::abs(a - b) <= kStalled * std::max(a, b); };
+    const bool stalled = (hole.best && about(hole.filled.max_sliver, hole.best->filled.max_sliver) &&
+                          about(hole.filled.max_skewness, hole.best->filled.max_skewness)) ||
+                         (acceptable && hole.filled.num_tets() > limits.escalate_up_to);
+    if (!hole.best || (acceptable && !hole.best->no_worse) ||
+        (acceptable == hole.best->no_worse && badness(hole.filled, limits) < badness(hole.best->filled, limits)))
+      hole.best = Attempt{hole.tets,   hole.absorbed_holes.size(), hole.absorbed.size(), hole.boundary,
+                          hole.filled, hole.replaced,                acceptable,           hole.walls,
+                          hole.old_cells};
+    return stalled;
+  }
+
+  // The tets an enlargement adds. Where a few tets were poor, the tets around their boundary
+  // corners go in (the trouble is local), one node layer more with every enlargement (one
+  // layer each time left poor regions poor after three); otherwise, or if there are none left
+  // there, a whole layer.
+  std::vector<LocalId> enlargement(const Hole& hole, const std::vector<LocalId>& near) {
+    const InHole marked(in_hole_, hole.tets);
+    auto layer = owned_only(c_.mesh, tets_around_nodes(c_.node_tets, near, in_hole_), reached_other_rank_);
+    for (auto t : layer) in_hole_[t] = true;
+    for (int ring = 0; ring < hole.enlargements && !layer.empty(); ++ring) {
+      std::vector<LocalId> ring_nodes;
+      for (auto t : layer)
+        for (auto n : c_.mesh.tet(static_cast<std::size_t>(t))) ring_nodes.push_back(n);
+      std::sort(ring_nodes.begin(), ring_nodes.end());
+      ring_nodes.erase(std::unique(ring_nodes.begin(), ring_nodes.end()), ring_nodes.end());
+      const auto more = owned_only(c_.mesh, tets_around_nodes(c_.node_tets, ring_nodes, in_hole_), reached_other_rank_);
+      for (auto t : more) in_hole_[t] = true;
+      layer.insert(layer.end(), more.begin(), more.end());
+    }
+    if (layer.empty())
+      layer = owned_only(c_.mesh, hole_layer(c_.mesh, c_.node_tets, hole.tets, in_hole_), reached_other_rank_);
+    for (auto t : layer) in_hole_[t] = false;
+    std::sort(layer.begin(), layer.end());
+    return layer;
+  }
+
+  // No enlargement is left: the best attempt if it is no worse, else the region as it was if
+  // its tets are valid; else the region fails.
+  void end_escalation(std::size_t index, const std::string& last_failure) {
+    Hole& hole = holes_[index];
+    if (hole.best && hole.best->no_worse) {
+      restore_best(holes_, index, hole_of_);
+      return;
+    }
+    if (valid_as_it_is(c_.mesh, hole.tets, marks_)) {
+      hole.acceptance = Acceptance::KeptAsItWas;
+      hole.replaced = replaced_quality(c_.mesh, hole.tets, marks_);
+      hole.filled = FilledHole{};
+      hole.filled.why = "no valid fill was no worse than these tets";
+      hole.best.reset();
+      return;
+    }
+    std::string text = describe(c_.mesh, hole) + ": no valid fill ";
+    if (hole.best)
+      text = describe(c_.mesh, hole) + ": no fill within the quality limits or no worse than the tets it replaces (" +
+             replaced_text(hole.best->replaced) + ") ";
+    text += "after " + std::to_string(hole.enlargements) + " enlargements";
+    if (reached_other_rank_)
+      text += " (an enlargement reached tets owned by another rank: run remesh-repartition with a larger --margin)";
+    throw RegionFailure(text + "; last attempt: " + last_failure);
+  }
+
+  // The mesh nodes of the boundary nodes `boundary_indices` names.
+  static void add_mesh_nodes(const Hole& hole, const std::vector<std::int32_t>& boundary_indices,
+                             std::vector<LocalId>& nodes) {
+    for (auto i : boundary_indices)
+      if (static_cast<std::size_t>(i) < hole.boundary.nodes.size()) nodes.push_back(hole.boundary.nodes[i]);
+  }
+
+  const Context& c_;
+  std::vector<Hole>& holes_;
+  std::vector<std::int32_t>& hole_of_;
+  std::vector<bool>& in_hole_;
+  const Field* marks_;
+  bool reached_other_rank_ = false;
+};
 
 // Writes what a tet that came out of the fill (new or kept as it was) carries: no mark, no
 // region, and its quality in AcceptedQuality if it is past the limits (0 0 otherwise), for
 // remesh-mark to leave alone. The arrays are looked up once for all tets, and a tet of a fill
-// within the limits is not measured again (1.8M new tets at 12M).
+// within the limits is not measured again.
 class RemeshedRecord {
  public:
   RemeshedRecord(Mesh& mesh, const FillOptions& options)
@@ -587,7 +657,7 @@ void replace_walls(Mesh& mesh, const HoleBoundary& boundary, const std::vector<L
 
 // Whether every tet of `tets` carries the same cell data, but for the arrays RemeshedRecord
 // sets anew on every new tet: then each new tet takes that record, and no old tet need be
-// found for its centroid (measured at 12M tets: a lookup each for 1.8M new tets).
+// found for its centroid.
 bool same_cell_data(const Mesh& mesh, const std::vector<LocalId>& tets) {
   for (const auto& f : mesh.tet_fields.fields) {
     if (f.name == kRemeshMark || f.name == kRegion || f.name == kAcceptedQuality) continue;
@@ -676,16 +746,106 @@ void replace_holes(Mesh& mesh, const std::vector<Hole>& holes, const std::vector
   mesh.keep(keep_tet, keep_tri);
 }
 
-}  // namespace
-
-const char* acceptance_name(Acceptance acceptance) {
-  switch (acceptance) {
-    case Acceptance::NoWorse: return "no worse";
-    case Acceptance::KeptAsItWas: return "kept as it was";
-    case Acceptance::Limits: break;
+// The cell arrays a fill writes, added with zeros where the input has none.
+void add_accepted_arrays(Mesh& mesh, bool remesh_walls) {
+  if (!accepted_quality(mesh)) {
+    mesh.tet_fields.assign(kAcceptedQuality, VTK_DOUBLE, 2, std::vector<double>(2 * mesh.num_tets(), 0.0));
+    mesh.tri_fields.assign(kAcceptedQuality, VTK_DOUBLE, 2, std::vector<double>(2 * mesh.num_tris(), 0.0));
   }
-  return "limits";
+  if (remesh_walls && !accepted_size(mesh)) {
+    mesh.tet_fields.assign(kAcceptedSize, VTK_DOUBLE, 1, std::vector<double>(mesh.num_tets(), 0.0));
+    mesh.tri_fields.assign(kAcceptedSize, VTK_DOUBLE, 1, std::vector<double>(mesh.num_tris(), 0.0));
+  }
 }
+
+// One hole per region owned here, by ascending id; hole_of per local tet.
+std::vector<Hole> holes_of_regions(const Mesh& mesh, const std::vector<GlobalId>& region,
+                                   std::vector<std::int32_t>& hole_of) {
+  std::map<GlobalId, std::vector<LocalId>> by_id;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    if (region[t] >= 0 && mesh.tet_ghost[t] == kOwned) by_id[region[t]].push_back(static_cast<LocalId>(t));
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    if (region[t] >= 0 && mesh.tet_ghost[t] != kOwned && by_id.count(region[t]))
+      throw RegionFailure("region " + std::to_string(region[t]) +
+                          " is split between ranks (run remesh-repartition first)");
+  std::vector<Hole> holes;
+  for (auto& [id, tets] : by_id) {
+    for (auto t : tets) hole_of[t] = static_cast<std::int32_t>(holes.size());
+    Hole hole;
+    hole.id = id;
+    hole.tets = std::move(tets);
+    holes.push_back(std::move(hole));
+  }
+  return holes;
+}
+
+// MeshSize as plain doubles (empty with a spec): the size callback reads four of them for every
+// point Gmsh asks about, a type dispatch each through Field::value.
+std::vector<double> node_sizes(const Mesh& mesh, const SizeSpec* spec) {
+  const Field* mesh_size = mesh.node_fields.find(kMeshSize);
+  if (!spec && !mesh_size) throw Error("no size specification given and no point array MeshSize");
+  std::vector<double> sizes;
+  if (spec) return sizes;
+  sizes.resize(mesh.num_nodes());
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) sizes[n] = mesh_size->value(n);
+  return sizes;
+}
+
+// The walls a fill may change: all with --remesh-walls, else only folded ones, which are
+// repaired whatever the options; none if there are none.
+std::optional<WallTriangles> changeable_walls(const Mesh& mesh, bool remesh_walls) {
+  if (remesh_walls) return WallTriangles(mesh, 0xff);
+  if (has_folded_walls(mesh)) return WallTriangles(mesh, kMarkFoldedWall);
+  return std::nullopt;
+}
+
+// The smaller holes first: the filler learns from them how far Gmsh overshoots the target
+// here, so that the large ones (most of the fill's time) are not filled twice for size.
+std::vector<std::size_t> filling_order(const std::vector<Hole>& holes) {
+  std::vector<std::size_t> order(holes.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return holes[a].tets.size() < holes[b].tets.size(); });
+  return order;
+}
+
+RegionReport report_of(const Mesh& mesh, const Hole& hole) {
+  const bool kept = hole.acceptance == Acceptance::KeptAsItWas;
+  const FilledHole& f = hole.filled;
+  RegionReport r;
+  r.id = hole.id;
+  r.absorbed = hole.absorbed;
+  r.tets_in = static_cast<std::int64_t>(hole.tets.size());
+  r.tets_out = kept ? r.tets_in : static_cast<std::int64_t>(f.num_tets());
+  r.new_nodes = static_cast<std::int64_t>(f.new_points.size());
+  r.enlargements = hole.enlargements;
+  r.wall_triangles = std::count(hole.boundary.across.begin(), hole.boundary.across.end(), -1);
+  r.failures = hole.failures;
+  r.seconds = hole.seconds;
+  r.min_dihedral = f.min_dihedral, r.max_sliver = f.max_sliver, r.max_skewness = f.max_skewness;
+  if (kept) {
+    r.max_sliver = hole.replaced.max_sliver, r.max_skewness = hole.replaced.max_skewness;
+    for (auto t : hole.tets) {
+      const auto v = mesh.tet(static_cast<std::size_t>(t));
+      r.min_dihedral = std::min(
+          r.min_dihedral, dihedral_angles(mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2]), mesh.point(v[3])).min);
+    }
+  }
+  r.mean_radius_ratio = f.mean_radius_ratio, r.size_conformity = f.size_conformity;
+  r.edge_ratio_mean = f.edge_ratio_mean, r.edge_ratio_spread = f.edge_ratio_spread, r.new_edges = f.new_edges;
+  r.size_ratio_mean = f.size_ratio_mean, r.size_ratio_spread = f.size_ratio_spread, r.sized_tets = f.sized_tets;
+  r.size_tries = f.size_tries;
+  r.acceptance = hole.acceptance;
+  r.replaced = hole.replaced;
+  r.filler = f.filler, r.algorithm = f.algorithm, r.why = f.why;
+  r.walls_remeshed = !kept && !hole.boundary.replaced_walls.empty();
+  if (r.walls_remeshed) r.walls = hole.walls;
+  const auto [lo, hi] = box(mesh, hole.tets);
+  r.lo = lo, r.hi = hi;
+  return r;
+}
+
+}  // namespace
 
 std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>& region, const RemeshOptions& options,
                                          const SizeSpec* spec, const Geometry* geometry) {
@@ -695,178 +855,26 @@ std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>
 
 std::vector<RegionReport> remesh_regions(Mesh& mesh, const std::vector<GlobalId>& region, const RemeshOptions& options,
                                          const SizeSpec* spec, const HoleFiller& filler, const Geometry* geometry) {
-  const Field* mesh_size = mesh.node_fields.find(kMeshSize);
-  if (!spec && !mesh_size) throw Error("no size specification given and no point array MeshSize");
-  if (!accepted_quality(mesh)) {
-    mesh.tet_fields.assign(kAcceptedQuality, VTK_DOUBLE, 2, std::vector<double>(2 * mesh.num_tets(), 0.0));
-    mesh.tri_fields.assign(kAcceptedQuality, VTK_DOUBLE, 2, std::vector<double>(2 * mesh.num_tris(), 0.0));
-  }
-  if (options.walls.remesh && !accepted_size(mesh)) {
-    mesh.tet_fields.assign(kAcceptedSize, VTK_DOUBLE, 1, std::vector<double>(mesh.num_tets(), 0.0));
-    mesh.tri_fields.assign(kAcceptedSize, VTK_DOUBLE, 1, std::vector<double>(mesh.num_tris(), 0.0));
-  }
-  std::vector<Hole> holes;
+  const auto node_size = node_sizes(mesh, spec);
+  add_accepted_arrays(mesh, options.walls.remesh);
   std::vector<std::int32_t> hole_of(mesh.num_tets(), -1);
-  {
-    std::map<GlobalId, std::vector<LocalId>> by_id;
-    for (std::size_t t = 0; t < mesh.num_tets(); ++t)
-      if (region[t] >= 0 && mesh.tet_ghost[t] == kOwned) by_id[region[t]].push_back(static_cast<LocalId>(t));
-    for (std::size_t t = 0; t < mesh.num_tets(); ++t)
-      if (region[t] >= 0 && mesh.tet_ghost[t] != kOwned && by_id.count(region[t]))
-        throw RegionFailure("region " + std::to_string(region[t]) +
-                            " is split between ranks (run remesh-repartition first)");
-    for (auto& [id, tets] : by_id) {
-      for (auto t : tets) hole_of[t] = static_cast<std::int32_t>(holes.size());
-      Hole hole;
-      hole.id = id;
-      hole.tets = std::move(tets);
-      holes.push_back(std::move(hole));
-    }
-  }
-  if (holes.empty()) {
-    replace_holes(mesh, holes, hole_of, options.fill, filler.threads());
-    return {};
-  }
-  const auto node_tets = node_to_tets(mesh);
-  const auto neighbour = face_neighbours(mesh, filler.threads());
-  // MeshSize as plain doubles: the size callback reads four of them for every point Gmsh asks
-  // about (millions per large hole), a type dispatch each through Field::value.
-  std::vector<double> node_size;
-  if (!spec) {
-    node_size.resize(mesh.num_nodes());
-    for (std::size_t n = 0; n < mesh.num_nodes(); ++n) node_size[n] = mesh_size->value(n);
-  }
-  std::vector<bool> in_hole(mesh.num_tets(), false);
-  std::optional<WallTriangles> walls;
-  if (options.walls.remesh)
-    walls.emplace(mesh, 0xff);
-  else if (has_folded_walls(mesh))
-    walls.emplace(mesh, kMarkFoldedWall);
-  // The smaller holes first: the filler learns from them how far Gmsh overshoots the target
-  // here, so that the large ones (most of the fill's time) are not filled twice for size.
-  std::vector<std::size_t> order(holes.size());
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return holes[a].tets.size() < holes[b].tets.size(); });
-  for (auto i : order)
-    if (holes[i].alive)
-      fill_hole(mesh, node_tets, neighbour, holes, i, hole_of, in_hole, filler, options, spec, node_size,
-                walls ? &*walls : nullptr, geometry);
-
+  auto holes = holes_of_regions(mesh, region, hole_of);
   std::vector<RegionReport> reports;
-  for (const auto& hole : holes) {
-    if (!hole.alive) continue;
-    RegionReport r;
-    r.id = hole.id;
-    r.absorbed = hole.absorbed;
-    r.tets_in = static_cast<std::int64_t>(hole.tets.size());
-    r.tets_out = hole.acceptance == Acceptance::KeptAsItWas ? r.tets_in
-                                                             : static_cast<std::int64_t>(hole.filled.num_tets());
-    r.new_nodes = static_cast<std::int64_t>(hole.filled.new_points.size());
-    r.enlargements = hole.enlargements;
-    r.wall_triangles = std::count(hole.boundary.across.begin(), hole.boundary.across.end(), -1);
-    r.failures = hole.failures;
-    r.seconds = hole.seconds;
-    r.min_dihedral = hole.filled.min_dihedral;
-    r.max_sliver = hole.filled.max_sliver;
-    r.max_skewness = hole.filled.max_skewness;
-    if (hole.acceptance == Acceptance::KeptAsItWas) {
-      r.max_sliver = hole.replaced.max_sliver;
-      r.max_skewness = hole.replaced.max_skewness;
-      for (auto t : hole.tets) {
-        const auto v = mesh.tet(static_cast<std::size_t>(t));
-        r.min_dihedral = std::min(
-            r.min_dihedral, dihedral_angles(mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2]), mesh.point(v[3])).min);
-      }
-    }
-    r.mean_radius_ratio = hole.filled.mean_radius_ratio;
-    r.size_conformity = hole.filled.size_conformity;
-    r.edge_ratio_mean = hole.filled.edge_ratio_mean;
-    r.edge_ratio_spread = hole.filled.edge_ratio_spread;
-    r.new_edges = hole.filled.new_edges;
-    r.size_ratio_mean = hole.filled.size_ratio_mean;
-    r.size_ratio_spread = hole.filled.size_ratio_spread;
-    r.sized_tets = hole.filled.sized_tets;
-    r.size_tries = hole.filled.size_tries;
-    r.acceptance = hole.acceptance;
-    r.replaced = hole.replaced;
-    r.filler = hole.filled.filler;
-    r.algorithm = hole.filled.algorithm;
-    r.why = hole.filled.why;
-    r.walls_remeshed = hole.acceptance != Acceptance::KeptAsItWas && !hole.boundary.replaced_walls.empty();
-    if (r.walls_remeshed) r.walls = hole.walls;
-    const auto [lo, hi] = box(mesh, hole.tets);
-    r.lo = lo;
-    r.hi = hi;
-    reports.push_back(r);
+  if (!holes.empty()) {
+    const auto node_tets = node_to_tets(mesh);
+    const auto neighbour = face_neighbours(mesh, filler.threads());
+    const auto walls = changeable_walls(mesh, options.walls.remesh);
+    const HoleFilling::Context context{mesh,    node_tets, neighbour, filler, options, spec, node_size,
+                                       walls ? &*walls : nullptr, geometry};
+    std::vector<bool> in_hole(mesh.num_tets(), false);
+    HoleFilling filling(context, holes, hole_of, in_hole);
+    for (auto i : filling_order(holes))
+      if (holes[i].alive) filling.run(i);
+    for (const auto& hole : holes)
+      if (hole.alive) reports.push_back(report_of(mesh, hole));
   }
   replace_holes(mesh, holes, hole_of, options.fill, filler.threads());
   return reports;
-}
-
-namespace {
-
-// Every field of a report, in one order: the one list the transport writes and reads.
-template <class Report, class Visit>
-void each_field(Report& r, Visit&& visit) {
-  visit(r.id), visit(r.absorbed), visit(r.tets_in), visit(r.tets_out), visit(r.new_nodes), visit(r.enlargements);
-  visit(r.wall_triangles), visit(r.failures), visit(r.seconds), visit(r.min_dihedral), visit(r.max_sliver);
-  visit(r.max_skewness), visit(r.mean_radius_ratio), visit(r.size_conformity), visit(r.edge_ratio_mean);
-  visit(r.edge_ratio_spread), visit(r.new_edges), visit(r.size_ratio_mean), visit(r.size_ratio_spread);
-  visit(r.sized_tets), visit(r.size_tries), visit(r.acceptance), visit(r.replaced), visit(r.filler);
-  visit(r.algorithm), visit(r.why), visit(r.lo), visit(r.hi), visit(r.walls_remeshed), visit(r.walls);
-}
-
-template <class T>
-void put_field(ByteWriter& w, const T& value) {
-  w.put(value);
-}
-void put_field(ByteWriter& w, const std::string& text) {
-  w.put(static_cast<std::uint64_t>(text.size()));
-  std::memcpy(w.grow(text.size()), text.data(), text.size());
-}
-template <class T>
-void put_field(ByteWriter& w, const std::vector<T>& items) {
-  w.put(static_cast<std::uint64_t>(items.size()));
-  for (const auto& item : items) put_field(w, item);
-}
-
-template <class T>
-void get_field(ByteReader& r, T& value) {
-  value = r.get<T>();
-}
-void get_field(ByteReader& r, std::string& text) {
-  const auto n = r.get<std::uint64_t>();
-  const auto bytes = r.take(n);
-  text.assign(reinterpret_cast<const char*>(bytes.data()), n);
-}
-template <class T>
-void get_field(ByteReader& r, std::vector<T>& items) {
-  items.resize(r.get<std::uint64_t>());
-  for (auto& item : items) get_field(r, item);
-}
-
-}  // namespace
-
-std::vector<std::pair<int, RegionReport>> gather_reports(const std::vector<RegionReport>& reports, const Comm& comm) {
-  std::vector<std::vector<std::byte>> out(comm.size());
-  ByteWriter w(out[0]);
-  w.put(static_cast<std::uint64_t>(reports.size()));
-  for (const auto& r : reports) each_field(r, [&](const auto& field) { put_field(w, field); });
-  const auto in = comm.exchange(out);
-  std::vector<std::pair<int, RegionReport>> all;
-  if (comm.rank() != 0) return all;
-  for (int rank = 0; rank < comm.size(); ++rank) {
-    ByteReader reader(in.from(rank));
-    const auto count = reader.get<std::uint64_t>();
-    for (std::uint64_t k = 0; k < count; ++k) {
-      RegionReport r;
-      each_field(r, [&](auto& field) { get_field(reader, field); });
-      all.emplace_back(rank, std::move(r));
-    }
-  }
-  std::sort(all.begin(), all.end(), [](const auto& a, const auto& b) { return a.second.id < b.second.id; });
-  return all;
 }
 
 }  // namespace remesh

@@ -22,16 +22,10 @@
 #include "mesh.hpp"
 #include "sizing.hpp"
 #include "cad_match.hpp"
+#include "region_report.hpp"
 #include "walls.hpp"
 
 namespace remesh {
-
-// How a region's fill was accepted: every tet within the quality limits, or the best valid
-// attempt, no worse than the tets it replaced; or no fill was, and the region's tets, all
-// valid, stay as they were (measured at 12M tets: a far-field floor region whose every fill
-// had a worse tet than the mesher's own on the same wall triangles).
-enum class Acceptance { Limits, NoWorse, KeptAsItWas };
-const char* acceptance_name(Acceptance acceptance);  // "limits", "no worse", "kept as it was"
 
 struct RemeshOptions {
   FillOptions fill;
@@ -41,39 +35,6 @@ struct RemeshOptions {
   WallOptions walls;
   CadOptions cad;  // how --geometry's faces are matched to the patches (cad_match.hpp)
 };
-
-struct RegionReport {
-  GlobalId id = -1;
-  std::vector<GlobalId> absorbed;  // regions an enlargement reached and filled with this one
-  std::int64_t tets_in = 0;        // removed, enlargement included
-  std::int64_t tets_out = 0, new_nodes = 0;
-  int enlargements = 0;
-  std::int64_t wall_triangles = 0;  // of the final hole's boundary: 0 for a hole in free volume
-  std::vector<std::string> failures;  // why each failed attempt failed
-  double seconds = 0;
-  double min_dihedral = 180, max_sliver = 1, max_skewness = 1;
-  double mean_radius_ratio = 1, size_conformity = 1;  // of the accepted fill (fill.hpp)
-  double edge_ratio_mean = 0, edge_ratio_spread = 0;  // new edges against the target (fill.hpp)
-  std::int64_t new_edges = 0;
-  double size_ratio_mean = 0, size_ratio_spread = 0;  // new tets by the size criterion (fill.hpp)
-  std::int64_t sized_tets = 0;
-  std::vector<SizeTry> size_tries;  // of the accepted fill (fill.hpp)
-  Acceptance acceptance = Acceptance::Limits;  // KeptAsItWas: tets_in == tets_out, the same tets
-  ReplacedQuality replaced;  // of the removed tets, when the fill was past the limits
-  Filler filler = Filler::Gmsh;                  // the backend of the accepted fill
-  FillAlgorithm algorithm = FillAlgorithm::Hxt;  // its Gmsh algorithm, if Gmsh made it
-  std::string why;                               // why that backend (FilledHole::why)
-  std::array<double, 3> lo{}, hi{};  // box of the filled hole
-  bool walls_remeshed = false;
-  WallReport walls;  // when they were
-  // A field added here goes into each_field (remesh_regions.cpp), the one list gather_reports
-  // sends, and into the round-trip test (tests/remesh_regions.cpp).
-  bool operator==(const RegionReport&) const = default;
-};
-
-// Every rank's reports on rank 0 (with the rank that filled each), sorted by region id; empty
-// elsewhere. Collective.
-std::vector<std::pair<int, RegionReport>> gather_reports(const std::vector<RegionReport>& reports, const Comm& comm);
 
 // A region that could not be filled: the message names it, its size and where it is.
 struct RegionFailure : Error {

@@ -24,8 +24,8 @@
 //    layers of unmarked tets along the interfaces pass from ranks with more tets to neighbours
 //    with fewer (diffusion). Taken when tets and nodes are within the tolerance and the work
 //    is within it of what dealing the regions out would reach; PT-Scotch on the whole dual
-//    graph (23-26 s of a 12M-tet cycle) and the migration of most of the mesh are then not
-//    needed. Otherwise it competes with the two plans below.
+//    graph (most of a large cycle's repartition) and the migration of most of the mesh are
+//    then not needed. Otherwise it competes with the two plans below.
 #include "repartition.hpp"
 
 #include <algorithm>

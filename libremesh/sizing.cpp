@@ -8,7 +8,8 @@
 #include <sstream>
 
 #include "error.hpp"
-#include "io.hpp"
+#include "vtu_read.hpp"
+#include "vtu_write.hpp"
 
 namespace remesh {
 

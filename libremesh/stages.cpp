@@ -28,10 +28,10 @@ void phase(Stopwatch* clock, const std::string& name) {
   if (clock) clock->phase(name);
 }
 
-void require_range(const std::string& option, double value, double lo, double hi) {
-  if (!(value >= lo && value <= hi)) {
+void require_range(const OptionRange& range, double value) {
+  if (!(value >= range.lo && value <= range.hi)) {
     char text[200];
-    std::snprintf(text, sizeof text, "--%s: %g is not in [%g, %g]", option.c_str(), value, lo, hi);
+    std::snprintf(text, sizeof text, "--%s: %g is not in %s", range.option, value, range_text(range).c_str());
     throw OptionError(text);
   }
 }
@@ -41,37 +41,54 @@ void require_array(const Mesh& mesh, const char* array, const char* stage_before
     throw CollectiveError(std::string("no cell array ") + array + " (run " + stage_before + " first)");
 }
 
-// A ratio's mean and standard deviation pooled over regions from theirs.
-struct PooledRatio {
-  double sum = 0, squares = 0;
-  std::int64_t count = 0;
-  void add(double mean, double spread, std::int64_t n) {
-    const auto weight = static_cast<double>(n);
-    sum += mean * weight;
-    squares += (spread * spread + mean * mean) * weight;
-    count += n;
-  }
-  double mean() const { return count > 0 ? sum / static_cast<double>(count) : 0.0; }
-  double spread() const {
-    return count > 0 ? std::sqrt(std::max(0.0, squares / static_cast<double>(count) - mean() * mean())) : 0.0;
-  }
-};
-
 std::string format(const char* pattern, auto... values) {
   char text[640];
   std::snprintf(text, sizeof text, pattern, values...);
   return text;
 }
 
+// The fill's figures from every rank's region reports: the totals, each region, and the
+// busiest rank's seconds. Collective.
+StageReport fill_report(const std::vector<RegionReport>& reports, const Comm& comm, const RemeshOptions& options,
+                        int threads) {
+  double seconds = 0;
+  for (const auto& r : reports) seconds += r.seconds;
+  const double busiest = comm.max(seconds);
+  RegionTotals totals;
+  std::vector<Json> regions;
+  for (const auto& [rank, r] : gather_reports(reports, comm)) {
+    totals.add(r);
+    regions.push_back(to_json(r, rank));
+  }
+  StageReport report;
+  Json& stats = report.stats;
+  stats["filler"] = filler_name(options.fill.filler);
+  stats["algorithm"] = options.fill.algorithm == FillAlgorithm::Hxt ? "hxt" : "delaunay";
+  totals.put(stats, options.walls.remesh);
+  stats["fill_seconds_busiest_rank"] = busiest;
+  stats["large_hole_threads_per_rank"] = comm.allgather(static_cast<std::int64_t>(threads));
+  stats["new_tets_per_second_per_rank"] =
+      busiest > 0 ? static_cast<double>(totals.tets_out()) / comm.size() / busiest : 0.0;
+  stats["region_list"] = regions;
+  report.summary = totals.summary(options.fill.filler == Filler::Cgal, options.walls.remesh);
+  return report;
+}
+
 }  // namespace
 
+std::string range_text(const OptionRange& range) {
+  char text[80];
+  std::snprintf(text, sizeof text, "[%g, %g]", range.lo, range.hi);
+  return text;
+}
+
 void validate(const MarkOptions& options) {
-  require_range("min-angle", options.min_angle, 0.0, 60.0);
-  require_range("max-sliver", options.max_sliver, 1.0, 1e6);
-  require_range("max-skewness", options.max_skewness, 1.0, 1e6);
-  require_range("sigma", options.sigma, 1.0, 100.0);
-  if (options.grow_loops) require_range("grow", *options.grow_loops, 0, kMaxRoom);
-  if (options.max_volume_change) require_range("max-volume-change", *options.max_volume_change, 1e-12, 1e6);
+  require_range(ranges::min_angle, options.min_angle);
+  require_range(ranges::max_sliver, options.max_sliver);
+  require_range(ranges::max_skewness, options.max_skewness);
+  require_range(ranges::sigma, options.sigma);
+  if (options.grow_loops) require_range(ranges::grow, *options.grow_loops);
+  if (options.max_volume_change) require_range(ranges::max_volume_change, *options.max_volume_change);
 }
 
 StageReport mark_stage(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec,
@@ -155,8 +172,8 @@ StageReport colour_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock, Topolog
 }
 
 void validate(const RepartitionStageOptions& options) {
-  require_range("tolerance", options.plan.tolerance, 1.0, 10.0);
-  require_range("margin", options.margin, 0, 20);
+  require_range(ranges::tolerance, options.plan.tolerance);
+  require_range(ranges::margin, options.margin);
 }
 
 StageReport repartition_stage(Mesh& mesh, const Comm& comm, const RepartitionStageOptions& options,
@@ -198,13 +215,13 @@ StageReport repartition_stage(Mesh& mesh, const Comm& comm, const RepartitionSta
 }
 
 void validate(const RemeshOptions& options) {
-  require_range("max-enlarge", options.max_enlarge, 0, 20);
-  require_range("max-sliver", options.fill.max_sliver, 1.0, 1e6);
-  require_range("max-skewness", options.fill.max_skewness, 1.0, 1e6);
-  require_range("sigma", options.fill.sigma, 1.0, 100.0);
-  require_range("size-factor", options.fill.size_factor, 0.1, 2.0);
-  require_range("fill-threads", options.fill.threads, 0, 1024);
-  require_range("feature-angle", options.walls.feature_angle, 1.0, 179.0);
+  require_range(ranges::max_enlarge, options.max_enlarge);
+  require_range(ranges::max_sliver, options.fill.max_sliver);
+  require_range(ranges::max_skewness, options.fill.max_skewness);
+  require_range(ranges::sigma, options.fill.sigma);
+  require_range(ranges::size_factor, options.fill.size_factor);
+  require_range(ranges::fill_threads, options.fill.threads);
+  require_range(ranges::feature_angle, options.walls.feature_angle);
 }
 
 StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& options, const SizeSpec* spec,
@@ -228,197 +245,11 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
   const auto reports = comm.agree([&] { return remesh_regions(mesh, region, options, spec, filler, geometry); });
   if (topology) topology->invalidate();
 
-  std::int64_t tets_in = 0, tets_out = 0, new_nodes = 0, enlargements = 0;
-  double seconds = 0, min_dihedral = 180, max_sliver = 1, max_skewness = 1, radius_ratio = 0, conforming = 0;
-  std::int64_t by_cgal = 0, no_worse = 0;
-  double no_worse_sliver = 1, no_worse_skewness = 1, replaced_sliver = 1, replaced_skewness = 1;
-  PooledRatio edge_ratio, size_ratio;
-  for (const auto& r : reports) seconds += r.seconds;
-  std::vector<Json> items;
-  std::int64_t kept = 0, kept_tets = 0;
-  double kept_sliver = 1, kept_skewness = 1;
-  std::int64_t wall_regions = 0, walls_in = 0, walls_out = 0;
-  double wall_distance = 0, wall_shift = 0, wall_conforming = 0, wall_min_ratio = 0, wall_max_ratio = 0;
-  double wall_volume_change = 0;
-  std::int64_t unfolded = 0;
-  for (const auto& [rank, r] : gather_reports(reports, comm)) {
-    Json item;
-    item["id"] = r.id;
-    item["rank"] = rank;
-    item["absorbed"] = r.absorbed;
-    item["tets_in"] = r.tets_in;
-    item["tets_out"] = r.tets_out;
-    item["retries"] = r.enlargements;
-    item["wall_triangles"] = r.wall_triangles;
-    item["failures"] = r.failures;
-    item["seconds"] = r.seconds;
-    item["min_dihedral_deg"] = r.min_dihedral;
-    item["max_lambda"] = r.max_sliver;
-    item["max_kappa"] = r.max_skewness;
-    item["accepted"] = acceptance_name(r.acceptance);
-    item["why"] = r.why;
-    item["min"] = std::vector<double>(r.lo.begin(), r.lo.end());
-    item["max"] = std::vector<double>(r.hi.begin(), r.hi.end());
-    if (r.acceptance == Acceptance::KeptAsItWas) {  // nothing removed or made: not in the fill's figures
-      ++kept;
-      kept_tets += r.tets_in;
-      enlargements += r.enlargements;
-      kept_sliver = std::max(kept_sliver, r.max_sliver);
-      kept_skewness = std::max(kept_skewness, r.max_skewness);
-      items.push_back(item);
-      continue;
-    }
-    tets_in += r.tets_in;
-    tets_out += r.tets_out;
-    new_nodes += r.new_nodes;
-    enlargements += r.enlargements;
-    min_dihedral = std::min(min_dihedral, r.min_dihedral);
-    max_sliver = std::max(max_sliver, r.max_sliver);
-    max_skewness = std::max(max_skewness, r.max_skewness);
-    radius_ratio += r.mean_radius_ratio * static_cast<double>(r.tets_out);
-    conforming += r.size_conformity * static_cast<double>(r.tets_out);
-    by_cgal += r.filler == Filler::Cgal;
-    edge_ratio.add(r.edge_ratio_mean, r.edge_ratio_spread, r.new_edges);
-    size_ratio.add(r.size_ratio_mean, r.size_ratio_spread, r.sized_tets);
-    if (r.acceptance == Acceptance::NoWorse) {
-      ++no_worse;
-      no_worse_sliver = std::max(no_worse_sliver, r.max_sliver);
-      no_worse_skewness = std::max(no_worse_skewness, r.max_skewness);
-      replaced_sliver = std::max(replaced_sliver, r.replaced.max_sliver);
-      replaced_skewness = std::max(replaced_skewness, r.replaced.max_skewness);
-    }
-    item["new_nodes"] = r.new_nodes;
-    item["mean_radius_ratio"] = r.mean_radius_ratio;
-    item["size_conformity"] = r.size_conformity;
-    item["edge_ratio_mean"] = r.edge_ratio_mean;
-    item["edge_ratio_spread"] = r.edge_ratio_spread;
-    item["new_edges"] = r.new_edges;
-    item["size_ratio_mean"] = r.size_ratio_mean;
-    item["size_ratio_spread"] = r.size_ratio_spread;
-    item["sized_tets"] = r.sized_tets;
-    std::vector<Json> tries;
-    for (const auto& t : r.size_tries) {
-      Json one;
-      one["size_factor"] = t.factor;
-      one["size_ratio"] = t.ratio;
-      one["inner_size_ratio"] = t.inner_ratio;
-      one["tets"] = t.tets;
-      one["seconds"] = t.seconds;
-      one["closed_gaps"] = t.closed_gaps;
-      one["threads"] = t.threads;
-      if (t.failure[0] != 0) one["failure"] = std::string(t.failure.data());
-      tries.push_back(one);
-    }
-    item["size_tries"] = tries;
-    if (r.acceptance == Acceptance::NoWorse) {
-      item["replaced_max_lambda"] = r.replaced.max_sliver;
-      item["replaced_max_kappa"] = r.replaced.max_skewness;
-    }
-    item["filler"] = filler_name(r.filler);
-    item["algorithm"] = r.filler == Filler::Cgal ? "cgal" : r.algorithm == FillAlgorithm::Hxt ? "hxt" : "delaunay";
-    if (r.walls_remeshed) {
-      const auto& w = r.walls;
-      item["wall_triangles_replaced"] = w.old_triangles;
-      item["wall_triangles_made"] = w.new_triangles;
-      item["wall_nodes_made"] = w.new_nodes;
-      item["wall_max_distance"] = w.max_distance;
-      item["wall_max_shift"] = w.max_shift;
-      item["wall_size_conformity"] = w.size_conformity;
-      item["wall_size_ratio_range"] = std::vector<double>{w.min_size_ratio, w.max_size_ratio};
-      item["volume_change"] = w.volume_change;
-      item["wall_cad_fallbacks"] = w.cad_fallbacks;
-      item["wall_unfolded_patches"] = w.unfolded_patches;
-      unfolded += w.unfolded_patches;
-      wall_min_ratio = wall_regions == 0 ? w.min_size_ratio : std::min(wall_min_ratio, w.min_size_ratio);
-      wall_max_ratio = std::max(wall_max_ratio, w.max_size_ratio);
-      ++wall_regions;
-      walls_in += w.old_triangles;
-      walls_out += w.new_triangles;
-      wall_distance = std::max(wall_distance, w.max_distance);
-      wall_shift = std::max(wall_shift, w.max_shift);
-      wall_conforming += w.size_conformity * static_cast<double>(w.new_triangles);
-      wall_volume_change = std::max(wall_volume_change, std::abs(w.volume_change));
-    }
-    items.push_back(item);
-  }
-  const double busiest = comm.max(seconds);
-  const auto regions = static_cast<std::int64_t>(items.size());
-  StageReport report;
-  Json& stats = report.stats;
-  stats["filler"] = filler_name(options.fill.filler);
-  stats["algorithm"] = options.fill.algorithm == FillAlgorithm::Hxt ? "hxt" : "delaunay";
-  stats["regions_filled_by_cgal"] = by_cgal;
-  stats["regions"] = regions;
-  stats["regions_within_limits"] = regions - no_worse - kept;
-  stats["regions_accepted_no_worse"] = no_worse;
-  stats["regions_kept_as_they_were"] = kept;
-  stats["kept_tets"] = kept_tets;
-  stats["kept_max_lambda"] = kept_sliver;
-  stats["kept_max_kappa"] = kept_skewness;
-  stats["no_worse_max_lambda"] = no_worse_sliver;
-  stats["no_worse_max_kappa"] = no_worse_skewness;
-  stats["no_worse_replaced_max_lambda"] = replaced_sliver;
-  stats["no_worse_replaced_max_kappa"] = replaced_skewness;
-  stats["tets_in"] = tets_in;
-  stats["tets_out"] = tets_out;
-  stats["new_nodes"] = new_nodes;
-  stats["retries"] = enlargements;
-  stats["fill_seconds_busiest_rank"] = busiest;
-  stats["large_hole_threads_per_rank"] = comm.allgather(static_cast<std::int64_t>(threads));
-  stats["new_tets_per_second_per_rank"] = busiest > 0 ? static_cast<double>(tets_out) / comm.size() / busiest : 0.0;
-  stats["min_dihedral_deg"] = min_dihedral;
-  stats["max_lambda"] = max_sliver;
-  stats["max_kappa"] = max_skewness;
-  stats["mean_radius_ratio"] = tets_out > 0 ? radius_ratio / static_cast<double>(tets_out) : 0.0;
-  stats["size_conformity"] = tets_out > 0 ? conforming / static_cast<double>(tets_out) : 0.0;
-  stats["new_edges"] = edge_ratio.count;
-  stats["edge_ratio_mean"] = edge_ratio.mean();
-  stats["edge_ratio_spread"] = edge_ratio.spread();
-  stats["sized_tets"] = size_ratio.count;
-  stats["size_ratio_mean"] = size_ratio.mean();
-  stats["size_ratio_spread"] = size_ratio.spread();
-  if (options.walls.remesh || wall_regions > 0) {
-    stats["wall_regions"] = wall_regions;
-    stats["wall_unfolded_patches"] = unfolded;
-    stats["wall_triangles_replaced"] = walls_in;
-    stats["wall_triangles_made"] = walls_out;
-    stats["wall_max_distance"] = wall_distance;
-    stats["wall_max_shift"] = wall_shift;
-    stats["wall_size_conformity"] = walls_out > 0 ? wall_conforming / static_cast<double>(walls_out) : 1.0;
-    stats["wall_size_ratio_range"] = std::vector<double>{wall_min_ratio, wall_max_ratio};
-    stats["max_volume_change"] = wall_volume_change;
-  }
+  StageReport report = fill_report(reports, comm, options, threads);
   if (cad) {
-    stats["cad"] = cad->json();
+    report.stats["cad"] = cad->json();
     report.notes.push_back(cad->summary(geometry->file().string()));
   }
-  stats["region_list"] = items;
-
-  const std::string by =
-      options.fill.filler == Filler::Cgal ? " (" + std::to_string(by_cgal) + " by cgal)" : std::string();
-  std::string accepted =
-      no_worse == 0 && kept == 0
-          ? std::string()
-          : format("; %lld within the limits, %lld accepted no worse (their worst lambda %.2f, kappa %.2f; "
-                   "replaced %.2f, %.2f)",
-                   static_cast<long long>(regions - no_worse - kept), static_cast<long long>(no_worse),
-                   no_worse_sliver, no_worse_skewness, replaced_sliver, replaced_skewness);
-  if (kept > 0)
-    accepted += format(", %lld kept as they were (%lld tets, worst lambda %.2f, kappa %.2f)",
-                       static_cast<long long>(kept), static_cast<long long>(kept_tets), kept_sliver, kept_skewness);
-  report.summary = format(
-      "%zu regions filled%s: %lld tets removed, %lld created, %lld new nodes, %lld retries; "
-      "min dihedral %.1f deg, max lambda %.2f, max kappa %.2f%s",
-      items.size(), by.c_str(), static_cast<long long>(tets_in), static_cast<long long>(tets_out),
-      static_cast<long long>(new_nodes), static_cast<long long>(enlargements), min_dihedral, max_sliver, max_skewness,
-      accepted.c_str());
-  // Without --remesh-walls the only walls a fill changes are folded ones it repaired.
-  if (options.walls.remesh || wall_regions > 0)
-    report.summary += format("; %s in %lld regions: %lld triangles replaced by %lld%s",
-                             options.walls.remesh ? "walls remeshed" : "folded walls repaired",
-                             static_cast<long long>(wall_regions), static_cast<long long>(walls_in),
-                             static_cast<long long>(walls_out),
-                             options.walls.remesh ? "" : " (walls changed only to restore validity)");
   return report;
 }
 
@@ -447,7 +278,7 @@ StageReport merge_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock, Topology
   return report;
 }
 
-void validate(const BalanceOptions& options) { require_range("threshold", options.threshold, 1.0, 100.0); }
+void validate(const BalanceOptions& options) { require_range(ranges::threshold, options.threshold); }
 
 StageReport balance_stage(Mesh& mesh, const Comm& comm, const BalanceOptions& options, Stopwatch* clock,
                           Topology* topology) {

@@ -30,7 +30,20 @@ struct StageReport {
 };
 
 // Options checked by the library, not the command line: each validate() throws OptionError
-// naming the option (the flag of the same name) and the range it must be in.
+// naming the option (the flag of the same name) and the range it must be in. The ranges are
+// listed once, here; the tools' --help shows them (range_text).
+struct OptionRange {
+  const char* option;  // the flag, without its dashes
+  double lo, hi;
+};
+namespace ranges {
+inline constexpr OptionRange min_angle{"min-angle", 0, 60}, max_sliver{"max-sliver", 1, 1e6},
+    max_skewness{"max-skewness", 1, 1e6}, sigma{"sigma", 1, 100}, grow{"grow", 0, kMaxRoom},
+    max_volume_change{"max-volume-change", 1e-12, 1e6}, tolerance{"tolerance", 1, 10}, margin{"margin", 0, 20},
+    max_enlarge{"max-enlarge", 0, 20}, size_factor{"size-factor", 0.1, 2}, fill_threads{"fill-threads", 0, 1024},
+    feature_angle{"feature-angle", 1, 179}, threshold{"threshold", 1, 100};
+}  // namespace ranges
+std::string range_text(const OptionRange& range);  // "[lo, hi]"
 void validate(const MarkOptions& options);
 
 StageReport mark_stage(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec,

@@ -9,6 +9,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <unistd.h>
+
+#include "vtu_common.hpp"
+
+namespace fs = std::filesystem;
 
 namespace remesh {
 
@@ -93,8 +98,8 @@ void StageFiles::declare(CLI::App& app, const std::string& input_help, const std
   app.add_flag("--compress", compress, "zlib-compress the pieces");
 }
 
-std::vector<std::filesystem::path> StageFiles::inputs(const SizeSpec* spec) const {
-  std::vector<std::filesystem::path> read{input};
+std::vector<fs::path> StageFiles::inputs(const SizeSpec* spec) const {
+  std::vector<fs::path> read{input};
   if (spec)
     for (const auto& f : spec->files()) read.push_back(f);
   return read;
@@ -120,17 +125,25 @@ void StageFiles::finish(ToolRun& run, Mesh& mesh, const StageReport& report) con
   run.say(report.summary);
 }
 
+std::string in_range(const std::string& help, const OptionRange& range) { return help + " " + range_text(range); }
+
 void MarkFlags::declare(CLI::App& app, MarkOptions& options) {
-  app.add_option("--max-volume-change", volume_change, "mark tets whose volume changed by more than this fraction");
+  app.add_option("--max-volume-change", volume_change,
+                 in_range("mark tets whose volume changed by more than this fraction", ranges::max_volume_change));
   app.add_flag("--no-quality", no_quality, "skip the quality criteria");
   app.add_flag("--no-invalid", no_invalid, "skip the non-positive volume criterion");
   app.add_flag("--no-size", no_size, "skip the size deviation criterion");
-  app.add_option("--min-angle", options.min_angle, "boundary triangle minimum angle, degrees")->capture_default_str();
-  app.add_option("--max-sliver", options.max_sliver, "sliver value lambda threshold")->capture_default_str();
-  app.add_option("--max-skewness", options.max_skewness, "skewness kappa threshold")->capture_default_str();
-  app.add_option("--sigma", options.sigma, "size relaxation factor")->capture_default_str();
+  app.add_option("--min-angle", options.min_angle,
+                 in_range("boundary triangle minimum angle, degrees", ranges::min_angle))
+      ->capture_default_str();
+  app.add_option("--max-sliver", options.max_sliver, in_range("sliver value lambda threshold", ranges::max_sliver))
+      ->capture_default_str();
+  app.add_option("--max-skewness", options.max_skewness, in_range("skewness kappa threshold", ranges::max_skewness))
+      ->capture_default_str();
+  app.add_option("--sigma", options.sigma, in_range("size relaxation factor", ranges::sigma))->capture_default_str();
   app.add_option("--grow", options.grow_loops,
-                 "node layers around every invalid, overlapping or moved mark (default: what each needs)");
+                 in_range("node layers around every invalid, overlapping or moved mark (default: what each needs)",
+                          ranges::grow));
 }
 
 void MarkFlags::apply(MarkOptions& options) const {
@@ -141,7 +154,9 @@ void MarkFlags::apply(MarkOptions& options) const {
 }
 
 void FillFlags::declare(CLI::App& app, RemeshOptions& options) {
-  app.add_option("--max-enlarge", options.max_enlarge, "node layers a failing region may grow by")->capture_default_str();
+  app.add_option("--max-enlarge", options.max_enlarge,
+                 in_range("node layers a failing region may grow by", ranges::max_enlarge))
+      ->capture_default_str();
   app.add_option("--filler", filler, "hole filler: gmsh (graded sizes) or cgal (one size per hole; Gmsh where it fails)")
       ->capture_default_str()
       ->check(CLI::IsMember({"gmsh", "cgal"}));
@@ -149,11 +164,13 @@ void FillFlags::declare(CLI::App& app, RemeshOptions& options) {
       ->capture_default_str()
       ->check(CLI::IsMember({"hxt", "delaunay"}));
   app.add_option("--size-factor", options.fill.size_factor,
-                 "fraction of the target size asked of Gmsh (it makes longer edges than asked)")
+                 in_range("fraction of the target size asked of Gmsh (it makes longer edges than asked)",
+                          ranges::size_factor))
       ->capture_default_str();
   app.add_option("--fill-threads", options.fill.threads,
-                 "Gmsh threads per rank for holes of 20,000+ boundary triangles; 0: the rank's share "
-                 "of its node's cores by fill work (ranks waiting for others leave their cores free)")
+                 in_range("Gmsh threads per rank for holes of 20,000+ boundary triangles; 0: the rank's share "
+                          "of its node's cores by fill work (ranks waiting for others leave their cores free)",
+                          ranges::fill_threads))
       ->capture_default_str();
   app.add_flag("--remesh-walls", options.walls.remesh,
                "remesh the wall triangles of regions whose walls remesh-mark marked (paper section 4), "
@@ -172,8 +189,9 @@ void FillFlags::declare(CLI::App& app, RemeshOptions& options) {
       ->needs(cad)
       ->check(CLI::PositiveNumber);
   app.add_option("--feature-angle", options.walls.feature_angle,
-                 "degrees between neighbouring wall triangles' normals above which their edge is a feature "
-                 "curve the wall remeshing keeps")
+                 in_range("degrees between neighbouring wall triangles' normals above which their edge is a "
+                          "feature curve the wall remeshing keeps",
+                          ranges::feature_angle))
       ->capture_default_str();
 }
 
@@ -189,16 +207,19 @@ std::unique_ptr<Geometry> load_geometry(const std::string& path, const Comm& com
 }
 
 void declare_repartition_flags(CLI::App& app, RepartitionStageOptions& options) {
-  app.add_option("--tolerance", options.plan.tolerance, "imbalance (max/mean) accepted without repair")
+  app.add_option("--tolerance", options.plan.tolerance,
+                 in_range("imbalance (max/mean) accepted without repair", ranges::tolerance))
       ->capture_default_str();
   app.add_option("--margin", options.margin,
-                 "node layers kept around each region on its rank, for remesh-fill's enlargements "
-                 "(as many as the enlargements a region may need)")
+                 in_range("node layers kept around each region on its rank, for remesh-fill's enlargements "
+                          "(as many as the enlargements a region may need)",
+                          ranges::margin))
       ->capture_default_str();
 }
 
 void declare_balance_flags(CLI::App& app, BalanceOptions& options) {
-  app.add_option("--threshold", options.threshold, "imbalance (max/mean) above which the mesh is repartitioned")
+  app.add_option("--threshold", options.threshold,
+                 in_range("imbalance (max/mean) above which the mesh is repartitioned", ranges::threshold))
       ->capture_default_str();
 }
 
@@ -211,8 +232,7 @@ int run_tool(int argc, char** argv, const ToolInfo& info, const std::function<vo
              const std::function<void(ToolRun&)>& body) {
   // glibc hands large freed blocks back to the kernel at once and faults them in again on the
   // next use: the intersection walk's per-round buffers spent a sixth of its time in page
-  // faults (the demo's first step, 2 ranks: 0.75 -> 0.62 s with blocks up to 64 MB from the
-  // heap and up to 128 MB of free heap kept per process).
+  // faults. So blocks up to 64 MB come from the heap, and up to 128 MB of it is kept free.
   mallopt(M_MMAP_THRESHOLD, 64 << 20);
   mallopt(M_TRIM_THRESHOLD, 128 << 20);
   MpiSession session(argc, argv);
@@ -264,6 +284,61 @@ int run_tool(int argc, char** argv, const ToolInfo& info, const std::function<vo
     MPI_Abort(comm.raw(), 1);
     return 1;
   }
+}
+
+void check_outputs(const std::vector<fs::path>& inputs, const fs::path& mesh_output, const fs::path& stats,
+                   const Comm& comm) {
+  std::string error;
+  if (comm.rank() == 0) {
+    // What is read: every input, and the pieces of an input .pvtu.
+    std::vector<fs::path> read;
+    for (const auto& in : inputs) {
+      read.push_back(in);
+      if (in.extension() == ".pvtu" && fs::is_regular_file(in)) {
+        try {
+          for (const auto& piece : pvtu_pieces(in)) read.push_back(piece);
+        } catch (const Error&) {
+          // An unreadable input is reported by the reader, with more detail.
+        }
+      }
+    }
+    // What is written: the .pvtu, a piece per rank, the stats file.
+    std::vector<std::pair<fs::path, std::string>> written;  // path, what names it
+    if (!mesh_output.empty()) {
+      if (mesh_output.extension() != ".pvtu") error = mesh_output.string() + ": output name must end in .pvtu";
+      written.emplace_back(mesh_output, mesh_output.string() + ": output");
+      const fs::path folder = mesh_output.parent_path().empty() ? fs::path(".") : mesh_output.parent_path();
+      for (int p = 0; p < comm.size(); ++p)
+        written.emplace_back(folder / piece_name(mesh_output, p),
+                             mesh_output.string() + ": its piece " + piece_name(mesh_output, p));
+    }
+    if (!stats.empty()) written.emplace_back(stats, stats.string() + ": the --stats file");
+    auto same = [](const fs::path& a, const fs::path& b) {
+      std::error_code ec;
+      if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
+      return fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec);
+    };
+    for (std::size_t k = 0; k < written.size() && error.empty(); ++k) {
+      const auto& [path, what] = written[k];
+      for (const auto& in : read)
+        if (same(path, in)) {
+          error = what + " would overwrite the input " + in.string();
+          break;
+        }
+      for (std::size_t j = 0; j < k && error.empty(); ++j)
+        if (same(path, written[j].first)) error = what + " is also " + written[j].second;
+      if (!error.empty()) break;
+      const fs::path folder = path.parent_path().empty() ? fs::path(".") : path.parent_path();
+      std::error_code ec;
+      if (fs::is_directory(path, ec))
+        error = what + " is a directory";
+      else if (!fs::is_directory(folder, ec))
+        error = what + ": the folder " + folder.string() + " does not exist";
+      else if (::access(folder.c_str(), W_OK) != 0)
+        error = what + ": the folder " + folder.string() + " is not writable";
+    }
+  }
+  comm.raise_if_any(error);
 }
 
 }  // namespace remesh

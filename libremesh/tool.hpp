@@ -3,6 +3,7 @@
 // one-line error, exit status (0 ok, 1 invalid input or failure, 2 usage) and all ranks ending.
 #include <CLI/CLI.hpp>
 
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -10,7 +11,8 @@
 
 #include "comm.hpp"
 #include "geometry.hpp"
-#include "io.hpp"
+#include "vtu_read.hpp"
+#include "vtu_write.hpp"
 #include "json.hpp"
 #include "mesh.hpp"
 #include "sizing.hpp"
@@ -65,6 +67,9 @@ struct StageFiles {
   void finish(ToolRun& run, Mesh& mesh, const StageReport& report) const;
 };
 
+// An option's help with the range the library checks it against (stages.hpp).
+std::string in_range(const std::string& help, const OptionRange& range);
+
 // The flags of a stage, declared alike by its own tool and by remesh-cycle: bound to the
 // stage's options; apply() after parsing sets what a flag does not hold itself.
 struct MarkFlags {
@@ -104,5 +109,13 @@ std::optional<SizeSpec> load_size_spec(const std::string& path, const Comm& comm
 // Runs a tool: `options` declares its flags, `body` does the work. Returns the exit status.
 int run_tool(int argc, char** argv, const ToolInfo& info, const std::function<void(CLI::App&)>& options,
              const std::function<void(ToolRun&)>& body);
+
+// Before any work: throws CollectiveError unless every file the run will write (the .pvtu
+// `mesh_output` and one piece per rank, if not empty; `stats`, if not empty) is distinct from
+// every input (and the pieces of an input .pvtu) and from each other, is not a directory, and
+// lies in a folder that exists and is writable; the mesh output must end in .pvtu.
+void check_outputs(const std::vector<std::filesystem::path>& inputs, const std::filesystem::path& mesh_output,
+                   const std::filesystem::path& stats, const Comm& comm);
+
 
 }  // namespace remesh

@@ -17,7 +17,7 @@
 namespace remesh {
 
 // A mesh state's node and tet halos, handed from the reader's validation to the cycle's first
-// stage (at 12M tets building them again took 1.3-1.6 s).
+// stage, which would otherwise build them again.
 struct Halos {
   Halo nodes, tets;
 };

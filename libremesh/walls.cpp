@@ -105,9 +105,8 @@ class WallMesh {
   // The target, but near a kept rim coarser than it no finer than the rim's edges less
   // kRimGrading times the distance to them, up to kRimCoarsest times the target: a rim four
   // times the target (a source added where the walls were coarse) otherwise leaves slivers
-  // along it (measured on the store's nose: triangles of 2.7 degrees, and tets of lambda 168 on
-  // them); the cap keeps the graded triangles within sigma (measured there: size ratios up to
-  // 2.0 without it, 1.64 with it, the worst angle 14 degrees). What is still coarse is marked
+  // along it (on the store's nose, triangles of a few degrees and tets of lambda past 100 on
+  // them); the cap keeps the graded triangles within sigma. What is still coarse is marked
   // again next cycle, when the rim has moved out.
   double target(const Point& p) const;
   // Where a node near p goes: onto the plane of a patch unfolded in it; on the CAD if it covers

@@ -18,7 +18,7 @@ PACKAGES=(
   gmsh libgmsh-dev
   flex bison zlib1g-dev
   python3
-  tetgen  # scripts/tetgen-mesh: bench-robust's meshes from another generator
+  tetgen  # scripts/tetgen-mesh: bench/robust's meshes from another generator
 )
 
 log() { echo "setup: $*" >&2; }

@@ -4,10 +4,10 @@ set(MPIEXEC ${MPIEXEC_EXECUTABLE})
 
 add_executable(remesh-tests
   main.cpp support.cpp
-  adjacency.cpp balance.cpp check.cpp colour.cpp comm.cpp contract.cpp cores.cpp field.cpp global_ids.cpp halo.cpp intersect.cpp io.cpp json.cpp mark.cpp mesh.cpp migrate.cpp move.cpp msh.cpp
+  adjacency.cpp balance.cpp check.cpp colour.cpp comm.cpp contract.cpp cores.cpp field.cpp global_ids.cpp halo.cpp intersect.cpp json.cpp mark.cpp mesh.cpp migrate.cpp move.cpp msh.cpp
   partition.cpp predicates.cpp quality.cpp repartition.cpp sizing.cpp
-  fill.cpp fill_cgal.cpp fill_gmsh.cpp fill_repair.cpp hole.cpp interpolate.cpp locate.cpp merge.cpp remesh_regions.cpp
-  surface_distance.cpp topology.cpp union_find.cpp cycle.cpp walls.cpp cad_match.cpp geometry.cpp plane_triangulation.cpp stopwatch.cpp pair_tests.cpp)
+  fill.cpp fill_cgal.cpp fill_gmsh.cpp fill_repair.cpp hole.cpp interpolate.cpp locate.cpp merge.cpp region_report.cpp remesh_regions.cpp
+  surface_distance.cpp topology.cpp union_find.cpp cycle.cpp tool.cpp vtu_layout.cpp vtu_read.cpp vtu_write.cpp walls.cpp cad_match.cpp geometry.cpp plane_triangulation.cpp stopwatch.cpp pair_tests.cpp)
 target_link_libraries(remesh-tests PRIVATE remesh nlohmann_json::nlohmann_json)
 target_include_directories(remesh-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # ../shared/cad: public STEP files made elsewhere (CI has shared/ beside the clone)
@@ -36,6 +36,11 @@ foreach(case ${TOOL_CASES})
     ENVIRONMENT "REMESH_TOOLS=${TOOL_DIR};REMESH_DATA=${PROJECT_SOURCE_DIR}/data;MPIEXEC=${MPIEXEC}")
 endforeach()
 set_tests_properties(unit-1 parallel-2 parallel-3 PROPERTIES TIMEOUT 300)
+add_test(NAME package COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/package.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${MPIEXEC})
+set_tests_properties(package PROPERTIES TIMEOUT 300)
+# The README's options table against the tools' --help.
+add_test(NAME readme-options COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/readme-options --tools ${TOOL_DIR}
+  --check ${PROJECT_SOURCE_DIR}/README.md)
 # Damaged inputs against the error contract: 200 seeded cases here; more with
 #   python3 tests/fuzz.py --tools build/tools --data data --seed S --count N
 add_test(NAME fuzz COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/fuzz.py --tools ${TOOL_DIR}

@@ -5,7 +5,8 @@
 #include <fstream>
 
 #include "error.hpp"
-#include "io.hpp"
+#include "vtu_read.hpp"
+#include "vtu_write.hpp"
 #include "migrate.hpp"
 #include "partition.hpp"
 #include "support.hpp"

@@ -5,7 +5,8 @@
 
 #include "check.hpp"
 #include "cycle.hpp"
-#include "io.hpp"
+#include "vtu_read.hpp"
+#include "vtu_write.hpp"
 #include "migrate.hpp"
 #include "move.hpp"
 #include "partition.hpp"

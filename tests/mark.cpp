@@ -9,7 +9,8 @@
 
 #include "check.hpp"
 #include "intersect.hpp"
-#include "io.hpp"
+#include "vtu_read.hpp"
+#include "vtu_write.hpp"
 #include "mark.hpp"
 #include "migrate.hpp"
 #include "move.hpp"

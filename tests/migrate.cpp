@@ -1,7 +1,8 @@
 #include <catch2/catch.hpp>
 
 #include "check.hpp"
-#include "io.hpp"
+#include "vtu_read.hpp"
+#include "vtu_write.hpp"
 #include "migrate.hpp"
 #include "partition.hpp"
 #include "support.hpp"

@@ -4,7 +4,8 @@
 #include <cmath>
 
 #include "check.hpp"
-#include "io.hpp"
+#include "vtu_read.hpp"
+#include "vtu_write.hpp"
 #include "mark.hpp"
 #include "migrate.hpp"
 #include "partition.hpp"

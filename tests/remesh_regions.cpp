@@ -9,7 +9,8 @@
 #include "check.hpp"
 #include "colour.hpp"
 #include "global_ids.hpp"
-#include "io.hpp"
+#include "vtu_read.hpp"
+#include "vtu_write.hpp"
 #include "mark.hpp"
 #include "merge.hpp"
 #include "migrate.hpp"
@@ -422,51 +423,3 @@ TEST_CASE("a new tet takes the cell data of the old tet holding its centroid", "
     CHECK((zones_seen[2] > 0) == (centre[0] == 0.5));
   }
 }
-
-TEST_CASE("a region's report comes to rank 0 with every field as it was made", "[Parallel][remesh_regions]") {
-  const Comm comm;
-  // Every field set, and set apart from its default and from the other ranks' reports.
-  auto made_on = [](int rank, int k) {
-    const double x = 1 + rank + 0.25 * k;
-    RegionReport r;
-    r.id = 100 * rank + k;
-    r.absorbed = {r.id + 1, r.id + 2};
-    r.tets_in = 11 + rank, r.tets_out = 12 + rank, r.new_nodes = 13 + rank, r.enlargements = 2 + k;
-    r.wall_triangles = 14 + rank;
-    r.failures = {"first failure on rank " + std::to_string(rank), ""};
-    r.seconds = x, r.min_dihedral = 2 * x, r.max_sliver = 3 * x, r.max_skewness = 4 * x;
-    r.mean_radius_ratio = 0.5 / x, r.size_conformity = 0.25 / x, r.edge_ratio_mean = 5 * x;
-    r.edge_ratio_spread = 6 * x, r.new_edges = 15 + rank, r.size_ratio_mean = 7 * x, r.size_ratio_spread = 8 * x;
-    r.sized_tets = 16 + rank;
-    SizeTry tried;
-    tried.factor = x, tried.ratio = 2 * x, tried.inner_ratio = 3 * x, tried.seconds = 4 * x, tried.tets = 17 + rank;
-    tried.closed_gaps = 1 + rank, tried.threads = 2 + rank;
-    tried.failure[0] = 'f', tried.failure[1] = static_cast<char>('0' + rank);
-    r.size_tries = {tried, SizeTry{}};
-    r.acceptance = Acceptance::NoWorse;
-    r.replaced = ReplacedQuality{9 * x, 10 * x};
-    r.filler = Filler::Cgal;
-    r.algorithm = FillAlgorithm::Delaunay;
-    r.why = "why on rank " + std::to_string(rank);
-    r.lo = {x, 2 * x, 3 * x}, r.hi = {4 * x, 5 * x, 6 * x};
-    r.walls_remeshed = true;
-    r.walls.old_triangles = 18 + rank, r.walls.new_triangles = 19 + rank, r.walls.new_nodes = 20 + rank;
-    r.walls.max_distance = 11 * x, r.walls.max_shift = 12 * x, r.walls.size_conformity = 0.125 / x;
-    r.walls.min_size_ratio = 13 * x, r.walls.max_size_ratio = 14 * x, r.walls.volume_change = 15 * x;
-    r.walls.cad_fallbacks = 21 + rank, r.walls.unfolded_patches = 22 + rank;
-    return r;
-  };
-  const std::vector<RegionReport> here{made_on(comm.rank(), 0), made_on(comm.rank(), 1)};
-  const auto gathered = gather_reports(here, comm);
-  if (comm.rank() != 0) {
-    CHECK(gathered.empty());
-    return;
-  }
-  REQUIRE(gathered.size() == 2 * static_cast<std::size_t>(comm.size()));
-  for (const auto& [rank, report] : gathered) {
-    const int k = static_cast<int>(report.id - 100 * rank);
-    REQUIRE((k == 0 || k == 1));
-    CHECK(report == made_on(rank, k));
-  }
-}
-

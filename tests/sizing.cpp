@@ -5,7 +5,8 @@
 #include <fstream>
 #include <unistd.h>
 
-#include "io.hpp"
+#include "vtu_read.hpp"
+#include "vtu_write.hpp"
 #include "sizing.hpp"
 #include "support.hpp"
 

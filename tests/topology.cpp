@@ -4,7 +4,8 @@
 
 #include "adjacency.hpp"
 #include "halo.hpp"
-#include "io.hpp"
+#include "vtu_read.hpp"
+#include "vtu_write.hpp"
 #include "migrate.hpp"
 #include "partition.hpp"
 #include "support.hpp"

@@ -4,7 +4,8 @@
 //
 // Sample run (CI runs it, tests/tools.sh):
 //   mpiexec.mpich -n 2 remesh-balance -i merged.pvtu -o next.pvtu --threshold 1.10
-#include "io.hpp"
+#include "vtu_read.hpp"
+#include "vtu_write.hpp"
 #include "migrate.hpp"
 #include "stages.hpp"
 #include "tool.hpp"

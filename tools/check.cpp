@@ -7,7 +7,8 @@
 #include <cstdio>
 
 #include "check.hpp"
-#include "io.hpp"
+#include "vtu_read.hpp"
+#include "vtu_write.hpp"
 #include "tool.hpp"
 
 int main(int argc, char** argv) {

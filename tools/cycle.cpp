@@ -28,8 +28,10 @@ int main(int argc, char** argv) {
         app.add_option("--keep", keep, "also write every stage's mesh as DIR/<stage>.pvtu");
         app.add_option("--size-spec", spec_path, "size specification (JSON); default: the mesh's MeshSize");
         mark_flags.declare(app, options.mark);
-        app.get_option("--max-sliver")->description("sliver value lambda: marked past it, fills aim within it");
-        app.get_option("--max-skewness")->description("skewness kappa: marked past it, fills aim within it");
+        app.get_option("--max-sliver")->description(
+            remesh::in_range("sliver value lambda: marked past it, fills aim within it", remesh::ranges::max_sliver));
+        app.get_option("--max-skewness")->description(
+            remesh::in_range("skewness kappa: marked past it, fills aim within it", remesh::ranges::max_skewness));
         remesh::declare_repartition_flags(app, options.repartition);
         fill_flags.declare(app, options.fill);
         remesh::declare_balance_flags(app, options.balance);

@@ -33,12 +33,14 @@ int main(int argc, char** argv) {
                       "filled mesh to write (.pvtu; input of remesh-merge)");
         app.add_option("--size-spec", spec_path, "size specification (JSON); default: the mesh's MeshSize");
         flags.declare(app, options);
-        app.add_option("--max-sliver", options.fill.max_sliver, "sliver value lambda a fill aims to stay within")
+        app.add_option("--max-sliver", options.fill.max_sliver, remesh::in_range("sliver value lambda a fill aims to stay within", remesh::ranges::max_sliver))
             ->capture_default_str();
-        app.add_option("--max-skewness", options.fill.max_skewness, "skewness kappa a fill aims to stay within")
+        app.add_option("--max-skewness", options.fill.max_skewness, remesh::in_range("skewness kappa a fill aims to stay within", remesh::ranges::max_skewness))
             ->capture_default_str();
         app.add_option("--sigma", options.fill.sigma,
-                       "size relaxation factor of remesh-mark: finer spots stay within it, conformity is judged by it")
+                       remesh::in_range("size relaxation factor of remesh-mark: finer spots stay within it, "
+                                        "conformity is judged by it",
+                                        remesh::ranges::sigma))
             ->capture_default_str();
       },
       [&](remesh::ToolRun& run) {

@@ -5,7 +5,8 @@
 // Sample run (CI runs it, tests/CMakeLists.txt):
 //   mpiexec.mpich -n 2 remesh-split -i data/store.msh -o store.pvtu --stats split.json
 #include "check.hpp"
-#include "io.hpp"
+#include "vtu_read.hpp"
+#include "vtu_write.hpp"
 #include "migrate.hpp"
 #include "partition.hpp"
 #include "tool.hpp"

@@ -3,7 +3,8 @@
 //   mpiexec.mpich -n 2 build/bench/remesh-bench-mark -i mesh.pvtu
 #include <cstdio>
 
-#include "io.hpp"
+#include "vtu_read.hpp"
+#include "vtu_write.hpp"
 #include "mark.hpp"
 #include "move.hpp"
 #include "tool.hpp"

@@ -1,7 +1,7 @@
 #pragma once
-// Partitioned VTU files as docs/file-format.md lays them out: NAME.pvtu plus NAME_<i>.vtu beside
-// it, appended raw binary, piece i read and written by rank i, output renamed into place with
-// the .pvtu last, so a .pvtu that exists is complete.
+// Reading partitioned VTU files as docs/file-format.md lays them out (NAME.pvtu plus
+// NAME_<i>.vtu beside it, piece i read by rank i), and serial meshes (.vtu, Gmsh .msh) for
+// splitting. Every piece is checked against the format before it is used.
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -47,20 +47,5 @@ Mesh read_vtu_here(const std::filesystem::path& file);
 
 // Any supported input: .pvtu (with PieceCount::Any), .vtu or .msh.
 Mesh read_any(const std::filesystem::path& file, const Comm& comm);
-
-struct WriteOptions {
-  bool compress = false;  // zlib instead of raw appended data
-};
-
-// Writes every rank's part as one piece. Collective.
-void write_pvtu(const Mesh& mesh, const std::filesystem::path& pvtu, const Comm& comm,
-                const WriteOptions& options = {});
-
-// Before any work: throws CollectiveError unless every file the run will write (the .pvtu
-// `mesh_output` and one piece per rank, if not empty; `stats`, if not empty) is distinct from
-// every input (and the pieces of an input .pvtu) and from each other, is not a directory, and
-// lies in a folder that exists and is writable; the mesh output must end in .pvtu.
-void check_outputs(const std::vector<std::filesystem::path>& inputs, const std::filesystem::path& mesh_output,
-                   const std::filesystem::path& stats, const Comm& comm);
 
 }  // namespace remesh

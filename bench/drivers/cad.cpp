@@ -15,7 +15,8 @@
 
 #include "cad_match.hpp"
 #include "gmsh_session.hpp"
-#include "io.hpp"
+#include "vtu_read.hpp"
+#include "vtu_write.hpp"
 #include "tool.hpp"
 #include "vector3.hpp"
 

@@ -8,7 +8,8 @@
 #include "adjacency.hpp"
 #include "colour.hpp"
 #include "halo.hpp"
-#include "io.hpp"
+#include "vtu_read.hpp"
+#include "vtu_write.hpp"
 #include "repartition.hpp"
 #include "tool.hpp"
 

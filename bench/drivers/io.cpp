@@ -4,7 +4,8 @@
 #include <algorithm>
 #include <cstdio>
 
-#include "io.hpp"
+#include "vtu_read.hpp"
+#include "vtu_write.hpp"
 #include "tool.hpp"
 
 int main(int argc, char** argv) {

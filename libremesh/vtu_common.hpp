@@ -1,0 +1,45 @@
+#pragma once
+// What the VTU reader and writer share: the names of the arrays the file format gives a
+// meaning (docs/file-format.md), a piece's file name, and VTK's error messages caught as text.
+#include <vtkCommand.h>
+
+#include <filesystem>
+#include <string>
+
+namespace remesh {
+
+inline constexpr const char* kPointIds = "GlobalPointIds";
+inline constexpr const char* kCellIds = "GlobalCellIds";
+inline constexpr const char* kPatch = "Patch";
+// What other writers call the patch array, in the order they are looked for.
+inline constexpr const char* kPatchAliases[] = {"Patch", "gmsh:physical", "medit:ref", "CellEntityIds"};
+inline constexpr const char* kHistory = "RemeshHistory";
+inline constexpr const char* kPatchNames = "PatchNames";
+
+// NAME_<piece>.vtu for NAME.pvtu.
+inline std::string piece_name(const std::filesystem::path& pvtu, int piece) {
+  return pvtu.stem().string() + "_" + std::to_string(piece) + ".vtu";
+}
+
+inline std::string one_line(std::string text) {
+  for (char& c : text)
+    if (c == '\n' || c == '\r') c = ' ';
+  return text;
+}
+
+// Collects what a VTK object reports, instead of letting it print and carry on.
+class ErrorObserver : public vtkCommand {
+ public:
+  static ErrorObserver* New() { return new ErrorObserver; }  // VTK's factory idiom
+  void Execute(vtkObject*, unsigned long, void* data) override {
+    if (!message.empty() || !data) return;
+    // VTK prefixes "ERROR: In <source file>, line N\n<class> (<address>): ": keep what follows.
+    message = static_cast<const char*>(data);
+    const auto after = message.find("): ");
+    if (after != std::string::npos) message = message.substr(after + 3);
+    while (!message.empty() && (message.back() == '\n' || message.back() == ' ')) message.pop_back();
+  }
+  std::string message;
+};
+
+}  // namespace remesh

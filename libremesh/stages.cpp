@@ -1,7 +1,6 @@
 #include "stages.hpp"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
 
 #include "balance.hpp"

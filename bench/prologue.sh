@@ -1,7 +1,8 @@
 # Sourced by every benchmark (bench/NAME): the paths, the tools, and the JSON record.
 #   root, build: the clone and its build folder ($BUILD_DIR, else build/)
 #   tools, drivers: the executables; $REMESH_BIN names a frozen copy of build/tools (then nothing
-#     is built: a long run is not disturbed by a rebuild), else the project is built first
+#     is built: a long run is not disturbed by a rebuild; $REMESH_BENCH_BIN the drivers', and
+#     $REMESH_BENCH_COMMIT the commit they were built from), else the project is built first
 #   work: build/bench-data/NAME, kept between runs (generated meshes are reused)
 #   run RANKS CMD...: CMD under MPICH on RANKS ranks; now, since T0: wall seconds
 #   record: the Python helper bench/record.py writes bench/results/NAME.json, which

@@ -1,6 +1,8 @@
 """A benchmark's figures as bench/results/NAME.json: what was run, on what, and its tables.
 
 Each table is a title, column names and rows; notes are sentences that go under the tables.
+The commit is the clone's (marked modified if its tree is), or $REMESH_BENCH_COMMIT: the commit
+a frozen copy of the tools ($REMESH_BIN) was built from.
 bench/report renders every result into docs/benchmarks.md, so the figures there are the ones
 the scripts measured, never pasted.
 """
@@ -47,7 +49,7 @@ class Result:
         name = os.environ["REMESH_BENCH_NAME"]
         out = {"benchmark": name, "title": self.title, "about": self.about,
                "command": os.environ["REMESH_BENCH_COMMAND"], "date": datetime.date.today().isoformat(),
-               "commit": commit(root), "machine": machine(), "tables": self.tables, "notes": self.notes}
+               "commit": os.environ.get("REMESH_BENCH_COMMIT") or commit(root), "machine": machine(), "tables": self.tables, "notes": self.notes}
         folder = os.path.join(root, "bench", "results")
         os.makedirs(folder, exist_ok=True)
         path = os.path.join(folder, name + ".json")

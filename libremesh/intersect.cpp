@@ -252,6 +252,115 @@ bool improper_contact(std::span<const Point> points, const std::int32_t* a, cons
                             Kernel::Triangle_3(p(b[0]), p(b[1]), p(b[2])));
 }
 
+// Axis-aligned bounds of a triangle.
+struct Bounds {
+  double lo[3], hi[3];
+};
+
+// Pairs of boxes that meet (touching counts), by a uniform grid of cells about the median
+// triangle's size, coarsened while there are more cells than two per triangle or the triangles
+// would fill more than 16 cells each on average: CGAL's box_self_intersection_d was most of the
+// check, where most boxes meet only their neighbours'. A pair is found in the one cell holding
+// the low corner of the boxes' common part, so once.
+class BoxGrid {
+ public:
+  BoxGrid(const std::vector<Bounds>& bounds, std::vector<double> extents) : bounds_(bounds) {
+    const std::size_t count = bounds.size();
+    for (int k = 0; k < 3; ++k) {
+      lo_[k] = bounds[0].lo[k];
+      hi_[k] = bounds[0].hi[k];
+      for (const auto& b : bounds) lo_[k] = std::min(lo_[k], b.lo[k]), hi_[k] = std::max(hi_[k], b.hi[k]);
+    }
+    std::nth_element(extents.begin(), extents.begin() + static_cast<std::ptrdiff_t>(count / 2), extents.end());
+    cell_ = std::max(extents[count / 2], 1e-300);
+    while (true) {
+      double total = 1;
+      for (int k = 0; k < 3; ++k) total *= std::floor((hi_[k] - lo_[k]) / cell_) + 1;
+      if (total <= 2.0 * static_cast<double>(count)) {
+        for (int k = 0; k < 3; ++k) cells_[k] = static_cast<int>((hi_[k] - lo_[k]) / cell_) + 1;
+        if (entries() <= 16 * count) break;
+      }
+      cell_ *= 2;
+    }
+    fill_rows();
+  }
+
+  // Calls meet(i, j), i < j, for every pair of meeting boxes, cell by cell, until it returns false.
+  template <class Meet>
+  void each_meeting_pair(Meet&& meet) {
+    for (std::size_t c = 0; c + 1 < offset_.size(); ++c) {
+      const auto first = items_.begin() + offset_[c], last = items_.begin() + offset_[c + 1];
+      if (last - first < 2) continue;
+      std::sort(first, last, [&](std::int32_t x, std::int32_t y) {
+        return std::tie(bounds_[x].lo[0], x) < std::tie(bounds_[y].lo[0], y);
+      });
+      const int ci = static_cast<int>(c % static_cast<std::size_t>(cells_[0]));
+      const int cj = static_cast<int>(c / static_cast<std::size_t>(cells_[0]) % static_cast<std::size_t>(cells_[1]));
+      const int ck = static_cast<int>(c / (static_cast<std::size_t>(cells_[0]) * static_cast<std::size_t>(cells_[1])));
+      for (auto x = first; x != last; ++x)
+        for (auto y = x + 1; y != last && bounds_[*y].lo[0] <= bounds_[*x].hi[0]; ++y) {
+          const auto &bx = bounds_[*x], &by = bounds_[*y];
+          if (bx.lo[1] > by.hi[1] || by.lo[1] > bx.hi[1] || bx.lo[2] > by.hi[2] || by.lo[2] > bx.hi[2]) continue;
+          if (cell_of(std::max(bx.lo[0], by.lo[0]), 0) != ci || cell_of(std::max(bx.lo[1], by.lo[1]), 1) != cj ||
+              cell_of(std::max(bx.lo[2], by.lo[2]), 2) != ck)
+            continue;  // found in the cell of their common part's low corner
+          if (!meet(std::min(*x, *y), std::max(*x, *y))) return;
+        }
+    }
+  }
+
+ private:
+  int cell_of(double x, int k) const { return std::clamp(static_cast<int>((x - lo_[k]) / cell_), 0, cells_[k] - 1); }
+
+  std::size_t cell_index(int i, int j, int k) const {
+    return (static_cast<std::size_t>(k) * static_cast<std::size_t>(cells_[1]) + static_cast<std::size_t>(j)) *
+               static_cast<std::size_t>(cells_[0]) +
+           static_cast<std::size_t>(i);
+  }
+
+  // Cell entries of all boxes at the current cell size.
+  std::size_t entries() const {
+    std::size_t total = 0;
+    for (const auto& b : bounds_) {
+      std::size_t n = 1;
+      for (int k = 0; k < 3; ++k) n *= static_cast<std::size_t>(cell_of(b.hi[k], k) - cell_of(b.lo[k], k) + 1);
+      total += n;
+    }
+    return total;
+  }
+
+  // The cells' triangles as compressed rows: counted, then placed.
+  void fill_rows() {
+    offset_.assign(static_cast<std::size_t>(cells_[0]) * cells_[1] * cells_[2] + 1, 0);
+    for (int pass = 0; pass < 2; ++pass) {
+      std::vector<std::int64_t> cursor;
+      if (pass == 1) {
+        for (std::size_t c = 1; c < offset_.size(); ++c) offset_[c] += offset_[c - 1];
+        items_.resize(static_cast<std::size_t>(offset_.back()));
+        cursor.assign(offset_.begin(), offset_.end() - 1);
+      }
+      for (std::size_t t = 0; t < bounds_.size(); ++t) {
+        const auto& b = bounds_[t];
+        for (int k = cell_of(b.lo[2], 2); k <= cell_of(b.hi[2], 2); ++k)
+          for (int j = cell_of(b.lo[1], 1); j <= cell_of(b.hi[1], 1); ++j)
+            for (int i = cell_of(b.lo[0], 0); i <= cell_of(b.hi[0], 0); ++i) {
+              const auto c = cell_index(i, j, k);
+              if (pass == 0)
+                ++offset_[c + 1];
+              else
+                items_[static_cast<std::size_t>(cursor[c]++)] = static_cast<std::int32_t>(t);
+            }
+      }
+    }
+  }
+
+  const std::vector<Bounds>& bounds_;
+  double lo_[3], hi_[3], cell_ = 0;
+  int cells_[3] = {1, 1, 1};
+  std::vector<std::int64_t> offset_;
+  std::vector<std::int32_t> items_;
+};
+
 }  // namespace
 
 std::vector<std::pair<std::int32_t, std::int32_t>> surface_self_intersections(std::span<const Point> points,
@@ -259,9 +368,7 @@ std::vector<std::pair<std::int32_t, std::int32_t>> surface_self_intersections(st
                                                                             std::size_t limit) {
   std::vector<std::pair<std::int32_t, std::int32_t>> found;
   const std::size_t count = triangles.size() / 3;
-  struct Bounds {
-    double lo[3], hi[3];
-  };
+  // Degenerate triangles first (a triangle paired with itself), and every triangle's box.
   std::vector<Bounds> bounds(count);
   std::vector<double> extents(count);
   for (std::size_t t = 0; t < count && found.size() < limit; ++t) {
@@ -278,91 +385,11 @@ std::vector<std::pair<std::int32_t, std::int32_t>> surface_self_intersections(st
     extents[t] = extent;
   }
   if (found.size() >= limit || count < 2) return found;
-  // Pairs of boxes that meet (touching counts), by a uniform grid of cells about the median
-  // triangle's size, coarsened while there are more cells than two per triangle or the
-  // triangles would fill more than 16 cells each on average: CGAL's box_self_intersection_d
-  // was most of the check, where most boxes meet only their neighbours'.
-  // A pair is tested in the one cell holding the low corner of the boxes' common part, so once.
-  double lo[3], hi[3];
-  for (int k = 0; k < 3; ++k) {
-    lo[k] = bounds[0].lo[k];
-    hi[k] = bounds[0].hi[k];
-    for (const auto& b : bounds) lo[k] = std::min(lo[k], b.lo[k]), hi[k] = std::max(hi[k], b.hi[k]);
-  }
-  std::nth_element(extents.begin(), extents.begin() + static_cast<std::ptrdiff_t>(count / 2), extents.end());
-  double cell = std::max(extents[count / 2], 1e-300);
-  int cells[3];
-  auto cell_of = [&](double x, int k) {
-    return std::clamp(static_cast<int>((x - lo[k]) / cell), 0, cells[k] - 1);
-  };
-  auto entries = [&] {
-    std::size_t total = 0;
-    for (const auto& b : bounds) {
-      std::size_t n = 1;
-      for (int k = 0; k < 3; ++k) n *= static_cast<std::size_t>(cell_of(b.hi[k], k) - cell_of(b.lo[k], k) + 1);
-      total += n;
-    }
-    return total;
-  };
-  while (true) {
-    double total = 1;
-    for (int k = 0; k < 3; ++k) total *= std::floor((hi[k] - lo[k]) / cell) + 1;
-    if (total <= 2.0 * static_cast<double>(count)) {
-      for (int k = 0; k < 3; ++k) cells[k] = static_cast<int>((hi[k] - lo[k]) / cell) + 1;
-      if (entries() <= 16 * count) break;
-    }
-    cell *= 2;
-  }
-  auto cell_index = [&](int i, int j, int k) {
-    return (static_cast<std::size_t>(k) * static_cast<std::size_t>(cells[1]) + static_cast<std::size_t>(j)) *
-               static_cast<std::size_t>(cells[0]) +
-           static_cast<std::size_t>(i);
-  };
-  // The cells' triangles as compressed rows, each row in ascending low x for a sweep.
-  std::vector<std::int64_t> offset(static_cast<std::size_t>(cells[0]) * cells[1] * cells[2] + 1, 0);
-  std::vector<std::int32_t> items;
-  for (int pass = 0; pass < 2; ++pass) {
-    std::vector<std::int64_t> cursor;
-    if (pass == 1) {
-      for (std::size_t c = 1; c < offset.size(); ++c) offset[c] += offset[c - 1];
-      items.resize(static_cast<std::size_t>(offset.back()));
-      cursor.assign(offset.begin(), offset.end() - 1);
-    }
-    for (std::size_t t = 0; t < count; ++t) {
-      const auto& b = bounds[t];
-      for (int k = cell_of(b.lo[2], 2); k <= cell_of(b.hi[2], 2); ++k)
-        for (int j = cell_of(b.lo[1], 1); j <= cell_of(b.hi[1], 1); ++j)
-          for (int i = cell_of(b.lo[0], 0); i <= cell_of(b.hi[0], 0); ++i) {
-            const auto c = cell_index(i, j, k);
-            if (pass == 0)
-              ++offset[c + 1];
-            else
-              items[static_cast<std::size_t>(cursor[c]++)] = static_cast<std::int32_t>(t);
-          }
-    }
-  }
-  for (std::size_t c = 0; c + 1 < offset.size() && found.size() < limit; ++c) {
-    const auto first = items.begin() + offset[c], last = items.begin() + offset[c + 1];
-    if (last - first < 2) continue;
-    std::sort(first, last, [&](std::int32_t x, std::int32_t y) {
-      return std::tie(bounds[x].lo[0], x) < std::tie(bounds[y].lo[0], y);
-    });
-    const int ci = static_cast<int>(c % static_cast<std::size_t>(cells[0]));
-    const int cj = static_cast<int>(c / static_cast<std::size_t>(cells[0]) % static_cast<std::size_t>(cells[1]));
-    const int ck = static_cast<int>(c / (static_cast<std::size_t>(cells[0]) * static_cast<std::size_t>(cells[1])));
-    for (auto x = first; x != last && found.size() < limit; ++x)
-      for (auto y = x + 1; y != last && bounds[*y].lo[0] <= bounds[*x].hi[0]; ++y) {
-        const auto &bx = bounds[*x], &by = bounds[*y];
-        if (bx.lo[1] > by.hi[1] || by.lo[1] > bx.hi[1] || bx.lo[2] > by.hi[2] || by.lo[2] > bx.hi[2]) continue;
-        if (cell_of(std::max(bx.lo[0], by.lo[0]), 0) != ci || cell_of(std::max(bx.lo[1], by.lo[1]), 1) != cj ||
-            cell_of(std::max(bx.lo[2], by.lo[2]), 2) != ck)
-          continue;  // tested in the cell of their common part's low corner
-        const std::int32_t i = std::min(*x, *y), j = std::max(*x, *y);
-        const auto* ti = &triangles[3 * static_cast<std::size_t>(i)];
-        if (improper_contact(points, ti, &triangles[3 * static_cast<std::size_t>(j)])) found.emplace_back(i, j);
-        if (found.size() >= limit) break;
-      }
-  }
+  BoxGrid(bounds, std::move(extents)).each_meeting_pair([&](std::int32_t i, std::int32_t j) {
+    const auto* ti = &triangles[3 * static_cast<std::size_t>(i)];
+    if (improper_contact(points, ti, &triangles[3 * static_cast<std::size_t>(j)])) found.emplace_back(i, j);
+    return found.size() < limit;
+  });
   std::sort(found.begin(), found.end());
   return found;
 }

@@ -34,3 +34,24 @@ TEST_CASE("a phase name that comes again adds up in the stats", "[Parallel][stop
   REQUIRE(min_at != std::string::npos);
   CHECK(std::stod(text.substr(text.find(':', min_at) + 1)) >= 0.06);
 }
+
+TEST_CASE("a phase keeps every rank's CPU seconds, and a rank waiting for the others holds none",
+          "[Parallel][stopwatch]") {
+  Comm comm;
+  Stopwatch clock(comm, "test");
+  // Rank 0 computes for 0.2 CPU seconds while the others wait for it as the fill's ranks do
+  // (Comm::wait_for_all).
+  clock.phase("work");
+  if (comm.rank() == 0) {
+    const double until = cpu_seconds() + 0.2;
+    volatile double sink = 0;
+    while (cpu_seconds() < until) sink = sink + 1;
+  }
+  comm.wait_for_all();
+  clock.stop();
+  const auto& cpu = clock.phases().back().cpu_seconds;
+  REQUIRE(cpu.size() == static_cast<std::size_t>(comm.size()));
+  CHECK(cpu[0] >= 0.2);
+  for (int r = 1; r < comm.size(); ++r) CHECK(cpu[static_cast<std::size_t>(r)] < 0.25 * cpu[0]);
+  CHECK(clock.to_json().dump().find("\"cpu_per_rank\"") != std::string::npos);
+}

@@ -1,10 +1,18 @@
 cmake_minimum_required(VERSION 3.20)
 
 # The tools must link MPICH only: VTK's packages make OpenMPI the default mpicc, so name the
-# MPICH wrappers before anything looks for MPI.
-set(MPI_C_COMPILER mpicc.mpich CACHE FILEPATH "MPICH C wrapper")
-set(MPI_CXX_COMPILER mpicxx.mpich CACHE FILEPATH "MPICH C++ wrapper")
-set(MPIEXEC_EXECUTABLE /usr/bin/mpiexec.mpich CACHE FILEPATH "MPICH launcher")
+# MPICH wrappers before anything looks for MPI, unless the caller names others (a cluster's
+# MPI): set() on a cache entry given by -D without a type would turn a name like mpicxx into a
+# path below the source folder.
+if(NOT DEFINED MPI_C_COMPILER)
+  set(MPI_C_COMPILER mpicc.mpich CACHE FILEPATH "MPICH C wrapper")
+endif()
+if(NOT DEFINED MPI_CXX_COMPILER)
+  set(MPI_CXX_COMPILER mpicxx.mpich CACHE FILEPATH "MPICH C++ wrapper")
+endif()
+if(NOT DEFINED MPIEXEC_EXECUTABLE)
+  set(MPIEXEC_EXECUTABLE /usr/bin/mpiexec.mpich CACHE FILEPATH "MPICH launcher")
+endif()
 
 project(remesh VERSION 0.1.0 LANGUAGES C CXX)
 

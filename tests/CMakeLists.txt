@@ -38,6 +38,8 @@ endforeach()
 set_tests_properties(unit-1 parallel-2 parallel-3 PROPERTIES TIMEOUT 300)
 add_test(NAME package COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/package.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${MPIEXEC})
 set_tests_properties(package PROPERTIES TIMEOUT 300)
+add_test(NAME configure COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/configure.sh ${PROJECT_SOURCE_DIR} ${PTSCOTCH_ROOT})
+set_tests_properties(configure PROPERTIES TIMEOUT 300)
 # The README's options table against the tools' --help.
 add_test(NAME readme-options COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/readme-options --tools ${TOOL_DIR}
   --check ${PROJECT_SOURCE_DIR}/README.md)

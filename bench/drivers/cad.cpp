@@ -4,7 +4,7 @@
 // land against where they came from and against OpenCASCADE's own projection (a second
 // account of the faces that shares nothing with Geometry's). With -i, also every wall node of
 // a mesh on the patches the match gave the CAD, against OpenCASCADE. Driven by
-// scripts/bench-cad; not a stage of the cycle.
+// bench/cad; not a stage of the cycle.
 //   mpiexec.mpich -n 1 build/bench/remesh-bench-cad -g ../shared/cad/wing_fuselage.step [-i mesh.pvtu]
 #include <gmsh.h>
 

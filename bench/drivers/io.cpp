@@ -1,6 +1,6 @@
 // remesh-bench-io: read a distributed mesh and write it back, timing both and measuring each
-// rank's memory. Driven by scripts/bench-io; not a stage of the cycle.
-//   mpiexec.mpich -n 2 build/bench/remesh-bench-io -i mesh.pvtu -o copy.pvtu
+// rank's memory. Driven by bench/io; not a stage of the cycle.
+//   mpiexec.mpich -n 2 build/bench/remesh-bench-io -i mesh.pvtu -o copy.pvtu [--stats FILE.json]
 #include <algorithm>
 #include <cstdio>
 
@@ -9,12 +9,13 @@
 #include "tool.hpp"
 
 int main(int argc, char** argv) {
-  std::string input, output;
+  std::string input, output, stats;
   return remesh::run_tool(
       argc, argv, {"remesh-bench-io", "Time reading and writing a distributed mesh"},
       [&](CLI::App& app) {
         app.add_option("-i,--input", input, "distributed mesh (.pvtu)")->required();
         app.add_option("-o,--output", output, "copy to write (.pvtu)")->required();
+        app.add_option("--stats", stats, "write the figures as JSON");
       },
       [&](remesh::ToolRun& run) {
         const auto& comm = run.comm();
@@ -39,5 +40,11 @@ int main(int argc, char** argv) {
                         double(peak[r]) / double(std::max<std::int64_t>(tets[r], 1)), base[r] / 1048576.0);
           run.say(line);
         }
+        remesh::Json figures;
+        figures["local_tets"] = tets;
+        figures["held_bytes"] = held;
+        figures["peak_bytes_above_start"] = peak;
+        figures["start_bytes"] = base;
+        run.write_stats(stats, figures);
       });
 }

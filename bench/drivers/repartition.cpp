@@ -1,8 +1,8 @@
 // remesh-bench-repartition: imbalance of tets, nodes and work, and planning time, for 2 to 64
 // parts (PT-Scotch partitions into more parts than there are ranks), with synthetic regions:
 // many small ones (one tet in 1000, scattered by a hash of its id, and the tets sharing a node with it) and one large one
-// (every tet with its centroid in a box around the store). Driven by scripts/bench-repartition.
-//   mpiexec.mpich -n 2 build/bench/remesh-bench-repartition -i store.pvtu
+// (every tet with its centroid in a box around the store). Driven by bench/repartition.
+//   mpiexec.mpich -n 2 build/bench/remesh-bench-repartition -i store.pvtu [--stats FILE.json]
 #include <cstdio>
 
 #include "adjacency.hpp"
@@ -49,13 +49,17 @@ std::vector<bool> one_large(const remesh::Mesh& mesh) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string input;
+  std::string input, stats;
   return remesh::run_tool(
       argc, argv, {"remesh-bench-repartition", "Repartition balance for 2-64 parts"},
-      [&](CLI::App& app) { app.add_option("-i,--input", input, "distributed mesh (.pvtu)")->required(); },
+      [&](CLI::App& app) {
+        app.add_option("-i,--input", input, "distributed mesh (.pvtu)")->required();
+        app.add_option("--stats", stats, "write the figures as JSON");
+      },
       [&](remesh::ToolRun& run) {
         const auto& comm = run.comm();
         const remesh::Mesh mesh = remesh::read_pvtu(input, comm, remesh::PieceCount::OnePerRank);
+        std::vector<remesh::Json> plans;
         for (const std::string scenario : {"many small regions", "one large region"}) {
           const auto marked = scenario == "one large region" ? one_large(mesh) : many_small(mesh, comm);
           const auto colouring = remesh::colour_regions(mesh, marked, comm);
@@ -76,7 +80,22 @@ int main(int argc, char** argv) {
             std::snprintf(line, sizeof line, "%6d  %-9s %6.3f  %6.3f  %6.3f  %8.3f  (%.3f)", parts, plan.method.c_str(),
                           plan.tet_imbalance, plan.node_imbalance, plan.work_imbalance, seconds, plan.other_worst);
             run.say(line);
+            remesh::Json one;
+            one["scenario"] = scenario;
+            one["regions"] = regions.size();
+            one["region_tets"] = work;
+            one["parts"] = parts;
+            one["method"] = plan.method;
+            one["tet_imbalance"] = plan.tet_imbalance;
+            one["node_imbalance"] = plan.node_imbalance;
+            one["work_imbalance"] = plan.work_imbalance;
+            one["seconds"] = seconds;
+            one["other_plan_worst"] = plan.other_worst;
+            plans.push_back(one);
           }
         }
+        remesh::Json figures;
+        figures["plans"] = plans;
+        run.write_stats(stats, figures);
       });
 }

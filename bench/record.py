@@ -1,7 +1,7 @@
 """A benchmark's figures as bench/results/NAME.json: what was run, on what, and its tables.
 
 Each table is a title, column names and rows; notes are sentences that go under the tables.
-The commit is the clone's (marked modified if its tree is), or $REMESH_BENCH_COMMIT: the commit
+The commit is the clone's (marked modified if its code is), or $REMESH_BENCH_COMMIT: the commit
 a frozen copy of the tools ($REMESH_BIN) was built from.
 bench/report renders every result into docs/benchmarks.md, so the figures there are the ones
 the scripts measured, never pasted.
@@ -27,7 +27,9 @@ def commit(root):
     try:
         head = subprocess.run(["git", "-C", root, "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
                               check=True).stdout.strip()
-        dirty = subprocess.run(["git", "-C", root, "status", "--porcelain", "--untracked-files=no"],
+        # The results and the report a run writes do not make the code it ran modified.
+        dirty = subprocess.run(["git", "-C", root, "status", "--porcelain", "--untracked-files=no", "--", ".",
+                                ":!bench/results", ":!docs/benchmarks.md"],
                                capture_output=True, text=True, check=True).stdout.strip()
         return head + (" (modified)" if dirty else "")
     except (OSError, subprocess.CalledProcessError):

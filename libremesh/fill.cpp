@@ -537,6 +537,8 @@ std::int32_t FillNumbering::index(const Point& p) {
 
 const char* filler_name(Filler filler) { return filler == Filler::Cgal ? "cgal" : "gmsh"; }
 
+const char* algorithm_name(FillAlgorithm algorithm) { return algorithm == FillAlgorithm::Hxt ? "hxt" : "delaunay"; }
+
 HoleFiller::HoleFiller(FillOptions options) : options_(options), gmsh_(std::make_unique<GmshFiller>(options)) {}
 
 HoleFiller::~HoleFiller() = default;

@@ -27,6 +27,7 @@ enum class FillAlgorithm {
   Hxt,       // Gmsh's Mesh.Algorithm3D = 10: fast; results may vary from run to run
   Delaunay,  // Mesh.Algorithm3D = 1: slower, deterministic
 };
+const char* algorithm_name(FillAlgorithm algorithm);  // "hxt", "delaunay"
 
 enum class Filler { Gmsh, Cgal };
 const char* filler_name(Filler filler);  // "gmsh", "cgal"

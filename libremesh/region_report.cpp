@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <concepts>
-#include <cstdio>
 #include <cstring>
 #include <type_traits>
 
 #include "bytes.hpp"
+#include "format.hpp"
 
 namespace remesh {
 
@@ -119,8 +119,6 @@ void get_field(ByteReader& r, std::vector<T>& items) {
   for (auto& item : items) get_field(r, item);
 }
 
-const char* algorithm_name(FillAlgorithm algorithm) { return algorithm == FillAlgorithm::Hxt ? "hxt" : "delaunay"; }
-
 template <class T>
 Json json_of(const T& value) {
   if constexpr (record<T>) {
@@ -147,12 +145,6 @@ Json json_of(const std::vector<T>& items) {
   std::vector<Json> array;
   for (const auto& item : items) array.push_back(json_of(item));
   return array;
-}
-
-std::string format(const char* pattern, auto... values) {
-  char text[640];
-  std::snprintf(text, sizeof text, pattern, values...);
-  return text;
 }
 
 }  // namespace

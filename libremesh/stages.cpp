@@ -1,13 +1,13 @@
 #include "stages.hpp"
 
 #include <algorithm>
-#include <cstdio>
 
 #include "balance.hpp"
 #include "cad_match.hpp"
 #include "check.hpp"
 #include "colour.hpp"
 #include "cores.hpp"
+#include "format.hpp"
 #include "geometry.hpp"
 #include "merge.hpp"
 #include "migrate.hpp"
@@ -28,22 +28,13 @@ void phase(Stopwatch* clock, const std::string& name) {
 }
 
 void require_range(const OptionRange& range, double value) {
-  if (!(value >= range.lo && value <= range.hi)) {
-    char text[200];
-    std::snprintf(text, sizeof text, "--%s: %g is not in %s", range.option, value, range_text(range).c_str());
-    throw OptionError(text);
-  }
+  if (!(value >= range.lo && value <= range.hi))
+    throw OptionError(format("--%s: %g is not in %s", range.option, value, range_text(range).c_str()));
 }
 
 void require_array(const Mesh& mesh, const char* array, const char* stage_before) {
   if (!mesh.tet_fields.find(array))
     throw CollectiveError(std::string("no cell array ") + array + " (run " + stage_before + " first)");
-}
-
-std::string format(const char* pattern, auto... values) {
-  char text[640];
-  std::snprintf(text, sizeof text, pattern, values...);
-  return text;
 }
 
 // The fill's figures from every rank's region reports: the totals, each region, and the
@@ -62,7 +53,7 @@ StageReport fill_report(const std::vector<RegionReport>& reports, const Comm& co
   StageReport report;
   Json& stats = report.stats;
   stats["filler"] = filler_name(options.fill.filler);
-  stats["algorithm"] = options.fill.algorithm == FillAlgorithm::Hxt ? "hxt" : "delaunay";
+  stats["algorithm"] = algorithm_name(options.fill.algorithm);
   totals.put(stats, options.walls.remesh);
   stats["fill_seconds_busiest_rank"] = busiest;
   stats["large_hole_threads_per_rank"] = comm.allgather(static_cast<std::int64_t>(threads));
@@ -75,11 +66,7 @@ StageReport fill_report(const std::vector<RegionReport>& reports, const Comm& co
 
 }  // namespace
 
-std::string range_text(const OptionRange& range) {
-  char text[80];
-  std::snprintf(text, sizeof text, "[%g, %g]", range.lo, range.hi);
-  return text;
-}
+std::string range_text(const OptionRange& range) { return format("[%g, %g]", range.lo, range.hi); }
 
 void validate(const MarkOptions& options) {
   require_range(ranges::min_angle, options.min_angle);

@@ -8,6 +8,7 @@
 //   gmsh -3 -format msh22 data/wedge.geo -o wedge.msh        # about 9k tets
 //   gmsh -3 -format msh22 -setnumber refine 2 data/wedge.geo -o wedge2.msh
 //   gmsh -3 -format msh22 -setnumber optimize 0 data/wedge.geo -o raw.msh  # slivers everywhere
+//   gmsh -3 -format msh22 -setnumber edge_grading 0.25 data/wedge.geo -o graded.msh  # 25% per layer
 SetFactory("OpenCASCADE");
 
 DefineConstant[
@@ -18,7 +19,8 @@ DefineConstant[
   gap = {0.08, Name "Parameters/height of the underside above the ground"},
   thickness = {0.04, Name "Parameters/wedge thickness at the leading edge"},
   fin_thickness = {0.008, Name "Parameters/fin thickness"},
-  optimize = {1, Name "Parameters/Gmsh's tet optimisation (0: off, scattered slivers are left)"}
+  optimize = {1, Name "Parameters/Gmsh's tet optimisation (0: off, scattered slivers are left)"},
+  edge_grading = {0, Name "Parameters/size growth per unit distance from the wedge's edges (0: off)"}
 ];
 
 General.Terminal = 1;
@@ -62,5 +64,19 @@ Field[2].SizeMax = h_far / refine;
 Field[2].DistMin = 0.02;
 Field[2].DistMax = 1.5;
 Background Field = 2;
+If (edge_grading > 0)
+  // Refined towards the wedge's edges (a quarter of its size there), the size growing by
+  // edge_grading per unit distance from them: 0.25 makes each element layer there about 25%
+  // larger than the one before, as meshes refined towards sharp edges are.
+  edges[] = Abs(Boundary{ Surface{wedge_faces[]}; });
+  Field[3] = Distance;
+  Field[3].CurvesList = {edges[]};
+  Field[3].Sampling = 40;
+  Field[4] = MathEval;
+  Field[4].F = Sprintf("%g + %g * F3", h_body / 4 / refine, edge_grading);
+  Field[5] = Min;
+  Field[5].FieldsList = {2, 4};
+  Background Field = 5;
+EndIf
 Mesh.MeshSizeExtendFromBoundary = 0;
 Mesh.MeshSizeFromPoints = 0;

@@ -48,11 +48,13 @@ std::vector<double> node_targets(const FilledHole& filled, std::span<const Point
 }
 
 // The size criterion over the fill's tets: the share within sigma of every tet, and the mean
-// ratio and its spread over the tets with a new corner (those the size asked of Gmsh made).
+// ratio and its spread over the tets with a new corner (those the size asked of Gmsh made);
+// the tets the target implies (implied_tets, each tet at the mean of its corners' targets);
+// the tets with four new corners.
 struct SizeFigures {
   double conformity = 1, mean = 0, spread = 0;
   std::int64_t tets = 0;
-  double inner_mean = 0;  // over the tets with four new corners
+  double implied = 0;
   std::int64_t inner_tets = 0;
 };
 
@@ -63,7 +65,7 @@ SizeFigures size_figures(const FilledHole& filled, std::span<const Point> points
   struct Sums {
     std::size_t conforming = 0;
     std::int64_t tets = 0, inner_tets = 0;
-    double sum = 0, squares = 0, inner_sum = 0;
+    double sum = 0, squares = 0, implied = 0;
   };
   const auto all = parallel_reduce(
       threads, filled.num_tets(), Sums{},
@@ -71,15 +73,17 @@ SizeFigures size_figures(const FilledHole& filled, std::span<const Point> points
         for (std::size_t t = begin; t < end; ++t) {
           const auto* v = &filled.tets[4 * t];
           const std::array<double, 4> h{target[v[0]], target[v[1]], target[v[2]], target[v[3]]};
-          const double ratio = size_ratio({point(v[0]), point(v[1]), point(v[2]), point(v[3])}, h);
+          const std::array<Point, 4> p{point(v[0]), point(v[1]), point(v[2]), point(v[3])};
+          const double ratio = size_ratio(p, h);
+          const double implied = implied_tets(signed_volume(p[0], p[1], p[2], p[3]), (h[0] + h[1] + h[2] + h[3]) / 4);
           part.conforming += !off_size(ratio, sigma);
+          part.implied += implied;
           if (*std::max_element(v, v + 4) < limit) continue;
           ++part.tets;
           part.sum += ratio;
           part.squares += ratio * ratio;
           if (*std::min_element(v, v + 4) < limit) continue;
           ++part.inner_tets;
-          part.inner_sum += ratio;
         }
       },
       [](Sums& into, const Sums& part) {
@@ -88,12 +92,12 @@ SizeFigures size_figures(const FilledHole& filled, std::span<const Point> points
         into.inner_tets += part.inner_tets;
         into.sum += part.sum;
         into.squares += part.squares;
-        into.inner_sum += part.inner_sum;
+        into.implied += part.implied;
       });
   SizeFigures figures;
   figures.tets = all.tets;
   figures.inner_tets = all.inner_tets;
-  if (figures.inner_tets) figures.inner_mean = all.inner_sum / static_cast<double>(figures.inner_tets);
+  figures.implied = all.implied;
   if (filled.num_tets())
     figures.conformity = static_cast<double>(all.conforming) / static_cast<double>(filled.num_tets());
   if (figures.tets) {
@@ -493,7 +497,7 @@ void finish_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<con
   filled.size_ratio_mean = figures.mean;
   filled.size_ratio_spread = figures.spread;
   filled.sized_tets = figures.tets;
-  filled.inner_size_ratio_mean = figures.inner_mean;
+  filled.implied_tets = figures.implied;
   filled.inner_sized_tets = figures.inner_tets;
   sort_by_first_node(edges, static_cast<std::size_t>(limit) + filled.new_points.size(), threads);
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
@@ -510,8 +514,10 @@ void finish_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<con
   filled.edge_ratio_spread = std::sqrt(std::max(0.0, squares / count - filled.edge_ratio_mean * filled.edge_ratio_mean));
 }
 
-double size_conformity(const FilledHole& filled, std::span<const Point> points, const SizeAt& size, double sigma) {
-  return size_figures(filled, points, node_targets(filled, points, size, 1), sigma, 1).conformity;
+void judge_by_target(FilledHole& filled, std::span<const Point> points, const SizeAt& size, double sigma) {
+  const auto figures = size_figures(filled, points, node_targets(filled, points, size, 1), sigma, 1);
+  filled.size_conformity = figures.conformity;
+  filled.implied_tets = figures.implied;
 }
 
 std::string quality_text(const FilledHole& filled, const FillOptions& options) {

@@ -36,12 +36,11 @@ struct FillOptions {
   Filler filler = Filler::Gmsh;  // CGAL falls back to Gmsh on a hole it cannot fill well
   FillAlgorithm algorithm = FillAlgorithm::Hxt;
   // Gmsh makes edges longer than its size callback asks, so it is asked for this fraction of
-  // the target; each large fill is then corrected by its own measured edges (fill_gmsh). This
-  // is the first fill's factor: later fills by the same filler start from the factor the
-  // earlier ones measured (how far Gmsh overshoots depends on the case). A lower first factor
-  // needs fewer corrections but its fills are past the limits more often, and the finer spots
-  // of their enlargements grow the mesh (docs/design.md).
-  double size_factor = 0.8;
+  // the target; each large fill is then corrected by the tets it made against those it was to
+  // make (fill_gmsh). This is the first fill's factor: later fills by the same filler start
+  // from the factor the earlier large ones measured (how far Gmsh overshoots depends on the
+  // case; docs/design.md).
+  double size_factor = 0.7;
   // The quality a fill aims at (lambda, kappa, DESIGN.md): past them a fill is escalated
   // (optimised, refilled by the other algorithm, enlarged), never rejected for that alone.
   double max_sliver = 5.0;
@@ -66,12 +65,13 @@ struct FillOptions {
                             // demo hole where 3 gave 9)
 };
 
-// One whole fill of a hole at one size factor (GmshFiller's size correction): the factor, the
-// new tets' mean size ratio it gave (all, and those with four new corners), its tets and its
+// One whole fill of a hole at one size factor (GmshFiller's size correction): the factor, its
+// tets over the tets it was to make (those it removed, or those its target implies), how much
+// larger than asked its tets came out by their count (1: as many as it was to make), its tets and its
 // seconds (mending and measuring included), the gaps it closed and the threads it had. A try
 // that failed has no tets (HXT on several threads, filled again on one).
 struct SizeTry {
-  double factor = 0, ratio = 0, inner_ratio = 0, seconds = 0;
+  double factor = 0, count_ratio = 0, density_ratio = 0, seconds = 0;
   std::int64_t tets = 0;
   int closed_gaps = 0;  // FilledHole::closed_gaps
   int threads = 1;
@@ -114,9 +114,11 @@ struct FilledHole {
   // not (edges on target can come with many more tets than the fill replaced).
   double size_ratio_mean = 0, size_ratio_spread = 0;
   std::int64_t sized_tets = 0;
-  // The same over the tets with four new corners: those alone follow the size asked of Gmsh,
-  // where tets on the boundary take the boundary's edges too.
-  double inner_size_ratio_mean = 0;
+  // The tets the target implies for the hole (sizing.hpp implied_tets over the fill's tets):
+  // a fill keeps the resolution when it makes about that many.
+  double implied_tets = 0;
+  // The tets with four new corners: those alone follow the size asked of Gmsh, where tets on
+  // the boundary take the boundary's edges too.
   std::int64_t inner_sized_tets = 0;
   std::vector<SizeTry> size_tries;  // the whole fills that led to this one, in order (Gmsh)
   int closed_gaps = 0;              // spots filled again where the mesher had left gaps (close_gaps)
@@ -147,6 +149,12 @@ bool worst_forced_by_walls(const FilledHole& filled, const HoleBoundary& boundar
 // overlapping another after a motion); 1 when there were none.
 struct ReplacedQuality {
   double max_sliver = 1, max_skewness = 1;
+  // The removed tets' count where the fill is to keep it (no size spec: the target is the
+  // mesh's own spacing); 0: the fill makes the count its target implies
+  // (FilledHole::implied_tets). Kept, it is pulled a quarter of the way towards that count
+  // (fill_gmsh): a zone remeshed every step then comes back to what its spacing implies instead
+  // of drifting by each fill's error.
+  std::int64_t removed_tets = 0;
   bool operator==(const ReplacedQuality&) const = default;
 };
 // Whether a valid fill is no worse than the tets it replaces: its tets with a corner off the
@@ -171,9 +179,10 @@ struct FillFailure : Error {
 
 using SizeAt = std::function<double(const Point&)>;
 
-// The fraction of the fill's tets that remesh-mark's size criterion (size_ratio, off_size)
-// passes with the target `size` at their corners.
-double size_conformity(const FilledHole& filled, std::span<const Point> points, const SizeAt& size, double sigma);
+// Judges the fill against the target `size` rather than the one it was asked for (finer where
+// earlier attempts were poor): its size_conformity, the fraction of its tets that remesh-mark's
+// size criterion (size_ratio, off_size) passes, and its implied_tets.
+void judge_by_target(FilledHole& filled, std::span<const Point> points, const SizeAt& size, double sigma);
 
 // Why `filled` is not an exact fill of `boundary`, or "": all tets positive (exact), every
 // boundary triangle the face of exactly one tet with the same orientation, every other face

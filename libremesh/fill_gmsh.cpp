@@ -92,21 +92,46 @@ constexpr double kDegenerateSliver = 1000;
 // Threads (use_threads) are for holes of this many boundary triangles: below, a fill is too
 // short for threads to pay for themselves.
 constexpr std::size_t kThreadedFrom = 20000;
-// A fill's new tets may miss the target on average (their size ratio, the criterion of
-// remesh-mark) by this much before it is asked again with a corrected size factor (each
-// attempt costs as much as the first), judged when it has at least this many tets with a new
-// corner (fewer say more about the boundary than about Gmsh's sizing).
-constexpr double kSizeTolerance = 0.1;
-constexpr std::int64_t kTetsToJudgeSize = 200;
-// Gmsh's sizes follow the factor as factor^a, with a between 0.7 and 1 depending on the hole:
-// the first correction assumes a = 1, the next one uses the a the two attempts measured.
-constexpr int kMaxSizeCorrections = 2;
+// A fill may make this many more or fewer tets than it is to make (target_tets: those it
+// removes, or those its target implies) before it is asked again with a corrected size factor
+// (each attempt costs as much as the first): the resolution it replaces is kept within 10%
+// with the fill's own variation. Judged when it has at least this many tets with a new corner
+// (fewer say more about the boundary than about Gmsh's sizing; at 200, the separation's holes
+// of 200-300 tets, left uncorrected, came back with 0.7-0.9 of their tets).
+constexpr double kCountTolerance = 0.05;
+constexpr std::int64_t kTetsToJudgeSize = 50;
+// Gmsh's sizes follow the factor as factor^a, with a between 0.5 and 1 depending on the hole
+// (thin holes, whose tets are mostly on their boundary, follow it least): the first correction
+// assumes a = kFirstExponent, the next one uses the a the two attempts measured.
+constexpr double kFirstExponent = 0.7;
+constexpr int kMaxSizeCorrections = 3;
 constexpr double kMinSizeFactor = 0.25, kMaxSizeFactor = 2.0;
-// The factor a fill starts from is learned from the earlier fills' tets with four new corners
-// (learn()), from fills with at least this many: a small hole's tets on its boundary take the
-// boundary's edges whatever Gmsh is asked, so all their tets would teach a large hole too low
-// a factor, and too many tets.
-constexpr std::int64_t kInnerTetsToLearn = 50;
+// The factor a fill starts from is learned from the earlier fills (learn()) with at least this
+// many tets with four new corners: a small hole's count follows the factor weakly (most of its
+// tets are on its boundary, which Gmsh cannot change), so it needs a low factor to make its
+// count, which taught the large holes after it 1.7-1.9 times the tets they were to make.
+constexpr std::int64_t kInnerTetsToLearn = 2000;
+
+// The tets a fill is to make: those its target implies, or where it keeps the count of those
+// it removes (ReplacedQuality::removed_tets), that count pulled kPullToImplied of the way
+// towards the implied one. Aimed at the removed count alone, fills within 5% of it each, on
+// average 2.7% over, grew a mesh remeshed around a moving body by 75% in 89 steps.
+constexpr double kPullToImplied = 0.25;
+double target_tets(const FilledHole& filled, const ReplacedQuality& replaced) {
+  if (replaced.removed_tets == 0) return filled.implied_tets;
+  const auto removed = static_cast<double>(replaced.removed_tets);
+  return removed + kPullToImplied * (filled.implied_tets - removed);
+}
+
+// How much larger than asked the fill's tets with a new corner came out, judged by their
+// count: (their count / the count that would give the hole its target_tets, the tets with four
+// boundary corners counted as they are)^(-1/3); 0 when too few of them say it.
+double density_ratio(const FilledHole& filled, double target) {
+  const auto sized = static_cast<double>(filled.sized_tets);
+  const double wanted = target - static_cast<double>(filled.num_tets() - filled.sized_tets);
+  if (filled.sized_tets < kTetsToJudgeSize || wanted <= 0) return 0;
+  return std::cbrt(wanted / sized);
+}
 
 // badness() of the tets with a corner off the walls.
 double badness_off_walls(const FilledHole& filled, const FillOptions& options) {
@@ -184,47 +209,53 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
                                      FillAlgorithm algorithm, const ReplacedQuality& replaced, int threads) const {
   // How far Gmsh's edges overshoot its size callback depends on the hole (with one factor for
   // all, holes of other meshes came out with far fewer tets than the demo's): ask again,
-  // corrected by what the kept fill's new tets measured. A corrected fill is kept if
-  // it is within the limits, or the kept one was not (or is a large fill, which is not
-  // escalated further: FillOptions::escalate_up_to) and the corrected one is no worse than
-  // the tets it replaces or than the kept one. Judged by the whole fill, a stray sliver
+  // corrected by the tets the latest fill made against those it was to make. A corrected
+  // fill within the limits is kept if the kept one was not, or if its count is closer; one
+  // past them only if the kept one was too, and it is no worse than the tets it replaces or
+  // than the kept one: the count never costs quality. Judged by the whole fill, a stray sliver
   // decided the size of a hole, which then changed from run to run.
-  double factor = first_factor(algorithm);
+  const double factor = first_factor(algorithm);
   const bool hxt_optimiser =
       boundary.num_triangles() >= kHxtOptimiserFrom || replaced.max_sliver <= kDegenerateSliver;
   std::vector<SizeTry> tries;
   auto timed_attempt = [&](double at) {
     const auto start = std::chrono::steady_clock::now();
     auto filled = attempt(boundary, points, size, algorithm, at, hxt_optimiser, threads);
-    tries.push_back({at, filled.size_ratio_mean, filled.inner_size_ratio_mean,
+    const double target = target_tets(filled, replaced);
+    tries.push_back({at, static_cast<double>(filled.num_tets()) / target, density_ratio(filled, target),
                      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
                      static_cast<std::int64_t>(filled.num_tets()), filled.closed_gaps, threads});
-    learn(algorithm, filled, at);
+    learn(algorithm, filled, at, density_ratio(filled, target));
     return filled;
   };
   auto kept = timed_attempt(factor);
-  double exponent = 1, previous_factor = 0, previous_ratio = 0;
+  auto count_error = [&](const FilledHole& f) {
+    return std::abs(static_cast<double>(f.num_tets()) / target_tets(f, replaced) - 1);
+  };
+  // The latest attempt steers the next one, kept or not: a correction past the limits that is
+  // dropped still says how Gmsh's sizes followed the factor.
+  double at = factor, ratio = density_ratio(kept, target_tets(kept, replaced));
+  double exponent = kFirstExponent, previous_at = 0, previous_ratio = 0;
   for (int correction = 0; correction < kMaxSizeCorrections; ++correction) {
-    const double ratio = kept.size_ratio_mean;
-    if (kept.sized_tets < kTetsToJudgeSize || std::abs(ratio - 1) <= kSizeTolerance) break;
-    if (previous_factor > 0 && previous_factor != factor && previous_ratio != ratio)
-      exponent = std::clamp(std::log(previous_ratio / ratio) / std::log(previous_factor / factor), 0.5, 1.5);
-    const double next = std::clamp(factor / std::pow(ratio, 1 / exponent), kMinSizeFactor, kMaxSizeFactor);
+    if (ratio == 0 || count_error(kept) <= kCountTolerance) break;
+    if (previous_at > 0 && previous_at != at && previous_ratio != ratio)
+      exponent = std::clamp(std::log(previous_ratio / ratio) / std::log(previous_at / at), 0.5, 1.5);
+    const double next = std::clamp(at / std::pow(ratio, 1 / exponent), kMinSizeFactor, kMaxSizeFactor);
+    if (next == at) break;
+    FilledHole corrected;
     try {
-      auto corrected = timed_attempt(next);
-      const bool large = kept.num_tets() > options_.escalate_up_to;
-      const bool keep = within_limits(corrected, options_) ||
-                        ((!within_limits(kept, options_) || large) &&
-                         (no_worse(corrected, replaced, options_) ||
-                          badness_off_walls(corrected, options_) <= badness_off_walls(kept, options_)));
-      if (!keep) break;
-      previous_factor = factor;
-      previous_ratio = ratio;
-      factor = next;
-      kept = std::move(corrected);
+      corrected = timed_attempt(next);
     } catch (const FillFailure&) {
       break;
     }
+    previous_at = at, previous_ratio = ratio;
+    at = next, ratio = density_ratio(corrected, target_tets(corrected, replaced));
+    const bool keep = within_limits(corrected, options_)
+                          ? !within_limits(kept, options_) || count_error(corrected) < count_error(kept)
+                          : !within_limits(kept, options_) &&
+                                (no_worse(corrected, replaced, options_) ||
+                                 badness_off_walls(corrected, options_) <= badness_off_walls(kept, options_));
+    if (keep) kept = std::move(corrected);
   }
   kept.size_tries = std::move(tries);
   return kept;
@@ -236,11 +267,11 @@ double GmshFiller::first_factor(FillAlgorithm algorithm) const {
   return std::clamp(std::exp(learned_log_factor_[a] / learned_weight_[a]), kMinSizeFactor, kMaxSizeFactor);
 }
 
-void GmshFiller::learn(FillAlgorithm algorithm, const FilledHole& filled, double factor) const {
-  if (filled.inner_sized_tets < kInnerTetsToLearn || filled.inner_size_ratio_mean <= 0) return;
+void GmshFiller::learn(FillAlgorithm algorithm, const FilledHole& filled, double factor, double ratio) const {
+  if (filled.inner_sized_tets < kInnerTetsToLearn || ratio <= 0) return;
   const auto a = static_cast<std::size_t>(algorithm);
   const auto weight = static_cast<double>(filled.inner_sized_tets);
-  learned_log_factor_[a] += weight * std::log(factor / filled.inner_size_ratio_mean);
+  learned_log_factor_[a] += weight * std::log(factor / std::pow(ratio, 1 / kFirstExponent));
   learned_weight_[a] += weight;
 }
 

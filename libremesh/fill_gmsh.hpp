@@ -57,9 +57,10 @@ class GmshFiller {
   // The size factor a fill by `algorithm` starts from: FillOptions::size_factor for the first
   // one, then the factor the fills so far say would have hit the target (learn()).
   double first_factor(FillAlgorithm algorithm) const;
-  // One whole fill's factor and the size ratio of its tets with four new corners, weighted by
-  // their count.
-  void learn(FillAlgorithm algorithm, const FilledHole& filled, double factor) const;
+  // One whole fill's factor and the density ratio it gave against its target (density_ratio),
+  // weighted by its tets with four new corners: those alone follow the size asked of Gmsh, so
+  // a fill with few of them does not teach.
+  void learn(FillAlgorithm algorithm, const FilledHole& filled, double factor, double ratio) const;
   FillOptions options_;
   // Per algorithm, over the fills learn() saw: the sum of count * log(factor / ratio), and of count.
   mutable std::array<double, 2> learned_log_factor_{}, learned_weight_{};

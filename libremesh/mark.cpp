@@ -21,15 +21,14 @@
 
 namespace remesh {
 
-namespace {
-
-// Where a node was in the last valid mesh.
 Point old_point(const Mesh& mesh, const Field* disp, LocalId n) {
   Point p = mesh.point(n);
   if (disp)
     for (int k = 0; k < 3; ++k) p[k] -= disp->value(static_cast<std::size_t>(n), k);
   return p;
 }
+
+namespace {
 
 using vec::distance;
 
@@ -128,6 +127,32 @@ const Field* displacement_field(const Mesh& mesh) {
   return d;
 }
 
+namespace {
+
+// Scales the nodes' spacing by one factor so that the tets it implies over the whole mesh
+// (implied_tets at each tet's corner mean, `old` points) are the mesh's own count: a fill aims
+// at that count, and without this the mean edge at the nodes implied 0.87-0.96 of the tets of
+// the meshes measured (docs/design.md, "Size"). The sum is in fixed point, so that it is the
+// same on any rank count.
+void calibrate_to_count(const Mesh& mesh, const std::vector<Point>& old, std::vector<double>& size, const Comm& comm) {
+  constexpr double kUnit = 4294967296.0;  // 2^32 per tet implied
+  std::int64_t implied = 0, tets = 0;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    if (mesh.tet_ghost[t] != kOwned) continue;
+    const auto v = mesh.tet(t);
+    const double h = (size[v[0]] + size[v[1]] + size[v[2]] + size[v[3]]) / 4;
+    const double volume = std::abs(signed_volume(old[v[0]], old[v[1]], old[v[2]], old[v[3]]));
+    implied += std::llround(std::min(implied_tets(volume, h), 1e6) * kUnit);
+    ++tets;
+  }
+  implied = comm.sum(implied), tets = comm.sum(tets);
+  if (implied <= 0 || tets == 0) return;
+  const double scale = std::cbrt(static_cast<double>(implied) / kUnit / static_cast<double>(tets));
+  for (auto& h : size) h *= scale;
+}
+
+}  // namespace
+
 std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpec* spec, Topology* topology) {
   std::vector<double> size(mesh.num_nodes(), 0.0);
   if (spec) {
@@ -139,7 +164,8 @@ std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpe
     // Mean edge length at each node in the last valid mesh, summed in global-id order so every
     // piece computes the same bits; ghost-only nodes, whose edges are not all here, get the
     // owner's value. The old points once per node, not through the displacement array at both
-    // ends of every edge.
+    // ends of every edge. Then scaled so that the mesh implies its own tet count
+    // (calibrated_to_count).
     const Field* disp = displacement_field(mesh);
     std::vector<Point> old(mesh.num_nodes());
     for (std::size_t n = 0; n < mesh.num_nodes(); ++n) old[n] = old_point(mesh, disp, static_cast<LocalId>(n));
@@ -156,6 +182,7 @@ std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpe
       size[n] = edges.empty() ? 0.0 : sum / static_cast<double>(edges.size());
     }
     topo.node_halo().sync(comm, size);
+    calibrate_to_count(mesh, old, size, comm);
   }
   mesh.node_fields.assign(kMeshSize, VTK_DOUBLE, 1, size);
   return size;

@@ -75,10 +75,13 @@ const Field* accepted_size(const Mesh& mesh);
 
 // The Displacement array, or null; throws if it has not three components.
 const Field* displacement_field(const Mesh& mesh);
+// Where node n was in the last valid mesh: its point less its Displacement (`disp`, if any).
+Point old_point(const Mesh& mesh, const Field* disp, LocalId n);
 
 // The target size at every local node: from the spec if given, else the mesh's own MeshSize
 // array, else the mean length of the edges at the node in the last valid mesh (points minus
-// Displacement). Stores it as the Float64 point array MeshSize. Collective.
+// Displacement), all scaled by one factor so that the mesh implies its own tet count
+// (sizing.hpp implied_tets). Stores it as the Float64 point array MeshSize. Collective.
 // `topology`: the caller's topology of this mesh state (topology.hpp), else one is built.
 std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpec* spec, Topology* topology = nullptr);
 

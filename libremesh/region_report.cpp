@@ -20,6 +20,22 @@ const char* acceptance_name(Acceptance acceptance) {
   return "limits";
 }
 
+EdgeLengths edge_lengths(std::vector<double> lengths) {
+  EdgeLengths e;
+  if (lengths.empty()) return e;
+  const auto at = [&](double q) {
+    const auto k = static_cast<std::size_t>(q * static_cast<double>(lengths.size() - 1));
+    std::nth_element(lengths.begin(), lengths.begin() + static_cast<std::ptrdiff_t>(k), lengths.end());
+    return lengths[k];
+  };
+  double sum = 0;
+  for (double l : lengths) sum += l;
+  e.mean = sum / static_cast<double>(lengths.size());
+  e.p10 = at(0.1);
+  e.p90 = at(0.9);
+  return e;
+}
+
 namespace {
 
 template <class T, class Record>
@@ -28,14 +44,20 @@ concept same_record = std::same_as<std::remove_const_t<T>, Record>;
 // The field lists, each field with its JSON name, in the order the transport sends them.
 template <same_record<SizeTry> T, class Visit>
 void each_field(T& t, Visit&& visit) {
-  visit("size_factor", t.factor), visit("size_ratio", t.ratio), visit("inner_size_ratio", t.inner_ratio);
+  visit("size_factor", t.factor), visit("count_ratio", t.count_ratio);
+  visit("density_ratio", t.density_ratio);
   visit("seconds", t.seconds), visit("tets", t.tets), visit("closed_gaps", t.closed_gaps);
   visit("threads", t.threads), visit("failure", t.failure);
 }
 
 template <same_record<ReplacedQuality> T, class Visit>
 void each_field(T& q, Visit&& visit) {
-  visit("max_lambda", q.max_sliver), visit("max_kappa", q.max_skewness);
+  visit("max_lambda", q.max_sliver), visit("max_kappa", q.max_skewness), visit("removed_tets", q.removed_tets);
+}
+
+template <same_record<EdgeLengths> T, class Visit>
+void each_field(T& e, Visit&& visit) {
+  visit("p10", e.p10), visit("mean", e.mean), visit("p90", e.p90);
 }
 
 template <same_record<WallReport> T, class Visit>
@@ -50,6 +72,8 @@ void each_field(T& w, Visit&& visit) {
 template <same_record<RegionReport> T, class Visit>
 void each_field(T& r, Visit&& visit) {
   visit("id", r.id), visit("absorbed", r.absorbed), visit("tets_in", r.tets_in), visit("tets_out", r.tets_out);
+  visit("implied_tets", r.implied_tets), visit("removed_edges", r.removed_edges);
+  visit("created_edges", r.created_edges);
   visit("new_nodes", r.new_nodes), visit("retries", r.enlargements), visit("wall_triangles", r.wall_triangles);
   visit("failures", r.failures), visit("seconds", r.seconds), visit("min_dihedral_deg", r.min_dihedral);
   visit("max_lambda", r.max_sliver), visit("max_kappa", r.max_skewness);
@@ -195,6 +219,13 @@ void RegionTotals::add(const RegionReport& r) {
   }
   tets_in_ += r.tets_in;
   tets_out_ += r.tets_out;
+  implied_ += r.implied_tets;
+  if (r.tets_in >= kLargeRegion) {
+    const double ratio = static_cast<double>(r.tets_out) / static_cast<double>(r.tets_in);
+    large_ratio_lo_ = large_regions_ == 0 ? ratio : std::min(large_ratio_lo_, ratio);
+    large_ratio_hi_ = std::max(large_ratio_hi_, ratio);
+    ++large_regions_;
+  }
   new_nodes_ += r.new_nodes;
   min_dihedral_ = std::min(min_dihedral_, r.min_dihedral);
   max_sliver_ = std::max(max_sliver_, r.max_sliver);
@@ -241,6 +272,11 @@ void RegionTotals::put(Json& stats, bool walls_asked) const {
   stats["no_worse_replaced_max_kappa"] = replaced_skewness_;
   stats["tets_in"] = tets_in_;
   stats["tets_out"] = tets_out_;
+  stats["implied_tets"] = implied_;
+  stats["created_per_removed"] = tets_in_ > 0 ? static_cast<double>(tets_out_) / static_cast<double>(tets_in_) : 0.0;
+  stats["created_per_implied"] = implied_ > 0 ? static_cast<double>(tets_out_) / implied_ : 0.0;
+  stats["large_regions"] = large_regions_;
+  stats["large_created_per_removed_range"] = std::vector<double>{large_ratio_lo_, large_ratio_hi_};
   stats["new_nodes"] = new_nodes_;
   stats["retries"] = enlargements_;
   stats["min_dihedral_deg"] = min_dihedral_;
@@ -279,9 +315,11 @@ std::string RegionTotals::summary(bool cgal_asked, bool walls_asked) const {
     accepted += format(", %lld kept as they were (%lld tets, worst lambda %.2f, kappa %.2f)", count(kept_),
                        count(kept_tets_), kept_sliver_, kept_skewness_);
   auto text = format(
-      "%lld regions filled%s: %lld tets removed, %lld created, %lld new nodes, %lld retries; "
-      "min dihedral %.1f deg, max lambda %.2f, max kappa %.2f%s",
-      count(regions_), by.c_str(), count(tets_in_), count(tets_out_), count(new_nodes_), count(enlargements_),
+      "%lld regions filled%s: %lld tets removed, %lld created (%.2f per removed, %.2f of what the target "
+      "implies), %lld new nodes, %lld retries; min dihedral %.1f deg, max lambda %.2f, max kappa %.2f%s",
+      count(regions_), by.c_str(), count(tets_in_), count(tets_out_),
+      tets_in_ > 0 ? static_cast<double>(tets_out_) / static_cast<double>(tets_in_) : 0.0,
+      implied_ > 0 ? static_cast<double>(tets_out_) / implied_ : 0.0, count(new_nodes_), count(enlargements_),
       min_dihedral_, max_sliver_, max_skewness_, accepted.c_str());
   // Without --remesh-walls the only walls a fill changes are folded ones it repaired.
   if (walls_asked || wall_regions_ > 0)

@@ -24,11 +24,22 @@ namespace remesh {
 enum class Acceptance { Limits, NoWorse, KeptAsItWas };
 const char* acceptance_name(Acceptance acceptance);  // "limits", "no worse", "kept as it was"
 
+// A set of edges' lengths: 10th percentile, mean, 90th percentile (0 for none).
+struct EdgeLengths {
+  double p10 = 0, mean = 0, p90 = 0;
+  bool operator==(const EdgeLengths&) const = default;
+};
+// The lengths of the tets' edges, each edge once per tet it is in (the tets' own sizes).
+EdgeLengths edge_lengths(std::vector<double> lengths);
+
 struct RegionReport {
   GlobalId id = -1;
   std::vector<GlobalId> absorbed;  // regions an enlargement reached and filled with this one
   std::int64_t tets_in = 0;        // removed, enlargement included
   std::int64_t tets_out = 0, new_nodes = 0;
+  double implied_tets = 0;  // what the target implies for the hole (FilledHole::implied_tets)
+  // The edges of the removed tets in the last valid mesh and of the new tets.
+  EdgeLengths removed_edges, created_edges;
   int enlargements = 0;
   std::int64_t wall_triangles = 0;  // of the final hole's boundary: 0 for a hole in free volume
   std::vector<std::string> failures;  // why each failed attempt failed
@@ -81,7 +92,13 @@ class RegionTotals {
     double mean() const;
     double spread() const;
   };
+  // Regions of this many removed tets or more, whose created / removed the stats give as a range
+  // (smaller ones are mostly their boundary's tets).
+  static constexpr std::int64_t kLargeRegion = 1000;
   std::int64_t regions_ = 0, tets_in_ = 0, tets_out_ = 0, new_nodes_ = 0, enlargements_ = 0, by_cgal_ = 0;
+  double implied_ = 0;
+  std::int64_t large_regions_ = 0;
+  double large_ratio_lo_ = 0, large_ratio_hi_ = 0;
   double min_dihedral_ = 180, max_sliver_ = 1, max_skewness_ = 1, radius_ratio_ = 0, conforming_ = 0;
   PooledRatio edge_ratio_, size_ratio_;
   std::int64_t no_worse_ = 0;

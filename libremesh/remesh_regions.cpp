@@ -22,6 +22,7 @@
 #include "mark.hpp"
 #include "quality.hpp"
 #include "union_find.hpp"
+#include "vector3.hpp"
 
 namespace remesh {
 
@@ -466,13 +467,14 @@ class HoleFilling {
     }
     const auto& limits = c_.options.fill;
     hole.replaced = replaced_quality(c_.mesh, hole.tets, marks_);
+    if (!c_.spec) hole.replaced.removed_tets = static_cast<std::int64_t>(hole.tets.size());
     const bool may_enlarge = hole.enlargements < c_.options.max_enlarge;
     if (hole.finer.empty()) {
       hole.filled = c_.filler.fill(hole.boundary, points, plain, hole.replaced, may_enlarge);
     } else {
       hole.filled = c_.filler.fill(hole.boundary, points, asked_target(plain, hole.finer, limits.sigma), hole.replaced,
                                    may_enlarge);
-      hole.filled.size_conformity = size_conformity(hole.filled, points, plain, limits.sigma);
+      judge_by_target(hole.filled, points, plain, limits.sigma);
     }
     hole.old_cells = old.get();
     outcome.valid = true;
@@ -809,6 +811,34 @@ std::vector<std::size_t> filling_order(const std::vector<Hole>& holes) {
   return order;
 }
 
+// Every tet's six edges, the removed tets' in the last valid mesh.
+EdgeLengths removed_edges(const Mesh& mesh, const std::vector<LocalId>& tets) {
+  const Field* disp = displacement_field(mesh);
+  std::vector<double> lengths;
+  lengths.reserve(6 * tets.size());
+  for (auto t : tets) {
+    const auto v = mesh.tet(static_cast<std::size_t>(t));
+    std::array<Point, 4> p;
+    for (int k = 0; k < 4; ++k) p[k] = old_point(mesh, disp, v[k]);
+    for (int a = 0; a < 4; ++a)
+      for (int b = a + 1; b < 4; ++b) lengths.push_back(vec::distance(p[a], p[b]));
+  }
+  return edge_lengths(std::move(lengths));
+}
+
+EdgeLengths created_edges(const Mesh& mesh, const Hole& hole) {
+  const auto points = boundary_points(mesh, hole.boundary);
+  const FilledHole& f = hole.filled;
+  std::vector<double> lengths;
+  lengths.reserve(6 * f.num_tets());
+  for (std::size_t t = 0; t < f.num_tets(); ++t) {
+    const auto* v = &f.tets[4 * t];
+    for (int a = 0; a < 4; ++a)
+      for (int b = a + 1; b < 4; ++b) lengths.push_back(vec::distance(f.point(v[a], points), f.point(v[b], points)));
+  }
+  return edge_lengths(std::move(lengths));
+}
+
 RegionReport report_of(const Mesh& mesh, const Hole& hole) {
   const bool kept = hole.acceptance == Acceptance::KeptAsItWas;
   const FilledHole& f = hole.filled;
@@ -817,6 +847,9 @@ RegionReport report_of(const Mesh& mesh, const Hole& hole) {
   r.absorbed = hole.absorbed;
   r.tets_in = static_cast<std::int64_t>(hole.tets.size());
   r.tets_out = kept ? r.tets_in : static_cast<std::int64_t>(f.num_tets());
+  r.removed_edges = removed_edges(mesh, hole.tets);
+  r.created_edges = kept ? r.removed_edges : created_edges(mesh, hole);
+  r.implied_tets = kept ? static_cast<double>(r.tets_in) : f.implied_tets;
   r.new_nodes = static_cast<std::int64_t>(f.new_points.size());
   r.enlargements = hole.enlargements;
   r.wall_triangles = std::count(hole.boundary.across.begin(), hole.boundary.across.end(), -1);

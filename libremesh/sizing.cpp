@@ -37,6 +37,12 @@ double triangle_size_ratio(const std::array<Point, 3>& corners, const std::array
   return mean_edge / h;
 }
 
+namespace {
+double regular_tet_volume(double edge) { return edge * edge * edge / (6 * std::sqrt(2.0)); }
+}  // namespace
+
+double implied_tets(double volume, double h) { return volume / (kFilledTetShape * regular_tet_volume(h)); }
+
 double SizeSource::distance(const Point& p, double limit) const {
   switch (shape) {
     case Shape::Spot:

@@ -164,7 +164,8 @@ void FillFlags::declare(CLI::App& app, RemeshOptions& options) {
       ->capture_default_str()
       ->check(CLI::IsMember({"hxt", "delaunay"}));
   app.add_option("--size-factor", options.fill.size_factor,
-                 in_range("fraction of the target size asked of Gmsh (it makes longer edges than asked)",
+                 in_range("fraction of the target size the first fill asks of Gmsh (it makes longer edges than "
+                          "asked; each fill is then corrected by its tet count)",
                           ranges::size_factor))
       ->capture_default_str();
   app.add_option("--fill-threads", options.fill.threads,

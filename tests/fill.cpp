@@ -149,6 +149,11 @@ TEST_CASE("a fill's sizes are judged by the marker's own size criterion", "[fill
   CHECK(filled.sized_tets == static_cast<std::int64_t>(with_new_corner));
   CHECK(filled.size_ratio_mean == Approx(ratios / static_cast<double>(with_new_corner)));
   CHECK(filled.size_ratio_spread >= 0);
+  // The tets the target implies: the hole's volume over the volume a tet has at that spacing.
+  CHECK(filled.implied_tets == Approx(implied_tets(c.boundary.volume(), 0.1)).epsilon(1e-9));
+  auto judged = filled;
+  judge_by_target(judged, c.points, [](const Point&) { return 0.05; }, 1.9);
+  CHECK(judged.implied_tets == Approx(8 * filled.implied_tets).epsilon(1e-9));
   if (filled.new_edges > 0) {
     CHECK(filled.edge_ratio_mean > 0.3);
     CHECK(filled.edge_ratio_mean < 3);
@@ -286,7 +291,8 @@ TEST_CASE("a large fill is measured, verified and judged the same on any number 
   CHECK(judged_parallel.max_sliver == judged.max_sliver);
   CHECK(judged_parallel.poor_near == judged.poor_near);
   CHECK(judged_parallel.size_ratio_mean == judged.size_ratio_mean);
-  CHECK(judged_parallel.inner_size_ratio_mean == judged.inner_size_ratio_mean);
+  CHECK(judged_parallel.inner_sized_tets == judged.inner_sized_tets);
+  CHECK(judged_parallel.implied_tets == Approx(judged.implied_tets).epsilon(1e-12));
   CHECK(judged_parallel.size_conformity == judged.size_conformity);
   CHECK(judged_parallel.new_edges == judged.new_edges);
   CHECK(judged_parallel.edge_ratio_mean == judged.edge_ratio_mean);

@@ -71,7 +71,8 @@ TEST_CASE("a fill past the limits but no worse than what it replaces takes the c
   const auto filled = filler.fill(c.boundary, c.points, size, poor);
   CHECK(fill_defect(c.boundary, c.points, filled).empty());
   REQUIRE(filled.sized_tets >= 200);
-  CHECK(filled.size_ratio_mean == Approx(1).margin(0.1));  // the tolerance of fill_gmsh
+  // As many tets as the target implies, within the tolerance of fill_gmsh and the fill's variation.
+  CHECK(static_cast<double>(filled.num_tets()) / filled.implied_tets == Approx(1).margin(0.1));
 }
 
 TEST_CASE("a filler starts a hole from the size factor its earlier fills measured", "[fill_gmsh]") {
@@ -92,8 +93,8 @@ TEST_CASE("a filler starts a hole from the size factor its earlier fills measure
   CHECK(second.size_tries.front().factor < 0.9);
   // Closer to the target at once (this small hole's tets on its walls may still want a
   // correction: the factor is learned from the tets inside).
-  CHECK(std::abs(second.size_tries.front().ratio - 1) < std::abs(first.size_tries.front().ratio - 1) - 0.05);
-  CHECK(second.size_ratio_mean == Approx(1).margin(0.1));
+  CHECK(std::abs(second.size_tries.front().count_ratio - 1) < std::abs(first.size_tries.front().count_ratio - 1) - 0.05);
+  CHECK(static_cast<double>(second.num_tets()) / second.implied_tets == Approx(1).margin(0.1));
 }
 
 TEST_CASE("a size callback that throws fails that fill only, with its error", "[fill_gmsh]") {

@@ -16,6 +16,7 @@
 #include "move.hpp"
 #include "partition.hpp"
 #include "quality.hpp"
+#include "sizing.hpp"
 #include "support.hpp"
 
 using namespace remesh;
@@ -158,10 +159,26 @@ TEST_CASE("without a spec the mesh's own size is computed, stored and then used"
   CHECK(first.marked == 0);  // Kuhn tets match the size they define
   const Field* size = mesh.node_fields.find(kMeshSize);
   REQUIRE(size != nullptr);
-  // The corner node (0,0,0) has three axis edges, three face diagonals and one cube diagonal.
-  for (std::size_t n = 0; n < mesh.num_nodes(); ++n)
-    if (mesh.node_gid[n] == 0)
-      CHECK(size->value(n) == Approx((3 * 0.25 + 3 * 0.25 * std::sqrt(2.0) + 0.25 * std::sqrt(3.0)) / 7));
+  // The mean edge at each node, scaled by one factor: the corner node (0,0,0) has three axis
+  // edges, three face diagonals and one cube diagonal, the inner node (2,2,2) six, six and two.
+  const double corner_edge = (3 + 3 * std::sqrt(2.0) + std::sqrt(3.0)) / 7 * 0.25;
+  const double inner_edge = (6 + 6 * std::sqrt(2.0) + 2 * std::sqrt(3.0)) / 14 * 0.25;
+  double corner = 0, inner = 0;
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
+    if (mesh.node_gid[n] == 0) corner = size->value(n);
+    if (mesh.node_gid[n] == 2 + 5 * (2 + 5 * 2)) inner = size->value(n);
+  }
+  corner = comm.max(corner), inner = comm.max(inner);
+  CHECK(corner / inner == Approx(corner_edge / inner_edge).epsilon(1e-12));
+  // The factor makes the mesh imply its own tet count.
+  double implied = 0;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    if (mesh.tet_ghost[t] != kOwned) continue;
+    const auto v = mesh.tet(t);
+    const double h = (size->value(v[0]) + size->value(v[1]) + size->value(v[2]) + size->value(v[3])) / 4;
+    implied += implied_tets(signed_volume(mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2]), mesh.point(v[3])), h);
+  }
+  CHECK(comm.sum(implied) == Approx(6.0 * 4 * 4 * 4).epsilon(1e-6));
   // Halve the stored sizes: now every tet is too large for them... by a factor 2 > 1.9.
   Field* stored = mesh.node_fields.find(kMeshSize);
   for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {

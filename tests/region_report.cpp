@@ -15,6 +15,7 @@ RegionReport made_on(int rank, int k) {
   r.id = 100 * rank + k;
   r.absorbed = {r.id + 1, r.id + 2};
   r.tets_in = 11 + rank, r.tets_out = 12 + rank, r.new_nodes = 13 + rank, r.enlargements = 2 + k;
+  r.implied_tets = 11.5 * x, r.removed_edges = {x, 2 * x, 3 * x}, r.created_edges = {4 * x, 5 * x, 6 * x};
   r.wall_triangles = 14 + rank;
   r.failures = {"first failure on rank " + std::to_string(rank), ""};
   r.seconds = x, r.min_dihedral = 2 * x, r.max_sliver = 3 * x, r.max_skewness = 4 * x;
@@ -22,12 +23,12 @@ RegionReport made_on(int rank, int k) {
   r.edge_ratio_spread = 6 * x, r.new_edges = 15 + rank, r.size_ratio_mean = 7 * x, r.size_ratio_spread = 8 * x;
   r.sized_tets = 16 + rank;
   SizeTry tried;
-  tried.factor = x, tried.ratio = 2 * x, tried.inner_ratio = 3 * x, tried.seconds = 4 * x, tried.tets = 17 + rank;
+  tried.factor = x, tried.count_ratio = 2 * x, tried.density_ratio = 3 * x, tried.seconds = 4 * x, tried.tets = 17 + rank;
   tried.closed_gaps = 1 + rank, tried.threads = 2 + rank;
   tried.failure[0] = 'f', tried.failure[1] = static_cast<char>('0' + rank);
   r.size_tries = {tried, SizeTry{}};
   r.acceptance = Acceptance::NoWorse;
-  r.replaced = ReplacedQuality{9 * x, 10 * x};
+  r.replaced = ReplacedQuality{9 * x, 10 * x, 18 + rank};
   r.filler = Filler::Cgal;
   r.algorithm = FillAlgorithm::Delaunay;
   r.why = "why on rank " + std::to_string(rank);
@@ -83,11 +84,16 @@ TEST_CASE("a region's JSON names every field with the value it has", "[region_re
   CHECK(j["size_ratio_mean"] == r.size_ratio_mean);
   CHECK(j["size_ratio_spread"] == r.size_ratio_spread);
   CHECK(j["sized_tets"] == r.sized_tets);
+  CHECK(j["implied_tets"] == r.implied_tets);
+  CHECK(j["removed_edges"]["p10"] == r.removed_edges.p10);
+  CHECK(j["removed_edges"]["mean"] == r.removed_edges.mean);
+  CHECK(j["created_edges"]["p90"] == r.created_edges.p90);
+  CHECK(j["replaced"]["removed_tets"] == r.replaced.removed_tets);
   REQUIRE(j["size_tries"].size() == 2);
   const auto& tried = j["size_tries"][0];
   CHECK(tried["size_factor"] == r.size_tries[0].factor);
-  CHECK(tried["size_ratio"] == r.size_tries[0].ratio);
-  CHECK(tried["inner_size_ratio"] == r.size_tries[0].inner_ratio);
+  CHECK(tried["count_ratio"] == r.size_tries[0].count_ratio);
+  CHECK(tried["density_ratio"] == r.size_tries[0].density_ratio);
   CHECK(tried["seconds"] == r.size_tries[0].seconds);
   CHECK(tried["tets"] == r.size_tries[0].tets);
   CHECK(tried["closed_gaps"] == r.size_tries[0].closed_gaps);
@@ -115,8 +121,8 @@ TEST_CASE("a region's JSON names every field with the value it has", "[region_re
   CHECK(w["volume_change"] == r.walls.volume_change);
   CHECK(w["cad_fallbacks"] == r.walls.cad_fallbacks);
   CHECK(w["unfolded_patches"] == r.walls.unfolded_patches);
-  // Top level: 30 fields and the rank; nothing listed twice or left out.
-  CHECK(j.size() == 31);
+  // Top level: 33 fields and the rank; nothing listed twice or left out.
+  CHECK(j.size() == 34);
 }
 
 TEST_CASE("the totals keep a region kept as it was out of the fill's figures", "[region_report]") {
@@ -143,4 +149,28 @@ TEST_CASE("the totals keep a region kept as it was out of the fill's figures", "
   CHECK(j["no_worse_replaced_max_kappa"] == filled.replaced.max_skewness);
   CHECK(!j.contains("wall_regions"));  // no walls asked for or remeshed
   CHECK(totals.summary(false, false).rfind("2 regions filled: ", 0) == 0);
+}
+
+TEST_CASE("the totals give created per removed and per implied, and their range over large regions",
+          "[region_report]") {
+  RegionTotals totals;
+  auto region = [](std::int64_t in, std::int64_t out, double implied) {
+    RegionReport r;
+    r.tets_in = in, r.tets_out = out, r.implied_tets = implied;
+    return r;
+  };
+  totals.add(region(1000, 950, 1000));
+  totals.add(region(4000, 4400, 4200));
+  totals.add(region(100, 60, 90));  // too small to be in the range: mostly its boundary's tets
+  Json stats;
+  totals.put(stats, false);
+  const auto j = nlohmann::json::parse(stats.dump());
+  CHECK(j["implied_tets"] == 5290.0);
+  CHECK(j["created_per_removed"].get<double>() == Approx(5410.0 / 5100));
+  CHECK(j["created_per_implied"].get<double>() == Approx(5410.0 / 5290));
+  CHECK(j["large_regions"] == 2);
+  CHECK(j["large_created_per_removed_range"][0].get<double>() == Approx(0.95));
+  CHECK(j["large_created_per_removed_range"][1].get<double>() == Approx(1.1));
+  CHECK(totals.summary(false, false).find("5410 created (1.06 per removed, 1.02 of what the target implies)") !=
+        std::string::npos);
 }

@@ -19,6 +19,7 @@
 #include "quality.hpp"
 #include "remesh_regions.hpp"
 #include "repartition.hpp"
+#include "sizing.hpp"
 #include "support.hpp"
 
 using namespace remesh;
@@ -86,7 +87,74 @@ std::map<GlobalId, CellKey> owned_triangles(const Mesh& mesh) {
   return out;
 }
 
+// cube_mesh(n) graded towards its edge x = y = 0: the spacing grows by `growth` per layer away
+// from both sides, as a mesh refined towards a sharp edge is; its regions marked: the tets
+// around (0.25, 0.25, 0.5) within 0.25.
+Mesh graded_cube(int n, double growth, const Comm& comm) {
+  Mesh mesh = test::cube_mesh(n, comm);
+  const double total = (std::pow(growth, n) - 1) / (growth - 1);
+  auto graded = [&](double x) { return (std::pow(growth, x * n) - 1) / (growth - 1) / total; };
+  for (std::size_t p = 0; p < mesh.num_nodes(); ++p)
+    for (int k = 0; k < 2; ++k) mesh.coords[3 * p + k] = graded(mesh.coords[3 * p + k]);
+  mesh.tet_fields.assign(kRemeshMark, VTK_UNSIGNED_CHAR, 1, std::vector<std::uint8_t>(mesh.num_tets(), 0));
+  mesh.tri_fields.assign(kRemeshMark, VTK_UNSIGNED_CHAR, 1, std::vector<std::uint8_t>(mesh.num_tris(), 0));
+  set_regions(mesh, test::tets_around(mesh, {0.25, 0.25, 0.5}, 0, 0.25));
+  return mesh;
+}
+
+double volume_of(const Mesh& mesh, const std::vector<LocalId>& tets) {
+  double sum = 0;
+  for (auto t : tets) {
+    const auto v = mesh.tet(static_cast<std::size_t>(t));
+    sum += signed_volume(mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2]), mesh.point(v[3]));
+  }
+  return sum;
+}
+
 }  // namespace
+
+TEST_CASE("without a size spec a fill on a graded mesh keeps the tets it removes, with their edges",
+          "[remesh_regions]") {
+  // The mesh's own spacing (the mean edge at each node) grades the fill; the count is the
+  // removed tets': judged by that spacing alone, this mesh's tets (cube tets, far from regular)
+  // came back 30% fewer.
+  const Comm comm;
+  if (comm.size() > 1) return;
+  Mesh mesh = graded_cube(12, 1.25, comm);
+  assign_mesh_size(mesh, comm, nullptr);
+  const auto reports = remesh_regions(mesh, region_ids(mesh), RemeshOptions{}, nullptr);
+  REQUIRE(reports.size() == 1);
+  const auto& r = reports[0];
+  REQUIRE(r.tets_in >= 1000);
+  CHECK(static_cast<double>(r.tets_out) / static_cast<double>(r.tets_in) == Approx(1).margin(0.1));
+  // A cube tet's edges come in three lengths (h, h sqrt 2, h sqrt 3), the fill's in one: the
+  // percentiles differ more than the mean.
+  CHECK(r.created_edges.mean == Approx(r.removed_edges.mean).epsilon(0.1));
+  CHECK(r.created_edges.p10 == Approx(r.removed_edges.p10).epsilon(0.2));
+  CHECK(r.created_edges.p90 == Approx(r.removed_edges.p90).epsilon(0.2));
+  CHECK(merge_filled(mesh, comm).new_cells == r.tets_out);
+  CHECK(check_mesh(mesh, comm).valid());
+}
+
+TEST_CASE("with a size spec a fill makes the tets the spec implies for its hole", "[remesh_regions]") {
+  // The spec is finer than the mesh there (1,264 tets removed): the fill refines.
+  const Comm comm;
+  if (comm.size() > 1) return;
+  Mesh mesh = graded_cube(12, 1.25, comm);
+  const auto spec = SizeSpec::parse(R"({"default": 0.07})", "spec.json");
+  assign_mesh_size(mesh, comm, &spec);
+  std::vector<LocalId> hole;
+  const auto region = region_ids(mesh);
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    if (region[t] >= 0) hole.push_back(static_cast<LocalId>(t));
+  const double implied = implied_tets(volume_of(mesh, hole), 0.07);
+  const auto reports = remesh_regions(mesh, region, RemeshOptions{}, &spec);
+  REQUIRE(reports.size() == 1);
+  const auto& r = reports[0];
+  CHECK(r.implied_tets == Approx(implied).epsilon(0.05));  // the fill takes in tets around pinches too
+  CHECK(r.tets_out > 1.4 * static_cast<double>(r.tets_in));
+  CHECK(static_cast<double>(r.tets_out) / r.implied_tets == Approx(1).margin(0.1));
+}
 
 TEST_CASE("a region is cut out and filled: valid, same volume, the rest untouched", "[remesh_regions]") {
   const Comm comm;

@@ -95,3 +95,11 @@ TEST_CASE("a patch source follows its patch where the mesh has it, on any rank c
       "s.json");
   CHECK_THROWS_WITH(missing.attach(mesh, comm), "s.json: patch 9 has no boundary triangles in the mesh");
 }
+
+TEST_CASE("the tets a volume implies: a regular tet at its own edge is 1 / kFilledTetShape", "[sizing]") {
+  const double h = 0.3;
+  const double regular = h * h * h / (6 * std::sqrt(2.0));
+  CHECK(implied_tets(regular, h) == Approx(1 / kFilledTetShape));
+  CHECK(implied_tets(8 * regular, 2 * h) == Approx(1 / kFilledTetShape));  // the same shape, twice the size
+  CHECK(implied_tets(regular, h / 2) == Approx(8 / kFilledTetShape));      // half the spacing: 8 times as many
+}

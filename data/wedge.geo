@@ -71,7 +71,7 @@ If (edge_grading > 0)
   edges[] = Abs(Boundary{ Surface{wedge_faces[]}; });
   Field[3] = Distance;
   Field[3].CurvesList = {edges[]};
-  Field[3].Sampling = 40;
+  Field[3].NumPointsPerCurve = 40;
   Field[4] = MathEval;
   Field[4].F = Sprintf("%g + %g * F3", h_body / 4 / refine, edge_grading);
   Field[5] = Min;

@@ -147,7 +147,11 @@ GmshFiller::GmshFiller(FillOptions options)
   GmshSession::log_errors_instead_of_throwing();
   gmsh::option::setNumber("Mesh.MeshSizeFromPoints", 0);
   gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
-  gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 1);
+  // The size inside a hole is the target's alone: extended from the boundary too, Gmsh takes
+  // the smaller of the two, so a hole whose boundary is finer than its target (where a moving
+  // body's spacing has left) could not come out coarser: the whole demo mesh refilled at its
+  // spec made 1.29 times the tets the spec implies at any factor above 0.84, and 1.04 without.
+  gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 0);
 }
 
 GmshFiller::~GmshFiller() = default;

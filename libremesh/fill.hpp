@@ -66,8 +66,8 @@ struct FillOptions {
 };
 
 // One whole fill of a hole at one size factor (GmshFiller's size correction): the factor, its
-// tets over the tets it was to make (those it removed, or those its target implies), how much
-// larger than asked its tets came out by their count (1: as many as it was to make), its tets and its
+// tets over the tets it was to make (fill_gmsh target_tets), how much larger than asked its
+// tets came out by their count (density_ratio; 1: as many as it was to make), its tets, its
 // seconds (mending and measuring included), the gaps it closed and the threads it had. A try
 // that failed has no tets (HXT on several threads, filled again on one).
 struct SizeTry {
@@ -150,10 +150,9 @@ bool worst_forced_by_walls(const FilledHole& filled, const HoleBoundary& boundar
 struct ReplacedQuality {
   double max_sliver = 1, max_skewness = 1;
   // The removed tets' count where the fill is to keep it (no size spec: the target is the
-  // mesh's own spacing); 0: the fill makes the count its target implies
-  // (FilledHole::implied_tets). Kept, it is pulled a quarter of the way towards that count
-  // (fill_gmsh): a zone remeshed every step then comes back to what its spacing implies instead
-  // of drifting by each fill's error.
+  // mesh's own spacing, which gives the fill its grading); 0: the fill makes the count its
+  // target implies (FilledHole::implied_tets). Pulled towards the implied count, a zone
+  // remeshed every step drifted with the spacing its moving nodes dragged along (docs/design.md).
   std::int64_t removed_tets = 0;
   bool operator==(const ReplacedQuality&) const = default;
 };

@@ -99,6 +99,11 @@ constexpr std::size_t kThreadedFrom = 20000;
 // (fewer say more about the boundary than about Gmsh's sizing; at 200, the separation's holes
 // of 200-300 tets, left uncorrected, came back with 0.7-0.9 of their tets).
 constexpr double kCountTolerance = 0.05;
+// A fill within the quality limits gives way to a correction past them (no worse than the tets
+// it replaces) only when its count is more than this far off: kept within the limits whatever
+// their count, first fills 21-31% over made a mesh remeshed around a moving body grow 4% in 30
+// steps.
+constexpr double kCountBound = 0.1;
 constexpr std::int64_t kTetsToJudgeSize = 50;
 // Gmsh's sizes follow the factor as factor^a, with a between 0.5 and 1 depending on the hole
 // (thin holes, whose tets are mostly on their boundary, follow it least): the first correction
@@ -112,15 +117,10 @@ constexpr double kMinSizeFactor = 0.25, kMaxSizeFactor = 2.0;
 // count, which taught the large holes after it 1.7-1.9 times the tets they were to make.
 constexpr std::int64_t kInnerTetsToLearn = 2000;
 
-// The tets a fill is to make: those its target implies, or where it keeps the count of those
-// it removes (ReplacedQuality::removed_tets), that count pulled kPullToImplied of the way
-// towards the implied one. Aimed at the removed count alone, fills within 5% of it each, on
-// average 2.7% over, grew a mesh remeshed around a moving body by 75% in 89 steps.
-constexpr double kPullToImplied = 0.25;
+// The tets a fill is to make: those it removes where it keeps their count, else those its
+// target implies.
 double target_tets(const FilledHole& filled, const ReplacedQuality& replaced) {
-  if (replaced.removed_tets == 0) return filled.implied_tets;
-  const auto removed = static_cast<double>(replaced.removed_tets);
-  return removed + kPullToImplied * (filled.implied_tets - removed);
+  return replaced.removed_tets > 0 ? static_cast<double>(replaced.removed_tets) : filled.implied_tets;
 }
 
 // How much larger than asked the fill's tets with a new corner came out, judged by their
@@ -215,9 +215,10 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
   // all, holes of other meshes came out with far fewer tets than the demo's): ask again,
   // corrected by the tets the latest fill made against those it was to make. A corrected
   // fill within the limits is kept if the kept one was not, or if its count is closer; one
-  // past them only if the kept one was too, and it is no worse than the tets it replaces or
-  // than the kept one: the count never costs quality. Judged by the whole fill, a stray sliver
-  // decided the size of a hole, which then changed from run to run.
+  // past them if the kept one was too and it is no worse than the tets it replaces or than the
+  // kept one, or if the kept one's count is off by more than kCountBound and it is closer and
+  // no worse. Judged by the whole fill, a stray sliver decided the size of a hole, which then
+  // changed from run to run.
   const double factor = first_factor(algorithm);
   const bool hxt_optimiser =
       boundary.num_triangles() >= kHxtOptimiserFrom || replaced.max_sliver <= kDegenerateSliver;
@@ -254,11 +255,15 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
     }
     previous_at = at, previous_ratio = ratio;
     at = next, ratio = density_ratio(corrected, target_tets(corrected, replaced));
-    const bool keep = within_limits(corrected, options_)
-                          ? !within_limits(kept, options_) || count_error(corrected) < count_error(kept)
-                          : !within_limits(kept, options_) &&
-                                (no_worse(corrected, replaced, options_) ||
-                                 badness_off_walls(corrected, options_) <= badness_off_walls(kept, options_));
+    const bool closer = count_error(corrected) < count_error(kept);
+    bool keep = false;
+    if (within_limits(corrected, options_))
+      keep = !within_limits(kept, options_) || closer;
+    else if (!within_limits(kept, options_))
+      keep = no_worse(corrected, replaced, options_) ||
+             badness_off_walls(corrected, options_) <= badness_off_walls(kept, options_);
+    else
+      keep = count_error(kept) > kCountBound && closer && no_worse(corrected, replaced, options_);
     if (keep) kept = std::move(corrected);
   }
   kept.size_tries = std::move(tries);

@@ -165,7 +165,7 @@ std::vector<double> assign_mesh_size(Mesh& mesh, const Comm& comm, const SizeSpe
     // piece computes the same bits; ghost-only nodes, whose edges are not all here, get the
     // owner's value. The old points once per node, not through the displacement array at both
     // ends of every edge. Then scaled so that the mesh implies its own tet count
-    // (calibrated_to_count).
+    // (calibrate_to_count).
     const Field* disp = displacement_field(mesh);
     std::vector<Point> old(mesh.num_nodes());
     for (std::size_t n = 0; n < mesh.num_nodes(); ++n) old[n] = old_point(mesh, disp, static_cast<LocalId>(n));

@@ -66,7 +66,8 @@ TEST_CASE("a fill past the limits but no worse than what it replaces takes the c
   // the same code for both.
   options.algorithm = FillAlgorithm::Delaunay;
   const GmshFiller filler(options);
-  const SizeAt size = [](const Point&) { return 0.06; };
+  // Coarse enough to stay cheap: every tet of every attempt is mended, the limits being unmet.
+  const SizeAt size = [](const Point&) { return 0.1; };
   const ReplacedQuality poor{1e6, 1e6};
   const auto filled = filler.fill(c.boundary, c.points, size, poor);
   CHECK(fill_defect(c.boundary, c.points, filled).empty());

@@ -29,14 +29,6 @@ Cut cut(int n, double r_in, double r_out, const Comm& comm) {
   return c;
 }
 
-double tets_volume(const Mesh& mesh, const std::vector<LocalId>& tets) {
-  double v = 0;
-  for (auto t : tets) {
-    const auto n = mesh.tet(static_cast<std::size_t>(t));
-    v += signed_volume(mesh.point(n[0]), mesh.point(n[1]), mesh.point(n[2]), mesh.point(n[3]));
-  }
-  return v;
-}
 
 }  // namespace
 
@@ -45,7 +37,7 @@ TEST_CASE("a ball of tets leaves one closed shell enclosing its volume", "[hole]
   if (comm.size() > 1) return;
   const auto c = cut(6, 0, 0.3, comm);
   REQUIRE(c.boundary.num_shells() == 1);
-  CHECK(c.boundary.volume() == Approx(tets_volume(c.mesh, c.hole)).epsilon(1e-12));
+  CHECK(c.boundary.volume() == Approx(test::tets_volume(c.mesh, c.hole)).epsilon(1e-12));
   const auto points = boundary_points(c.mesh, c.boundary);
   CHECK(boundary_defect(c.boundary, points).empty());
   CHECK(pinch_tets(c.mesh, c.node_tets, c.boundary, c.in_hole).empty());
@@ -71,7 +63,7 @@ TEST_CASE("a hollow region has an outer shell first and a cavity", "[hole]") {
   REQUIRE(c.boundary.num_shells() == 2);
   CHECK(c.boundary.shell_volume[0] > 0);
   CHECK(c.boundary.shell_volume[1] < 0);
-  CHECK(c.boundary.volume() == Approx(tets_volume(c.mesh, c.hole)).epsilon(1e-12));
+  CHECK(c.boundary.volume() == Approx(test::tets_volume(c.mesh, c.hole)).epsilon(1e-12));
   CHECK(boundary_defect(c.boundary, boundary_points(c.mesh, c.boundary)).empty());
 }
 

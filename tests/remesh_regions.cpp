@@ -102,15 +102,6 @@ Mesh graded_cube(int n, double growth, const Comm& comm) {
   return mesh;
 }
 
-double volume_of(const Mesh& mesh, const std::vector<LocalId>& tets) {
-  double sum = 0;
-  for (auto t : tets) {
-    const auto v = mesh.tet(static_cast<std::size_t>(t));
-    sum += signed_volume(mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2]), mesh.point(v[3]));
-  }
-  return sum;
-}
-
 }  // namespace
 
 TEST_CASE("without a size spec a fill on a graded mesh keeps the tets it removes, with their edges",
@@ -147,7 +138,7 @@ TEST_CASE("with a size spec a fill makes the tets the spec implies for its hole"
   const auto region = region_ids(mesh);
   for (std::size_t t = 0; t < mesh.num_tets(); ++t)
     if (region[t] >= 0) hole.push_back(static_cast<LocalId>(t));
-  const double implied = implied_tets(volume_of(mesh, hole), 0.07);
+  const double implied = implied_tets(test::tets_volume(mesh, hole), 0.07);
   const auto reports = remesh_regions(mesh, region, RemeshOptions{}, &spec);
   REQUIRE(reports.size() == 1);
   const auto& r = reports[0];

@@ -146,6 +146,15 @@ std::vector<LocalId> tets_around_centre(const Mesh& mesh, double r_in, double r_
   return tets_around(mesh, {0.5, 0.5, 0.5}, r_in, r_out);
 }
 
+double tets_volume(const Mesh& mesh, const std::vector<LocalId>& tets) {
+  double v = 0;
+  for (auto t : tets) {
+    const auto n = mesh.tet(static_cast<std::size_t>(t));
+    v += signed_volume(mesh.point(n[0]), mesh.point(n[1]), mesh.point(n[2]), mesh.point(n[3]));
+  }
+  return v;
+}
+
 namespace {
 CutHole cut(Mesh mesh, const Point& centre, double r_in, double r_out) {
   CutHole c{std::move(mesh), {}, {}};

@@ -28,6 +28,9 @@ Mesh split_cube(int n, const Comm& comm);
 std::vector<LocalId> tets_around(const Mesh& mesh, const Point& centre, double r_in, double r_out);
 std::vector<LocalId> tets_around_centre(const Mesh& mesh, double r_in, double r_out);
 
+// The summed signed volume of the local tets `tets`.
+double tets_volume(const Mesh& mesh, const std::vector<LocalId>& tets);
+
 // The hole tets_around_centre(r_in, r_out) leaves in cube_mesh(n) (built on this rank alone),
 // its boundary and the boundary's points.
 struct CutHole {

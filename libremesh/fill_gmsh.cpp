@@ -96,13 +96,13 @@ constexpr std::size_t kThreadedFrom = 20000;
 // removes, or those its target implies) before it is asked again with a corrected size factor
 // (each attempt costs as much as the first): the resolution it replaces is kept within 10%
 // with the fill's own variation. Judged when it has at least this many tets with a new corner
-// (fewer say more about the boundary than about Gmsh's sizing; at 200, the separation's holes
-// of 200-300 tets, left uncorrected, came back with 0.7-0.9 of their tets).
+// (fewer say more about the boundary than about Gmsh's sizing; holes of a few hundred tets,
+// left uncorrected, came back with far fewer tets: docs/design.md, "Size").
 constexpr double kCountTolerance = 0.05;
 // A fill within the quality limits gives way to a correction past them (no worse than the tets
 // it replaces) only when its count is more than this far off: kept within the limits whatever
-// their count, first fills 21-31% over made a mesh remeshed around a moving body grow 4% in 30
-// steps.
+// their count, first fills far over their count grew a mesh remeshed around a moving body
+// (docs/design.md, "Size").
 constexpr double kCountBound = 0.1;
 constexpr std::int64_t kTetsToJudgeSize = 50;
 // Gmsh's sizes follow the factor as factor^a, with a between 0.5 and 1 depending on the hole
@@ -114,7 +114,7 @@ constexpr double kMinSizeFactor = 0.25, kMaxSizeFactor = 2.0;
 // The factor a fill starts from is learned from the earlier fills (learn()) with at least this
 // many tets with four new corners: a small hole's count follows the factor weakly (most of its
 // tets are on its boundary, which Gmsh cannot change), so it needs a low factor to make its
-// count, which taught the large holes after it 1.7-1.9 times the tets they were to make.
+// count, which taught the large holes after it far too many tets (docs/design.md, "Size").
 constexpr std::int64_t kInnerTetsToLearn = 2000;
 
 // The tets a fill is to make: those it removes where it keeps their count, else those its
@@ -149,8 +149,7 @@ GmshFiller::GmshFiller(FillOptions options)
   gmsh::option::setNumber("Mesh.MeshSizeFromCurvature", 0);
   // The size inside a hole is the target's alone: extended from the boundary too, Gmsh takes
   // the smaller of the two, so a hole whose boundary is finer than its target (where a moving
-  // body's spacing has left) could not come out coarser: the whole demo mesh refilled at its
-  // spec made 1.29 times the tets the spec implies at any factor above 0.84, and 1.04 without.
+  // body's spacing has left) could not come out coarser at any factor (docs/design.md, "Size").
   gmsh::option::setNumber("Mesh.MeshSizeExtendFromBoundary", 0);
 }
 

@@ -130,10 +130,10 @@ const Field* displacement_field(const Mesh& mesh) {
 namespace {
 
 // Scales the nodes' spacing by one factor so that the tets it implies over the whole mesh
-// (implied_tets at each tet's corner mean, `old` points) are the mesh's own count: a fill aims
-// at that count, and without this the mean edge at the nodes implied 0.87-0.96 of the tets of
-// the meshes measured (docs/design.md, "Size"). The sum is in fixed point, so that it is the
-// same on any rank count.
+// (implied_tets at each tet's corner mean, `old` points) are the mesh's own count, so that the
+// implied count the fill reports means the same with and without a spec (the mean edge at the
+// nodes alone implies fewer: docs/design.md, "Size"). The sum is in fixed point, so that it is
+// the same on any rank count.
 void calibrate_to_count(const Mesh& mesh, const std::vector<Point>& old, std::vector<double>& size, const Comm& comm) {
   constexpr double kUnit = 4294967296.0;  // 2^32 per tet implied
   std::int64_t implied = 0, tets = 0;

@@ -48,7 +48,7 @@ inline bool off_size(double ratio, double sigma) { return !(ratio <= sigma && ra
 // The number of tets a mesh at spacing h has per volume: a fill keeps the resolution it
 // replaces when it makes as many tets as its hole implies (docs/design.md, "Size"). Measured on
 // the filler's own tets, whose volume is on average kFilledTetShape of the regular tet of their
-// mean edge (Gmsh's optimised meshes; TetGen's and unoptimised ones are within 7% of it).
+// mean edge (Gmsh's optimised meshes; TetGen's and unoptimised ones are close: docs/design.md).
 constexpr double kFilledTetShape = 0.78;
 // The tets a volume implies at spacing h: volume / (kFilledTetShape * regular tet volume).
 double implied_tets(double volume, double h);

@@ -35,9 +35,8 @@ foreach(case ${TOOL_CASES})
   set_tests_properties(tool-${case} PROPERTIES TIMEOUT 120
     ENVIRONMENT "REMESH_TOOLS=${TOOL_DIR};REMESH_DATA=${PROJECT_SOURCE_DIR}/data;MPIEXEC=${MPIEXEC}")
 endforeach()
-# unit-1 runs every case on one rank, about 4 minutes alone; beside parallel-3 (ctest -j2) it took
-# more than 5. Its slowest cases fill holes under quality limits no fill meets, every attempt
-# mended.
+# unit-1 runs every case on one rank, beside parallel-3 under ctest -j2: its slowest cases fill
+# holes under quality limits no fill meets, every attempt mended, and need the longer limit.
 set_tests_properties(unit-1 PROPERTIES TIMEOUT 600)
 set_tests_properties(parallel-2 parallel-3 PROPERTIES TIMEOUT 300)
 add_test(NAME package COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/package.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${MPIEXEC})

@@ -99,14 +99,14 @@ constexpr std::size_t kThreadedFrom = 20000;
 // (fewer say more about the boundary than about Gmsh's sizing; holes of a few hundred tets,
 // left uncorrected, came back with far fewer tets: docs/design.md, "Size").
 constexpr double kCountTolerance = 0.05;
+constexpr std::int64_t kTetsToJudgeSize = 50;
 // A fill within the quality limits gives way to a correction past them (no worse than the tets
 // it replaces) only when its count is more than this far off: kept within the limits whatever
 // their count, first fills far over their count grew a mesh remeshed around a moving body
 // (docs/design.md, "Size").
 constexpr double kCountBound = 0.1;
-constexpr std::int64_t kTetsToJudgeSize = 50;
-// Gmsh's sizes follow the factor as factor^a, with a between 0.5 and 1 depending on the hole
-// (thin holes, whose tets are mostly on their boundary, follow it least): the first correction
+// Gmsh's sizes follow the factor as factor^a, a depending on the hole (thin holes, whose tets
+// are mostly on their boundary, follow it least; docs/design.md, "Size"): the first correction
 // assumes a = kFirstExponent, the next one uses the a the two attempts measured.
 constexpr double kFirstExponent = 0.7;
 constexpr int kMaxSizeCorrections = 3;
@@ -225,11 +225,11 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
   auto timed_attempt = [&](double at) {
     const auto start = std::chrono::steady_clock::now();
     auto filled = attempt(boundary, points, size, algorithm, at, hxt_optimiser, threads);
-    const double target = target_tets(filled, replaced);
-    tries.push_back({at, static_cast<double>(filled.num_tets()) / target, density_ratio(filled, target),
+    const double target = target_tets(filled, replaced), ratio = density_ratio(filled, target);
+    tries.push_back({at, static_cast<double>(filled.num_tets()) / target, ratio,
                      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
                      static_cast<std::int64_t>(filled.num_tets()), filled.closed_gaps, threads});
-    learn(algorithm, filled, at, density_ratio(filled, target));
+    learn(algorithm, filled, at, ratio);
     return filled;
   };
   auto kept = timed_attempt(factor);
@@ -238,7 +238,7 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
   };
   // The latest attempt steers the next one, kept or not: a correction past the limits that is
   // dropped still says how Gmsh's sizes followed the factor.
-  double at = factor, ratio = density_ratio(kept, target_tets(kept, replaced));
+  double at = factor, ratio = tries.back().density_ratio;
   double exponent = kFirstExponent, previous_at = 0, previous_ratio = 0;
   for (int correction = 0; correction < kMaxSizeCorrections; ++correction) {
     if (ratio == 0 || count_error(kept) <= kCountTolerance) break;
@@ -253,7 +253,7 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
       break;
     }
     previous_at = at, previous_ratio = ratio;
-    at = next, ratio = density_ratio(corrected, target_tets(corrected, replaced));
+    at = next, ratio = tries.back().density_ratio;
     const bool closer = count_error(corrected) < count_error(kept);
     bool keep = false;
     if (within_limits(corrected, options_))

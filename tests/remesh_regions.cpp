@@ -108,7 +108,7 @@ TEST_CASE("without a size spec a fill on a graded mesh keeps the tets it removes
           "[remesh_regions]") {
   // The mesh's own spacing (the mean edge at each node) grades the fill; the count is the
   // removed tets': judged by that spacing alone, this mesh's tets (cube tets, far from regular)
-  // came back 30% fewer.
+  // came back far fewer.
   const Comm comm;
   if (comm.size() > 1) return;
   Mesh mesh = graded_cube(12, 1.25, comm);
@@ -128,7 +128,7 @@ TEST_CASE("without a size spec a fill on a graded mesh keeps the tets it removes
 }
 
 TEST_CASE("with a size spec a fill makes the tets the spec implies for its hole", "[remesh_regions]") {
-  // The spec is finer than the mesh there (1,264 tets removed): the fill refines.
+  // The spec is finer than the mesh there: the fill refines (checked below).
   const Comm comm;
   if (comm.size() > 1) return;
   Mesh mesh = graded_cube(12, 1.25, comm);

@@ -388,7 +388,9 @@ PY
   scattered-quality)
     # Gmsh with its optimisation off leaves slivers all through the volume (as TetGen's -pq
     # does): each is cut out with the tets across its faces, not joined into one region; most
-    # of the mesh stays; the result is valid and not marked again.
+    # of the mesh stays; the result is valid and not marked again. The marks are the same every
+    # run; what the fill removes is not: HXT's fills differ from run to run, and every retry
+    # enlarges its region, so the fill's share is bounded looser than the marks'.
     gmsh -3 -format msh22 -nt 1 -setnumber optimize 0 "$data/wedge.geo" -o raw.msh >gmsh.log 2>&1 ||
       { tail -3 gmsh.log; fail "gmsh"; }
     run 2 remesh-split -i raw.msh -o raw.pvtu >/dev/null
@@ -403,7 +405,8 @@ assert given["quality"]["tets_above_max_sliver"] >= 50, given["quality"]
 assert mark["quality"] >= 50, mark
 assert colour["regions"] >= 20, colour["regions"]
 assert colour["largest_region_tets"] < 0.02 * tets, colour["largest_region_tets"]
-assert fill["tets_in"] <= 0.2 * tets, (fill["tets_in"], tets)
+assert mark["marked"] <= 0.1 * tets, (mark["marked"], tets)
+assert fill["tets_in"] <= 0.3 * tets, (fill["tets_in"], tets)
 assert fill["regions_within_limits"] + fill["regions_accepted_no_worse"] + fill["regions_kept_as_they_were"] == fill["regions"]
 PY
     run 2 remesh-mark -i out.pvtu -o again.pvtu --stats again.json >/dev/null

@@ -37,6 +37,7 @@ add_library(remesh STATIC
   remesh_regions.cpp
   repartition.cpp
   sizing.cpp
+  split.cpp
   stages.cpp
   json.cpp
   mark.cpp

@@ -9,7 +9,7 @@ namespace remesh {
 
 namespace {
 
-constexpr int kAllMarkBits = kMarkQuality | kMarkInvalid | kMarkSize | kMarkMotion | kMarkGrown | kMarkFoldedWall;
+constexpr int kAllMarkBits = kMarkQuality | kMarkInvalid | kMarkSize | kMarkMotion | kMarkGrown | kMarkFoldedWall | kMarkNearCut;
 
 template <std::size_t N>
 std::string repeated_corner(std::span<const LocalId, N> v, std::size_t cell, const char* what) {

@@ -11,6 +11,23 @@ void validate(const CycleOptions& options) {
   validate(options.balance);
 }
 
+namespace {
+
+// The second pass over the cuts of the regions the repartition split: the tets around them
+// remeshed as regions of their own, so that nothing shows where a cut ran. Its own splits
+// are not gone over again (balance drops RegionCut).
+template <class Stage>
+void remesh_near_cuts(Mesh& mesh, const Comm& comm, const CycleOptions& options, const SizeSpec* spec,
+                      HoleFiller& filler, Stopwatch* clock, Topology& topology, Geometry* geometry, Stage&& stage) {
+  stage("cut-mark", [&] { return near_cuts_stage(mesh, comm, clock, &topology); });
+  stage("cut-colour", [&] { return colour_stage(mesh, comm, clock, &topology); });
+  stage("cut-repartition", [&] { return repartition_stage(mesh, comm, options.repartition, clock, &topology); });
+  stage("cut-fill", [&] { return fill_stage(mesh, comm, options.fill, spec, filler, clock, true, &topology, geometry); });
+  stage("cut-merge", [&] { return merge_stage(mesh, comm, clock, &topology, FilledPieces::InMemory); });
+}
+
+}  // namespace
+
 std::vector<CycleStage> run_cycle(Mesh& mesh, const Comm& comm, const CycleOptions& options, const SizeSpec* spec,
                                   HoleFiller& filler, Stopwatch* clock, const StageDone& done,
                                   Geometry* geometry, std::optional<Halos> halos) {
@@ -54,6 +71,7 @@ std::vector<CycleStage> run_cycle(Mesh& mesh, const Comm& comm, const CycleOptio
     // Mark left MeshSize from this spec on these points (repartition moves nodes, not points).
     stage("fill", [&] { return fill_stage(mesh, comm, options.fill, spec, filler, clock, true, &topology, geometry); });
     stage("merge", [&] { return merge_stage(mesh, comm, clock, &topology, FilledPieces::InMemory); });
+    if (mesh.node_fields.find(kRegionCut)) remesh_near_cuts(mesh, comm, options, spec, filler, clock, topology, geometry, stage);
   }
   stage("balance", [&] { return balance_stage(mesh, comm, options.balance, clock, &topology); });
   return stages;

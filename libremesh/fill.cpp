@@ -549,6 +549,8 @@ HoleFiller::HoleFiller(FillOptions options) : options_(options), gmsh_(std::make
 
 HoleFiller::~HoleFiller() = default;
 
+void HoleFiller::start_stage() const { gmsh_->forget_learned(); }
+
 void HoleFiller::use_threads(int threads) {
   options_.threads = threads;
   gmsh_->use_threads(threads);

@@ -154,6 +154,10 @@ struct ReplacedQuality {
   // target implies (FilledHole::implied_tets). Pulled towards the implied count, a zone
   // remeshed every step drifted with the spacing its moving nodes dragged along (docs/design.md).
   std::int64_t removed_tets = 0;
+  // The fill makes removed_tets times this: the mesh's ReferenceTets over its tets now
+  // (fill_stage), so that the fills' own errors, each within its tolerance, do not add up over
+  // a run (docs/design.md, "Size").
+  double count_scale = 1;
   bool operator==(const ReplacedQuality&) const = default;
 };
 // Whether a valid fill is no worse than the tets it replaces: its tets with a corner off the
@@ -261,6 +265,10 @@ class HoleFiller {
                   const ReplacedQuality& replaced = {}, bool may_enlarge = false) const;
   // The threads of the fills from now on (FillOptions::threads, resolved), >= 1.
   void use_threads(int threads);
+  // What the fills learned of Gmsh's sizes is forgotten: every fill stage starts from
+  // FillOptions::size_factor, so that a stage makes the same fills in remesh-cycle as in its
+  // own tool.
+  void start_stage() const;
   int threads() const { return std::max(options_.threads, 1); }
 
  private:

@@ -120,7 +120,8 @@ constexpr std::int64_t kInnerTetsToLearn = 2000;
 // The tets a fill is to make: those it removes where it keeps their count, else those its
 // target implies.
 double target_tets(const FilledHole& filled, const ReplacedQuality& replaced) {
-  return replaced.removed_tets > 0 ? static_cast<double>(replaced.removed_tets) : filled.implied_tets;
+  return replaced.removed_tets > 0 ? replaced.count_scale * static_cast<double>(replaced.removed_tets)
+                                   : filled.implied_tets;
 }
 
 // How much larger than asked the fill's tets with a new corner came out, judged by their
@@ -222,10 +223,17 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
   const bool hxt_optimiser =
       boundary.num_triangles() >= kHxtOptimiserFrom || replaced.max_sliver <= kDegenerateSliver;
   std::vector<SizeTry> tries;
+  // A correction aims past the target by half the tolerance, on the far side from the attempt
+  // it corrects: aimed at the target itself, corrections stopped at the near edge of the band,
+  // always the same edge where the first fills all erred one way, and a mesh remeshed step
+  // after step drifted by that edge (docs/design.md, "Size").
+  double steer = 0;
   auto timed_attempt = [&](double at) {
     const auto start = std::chrono::steady_clock::now();
     auto filled = attempt(boundary, points, size, algorithm, at, hxt_optimiser, threads);
     const double target = target_tets(filled, replaced), ratio = density_ratio(filled, target);
+    const double past = static_cast<double>(filled.num_tets()) > target ? -kCountTolerance / 2 : kCountTolerance / 2;
+    steer = density_ratio(filled, target * (1 + past));
     tries.push_back({at, static_cast<double>(filled.num_tets()) / target, ratio,
                      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
                      static_cast<std::int64_t>(filled.num_tets()), filled.closed_gaps, threads});
@@ -241,10 +249,10 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
   double at = factor, ratio = tries.back().density_ratio;
   double exponent = kFirstExponent, previous_at = 0, previous_ratio = 0;
   for (int correction = 0; correction < kMaxSizeCorrections; ++correction) {
-    if (ratio == 0 || count_error(kept) <= kCountTolerance) break;
+    if (ratio == 0 || steer == 0 || count_error(kept) <= kCountTolerance) break;
     if (previous_at > 0 && previous_at != at && previous_ratio != ratio)
       exponent = std::clamp(std::log(previous_ratio / ratio) / std::log(previous_at / at), 0.5, 1.5);
-    const double next = std::clamp(at / std::pow(ratio, 1 / exponent), kMinSizeFactor, kMaxSizeFactor);
+    const double next = std::clamp(at / std::pow(steer, 1 / exponent), kMinSizeFactor, kMaxSizeFactor);
     if (next == at) break;
     FilledHole corrected;
     try {

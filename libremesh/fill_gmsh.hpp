@@ -28,6 +28,8 @@ class GmshFiller {
   // Threads, >= 1: Gmsh's for holes of kThreadedFrom boundary triangles or more, and the loops'
   // that measure, mend and verify the fills.
   void use_threads(int threads) { options_.threads = threads; }
+  // The first fill from now on starts from FillOptions::size_factor again.
+  void forget_learned() const { learned_log_factor_ = {}, learned_weight_ = {}; }
 
  private:
   // HXT's fill on options_.threads, and on one thread where that failed.

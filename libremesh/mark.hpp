@@ -24,6 +24,8 @@ constexpr std::uint8_t kMarkGrown = 16;
 // a symmetry plane leaves the plane's triangles at its root. On the triangle and the tet behind
 // it; the fill repairs such walls even without --remesh-walls (walls.hpp).
 constexpr std::uint8_t kMarkFoldedWall = 32;
+// Near the cut of a region split across ranks: the second pass over it (split.hpp).
+constexpr std::uint8_t kMarkNearCut = 64;
 
 struct MarkOptions {
   bool quality = true;

@@ -44,6 +44,9 @@ struct Mesh {
 
   std::vector<std::string> history;      // RemeshHistory, one line per tool run
   std::vector<std::string> patch_names;  // PatchNames, "id=name"
+  // ReferenceTets: the tet count fills without a size spec keep the mesh at (fill_stage sets
+  // it at the first such fill); 0: none yet.
+  std::int64_t reference_tets = 0;
 
   // How many times keep() ran: a Topology tells a changed state by it, as a keep() compacts in
   // place and may leave every size as it was (a migration that moves nothing).

@@ -32,6 +32,20 @@ class ScotchGraph {
   SCOTCH_Dgraph graph_;
 };
 
+class ScotchLocalGraph {
+ public:
+  ScotchLocalGraph() {
+    if (SCOTCH_graphInit(&graph_) != 0) throw Error("Scotch: cannot initialise a graph");
+  }
+  ~ScotchLocalGraph() { SCOTCH_graphExit(&graph_); }
+  ScotchLocalGraph(const ScotchLocalGraph&) = delete;
+  ScotchLocalGraph& operator=(const ScotchLocalGraph&) = delete;
+  SCOTCH_Graph* get() { return &graph_; }
+
+ private:
+  SCOTCH_Graph graph_;
+};
+
 class ScotchStrategy {
  public:
   ScotchStrategy() { SCOTCH_stratInit(&strategy_); }
@@ -85,16 +99,40 @@ double imbalance(const std::vector<std::int64_t>& per_part) {
   return largest / (total / static_cast<double>(per_part.size()));
 }
 
+namespace {
+
+std::vector<SCOTCH_Num> narrow(const std::vector<std::int64_t>& v) {
+  std::vector<SCOTCH_Num> out(v.size());
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    if (v[k] > std::numeric_limits<SCOTCH_Num>::max()) throw Error("PT-Scotch: graph too large for its 32-bit numbers");
+    out[k] = static_cast<SCOTCH_Num>(v[k]);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<int> partition_local_graph(const LocalGraph& graph, int parts) {
+  if (parts <= 1 || graph.vertices() == 0) return std::vector<int>(graph.vertices(), 0);
+  std::vector<SCOTCH_Num> offsets = narrow(graph.offsets), edges = narrow(graph.edges),
+                          vertex_weights = narrow(graph.vertex_weights), edge_weights = narrow(graph.edge_weights);
+  ::setenv("SCOTCH_PTHREAD_NUMBER", "1", 0);
+  ScotchLocalGraph scotch;
+  const auto n = static_cast<SCOTCH_Num>(graph.vertices());
+  if (SCOTCH_graphBuild(scotch.get(), 0, n, offsets.data(), offsets.data() + 1,
+                        vertex_weights.empty() ? nullptr : vertex_weights.data(), nullptr,
+                        static_cast<SCOTCH_Num>(edges.size()), edges.data(),
+                        edge_weights.empty() ? nullptr : edge_weights.data()) != 0)
+    throw Error("Scotch: cannot build the graph");
+  SCOTCH_randomReset();  // as in partition_graph: the same graph, the same parts
+  ScotchStrategy strategy;
+  std::vector<SCOTCH_Num> part(graph.vertices(), 0);
+  if (SCOTCH_graphPart(scotch.get(), parts, strategy.get(), part.data()) != 0) throw Error("Scotch: partitioning failed");
+  return {part.begin(), part.end()};
+}
+
 std::vector<int> partition_graph(const DistributedGraph& graph, const Comm& comm, int parts,
                                  const std::vector<std::int64_t>& capacities) {
-  auto narrow = [](const std::vector<std::int64_t>& v) {
-    std::vector<SCOTCH_Num> out(v.size());
-    for (std::size_t k = 0; k < v.size(); ++k) {
-      if (v[k] > std::numeric_limits<SCOTCH_Num>::max()) throw Error("PT-Scotch: graph too large for its 32-bit numbers");
-      out[k] = static_cast<SCOTCH_Num>(v[k]);
-    }
-    return out;
-  };
   std::vector<SCOTCH_Num> offsets = narrow(graph.offsets), edges = narrow(graph.edges), weights = narrow(graph.weights);
   // PT-Scotch 7 starts worker threads in every rank by default; on a node already running one
   // rank per core they only compete, ten times slower. A user's own setting wins.

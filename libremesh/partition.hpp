@@ -31,6 +31,19 @@ struct DistributedGraph {
 std::vector<int> partition_graph(const DistributedGraph& graph, const Comm& comm, int parts,
                                  const std::vector<std::int64_t>& capacities = {});
 
+// A graph held whole by one rank: compressed rows, symmetric, weights optional.
+struct LocalGraph {
+  std::vector<std::int64_t> offsets{0};
+  std::vector<std::int64_t> edges;
+  std::vector<std::int64_t> vertex_weights;  // empty: all 1
+  std::vector<std::int64_t> edge_weights;    // per entry of edges; empty: all 1
+  std::size_t vertices() const { return offsets.size() - 1; }
+};
+
+// A part for each vertex, from Scotch's sequential partitioner, balancing the vertex weights
+// and cutting little edge weight. Not collective.
+std::vector<int> partition_local_graph(const LocalGraph& graph, int parts);
+
 // A part for every local tet (ghosts get their owner's part), balancing owned tets and
 // cutting few faces: PT-Scotch on the distributed dual graph. `topology`: the caller's
 // topology of this mesh state, else one is built. Collective.

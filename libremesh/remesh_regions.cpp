@@ -467,7 +467,10 @@ class HoleFilling {
     }
     const auto& limits = c_.options.fill;
     hole.replaced = replaced_quality(c_.mesh, hole.tets, marks_);
-    if (!c_.spec) hole.replaced.removed_tets = static_cast<std::int64_t>(hole.tets.size());
+    if (!c_.spec) {
+      hole.replaced.removed_tets = static_cast<std::int64_t>(hole.tets.size());
+      hole.replaced.count_scale = c_.options.count_scale;
+    }
     const bool may_enlarge = hole.enlargements < c_.options.max_enlarge;
     if (hole.finer.empty()) {
       hole.filled = c_.filler.fill(hole.boundary, points, plain, hole.replaced, may_enlarge);

@@ -34,6 +34,7 @@ struct RemeshOptions {
   // marked (RemeshMark on the triangle) are remeshed before the fill (walls.hpp).
   WallOptions walls;
   CadOptions cad;  // how --geometry's faces are matched to the patches (cad_match.hpp)
+  double count_scale = 1;  // without a spec (ReplacedQuality::count_scale); fill_stage sets it
 };
 
 // A region that could not be filled: the message names it, its size and where it is.

@@ -1,5 +1,7 @@
 #include "stages.hpp"
 
+#include <vtkType.h>
+
 #include <algorithm>
 
 #include "balance.hpp"
@@ -15,6 +17,13 @@
 namespace remesh {
 
 namespace {
+
+// Drops RegionCut: the cut it tells of is gone, or was gone over.
+void drop_region_cut(Mesh& mesh) {
+  auto& fields = mesh.node_fields.fields;
+  fields.erase(std::remove_if(fields.begin(), fields.end(), [](const Field& f) { return f.name == kRegionCut; }),
+               fields.end());
+}
 
 // This rank's owned tets in a region: what it will remesh.
 std::int64_t owned_region_tets(const Mesh& mesh, const std::vector<GlobalId>& region) {
@@ -126,6 +135,19 @@ StageReport mark_stage(Mesh& mesh, const Comm& comm, const MarkOptions& options,
   return report;
 }
 
+StageReport near_cuts_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock, Topology* topology) {
+  phase(clock, "mark near cuts");
+  std::optional<Topology> own;
+  Topology& topo = shared_or_own(topology, own, mesh, comm);
+  const std::int64_t marked = mark_near_cuts(mesh, kNearCutLayers, comm, topo);
+  StageReport report;
+  report.stats["tets"] = comm.sum(static_cast<std::int64_t>(mesh.num_owned_tets()));
+  report.stats["marked"] = marked;
+  report.summary = format("marked %lld tets within %d node layers of the cuts of split regions",
+                          static_cast<long long>(marked), kNearCutLayers + 1);
+  return report;
+}
+
 StageReport colour_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock, Topology* topology) {
   require_array(mesh, kRemeshMark, "remesh-mark");
   phase(clock, "colour");
@@ -160,7 +182,39 @@ StageReport colour_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock, Topolog
 void validate(const RepartitionStageOptions& options) {
   require_range(ranges::tolerance, options.plan.tolerance);
   require_range(ranges::margin, options.margin);
+  require_range(ranges::split_above, options.split.split_above);
 }
+
+namespace {
+
+// The split's figures and lines; the regions it cut get their new ids in Region and the cut's
+// nodes RegionCut (the array is dropped when nothing was cut, so it always tells this split).
+void record_split(Mesh& mesh, const SplitResult& split, StageReport& report) {
+  if (split.any_cut()) {
+    store_regions(mesh, split.region);
+    mesh.node_fields.assign(kRegionCut, VTK_DOUBLE, 1, split.cut_node);
+  } else {
+    drop_region_cut(mesh);
+  }
+  std::vector<Json> items;
+  for (const auto& s : split.splits) {
+    Json item;
+    item["region"] = s.region;
+    item["tets"] = s.tets;
+    item["parts"] = s.parts;
+    if (!s.why.empty()) item["not_split_because"] = s.why;
+    items.push_back(item);
+    report.notes.push_back(s.parts > 1 ? format("region %lld (%lld tets with its margin) split into %d parts",
+                                                static_cast<long long>(s.region), static_cast<long long>(s.tets), s.parts)
+                                       : format("region %lld (%lld tets with its margin) not split: %s",
+                                                static_cast<long long>(s.region), static_cast<long long>(s.tets),
+                                                s.why.c_str()));
+  }
+  report.stats["split_regions"] = items;
+  report.stats["cut_faces"] = split.cut_faces;
+}
+
+}  // namespace
 
 StageReport repartition_stage(Mesh& mesh, const Comm& comm, const RepartitionStageOptions& options,
                               Stopwatch* clock, Topology* topology) {
@@ -177,7 +231,10 @@ StageReport repartition_stage(Mesh& mesh, const Comm& comm, const RepartitionSta
   std::optional<Topology> own;
   Topology& topo = shared_or_own(topology, own, mesh, comm);
   const auto planned = options.margin > 0 ? regions_with_margin(mesh, region, options.margin, comm, &topo) : region;
-  const auto plan = plan_repartition(mesh, planned, comm, options.plan, &topo);
+  const int parts = options.plan.parts > 0 ? options.plan.parts : comm.size();
+  const auto split = split_oversized_regions(mesh, region, planned, parts, options.split, comm, topo);
+  record_split(mesh, split, report);
+  const auto plan = plan_repartition(mesh, split.planned, comm, options.plan, &topo);
   phase(clock, "migrate");
   topo.invalidate(migrate(mesh, plan.part, comm));
   verify_regions_local(mesh, region_ids(mesh), comm);
@@ -194,11 +251,29 @@ StageReport repartition_stage(Mesh& mesh, const Comm& comm, const RepartitionSta
   for (auto id : plan.oversized)
     report.notes.push_back("region " + std::to_string(id) +
                            " is larger than a fair share of the work: one rank remeshes it");
-  report.summary = format("every region on one rank (%s plan, %lld tets moved); imbalance: tets %.3f, nodes %.3f, work %.3f",
-                          plan.method.c_str(), static_cast<long long>(plan.moving), plan.tet_imbalance,
+  int cut = 0;
+  for (const auto& s : split.splits) cut += s.parts > 1;
+  report.summary = format("every region on one rank (%s plan, %lld tets moved%s); imbalance: tets %.3f, nodes %.3f, work %.3f",
+                          plan.method.c_str(), static_cast<long long>(plan.moving),
+                          cut > 0 ? format(", %d regions split", cut).c_str() : "", plan.tet_imbalance,
                           plan.node_imbalance, plan.work_imbalance);
   return report;
 }
+
+namespace {
+
+// Fills without a spec keep the mesh at its ReferenceTets, set here the first time: each aims
+// at the tets it removes times the reference over the tets now, within kMaxCountScale either
+// way (most of a drift is undone over a few steps, and no fill strays far from its count).
+constexpr double kMaxCountScale = 1.1;
+double count_scale(Mesh& mesh, const Comm& comm) {
+  const std::int64_t now = comm.sum(static_cast<std::int64_t>(mesh.num_owned_tets()));
+  if (mesh.reference_tets <= 0) mesh.reference_tets = now;
+  return std::clamp(static_cast<double>(mesh.reference_tets) / static_cast<double>(now), 1 / kMaxCountScale,
+                    kMaxCountScale);
+}
+
+}  // namespace
 
 void validate(const RemeshOptions& options) {
   require_range(ranges::max_enlarge, options.max_enlarge);
@@ -228,7 +303,10 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
   const int threads =
       options.fill.threads > 0 ? options.fill.threads : threads_for_work(comm, owned_region_tets(mesh, region));
   filler.use_threads(threads);
-  const auto reports = comm.agree([&] { return remesh_regions(mesh, region, options, spec, filler, geometry); });
+  filler.start_stage();
+  RemeshOptions kept = options;
+  if (!spec) kept.count_scale = count_scale(mesh, comm);
+  const auto reports = comm.agree([&] { return remesh_regions(mesh, region, kept, spec, filler, geometry); });
   if (topology) topology->invalidate();
 
   StageReport report = fill_report(reports, comm, options, threads);
@@ -270,6 +348,7 @@ StageReport balance_stage(Mesh& mesh, const Comm& comm, const BalanceOptions& op
                           Topology* topology) {
   validate(options);
   phase(clock, "balance");
+  drop_region_cut(mesh);  // the cycle is over, and with it any cut's second pass
   std::optional<Topology> own;
   Topology& topo = shared_or_own(topology, own, mesh, comm);
   const MeshBalance before = measure_balance(mesh, comm, &topo);

@@ -19,6 +19,7 @@
 #include "remesh_regions.hpp"
 #include "repartition.hpp"
 #include "sizing.hpp"
+#include "split.hpp"
 #include "stopwatch.hpp"
 
 namespace remesh {
@@ -41,7 +42,7 @@ inline constexpr OptionRange min_angle{"min-angle", 0, 60}, max_sliver{"max-sliv
     max_skewness{"max-skewness", 1, 1e6}, sigma{"sigma", 1, 100}, grow{"grow", 0, kMaxRoom},
     max_volume_change{"max-volume-change", 1e-12, 1e6}, tolerance{"tolerance", 1, 10}, margin{"margin", 0, 20},
     max_enlarge{"max-enlarge", 0, 20}, size_factor{"size-factor", 0.1, 2}, fill_threads{"fill-threads", 0, 1024},
-    feature_angle{"feature-angle", 1, 179}, threshold{"threshold", 1, 100};
+    feature_angle{"feature-angle", 1, 179}, threshold{"threshold", 1, 100}, split_above{"split-above", 0, 100};
 }  // namespace ranges
 std::string range_text(const OptionRange& range);  // "[lo, hi]"
 void validate(const MarkOptions& options);
@@ -49,12 +50,18 @@ void validate(const MarkOptions& options);
 StageReport mark_stage(Mesh& mesh, const Comm& comm, const MarkOptions& options, const SizeSpec* spec,
                        Stopwatch* clock = nullptr, Topology* topology = nullptr);
 
+// The second pass over the cuts of split regions (split.hpp): RemeshMark on the tets within
+// kNearCutLayers node layers of a RegionCut node, and on them alone. Balance drops RegionCut.
+constexpr int kNearCutLayers = 0;
+StageReport near_cuts_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock = nullptr, Topology* topology = nullptr);
+
 StageReport colour_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock = nullptr, Topology* topology = nullptr);
 
 struct RepartitionStageOptions {
   RepartitionOptions plan;
   // Node layers kept around each region on its rank, so that the fill's enlargements stay there.
   int margin = 3;
+  SplitOptions split;
 };
 void validate(const RepartitionStageOptions& options);
 

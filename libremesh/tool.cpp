@@ -216,6 +216,11 @@ void declare_repartition_flags(CLI::App& app, RepartitionStageOptions& options) 
                           "(as many as the enlargements a region may need)",
                           ranges::margin))
       ->capture_default_str();
+  app.add_option("--split-above", options.split.split_above,
+                 in_range("a region whose work (its tets with the margin) is more than this many times the mean "
+                          "work per rank is cut into parts that several ranks fill (0: never)",
+                          ranges::split_above))
+      ->capture_default_str();
 }
 
 void declare_balance_flags(CLI::App& app, BalanceOptions& options) {

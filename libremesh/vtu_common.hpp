@@ -15,6 +15,7 @@ inline constexpr const char* kPatch = "Patch";
 inline constexpr const char* kPatchAliases[] = {"Patch", "gmsh:physical", "medit:ref", "CellEntityIds"};
 inline constexpr const char* kHistory = "RemeshHistory";
 inline constexpr const char* kPatchNames = "PatchNames";
+inline constexpr const char* kReferenceTets = "ReferenceTets";
 
 // NAME_<piece>.vtu for NAME.pvtu.
 inline std::string piece_name(const std::filesystem::path& pvtu, int piece) {

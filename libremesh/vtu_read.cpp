@@ -210,6 +210,21 @@ void read_cell_arrays(vtkCellData* cd, const std::string& file, const CellRows& 
   }
 }
 
+// The ReferenceTets field data: one positive count, or none.
+std::int64_t reference_tets(const std::vector<std::string>& text, const std::string& file) {
+  if (text.empty()) return 0;
+  std::size_t end = 0;
+  long long value = 0;
+  try {
+    value = std::stoll(text.front(), &end);
+  } catch (const std::exception&) {
+    end = 0;
+  }
+  if (text.size() != 1 || end != text.front().size() || value <= 0)
+    throw Error(file + ": field data " + kReferenceTets + " is not one positive tet count");
+  return value;
+}
+
 // Converts one piece. Without ids, nodes and cells are numbered by position from the offsets.
 Mesh to_mesh(vtkUnstructuredGrid* grid, const std::string& file, bool ids_required,
              Validation validation = Validation::Full) {
@@ -221,6 +236,7 @@ Mesh to_mesh(vtkUnstructuredGrid* grid, const std::string& file, bool ids_requir
   read_cell_arrays(grid->GetCellData(), file, rows, mesh);
   mesh.history = strings(grid->GetFieldData(), kHistory);
   mesh.patch_names = strings(grid->GetFieldData(), kPatchNames);
+  mesh.reference_tets = reference_tets(strings(grid->GetFieldData(), kReferenceTets), file);
   return mesh;
 }
 vtkSmartPointer<vtkUnstructuredGrid> read_vtu(const fs::path& file) {
@@ -304,6 +320,7 @@ std::string layout_text(const Mesh& mesh) {
   for (const auto& h : mesh.history) s << one_line(h) << "\n";
   s << mesh.patch_names.size() << "\n";
   for (const auto& p : mesh.patch_names) s << one_line(p) << "\n";
+  s << mesh.reference_tets << "\n";
   return s.str();
 }
 
@@ -333,6 +350,7 @@ void adopt_layout(Mesh& mesh, const std::string& text) {
   };
   lines(mesh.history);
   lines(mesh.patch_names);
+  s >> mesh.reference_tets;
 }
 
 // Every rank ends with rank 0's arrays and field data; a rank whose own arrays differ fails.
@@ -352,6 +370,7 @@ void agree_on_layout(Mesh& mesh, bool has_data, const std::string& where, const 
   }
   mesh.history = reference.history;
   mesh.patch_names = reference.patch_names;
+  mesh.reference_tets = reference.reference_tets;
   comm.raise_if_any(error);
 }
 

@@ -148,6 +148,7 @@ vtkSmartPointer<vtkUnstructuredGrid> to_grid(const Mesh& mesh) {
   auto fd = vtkSmartPointer<vtkFieldData>::New();
   fd->AddArray(string_array(kHistory, mesh.history));
   if (!mesh.patch_names.empty()) fd->AddArray(string_array(kPatchNames, mesh.patch_names));
+  if (mesh.reference_tets > 0) fd->AddArray(string_array(kReferenceTets, {std::to_string(mesh.reference_tets)}));
   grid->SetFieldData(fd);
   return grid;
 }

@@ -2,13 +2,16 @@
 # One remeshing cycle on a moved mesh: mark -> colour -> repartition -> fill -> merge -> balance.
 # Each stage is a separate MPI run that reads the previous stage's files; the input is never
 # touched, and OUT appears only when every stage has succeeded. When mark finds nothing to
-# remesh the cycle goes straight to balance (mesh motion alone).
+# remesh the cycle goes straight to balance (mesh motion alone). When remesh-repartition split
+# a region across ranks, the tets around its cut go through colour, repartition, fill and
+# merge again before balance (cut-* stages), as in remesh-cycle.
 #
 #   remesh-cycle.sh IN.pvtu OUT.pvtu [-n RANKS] [--keep DIR] [--size-spec SPEC]
-#                   [--max-enlarge N] [--margin N] [--filler gmsh|cgal] [--size-factor F]
-#                   [--fill-threads N]
+#                   [--max-enlarge N] [--margin N] [--split-above F] [--filler gmsh|cgal]
+#                   [--size-factor F] [--fill-threads N]
 #
-# --max-enlarge, --filler, --size-factor and --fill-threads go to remesh-fill, --margin to remesh-repartition
+# --max-enlarge, --filler, --size-factor and --fill-threads go to remesh-fill, --margin and
+# --split-above to remesh-repartition
 # (defaults: theirs; a margin below the enlargements can make a fill fail where it reaches
 # another rank).
 # RANKS must equal IN's piece count (default: that count). --keep DIR leaves every stage's
@@ -19,7 +22,7 @@
 set -eu
 usage() {
   echo "usage: remesh-cycle.sh IN.pvtu OUT.pvtu [-n RANKS] [--keep DIR] [--size-spec SPEC] [--max-enlarge N] [--margin N]" \
-    "[--filler gmsh|cgal] [--size-factor F] [--fill-threads N]" >&2
+    "[--split-above F] [--filler gmsh|cgal] [--size-factor F] [--fill-threads N]" >&2
   exit 2
 }
 [ $# -ge 2 ] || usage
@@ -32,7 +35,7 @@ while [ $# -gt 0 ]; do
     --keep) [ $# -ge 2 ] || usage; keep=$2; shift 2 ;;
     --size-spec) [ $# -ge 2 ] || usage; spec=$2; shift 2 ;;
     --max-enlarge | --filler | --size-factor | --fill-threads) [ $# -ge 2 ] || usage; fill_options="$fill_options $1 $2"; shift 2 ;;
-    --margin) [ $# -ge 2 ] || usage; repartition_options="--margin $2"; shift 2 ;;
+    --margin | --split-above) [ $# -ge 2 ] || usage; repartition_options="$repartition_options $1 $2"; shift 2 ;;
     *) usage ;;
   esac
 done
@@ -83,4 +86,19 @@ stage repartition remesh-repartition -i "$work/coloured.pvtu" -o "$work/local.pv
 # shellcheck disable=SC2086
 stage fill remesh-fill -i "$work/local.pvtu" -o "$work/filled.pvtu" $spec_option $fill_options --stats "$work/fill.json"
 stage merge remesh-merge -i "$work/filled.pvtu" -o "$work/merged.pvtu" --stats "$work/merge.json"
-stage balance remesh-balance -i "$work/merged.pvtu" -o "$out" --stats "$work/balance.json"
+merged=$work/merged.pvtu
+if grep -q 'Name="RegionCut"' "$merged"; then
+  # A region was split across ranks: the tets around its cut are remeshed again (remesh-cycle's
+  # second pass).
+  stage cut-mark remesh-mark --near-cuts -i "$merged" -o "$work/cut-marked.pvtu" --stats "$work/cut-mark.json"
+  stage cut-colour remesh-colour -i "$work/cut-marked.pvtu" -o "$work/cut-coloured.pvtu" --stats "$work/cut-colour.json"
+  # shellcheck disable=SC2086
+  stage cut-repartition remesh-repartition -i "$work/cut-coloured.pvtu" -o "$work/cut-local.pvtu" $repartition_options \
+    --stats "$work/cut-repartition.json"
+  # shellcheck disable=SC2086
+  stage cut-fill remesh-fill -i "$work/cut-local.pvtu" -o "$work/cut-filled.pvtu" $spec_option $fill_options \
+    --stats "$work/cut-fill.json"
+  stage cut-merge remesh-merge -i "$work/cut-filled.pvtu" -o "$work/cut-merged.pvtu" --stats "$work/cut-merge.json"
+  merged=$work/cut-merged.pvtu
+fi
+stage balance remesh-balance -i "$merged" -o "$out" --stats "$work/balance.json"

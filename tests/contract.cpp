@@ -48,10 +48,10 @@ TEST_CASE("a piece that breaks the on-disk contract is named by its first proble
              Catch::Contains("MeshSize must have 1 component, not 3"));
   CHECK_THAT(defect([&](Mesh& m) {
                std::vector<std::uint8_t> marks(m.num_tets(), 0);
-               marks[5] = 64;
+               marks[5] = 128;
                m.tet_fields.assign(kRemeshMark, VTK_UNSIGNED_CHAR, 1, marks);
              }),
-             Catch::Contains("RemeshMark: value 64.000000 at 5"));
+             Catch::Contains("RemeshMark: value 128.000000 at 5"));
   CHECK_THAT(defect([&](Mesh& m) {
                m.tet_fields.assign(kRemeshMark, VTK_DOUBLE, 1, std::vector<double>(m.num_tets(), nan));
              }),

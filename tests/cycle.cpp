@@ -54,7 +54,8 @@ TEST_CASE("every stage's mesh in the cycle is the one its tool makes from the la
   run_cycle(mesh, comm, options, nullptr, filler, nullptr, [&](const CycleStage& stage, Mesh& now) {
     in_memory.emplace_back(stage.name, content_digest(now, comm));
   });
-  REQUIRE(in_memory.size() == 6);
+  // Six stages, and five more over the cut where a region was split (on more than one rank).
+  REQUIRE((in_memory.size() == 6 || (comm.size() > 1 && in_memory.size() == 11)));
 
   // Through files, as the tools run: each stage reads what the one before wrote.
   std::string previous = folder + "/moved.pvtu";
@@ -67,16 +68,28 @@ TEST_CASE("every stage's mesh in the cycle is the one its tool makes from the la
   };
   MarkOptions marking = options.mark;
   marking.motion = true;
-  const std::vector<std::pair<std::string, std::uint64_t>> by_files{
-      {"mark", through_file("mark", Validation::Full, [&](Mesh& m) { mark_stage(m, comm, marking, nullptr); })},
-      {"colour", through_file("colour", Validation::Full, [&](Mesh& m) { colour_stage(m, comm); })},
-      {"repartition",
-       through_file("repartition", Validation::Full, [&](Mesh& m) { repartition_stage(m, comm, options.repartition); })},
-      {"fill", through_file("fill", Validation::Full,
-                            [&](Mesh& m) { fill_stage(m, comm, options.fill, nullptr, filler_of_the_tool); })},
-      {"merge", through_file("merge", Validation::Unnumbered, [&](Mesh& m) { merge_stage(m, comm); })},
-      {"balance", through_file("balance", Validation::Full, [&](Mesh& m) { balance_stage(m, comm, options.balance); })},
+  std::vector<std::pair<std::string, std::uint64_t>> by_files;
+  auto pass = [&](const std::string& prefix) {
+    by_files.emplace_back(prefix + "colour", through_file(prefix + "colour", Validation::Full,
+                                                          [&](Mesh& m) { colour_stage(m, comm); }));
+    by_files.emplace_back(prefix + "repartition", through_file(prefix + "repartition", Validation::Full, [&](Mesh& m) {
+                            repartition_stage(m, comm, options.repartition);
+                          }));
+    by_files.emplace_back(prefix + "fill", through_file(prefix + "fill", Validation::Full, [&](Mesh& m) {
+                            fill_stage(m, comm, options.fill, nullptr, filler_of_the_tool);
+                          }));
+    by_files.emplace_back(prefix + "merge", through_file(prefix + "merge", Validation::Unnumbered,
+                                                         [&](Mesh& m) { merge_stage(m, comm); }));
   };
+  by_files.emplace_back("mark", through_file("mark", Validation::Full, [&](Mesh& m) { mark_stage(m, comm, marking, nullptr); }));
+  pass("");
+  if (read_pvtu(previous, comm, PieceCount::OnePerRank).node_fields.find(kRegionCut)) {
+    by_files.emplace_back("cut-mark", through_file("cut-mark", Validation::Full,
+                                                   [&](Mesh& m) { near_cuts_stage(m, comm); }));
+    pass("cut-");
+  }
+  by_files.emplace_back("balance", through_file("balance", Validation::Full,
+                                                [&](Mesh& m) { balance_stage(m, comm, options.balance); }));
   CHECK(in_memory == by_files);
 }
 
@@ -110,7 +123,10 @@ TEST_CASE("three motion and cycle steps in memory stay valid; the regions do not
       const auto region = region_ids(now);
       regions = test::by_global_id(now, comm, [&](std::size_t t) { return region[t]; });
     });
-    CHECK(names == std::vector<std::string>{"mark", "colour", "repartition", "fill", "merge", "balance"});
+    const std::vector<std::string> one_pass{"mark", "colour", "repartition", "fill", "merge", "balance"};
+    const std::vector<std::string> with_cut{"mark",      "colour",     "repartition",     "fill",     "merge", "cut-mark",
+                                            "cut-colour", "cut-repartition", "cut-fill", "cut-merge", "balance"};
+    CHECK((names == one_pass || names == with_cut));
     CHECK(check_mesh(mesh, comm).valid());
     if (step == 1 && comm.rank() == 0) CHECK(regions == alone);
     // The fill's intermediate state does not escape: every entity numbered, ghosts rebuilt.

@@ -1,4 +1,6 @@
 #include <catch2/catch.hpp>
+
+#include <limits>
 #include <set>
 
 #include <vtkType.h>
@@ -20,6 +22,7 @@
 #include "remesh_regions.hpp"
 #include "repartition.hpp"
 #include "sizing.hpp"
+#include "stages.hpp"
 #include "support.hpp"
 
 using namespace remesh;
@@ -125,6 +128,38 @@ TEST_CASE("without a size spec a fill on a graded mesh keeps the tets it removes
   CHECK(r.created_edges.p90 == Approx(r.removed_edges.p90).epsilon(0.2));
   CHECK(merge_filled(mesh, comm).new_cells == r.tets_out);
   CHECK(check_mesh(mesh, comm).valid());
+}
+
+TEST_CASE("without a size spec fills bring the mesh back to its reference count", "[remesh_regions]") {
+  const Comm comm;
+  if (comm.size() > 1) return;
+  Mesh mesh = graded_cube(12, 1.25, comm);
+  assign_mesh_size(mesh, comm, nullptr);
+  const auto tets = static_cast<std::int64_t>(mesh.num_owned_tets());
+  RemeshOptions options;
+  options.fill.algorithm = FillAlgorithm::Delaunay;
+  HoleFiller filler(options.fill);
+  SECTION("the first fill takes the mesh's count as its reference") {
+    auto region = region_ids(mesh);  // fill_stage wants remesh-colour's id: the smallest cell id
+    GlobalId least = std::numeric_limits<GlobalId>::max();
+    for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+      if (region[t] >= 0) least = std::min(least, mesh.tet_gid[t]);
+    for (auto& r : region) r = r >= 0 ? least : r;
+    store_regions(mesh, region);
+    fill_stage(mesh, comm, options, nullptr, filler);
+    CHECK(mesh.reference_tets == tets);
+  }
+  SECTION("a mesh grown 10% past its reference gets fills 10% below their count") {
+    mesh.reference_tets = static_cast<std::int64_t>(static_cast<double>(tets) / 1.1);
+    const auto reports = remesh_regions(mesh, region_ids(mesh), [&] {
+      RemeshOptions scaled = options;
+      scaled.count_scale = static_cast<double>(mesh.reference_tets) / static_cast<double>(tets);
+      return scaled;
+    }(), nullptr, filler);
+    REQUIRE(reports.size() == 1);
+    const auto& r = reports[0];
+    CHECK(static_cast<double>(r.tets_out) / static_cast<double>(r.tets_in) == Approx(1 / 1.1).margin(0.06));
+  }
 }
 
 TEST_CASE("with a size spec a fill makes the tets the spec implies for its hole", "[remesh_regions]") {

@@ -300,6 +300,8 @@ JSON
     ;;
   fill-merge-1 | fill-merge-2 | fill-merge-3)
     # The tangled demo through the whole cycle: valid, same volume, quality bounds on every tet.
+    # On more than one rank its large region is split, and the tets around the cut are
+    # remeshed again (remesh-mark --near-cuts), as pipelines/remesh-cycle.sh does.
     n=${case_name##*-}
     split_store "$n" s
     run "$n" remesh-move -i s.pvtu -o moved.pvtu --patch 3 --translate 0 0 -0.12 --rotate 6 0 1 0 --about 1.5 0 0 >/dev/null
@@ -310,7 +312,17 @@ JSON
     run "$n" remesh-fill -i local.pvtu -o filled.pvtu --stats fill.json | tail -n 1
     grep -q '"regions": [1-9]' fill.json || fail "nothing filled"
     run "$n" remesh-merge -i filled.pvtu -o merged.pvtu --stats merge.json | tail -n 1
-    run "$n" remesh-check -i merged.pvtu --stats after.json | tail -n 1
+    final=merged
+    if grep -q 'Name="RegionCut"' merged.pvtu; then
+      [ "$n" -gt 1 ] || fail "a region split on one rank"
+      run "$n" remesh-mark --near-cuts -i merged.pvtu -o cut-marked.pvtu >/dev/null
+      run "$n" remesh-colour -i cut-marked.pvtu -o cut-coloured.pvtu >/dev/null
+      run "$n" remesh-repartition -i cut-coloured.pvtu -o cut-local.pvtu >/dev/null
+      run "$n" remesh-fill -i cut-local.pvtu -o cut-filled.pvtu --stats fill.json | tail -n 1
+      run "$n" remesh-merge -i cut-filled.pvtu -o cut-merged.pvtu >/dev/null
+      final=cut-merged
+    fi
+    run "$n" remesh-check -i $final.pvtu --stats after.json | tail -n 1
     grep -q '"valid": true' after.json || fail "the merged mesh is not valid"
     python3 - before.json after.json fill.json <<'PY' || fail "volume or quality off"
 import json, sys
@@ -320,7 +332,7 @@ assert abs(v1 - v0) <= 1e-9 * abs(v0), (v0, v1)
 assert fill["max_lambda"] <= 5 and fill["max_kappa"] <= 10, fill
 assert after["quality"]["max_sliver"] <= 5 and after["quality"]["max_skewness"] <= 10, after["quality"]
 PY
-    grep -q 'Name="Displacement"' merged_0.vtu || fail "Displacement dropped"
+    grep -q 'Name="Displacement"' ${final}_0.vtu || fail "Displacement dropped"
     # The filled mesh is an intermediate: only remesh-merge takes it.
     expect_error "negative id -1" "$n" remesh-check -i filled.pvtu
     ;;
@@ -448,9 +460,20 @@ PY
     run 2 remesh-repartition -i colour.pvtu -o repartition.pvtu >/dev/null
     run 2 remesh-fill -i repartition.pvtu -o fill.pvtu --algorithm delaunay >/dev/null
     run 2 remesh-merge -i fill.pvtu -o merge.pvtu >/dev/null
-    run 2 remesh-balance -i merge.pvtu -o balance.pvtu >/dev/null
+    stages="mark colour repartition merge"
+    merged=merge
+    if grep -q 'Name="RegionCut"' merge.pvtu; then  # the second pass over a split region's cut
+      run 2 remesh-mark --near-cuts -i merge.pvtu -o cut-mark.pvtu >/dev/null
+      run 2 remesh-colour -i cut-mark.pvtu -o cut-colour.pvtu >/dev/null
+      run 2 remesh-repartition -i cut-colour.pvtu -o cut-repartition.pvtu >/dev/null
+      run 2 remesh-fill -i cut-repartition.pvtu -o cut-fill.pvtu --algorithm delaunay >/dev/null
+      run 2 remesh-merge -i cut-fill.pvtu -o cut-merge.pvtu >/dev/null
+      stages="$stages cut-mark cut-colour cut-repartition cut-merge"
+      merged=cut-merge
+    fi
+    run 2 remesh-balance -i $merged.pvtu -o balance.pvtu >/dev/null
     digest() { run 2 remesh-check -i "$1" --stats digest.json >/dev/null 2>&1 || true; grep -o '"content_digest": "[0-9a-f]*"' digest.json; }
-    for stage in mark colour repartition merge balance; do
+    for stage in $stages balance; do
       [ "$(digest "keep/$stage.pvtu")" = "$(digest "$stage.pvtu")" ] || fail "$stage: the kept mesh differs from the tool's"
     done
     [ "$(digest kept.pvtu)" = "$(digest balance.pvtu)" ] || fail "the cycle's output differs from the tools'"

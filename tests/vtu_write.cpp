@@ -33,6 +33,7 @@ TEST_CASE("a distributed mesh round-trips through .pvtu bitwise", "[Parallel][vt
   Mesh mesh = distributed_cube(3, comm);
   mesh.history = {"first run"};
   mesh.patch_names = {"1=inlet", "2=wall"};
+  mesh.reference_tets = 1234;
   const fs::path out = fs::path(folder) / "cube.pvtu";
   write_pvtu(mesh, out, comm);
   comm.barrier();
@@ -55,6 +56,7 @@ TEST_CASE("a distributed mesh round-trips through .pvtu bitwise", "[Parallel][vt
   CHECK(back.tri_gid == mesh.tri_gid);
   CHECK(back.tri_patch == mesh.tri_patch);
   CHECK(back.tri_ghost == mesh.tri_ghost);
+  CHECK(back.reference_tets == 1234);
   REQUIRE(back.node_fields.same_layout(mesh.node_fields));
   REQUIRE(back.tet_fields.same_layout(mesh.tet_fields));
   CHECK(back.node_fields.fields[0].bytes == mesh.node_fields.fields[0].bytes);

@@ -1,0 +1,64 @@
+#pragma once
+// Oversized regions cut into parts that several ranks fill. The paper remeshes a region on the
+// one processor holding it, so one large region keeps every other processor waiting. Here a
+// planned region (a region with its margin) whose work exceeds `split_above` times the mean work
+// per part is cut along its own tet graph (Scotch) into parts of about the mean work; each part
+// is then placed like a region. The faces between two parts stay as they are: both fills keep
+// them, so the two sides meet. Such a face therefore lies only between two tets that are valid
+// and not marked for quality or overlap (those, with the tets across their faces, are never
+// cut apart), and a cut that would pinch a part at a node or an edge is moved off it. The nodes
+// of the cut faces are 1 in the Float64 point array RegionCut (a new node of the fill gets a
+// blend, below 1 unless all its old neighbours are on the cut); after the fill, a second pass
+// (mark_near_cuts, then colour, repartition, fill and merge as usual) remeshes the tets around
+// them, so that nothing is left of the cut.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "comm.hpp"
+#include "mesh.hpp"
+#include "topology.hpp"
+
+namespace remesh {
+
+constexpr const char* kRegionCut = "RegionCut";
+
+struct SplitOptions {
+  double split_above = 1.2;  // times the mean work per part; 0: never split
+  // Nor below this many tets with the margin: a fill that small takes a second or two, less
+  // than the second pass over its cut would.
+  std::int64_t min_tets = 10000;
+};
+
+struct RegionSplit {
+  GlobalId region = -1;    // the planned region
+  std::int64_t tets = 0;   // its tets, margin included: the work the plan balances
+  int parts = 1;           // non-empty parts it was cut into; 1: left whole, for `why`
+  std::string why;
+};
+
+struct SplitResult {
+  std::vector<GlobalId> region;   // per local tet: regions after the split (-1 unmarked)
+  std::vector<GlobalId> planned;  // per local tet: planned regions after the split
+  std::vector<double> cut_node;  // per local node: 1 on a face between two parts, else 0
+  std::vector<RegionSplit> splits;     // every region that was over the threshold, by id
+  std::int64_t cut_faces = 0;
+  bool any_cut() const;
+};
+
+// `region`: colour_regions' ids per local tet; `planned`: the same with their margins
+// (regions_with_margin), or `region` itself. Every part's marked tets make one region per
+// face-connected piece, its id the smallest cell id among them (what remesh-colour would
+// give), and the part is one planned region. Results do not depend on the rank count for a
+// given `parts`. Collective.
+SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId>& region,
+                                    const std::vector<GlobalId>& planned, int parts, const SplitOptions& options,
+                                    const Comm& comm, Topology& topology);
+
+// The second pass over a cut: RemeshMark 64 (near a cut) on every tet with a node whose
+// RegionCut is 1,
+// then `layers` node layers grown around them (16), all other tets 0. Returns the marked tets.
+// Collective.
+std::int64_t mark_near_cuts(Mesh& mesh, int layers, const Comm& comm, Topology& topology);
+
+}  // namespace remesh

@@ -224,9 +224,9 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
       boundary.num_triangles() >= kHxtOptimiserFrom || replaced.max_sliver <= kDegenerateSliver;
   std::vector<SizeTry> tries;
   // A correction aims past the target by half the tolerance, on the far side from the attempt
-  // it corrects: aimed at the target itself, corrections stopped at the near edge of the band,
-  // always the same edge where the first fills all erred one way, and a mesh remeshed step
-  // after step drifted by that edge (docs/design.md, "Size").
+  // it corrects: aimed at the target itself, a correction from above stopped just inside the
+  // band's top and one from below just inside its bottom, so where a run's first fills all
+  // erred one way its accepted fills did too (docs/design.md, "Size").
   double steer = 0;
   auto timed_attempt = [&](double at) {
     const auto start = std::chrono::steady_clock::now();

@@ -9,8 +9,9 @@
 // 2. Cut the contracted graph into parts of about the mean work (Scotch, vertex weight: tets).
 // 3. Unpinch: at every node and edge of a cut face, a part's tets around it must be face-
 //    connected around it, and, inside the region, so must the other tets; the fill would
-//    otherwise need tets of another rank to mend its boundary. Smaller pieces change part,
-//    round after round, up to kMaxUnpinchRounds; a region still pinched then stays whole.
+//    otherwise need tets of another rank to mend its boundary. A pinched spot goes whole to one
+//    part (settle), round after round, up to kMaxUnpinchRounds; a region still pinched then
+//    stays whole.
 // 4. The margin tets go to the part of the nearest marked tet (breadth first, in id order).
 // A region whose walls are remeshed (a node on a marked wall triangle) is not cut: a wall patch
 // is remeshed by the one fill holding it.
@@ -21,8 +22,8 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <set>
 #include <numeric>
+#include <set>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -40,7 +41,7 @@ namespace {
 constexpr std::uint8_t kMarked = 1, kSafe = 2, kOnChangedWall = 4;
 constexpr std::int64_t kNone = -1, kOutside = -2;  // across a face: no tet; a tet outside the region
 constexpr int kMaxUnpinchRounds = 10;
-constexpr int kCoreRoom = 3;  // RemeshOptions::max_enlarge's default
+constexpr int kCoreRoom = 1;
 constexpr std::size_t kRecord = 11;  // planned id, gid, 4 node gids, 4 neighbours, flags
 // Why a region over the threshold was left whole, as the hosts tell the other ranks.
 enum Outcome : std::int64_t { kCut = 0, kPinched = 1, kWallsChanged = 2 };
@@ -129,6 +130,13 @@ class RegionCutter {
       for (int k = 0; k < 4; ++k) star_[g_.node[4 * t + k]].push_back(t);
     }
     contract();
+  }
+
+  // The marked tets of the largest cluster: what one part must take whole.
+  std::int64_t largest_cluster() const {
+    std::size_t most = 0;
+    for (const auto& m : members_) most = std::max(most, m.size());
+    return static_cast<std::int64_t>(most);
   }
 
   // Part per tet (margin tets included), or empty if a part is still pinched.
@@ -445,7 +453,7 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
 
   // Cut on the hosts; answer every sender in its own order, and tell every rank the cut nodes.
   std::vector<std::vector<std::int64_t>> answer(comm.size()), cut_nodes(comm.size());
-  std::vector<std::vector<std::int64_t>> outcome(comm.size());  // id, parts, cut faces, Outcome
+  std::vector<std::vector<std::int64_t>> outcome(comm.size());  // id, parts, cut faces, Outcome, core
   std::string error;
   try {
     std::map<GlobalId, std::vector<std::array<std::int64_t, kRecord>>> by_region;
@@ -463,16 +471,23 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
     for (auto& [id, records] : by_region) {
       const RegionGraph g = region_graph(records);
       const bool walls = std::any_of(g.flags.begin(), g.flags.end(), [](std::uint8_t f) { return f & kOnChangedWall; });
-      const auto part = walls ? std::vector<int>{} : RegionCutter(g, to_cut.at(id).second).cut();
+      std::int64_t core = 0;
+      std::vector<int> part;
+      if (!walls) {
+        RegionCutter cutter(g, to_cut.at(id).second);
+        core = cutter.largest_cluster();
+        part = cutter.cut();
+      }
       auto& ids_here = ids_by_gid[id];
       if (part.empty()) {
-        for (int r = 0; r < comm.size(); ++r) outcome[r].insert(outcome[r].end(), {id, 1, 0, walls ? kWallsChanged : kPinched});
+        for (int r = 0; r < comm.size(); ++r)
+          outcome[r].insert(outcome[r].end(), {id, 1, 0, walls ? kWallsChanged : kPinched, core});
         for (std::size_t t = 0; t < g.size(); ++t) ids_here[g.gid[t]] = {g.marked(t) ? id : -1, id};
         continue;
       }
       const auto ids = ids_of_parts(g, part);
       for (int r = 0; r < comm.size(); ++r) {
-        outcome[r].insert(outcome[r].end(), {id, ids.parts, ids.cut_faces, kCut});
+        outcome[r].insert(outcome[r].end(), {id, ids.parts, ids.cut_faces, kCut, core});
         cut_nodes[r].insert(cut_nodes[r].end(), ids.cut_nodes.begin(), ids.cut_nodes.end());
       }
       for (std::size_t t = 0; t < g.size(); ++t) ids_here[g.gid[t]] = {ids.region[t], ids.planned[t]};
@@ -505,11 +520,12 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
   for (std::size_t n = 0; n < mesh.num_nodes(); ++n) result.cut_node[n] = cut.count(mesh.node_gid[n]) != 0 ? 1.0 : 0.0;
 
   const auto outcomes = comm.exchange(outcome).data;
-  for (std::size_t k = 0; k + 3 < outcomes.size(); k += 4) {
+  for (std::size_t k = 0; k + 4 < outcomes.size(); k += 5) {
     auto it = std::find_if(result.splits.begin(), result.splits.end(),
                            [&](const RegionSplit& s) { return s.region == outcomes[k]; });
     it->parts = static_cast<int>(outcomes[k + 1]);
     it->why = outcome_text(outcomes[k + 3]);
+    it->largest_cluster = outcomes[k + 4];
     result.cut_faces += outcomes[k + 2];
   }
   return result;

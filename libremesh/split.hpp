@@ -35,6 +35,9 @@ struct RegionSplit {
   std::int64_t tets = 0;   // its tets, margin included: the work the plan balances
   int parts = 1;           // non-empty parts it was cut into; 1: left whole, for `why`
   std::string why;
+  // Marked tets of its largest cluster of tets never cut apart (split.cpp): the tangled core
+  // around a moving body with its room, which one part takes whole.
+  std::int64_t largest_cluster = 0;
 };
 
 struct SplitResult {

@@ -143,8 +143,7 @@ StageReport near_cuts_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock, Topo
   StageReport report;
   report.stats["tets"] = comm.sum(static_cast<std::int64_t>(mesh.num_owned_tets()));
   report.stats["marked"] = marked;
-  report.summary = format("marked %lld tets within %d node layers of the cuts of split regions",
-                          static_cast<long long>(marked), kNearCutLayers + 1);
+  report.summary = format("marked %lld tets around the cuts of split regions", static_cast<long long>(marked));
   return report;
 }
 
@@ -202,10 +201,13 @@ void record_split(Mesh& mesh, const SplitResult& split, StageReport& report) {
     item["region"] = s.region;
     item["tets"] = s.tets;
     item["parts"] = s.parts;
+    item["largest_cluster"] = s.largest_cluster;
     if (!s.why.empty()) item["not_split_because"] = s.why;
     items.push_back(item);
-    report.notes.push_back(s.parts > 1 ? format("region %lld (%lld tets with its margin) split into %d parts",
-                                                static_cast<long long>(s.region), static_cast<long long>(s.tets), s.parts)
+    report.notes.push_back(s.parts > 1 ? format("region %lld (%lld tets with its margin) split into %d parts; "
+                                                "%lld tets around tangled or poor ones stay together",
+                                                static_cast<long long>(s.region), static_cast<long long>(s.tets), s.parts,
+                                                static_cast<long long>(s.largest_cluster))
                                        : format("region %lld (%lld tets with its margin) not split: %s",
                                                 static_cast<long long>(s.region), static_cast<long long>(s.tets),
                                                 s.why.c_str()));
@@ -304,9 +306,9 @@ StageReport fill_stage(Mesh& mesh, const Comm& comm, const RemeshOptions& option
       options.fill.threads > 0 ? options.fill.threads : threads_for_work(comm, owned_region_tets(mesh, region));
   filler.use_threads(threads);
   filler.start_stage();
-  RemeshOptions kept = options;
-  if (!spec) kept.count_scale = count_scale(mesh, comm);
-  const auto reports = comm.agree([&] { return remesh_regions(mesh, region, kept, spec, filler, geometry); });
+  RemeshOptions scaled = options;
+  if (!spec) scaled.count_scale = count_scale(mesh, comm);
+  const auto reports = comm.agree([&] { return remesh_regions(mesh, region, scaled, spec, filler, geometry); });
   if (topology) topology->invalidate();
 
   StageReport report = fill_report(reports, comm, options, threads);

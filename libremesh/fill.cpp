@@ -412,6 +412,16 @@ bool worst_forced_by_walls(const FilledHole& filled, const HoleBoundary& boundar
 // corners in another order: equal up to rounding, and an exact comparison failed a region on
 // "no worse" after its enlargements had only made it worse.
 constexpr double kSameQuality = 1e-9;  // relative
+double target_tets(const FilledHole& filled, const ReplacedQuality& replaced) {
+  return replaced.removed_tets > 0 ? replaced.count_scale * static_cast<double>(replaced.removed_tets)
+                                   : filled.implied_tets;
+}
+
+double count_error(const FilledHole& filled, const ReplacedQuality& replaced) {
+  const double target = target_tets(filled, replaced);
+  return target > 0 ? std::abs(static_cast<double>(filled.num_tets()) / target - 1) : 0.0;
+}
+
 bool no_worse(const FilledHole& filled, const ReplacedQuality& replaced, const FillOptions& options) {
   return filled.max_sliver_off_walls <= std::max(options.max_sliver, replaced.max_sliver) * (1 + kSameQuality) &&
          filled.max_skewness_off_walls <= std::max(options.max_skewness, replaced.max_skewness) * (1 + kSameQuality);

@@ -160,6 +160,15 @@ struct ReplacedQuality {
   double count_scale = 1;
   bool operator==(const ReplacedQuality&) const = default;
 };
+// The tets a fill is to make: those it removes (times count_scale) where it keeps their count,
+// else those its target implies; and how far off that its count is (relative).
+double target_tets(const FilledHole& filled, const ReplacedQuality& replaced);
+double count_error(const FilledHole& filled, const ReplacedQuality& replaced);
+// A fill within the limits gives way to one past them (no worse than the tets it replaces)
+// only when its count is more than this far off; of two fills past them that are no worse,
+// one within it is taken first: kept for their quality alone, fills far over their count grew
+// a mesh remeshed around a moving body, once by much in a single step (docs/design.md, "Size").
+constexpr double kCountBound = 0.1;
 // Whether a valid fill is no worse than the tets it replaces: its tets with a corner off the
 // walls within the limits or within the worst valid tet removed, whichever is larger.
 bool no_worse(const FilledHole& filled, const ReplacedQuality& replaced, const FillOptions& options);

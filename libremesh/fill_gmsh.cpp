@@ -100,11 +100,6 @@ constexpr std::size_t kThreadedFrom = 20000;
 // left uncorrected, came back with far fewer tets: docs/design.md, "Size").
 constexpr double kCountTolerance = 0.05;
 constexpr std::int64_t kTetsToJudgeSize = 50;
-// A fill within the quality limits gives way to a correction past them (no worse than the tets
-// it replaces) only when its count is more than this far off: kept within the limits whatever
-// their count, first fills far over their count grew a mesh remeshed around a moving body
-// (docs/design.md, "Size").
-constexpr double kCountBound = 0.1;
 // Gmsh's sizes follow the factor as factor^a, a depending on the hole (thin holes, whose tets
 // are mostly on their boundary, follow it least; docs/design.md, "Size"): the first correction
 // assumes a = kFirstExponent, the next one uses the a the two attempts measured.
@@ -116,13 +111,6 @@ constexpr double kMinSizeFactor = 0.25, kMaxSizeFactor = 2.0;
 // tets are on its boundary, which Gmsh cannot change), so it needs a low factor to make its
 // count, which taught the large holes after it far too many tets (docs/design.md, "Size").
 constexpr std::int64_t kInnerTetsToLearn = 2000;
-
-// The tets a fill is to make: those it removes where it keeps their count, else those its
-// target implies.
-double target_tets(const FilledHole& filled, const ReplacedQuality& replaced) {
-  return replaced.removed_tets > 0 ? replaced.count_scale * static_cast<double>(replaced.removed_tets)
-                                   : filled.implied_tets;
-}
 
 // How much larger than asked the fill's tets with a new corner came out, judged by their
 // count: (their count / the count that would give the hole its target_tets, the tets with four
@@ -241,15 +229,12 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
     return filled;
   };
   auto kept = timed_attempt(factor);
-  auto count_error = [&](const FilledHole& f) {
-    return std::abs(static_cast<double>(f.num_tets()) / target_tets(f, replaced) - 1);
-  };
   // The latest attempt steers the next one, kept or not: a correction past the limits that is
   // dropped still says how Gmsh's sizes followed the factor.
   double at = factor, ratio = tries.back().density_ratio;
   double exponent = kFirstExponent, previous_at = 0, previous_ratio = 0;
   for (int correction = 0; correction < kMaxSizeCorrections; ++correction) {
-    if (ratio == 0 || steer == 0 || count_error(kept) <= kCountTolerance) break;
+    if (ratio == 0 || steer == 0 || count_error(kept, replaced) <= kCountTolerance) break;
     if (previous_at > 0 && previous_at != at && previous_ratio != ratio)
       exponent = std::clamp(std::log(previous_ratio / ratio) / std::log(previous_at / at), 0.5, 1.5);
     const double next = std::clamp(at / std::pow(steer, 1 / exponent), kMinSizeFactor, kMaxSizeFactor);
@@ -262,7 +247,7 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
     }
     previous_at = at, previous_ratio = ratio;
     at = next, ratio = tries.back().density_ratio;
-    const bool closer = count_error(corrected) < count_error(kept);
+    const bool closer = count_error(corrected, replaced) < count_error(kept, replaced);
     bool keep = false;
     if (within_limits(corrected, options_))
       keep = !within_limits(kept, options_) || closer;
@@ -270,7 +255,7 @@ FilledHole GmshFiller::sized_attempt(const HoleBoundary& boundary, std::span<con
       keep = no_worse(corrected, replaced, options_) ||
              badness_off_walls(corrected, options_) <= badness_off_walls(kept, options_);
     else
-      keep = count_error(kept) > kCountBound && closer && no_worse(corrected, replaced, options_);
+      keep = count_error(kept, replaced) > kCountBound && closer && no_worse(corrected, replaced, options_);
     if (keep) kept = std::move(corrected);
   }
   kept.size_tries = std::move(tries);

@@ -515,8 +515,12 @@ class HoleFilling {
     const bool stalled = (hole.best && about(hole.filled.max_sliver, hole.best->filled.max_sliver) &&
                           about(hole.filled.max_skewness, hole.best->filled.max_skewness)) ||
                          (acceptable && hole.filled.num_tets() > limits.escalate_up_to);
+    const bool counted = count_error(hole.filled, hole.replaced) <= kCountBound;
+    const bool best_counted = hole.best && count_error(hole.best->filled, hole.best->replaced) <= kCountBound;
     if (!hole.best || (acceptable && !hole.best->no_worse) ||
-        (acceptable == hole.best->no_worse && badness(hole.filled, limits) < badness(hole.best->filled, limits)))
+        (acceptable == hole.best->no_worse &&
+         (acceptable && counted != best_counted ? counted
+                                                : badness(hole.filled, limits) < badness(hole.best->filled, limits))))
       hole.best = Attempt{hole.tets,   hole.absorbed_holes.size(), hole.absorbed.size(), hole.boundary,
                           hole.filled, hole.replaced,                acceptable,           hole.walls,
                           hole.old_cells};

@@ -24,9 +24,12 @@ namespace remesh {
 constexpr const char* kRegionCut = "RegionCut";
 
 struct SplitOptions {
-  double split_above = 1.2;  // times the mean work per part; 0: never split
-  // Nor below this many tets with the margin: a fill that small takes a second or two, less
-  // than the second pass over its cut would.
+  // Times the mean work per part; 0 (the default): never split. Off by default: where a
+  // tangled core is most of a region the cut runs around the core, and the second pass then
+  // costs more than the balance gains (docs/design.md, "Split").
+  double split_above = 0;
+  // Nor below this many tets with the margin: a fill that small is quicker than the second
+  // pass over its cut would be.
   std::int64_t min_tets = 10000;
 };
 

@@ -218,7 +218,7 @@ void declare_repartition_flags(CLI::App& app, RepartitionStageOptions& options) 
       ->capture_default_str();
   app.add_option("--split-above", options.split.split_above,
                  in_range("a region whose work (its tets with the margin) is more than this many times the mean "
-                          "work per rank is cut into parts that several ranks fill (0: never)",
+                          "work per rank is cut into parts that several ranks fill (0: never; try 1.2)",
                           ranges::split_above))
       ->capture_default_str();
 }

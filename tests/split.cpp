@@ -63,6 +63,7 @@ TEST_CASE("a region over the threshold is cut into one part per rank, filled in 
   const auto walls = walls_on_rank0(mesh, comm);
   RepartitionStageOptions options;
   options.margin = 1;
+  options.split.split_above = 1.2;
   options.split.min_tets = 0;  // the region is far smaller than what is worth splitting
   auto report = repartition_stage(mesh, comm, options);
   const auto stats = nlohmann::json::parse(report.stats.dump());
@@ -150,6 +151,7 @@ TEST_CASE("regions no larger than the threshold are never split", "[Parallel][sp
   // Over the threshold but below the size worth splitting: whole.
   Mesh small = cube_with_one_region(comm);
   RepartitionStageOptions high_floor;
+  high_floor.split.split_above = 1.2;
   high_floor.split.min_tets = 1000000;
   report = repartition_stage(small, comm, high_floor);
   CHECK(nlohmann::json::parse(report.stats.dump())["split_regions"].empty());
@@ -166,6 +168,7 @@ TEST_CASE("regions no larger than the threshold are never split", "[Parallel][sp
   colour_stage(spots, comm);
   RepartitionStageOptions no_margin;
   no_margin.margin = 0;
+  no_margin.split.split_above = 1.2;
   no_margin.split.min_tets = 0;
   report = repartition_stage(spots, comm, no_margin);
   CHECK(nlohmann::json::parse(report.stats.dump())["split_regions"].empty());

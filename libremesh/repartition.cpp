@@ -42,46 +42,12 @@ namespace remesh {
 
 namespace {
 
-struct RegionInfo {
-  GlobalId id;
-  std::int64_t tets;
-  int host;    // lowest rank owning one of its tets
-  int keeper;  // rank owning most of its tets (the lowest of those on a tie)
-  std::int64_t kept_tets;  // how many the keeper owns
-};
-
 struct IdRank {
   GlobalId id;
   std::int64_t tets;
   std::int32_t rank;
   std::int32_t pad;
 };
-
-// Every region with its size and host, on every rank, sorted by id.
-std::vector<RegionInfo> region_infos(const Mesh& mesh, const std::vector<GlobalId>& region, const Comm& comm) {
-  std::map<GlobalId, std::int64_t> mine;
-  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
-    if (mesh.tet_ghost[t] == kOwned && region[t] >= 0) ++mine[region[t]];
-  std::vector<std::vector<IdRank>> send(comm.size());
-  for (const auto& [id, tets] : mine)
-    for (int r = 0; r < comm.size(); ++r) send[r].push_back({id, tets, comm.rank(), 0});
-  std::map<GlobalId, RegionInfo> all;
-  for (const auto& e : comm.exchange(send).data) {
-    auto [it, added] = all.emplace(e.id, RegionInfo{e.id, e.tets, e.rank, e.rank, e.tets});
-    if (!added) {
-      auto& info = it->second;
-      info.tets += e.tets;
-      info.host = std::min(info.host, static_cast<int>(e.rank));
-      if (e.tets > info.kept_tets || (e.tets == info.kept_tets && e.rank < info.keeper)) {
-        info.keeper = e.rank;
-        info.kept_tets = e.tets;
-      }
-    }
-  }
-  std::vector<RegionInfo> out;
-  for (const auto& [id, info] : all) out.push_back(info);
-  return out;
-}
 
 std::int64_t owned_unmarked(const Mesh& mesh, const std::vector<GlobalId>& region) {
   std::int64_t count = 0;
@@ -343,6 +309,31 @@ std::vector<int> repaired_plan(const Mesh& mesh, const std::vector<GlobalId>& re
 }
 
 }  // namespace
+
+std::vector<RegionInfo> region_infos(const Mesh& mesh, const std::vector<GlobalId>& region, const Comm& comm) {
+  std::map<GlobalId, std::int64_t> mine;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    if (mesh.tet_ghost[t] == kOwned && region[t] >= 0) ++mine[region[t]];
+  std::vector<std::vector<IdRank>> send(comm.size());
+  for (const auto& [id, tets] : mine)
+    for (int r = 0; r < comm.size(); ++r) send[r].push_back({id, tets, comm.rank(), 0});
+  std::map<GlobalId, RegionInfo> all;
+  for (const auto& e : comm.exchange(send).data) {
+    auto [it, added] = all.emplace(e.id, RegionInfo{e.id, e.tets, e.rank, e.rank, e.tets});
+    if (!added) {
+      auto& info = it->second;
+      info.tets += e.tets;
+      info.host = std::min(info.host, static_cast<int>(e.rank));
+      if (e.tets > info.kept_tets || (e.tets == info.kept_tets && e.rank < info.keeper)) {
+        info.keeper = e.rank;
+        info.kept_tets = e.tets;
+      }
+    }
+  }
+  std::vector<RegionInfo> out;
+  for (const auto& [id, info] : all) out.push_back(info);
+  return out;
+}
 
 std::vector<GlobalId> regions_with_margin(const Mesh& mesh, const std::vector<GlobalId>& region, int layers,
                                           const Comm& comm, Topology* topology) {

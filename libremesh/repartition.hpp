@@ -29,6 +29,17 @@ struct RepartitionPlan {
   double other_worst = 0;  // worst imbalance of the plan not taken (0: only one was tried)
 };
 
+struct RegionInfo {
+  GlobalId id;
+  std::int64_t tets;       // owned tets over all ranks
+  int host;                // lowest rank owning one of its tets
+  int keeper;              // rank owning most of its tets (the lowest of those on a tie)
+  std::int64_t kept_tets;  // how many the keeper owns
+};
+// Every region of `region` (ids per local tet) with its size, host and keeper, on every rank,
+// sorted by id. Collective.
+std::vector<RegionInfo> region_infos(const Mesh& mesh, const std::vector<GlobalId>& region, const Comm& comm);
+
 // Work of a region: its tet count (what the fill will remove; the size spec's estimate of what
 // it creates is not used yet). `region` per local tet as colour_regions gives it. Collective.
 // `topology`: the caller's topology of this mesh state, else one is built.

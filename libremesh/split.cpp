@@ -27,11 +27,11 @@
 #include <unordered_map>
 #include <unordered_set>
 
-#include "adjacency.hpp"
 #include "halo.hpp"
 #include "mark.hpp"
 #include "partition.hpp"
 #include "predicates.hpp"
+#include "repartition.hpp"
 #include "union_find.hpp"
 
 namespace remesh {
@@ -49,32 +49,6 @@ std::string outcome_text(std::int64_t outcome) {
   if (outcome == kPinched) return "its cut still pinched a part after " + std::to_string(kMaxUnpinchRounds) + " rounds";
   if (outcome == kWallsChanged) return "its walls are remeshed, and a cut would reach them";
   return "";
-}
-
-struct PlannedInfo {
-  GlobalId id;
-  std::int64_t tets;
-  int host;
-};
-
-// Every planned region's size and host, sorted by id, on every rank.
-std::vector<PlannedInfo> planned_infos(const Mesh& mesh, const std::vector<GlobalId>& planned, const Comm& comm) {
-  std::map<GlobalId, std::int64_t> mine;
-  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
-    if (mesh.tet_ghost[t] == kOwned && planned[t] >= 0) ++mine[planned[t]];
-  std::vector<std::vector<std::int64_t>> send(comm.size());
-  for (const auto& [id, tets] : mine)
-    for (int r = 0; r < comm.size(); ++r) send[r].insert(send[r].end(), {id, tets, comm.rank()});
-  std::map<GlobalId, PlannedInfo> all;
-  const auto received = comm.exchange(send).data;
-  for (std::size_t k = 0; k + 2 < received.size(); k += 3) {
-    auto [it, added] = all.emplace(received[k], PlannedInfo{received[k], 0, static_cast<int>(received[k + 2])});
-    it->second.tets += received[k + 1];
-    it->second.host = std::min(it->second.host, static_cast<int>(received[k + 2]));
-  }
-  std::vector<PlannedInfo> out;
-  for (const auto& [id, info] : all) out.push_back(info);
-  return out;
 }
 
 // One planned region on its host, tets in global id order.
@@ -387,8 +361,8 @@ CutIds ids_of_parts(const RegionGraph& g, const std::vector<int>& part) {
 
 }  // namespace
 
-bool SplitResult::any_cut() const {
-  return std::any_of(splits.begin(), splits.end(), [](const RegionSplit& s) { return s.parts > 1; });
+int SplitResult::regions_cut() const {
+  return static_cast<int>(std::count_if(splits.begin(), splits.end(), [](const RegionSplit& s) { return s.parts > 1; }));
 }
 
 SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId>& region,
@@ -396,7 +370,7 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
                                     const Comm& comm, Topology& topology) {
   SplitResult result{region, planned, std::vector<double>(mesh.num_nodes(), 0.0), {}, 0};
   if (parts <= 1 || options.split_above <= 0) return result;
-  const auto infos = planned_infos(mesh, planned, comm);
+  const auto infos = region_infos(mesh, planned, comm);
   std::int64_t total = 0;
   for (const auto& r : infos) total += r.tets;
   const double mean = static_cast<double>(total) / parts;
@@ -534,14 +508,12 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
 std::int64_t mark_near_cuts(Mesh& mesh, int layers, const Comm& comm, Topology& topology) {
   const Field* cut = mesh.node_fields.find(kRegionCut);
   std::vector<std::uint8_t> marks(mesh.num_tets(), 0), room(mesh.num_tets(), 0);
-  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
-    if (!cut) break;
+  for (std::size_t t = 0; cut && t < mesh.num_tets(); ++t)
     for (auto n : mesh.tet(t))
       if (cut->value(static_cast<std::size_t>(n)) >= 1) {
         marks[t] = kMarkNearCut;
         room[t] = static_cast<std::uint8_t>(layers);
       }
-  }
   grow_marks(mesh, topology.tet_halo(), marks, kMarkGrown, room, comm);
   std::int64_t marked = 0;
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) marked += mesh.tet_ghost[t] == kOwned && marks[t] != 0;

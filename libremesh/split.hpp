@@ -49,7 +49,7 @@ struct SplitResult {
   std::vector<double> cut_node;  // per local node: 1 on a face between two parts, else 0
   std::vector<RegionSplit> splits;     // every region that was over the threshold, by id
   std::int64_t cut_faces = 0;
-  bool any_cut() const;
+  int regions_cut() const;
 };
 
 // `region`: colour_regions' ids per local tet; `planned`: the same with their margins

@@ -189,7 +189,7 @@ namespace {
 // The split's figures and lines; the regions it cut get their new ids in Region and the cut's
 // nodes RegionCut (the array is dropped when nothing was cut, so it always tells this split).
 void record_split(Mesh& mesh, const SplitResult& split, StageReport& report) {
-  if (split.any_cut()) {
+  if (split.regions_cut() > 0) {
     store_regions(mesh, split.region);
     mesh.node_fields.assign(kRegionCut, VTK_DOUBLE, 1, split.cut_node);
   } else {
@@ -253,8 +253,7 @@ StageReport repartition_stage(Mesh& mesh, const Comm& comm, const RepartitionSta
   for (auto id : plan.oversized)
     report.notes.push_back("region " + std::to_string(id) +
                            " is larger than a fair share of the work: one rank remeshes it");
-  int cut = 0;
-  for (const auto& s : split.splits) cut += s.parts > 1;
+  const int cut = split.regions_cut();
   report.summary = format("every region on one rank (%s plan, %lld tets moved%s); imbalance: tets %.3f, nodes %.3f, work %.3f",
                           plan.method.c_str(), static_cast<long long>(plan.moving),
                           cut > 0 ? format(", %d regions split", cut).c_str() : "", plan.tet_imbalance,

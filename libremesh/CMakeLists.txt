@@ -17,6 +17,7 @@ add_library(remesh STATIC
   global_ids.cpp
   halo.cpp
   hole.cpp
+  import.cpp
   interpolate.cpp
   intersect.cpp
   vtu_layout.cpp

@@ -6,6 +6,8 @@
 #include <ptscotch.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <limits>
 #include <cstdlib>
 #include <numeric>
@@ -88,6 +90,71 @@ std::vector<int> parts_by_position(const Mesh& mesh, const Comm& comm) {
   std::vector<int> part(mesh.num_tets(), 0);
   for (std::size_t t = 0; t < mesh.num_tets(); ++t)
     if (mesh.tet_ghost[t] == kOwned) part[t] = static_cast<int>(position++ * comm.size() / total);
+  return part;
+}
+
+namespace {
+
+// The 21 low bits of v spread to every third bit.
+std::uint64_t spread_bits(std::uint64_t v) {
+  v &= 0x1fffff;
+  v = (v | v << 32) & 0x1f00000000ffff;
+  v = (v | v << 16) & 0x1f0000ff0000ff;
+  v = (v | v << 8) & 0x100f00f00f00f00f;
+  v = (v | v << 4) & 0x10c30c30c30c30c3;
+  v = (v | v << 2) & 0x1249249249249249;
+  return v;
+}
+
+}  // namespace
+
+std::vector<int> parts_along_curve(const Mesh& mesh, const Comm& comm) {
+  std::array<double, 3> low{}, high{};
+  for (int k = 0; k < 3; ++k) {
+    double lo = std::numeric_limits<double>::max(), hi = std::numeric_limits<double>::lowest();
+    for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
+      lo = std::min(lo, mesh.coords[3 * n + k]);
+      hi = std::max(hi, mesh.coords[3 * n + k]);
+    }
+    low[k] = comm.min(lo);
+    high[k] = comm.max(hi);
+  }
+  const double cells = static_cast<double>(1 << 21) - 1;
+  std::vector<std::uint64_t> key(mesh.num_tets(), 0);
+  std::vector<std::uint64_t> owned_keys;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    if (mesh.tet_ghost[t] != kOwned) continue;
+    std::uint64_t code = 0;
+    for (int k = 0; k < 3; ++k) {
+      double c = 0;
+      for (auto n : mesh.tet(t)) c += 0.25 * mesh.coords[3 * static_cast<std::size_t>(n) + k];
+      const double extent = high[k] - low[k];
+      const double x = extent > 0 ? (c - low[k]) / extent : 0;
+      code |= spread_bits(static_cast<std::uint64_t>(std::clamp(x, 0.0, 1.0) * cells)) << k;
+    }
+    key[t] = code;
+    owned_keys.push_back(code);
+  }
+  // Splitters from a regular sample of every rank's keys, weighted by its count: each rank
+  // sends every rank the same sample.
+  std::sort(owned_keys.begin(), owned_keys.end());
+  constexpr std::size_t kSamplesPerRank = 256;
+  const std::int64_t total = comm.sum(static_cast<std::int64_t>(owned_keys.size()));
+  const std::size_t samples =
+      total == 0 ? 0
+                 : static_cast<std::size_t>(std::ceil(static_cast<double>(kSamplesPerRank * comm.size()) *
+                                                      static_cast<double>(owned_keys.size()) / static_cast<double>(total)));
+  std::vector<std::uint64_t> sample;
+  for (std::size_t k = 0; k < samples; ++k) sample.push_back(owned_keys[k * owned_keys.size() / samples]);
+  auto everyone = comm.exchange(std::vector<std::vector<std::uint64_t>>(comm.size(), sample)).data;
+  std::sort(everyone.begin(), everyone.end());
+  std::vector<std::uint64_t> splitters;
+  for (int r = 1; r < comm.size(); ++r)
+    splitters.push_back(everyone.empty() ? 0 : everyone[everyone.size() * static_cast<std::size_t>(r) / comm.size()]);
+  std::vector<int> part(mesh.num_tets(), 0);
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    if (mesh.tet_ghost[t] == kOwned)
+      part[t] = static_cast<int>(std::upper_bound(splitters.begin(), splitters.end(), key[t]) - splitters.begin());
   return part;
 }
 

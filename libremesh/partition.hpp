@@ -54,6 +54,12 @@ std::vector<int> partition_tets(const Mesh& mesh, const Comm& comm, const Partit
 // the cheap first spreading of a mesh read on one rank, before the real partitioning.
 std::vector<int> parts_by_position(const Mesh& mesh, const Comm& comm);
 
+// Parts by ranges of a Morton curve through the owned tets' centroids, about even in count:
+// compact pieces (few ghosts) for a mesh whose tets come in file order, not in space, so the
+// partitioner and the migrations after it do not carry a ghost layer as large as the mesh.
+// Deterministic for a given mesh and rank count. Collective.
+std::vector<int> parts_along_curve(const Mesh& mesh, const Comm& comm);
+
 // Max over parts of the part's count, divided by the mean: 1 is perfect balance.
 double imbalance(const std::vector<std::int64_t>& per_part);
 

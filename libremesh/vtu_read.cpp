@@ -34,6 +34,7 @@
 #include "adjacency.hpp"
 #include "contract.hpp"
 #include "halo.hpp"
+#include "import.hpp"
 #include "migrate.hpp"
 #include "msh.hpp"
 
@@ -495,6 +496,10 @@ Mesh read_vtu_here(const fs::path& file) {
 
 Mesh read_any(const fs::path& file, const Comm& comm) {
   if (file.extension() == ".pvtu") return read_pvtu(file, comm, PieceCount::Any);
+  if (file.extension() == ".msh") {
+    comm.agree([&] { require_readable(file); });
+    return import_msh(file, comm);
+  }
   return read_serial(file, comm);
 }
 

@@ -6,7 +6,7 @@ add_executable(remesh-tests
   main.cpp support.cpp
   adjacency.cpp balance.cpp check.cpp colour.cpp comm.cpp contract.cpp cores.cpp field.cpp global_ids.cpp halo.cpp intersect.cpp json.cpp mark.cpp mesh.cpp migrate.cpp move.cpp msh.cpp
   partition.cpp predicates.cpp quality.cpp repartition.cpp sizing.cpp split.cpp
-  fill.cpp fill_cgal.cpp fill_gmsh.cpp fill_repair.cpp hole.cpp interpolate.cpp locate.cpp merge.cpp region_report.cpp remesh_regions.cpp
+  fill.cpp fill_cgal.cpp fill_gmsh.cpp fill_repair.cpp hole.cpp import.cpp interpolate.cpp locate.cpp merge.cpp region_report.cpp remesh_regions.cpp
   surface_distance.cpp topology.cpp union_find.cpp cycle.cpp tool.cpp vtu_layout.cpp vtu_read.cpp vtu_write.cpp walls.cpp cad_match.cpp geometry.cpp plane_triangulation.cpp stopwatch.cpp pair_tests.cpp)
 target_link_libraries(remesh-tests PRIVATE remesh nlohmann_json::nlohmann_json)
 target_include_directories(remesh-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

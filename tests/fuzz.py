@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""Hostile input for the reading tools: a seeded generator damages the demo's pieces and runs a
-tool on each damaged input, asserting the contract of the README's exit-status paragraph:
+"""Hostile input for the reading tools: a seeded generator damages the demo's pieces (or its
+serial .msh, for remesh-split) and runs a tool on each damaged input, asserting the contract of the README's exit-status paragraph:
 exit 0 (the damage was harmless), or exit 1 with exactly one line on stderr, from rank 0,
 naming a file and the problem; never a crash, a hang or MPI's abort noise; no output left
 after a failure; the input untouched either way.
@@ -91,6 +91,43 @@ def damage(rng, folder, pvtu):
     return what
 
 
+def damage_msh(rng, path):
+    """Damages a serial .msh in place (ASCII or binary); returns what was done."""
+    data = bytearray(open(path, "rb").read())
+    binary = b"\n4.1 1 8" in data[:40]
+    kind = rng.choice(["truncate", "byte", "byte"] + ([] if binary else ["count", "node-ref", "repeat-line"]))
+    what = f"{kind} {os.path.basename(path)}"
+    body = data.find(b"$Nodes")
+    if kind == "truncate":
+        data = data[: rng.randrange(len(data))]
+    elif kind == "byte":
+        for _ in range(rng.randint(1, 8)):
+            data[rng.randrange(body, len(data))] = rng.choice(b"0123456789 -.e\n$" + bytes([rng.randrange(256)]))
+    elif kind == "count":
+        section = rng.choice([b"$Nodes\n", b"$Elements\n"])
+        start = data.find(section) + len(section)
+        end = data.find(b"\n", start)
+        value = int(data[start:end])
+        data[start:end] = str(rng.choice([0, value - 1, value + 1, value * 1000, -value])).encode()
+        what += f" {section.strip().decode()}"
+    elif kind == "node-ref":
+        start = data.find(b"\n", data.find(b"$Elements\n") + 11) + 1
+        lines = data[start:].split(b"\n")
+        k = rng.randrange(len(lines) // 2)
+        words = lines[k].split()
+        if len(words) > 4:
+            words[-1] = rng.choice([b"0", b"-3", b"99999999", words[-2]])
+            lines[k] = b" ".join(words)
+        data[start:] = b"\n".join(lines)
+    elif kind == "repeat-line":
+        start = data.find(b"\n", data.find(b"$Nodes\n") + 7) + 1
+        end = data.find(b"\n", start) + 1
+        at = data.find(b"\n", start + rng.randrange(1000, 100000)) + 1
+        data[at:at] = data[start:end]
+    open(path, "wb").write(data)
+    return what
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--tools", required=True)
@@ -118,28 +155,39 @@ def main():
             r = tool(*step, cwd=clean)
             if r.returncode != 0:
                 sys.exit(f"fuzz: setting up failed: {' '.join(step)}: {r.stderr.strip()}")
+        # Serial meshes for remesh-split's import: the demo's own (msh 2.2 ASCII) and Gmsh's 4.1
+        # binary rewrite of it.
+        shutil.copy(os.path.join(args.data, "store.msh"), os.path.join(clean, "serial.msh"))
+        r = subprocess.run(["gmsh", os.path.join(clean, "serial.msh"), "-0", "-format", "msh41", "-bin", "-o",
+                            os.path.join(clean, "serial-bin.msh")], capture_output=True, text=True)
+        if r.returncode != 0:
+            sys.exit(f"fuzz: setting up failed: gmsh: {r.stderr.strip()}")
         # What reads what: every tool that reads a mesh, on the stage output it expects.
         runs = [("remesh-check", "store", []), ("remesh-split", "store", ["-o", "out.pvtu"]),
                 ("remesh-mark", "store", ["-o", "out.pvtu"]), ("remesh-move", "store",
                  ["-o", "out.pvtu", "--patch", "3", "--translate", "0", "0", "-0.01"]),
                 ("remesh-colour", "marked", ["-o", "out.pvtu"]), ("remesh-repartition", "coloured", ["-o", "out.pvtu"]),
                 ("remesh-balance", "store", ["-o", "out.pvtu", "--threshold", "1.0"]),
-                ("remesh-cycle", "marked", ["-o", "out.pvtu"])]
+                ("remesh-cycle", "marked", ["-o", "out.pvtu"]),
+                ("remesh-split", "serial.msh", ["-o", "out.pvtu"]), ("remesh-split", "serial-bin.msh", ["-o", "out.pvtu"])]
         rng = random.Random(args.seed)
         failures, outcomes = [], {0: 0, 1: 0}
         for case in range(args.count):
             name, stem, extra = rng.choice(runs)
             folder = os.path.join(work, f"case{case}")
             os.makedirs(folder)
-            for f in os.listdir(clean):
-                if f.startswith(stem + ".") or f.startswith(stem + "_"):
-                    shutil.copy(os.path.join(clean, f), folder)
-            pvtu = os.path.join(folder, stem + ".pvtu")
-            what = damage(rng, folder, pvtu)
+            if stem.endswith(".msh"):
+                shutil.copy(os.path.join(clean, stem), folder)
+                what, source = damage_msh(rng, os.path.join(folder, stem)), stem
+            else:
+                for f in os.listdir(clean):
+                    if f.startswith(stem + ".") or f.startswith(stem + "_"):
+                        shutil.copy(os.path.join(clean, f), folder)
+                what, source = damage(rng, folder, os.path.join(folder, stem + ".pvtu")), stem + ".pvtu"
             before = digest(folder)
             label = f"seed {args.seed} case {case}: {name} on {what}"
             try:
-                r = tool(name, "-i", stem + ".pvtu", *extra, cwd=folder)
+                r = tool(name, "-i", source, *extra, cwd=folder)
             except subprocess.TimeoutExpired:
                 failures.append(f"{label}: hung")
                 continue
@@ -153,7 +201,7 @@ def main():
                     problem = f"{len(lines)} lines on stderr: {lines[:4]}"
                 elif not lines[0].startswith(name + ": error: ") or "(rank" in lines[0]:
                     problem = f"not a tool's one-line error: {lines[0]}"
-                elif not re.search(r"\.(pvtu|vtu)\b", lines[0]):
+                elif not re.search(r"\.(pvtu|vtu|msh)\b", lines[0]):
                     problem = f"the error names no file: {lines[0]}"
                 elif wrote or any(f.startswith(".") or f.startswith("out_") for f in after_files):
                     problem = f"output left after a failure: {sorted(after_files)}"

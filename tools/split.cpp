@@ -32,7 +32,7 @@ int main(int argc, char** argv) {
         const std::int64_t inverted = remesh::count_inverted(mesh, comm);
 
         run.phase("spread");
-        remesh::migrate(mesh, remesh::parts_by_position(mesh, comm), comm);
+        remesh::migrate(mesh, remesh::parts_along_curve(mesh, comm), comm);
         run.phase("partition");
         const auto part = remesh::partition_tets(mesh, comm);
         run.phase("migrate");

@@ -46,6 +46,7 @@ find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel IOXML IOXMLP
 find_package(CGAL 5.5 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Gmsh REQUIRED)
+find_package(CGNS REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
 # GCC 12 reports false maybe-uninitialized warnings inside std::variant (GCC bug 105562) and
@@ -70,4 +71,4 @@ configure_package_config_file(cmake/remeshConfig.cmake.in ${CMAKE_CURRENT_BINARY
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/remeshConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/remeshConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/remeshConfigVersion.cmake
-  cmake/FindGmsh.cmake cmake/FindPTScotch.cmake DESTINATION ${REMESH_CMAKE_DIR})
+  cmake/FindCGNS.cmake cmake/FindGmsh.cmake cmake/FindPTScotch.cmake DESTINATION ${REMESH_CMAKE_DIR})

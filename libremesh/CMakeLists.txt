@@ -2,6 +2,7 @@ add_library(remesh STATIC
   adjacency.cpp
   balance.cpp
   cad_match.cpp
+  cgns.cpp
   check.cpp
   colour.cpp
   contract.cpp
@@ -53,7 +54,7 @@ target_include_directories(remesh PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURC
 target_compile_definitions(remesh PUBLIC REMESH_VERSION="${PROJECT_VERSION}")
 target_link_libraries(remesh
   PUBLIC MPI::MPI_CXX Threads::Threads
-  PRIVATE PTScotch::PTScotch Gmsh::Gmsh CGAL::CGAL CLI11::CLI11 nlohmann_json::nlohmann_json
+  PRIVATE PTScotch::PTScotch Gmsh::Gmsh CGNS::CGNS CGAL::CGAL CLI11::CLI11 nlohmann_json::nlohmann_json
           VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOXMLParser)
 vtk_module_autoinit(TARGETS remesh MODULES VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 

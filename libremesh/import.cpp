@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 
+#include "cgns.hpp"
 #include "contract.hpp"
 #include "error.hpp"
 
@@ -321,7 +322,9 @@ Mesh import_mesh(const std::string& name, const std::function<void(MeshSink&)>& 
   return mesh;
 }
 
-Mesh import_msh(const std::filesystem::path& file, const Comm& comm, const ImportOptions& options) {
+Mesh import_file(const std::filesystem::path& file, const Comm& comm, const ImportOptions& options) {
+  if (file.extension() == ".cgns")
+    return import_mesh(file.string(), [&](MeshSink& sink) { read_cgns(file, sink); }, comm, options);
   return import_mesh(file.string(), [&](MeshSink& sink) { read_msh(file, sink); }, comm, options);
 }
 

@@ -293,7 +293,7 @@ int run_tool(int argc, char** argv, const ToolInfo& info, const std::function<vo
 }
 
 void check_outputs(const std::vector<fs::path>& inputs, const fs::path& mesh_output, const fs::path& stats,
-                   const Comm& comm) {
+                   const Comm& comm, MeshOutput kind) {
   std::string error;
   if (comm.rank() == 0) {
     // What is read: every input, and the pieces of an input .pvtu.
@@ -310,7 +310,10 @@ void check_outputs(const std::vector<fs::path>& inputs, const fs::path& mesh_out
     }
     // What is written: the .pvtu, a piece per rank, the stats file.
     std::vector<std::pair<fs::path, std::string>> written;  // path, what names it
-    if (!mesh_output.empty()) {
+    if (!mesh_output.empty() && kind == MeshOutput::Cgns) {
+      if (mesh_output.extension() != ".cgns") error = mesh_output.string() + ": output name must end in .cgns";
+      written.emplace_back(mesh_output, mesh_output.string() + ": output");
+    } else if (!mesh_output.empty()) {
       if (mesh_output.extension() != ".pvtu") error = mesh_output.string() + ": output name must end in .pvtu";
       written.emplace_back(mesh_output, mesh_output.string() + ": output");
       const fs::path folder = mesh_output.parent_path().empty() ? fs::path(".") : mesh_output.parent_path();
@@ -345,6 +348,13 @@ void check_outputs(const std::vector<fs::path>& inputs, const fs::path& mesh_out
     }
   }
   comm.raise_if_any(error);
+}
+
+std::string patch_list(const Mesh& mesh) {
+  if (mesh.patch_names.empty()) return "";
+  std::string out = ", patches";
+  for (const auto& name : mesh.patch_names) out += " " + name;
+  return out;
 }
 
 }  // namespace remesh

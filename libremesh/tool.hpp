@@ -110,12 +110,18 @@ std::optional<SizeSpec> load_size_spec(const std::string& path, const Comm& comm
 int run_tool(int argc, char** argv, const ToolInfo& info, const std::function<void(CLI::App&)>& options,
              const std::function<void(ToolRun&)>& body);
 
+enum class MeshOutput { Pvtu, Cgns };
+
 // Before any work: throws CollectiveError unless every file the run will write (the .pvtu
-// `mesh_output` and one piece per rank, if not empty; `stats`, if not empty) is distinct from
-// every input (and the pieces of an input .pvtu) and from each other, is not a directory, and
-// lies in a folder that exists and is writable; the mesh output must end in .pvtu.
+// `mesh_output` and one piece per rank, or the one .cgns file, if not empty; `stats`, if not
+// empty) is distinct from every input (and the pieces of an input .pvtu) and from each other,
+// is not a directory, and lies in a folder that exists and is writable; the mesh output must
+// end in .pvtu (or .cgns).
 void check_outputs(const std::vector<std::filesystem::path>& inputs, const std::filesystem::path& mesh_output,
-                   const std::filesystem::path& stats, const Comm& comm);
+                   const std::filesystem::path& stats, const Comm& comm, MeshOutput kind = MeshOutput::Pvtu);
+
+// ", patches 1=farfield 2=wing" from the mesh's PatchNames, for a summary line; "" without.
+std::string patch_list(const Mesh& mesh);
 
 
 }  // namespace remesh

@@ -469,7 +469,7 @@ Mesh read_serial(const fs::path& file, const Comm& comm) {
       } else if (ext == ".vtu") {
         mesh = read_vtu_here(file);
       } else {
-        throw Error(file.string() + ": unknown mesh format (expected .pvtu, .vtu or .msh)");
+        throw Error(file.string() + ": unknown mesh format (expected .pvtu, .vtu, .msh or .cgns)");
       }
       if (mesh.num_tets() == 0) throw Error(file.string() + ": contains no tetrahedra");
       try {
@@ -496,9 +496,9 @@ Mesh read_vtu_here(const fs::path& file) {
 
 Mesh read_any(const fs::path& file, const Comm& comm) {
   if (file.extension() == ".pvtu") return read_pvtu(file, comm, PieceCount::Any);
-  if (file.extension() == ".msh") {
+  if (file.extension() == ".msh" || file.extension() == ".cgns") {
     comm.agree([&] { require_readable(file); });
-    return import_msh(file, comm);
+    return import_file(file, comm);
   }
   return read_serial(file, comm);
 }

@@ -45,8 +45,8 @@ Mesh read_serial(const std::filesystem::path& file, const Comm& comm);
 // A serial .vtu read on this rank alone (a background mesh, replicated on every rank).
 Mesh read_vtu_here(const std::filesystem::path& file);
 
-// Any supported input, spread over the ranks as it is read: .pvtu (with PieceCount::Any) or
-// .msh (import.hpp); a .vtu is read on rank 0 (read_serial).
+// Any supported input, spread over the ranks as it is read: .pvtu (with PieceCount::Any),
+// .msh or .cgns (import.hpp); a .vtu is read on rank 0 (read_serial).
 Mesh read_any(const std::filesystem::path& file, const Comm& comm);
 
 }  // namespace remesh

@@ -16,6 +16,7 @@ PACKAGES=(
   libvtk9-dev
   libcli11-dev catch2 nlohmann-json3-dev
   gmsh libgmsh-dev
+  libcgns-dev libhdf5-dev cgns-convert  # CGNS in and out; cgns-convert: CGNS's own converters, for the tests
   flex bison zlib1g-dev
   python3
   tetgen  # scripts/tetgen-mesh: bench/robust's meshes from another generator

@@ -4,7 +4,7 @@ set(MPIEXEC ${MPIEXEC_EXECUTABLE})
 
 add_executable(remesh-tests
   main.cpp support.cpp
-  adjacency.cpp balance.cpp check.cpp colour.cpp comm.cpp contract.cpp cores.cpp field.cpp global_ids.cpp halo.cpp intersect.cpp json.cpp mark.cpp mesh.cpp migrate.cpp move.cpp msh.cpp
+  adjacency.cpp balance.cpp cgns.cpp check.cpp colour.cpp comm.cpp contract.cpp cores.cpp field.cpp global_ids.cpp halo.cpp intersect.cpp json.cpp mark.cpp mesh.cpp migrate.cpp move.cpp msh.cpp
   partition.cpp predicates.cpp quality.cpp repartition.cpp sizing.cpp split.cpp
   fill.cpp fill_cgal.cpp fill_gmsh.cpp fill_repair.cpp hole.cpp import.cpp interpolate.cpp locate.cpp merge.cpp region_report.cpp remesh_regions.cpp
   surface_distance.cpp topology.cpp union_find.cpp cycle.cpp tool.cpp vtu_layout.cpp vtu_read.cpp vtu_write.cpp walls.cpp cad_match.cpp geometry.cpp plane_triangulation.cpp stopwatch.cpp pair_tests.cpp)
@@ -15,6 +15,8 @@ target_compile_definitions(remesh-tests PRIVATE REMESH_DATA_DIR="${PROJECT_SOURC
   REMESH_SHARED_CAD_DIR="${PROJECT_SOURCE_DIR}/../shared/cad")
 # vtkType.h for the tests' arrays
 target_link_libraries(remesh-tests PRIVATE VTK::CommonCore)
+# cgnslib.h, for the tests' CGNS files written by the library itself
+target_link_libraries(remesh-tests PRIVATE CGNS::CGNS)
 
 add_test(NAME unit-1 COMMAND ${MPIEXEC} -n 1 $<TARGET_FILE:remesh-tests>)
 foreach(ranks 2 3)
@@ -28,7 +30,7 @@ set(TOOL_CASES
   missing-piece piece-outside truncated no-point-ids bad-connectivity non-finite cell-type
   shared-node-differs duplicate-cell-ids piece-count mark-run mark-bad-spec mark-negative-size
   mark-no-displacement move-mark-motion colour-run repartition-run fill-merge-1 fill-merge-2 fill-merge-3 fill-cgal fill-fails
-  other-geometry scattered-quality pipelines cycle walls cad-step cad-iges cad-junction fold
+  other-geometry scattered-quality pipelines cycle walls cad-step cad-iges cad-junction fold cgns
   balance-run help-version usage no-openmpi)
 foreach(case ${TOOL_CASES})
   add_test(NAME tool-${case} COMMAND sh ${TOOLS_SH} ${case})

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Hostile input for the reading tools: a seeded generator damages the demo's pieces (or its
-serial .msh, for remesh-split) and runs a tool on each damaged input, asserting the contract of the README's exit-status paragraph:
-exit 0 (the damage was harmless), or exit 1 with exactly one line on stderr, from rank 0,
+serial .msh and .cgns, for remesh-split) and runs a tool on each damaged input, asserting the
+contract of the README's exit-status paragraph: exit 0 (the damage was harmless), or exit 1
+with exactly one line on stderr, from rank 0,
 naming a file and the problem; never a crash, a hang or MPI's abort noise; no output left
 after a failure; the input untouched either way.
 
@@ -128,6 +129,19 @@ def damage_msh(rng, path):
     return what
 
 
+def damage_cgns(rng, path):
+    """Damages a CGNS (HDF5) file in place: cut short or bytes overwritten."""
+    data = bytearray(open(path, "rb").read())
+    kind = rng.choice(["truncate", "byte", "byte"])
+    if kind == "truncate":
+        data = data[: rng.randrange(len(data))]
+    else:
+        for _ in range(rng.randint(1, 8)):
+            data[rng.randrange(len(data))] = rng.randrange(256)
+    open(path, "wb").write(data)
+    return f"{kind} {os.path.basename(path)}"
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--tools", required=True)
@@ -162,6 +176,9 @@ def main():
                             os.path.join(clean, "serial-bin.msh")], capture_output=True, text=True)
         if r.returncode != 0:
             sys.exit(f"fuzz: setting up failed: gmsh: {r.stderr.strip()}")
+        r = tool("remesh-export", "-i", "store.pvtu", "-o", "serial.cgns", cwd=clean)
+        if r.returncode != 0:
+            sys.exit(f"fuzz: setting up failed: remesh-export: {r.stderr.strip()}")
         # What reads what: every tool that reads a mesh, on the stage output it expects.
         runs = [("remesh-check", "store", []), ("remesh-split", "store", ["-o", "out.pvtu"]),
                 ("remesh-mark", "store", ["-o", "out.pvtu"]), ("remesh-move", "store",
@@ -169,16 +186,18 @@ def main():
                 ("remesh-colour", "marked", ["-o", "out.pvtu"]), ("remesh-repartition", "coloured", ["-o", "out.pvtu"]),
                 ("remesh-balance", "store", ["-o", "out.pvtu", "--threshold", "1.0"]),
                 ("remesh-cycle", "marked", ["-o", "out.pvtu"]),
-                ("remesh-split", "serial.msh", ["-o", "out.pvtu"]), ("remesh-split", "serial-bin.msh", ["-o", "out.pvtu"])]
+                ("remesh-split", "serial.msh", ["-o", "out.pvtu"]), ("remesh-split", "serial-bin.msh", ["-o", "out.pvtu"]),
+                ("remesh-split", "serial.cgns", ["-o", "out.pvtu"])]
         rng = random.Random(args.seed)
         failures, outcomes = [], {0: 0, 1: 0}
         for case in range(args.count):
             name, stem, extra = rng.choice(runs)
             folder = os.path.join(work, f"case{case}")
             os.makedirs(folder)
-            if stem.endswith(".msh"):
+            if stem.endswith(".msh") or stem.endswith(".cgns"):
                 shutil.copy(os.path.join(clean, stem), folder)
-                what, source = damage_msh(rng, os.path.join(folder, stem)), stem
+                damage_serial = damage_msh if stem.endswith(".msh") else damage_cgns
+                what, source = damage_serial(rng, os.path.join(folder, stem)), stem
             else:
                 for f in os.listdir(clean):
                     if f.startswith(stem + ".") or f.startswith(stem + "_"):
@@ -201,7 +220,7 @@ def main():
                     problem = f"{len(lines)} lines on stderr: {lines[:4]}"
                 elif not lines[0].startswith(name + ": error: ") or "(rank" in lines[0]:
                     problem = f"not a tool's one-line error: {lines[0]}"
-                elif not re.search(r"\.(pvtu|vtu|msh)\b", lines[0]):
+                elif not re.search(r"\.(pvtu|vtu|msh|cgns)\b", lines[0]):
                     problem = f"the error names no file: {lines[0]}"
                 elif wrote or any(f.startswith(".") or f.startswith("out_") for f in after_files):
                     problem = f"output left after a failure: {sorted(after_files)}"

@@ -22,7 +22,7 @@ TEST_CASE("a .msh imports spread over the ranks as the mesh read whole", "[Paral
   const std::size_t default_batch = ImportOptions{}.batch_bytes;
   for (const std::size_t batch : {std::size_t{4096}, default_batch}) {
     INFO("batch of " << batch << " bytes");
-    Mesh mesh = import_msh(file, comm, {batch});
+    Mesh mesh = import_file(file, comm, {batch});
     CHECK(content_digest(mesh, comm) == reference);
     CHECK(mesh.patch_names == whole.patch_names);
     CHECK(mesh.num_owned_tets() == mesh.num_tets());
@@ -60,7 +60,7 @@ const std::string kElements =
 TEST_CASE("a hand-written msh 2.2 file imports on any rank count", "[Parallel][import]") {
   Comm comm;
   const fs::path file = write_msh("good", kNodes, kElements, comm);
-  const Mesh mesh = import_msh(file, comm, {64});
+  const Mesh mesh = import_file(file, comm, {64});
   if (comm.rank() == 0) fs::remove(file);
   CHECK(comm.sum(static_cast<std::int64_t>(mesh.num_tets())) == 2);
   CHECK(comm.sum(static_cast<std::int64_t>(mesh.num_tris())) == 1);
@@ -89,8 +89,8 @@ TEST_CASE("a broken msh file ends every rank with one line naming it", "[Paralle
   for (const auto& [label, nodes, elements, message] : cases) {
     INFO(label);
     const fs::path file = write_msh(label, nodes, elements, comm);
-    CHECK_THROWS_AS(import_msh(file, comm, {64}), CollectiveError);
-    CHECK_THROWS_WITH(import_msh(file, comm, {64}), Catch::Contains(file.string()) && Catch::Contains(message));
+    CHECK_THROWS_AS(import_file(file, comm, {64}), CollectiveError);
+    CHECK_THROWS_WITH(import_file(file, comm, {64}), Catch::Contains(file.string()) && Catch::Contains(message));
     comm.barrier();
     if (comm.rank() == 0) fs::remove(file);
   }

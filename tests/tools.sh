@@ -729,13 +729,13 @@ EOF2
     run 2 remesh-check -i half-repaired.pvtu >/dev/null || fail "the repaired half model is not valid"
     ;;
   help-version)
-    for tool in remesh-split remesh-check remesh-mark remesh-move remesh-colour remesh-repartition remesh-fill remesh-merge remesh-balance remesh-cycle; do
+    for tool in remesh-split remesh-check remesh-mark remesh-move remesh-colour remesh-repartition remesh-fill remesh-merge remesh-balance remesh-cycle remesh-export; do
       "$tools/$tool" --help | grep -q -- "--input" || fail "$tool --help"
       "$tools/$tool" --version | grep -q "^$tool [0-9]" || fail "$tool --version"
     done
     ;;
   usage)
-    for tool in remesh-split remesh-check remesh-mark remesh-move remesh-colour remesh-repartition remesh-fill remesh-merge remesh-balance remesh-cycle; do
+    for tool in remesh-split remesh-check remesh-mark remesh-move remesh-colour remesh-repartition remesh-fill remesh-merge remesh-balance remesh-cycle remesh-export; do
       status=0
       "$tools/$tool" >/dev/null 2>&1 || status=$?
       [ "$status" -eq 2 ] || fail "$tool without arguments exits $status, expected 2"
@@ -752,6 +752,97 @@ EOF2
       ldd "$exe" | grep -q 'libmpich' || fail "$exe does not link MPICH"
     done
     [ "$found" -ge 2 ] || fail "no tools found in $tools"
+    ;;
+  cgns)
+    # CGNS made by CGNS's own converters, not by us: TetGen's mesh of a box around a cavity
+    # through tetgen_to_cgns (a TRI_3 section per face marker) and the same mesh as an ASCII
+    # AFLR3 .ugrid through aflr3_to_cgns (BC_t ranges over the faces). Each splits valid with
+    # the converters' patch names; remesh-export's file passes cgnscheck, cgns_to_vtk reads it
+    # with every node and tet, and it splits again with the same names. A zone with a prism is
+    # refused by name.
+    cat >box.smesh <<'EOF2'
+16 3 0 0
+1 0 0 0
+2 2 0 0
+3 2 1 0
+4 0 1 0
+5 0 0 1
+6 2 0 1
+7 2 1 1
+8 0 1 1
+9 0.8 0.4 0.4
+10 1.2 0.4 0.4
+11 1.2 0.6 0.4
+12 0.8 0.6 0.4
+13 0.8 0.4 0.6
+14 1.2 0.4 0.6
+15 1.2 0.6 0.6
+16 0.8 0.6 0.6
+12 1
+4 1 2 3 4 1
+4 5 6 7 8 1
+4 1 2 6 5 2
+4 4 3 7 8 2
+4 1 4 8 5 3
+4 2 3 7 6 4
+4 9 10 11 12 5
+4 13 14 15 16 5
+4 9 10 14 13 5
+4 12 11 15 16 5
+4 9 12 16 13 5
+4 10 11 15 14 5
+1
+1 1 0.5 0.5
+0
+EOF2
+    tetgen -pq1.4a0.002 box.smesh >tetgen.log 2>&1 || { tail -3 tetgen.log; fail "tetgen"; }
+    tetgen_to_cgns box.1 tetgen.cgns >convert.log 2>&1 || { tail -3 convert.log; fail "tetgen_to_cgns"; }
+    run 2 remesh-split -i tetgen.cgns -o tetgen.pvtu | tee split.log
+    grep -q "0 inverted, patches 1=Tri Group 1 2=Tri Group 2 3=Tri Group 3 4=Tri Group 4 5=Tri Group 5$" split.log ||
+      fail "tetgen_to_cgns's patches"
+    run 2 remesh-check -i tetgen.pvtu >check.log || { cat check.log; fail "TetGen's CGNS mesh is not valid"; }
+    python3 - box.1 box.ugrid mixed.ugrid <<'EOF2'
+import sys
+stem, out, mixed = sys.argv[1:]
+def rows(path):
+    lines = [l.split() for l in open(path) if l.strip() and not l.startswith("#")]
+    return lines[1:]
+nodes, faces, tets = rows(stem + ".node"), rows(stem + ".face"), rows(stem + ".ele")
+def write(path, prism):
+    extra = [["3", "0", "0"], ["4", "0", "0"], ["3", "1", "0"], ["3", "0", "1"], ["4", "0", "1"], ["3", "1", "1"]] if prism else []
+    n = len(nodes)
+    tris = [t[1:4] for t in faces] + ([[str(n + 1), str(n + 2), str(n + 3)], [str(n + 4), str(n + 5), str(n + 6)]] if prism else [])
+    tags = [t[4] for t in faces] + (["9", "9"] if prism else [])
+    quads = [[n + 1, n + 2, n + 5, n + 4], [n + 2, n + 3, n + 6, n + 5], [n + 3, n + 1, n + 4, n + 6]] if prism else []
+    with open(path, "w") as f:
+        f.write(f"{n + len(extra)} {len(tris)} {len(quads)} {len(tets)} 0 {1 if prism else 0} 0\n")
+        for p in nodes: f.write(" ".join(p[1:4]) + "\n")
+        for p in extra: f.write(" ".join(p) + "\n")
+        for t in tris: f.write(" ".join(t) + "\n")
+        for q in quads: f.write(" ".join(map(str, q)) + "\n")
+        for t in tags: f.write(t + "\n")
+        for q in quads: f.write("9\n")
+        for t in tets: f.write(" ".join(t[1:5]) + "\n")
+        if prism: f.write(" ".join(str(n + k) for k in range(1, 7)) + "\n")
+write(out, False)
+write(mixed, True)
+EOF2
+    aflr3_to_cgns -f box.ugrid aflr.cgns >convert.log 2>&1 || { tail -3 convert.log; fail "aflr3_to_cgns"; }
+    run 3 remesh-split -i aflr.cgns -o aflr.pvtu | tee split.log
+    names="patches 1=UserDefined 1 2=UserDefined 2 3=UserDefined 3 4=UserDefined 4 5=UserDefined 5"
+    grep -q "$names$" split.log || fail "aflr3_to_cgns's BC names"
+    run 3 remesh-check -i aflr.pvtu >check.log || { cat check.log; fail "AFLR3's CGNS mesh is not valid"; }
+    run 3 remesh-export -i aflr.pvtu -o out.cgns --stats export.json | tail -1
+    cgnscheck out.cgns >cgnscheck.log 2>&1 || { tail -5 cgnscheck.log; fail "cgnscheck"; }
+    grep -q "checking complete" cgnscheck.log && ! grep -q "ERROR" cgnscheck.log || { cat cgnscheck.log; fail "cgnscheck"; }
+    mkdir vtk && cgns_to_vtk out.cgns vtk >convert.log 2>&1 || { tail -3 convert.log; fail "cgns_to_vtk"; }
+    expected=$(sed -n 's/^remesh-check: \([0-9]*\) nodes, \([0-9]*\) tets.*/POINTS \1 CELLS \2/p' check.log)
+    found=$(python3 -c "import re,sys; d=open('vtk/Zone.vtk','rb').read(); print('POINTS', re.search(rb'POINTS (\d+)', d).group(1).decode(), 'CELLS', re.search(rb'CELLS (\d+)', d).group(1).decode())")
+    [ "$found" = "$expected" ] || fail "cgns_to_vtk found $found, the mesh has $expected"
+    run 2 remesh-split -i out.cgns -o back.pvtu | tee split.log
+    grep -q "$names$" split.log || fail "the patch names did not survive the round trip"
+    aflr3_to_cgns -f mixed.ugrid mixed.cgns >convert.log 2>&1 || { tail -3 convert.log; fail "aflr3_to_cgns"; }
+    expect_error "holds .*PENTA_6.*: only TETRA_4 cells and TRI_3 boundary faces are read" 2 remesh-split -i mixed.cgns -o result.pvtu
     ;;
   *)
     fail "unknown case"

@@ -1,4 +1,4 @@
-foreach(tool split check mark move colour repartition fill merge balance cycle)
+foreach(tool split check mark move colour repartition fill merge balance cycle export)
   add_executable(remesh-${tool} ${tool}.cpp)
   target_link_libraries(remesh-${tool} PRIVATE remesh CLI11::CLI11)
   install(TARGETS remesh-${tool} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

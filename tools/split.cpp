@@ -1,4 +1,4 @@
-// remesh-split: a serial mesh (.vtu, Gmsh .msh 2.2/4.1) or a .pvtu with any number of pieces
+// remesh-split: a serial mesh (.vtu, Gmsh .msh 2.2/4.1, CGNS) or a .pvtu with any number of pieces
 // -> one piece per rank, partitioned with PT-Scotch on the tet dual graph, with global ids and
 // the ghost layer. Ids come from the input, never from the partition.
 //
@@ -17,7 +17,7 @@ int main(int argc, char** argv) {
   return remesh::run_tool(
       argc, argv, {"remesh-split", "Partition a mesh into one piece per rank, with ghosts"},
       [&](CLI::App& app) {
-        app.add_option("-i,--input", input, "mesh: .msh, .vtu or .pvtu")->required();
+        app.add_option("-i,--input", input, "mesh: .msh, .cgns, .vtu or .pvtu")->required();
         app.add_option("-o,--output", output, "distributed mesh to write (.pvtu)")->required();
         app.add_flag("--orient", orient, "flip tets numbered the wrong way round (negative volume)");
         app.add_option("--stats", stats_path, "write figures as JSON");
@@ -60,6 +60,6 @@ int main(int argc, char** argv) {
                       static_cast<long long>(total), comm.size(), balance, static_cast<long long>(ghosts),
                       static_cast<long long>(inverted),
                       orient ? (", " + std::to_string(flipped) + " flipped").c_str() : "");
-        run.say(line);
+        run.say(line + remesh::patch_list(mesh));
       });
 }

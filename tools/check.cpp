@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
                       static_cast<long long>(report.owned_triangles), q.min_dihedral, q.max_dihedral, q.max_sliver,
                       q.max_skewness, q.min_angle, static_cast<long long>(q.poor_sliver),
                       static_cast<long long>(q.poor_skewness), static_cast<long long>(q.poor_angle));
-        run.say(line);
+        run.say(line + remesh::patch_list(mesh));
         if (!report.valid())
           throw remesh::CollectiveError(input + ": invalid mesh: " + std::to_string(report.problems) + " problems");
         run.say("valid");

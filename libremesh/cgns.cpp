@@ -46,7 +46,6 @@ class CgnsFile {
   CgnsFile& operator=(const CgnsFile&) = delete;
 
   int id() const { return fn_; }
-  const std::string& name() const { return name_; }
   void check(int status, const std::string& what) const {
     if (status != CG_OK) throw Error(name_ + ": " + what + ": " + cg_get_error());
   }
@@ -66,14 +65,14 @@ std::string quoted(const char* name) { return "'" + std::string(name) + "'"; }
 
 // ---- Reading ----
 
-struct Interval {
+struct BcRange {
   cgsize_t low, high;  // element numbers, inclusive
-  std::int32_t patch;
+  std::int32_t bc;
 };
 
 struct VertexSet {
   std::vector<cgsize_t> vertices;  // sorted
-  std::int32_t patch;
+  std::int32_t bc;
 };
 
 struct ZoneInfo {
@@ -225,7 +224,7 @@ class CgnsReader {
                     zone_label(z) + ": cannot read connectivity " + std::to_string(c));
         const std::string what = zone_label(z) + " connectivity " + quoted(name);
         if (type != Abutting1to1 || location != Vertex || set != PointList || donor_set != PointListDonor ||
-            points != donor_points)
+            points != donor_points || points < 0 || points > zones_[z].vertices)
           file_.fail(what + " is not a vertex-to-vertex Abutting1to1 list; only such zone interfaces are read");
         Match m{z, zone_index(donor_name), std::vector<cgsize_t>(static_cast<std::size_t>(points)),
                 std::vector<cgsize_t>(static_cast<std::size_t>(points))};
@@ -257,7 +256,8 @@ class CgnsReader {
 
   // The zone's BCs: which triangles they cover. Patch ids are given when first used.
   void read_boundary_conditions(int z) {
-    element_bcs_.clear();
+    element_ranges_.clear();
+    element_lists_.clear();
     vertex_bcs_.clear();
     bc_names_.clear();
     int bcs = 0;
@@ -296,9 +296,9 @@ class CgnsReader {
             file_.fail(what + " names element " + std::to_string(e) + " of " + zone_label(z) + ", which has " +
                        std::to_string(zones_[z].last_element));
         if (range) {
-          element_bcs_.push_back({std::min(list[0], list[1]), std::max(list[0], list[1]), index});
+          element_ranges_.push_back({std::min(list[0], list[1]), std::max(list[0], list[1]), index});
         } else {
-          for (auto e : list) element_bcs_.push_back({e, e, index});
+          for (auto e : list) element_lists_.emplace_back(e, index);
         }
       } else {
         if (range) {
@@ -311,23 +311,26 @@ class CgnsReader {
         vertex_bcs_.push_back({std::move(list), index});
       }
     }
-    std::sort(element_bcs_.begin(), element_bcs_.end(), [](auto& a, auto& b) { return a.low < b.low; });
+    std::sort(element_lists_.begin(), element_lists_.end());
   }
 
-  // The BC covering triangle `e` with corners `v`, else -1.
+  // The first BC (in file order) covering triangle `e` with corners `v`, else -1. BCs come as
+  // a few ranges, long element lists and vertex lists.
   std::int32_t covering_bc(cgsize_t e, const cgsize_t* v) const {
-    auto it = std::upper_bound(element_bcs_.begin(), element_bcs_.end(), e,
-                               [](cgsize_t x, const Interval& i) { return x < i.low; });
-    // Intervals may nest or overlap: the first in file order among those holding e wins.
-    std::int32_t best = -1;
-    for (auto k = element_bcs_.begin(); k != it; ++k)
-      if (k->high >= e && (best < 0 || k->patch < best)) best = k->patch;
-    if (best >= 0) return best;
+    std::int32_t first = -1;
+    auto take = [&](std::int32_t bc) {
+      if (first < 0 || bc < first) first = bc;
+    };
+    for (const auto& r : element_ranges_)
+      if (r.low <= e && e <= r.high) take(r.bc);
+    const auto listed = std::lower_bound(element_lists_.begin(), element_lists_.end(), std::pair{e, std::int32_t{-1}});
+    if (listed != element_lists_.end() && listed->first == e) take(listed->second);
+    if (first >= 0) return first;
     for (const auto& set : vertex_bcs_)
       if (std::binary_search(set.vertices.begin(), set.vertices.end(), v[0]) &&
           std::binary_search(set.vertices.begin(), set.vertices.end(), v[1]) &&
           std::binary_search(set.vertices.begin(), set.vertices.end(), v[2]))
-        return set.patch;
+        return set.bc;
     return -1;
   }
 
@@ -429,7 +432,8 @@ class CgnsReader {
   CgnsFile file_;
   MeshSink& sink_;
   std::vector<ZoneInfo> zones_;  // from 1, as CGNS counts
-  std::vector<Interval> element_bcs_;
+  std::vector<BcRange> element_ranges_;
+  std::vector<std::pair<cgsize_t, std::int32_t>> element_lists_;  // sorted
   std::vector<VertexSet> vertex_bcs_;
   std::vector<std::string> bc_names_;
   std::map<std::string, std::int32_t> patch_ids_;

@@ -36,10 +36,16 @@ void Comm::wait_for_all() const {
   MPI_Request request;
   MPI_Ibarrier(comm_, &request);
   int done = 0;
+  // Ranks usually arrive together: poll for a moment before sleeping between polls. A long
+  // wait (a rank idle while another fills) sleeps longer, up to a millisecond, so that on a
+  // loaded node it does not hold a core through its polls either.
+  auto pause = std::chrono::microseconds(200);
   for (int polls = 0; !done; ++polls) {
     MPI_Test(&request, &done, MPI_STATUS_IGNORE);
-    // Ranks usually arrive together: poll for a moment before sleeping between polls.
-    if (!done && polls > 1000) std::this_thread::sleep_for(std::chrono::microseconds(200));
+    if (!done && polls > 1000) {
+      std::this_thread::sleep_for(pause);
+      pause = std::min(2 * pause, std::chrono::microseconds(1000));
+    }
   }
 }
 

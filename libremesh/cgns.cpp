@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "error.hpp"
+#include "json.hpp"
 #include "topology.hpp"
 
 namespace remesh {
@@ -75,8 +76,16 @@ struct VertexSet {
   std::int32_t bc;
 };
 
+struct Section {
+  int index;  // as CGNS counts, from 1
+  std::string name;
+  ElementType_t type;
+  cgsize_t start, end;
+};
+
 struct ZoneInfo {
   std::string name;
+  std::vector<Section> sections;
   cgsize_t vertices = 0;
   GlobalId first_node = 0;     // ids of this zone's vertices start after it
   GlobalId first_element = 0;  // and of its elements
@@ -138,19 +147,12 @@ class CgnsReader {
       int sections = 0;
       file_.check(cg_nsections(file_.id(), kBase, z, &sections), zone_label(z) + ": cannot count its sections");
       for (int s = 1; s <= sections; ++s) {
-        const auto section = section_info(z, s);
-        zone.last_element = std::max(zone.last_element, section.end);
+        zone.sections.push_back(section_info(z, s));
+        zone.last_element = std::max(zone.last_element, zone.sections.back().end);
       }
       elements += zone.last_element;
     }
   }
-
-  struct Section {
-    int index;
-    std::string name;
-    ElementType_t type;
-    cgsize_t start, end;
-  };
 
   Section section_info(int z, int s) const {
     char name[33];
@@ -168,12 +170,9 @@ class CgnsReader {
   // The zone's tets, counted from its section headers; a zone with other cells or faces is
   // refused before anything is read, with all it holds.
   std::int64_t survey(int z) const {
-    int sections = 0;
-    file_.check(cg_nsections(file_.id(), kBase, z, &sections), zone_label(z) + ": cannot count its sections");
     std::map<ElementType_t, cgsize_t> held;
     bool refused = false;
-    for (int s = 1; s <= sections; ++s) {
-      const auto section = section_info(z, s);
+    for (const auto& section : zones_[z].sections) {
       held[section.type] += section.end - section.start + 1;
       refused |= section.type != TETRA_4 && section.type != TRI_3 && section.type != MIXED && section.type != NODE &&
                  section.type != BAR_2;
@@ -337,9 +336,7 @@ class CgnsReader {
   void read_zone(int z) {
     read_coordinates(z);
     read_boundary_conditions(z);
-    int sections = 0;
-    file_.check(cg_nsections(file_.id(), kBase, z, &sections), zone_label(z) + ": cannot count its sections");
-    for (int s = 1; s <= sections; ++s) read_section(z, section_info(z, s));
+    for (const auto& section : zones_[z].sections) read_section(z, section);
   }
 
   void read_coordinates(int z) {
@@ -556,9 +553,7 @@ void write_cgns(const Mesh& mesh, const fs::path& file, const Comm& comm) {
   patches.erase(std::unique(patches.begin(), patches.end()), patches.end());
   const auto names = cgns_patch_names(patches, mesh);
 
-  const fs::path folder = file.parent_path().empty() ? fs::path(".") : file.parent_path();
-  const std::string tag = comm.broadcast(std::to_string(::getpid()), 0);
-  const fs::path temporary = folder / ("." + file.filename().string() + "." + tag + ".tmp");
+  const fs::path temporary = temporary_beside(file, comm.broadcast(std::to_string(::getpid()), 0));
   std::optional<CgnsFile> out;
   int base = 0, zone = 0;
   comm.agree([&] {
@@ -641,9 +636,7 @@ void write_cgns(const Mesh& mesh, const fs::path& file, const Comm& comm) {
   comm.agree([&] {
     if (comm.rank() != 0) return;
     out->close();
-    std::error_code ec;
-    fs::rename(temporary, file, ec);
-    if (ec) throw Error(file.string() + ": cannot move into place: " + ec.message());
+    move_into_place(temporary, file);
   });
 }
 

@@ -44,6 +44,10 @@ bool integral(double v) { return std::isfinite(v) && v == std::floor(v); }
 }  // namespace
 
 std::string contract_defect(const Mesh& mesh) {
+  for (std::size_t k = 0; k < mesh.coords.size(); ++k)
+    if (!std::isfinite(mesh.coords[k]))
+      return "point " + std::to_string(k / 3) + " (id " + std::to_string(mesh.node_gid[k / 3]) +
+             ") has a non-finite coordinate";
   for (std::size_t t = 0; t < mesh.num_tets(); ++t)
     if (auto d = repeated_corner(mesh.tet(t), t, "tet"); !d.empty()) return d;
   for (std::size_t s = 0; s < mesh.num_tris(); ++s)

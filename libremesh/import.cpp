@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cmath>
 
 #include "cgns.hpp"
 #include "contract.hpp"
@@ -151,21 +150,15 @@ Share stream(const std::string& name, const std::function<void(MeshSink&)>& read
   return share;
 }
 
-// The first id that appears twice in `ids` (sorted here), as an error, or "".
-std::string repeated_id(std::vector<GlobalId>& ids, const std::string& what) {
-  std::sort(ids.begin(), ids.end());
-  const auto twice = std::adjacent_find(ids.begin(), ids.end());
-  return twice == ids.end() ? "" : what + " " + std::to_string(*twice) + " appears twice";
-}
-
 // Every element id once over all ranks: ids meet at their directory.
 void check_element_ids(const Share& share, const std::string& name, const Comm& comm) {
   std::vector<std::vector<GlobalId>> to(comm.size());
   for (const auto& t : share.tets) to[directory_of(t.id, comm.size())].push_back(t.id);
   for (const auto& s : share.triangles) to[directory_of(s.id, comm.size())].push_back(s.id);
   auto ids = comm.exchange(to).data;
-  const auto error = repeated_id(ids, "element");
-  comm.raise_if_any(error.empty() ? "" : name + ": " + error);
+  std::sort(ids.begin(), ids.end());
+  const auto twice = std::adjacent_find(ids.begin(), ids.end());
+  comm.raise_if_any(twice == ids.end() ? "" : name + ": element " + std::to_string(*twice) + " appears twice");
 }
 
 // Gmsh's format 2 writes an element once per physical group it is in: the first copy stays.
@@ -298,10 +291,9 @@ Mesh import_mesh(const std::string& name, const std::function<void(MeshSink&)>& 
   Share share = stream(name, read, comm, options, patch_names);
 
   std::sort(share.nodes.begin(), share.nodes.end(), [](auto& a, auto& b) { return a.id < b.id; });
-  std::vector<GlobalId> node_ids(share.nodes.size());
-  for (std::size_t n = 0; n < share.nodes.size(); ++n) node_ids[n] = share.nodes[n].id;
-  const auto twice = repeated_id(node_ids, "node");
-  comm.raise_if_any(twice.empty() ? "" : name + ": " + twice);
+  const auto twice =
+      std::adjacent_find(share.nodes.begin(), share.nodes.end(), [](auto& a, auto& b) { return a.id == b.id; });
+  comm.raise_if_any(twice == share.nodes.end() ? "" : name + ": node " + std::to_string(twice->id) + " appears twice");
   drop_repeated_triangles(share.triangles);
   check_element_ids(share, name, comm);
   if (comm.sum(static_cast<std::int64_t>(share.tets.size())) == 0)
@@ -311,14 +303,8 @@ Mesh import_mesh(const std::string& name, const std::function<void(MeshSink&)>& 
   Mesh mesh = build_volume(share, name, comm, answers);
   attach_triangles(mesh, share, answers, name, comm);
   mesh.patch_names = std::move(patch_names);
-  comm.agree(
-      [&] {
-        for (std::size_t k = 0; k < mesh.coords.size(); ++k)
-          if (!std::isfinite(mesh.coords[k]))
-            throw Error("node " + std::to_string(mesh.node_gid[k / 3]) + " has a non-finite coordinate");
-        if (const auto defect = contract_defect(mesh); !defect.empty()) throw Error(defect);
-      },
-      name + ": ");
+  const auto defect = contract_defect(mesh);
+  comm.raise_if_any(defect.empty() ? "" : name + ": " + defect);
   return mesh;
 }
 

@@ -70,17 +70,25 @@ std::string Json::dump(int indent) const {
   return s.str();
 }
 
+std::filesystem::path temporary_beside(const std::filesystem::path& file, const std::string& tag) {
+  return file.parent_path() / ("." + file.filename().string() + "." + tag + ".tmp");
+}
+
+void move_into_place(const std::filesystem::path& from, const std::filesystem::path& to) {
+  std::error_code ec;
+  std::filesystem::rename(from, to, ec);
+  if (ec) throw Error(to.string() + ": cannot move into place: " + ec.message());
+}
+
 void write_file_atomically(const std::filesystem::path& file, const std::string& text) {
-  const auto tmp = file.parent_path() / ("." + file.filename().string() + "." + std::to_string(::getpid()) + ".tmp");
+  const auto tmp = temporary_beside(file, std::to_string(::getpid()));
   {
     std::ofstream out(tmp, std::ios::binary);
     out << text;
     out.flush();
     if (!out) throw Error(file.string() + ": cannot write");
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, file, ec);
-  if (ec) throw Error(file.string() + ": cannot move into place: " + ec.message());
+  move_into_place(tmp, file);
 }
 
 }  // namespace remesh

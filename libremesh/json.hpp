@@ -38,4 +38,11 @@ class Json {
 // Writes text to a file through a temporary name and a rename.
 void write_file_atomically(const std::filesystem::path& file, const std::string& text);
 
+// The hidden name beside `file` it is written under before it is moved into place; `tag` (a
+// pid, the same on every rank of a run) keeps two runs from sharing one.
+std::filesystem::path temporary_beside(const std::filesystem::path& file, const std::string& tag);
+
+// Renames `from` to `to`, or throws an Error naming `to`.
+void move_into_place(const std::filesystem::path& from, const std::filesystem::path& to);
+
 }  // namespace remesh

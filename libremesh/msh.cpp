@@ -122,6 +122,13 @@ class Input {
     return value;
   }
 
+  // One value of a section that is binary or text as the file is: `Stored` is its binary
+  // type, `T` what the caller gets.
+  template <class Stored, class T = Stored>
+  T value(bool binary_data, const char* what) {
+    return binary_data ? static_cast<T>(binary<Stored>(what)) : number<T>(what);
+  }
+
   // Skips to the line after the next one that starts with `marker`.
   void skip_past(const std::string& marker) {
     for (;;) {
@@ -227,16 +234,9 @@ void read_physical_names(Input& in, MeshSink& sink) {
 // The first physical tag of every surface entity that has one (format 4.1).
 std::unordered_map<int, int> read_entities(Input& in, const Format& format) {
   std::unordered_map<int, int> surface_physical;
-  auto count = [&](const char* what) -> std::int64_t {
-    return format.binary ? static_cast<std::int64_t>(in.binary<std::uint64_t>(what)) : in.number<std::int64_t>(what);
-  };
-  auto integer = [&](const char* what) -> int {
-    return format.binary ? in.binary<std::int32_t>(what) : in.number<int>(what);
-  };
-  auto real = [&](const char* what) {
-    if (format.binary) in.binary<double>(what);
-    else in.number<double>(what);
-  };
+  auto count = [&](const char* what) { return in.value<std::uint64_t, std::int64_t>(format.binary, what); };
+  auto integer = [&](const char* what) { return in.value<std::int32_t>(format.binary, what); };
+  auto real = [&](const char* what) { in.value<double>(format.binary, what); };
   std::int64_t per_dim[4];
   for (auto& n : per_dim) n = count("entity count");
   for (int dim = 0; dim < 4; ++dim)
@@ -259,24 +259,14 @@ std::unordered_map<int, int> read_entities(Input& in, const Format& format) {
 
 void read_nodes_v4(Input& in, const Format& format, MeshSink& sink) {
   std::uint64_t header[4];
-  if (format.binary) in.bytes(header, sizeof header, "$Nodes header");
-  else for (auto& h : header) h = in.number<std::uint64_t>("$Nodes header");
+  for (auto& h : header) h = in.value<std::uint64_t>(format.binary, "$Nodes header");
   std::vector<std::uint64_t> tags;
   std::vector<double> coords;
   for (std::uint64_t block = 0; block < header[0]; ++block) {
-    int dim, parametric;
-    std::uint64_t count;
-    if (format.binary) {
-      dim = in.binary<std::int32_t>("node block");
-      in.binary<std::int32_t>("node block");
-      parametric = in.binary<std::int32_t>("node block");
-      count = in.binary<std::uint64_t>("node block");
-    } else {
-      dim = in.number<int>("node block");
-      in.number<int>("node block");
-      parametric = in.number<int>("node block");
-      count = in.number<std::uint64_t>("node block");
-    }
+    const int dim = in.value<std::int32_t>(format.binary, "node block");
+    in.value<std::int32_t>(format.binary, "node block");  // the entity's tag
+    const int parametric = in.value<std::int32_t>(format.binary, "node block");
+    const auto count = in.value<std::uint64_t>(format.binary, "node block");
     const std::size_t per_node = 3 + (parametric ? static_cast<std::size_t>(dim) : 0);
     if (count > header[1]) in.fail("a node block holds more nodes than the file's " + std::to_string(header[1]));
     in.require_room(count, format.binary ? 8 * (1 + per_node) : 2 * (1 + per_node), "nodes");
@@ -300,25 +290,15 @@ void read_nodes_v4(Input& in, const Format& format, MeshSink& sink) {
 void read_elements_v4(Input& in, const Format& format, const std::unordered_map<int, int>& surface_physical,
                       MeshSink& sink) {
   std::uint64_t header[4];
-  if (format.binary) in.bytes(header, sizeof header, "$Elements header");
-  else for (auto& h : header) h = in.number<std::uint64_t>("$Elements header");
+  for (auto& h : header) h = in.value<std::uint64_t>(format.binary, "$Elements header");
   std::int64_t tets_at_most = static_cast<std::int64_t>(header[1]);
   sink.expect_tets(tets_at_most);
   std::vector<std::uint64_t> records;
   for (std::uint64_t block = 0; block < header[0]; ++block) {
-    int dim, entity, type;
-    std::uint64_t count;
-    if (format.binary) {
-      dim = in.binary<std::int32_t>("element block");
-      entity = in.binary<std::int32_t>("element block");
-      type = in.binary<std::int32_t>("element block");
-      count = in.binary<std::uint64_t>("element block");
-    } else {
-      dim = in.number<int>("element block");
-      entity = in.number<int>("element block");
-      type = in.number<int>("element block");
-      count = in.number<std::uint64_t>("element block");
-    }
+    const int dim = in.value<std::int32_t>(format.binary, "element block");
+    const int entity = in.value<std::int32_t>(format.binary, "element block");
+    const int type = in.value<std::int32_t>(format.binary, "element block");
+    const auto count = in.value<std::uint64_t>(format.binary, "element block");
     const int nodes = nodes_of_type(type);
     if (nodes == 0 || (type == kTetrahedron && dim != 3) || (type == kTriangle && dim != 2))
       in.fail(type_name(type) + "s on entity (" + std::to_string(dim) + ", " + std::to_string(entity) +

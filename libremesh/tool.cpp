@@ -310,12 +310,13 @@ void check_outputs(const std::vector<fs::path>& inputs, const fs::path& mesh_out
     }
     // What is written: the .pvtu, a piece per rank, the stats file.
     std::vector<std::pair<fs::path, std::string>> written;  // path, what names it
-    if (!mesh_output.empty() && kind == MeshOutput::Cgns) {
-      if (mesh_output.extension() != ".cgns") error = mesh_output.string() + ": output name must end in .cgns";
+    if (!mesh_output.empty()) {
+      const std::string extension = kind == MeshOutput::Cgns ? ".cgns" : ".pvtu";
+      if (mesh_output.extension() != extension)
+        error = mesh_output.string() + ": output name must end in " + extension;
       written.emplace_back(mesh_output, mesh_output.string() + ": output");
-    } else if (!mesh_output.empty()) {
-      if (mesh_output.extension() != ".pvtu") error = mesh_output.string() + ": output name must end in .pvtu";
-      written.emplace_back(mesh_output, mesh_output.string() + ": output");
+    }
+    if (!mesh_output.empty() && kind == MeshOutput::Pvtu) {
       const fs::path folder = mesh_output.parent_path().empty() ? fs::path(".") : mesh_output.parent_path();
       for (int p = 0; p < comm.size(); ++p)
         written.emplace_back(folder / piece_name(mesh_output, p),

@@ -260,9 +260,6 @@ vtkSmartPointer<vtkUnstructuredGrid> read_vtu(const fs::path& file) {
 // The piece, if its coordinates are finite and it keeps the contract of docs/file-format.md
 // (contract.hpp): every reader passes what it read through here once.
 Mesh checked(Mesh piece, const std::string& file) {
-  for (std::size_t n = 0; n < piece.coords.size(); ++n)
-    if (!std::isfinite(piece.coords[n]))
-      throw Error(file + ": point " + std::to_string(n / 3) + " has a non-finite coordinate");
   if (const auto defect = contract_defect(piece); !defect.empty()) throw Error(file + ": " + defect);
   return piece;
 }

@@ -34,6 +34,7 @@
 #include "adjacency.hpp"
 #include "contract.hpp"
 #include "halo.hpp"
+#include "json.hpp"
 #include "migrate.hpp"
 #include "msh.hpp"
 
@@ -182,12 +183,6 @@ std::string pvtu_text(const Mesh& mesh, const fs::path& pvtu, int pieces) {
   return s.str();
 }
 
-void rename_or_throw(const fs::path& from, const fs::path& to) {
-  std::error_code ec;
-  fs::rename(from, to, ec);
-  if (ec) throw Error(to.string() + ": cannot move into place: " + ec.message());
-}
-
 }  // namespace
 
 void write_pvtu(const Mesh& mesh, const fs::path& pvtu, const Comm& comm, const WriteOptions& options) {
@@ -196,7 +191,7 @@ void write_pvtu(const Mesh& mesh, const fs::path& pvtu, const Comm& comm, const 
   // One tag per run, so two runs writing into one folder never share a temporary name.
   const std::string tag = comm.broadcast(std::to_string(::getpid()), 0);
   const fs::path piece = folder / piece_name(pvtu, comm.rank());
-  const fs::path piece_tmp = folder / ("." + piece_name(pvtu, comm.rank()) + "." + tag + ".tmp");
+  const fs::path piece_tmp = temporary_beside(piece, tag);
   comm.agree([&] {
     auto writer = vtkSmartPointer<vtkXMLUnstructuredGridWriter>::New();
     auto observer = vtkSmartPointer<ErrorObserver>::New();
@@ -219,17 +214,17 @@ void write_pvtu(const Mesh& mesh, const fs::path& pvtu, const Comm& comm, const 
         if (comm.rank() == 0 && fs::exists(pvtu)) fs::remove(pvtu);
       },
       pvtu.string() + ": cannot replace: ");
-  comm.agree([&] { rename_or_throw(piece_tmp, piece); });
+  comm.agree([&] { move_into_place(piece_tmp, piece); });
   comm.agree([&] {
     if (comm.rank() != 0) return;
-    const fs::path tmp = folder / ("." + pvtu.filename().string() + "." + tag + ".tmp");
+    const fs::path tmp = temporary_beside(pvtu, tag);
     {
       std::ofstream out(tmp, std::ios::binary);
       out << pvtu_text(mesh, pvtu, comm.size());
       out.flush();
       if (!out) throw Error(pvtu.string() + ": cannot write");
     }
-    rename_or_throw(tmp, pvtu);
+    move_into_place(tmp, pvtu);
   });
 }
 

@@ -758,8 +758,8 @@ EOF2
     # through tetgen_to_cgns (a TRI_3 section per face marker) and the same mesh as an ASCII
     # AFLR3 .ugrid through aflr3_to_cgns (BC_t ranges over the faces). Each splits valid with
     # the converters' patch names; remesh-export's file passes cgnscheck, cgns_to_vtk reads it
-    # with every node and tet, and it splits again with the same names. A zone with a prism is
-    # refused by name.
+    # with every node and tet, so does VTK's CGNS reader with each patch under its name, and it
+    # splits again with the same names. A zone with a prism is refused by name.
     cat >box.smesh <<'EOF2'
 16 3 0 0
 1 0 0 0
@@ -839,6 +839,17 @@ EOF2
     expected=$(sed -n 's/^remesh-check: \([0-9]*\) nodes, \([0-9]*\) tets.*/POINTS \1 CELLS \2/p' check.log)
     found=$(python3 -c "import re,sys; d=open('vtk/Zone.vtk','rb').read(); print('POINTS', re.search(rb'POINTS (\d+)', d).group(1).decode(), 'CELLS', re.search(rb'CELLS (\d+)', d).group(1).decode())")
     [ "$found" = "$expected" ] || fail "cgns_to_vtk found $found, the mesh has $expected"
+    # VTK's own CGNS reader (ParaView's), in a separate system python: every node and tet in
+    # the volume, each patch a block of triangles under its name, the triangles all there.
+    /usr/bin/python3 "$tests/vtk_cgns.py" out.cgns >vtk.log 2>&1 || { tail -3 vtk.log; fail "VTK's CGNS reader"; }
+    set -- $(sed -n 's/^remesh-check: \([0-9]*\) nodes, \([0-9]*\) tets, \([0-9]*\) boundary.*/\1 \2 \3/p' check.log)
+    nodes=$1 tets=$2 triangles=$3
+    grep -qx "volume $nodes nodes tets $tets" vtk.log || { cat vtk.log; fail "VTK's CGNS reader: not $nodes nodes, $tets tets"; }
+    [ "$(sed -n 's/^patch \(.*\) triangles [0-9]*$/\1/p' vtk.log | tr '\n' ,)" = "UserDefined 1,UserDefined 2,UserDefined 3,UserDefined 4,UserDefined 5," ] ||
+      { cat vtk.log; fail "VTK's CGNS reader: other patch names"; }
+    [ "$(awk '$1 == "patch" { n += $NF } END { print n }' vtk.log)" = "$triangles" ] ||
+      { cat vtk.log; fail "VTK's CGNS reader: not $triangles triangles"; }
+    ! grep -q "^other" vtk.log || { cat vtk.log; fail "VTK's CGNS reader: blocks we did not write"; }
     run 2 remesh-split -i out.cgns -o back.pvtu | tee split.log
     grep -q "$names$" split.log || fail "the patch names did not survive the round trip"
     aflr3_to_cgns -f mixed.ugrid mixed.cgns >convert.log 2>&1 || { tail -3 convert.log; fail "aflr3_to_cgns"; }

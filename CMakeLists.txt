@@ -47,6 +47,7 @@ find_package(CGAL 5.5 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Gmsh REQUIRED)
 find_package(CGNS REQUIRED)
+find_package(ZLIB REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
 # GCC 12 reports false maybe-uninitialized warnings inside std::variant (GCC bug 105562) and

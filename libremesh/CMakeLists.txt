@@ -23,6 +23,7 @@ add_library(remesh STATIC
   intersect.cpp
   vtu_layout.cpp
   vtu_read.cpp
+  vtu_stream.cpp
   vtu_write.cpp
   locate.cpp
   merge.cpp
@@ -55,7 +56,7 @@ target_compile_definitions(remesh PUBLIC REMESH_VERSION="${PROJECT_VERSION}")
 target_link_libraries(remesh
   PUBLIC MPI::MPI_CXX Threads::Threads
   PRIVATE PTScotch::PTScotch Gmsh::Gmsh CGNS::CGNS CGAL::CGAL CLI11::CLI11 nlohmann_json::nlohmann_json
-          VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOXMLParser)
+          VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOXMLParser ZLIB::ZLIB)
 vtk_module_autoinit(TARGETS remesh MODULES VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 
 install(TARGETS remesh EXPORT remeshTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -354,7 +354,7 @@ class CgnsReader {
       for (cgsize_t v = first; v <= last; ++v) {
         if (zone.shared.count(v)) continue;
         const auto i = static_cast<std::size_t>(v - first);
-        sink_.node(zone.first_node + v, {xyz[0][i], xyz[1][i], xyz[2][i]});
+        sink_.node(zone.first_node + v, {xyz[0][i], xyz[1][i], xyz[2][i]}, {});
       }
     }
   }
@@ -368,12 +368,12 @@ class CgnsReader {
       ids[k] = node_id(z, v[k]);
     }
     if (type == TETRA_4) {
-      sink_.tet(zone.first_element + e, {ids[0], ids[1], ids[2], ids[3]});
+      sink_.tet(zone.first_element + e, {ids[0], ids[1], ids[2], ids[3]}, {});
       return;
     }
     const std::int32_t bc = covering_bc(e, v);
     const std::int32_t patch = patch_named(bc >= 0 ? bc_names_[static_cast<std::size_t>(bc)] : section_name);
-    sink_.triangle(zone.first_element + e, patch, {ids[0], ids[1], ids[2]});
+    sink_.triangle(zone.first_element + e, patch, {ids[0], ids[1], ids[2]}, {});
   }
 
   [[noreturn]] void refuse(const std::string& where, const std::map<ElementType_t, cgsize_t>& held) const {

@@ -29,7 +29,8 @@ struct ImportOptions {
 Mesh import_mesh(const std::string& name, const std::function<void(MeshSink&)>& read, const Comm& comm,
                  const ImportOptions& options = {});
 
-// A Gmsh .msh (msh.hpp) or CGNS file (cgns.hpp), by its extension, streamed as above.
+// A Gmsh .msh (msh.hpp), CGNS file (cgns.hpp) or serial .vtu (vtu_stream.hpp), by its
+// extension, streamed as above.
 Mesh import_file(const std::filesystem::path& file, const Comm& comm, const ImportOptions& options = {});
 
 }  // namespace remesh

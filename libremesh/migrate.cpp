@@ -104,6 +104,31 @@ class Inbox {
       node_index_.emplace(mesh.node_gid[n], static_cast<LocalId>(n));
   }
 
+  // Room for all that the messages bring, at once: growing by doubling as they are unpacked
+  // left up to twice the mesh allocated (heaptrack, the import's migration at 1.19M tets).
+  void reserve(const Received<std::byte>& received, int ranks) {
+    std::uint64_t nodes = 0, tets = 0, tris = 0;
+    for (int r = 0; r < ranks; ++r) {
+      ByteReader in(received.from(r));
+      nodes += in.get<std::uint64_t>();  // an upper bound: nodes already here are skipped
+      tets += in.get<std::uint64_t>();
+      tris += in.get<std::uint64_t>();
+    }
+    auto grow = [](auto& v, std::uint64_t more) { v.reserve(v.size() + more); };
+    grow(mesh_.node_gid, nodes);
+    grow(mesh_.coords, 3 * nodes);
+    grow(mesh_.tet_gid, tets);
+    grow(mesh_.tet_nodes, 4 * tets);
+    grow(mesh_.tet_ghost, tets);
+    grow(mesh_.tri_gid, tris);
+    grow(mesh_.tri_nodes, 3 * tris);
+    grow(mesh_.tri_ghost, tris);
+    grow(mesh_.tri_patch, tris);
+    for (auto& f : mesh_.node_fields.fields) grow(f.bytes, nodes * f.tuple_bytes());
+    for (auto& f : mesh_.tet_fields.fields) grow(f.bytes, tets * f.tuple_bytes());
+    for (auto& f : mesh_.tri_fields.fields) grow(f.bytes, tris * f.tuple_bytes());
+  }
+
   void unpack(std::span<const std::byte> message, std::uint8_t ghost_state) {
     ByteReader in(message);
     const auto nodes = in.get<std::uint64_t>();
@@ -180,6 +205,7 @@ Halo migrate(Mesh& mesh, const std::vector<int>& dest, const Comm& comm) {
   mesh.keep(tet_stays, tri_stays);
   {
     Inbox inbox(mesh);
+    inbox.reserve(received, comm.size());
     for (int r = 0; r < comm.size(); ++r) inbox.unpack(received.from(r), kOwned);
   }
   return rebuild_ghosts(mesh, comm);
@@ -216,6 +242,7 @@ Halo rebuild_ghosts(Mesh& mesh, const Comm& comm) {
     for (int r : destinations(static_cast<std::size_t>(tri_tet[s]))) outbox.add_tri(r, static_cast<LocalId>(s));
   const auto received = comm.exchange(outbox.pack());
   Inbox inbox(mesh);
+  inbox.reserve(received, comm.size());
   for (int r = 0; r < comm.size(); ++r) {
     const std::size_t first = mesh.num_tets();
     inbox.unpack(received.from(r), kGhost);

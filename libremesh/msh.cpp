@@ -281,7 +281,7 @@ void read_nodes_v4(Input& in, const Format& format, MeshSink& sink) {
     }
     for (std::uint64_t k = 0; k < count; ++k) {
       const double xyz[3] = {coords[k * per_node], coords[k * per_node + 1], coords[k * per_node + 2]};
-      sink.node(static_cast<GlobalId>(tags[k]), xyz);
+      sink.node(static_cast<GlobalId>(tags[k]), xyz, {});
     }
   }
   in.expect("$EndNodes");
@@ -327,10 +327,10 @@ void read_elements_v4(Input& in, const Format& format, const std::unordered_map<
         if (type == kTetrahedron) {
           const GlobalId v[4] = {static_cast<GlobalId>(r[1]), static_cast<GlobalId>(r[2]), static_cast<GlobalId>(r[3]),
                                  static_cast<GlobalId>(r[4])};
-          sink.tet(static_cast<GlobalId>(r[0]), v);
+          sink.tet(static_cast<GlobalId>(r[0]), v, {});
         } else if (type == kTriangle) {
           const GlobalId v[3] = {static_cast<GlobalId>(r[1]), static_cast<GlobalId>(r[2]), static_cast<GlobalId>(r[3])};
-          sink.triangle(static_cast<GlobalId>(r[0]), patch, v);
+          sink.triangle(static_cast<GlobalId>(r[0]), patch, v, {});
         }
       }
     }
@@ -353,7 +353,7 @@ void read_nodes_v2(Input& in, const Format& format, MeshSink& sink) {
       id = in.number<GlobalId>("node tag");
       for (auto& c : xyz) c = in.number<double>("node coordinate");
     }
-    sink.node(id, xyz);
+    sink.node(id, xyz, {});
   }
   in.expect("$EndNodes");
 }
@@ -368,14 +368,14 @@ void read_elements_v2(Input& in, const Format& format, MeshSink& sink) {
   std::vector<std::int32_t> record;
   auto emit = [&](int type, GlobalId id, int physical, int entity, const GlobalId* v) {
     if (type == kTetrahedron) {
-      sink.tet(id, {v[0], v[1], v[2], v[3]});
+      sink.tet(id, {v[0], v[1], v[2], v[3]}, {});
       return;
     }
     sink.expect_tets(--tets_at_most);
     if (type != kTriangle) return;
     const std::int32_t patch = physical > 0 ? physical : entity;
     if (patch <= 0) in.fail("triangle " + std::to_string(id) + " has a non-positive patch id");
-    sink.triangle(id, patch, {v[0], v[1], v[2]});
+    sink.triangle(id, patch, {v[0], v[1], v[2]}, {});
   };
   auto refuse = [&](int type, GlobalId id) {
     in.fail(type_name(type) + " " + std::to_string(id) + ": only linear tetrahedra and triangles are accepted");
@@ -422,17 +422,19 @@ class MeshCollector : public MeshSink {
   explicit MeshCollector(std::string name) : name_(std::move(name)) {}
 
   void expect_tets(std::int64_t) override {}
-  void node(GlobalId id, const double (&xyz)[3]) override {
+  void layout(const FieldSet&, const FieldSet&) override {}  // msh carries no arrays
+  void field_data(const std::vector<std::string>&, std::int64_t) override {}
+  void node(GlobalId id, const double (&xyz)[3], std::span<const std::byte>) override {
     if (!index_.emplace(id, static_cast<LocalId>(mesh_.num_nodes())).second)
       throw Error(name_ + ": node " + std::to_string(id) + " appears twice");
     mesh_.node_gid.push_back(id);
     mesh_.coords.insert(mesh_.coords.end(), xyz, xyz + 3);
   }
-  void tet(GlobalId id, const GlobalId (&nodes)[4]) override {
+  void tet(GlobalId id, const GlobalId (&nodes)[4], std::span<const std::byte>) override {
     mesh_.tet_gid.push_back(id);
     tet_tags_.insert(tet_tags_.end(), nodes, nodes + 4);
   }
-  void triangle(GlobalId id, std::int32_t patch, const GlobalId (&nodes)[3]) override {
+  void triangle(GlobalId id, std::int32_t patch, const GlobalId (&nodes)[3], std::span<const std::byte>) override {
     mesh_.tri_gid.push_back(id);
     mesh_.tri_patch.push_back(patch);
     tri_tags_.insert(tri_tags_.end(), nodes, nodes + 3);

@@ -177,6 +177,13 @@ std::vector<SCOTCH_Num> narrow(const std::vector<std::int64_t>& v) {
   return out;
 }
 
+// `v` at PT-Scotch's width, `v` itself freed: the graph is not held twice while Scotch works.
+std::vector<SCOTCH_Num> narrow_and_free(std::vector<std::int64_t>& v) {
+  auto out = narrow(v);
+  std::vector<std::int64_t>().swap(v);
+  return out;
+}
+
 }  // namespace
 
 std::vector<int> partition_local_graph(const LocalGraph& graph, int parts) {
@@ -198,14 +205,16 @@ std::vector<int> partition_local_graph(const LocalGraph& graph, int parts) {
   return {part.begin(), part.end()};
 }
 
-std::vector<int> partition_graph(const DistributedGraph& graph, const Comm& comm, int parts,
+std::vector<int> partition_graph(DistributedGraph graph, const Comm& comm, int parts,
                                  const std::vector<std::int64_t>& capacities) {
-  std::vector<SCOTCH_Num> offsets = narrow(graph.offsets), edges = narrow(graph.edges), weights = narrow(graph.weights);
+  const std::size_t vertices = graph.vertices();
+  std::vector<SCOTCH_Num> offsets = narrow_and_free(graph.offsets), edges = narrow_and_free(graph.edges),
+                          weights = narrow_and_free(graph.weights);
   // PT-Scotch 7 starts worker threads in every rank by default; on a node already running one
   // rank per core they only compete, ten times slower. A user's own setting wins.
   ::setenv("SCOTCH_PTHREAD_NUMBER", "1", 0);
   ScotchGraph scotch(comm.raw());
-  const auto n = static_cast<SCOTCH_Num>(graph.vertices());
+  const auto n = static_cast<SCOTCH_Num>(vertices);
   const auto m = static_cast<SCOTCH_Num>(edges.size());
   if (SCOTCH_dgraphBuild(scotch.get(), 0, n, n, offsets.data(), offsets.data() + 1, weights.empty() ? nullptr : weights.data(),
                          nullptr, m, m, edges.data(), nullptr, nullptr) != 0)
@@ -215,7 +224,7 @@ std::vector<int> partition_graph(const DistributedGraph& graph, const Comm& comm
   // balance changes the plan of the next cycle's repartition from the same mesh).
   SCOTCH_randomReset();
   ScotchStrategy strategy;
-  std::vector<SCOTCH_Num> part(graph.vertices() + 1, 0);
+  std::vector<SCOTCH_Num> part(vertices + 1, 0);
   if (capacities.empty()) {
     if (SCOTCH_dgraphPart(scotch.get(), parts, strategy.get(), part.data()) != 0) throw Error("PT-Scotch: partitioning failed");
   } else {
@@ -261,7 +270,8 @@ std::vector<int> partition_tets(const Mesh& mesh, const Comm& comm, const Partit
     }
     graph.offsets.push_back(static_cast<std::int64_t>(graph.edges.size()));
   }
-  const auto owned_part = partition_graph(graph, comm, parts);
+  std::vector<std::int64_t>().swap(vertex);
+  const auto owned_part = partition_graph(std::move(graph), comm, parts);
   std::vector<int> part(mesh.num_tets(), 0);
   for (std::size_t k = 0; k < owned_tets.size(); ++k) part[owned_tets[k]] = static_cast<int>(owned_part[k]);
   topo.tet_halo().sync(comm, part);

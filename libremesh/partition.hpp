@@ -27,8 +27,9 @@ struct DistributedGraph {
 
 // A part for each local vertex, from PT-Scotch. `capacities` (one per part; empty: equal
 // parts) are the relative weights the parts should receive. Collective; every rank must hold
-// at least one vertex.
-std::vector<int> partition_graph(const DistributedGraph& graph, const Comm& comm, int parts,
+// at least one vertex. The graph is taken (move it in): its 64-bit arrays are freed as they
+// are narrowed to Scotch's width, before Scotch allocates its own.
+std::vector<int> partition_graph(DistributedGraph graph, const Comm& comm, int parts,
                                  const std::vector<std::int64_t>& capacities = {});
 
 // A graph held whole by one rank: compressed rows, symmetric, weights optional.

@@ -128,7 +128,7 @@ std::vector<int> graph_plan(const Mesh& mesh, const std::vector<GlobalId>& regio
       graph.offsets.push_back(static_cast<std::int64_t>(graph.edges.size()));
       graph.weights.push_back(r.tets);
     }
-  const auto vertex_part = partition_graph(graph, comm, parts);
+  const auto vertex_part = partition_graph(std::move(graph), comm, parts);
 
   // Hosts tell every rank where their regions go.
   std::vector<std::vector<std::int64_t>> announce(comm.size());
@@ -285,7 +285,7 @@ std::vector<int> repaired_plan(const Mesh& mesh, const std::vector<GlobalId>& re
       }
       graph.offsets.push_back(static_cast<std::int64_t>(graph.edges.size()));
     }
-    unmarked_part = partition_graph(graph, comm, parts, capacity);
+    unmarked_part = partition_graph(std::move(graph), comm, parts, capacity);
   } else {
     // A rank without unmarked tets: PT-Scotch would get an empty piece. Fill the capacities in
     // global order instead.

@@ -1,10 +1,15 @@
 #pragma once
-// What the VTU reader and writer share: the names of the arrays the file format gives a
-// meaning (docs/file-format.md), a piece's file name, and VTK's error messages caught as text.
+// What the VTU readers and writer share: the names of the arrays the file format gives a
+// meaning (docs/file-format.md), a piece's file name, the ReferenceTets count, and VTK's error
+// messages caught as text.
 #include <vtkCommand.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
+
+#include "error.hpp"
 
 namespace remesh {
 
@@ -20,6 +25,21 @@ inline constexpr const char* kReferenceTets = "ReferenceTets";
 // NAME_<piece>.vtu for NAME.pvtu.
 inline std::string piece_name(const std::filesystem::path& pvtu, int piece) {
   return pvtu.stem().string() + "_" + std::to_string(piece) + ".vtu";
+}
+
+// The ReferenceTets field data: one positive count, or none (0).
+inline std::int64_t parse_reference_tets(const std::vector<std::string>& text, const std::string& file) {
+  if (text.empty()) return 0;
+  std::size_t end = 0;
+  long long value = 0;
+  try {
+    value = std::stoll(text.front(), &end);
+  } catch (const std::exception&) {
+    end = 0;
+  }
+  if (text.size() != 1 || end != text.front().size() || value <= 0)
+    throw Error(file + ": field data " + kReferenceTets + " is not one positive tet count");
+  return value;
 }
 
 inline std::string one_line(std::string text) {

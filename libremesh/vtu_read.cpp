@@ -37,6 +37,7 @@
 #include "import.hpp"
 #include "migrate.hpp"
 #include "msh.hpp"
+#include "vtu_stream.hpp"
 
 #include "vtu_common.hpp"
 #include "vtu_layout.hpp"
@@ -211,21 +212,6 @@ void read_cell_arrays(vtkCellData* cd, const std::string& file, const CellRows& 
   }
 }
 
-// The ReferenceTets field data: one positive count, or none.
-std::int64_t reference_tets(const std::vector<std::string>& text, const std::string& file) {
-  if (text.empty()) return 0;
-  std::size_t end = 0;
-  long long value = 0;
-  try {
-    value = std::stoll(text.front(), &end);
-  } catch (const std::exception&) {
-    end = 0;
-  }
-  if (text.size() != 1 || end != text.front().size() || value <= 0)
-    throw Error(file + ": field data " + kReferenceTets + " is not one positive tet count");
-  return value;
-}
-
 // Converts one piece. Without ids, nodes and cells are numbered by position from the offsets.
 Mesh to_mesh(vtkUnstructuredGrid* grid, const std::string& file, bool ids_required,
              Validation validation = Validation::Full) {
@@ -237,10 +223,10 @@ Mesh to_mesh(vtkUnstructuredGrid* grid, const std::string& file, bool ids_requir
   read_cell_arrays(grid->GetCellData(), file, rows, mesh);
   mesh.history = strings(grid->GetFieldData(), kHistory);
   mesh.patch_names = strings(grid->GetFieldData(), kPatchNames);
-  mesh.reference_tets = reference_tets(strings(grid->GetFieldData(), kReferenceTets), file);
+  mesh.reference_tets = parse_reference_tets(strings(grid->GetFieldData(), kReferenceTets), file);
   return mesh;
 }
-vtkSmartPointer<vtkUnstructuredGrid> read_vtu(const fs::path& file) {
+vtkSmartPointer<vtkUnstructuredGrid> read_grid(const fs::path& file) {
   require_readable(file);
   check_appended_layout(file);
   auto reader = vtkSmartPointer<CheckedReader>::New();
@@ -427,12 +413,12 @@ Mesh read_pvtu(const fs::path& pvtu, const Comm& comm, PieceCount count, Validat
   try {
     if (count == PieceCount::OnePerRank) {
       reading = pieces[comm.rank()].string();
-      mesh = checked(to_mesh(read_vtu(pieces[comm.rank()]), reading, true, validation), reading);
+      mesh = checked(to_mesh(read_grid(pieces[comm.rank()]), reading, true, validation), reading);
       has_data = true;
     } else {
       for (std::size_t p = comm.rank(); p < pieces.size(); p += comm.size()) {
         reading = pieces[p].string();
-        append_owned(mesh, checked(to_mesh(read_vtu(pieces[p]), reading, true), reading), reading);
+        append_owned(mesh, checked(to_mesh(read_grid(pieces[p]), reading, true), reading), reading);
         has_data = true;
       }
     }
@@ -486,18 +472,27 @@ Mesh read_serial(const fs::path& file, const Comm& comm) {
 }
 
 Mesh read_vtu_here(const fs::path& file) {
-  Mesh mesh = checked(to_mesh(read_vtu(file), file.string(), false), file.string());
+  Mesh mesh = checked(to_mesh(read_grid(file), file.string(), false), file.string());
   mesh.remove_ghosts();
   return mesh;
 }
 
 Mesh read_any(const fs::path& file, const Comm& comm) {
-  if (file.extension() == ".pvtu") return read_pvtu(file, comm, PieceCount::Any);
-  if (file.extension() == ".msh" || file.extension() == ".cgns") {
-    comm.agree([&] { require_readable(file); });
-    return import_file(file, comm);
+  const auto ext = file.extension();
+  if (ext == ".pvtu") return read_pvtu(file, comm, PieceCount::Any);
+  if (ext != ".msh" && ext != ".cgns" && ext != ".vtu") return read_serial(file, comm);
+  std::string verdict, error;
+  if (comm.rank() == 0) {
+    try {
+      require_readable(file);
+      verdict = ext != ".vtu" || vtu_streamable(file) ? "stream" : "whole";
+    } catch (const Error& e) {
+      error = e.what();
+    }
   }
-  return read_serial(file, comm);
+  comm.raise_if_any(error);
+  if (comm.broadcast(verdict, 0) == "whole") return read_serial(file, comm);
+  return import_file(file, comm);
 }
 
 }  // namespace remesh

@@ -46,7 +46,8 @@ Mesh read_serial(const std::filesystem::path& file, const Comm& comm);
 Mesh read_vtu_here(const std::filesystem::path& file);
 
 // Any supported input, spread over the ranks as it is read: .pvtu (with PieceCount::Any),
-// .msh or .cgns (import.hpp); a .vtu is read on rank 0 (read_serial).
+// .msh, .cgns or .vtu (import.hpp); a .vtu that vtu_stream.hpp leaves to VTK (an LZ4 or LZMA
+// compressor, several pieces) is read on rank 0 (read_serial).
 Mesh read_any(const std::filesystem::path& file, const Comm& comm);
 
 }  // namespace remesh

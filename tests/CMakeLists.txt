@@ -7,14 +7,14 @@ add_executable(remesh-tests
   adjacency.cpp balance.cpp cgns.cpp check.cpp colour.cpp comm.cpp contract.cpp cores.cpp field.cpp global_ids.cpp halo.cpp intersect.cpp json.cpp mark.cpp mesh.cpp migrate.cpp move.cpp msh.cpp
   partition.cpp predicates.cpp quality.cpp repartition.cpp sizing.cpp split.cpp
   fill.cpp fill_cgal.cpp fill_gmsh.cpp fill_repair.cpp hole.cpp import.cpp interpolate.cpp locate.cpp merge.cpp region_report.cpp remesh_regions.cpp
-  surface_distance.cpp topology.cpp union_find.cpp cycle.cpp tool.cpp vtu_layout.cpp vtu_read.cpp vtu_write.cpp walls.cpp cad_match.cpp geometry.cpp plane_triangulation.cpp stopwatch.cpp pair_tests.cpp)
+  surface_distance.cpp topology.cpp union_find.cpp cycle.cpp tool.cpp vtu_layout.cpp vtu_read.cpp vtu_stream.cpp vtu_write.cpp walls.cpp cad_match.cpp geometry.cpp plane_triangulation.cpp stopwatch.cpp pair_tests.cpp)
 target_link_libraries(remesh-tests PRIVATE remesh nlohmann_json::nlohmann_json)
 target_include_directories(remesh-tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # ../shared/cad: public STEP files made elsewhere (CI has shared/ beside the clone)
 target_compile_definitions(remesh-tests PRIVATE REMESH_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
   REMESH_SHARED_CAD_DIR="${PROJECT_SOURCE_DIR}/../shared/cad")
-# vtkType.h for the tests' arrays
-target_link_libraries(remesh-tests PRIVATE VTK::CommonCore)
+# vtkType.h for the tests' arrays; VTK's XML writer for serial .vtu files in every encoding
+target_link_libraries(remesh-tests PRIVATE VTK::CommonCore VTK::CommonDataModel VTK::IOXML)
 # cgnslib.h, for the tests' CGNS files written by the library itself
 target_link_libraries(remesh-tests PRIVATE CGNS::CGNS)
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Hostile input for the reading tools: a seeded generator damages the demo's pieces (or its
-serial .msh and .cgns, for remesh-split) and runs a tool on each damaged input, asserting the
+serial .msh, .cgns and .vtu, for remesh-split) and runs a tool on each damaged input, asserting the
 contract of the README's exit-status paragraph: exit 0 (the damage was harmless), or exit 1
 with exactly one line on stderr, from rank 0,
 naming a file and the problem; never a crash, a hang or MPI's abort noise; no output left
@@ -37,10 +37,24 @@ def damage(rng, folder, pvtu):
     """Damages one copy of the mesh in `folder` in place; returns what was done."""
     pieces = sorted(f for f in os.listdir(folder) if f.endswith(".vtu"))
     victim = os.path.join(folder, rng.choice(pieces))
+    kind = rng.choice(["piece"] * 7 + ["drop-piece", "duplicate-piece"])
+    if kind == "drop-piece":
+        os.remove(victim)
+        return f"{kind} {os.path.basename(victim)}"
+    if kind == "duplicate-piece":
+        text = open(pvtu).read()
+        sources = re.findall(r'<Piece Source="([^"]*)"/>', text)
+        text = text.replace(f'<Piece Source="{sources[-1]}"/>', f'<Piece Source="{sources[0]}"/>')
+        open(pvtu, "w").write(text)
+        return f"{kind} {sources[0]}"
+    return damage_piece(rng, victim)
+
+
+def damage_piece(rng, victim):
+    """Damages one .vtu as the tools write it (raw appended) in place; returns what was done."""
     data = bytearray(open(victim, "rb").read())
     head_end = data.find(b"<AppendedData")
-    kind = rng.choice(["truncate", "header-byte", "data-byte", "attribute", "value", "value", "value",
-                       "drop-piece", "duplicate-piece"])
+    kind = rng.choice(["truncate", "header-byte", "data-byte", "attribute", "value", "value", "value"])
     what = f"{kind} {os.path.basename(victim)}"
     if kind == "truncate":
         data = data[: rng.randrange(len(data))]
@@ -79,15 +93,6 @@ def damage(rng, folder, pvtu):
                 value = rng.choice([low, high, -1 if code.islower() else high, 0, 7, 1 << (bits - 2)])
             struct.pack_into("<" + code, data, start + index * width, value)
             what += f" {name}[{index}]={value}"
-    elif kind == "drop-piece":
-        os.remove(victim)
-        return what
-    elif kind == "duplicate-piece":
-        text = open(pvtu).read()
-        sources = re.findall(r'<Piece Source="([^"]*)"/>', text)
-        text = text.replace(f'<Piece Source="{sources[-1]}"/>', f'<Piece Source="{sources[0]}"/>')
-        open(pvtu, "w").write(text)
-        return f"{kind} {sources[0]}"
     open(victim, "wb").write(data)
     return what
 
@@ -129,8 +134,8 @@ def damage_msh(rng, path):
     return what
 
 
-def damage_cgns(rng, path):
-    """Damages a CGNS (HDF5) file in place: cut short or bytes overwritten."""
+def damage_bytes(rng, path):
+    """Damages a file in place (a CGNS file, a zlib-compressed .vtu): cut short or bytes overwritten."""
     data = bytearray(open(path, "rb").read())
     kind = rng.choice(["truncate", "byte", "byte"])
     if kind == "truncate":
@@ -140,6 +145,19 @@ def damage_cgns(rng, path):
             data[rng.randrange(len(data))] = rng.randrange(256)
     open(path, "wb").write(data)
     return f"{kind} {os.path.basename(path)}"
+
+
+VTK_REWRITE = """
+import sys
+from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader, vtkXMLUnstructuredGridWriter
+reader = vtkXMLUnstructuredGridReader()
+reader.SetFileName(sys.argv[1])
+reader.Update()
+writer = vtkXMLUnstructuredGridWriter()
+writer.SetInputData(reader.GetOutput())
+writer.SetFileName(sys.argv[2])
+sys.exit(0 if writer.Write() == 1 else 1)
+"""
 
 
 def main():
@@ -179,6 +197,18 @@ def main():
         r = tool("remesh-export", "-i", "store.pvtu", "-o", "serial.cgns", cwd=clean)
         if r.returncode != 0:
             sys.exit(f"fuzz: setting up failed: remesh-export: {r.stderr.strip()}")
+        # Serial .vtu files: a one-rank split's piece (raw appended) and VTK's own writer's
+        # rewrite of it with its defaults (appended base64, zlib), from the system python.
+        one = subprocess.run([args.mpiexec, "-n", "1", os.path.join(args.tools, "remesh-split"), "-i", "store.pvtu",
+                              "-o", "one.pvtu"], cwd=clean, capture_output=True, text=True)
+        if one.returncode != 0:
+            sys.exit(f"fuzz: setting up failed: remesh-split: {one.stderr.strip()}")
+        os.rename(os.path.join(clean, "one_0.vtu"), os.path.join(clean, "serial.vtu"))
+        os.remove(os.path.join(clean, "one.pvtu"))
+        r = subprocess.run(["/usr/bin/python3", "-c", VTK_REWRITE, os.path.join(clean, "serial.vtu"),
+                            os.path.join(clean, "serial-vtk.vtu")], capture_output=True, text=True)
+        if r.returncode != 0:
+            sys.exit(f"fuzz: setting up failed: VTK's writer: {r.stderr.strip()}")
         # What reads what: every tool that reads a mesh, on the stage output it expects.
         runs = [("remesh-check", "store", []), ("remesh-split", "store", ["-o", "out.pvtu"]),
                 ("remesh-mark", "store", ["-o", "out.pvtu"]), ("remesh-move", "store",
@@ -187,16 +217,18 @@ def main():
                 ("remesh-balance", "store", ["-o", "out.pvtu", "--threshold", "1.0"]),
                 ("remesh-cycle", "marked", ["-o", "out.pvtu"]),
                 ("remesh-split", "serial.msh", ["-o", "out.pvtu"]), ("remesh-split", "serial-bin.msh", ["-o", "out.pvtu"]),
-                ("remesh-split", "serial.cgns", ["-o", "out.pvtu"])]
+                ("remesh-split", "serial.cgns", ["-o", "out.pvtu"]), ("remesh-split", "serial.vtu", ["-o", "out.pvtu"]),
+                ("remesh-split", "serial-vtk.vtu", ["-o", "out.pvtu"])]
         rng = random.Random(args.seed)
         failures, outcomes = [], {0: 0, 1: 0}
         for case in range(args.count):
             name, stem, extra = rng.choice(runs)
             folder = os.path.join(work, f"case{case}")
             os.makedirs(folder)
-            if stem.endswith(".msh") or stem.endswith(".cgns"):
+            if "." in stem:
                 shutil.copy(os.path.join(clean, stem), folder)
-                damage_serial = damage_msh if stem.endswith(".msh") else damage_cgns
+                damage_serial = {"serial.msh": damage_msh, "serial-bin.msh": damage_msh, "serial.vtu": damage_piece,
+                                 "serial-vtk.vtu": damage_bytes, "serial.cgns": damage_bytes}[stem]
                 what, source = damage_serial(rng, os.path.join(folder, stem)), stem
             else:
                 for f in os.listdir(clean):

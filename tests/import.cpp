@@ -20,7 +20,7 @@ TEST_CASE("a .msh imports spread over the ranks as the mesh read whole", "[Paral
   const Mesh whole = read_serial(file, comm);
   const auto reference = content_digest(whole, comm);
   const std::size_t default_batch = ImportOptions{}.batch_bytes;
-  for (const std::size_t batch : {std::size_t{4096}, default_batch}) {
+  for (const std::size_t batch : {std::size_t{1} << 18, default_batch}) {  // a dozen batches, and one
     INFO("batch of " << batch << " bytes");
     Mesh mesh = import_file(file, comm, {batch});
     CHECK(content_digest(mesh, comm) == reference);

@@ -121,6 +121,13 @@ void send(Outgoing<Record>& out, Records<Record>& into, const Comm& comm) {
 // Rounds of the dealing: rank 0 announces each one with the largest status (the others pass 0).
 enum Round : int { kNone = 0, kBatch = 1, kDone = 2, kFailed = 3 };
 
+// The round rank 0 starts. The others wait in a barrier that sleeps: MPICH's reduction would
+// spin for as long as rank 0 reads, taking the core from it where ranks share cores.
+int next_round(Round announced, const Comm& comm) {
+  comm.wait_for_all();
+  return comm.max(static_cast<int>(announced));
+}
+
 // Rank 0's buffered records of every kind.
 struct Batch {
   explicit Batch(int ranks) : nodes(ranks), tets(ranks), triangles(ranks) {}
@@ -183,7 +190,7 @@ class Dealer : public MeshSink {
   }
 
   void flush() {
-    comm_.max(static_cast<int>(kBatch));
+    next_round(kBatch, comm_);
     deal(batch_, share_, comm_);
     buffered_ = 0;
   }
@@ -272,11 +279,11 @@ Share stream(const std::string& name, const std::function<void(MeshSink&)>& read
     } catch (const std::exception& e) {
       error = name + ": cannot read: " + e.what();
     }
-    comm.max(static_cast<int>(error.empty() ? kDone : kFailed));
+    next_round(error.empty() ? kDone : kFailed, comm);
     if (!error.empty()) comm.raise_if_any(error);
   } else {
     Batch nothing(comm.size());
-    for (int round = comm.max(static_cast<int>(kNone)); round != kDone; round = comm.max(static_cast<int>(kNone))) {
+    for (int round = next_round(kNone, comm); round != kDone; round = next_round(kNone, comm)) {
       if (round == kFailed) comm.raise_if_any("");
       deal(nothing, share, comm);
     }

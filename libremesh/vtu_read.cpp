@@ -466,6 +466,7 @@ Mesh read_serial(const fs::path& file, const Comm& comm) {
       error = file.string() + ": cannot read: " + e.what();
     }
   }
+  comm.wait_for_all();  // the others sleep while rank 0 reads, rather than spin in a reduction
   comm.raise_if_any(error);
   agree_on_layout(mesh, comm.rank() == 0, file.string(), comm);
   return mesh;

@@ -268,7 +268,7 @@ class ArrayReader {
     if (array.encoding != Encoding::Ascii) start_binary();
   }
 
-  // The next n values, width() bytes each; throws if the array ends first.
+  // The next n values, each as wide as the array's type; throws if the array ends first.
   void read(std::byte* out, std::size_t n) {
     if (array_.encoding == Encoding::Ascii) {
       for (std::size_t k = 0; k < n; ++k) parse(out + k * width_);

@@ -19,6 +19,7 @@ PACKAGES=(
   libcgns-dev libhdf5-dev cgns-convert  # CGNS in and out; cgns-convert: CGNS's own converters, for the tests
   flex bison zlib1g-dev
   python3 python3-vtk9  # python3-vtk9: VTK's own CGNS reader, a cross-check from the tests (never in our processes)
+  python3-meshio  # the tests' serial .vtu files from a writer that is not VTK's
   tetgen  # scripts/tetgen-mesh: bench/robust's meshes from another generator
 )
 

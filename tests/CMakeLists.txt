@@ -30,7 +30,7 @@ set(TOOL_CASES
   missing-piece piece-outside truncated no-point-ids bad-connectivity non-finite cell-type
   shared-node-differs duplicate-cell-ids piece-count mark-run mark-bad-spec mark-negative-size
   mark-no-displacement move-mark-motion colour-run repartition-run fill-merge-1 fill-merge-2 fill-merge-3 fill-cgal fill-fails
-  other-geometry scattered-quality pipelines cycle walls cad-step cad-iges cad-junction fold cgns
+  other-geometry scattered-quality pipelines cycle walls cad-step cad-iges cad-junction fold cgns meshio
   balance-run help-version usage no-openmpi)
 foreach(case ${TOOL_CASES})
   add_test(NAME tool-${case} COMMAND sh ${TOOLS_SH} ${case})

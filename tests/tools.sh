@@ -855,6 +855,31 @@ EOF2
     aflr3_to_cgns -f mixed.ugrid mixed.cgns >convert.log 2>&1 || { tail -3 convert.log; fail "aflr3_to_cgns"; }
     expect_error "holds .*PENTA_6.*: only TETRA_4 cells and TRI_3 boundary faces are read" 2 remesh-split -i mixed.cgns -o result.pvtu
     ;;
+  meshio)
+    # A serial .vtu written by meshio (Debian's python3-meshio, in the system python): its
+    # default (inline base64, zlib, no header_type, Int64 cell types, the patch as
+    # gmsh:physical), uncompressed and ASCII. Each splits into the mesh the .msh splits into:
+    # remesh-check's line (counts and quality figures) the same, less the patch names meshio
+    # does not write.
+    run 3 remesh-split -i "$data/store.msh" -o msh.pvtu >/dev/null
+    run 3 remesh-check -i msh.pvtu >check.log || { cat check.log; fail "the .msh's mesh is not valid"; }
+    figures() { sed -n 's/^remesh-check: \([0-9].*\)/\1/p' check.log | sed 's/, patches .*//'; }
+    expected=$(figures)
+    for kind in zlib none ascii; do
+      /usr/bin/python3 -c "
+import sys, meshio
+mesh = meshio.read(sys.argv[1])
+if sys.argv[3] == 'ascii':
+    mesh.write(sys.argv[2], binary=False)
+else:
+    mesh.write(sys.argv[2], compression=None if sys.argv[3] == 'none' else 'zlib')" "$data/store.msh" "$kind.vtu" "$kind" ||
+        fail "meshio could not write $kind.vtu"
+      run 3 remesh-split -i "$kind.vtu" -o "$kind.pvtu" >/dev/null
+      run 3 remesh-check -i "$kind.pvtu" >check.log || { cat check.log; fail "meshio's $kind .vtu is not valid"; }
+      [ "$(figures)" = "$expected" ] ||
+        { cat check.log; fail "meshio's $kind .vtu is not the mesh of the .msh: $expected"; }
+    done
+    ;;
   *)
     fail "unknown case"
     ;;

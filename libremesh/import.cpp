@@ -374,9 +374,29 @@ Records<NodeAnswer> fetch_nodes(const Share& share, const std::vector<GlobalId>&
   return out;
 }
 
-LocalId local_of(const std::vector<GlobalId>& sorted_ids, GlobalId id) {
-  return static_cast<LocalId>(std::lower_bound(sorted_ids.begin(), sorted_ids.end(), id) - sorted_ids.begin());
-}
+// The local index of each of this rank's node ids (all of them known to be there): a table
+// over the ids' range where they are dense enough, as a file's ids usually are (a binary
+// search per tet corner was rank 0's largest cost in the import), else a binary search.
+class LocalIndex {
+ public:
+  explicit LocalIndex(const std::vector<GlobalId>& sorted_ids) : ids_(sorted_ids) {
+    if (ids_.empty()) return;
+    first_ = ids_.front();
+    const auto range = static_cast<std::uint64_t>(ids_.back() - first_) + 1;
+    if (range > 8 * static_cast<std::uint64_t>(ids_.size())) return;  // at most 32 bytes a node
+    table_.assign(range, -1);
+    for (std::size_t n = 0; n < ids_.size(); ++n) table_[static_cast<std::size_t>(ids_[n] - first_)] = static_cast<LocalId>(n);
+  }
+  LocalId operator()(GlobalId id) const {
+    if (!table_.empty()) return table_[static_cast<std::size_t>(id - first_)];
+    return static_cast<LocalId>(std::lower_bound(ids_.begin(), ids_.end(), id) - ids_.begin());
+  }
+
+ private:
+  const std::vector<GlobalId>& ids_;
+  GlobalId first_ = 0;
+  std::vector<LocalId> table_;
+};
 
 // The values of `records`, one after another, as the arrays of `layout`.
 template <class Record>
@@ -411,9 +431,10 @@ Mesh build_volume(Share& share, const FileData& data, const std::string& name, c
   std::vector<std::byte>().swap(answers.values);
   mesh.tet_gid.reserve(share.tets.records.size());
   mesh.tet_nodes.reserve(4 * share.tets.records.size());
+  const LocalIndex local(mesh.node_gid);
   for (const auto& t : share.tets.records) {
     mesh.tet_gid.push_back(t.id);
-    for (auto n : t.nodes) mesh.tet_nodes.push_back(local_of(mesh.node_gid, n));
+    for (auto n : t.nodes) mesh.tet_nodes.push_back(local(n));
   }
   mesh.tet_fields = fields_of(share.tets, data.cell_fields);
   share.tets.clear();
@@ -463,10 +484,11 @@ void attach_triangles(Mesh& mesh, Share& share, const FileData& data, const std:
   Records<TriangleRecord> mine;
   send(sends, mine, comm);
   share.triangles.clear();
+  const LocalIndex local(mesh.node_gid);
   for (const auto& s : mine.records) {
     mesh.tri_gid.push_back(s.id);
     mesh.tri_patch.push_back(static_cast<std::int32_t>(s.patch));
-    for (auto n : s.nodes) mesh.tri_nodes.push_back(local_of(mesh.node_gid, n));
+    for (auto n : s.nodes) mesh.tri_nodes.push_back(local(n));
   }
   mesh.tri_fields = fields_of(mine, data.cell_fields);
   mesh.tri_ghost.assign(mesh.num_tris(), kOwned);

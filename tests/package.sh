@@ -9,7 +9,7 @@ work=$(mktemp -d "${TMPDIR:-/tmp}/remesh-package.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 fail() { echo "FAIL (package): $*" >&2; exit 1; }
 cmake --install "$build" --prefix "$work/prefix" >"$work/install.log" || { cat "$work/install.log"; fail "install"; }
-for tool in split check move mark colour repartition fill merge balance cycle; do
+for tool in split check move mark colour repartition fill merge balance cycle export; do
   [ -x "$work/prefix/bin/remesh-$tool" ] || fail "bin/remesh-$tool not installed"
 done
 "$work/prefix/bin/remesh-cycle" --version | grep -q "remesh-cycle" || fail "the installed remesh-cycle does not run"

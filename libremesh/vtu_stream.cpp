@@ -401,9 +401,13 @@ class ArrayReader {
     if (blocks > file_bytes_ / (wide_ ? 8 : 4) || block_size_ > (std::uint64_t{1} << 28) || last_size_ > block_size_)
       fail("has a compression header that cannot be right (" + std::to_string(blocks) + " blocks of " +
            std::to_string(block_size_) + " bytes)");
+    // A zlib stream has at least 8 bytes and all of them are in the file: the sizes read
+    // cannot outgrow the file, whatever a damaged header claims.
+    std::uint64_t total = 0;
     for (std::uint64_t b = 0; b < blocks; ++b) {
       const std::uint64_t size = header_word();
-      if (size > compressBound(static_cast<uLong>(block_size_)) + 64) fail("has a compressed block larger than zlib makes");
+      if (size < 8 || size > compressBound(static_cast<uLong>(block_size_)) + 64 || (total += size) > file_bytes_)
+        fail("has a compressed block size (" + std::to_string(size) + " bytes) that zlib does not make");
       compressed_sizes_.push_back(size);
     }
   }

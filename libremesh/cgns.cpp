@@ -560,6 +560,10 @@ void write_cgns(const Mesh& mesh, const fs::path& file, const Comm& comm) {
     if (comm.rank() != 0) return;
     out.emplace(temporary, CG_MODE_WRITE, file.string());
     out->check(cg_base_write(out->id(), "Base", 3, 3, &base), "cannot write the base");
+    // The mesh's units are the user's, unknown here: said once for all data below the base, and
+    // the coordinates are lengths (their exponents, below).
+    out->check(cg_goto(out->id(), base, "end"), "cannot reach the base");
+    out->check(cg_dataclass_write(CGNS_ENUMV(NormalizedByUnknownDimensional)), "cannot write the data class");
     cgsize_t size[3] = {static_cast<cgsize_t>(nodes), static_cast<cgsize_t>(tets), 0};
     out->check(cg_zone_write(out->id(), base, "Zone", size, Unstructured, &zone), "cannot write the zone");
   });
@@ -588,10 +592,16 @@ void write_cgns(const Mesh& mesh, const fs::path& file, const Comm& comm) {
     }
   int section = 0;
   comm.agree([&] {
-    if (comm.rank() == 0)
-      check(cg_section_partial_write(out->id(), base, zone, "Tetrahedra", TETRA_4, 1, static_cast<cgsize_t>(tets), 0,
-                                     &section),
-            "cannot write the tetrahedra");
+    if (comm.rank() != 0) return;
+    const double length[5] = {0, 1, 0, 0, 0};  // mass, length, time, temperature, angle
+    for (int axis = 1; axis <= 3; ++axis) {
+      check(cg_goto(out->id(), base, "Zone_t", zone, "GridCoordinates_t", 1, "DataArray_t", axis, "end"),
+            "cannot reach the coordinates");
+      check(cg_exponents_write(RealDouble, length), "cannot write the coordinates' dimensions");
+    }
+    check(cg_section_partial_write(out->id(), base, zone, "Tetrahedra", TETRA_4, 1, static_cast<cgsize_t>(tets), 0,
+                                   &section),
+          "cannot write the tetrahedra");
   });
   gather_in_chunks<Corners4>(tet_corners, comm, p2p, [&](std::int64_t first, std::span<const Corners4> chunk) {
     check(cg_elements_partial_write(out->id(), base, zone, section, static_cast<cgsize_t>(first + 1),

@@ -834,7 +834,7 @@ EOF2
     run 3 remesh-check -i aflr.pvtu >check.log || { cat check.log; fail "AFLR3's CGNS mesh is not valid"; }
     run 3 remesh-export -i aflr.pvtu -o out.cgns --stats export.json | tail -1
     cgnscheck out.cgns >cgnscheck.log 2>&1 || { tail -5 cgnscheck.log; fail "cgnscheck"; }
-    grep -q "checking complete" cgnscheck.log && ! grep -q "ERROR" cgnscheck.log || { cat cgnscheck.log; fail "cgnscheck"; }
+    grep -q "checking complete" cgnscheck.log && ! grep -q "ERROR\|WARNING" cgnscheck.log || { cat cgnscheck.log; fail "cgnscheck"; }
     mkdir vtk && cgns_to_vtk out.cgns vtk >convert.log 2>&1 || { tail -3 convert.log; fail "cgns_to_vtk"; }
     expected=$(sed -n 's/^remesh-check: \([0-9]*\) nodes, \([0-9]*\) tets.*/POINTS \1 CELLS \2/p' check.log)
     found=$(python3 -c "import re,sys; d=open('vtk/Zone.vtk','rb').read(); print('POINTS', re.search(rb'POINTS (\d+)', d).group(1).decode(), 'CELLS', re.search(rb'CELLS (\d+)', d).group(1).decode())")

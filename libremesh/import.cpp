@@ -4,12 +4,12 @@
 #include <array>
 #include <cstring>
 #include <span>
-#include <sstream>
 #include <stdexcept>
 
 #include "cgns.hpp"
 #include "contract.hpp"
 #include "error.hpp"
+#include "vtu_read.hpp"
 #include "vtu_stream.hpp"
 
 namespace remesh {
@@ -65,12 +65,6 @@ struct Share {
   Records<TriangleRecord> triangles;  // those whose smallest node is in the directory
 };
 
-// What the file says besides its records, the same on every rank once it is read.
-struct FileData {
-  FieldSet node_fields, cell_fields;  // layouts only
-  std::vector<std::string> patch_names, history;
-  std::int64_t reference_tets = 0;
-};
 
 int directory_of(GlobalId id, int ranks) { return static_cast<int>(((id % ranks) + ranks) % ranks); }
 
@@ -155,13 +149,13 @@ void deal(Batch& batch, Share& share, const Comm& comm) {
 // Rank 0's sink: buffers records per destination and deals a batch out whenever it is full.
 class Dealer : public MeshSink {
  public:
-  Dealer(Share& share, FileData& data, const Comm& comm, std::size_t batch_bytes)
+  Dealer(Share& share, Mesh& data, const Comm& comm, std::size_t batch_bytes)
       : share_(share), data_(data), comm_(comm), batch_bytes_(batch_bytes), batch_(comm.size()) {}
 
   void expect_tets(std::int64_t at_most) override { tets_expected_ = at_most; }
   void layout(const FieldSet& node_fields, const FieldSet& cell_fields) override {
     data_.node_fields = node_fields.empty_like();
-    data_.cell_fields = cell_fields.empty_like();
+    data_.tet_fields = cell_fields.empty_like();
   }
   void node(GlobalId id, const double (&xyz)[3], std::span<const std::byte> values) override {
     put(batch_.nodes[directory_of(id, comm_.size())], {id, {xyz[0], xyz[1], xyz[2]}}, values,
@@ -173,13 +167,13 @@ class Dealer : public MeshSink {
     const std::int64_t expected = std::max(tets_expected_, tets_dealt_ + 1);
     const auto rank = std::min<std::int64_t>(tets_dealt_ * comm_.size() / expected, comm_.size() - 1);
     put(batch_.tets[static_cast<std::size_t>(rank)], {id, {v[0], v[1], v[2], v[3]}}, values,
-        data_.cell_fields.record_bytes());
+        data_.tet_fields.record_bytes());
     ++tets_dealt_;
   }
   void triangle(GlobalId id, std::int32_t patch, const GlobalId (&v)[3], std::span<const std::byte> values) override {
     const GlobalId smallest = std::min({v[0], v[1], v[2]});
     put(batch_.triangles[directory_of(smallest, comm_.size())], {id, {v[0], v[1], v[2]}, patch}, values,
-        data_.cell_fields.record_bytes());
+        data_.tet_fields.record_bytes());
   }
   void patch_name(std::int32_t patch, const std::string& name) override {
     data_.patch_names.push_back(std::to_string(patch) + "=" + name);
@@ -208,65 +202,16 @@ class Dealer : public MeshSink {
   }
 
   Share& share_;
-  FileData& data_;
+  Mesh& data_;
   const Comm& comm_;
   std::size_t batch_bytes_, buffered_ = 0;
   std::int64_t tets_expected_ = 0, tets_dealt_ = 0;
   Batch batch_;
 };
 
-// Rank 0's FileData on every rank, as lines of one text: the tet count, then each list of
-// lines after its length (an array as "vtk_type components name").
-void broadcast(FileData& data, const Comm& comm) {
-  std::sort(data.patch_names.begin(), data.patch_names.end());
-  std::string text = std::to_string(data.reference_tets) + "\n";
-  auto put = [&](const std::vector<std::string>& lines) {
-    text += std::to_string(lines.size()) + "\n";
-    for (auto line : lines) {
-      std::replace(line.begin(), line.end(), '\n', ' ');
-      text += line + "\n";
-    }
-  };
-  auto layout = [](const FieldSet& set) {
-    std::vector<std::string> lines;
-    for (const auto& f : set.fields)
-      lines.push_back(std::to_string(f.vtk_type) + " " + std::to_string(f.components) + " " + f.name);
-    return lines;
-  };
-  put(data.patch_names);
-  put(data.history);
-  put(layout(data.node_fields));
-  put(layout(data.cell_fields));
-
-  std::istringstream in(comm.broadcast(text, 0));
-  auto get = [&] {
-    std::string count;
-    std::getline(in, count);
-    std::vector<std::string> lines(std::stoul(count));
-    for (auto& line : lines) std::getline(in, line);
-    return lines;
-  };
-  auto fields = [](const std::vector<std::string>& lines) {
-    FieldSet set;
-    for (const auto& line : lines) {
-      const auto first = line.find(' '), second = line.find(' ', first + 1);
-      set.fields.push_back(
-          Field{line.substr(second + 1), std::stoi(line.substr(0, first)), std::stoi(line.substr(first + 1)), {}});
-    }
-    return set;
-  };
-  std::string tets;
-  std::getline(in, tets);
-  data.reference_tets = std::stoll(tets);
-  data.patch_names = get();
-  data.history = get();
-  data.node_fields = fields(get());
-  data.cell_fields = fields(get());
-}
-
 // Rank 0 reads and deals; the others take batches until rank 0 says it is done or failed.
 Share stream(const std::string& name, const std::function<void(MeshSink&)>& read, const Comm& comm,
-             const ImportOptions& options, FileData& data) {
+             const ImportOptions& options, Mesh& data) {
   Share share;
   if (comm.rank() == 0) {
     Dealer dealer(share, data, comm, options.batch_bytes);
@@ -288,7 +233,8 @@ Share stream(const std::string& name, const std::function<void(MeshSink&)>& read
       deal(nothing, share, comm);
     }
   }
-  broadcast(data, comm);
+  if (comm.rank() == 0) std::sort(data.patch_names.begin(), data.patch_names.end());
+  broadcast_layout(data, comm);
   return share;
 }
 
@@ -408,7 +354,7 @@ FieldSet fields_of(const Records<Record>& records, const FieldSet& layout) {
 }
 
 // This rank's nodes and tets as a mesh (nodes in id order).
-Mesh build_volume(Share& share, const FileData& data, const std::string& name, const Comm& comm,
+Mesh build_volume(Share& share, const Mesh& data, const std::string& name, const Comm& comm,
                   Records<NodeAnswer>& answers) {
   Mesh mesh;
   {
@@ -436,7 +382,7 @@ Mesh build_volume(Share& share, const FileData& data, const std::string& name, c
     mesh.tet_gid.push_back(t.id);
     for (auto n : t.nodes) mesh.tet_nodes.push_back(local(n));
   }
-  mesh.tet_fields = fields_of(share.tets, data.cell_fields);
+  mesh.tet_fields = fields_of(share.tets, data.tet_fields);
   share.tets.clear();
   mesh.tet_ghost.assign(mesh.num_tets(), kOwned);
   return mesh;
@@ -444,7 +390,7 @@ Mesh build_volume(Share& share, const FileData& data, const std::string& name, c
 
 // Each triangle goes to the lowest rank with a tet it bounds: ranks offer the faces whose
 // smallest node is some triangle's smallest, the directory of that node matches them.
-void attach_triangles(Mesh& mesh, Share& share, const FileData& data, const std::vector<NodeAnswer>& answers,
+void attach_triangles(Mesh& mesh, Share& share, const Mesh& data, const std::vector<NodeAnswer>& answers,
                       const std::string& name, const Comm& comm) {
   std::vector<std::vector<FaceKey>> offers(comm.size());
   for (std::size_t t = 0; t < mesh.num_tets(); ++t)
@@ -468,7 +414,7 @@ void attach_triangles(Mesh& mesh, Share& share, const FileData& data, const std:
         if (home[it->second] < 0) home[it->second] = r;
     }
   std::string error;
-  const std::size_t width = data.cell_fields.record_bytes();
+  const std::size_t width = data.tri_fields.record_bytes();
   Outgoing<TriangleRecord> sends(comm.size());
   for (std::size_t s = 0; s < triangles.size(); ++s) {
     if (home[s] < 0) {
@@ -490,7 +436,7 @@ void attach_triangles(Mesh& mesh, Share& share, const FileData& data, const std:
     mesh.tri_patch.push_back(static_cast<std::int32_t>(s.patch));
     for (auto n : s.nodes) mesh.tri_nodes.push_back(local(n));
   }
-  mesh.tri_fields = fields_of(mine, data.cell_fields);
+  mesh.tri_fields = fields_of(mine, data.tri_fields);
   mesh.tri_ghost.assign(mesh.num_tris(), kOwned);
 }
 
@@ -498,14 +444,14 @@ void attach_triangles(Mesh& mesh, Share& share, const FileData& data, const std:
 
 Mesh import_mesh(const std::string& name, const std::function<void(MeshSink&)>& read, const Comm& comm,
                  const ImportOptions& options) {
-  FileData data;
+  Mesh data;  // the file's arrays (no values) and field data, the same on every rank once read
   Share share = stream(name, read, comm, options, data);
 
   share.nodes.reorder(by_id(share.nodes.records), data.node_fields.record_bytes());
   const auto& nodes = share.nodes.records;
   const auto twice = std::adjacent_find(nodes.begin(), nodes.end(), [](auto& a, auto& b) { return a.id == b.id; });
   comm.raise_if_any(twice == nodes.end() ? "" : name + ": node " + std::to_string(twice->id) + " appears twice");
-  drop_repeated_triangles(share.triangles, data.cell_fields.record_bytes());
+  drop_repeated_triangles(share.triangles, data.tri_fields.record_bytes());
   check_element_ids(share, name, comm);
   if (comm.sum(static_cast<std::int64_t>(share.tets.records.size())) == 0)
     comm.raise_if_any(comm.rank() == 0 ? name + ": contains no tetrahedra" : "");

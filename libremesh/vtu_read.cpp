@@ -360,6 +360,8 @@ void agree_on_layout(Mesh& mesh, bool has_data, const std::string& where, const 
 
 }  // namespace
 
+void broadcast_layout(Mesh& mesh, const Comm& comm) { adopt_layout(mesh, comm.broadcast(layout_text(mesh), 0)); }
+
 void validate_distributed(const Mesh& mesh, const Comm& comm, Topology* topology) {
   std::optional<Topology> own;
   Topology& topo = shared_or_own(topology, own, mesh, comm);

@@ -37,6 +37,11 @@ Mesh read_pvtu(const std::filesystem::path& pvtu, const Comm& comm, PieceCount c
 // topology of this mesh state, which keeps the halos the checks build, else they are dropped.
 void validate_distributed(const Mesh& mesh, const Comm& comm, Topology* topology = nullptr);
 
+// Rank 0's arrays (names, types, widths) and field data (RemeshHistory, PatchNames,
+// ReferenceTets) on every rank, the same text the readers agree on: `mesh`'s arrays become
+// empty ones of that layout. Collective.
+void broadcast_layout(Mesh& mesh, const Comm& comm);
+
 // Reads a serial mesh (.vtu, Gmsh .msh 2.2/4.1) on rank 0; the other ranks get an empty mesh
 // with the same arrays. Without GlobalPointIds/GlobalCellIds the ids are the file's own node
 // and element tags (msh) or positions (vtu). Collective.

@@ -29,7 +29,7 @@ namespace {
 
 // A folder every rank agrees on, removed at the end.
 struct Folder {
-  explicit Folder(const Comm& comm) : comm(comm) {
+  explicit Folder(const Comm& ranks) : comm(ranks) {
     path = fs::temp_directory_path() /
            ("remesh-vtu-stream-" + std::to_string(comm.size()) + "-" + comm.broadcast(std::to_string(::getpid()), 0));
     if (comm.rank() == 0) fs::create_directories(path);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "error.hpp"
+#include "vtu_common.hpp"
 
 namespace fs = std::filesystem;
 
@@ -18,16 +19,8 @@ namespace {
 
 // The value of attribute `name` in the XML element text `element`, or "".
 std::string attribute(const std::string& element, const std::string& name) {
-  const auto at = element.find(" " + name + "=\"");
-  if (at == std::string::npos) return "";
-  const auto start = at + name.size() + 3;
-  const auto end = element.find('"', start);
-  return end == std::string::npos ? "" : element.substr(start, end - start);
+  return xml_attribute(element, name).value_or("");
 }
-
-const std::map<std::string, std::uint64_t> kTypeWidths{{"Int8", 1},  {"UInt8", 1},  {"Int16", 2},   {"UInt16", 2},
-                                                       {"Int32", 4}, {"UInt32", 4}, {"Int64", 8},   {"UInt64", 8},
-                                                       {"Float32", 4}, {"Float64", 8}};
 
 // One piece's XML head and its appended blocks, read and checked step by step.
 class AppendedLayout {
@@ -76,10 +69,9 @@ class AppendedLayout {
   }
 
   std::uint64_t count(const std::string& text, const char* what) const {
-    char* end = nullptr;
-    const auto value = std::strtoull(text.c_str(), &end, 10);
-    if (text.empty() || *end != '\0' || text[0] == '-') fail(std::string(what) + " \"" + text + "\" is not a count");
-    return static_cast<std::uint64_t>(value);
+    const auto value = xml_count(text);
+    if (!value) fail(std::string(what) + " \"" + text + "\" is not a count");
+    return *value;
   }
 
   // Every appended array's offset, and the bytes it must hold where the header says how many
@@ -100,12 +92,12 @@ class AppendedLayout {
       } else if ((tag == "DataArray" || tag == "Array") && !attribute(element, "offset").empty()) {
         const auto offset = count(attribute(element, "offset"), "offset");
         offsets_.push_back(offset);
-        const auto width = kTypeWidths.find(attribute(element, "type"));
+        const XmlType* type = xml_type(attribute(element, "type"));
         const std::string components = attribute(element, "NumberOfComponents");
         const std::uint64_t per_tuple = components.empty() ? 1 : count(components, "NumberOfComponents");
         const std::string name = attribute(element, "Name");
         std::uint64_t tuples = 0;
-        bool known = width != kTypeWidths.end();
+        bool known = type != nullptr;
         if (section == "Points" || section == "PointData")
           tuples = points;
         else if (section == "CellData" || (section == "Cells" && name != "connectivity"))
@@ -114,7 +106,7 @@ class AppendedLayout {
           tuples = count(attribute(element, "NumberOfTuples"), "NumberOfTuples");
         else
           known = false;
-        if (known) expected_bytes_[offset] = tuples * per_tuple * width->second;
+        if (known) expected_bytes_[offset] = tuples * per_tuple * type->width;
       }
     }
     std::sort(offsets_.begin(), offsets_.end());

@@ -27,20 +27,6 @@ namespace {
 
 static_assert(std::endian::native == std::endian::little, "the reader copies little-endian values as they are");
 
-struct XmlType {
-  const char* name;
-  int vtk_type;
-  std::size_t width;
-  bool integral;
-};
-constexpr XmlType kTypes[] = {
-    {"Int8", VTK_TYPE_INT8, 1, true},        {"UInt8", VTK_TYPE_UINT8, 1, true},
-    {"Int16", VTK_TYPE_INT16, 2, true},      {"UInt16", VTK_TYPE_UINT16, 2, true},
-    {"Int32", VTK_TYPE_INT32, 4, true},      {"UInt32", VTK_TYPE_UINT32, 4, true},
-    {"Int64", VTK_TYPE_INT64, 8, true},      {"UInt64", VTK_TYPE_UINT64, 8, true},
-    {"Float32", VTK_TYPE_FLOAT32, 4, false}, {"Float64", VTK_TYPE_FLOAT64, 8, false},
-};
-
 enum class Encoding { Ascii, Base64, Raw };
 
 // One DataArray (or field data Array) as the XML head declares it.
@@ -124,18 +110,6 @@ class Cursor {
   std::uint64_t at_;  // the file offset just past the buffer
 };
 
-// The value of attribute `name` in an element's text, if it has one.
-std::optional<std::string> attribute(const std::string& element, const std::string& name) {
-  for (std::size_t at = element.find(name + "=\""); at != std::string::npos; at = element.find(name + "=\"", at + 1)) {
-    if (at == 0 || !std::isspace(static_cast<unsigned char>(element[at - 1]))) continue;
-    const auto start = at + name.size() + 2;
-    const auto end = element.find('"', start);
-    if (end == std::string::npos) return std::nullopt;
-    return element.substr(start, end - start);
-  }
-  return std::nullopt;
-}
-
 class HeadReader {
  public:
   explicit HeadReader(const fs::path& file) : file_(file), in_(file, 0) {}
@@ -161,10 +135,10 @@ class HeadReader {
       const std::string name = tag.substr(0, tag.find_first_of(" \t\r\n/"));
       const bool closes_itself = tag.back() == '/';
       if (name == "VTKFile") {
-        head_.type = attribute(tag, "type").value_or("");
-        head_.byte_order = attribute(tag, "byte_order").value_or("LittleEndian");
-        head_.compressor = attribute(tag, "compressor").value_or("");
-        const auto header = attribute(tag, "header_type").value_or("UInt32");
+        head_.type = xml_attribute(tag, "type").value_or("");
+        head_.byte_order = xml_attribute(tag, "byte_order").value_or("LittleEndian");
+        head_.compressor = xml_attribute(tag, "compressor").value_or("");
+        const auto header = xml_attribute(tag, "header_type").value_or("UInt32");
         if (header != "UInt32" && header != "UInt64") fail("unknown header_type \"" + header + "\"");
         head_.wide_headers = header == "UInt64";
       } else if (name == "Piece") {
@@ -177,7 +151,7 @@ class HeadReader {
       } else if (name == "DataArray" || name == "Array") {
         head_.arrays.push_back(array(tag, section, closes_itself));
       } else if (name == "AppendedData") {
-        appended_base64 = attribute(tag, "encoding").value_or("raw") == "base64";
+        appended_base64 = xml_attribute(tag, "encoding").value_or("raw") == "base64";
         if (!in_.skip_to('_')) fail("has appended data without its '_' start");
         in_.get();
         appended_start = in_.offset();
@@ -197,35 +171,31 @@ class HeadReader {
   [[noreturn]] void fail(const std::string& problem) const { throw Error(file_.string() + ": " + problem); }
 
   std::uint64_t count(const std::string& tag, const char* what) const {
-    const auto text = attribute(tag, what);
+    const auto text = xml_attribute(tag, what);
     if (!text) fail(std::string("a Piece without ") + what);
-    char* end = nullptr;
-    errno = 0;
-    const auto value = std::strtoull(text->c_str(), &end, 10);
-    if (text->empty() || *end != '\0' || (*text)[0] == '-' || errno == ERANGE)
-      fail(std::string(what) + " \"" + *text + "\" is not a count");
-    return value;
+    const auto value = xml_count(*text);
+    if (!value) fail(std::string(what) + " \"" + *text + "\" is not a count");
+    return *value;
   }
 
   ArrayHead array(const std::string& tag, const std::string& section, bool closes_itself) {
     ArrayHead a;
     a.section = section;
-    a.name = attribute(tag, "Name").value_or(section);
-    a.type_name = attribute(tag, "type").value_or("");
-    for (const auto& t : kTypes)
-      if (a.type_name == t.name) a.type = &t;
-    const auto components = attribute(tag, "NumberOfComponents").value_or("1");
+    a.name = xml_attribute(tag, "Name").value_or(section);
+    a.type_name = xml_attribute(tag, "type").value_or("");
+    a.type = xml_type(a.type_name);
+    const auto components = xml_attribute(tag, "NumberOfComponents").value_or("1");
     a.components = std::atoi(components.c_str());
     if (a.components < 1 || a.components > 1024 || std::to_string(a.components) != components)
       fail("array '" + a.name + "' has NumberOfComponents \"" + components + "\"");
-    const auto format = attribute(tag, "format").value_or("ascii");
+    const auto format = xml_attribute(tag, "format").value_or("ascii");
     if (format == "appended") {
       a.encoding = Encoding::Raw;  // base64 instead if the appended data says so
-      const auto offset = attribute(tag, "offset");
+      const auto offset = xml_attribute(tag, "offset");
       if (!offset) fail("appended array '" + a.name + "' has no offset");
-      char* end = nullptr;
-      a.position = std::strtoull(offset->c_str(), &end, 10);
-      if (offset->empty() || *end != '\0' || (*offset)[0] == '-') fail("array '" + a.name + "' has offset \"" + *offset + "\"");
+      const auto position = xml_count(*offset);
+      if (!position) fail("array '" + a.name + "' has offset \"" + *offset + "\"");
+      a.position = *position;
     } else if (format == "binary" || format == "ascii") {
       a.encoding = format == "binary" ? Encoding::Base64 : Encoding::Ascii;
       a.position = in_.offset();

@@ -147,19 +147,6 @@ def damage_bytes(rng, path):
     return f"{kind} {os.path.basename(path)}"
 
 
-VTK_REWRITE = """
-import sys
-from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader, vtkXMLUnstructuredGridWriter
-reader = vtkXMLUnstructuredGridReader()
-reader.SetFileName(sys.argv[1])
-reader.Update()
-writer = vtkXMLUnstructuredGridWriter()
-writer.SetInputData(reader.GetOutput())
-writer.SetFileName(sys.argv[2])
-sys.exit(0 if writer.Write() == 1 else 1)
-"""
-
-
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--tools", required=True)
@@ -205,8 +192,9 @@ def main():
             sys.exit(f"fuzz: setting up failed: remesh-split: {one.stderr.strip()}")
         os.rename(os.path.join(clean, "one_0.vtu"), os.path.join(clean, "serial.vtu"))
         os.remove(os.path.join(clean, "one.pvtu"))
-        r = subprocess.run(["/usr/bin/python3", "-c", VTK_REWRITE, os.path.join(clean, "serial.vtu"),
-                            os.path.join(clean, "serial-vtk.vtu")], capture_output=True, text=True)
+        r = subprocess.run([os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scripts", "vtk-rewrite"),
+                            os.path.join(clean, "serial.vtu"), os.path.join(clean, "serial-vtk.vtu")],
+                           capture_output=True, text=True)
         if r.returncode != 0:
             sys.exit(f"fuzz: setting up failed: VTK's writer: {r.stderr.strip()}")
         # What reads what: every tool that reads a mesh, on the stage output it expects.

@@ -371,6 +371,20 @@ bool within_limits_off_walls(const FilledHole& filled, const FillOptions& option
   return filled.max_sliver_off_walls <= options.max_sliver && filled.max_skewness_off_walls <= options.max_skewness;
 }
 
+bool poor_only_at(const FilledHole& filled, std::span<const Point> points, const std::vector<bool>& held,
+                  const FillOptions& options) {
+  auto point = [&](std::int32_t i) -> const Point& { return filled.point(i, points); };
+  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+    const auto* v = &filled.tets[4 * t];
+    if (sliver(point(v[0]), point(v[1]), point(v[2]), point(v[3])) <= options.max_sliver &&
+        skewness(point(v[0]), point(v[1]), point(v[2]), point(v[3])) <= options.max_skewness)
+      continue;
+    if (!std::any_of(v, v + 4, [&](std::int32_t i) { return static_cast<std::size_t>(i) < held.size() && held[i]; }))
+      return false;
+  }
+  return true;
+}
+
 // How near the best tet a wall triangle allows a fill's tet on it must be to count as forced.
 constexpr double kNearBest = 1.1;
 

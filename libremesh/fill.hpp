@@ -137,6 +137,10 @@ struct FilledHole {
 bool within_limits(const FilledHole& filled, const FillOptions& options);
 // Whether every tet with a corner off the walls is: no enlargement moves a wall node.
 bool within_limits_off_walls(const FilledHole& filled, const FillOptions& options);
+// Whether every tet past the limits has a corner among the boundary nodes `held` (indices
+// into the hole's points, HoleBoundary::on_cut): a second pass remeshes around those anyway.
+bool poor_only_at(const FilledHole& filled, std::span<const Point> points, const std::vector<bool>& held,
+                  const FillOptions& options);
 // Whether the fill's worst tet can no longer get better: some tets past the limits are forced
 // (all four corners on the hole's walls, or standing on a wall triangle whose best tet is past
 // the limits itself, within 10% of that best: best_badness_on; every fill puts one tet on each

@@ -29,6 +29,9 @@ struct HoleBoundary {
   // Per patch of new wall triangles: -1 where the mesh's triangles of that patch list their
   // corners against the boundary's order (a mesher orients each CAD face its own way), else 1.
   std::vector<std::pair<std::int32_t, int>> wall_orders;
+  // Per node of `nodes`: on the cut of a split region, which a second pass remeshes around
+  // (split.hpp); empty when the hole touches no cut. Poor tets there are not worth another try.
+  std::vector<bool> on_cut;
 
   std::size_t num_nodes() const { return nodes.size() + wall_points.size(); }
   std::size_t num_triangles() const { return triangles.size() / 3; }

@@ -21,6 +21,7 @@
 #include "interpolate.hpp"
 #include "mark.hpp"
 #include "quality.hpp"
+#include "split.hpp"
 #include "union_find.hpp"
 #include "vector3.hpp"
 
@@ -352,7 +353,9 @@ struct AttemptOutcome {
   std::vector<LocalId> near;        // mesh nodes where the fill failed or was poor
   std::string failure;
   bool valid = false;   // a valid fill, in hole.filled
-  bool forced = false;  // ... whose worst tet the walls force (worst_forced_by_walls), no worse
+  // ... whose worst tet the walls force (worst_forced_by_walls), or whose tets past the limits
+  // all touch a split region's cut (poor_only_at_cut); no worse either way
+  bool forced = false;
 };
 
 // Tries a hole until a fill is accepted or the escalation runs out, growing it in between. A
@@ -379,7 +382,8 @@ class HoleFilling {
         holes_(holes),
         hole_of_(hole_of),
         in_hole_(in_hole),
-        marks_(c_.mesh.tet_fields.find(kRemeshMark)) {}
+        marks_(c_.mesh.tet_fields.find(kRemeshMark)),
+        cut_(c_.mesh.node_fields.find(kRegionCut)) {}
 
   void run(std::size_t index) {
     const auto start = std::chrono::steady_clock::now();
@@ -433,6 +437,7 @@ class HoleFilling {
     AttemptOutcome outcome;
     try {
       hole.boundary = hole_faces(c_.mesh, hole.tets, in_hole_, c_.neighbour);
+      find_cut(hole.boundary);
       auto points = boundary_points(c_.mesh, hole.boundary);
       if (may_clear) outcome.in_the_way = tets_in_the_way(hole, points);
       if (outcome.in_the_way.empty()) fill(hole, points, outcome);
@@ -482,8 +487,9 @@ class HoleFilling {
     hole.old_cells = old.get();
     outcome.valid = true;
     outcome.forced = !within_limits(hole.filled, limits) &&
-                     worst_forced_by_walls(hole.filled, hole.boundary, points, limits) &&
-                     no_worse(hole.filled, hole.replaced, limits);
+                     ((worst_forced_by_walls(hole.filled, hole.boundary, points, limits) &&
+                       no_worse(hole.filled, hole.replaced, limits)) ||
+                      poor_only_at_cut(hole, points));
   }
 
   // What is past the limits is what the walls force, or no worse: no enlargement moves a wall
@@ -496,6 +502,22 @@ class HoleFilling {
     if (!within_limits_off_walls(hole.filled, c_.options.fill) && !forced) return false;
     hole.acceptance = Acceptance::NoWorse;
     return true;
+  }
+
+  // A part of a split region whose only tets past the limits touch the cut, no worse than what
+  // it replaces: the second pass over the cut remeshes those (split.hpp), so enlarging here
+  // would only be undone.
+  bool poor_only_at_cut(const Hole& hole, std::span<const Point> points) const {
+    return !hole.boundary.on_cut.empty() && no_worse(hole.filled, hole.replaced, c_.options.fill) &&
+           poor_only_at(hole.filled, points, hole.boundary.on_cut, c_.options.fill);
+  }
+
+  void find_cut(HoleBoundary& boundary) const {
+    if (!cut_) return;
+    boundary.on_cut.resize(boundary.nodes.size());
+    for (std::size_t i = 0; i < boundary.nodes.size(); ++i)
+      boundary.on_cut[i] = cut_->value(static_cast<std::size_t>(boundary.nodes[i])) >= 1;
+    if (std::none_of(boundary.on_cut.begin(), boundary.on_cut.end(), [](bool b) { return b; })) boundary.on_cut.clear();
   }
 
   // A valid fill past the limits: where it was poor goes into the outcome and the hole's finer
@@ -590,6 +612,7 @@ class HoleFilling {
   std::vector<std::int32_t>& hole_of_;
   std::vector<bool>& in_hole_;
   const Field* marks_;
+  const Field* cut_;  // RegionCut, while a split region's parts are filled
   bool reached_other_rank_ = false;
 };
 

@@ -1,25 +1,38 @@
 // Each region to be split is gathered on its host (the lowest rank holding part of it) as its
-// tet graph with node ids: the rank that would have filled the whole region would have held
-// all of its mesh, so this is less than that rank held before. The host cuts it serially:
+// tet graph with node ids and points: the rank that would have filled the whole region would
+// have held all of its mesh, so this is less than that rank held before. The host cuts it
+// serially, while the other ranks wait without holding a core:
 //
-// 1. Contract: every tet not safe to cut next to (marked for quality, invalidity, overlap or a
-//    folded wall, or not positively oriented) joins the tets within kCoreRoom node layers of
-//    it; Scotch sees each such cluster as one vertex, so every face between two vertices has
-//    safe tets on both sides, and the part holding a cluster can enlarge its fill there.
+// 0. Relocate: the motion tangled the region, and a face between tangled tets is no place for
+//    a cut that two fills keep. The nodes only the region's marked tets use (movable: no tet
+//    that stays has them) are put where a smooth deformation of the last valid mesh puts them:
+//    their point before the motion plus the harmonic extension of the pinned nodes'
+//    displacement (relocated_points). A marked tet is safe to cut next to when it is
+//    positively oriented there; a deformation of a valid mesh with every tet positive and its
+//    boundary kept is valid, so the faces between safe tets do not cross.
+// 1. Contract: every tet not safe joins the marked tets within kCoreRoom node layers of it;
+//    Scotch sees each such cluster as one vertex, so every face between two vertices has safe
+//    tets on both sides, and the part holding a cluster can enlarge its fill there.
 // 2. Cut the contracted graph into parts of about the mean work (Scotch, vertex weight: tets).
 // 3. Unpinch: at every node and edge of a cut face, a part's tets around it must be face-
 //    connected around it, and, inside the region, so must the other tets; the fill would
 //    otherwise need tets of another rank to mend its boundary. A pinched spot goes whole to one
-//    part (settle), round after round, up to kMaxUnpinchRounds; a region still pinched then
-//    stays whole.
-// 4. The margin tets go to the part of the nearest marked tet (breadth first, in id order).
-// A region whose walls are remeshed (a node on a marked wall triangle) is not cut: a wall patch
-// is remeshed by the one fill holding it.
+//    part (settle), round after round, up to kMaxUnpinchRounds; the tets around the spots
+//    still pinched then become unsafe, and the region is cut again from step 1.
+// 4. Check, exactly, that no cut face at the relocated points meets the region's surface or
+//    another cut face in more than a shared node or edge (where tets left unsafe meet); the tets
+//    at such a face become unsafe and the region is cut again. After kMaxCutRounds cuts that
+//    still pinch or cross, the region stays whole.
+// 5. The margin tets go to the part of the nearest marked tet (breadth first, in id order).
+// The cut's nodes are moved to their relocated points on every rank (their Displacement by as
+// much), so both fills see the same valid faces. A region whose walls are remeshed (a node on a
+// marked wall triangle) is not cut: a wall patch is remeshed by the one fill holding it.
 #include "split.hpp"
 
 #include <vtkType.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <map>
 #include <numeric>
@@ -28,6 +41,7 @@
 #include <unordered_set>
 
 #include "halo.hpp"
+#include "intersect.hpp"
 #include "mark.hpp"
 #include "partition.hpp"
 #include "predicates.hpp"
@@ -43,10 +57,16 @@ constexpr std::int64_t kNone = -1, kOutside = -2;  // across a face: no tet; a t
 constexpr int kMaxUnpinchRounds = 10;
 constexpr int kCoreRoom = 1;
 constexpr std::size_t kRecord = 11;  // planned id, gid, 4 node gids, 4 neighbours, flags
+constexpr std::size_t kNodeRecord = 9;  // planned id, gid, point, point before the motion, movable
+constexpr int kMaxCutRounds = 4;
+constexpr int kMaxSolverIterations = 1000;
+constexpr double kSolverTolerance = 1e-6;  // relative residual: the cut needs valid faces, not an exact solution
 // Why a region over the threshold was left whole, as the hosts tell the other ranks.
-enum Outcome : std::int64_t { kCut = 0, kPinched = 1, kWallsChanged = 2 };
+enum Outcome : std::int64_t { kCut = 0, kPinched = 1, kWallsChanged = 2, kCrossing = 3 };
 std::string outcome_text(std::int64_t outcome) {
-  if (outcome == kPinched) return "its cut still pinched a part after " + std::to_string(kMaxUnpinchRounds) + " rounds";
+  const auto tries = " in " + std::to_string(kMaxCutRounds) + " tries";
+  if (outcome == kPinched) return "its cut still pinched a part" + tries;
+  if (outcome == kCrossing) return "its cut still crossed the region's surface or itself" + tries;
   if (outcome == kWallsChanged) return "its walls are remeshed, and a cut would reach them";
   return "";
 }
@@ -57,7 +77,15 @@ struct RegionGraph {
   std::vector<GlobalId> node;         // 4 per tet
   std::vector<std::int64_t> across;   // 4 per tet: index of the tet across face f, kNone or kOutside
   std::vector<std::uint8_t> flags;
+  // Its nodes, by global id: where they are, where they were in the last valid mesh, and
+  // whether only the region's marked tets use them (then the cut may move them).
+  std::vector<GlobalId> node_ids;  // sorted
+  std::vector<Point> now, before;
+  std::vector<std::uint8_t> movable;
   std::size_t size() const { return gid.size(); }
+  std::size_t node_index(GlobalId id) const {
+    return static_cast<std::size_t>(std::lower_bound(node_ids.begin(), node_ids.end(), id) - node_ids.begin());
+  }
   bool marked(std::size_t t) const { return flags[t] & kMarked; }
   bool marked_across(std::size_t t, int f) const {
     const auto a = across[4 * t + f];
@@ -65,7 +93,12 @@ struct RegionGraph {
   }
 };
 
-RegionGraph region_graph(std::vector<std::array<std::int64_t, kRecord>> records) {
+Point unpack_point(const std::int64_t* values) {
+  return {std::bit_cast<double>(values[0]), std::bit_cast<double>(values[1]), std::bit_cast<double>(values[2])};
+}
+
+RegionGraph region_graph(std::vector<std::array<std::int64_t, kRecord>> records,
+                         std::vector<std::array<std::int64_t, kNodeRecord>> node_records) {
   std::sort(records.begin(), records.end(), [](const auto& a, const auto& b) { return a[1] < b[1]; });
   RegionGraph g;
   std::unordered_map<GlobalId, std::int64_t> index;
@@ -86,7 +119,104 @@ RegionGraph region_graph(std::vector<std::array<std::int64_t, kRecord>> records)
       const auto it = index.find(other);
       g.across.push_back(it == index.end() ? kOutside : it->second);
     }
+  // A node sent by several ranks is movable only if every one of them says so.
+  std::sort(node_records.begin(), node_records.end(), [](const auto& a, const auto& b) { return a[1] < b[1]; });
+  for (const auto& r : node_records) {
+    if (!g.node_ids.empty() && g.node_ids.back() == r[1]) {
+      g.movable.back() = g.movable.back() && r[8] != 0;
+      continue;
+    }
+    g.node_ids.push_back(r[1]);
+    g.now.push_back(unpack_point(&r[2]));
+    g.before.push_back(unpack_point(&r[5]));
+    g.movable.push_back(r[8] != 0);
+  }
+  for (std::size_t t = 0; t < g.size(); ++t)
+    for (int f = 0; f < 4; ++f)
+      if (!g.marked(t) || !g.marked_across(t, f))
+        for (int k = 0; k < 3; ++k) g.movable[g.node_index(g.node[4 * t + kTetFaces[f][k]])] = 0;
   return g;
+}
+
+// Where the cut puts the region's movable nodes: the last valid mesh, deformed by the harmonic
+// extension (graph Laplacian over the marked tets' edges, conjugate gradients) of the pinned
+// nodes' displacement. The last valid mesh had no tangle, and a smooth deformation of it
+// mostly keeps its tets positive where the motion tangled them: the cut can then run through
+// the tangled core on faces that are valid again. Pinned nodes stay where they are.
+std::vector<Point> relocated_points(const RegionGraph& g) {
+  const std::size_t n = g.node_ids.size();
+  std::vector<std::int64_t> unknown(n, -1);
+  std::size_t unknowns = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (g.movable[i]) unknown[i] = static_cast<std::int64_t>(unknowns++);
+  std::vector<Point> out = g.now;
+  if (unknowns == 0) return out;
+  std::vector<std::pair<std::size_t, std::size_t>> edges;
+  for (std::size_t t = 0; t < g.size(); ++t) {
+    if (!g.marked(t)) continue;
+    std::array<std::size_t, 4> v{};
+    for (int k = 0; k < 4; ++k) v[k] = g.node_index(g.node[4 * t + k]);
+    for (int a = 0; a < 4; ++a)
+      for (int b = a + 1; b < 4; ++b)
+        if (g.movable[v[a]] || g.movable[v[b]]) edges.emplace_back(std::min(v[a], v[b]), std::max(v[a], v[b]));
+  }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  // The system: degree times d_i less the movable neighbours' d_j equals the pinned ones' sum.
+  std::vector<double> degree(unknowns, 0.0);
+  std::vector<std::array<double, 3>> rhs(unknowns, {0, 0, 0});
+  std::vector<std::pair<std::size_t, std::size_t>> coupled;
+  for (const auto& [a, b] : edges) {
+    for (const auto& [i, j] : {std::pair{a, b}, std::pair{b, a}}) {
+      if (!g.movable[i]) continue;
+      const auto row = static_cast<std::size_t>(unknown[i]);
+      degree[row] += 1;
+      if (g.movable[j]) {
+        coupled.emplace_back(row, static_cast<std::size_t>(unknown[j]));
+      } else {
+        for (int c = 0; c < 3; ++c) rhs[row][c] += g.now[j][c] - g.before[j][c];
+      }
+    }
+  }
+  const auto apply = [&](const std::vector<double>& x, std::vector<double>& y) {
+    for (std::size_t i = 0; i < unknowns; ++i) y[i] = degree[i] * x[i];
+    for (const auto& [i, j] : coupled) y[i] -= x[j];
+  };
+  std::vector<double> x(unknowns), r(unknowns), p(unknowns), q(unknowns);
+  for (int c = 0; c < 3; ++c) {
+    std::fill(x.begin(), x.end(), 0.0);
+    double rr = 0, bb = 0;
+    for (std::size_t i = 0; i < unknowns; ++i) r[i] = p[i] = rhs[i][c], rr += r[i] * r[i];
+    bb = rr;
+    for (int iteration = 0; iteration < kMaxSolverIterations && rr > kSolverTolerance * kSolverTolerance * bb; ++iteration) {
+      apply(p, q);
+      double pq = 0;
+      for (std::size_t i = 0; i < unknowns; ++i) pq += p[i] * q[i];
+      const double alpha = rr / pq;
+      double next = 0;
+      for (std::size_t i = 0; i < unknowns; ++i) {
+        x[i] += alpha * p[i];
+        r[i] -= alpha * q[i];
+        next += r[i] * r[i];
+      }
+      for (std::size_t i = 0; i < unknowns; ++i) p[i] = r[i] + next / rr * p[i];
+      rr = next;
+    }
+    for (std::size_t i = 0; i < n; ++i)
+      if (g.movable[i]) out[i][c] = g.before[i][c] + x[static_cast<std::size_t>(unknown[i])];
+  }
+  return out;
+}
+
+// Which marked tets the cut may run next to: those positively oriented at `points`.
+void mark_safe(RegionGraph& g, const std::vector<Point>& points) {
+  for (std::size_t t = 0; t < g.size(); ++t) {
+    g.flags[t] &= static_cast<std::uint8_t>(~kSafe);
+    if (!g.marked(t)) continue;
+    std::array<Point, 4> p;
+    for (int k = 0; k < 4; ++k) p[k] = points[g.node_index(g.node[4 * t + k])];
+    if (orientation(p[0], p[1], p[2], p[3]) > 0) g.flags[t] |= kSafe;
+  }
 }
 
 // Corner position of node `n` in tet t, or -1.
@@ -94,6 +224,22 @@ int corner(const RegionGraph& g, std::size_t t, GlobalId n) {
   for (int k = 0; k < 4; ++k)
     if (g.node[4 * t + k] == n) return k;
   return -1;
+}
+
+// Per local node, the planned region whose marked tets alone use it (the cut may move it:
+// nothing else has it as a corner), else kNone. Every tet using an owned tet's node is here as
+// a ghost, so a node's owner sees all of its tets.
+std::vector<GlobalId> movable_nodes(const Mesh& mesh, const std::vector<GlobalId>& region,
+                                    const std::vector<GlobalId>& planned) {
+  constexpr GlobalId kUnseen = -3;
+  std::vector<GlobalId> in(mesh.num_nodes(), kUnseen);
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    const GlobalId key = region[t] >= 0 ? planned[t] : kNone;
+    for (auto n : mesh.tet(t)) in[n] = in[n] == kUnseen || in[n] == key ? key : kNone;
+  }
+  for (auto n : mesh.tri_nodes) in[n] = kNone;
+  for (auto& id : in) id = std::max(id, kNone);
+  return in;
 }
 
 class RegionCutter {
@@ -113,7 +259,8 @@ class RegionCutter {
     return static_cast<std::int64_t>(most);
   }
 
-  // Part per tet (margin tets included), or empty if a part is still pinched.
+  // Part per tet (margin tets included), or empty if a part is still pinched (at the tets of
+  // still_pinched()).
   std::vector<int> cut() {
     const auto vertex_part = partition_local_graph(graph_, parts_);
     for (std::size_t t = 0; t < g_.size(); ++t)
@@ -124,6 +271,8 @@ class RegionCutter {
     spread_to_margin();
     return part_;
   }
+
+  const std::vector<std::size_t>& still_pinched() const { return pinched_; }
 
  private:
   // Step 1 and the contracted graph for step 2. An unsafe tet takes the marked tets within
@@ -254,6 +403,7 @@ class RegionCutter {
       if (pinched) break;
     }
     if (!pinched) return false;
+    pinched_.insert(pinched_.end(), tets.begin(), tets.end());
     std::size_t heaviest = tets.front();
     for (auto t : tets)
       if (members_[static_cast<std::size_t>(vertex_of_[t])].size() >
@@ -268,6 +418,7 @@ class RegionCutter {
   // Step 3, one round over the nodes and edges of the cut faces: returns whether anything was
   // pinched (and moved).
   bool unpinch() {
+    pinched_.clear();
     std::set<GlobalId> nodes;
     std::set<std::pair<GlobalId, GlobalId>> edges;
     for (std::size_t t = 0; t < g_.size(); ++t) {
@@ -290,7 +441,7 @@ class RegionCutter {
     return moved;
   }
 
-  // Step 4.
+  // Step 5.
   void spread_to_margin() {
     std::vector<std::size_t> front;
     for (std::size_t t = 0; t < g_.size(); ++t)
@@ -318,7 +469,40 @@ class RegionCutter {
   LocalGraph graph_;
   std::unordered_map<GlobalId, std::vector<std::size_t>> star_;  // node -> marked tets
   std::vector<int> part_;
+  std::vector<std::size_t> pinched_;  // the tets around the spots the last round found pinched
 };
+
+// The marked tets on both sides of every cut face that meets the region's surface (its faces
+// to the tets that stay and its walls) or another cut face in more than a shared node or edge,
+// at `points`: a fill could not keep such a face.
+std::vector<std::size_t> tets_at_crossing_cuts(const RegionGraph& g, const std::vector<int>& part,
+                                               const std::vector<Point>& points) {
+  std::vector<std::int32_t> triangles;
+  std::vector<std::pair<std::size_t, std::size_t>> cut_sides;  // per triangle: the tets of a cut face
+  constexpr std::size_t kSurface = static_cast<std::size_t>(-1);
+  for (std::size_t t = 0; t < g.size(); ++t) {
+    if (!g.marked(t)) continue;
+    for (int f = 0; f < 4; ++f) {
+      const bool inside = g.marked_across(t, f);
+      const auto a = g.across[4 * t + f];
+      if (inside && (part[static_cast<std::size_t>(a)] == part[t] || static_cast<std::size_t>(a) < t)) continue;
+      for (int k = 0; k < 3; ++k)
+        triangles.push_back(static_cast<std::int32_t>(g.node_index(g.node[4 * t + kTetFaces[f][k]])));
+      cut_sides.emplace_back(t, inside ? static_cast<std::size_t>(a) : kSurface);
+    }
+  }
+  std::vector<std::size_t> out;
+  for (const auto& [i, j] : surface_self_intersections(points, triangles, triangles.size()))
+    for (const auto k : {i, j}) {
+      const auto& [t, other] = cut_sides[static_cast<std::size_t>(k)];
+      if (other == kSurface) continue;
+      out.push_back(t);
+      out.push_back(other);
+    }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
 
 // Region and planned ids of a cut region's tets, and the nodes of its cut faces.
 struct CutIds {
@@ -359,6 +543,48 @@ CutIds ids_of_parts(const RegionGraph& g, const std::vector<int>& part) {
   return ids;
 }
 
+template <std::size_t N>
+void collect_records(std::span<const std::int64_t> from, std::map<GlobalId, std::vector<std::array<std::int64_t, N>>>& by_region) {
+  for (std::size_t k = 0; k + N <= from.size(); k += N) {
+    std::array<std::int64_t, N> record{};
+    std::copy(from.begin() + static_cast<std::ptrdiff_t>(k), from.begin() + static_cast<std::ptrdiff_t>(k + N), record.begin());
+    by_region[record[0]].push_back(record);
+  }
+}
+
+struct RegionCut {
+  Outcome outcome = kCut;
+  std::vector<int> part;      // per tet, when cut
+  std::vector<Point> points;  // per node of the graph: where the cut puts it
+  std::int64_t core = 0;      // the largest cluster of the last try
+};
+
+// Steps 0-4 on one region. The tets at a spot still pinched after the unpinching, or at a
+// crossing cut face, become unsafe (they join a cluster) and the region is cut again.
+RegionCut cut_region(RegionGraph& g, int parts) {
+  RegionCut cut;
+  if (std::any_of(g.flags.begin(), g.flags.end(), [](std::uint8_t f) { return f & kOnChangedWall; })) {
+    cut.outcome = kWallsChanged;
+    return cut;
+  }
+  cut.points = relocated_points(g);
+  mark_safe(g, cut.points);
+  for (int round = 0; round < kMaxCutRounds; ++round) {
+    RegionCutter cutter(g, parts);
+    cut.core = cutter.largest_cluster();
+    cut.part = cutter.cut();
+    cut.outcome = cut.part.empty() ? kPinched : kCrossing;
+    const auto unsafe = cut.part.empty() ? cutter.still_pinched() : tets_at_crossing_cuts(g, cut.part, cut.points);
+    if (unsafe.empty()) {
+      cut.outcome = kCut;
+      return cut;
+    }
+    for (auto t : unsafe) g.flags[t] &= static_cast<std::uint8_t>(~kSafe);
+  }
+  cut.part.clear();
+  return cut;
+}
+
 }  // namespace
 
 int SplitResult::regions_cut() const {
@@ -368,7 +594,7 @@ int SplitResult::regions_cut() const {
 SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId>& region,
                                     const std::vector<GlobalId>& planned, int parts, const SplitOptions& options,
                                     const Comm& comm, Topology& topology) {
-  SplitResult result{region, planned, std::vector<double>(mesh.num_nodes(), 0.0), {}, 0};
+  SplitResult result{region, planned, std::vector<double>(mesh.num_nodes(), 0.0), {}, {}, 0};
   if (parts <= 1 || options.split_above <= 0) return result;
   const auto infos = region_infos(mesh, planned, comm);
   std::int64_t total = 0;
@@ -385,8 +611,6 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
 
   // Gather each region's graph on its host.
   const auto& neighbour = topology.face_neighbours();
-  const Field* marks = mesh.tet_fields.find(kRemeshMark);
-  constexpr int kUnsafeBits = kMarkQuality | kMarkInvalid | kMarkMotion | kMarkFoldedWall;
   // A marked wall triangle is remeshed with the wall patch around it, by the one fill whose
   // region holds it: such a region is not cut.
   std::vector<std::uint8_t> on_changed_wall(mesh.num_nodes(), 0);
@@ -394,8 +618,11 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
     for (std::size_t s = 0; s < mesh.num_tris(); ++s)
       if (wall_marks->value(s) != 0)
         for (auto n : mesh.tri(s)) on_changed_wall[n] = 1;
-  std::vector<std::vector<std::int64_t>> send(comm.size());
+  const auto movable_in = movable_nodes(mesh, region, planned);
+  const Field* displacement = displacement_field(mesh);
+  std::vector<std::vector<std::int64_t>> send(comm.size()), send_nodes(comm.size());
   std::vector<std::vector<LocalId>> sent(comm.size());
+  std::vector<std::vector<std::pair<GlobalId, LocalId>>> nodes_for(comm.size());  // planned id, node
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
     if (mesh.tet_ghost[t] != kOwned || planned[t] < 0) continue;
     const auto it = to_cut.find(planned[t]);
@@ -413,70 +640,69 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
     std::uint8_t flags = 0;
     for (auto n : v)
       if (on_changed_wall[n]) flags |= kOnChangedWall;
-    if (region[t] >= 0) {
-      flags |= kMarked;
-      const int bits = marks ? static_cast<int>(marks->value(t)) : 0;
-      if (!(bits & kUnsafeBits) &&
-          orientation(mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2]), mesh.point(v[3])) > 0)
-        flags |= kSafe;
-    }
+    if (region[t] >= 0) flags |= kMarked;
     out.push_back(flags);
     sent[host].push_back(static_cast<LocalId>(t));
+    for (auto n : v) nodes_for[host].emplace_back(planned[t], n);
+  }
+  for (int host = 0; host < comm.size(); ++host) {
+    auto& nodes = nodes_for[host];
+    std::sort(nodes.begin(), nodes.end());
+    nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
+    for (const auto& [id, n] : nodes) {
+      const auto now = mesh.point(n), before = old_point(mesh, displacement, n);
+      send_nodes[host].insert(send_nodes[host].end(),
+                              {id, mesh.node_gid[n], std::bit_cast<std::int64_t>(now[0]), std::bit_cast<std::int64_t>(now[1]),
+                               std::bit_cast<std::int64_t>(now[2]), std::bit_cast<std::int64_t>(before[0]),
+                               std::bit_cast<std::int64_t>(before[1]), std::bit_cast<std::int64_t>(before[2]),
+                               movable_in[n] == id ? 1 : 0});
+    }
   }
   const auto gathered = comm.exchange(send);
+  const auto gathered_nodes = comm.exchange(send_nodes);
 
-  // Cut on the hosts; answer every sender in its own order, and tell every rank the cut nodes.
+  // Cut on the hosts (the other ranks wait without holding a core); answer every sender in
+  // its own order, and tell every rank the cut nodes and where they go.
   std::vector<std::vector<std::int64_t>> answer(comm.size()), cut_nodes(comm.size());
   std::vector<std::vector<std::int64_t>> outcome(comm.size());  // id, parts, cut faces, Outcome, core
-  std::string error;
-  try {
-    std::map<GlobalId, std::vector<std::array<std::int64_t, kRecord>>> by_region;
-    std::map<GlobalId, std::vector<std::pair<int, std::size_t>>> origin;  // per record: sender, position
-    for (int r = 0; r < comm.size(); ++r) {
-      const auto from = gathered.from(r);
-      for (std::size_t k = 0; k + kRecord <= from.size(); k += kRecord) {
-        std::array<std::int64_t, kRecord> record{};
-        std::copy(from.begin() + static_cast<std::ptrdiff_t>(k), from.begin() + static_cast<std::ptrdiff_t>(k + kRecord),
-                  record.begin());
-        by_region[record[0]].push_back(record);
-      }
-    }
-    std::map<GlobalId, std::unordered_map<GlobalId, std::pair<GlobalId, GlobalId>>> ids_by_gid;
-    for (auto& [id, records] : by_region) {
-      const RegionGraph g = region_graph(records);
-      const bool walls = std::any_of(g.flags.begin(), g.flags.end(), [](std::uint8_t f) { return f & kOnChangedWall; });
-      std::int64_t core = 0;
-      std::vector<int> part;
-      if (!walls) {
-        RegionCutter cutter(g, to_cut.at(id).second);
-        core = cutter.largest_cluster();
-        part = cutter.cut();
-      }
-      auto& ids_here = ids_by_gid[id];
-      if (part.empty()) {
-        for (int r = 0; r < comm.size(); ++r)
-          outcome[r].insert(outcome[r].end(), {id, 1, 0, walls ? kWallsChanged : kPinched, core});
-        for (std::size_t t = 0; t < g.size(); ++t) ids_here[g.gid[t]] = {g.marked(t) ? id : -1, id};
-        continue;
-      }
-      const auto ids = ids_of_parts(g, part);
-      for (int r = 0; r < comm.size(); ++r) {
-        outcome[r].insert(outcome[r].end(), {id, ids.parts, ids.cut_faces, kCut, core});
-        cut_nodes[r].insert(cut_nodes[r].end(), ids.cut_nodes.begin(), ids.cut_nodes.end());
-      }
-      for (std::size_t t = 0; t < g.size(); ++t) ids_here[g.gid[t]] = {ids.region[t], ids.planned[t]};
-    }
-    for (int r = 0; r < comm.size(); ++r) {
-      const auto from = gathered.from(r);
-      for (std::size_t k = 0; k + kRecord <= from.size(); k += kRecord) {
-        const auto& [region_id, planned_id] = ids_by_gid.at(from[k]).at(from[k + 1]);
-        answer[r].insert(answer[r].end(), {region_id, planned_id});
-      }
-    }
-  } catch (const std::exception& e) {
-    error = std::string("splitting a region: ") + e.what();
-  }
-  comm.raise_if_any(error);
+  comm.agree(
+      [&] {
+        std::map<GlobalId, std::vector<std::array<std::int64_t, kRecord>>> by_region;
+        std::map<GlobalId, std::vector<std::array<std::int64_t, kNodeRecord>>> nodes_by_region;
+        for (int r = 0; r < comm.size(); ++r) {
+          collect_records(gathered.from(r), by_region);
+          collect_records(gathered_nodes.from(r), nodes_by_region);
+        }
+        std::map<GlobalId, std::unordered_map<GlobalId, std::pair<GlobalId, GlobalId>>> ids_by_gid;
+        for (auto& [id, records] : by_region) {
+          RegionGraph g = region_graph(std::move(records), std::move(nodes_by_region[id]));
+          const auto cut = cut_region(g, to_cut.at(id).second);
+          auto& ids_here = ids_by_gid[id];
+          if (cut.outcome != kCut) {
+            for (int r = 0; r < comm.size(); ++r) outcome[r].insert(outcome[r].end(), {id, 1, 0, cut.outcome, cut.core});
+            for (std::size_t t = 0; t < g.size(); ++t) ids_here[g.gid[t]] = {g.marked(t) ? id : -1, id};
+            continue;
+          }
+          const auto ids = ids_of_parts(g, cut.part);
+          for (int r = 0; r < comm.size(); ++r) {
+            outcome[r].insert(outcome[r].end(), {id, ids.parts, ids.cut_faces, kCut, cut.core});
+            for (auto n : ids.cut_nodes) {
+              const auto& p = cut.points[g.node_index(n)];
+              cut_nodes[r].insert(cut_nodes[r].end(), {n, std::bit_cast<std::int64_t>(p[0]), std::bit_cast<std::int64_t>(p[1]),
+                                                       std::bit_cast<std::int64_t>(p[2])});
+            }
+          }
+          for (std::size_t t = 0; t < g.size(); ++t) ids_here[g.gid[t]] = {ids.region[t], ids.planned[t]};
+        }
+        for (int r = 0; r < comm.size(); ++r) {
+          const auto from = gathered.from(r);
+          for (std::size_t k = 0; k + kRecord <= from.size(); k += kRecord) {
+            const auto& [region_id, planned_id] = ids_by_gid.at(from[k]).at(from[k + 1]);
+            answer[r].insert(answer[r].end(), {region_id, planned_id});
+          }
+        }
+      },
+      "splitting a region: ");
   const auto answered = comm.exchange(answer);
   for (int host = 0; host < comm.size(); ++host) {
     const auto from = answered.from(host);
@@ -490,8 +716,14 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
   halo.sync(comm, result.planned);
 
   const auto nodes = comm.exchange(cut_nodes).data;
-  const std::unordered_set<GlobalId> cut(nodes.begin(), nodes.end());
-  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) result.cut_node[n] = cut.count(mesh.node_gid[n]) != 0 ? 1.0 : 0.0;
+  std::unordered_map<GlobalId, Point> cut;
+  for (std::size_t k = 0; k + 3 < nodes.size(); k += 4) cut.emplace(nodes[k], unpack_point(&nodes[k + 1]));
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
+    const auto it = cut.find(mesh.node_gid[n]);
+    if (it == cut.end()) continue;
+    result.cut_node[n] = 1.0;
+    if (it->second != mesh.point(static_cast<LocalId>(n))) result.moved.emplace_back(static_cast<LocalId>(n), it->second);
+  }
 
   const auto outcomes = comm.exchange(outcome).data;
   for (std::size_t k = 0; k + 4 < outcomes.size(); k += 5) {
@@ -503,6 +735,16 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
     result.cut_faces += outcomes[k + 2];
   }
   return result;
+}
+
+void move_cut_nodes(Mesh& mesh, const std::vector<std::pair<LocalId, Point>>& moved) {
+  Field* displacement = mesh.node_fields.find(kDisplacement);
+  for (const auto& [n, p] : moved)
+    for (int c = 0; c < 3; ++c) {
+      const auto i = 3 * static_cast<std::size_t>(n) + static_cast<std::size_t>(c);
+      if (displacement) displacement->set(static_cast<std::size_t>(n), c, displacement->value(static_cast<std::size_t>(n), c) + p[c] - mesh.coords[i]);
+      mesh.coords[i] = p[c];
+    }
 }
 
 std::int64_t mark_near_cuts(Mesh& mesh, int layers, const Comm& comm, Topology& topology) {

@@ -3,19 +3,24 @@
 // one processor holding it, so one large region keeps every other processor waiting. Here a
 // planned region (a region with its margin) whose work exceeds `split_above` times the mean work
 // per part is cut along its own tet graph (Scotch) into parts of about the mean work; each part
-// is then placed like a region. The faces between two parts stay as they are: both fills keep
-// them, so the two sides meet. Such a face therefore lies only between two tets that are valid
-// and not marked for quality or overlap (those, with the tets across their faces, are never
-// cut apart), and a cut that would pinch a part at a node or an edge is moved off it. The nodes
-// of the cut faces are 1 in the Float64 point array RegionCut (a new node of the fill gets a
-// blend, below 1 unless all its old neighbours are on the cut); after the fill, a second pass
-// (mark_near_cuts, then colour, repartition, fill and merge as usual) remeshes the tets around
-// them, so that nothing is left of the cut.
+// is then placed like a region. The faces between two parts stay: both fills keep them, so the
+// two sides meet. Such a face must be valid, which the faces of a tangled region are not: the
+// cut's nodes that only the region uses are first moved where a smooth deformation of the last
+// valid mesh puts them, the cut runs between tets that are positive there, every cut face is
+// checked not to cross the region's surface or another, and a cut that would pinch a part at a
+// node or an edge is moved off it (split.cpp). The nodes of the cut faces are 1 in the Float64
+// point array RegionCut (a new node of the fill gets a blend, below 1 unless all its old
+// neighbours are on the cut); the fills accept poor tets touching them without growing (a
+// second pass remeshes there), and after the fill the second pass (mark_near_cuts, then colour,
+// repartition, fill and merge as usual) remeshes the tets around them, so that nothing is left
+// of the cut.
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "comm.hpp"
+#include "predicates.hpp"
 #include "mesh.hpp"
 #include "topology.hpp"
 
@@ -47,6 +52,8 @@ struct SplitResult {
   std::vector<GlobalId> region;   // per local tet: regions after the split (-1 unmarked)
   std::vector<GlobalId> planned;  // per local tet: planned regions after the split
   std::vector<double> cut_node;  // per local node: 1 on a face between two parts, else 0
+  // Cut nodes the cut moved (local node, its new point): see the top of this file.
+  std::vector<std::pair<LocalId, Point>> moved;
   std::vector<RegionSplit> splits;     // every region that was over the threshold, by id
   std::int64_t cut_faces = 0;
   int regions_cut() const;
@@ -60,6 +67,10 @@ struct SplitResult {
 SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId>& region,
                                     const std::vector<GlobalId>& planned, int parts, const SplitOptions& options,
                                     const Comm& comm, Topology& topology);
+
+// Puts the cut's nodes where split_oversized_regions moved them; Displacement, if present,
+// grows by as much, so the last valid mesh stays where it was.
+void move_cut_nodes(Mesh& mesh, const std::vector<std::pair<LocalId, Point>>& moved);
 
 // The second pass over a cut: RemeshMark 64 (near a cut) on every tet with a node whose
 // RegionCut is 1,

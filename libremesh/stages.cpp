@@ -192,6 +192,7 @@ void record_split(Mesh& mesh, const SplitResult& split, StageReport& report) {
   if (split.regions_cut() > 0) {
     store_regions(mesh, split.region);
     mesh.node_fields.assign(kRegionCut, VTK_DOUBLE, 1, split.cut_node);
+    move_cut_nodes(mesh, split.moved);
   } else {
     drop_region_cut(mesh);
   }
@@ -234,8 +235,10 @@ StageReport repartition_stage(Mesh& mesh, const Comm& comm, const RepartitionSta
   Topology& topo = shared_or_own(topology, own, mesh, comm);
   const auto planned = options.margin > 0 ? regions_with_margin(mesh, region, options.margin, comm, &topo) : region;
   const int parts = options.plan.parts > 0 ? options.plan.parts : comm.size();
+  if (options.split.split_above > 0) phase(clock, "split");
   const auto split = split_oversized_regions(mesh, region, planned, parts, options.split, comm, topo);
   record_split(mesh, split, report);
+  if (options.split.split_above > 0) phase(clock, "plan");
   const auto plan = plan_repartition(mesh, split.planned, comm, options.plan, &topo);
   phase(clock, "migrate");
   topo.invalidate(migrate(mesh, plan.part, comm));

@@ -1,6 +1,8 @@
 #include <catch2/catch.hpp>
+#include <vtkType.h>
 
 #include <algorithm>
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "adjacency.hpp"
@@ -8,6 +10,7 @@
 #include "colour.hpp"
 #include "fill.hpp"
 #include "mark.hpp"
+#include "predicates.hpp"
 #include "split.hpp"
 #include "stages.hpp"
 #include "support.hpp"
@@ -17,18 +20,72 @@ using namespace remesh;
 namespace {
 
 // The cube mesh with one region: the tets within 0.45 of the centre of its z- side, so the
-// region lies on a wall. The tets within 0.08 of that centre are marked for quality too: with
-// the three node layers around them that are never cut apart, about a fifth of the region.
+// region lies on a wall.
 Mesh cube_with_one_region(const Comm& comm) {
   Mesh mesh = test::split_cube(16, comm);
   std::vector<std::uint8_t> marks(mesh.num_tets(), 0);
   for (auto t : test::tets_around(mesh, {0.5, 0.5, 0.0}, 0.0, 0.45)) marks[t] = kMarkSize;
-  for (auto t : test::tets_around(mesh, {0.5, 0.5, 0.0}, 0.0, 0.08)) marks[t] |= kMarkQuality;
   mesh.tet_fields.assign(kRemeshMark, 3, 1, marks);
   mesh.tri_fields.assign(kRemeshMark, 3, 1, std::vector<std::uint8_t>(mesh.num_tris(), 0));
   assign_mesh_size(mesh, comm, nullptr);
   colour_stage(mesh, comm);
   return mesh;
+}
+
+constexpr int kCubeCells = 16;
+
+// The same after a disc of its z- wall (radius 0.3 about the side's centre) turned in its plane
+// by up to 1.5 radians, less towards the rim (as a body spinning on the wall would), and the
+// nodes over the disc's middle up to 0.19 high pushed 0.09 (more than a cell) along x: the
+// tets there are tangled, and the inverted ones are marked invalid. Displacement holds the
+// motion.
+Mesh cube_with_tangled_region(const Comm& comm) {
+  Mesh mesh = test::split_cube(kCubeCells, comm);
+  std::vector<double> displacement(3 * mesh.num_nodes(), 0.0);
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
+    const double x = mesh.coords[3 * n] - 0.5, y = mesh.coords[3 * n + 1] - 0.5, z = mesh.coords[3 * n + 2];
+    const double r = std::hypot(x, y);
+    if (z == 0.0 && r < 0.3) {
+      const double angle = 1.5 * (1 - r / 0.3), c = std::cos(angle), s = std::sin(angle);
+      displacement[3 * n] = c * x - s * y - x;
+      displacement[3 * n + 1] = s * x + c * y - y;
+    } else if (z > 0 && z < 0.19 && r < 0.25) {
+      displacement[3 * n] = 0.09;
+    }
+    for (int k = 0; k < 3; ++k) mesh.coords[3 * n + k] += displacement[3 * n + k];
+  }
+  mesh.node_fields.assign(kDisplacement, VTK_DOUBLE, 3, displacement);
+  std::vector<std::uint8_t> marks(mesh.num_tets(), 0);
+  for (auto t : test::tets_around(mesh, {0.5, 0.5, 0.0}, 0.0, 0.45)) marks[t] = kMarkSize;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    const auto v = mesh.tet(t);
+    if (orientation(mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2]), mesh.point(v[3])) <= 0) marks[t] |= kMarkInvalid;
+  }
+  mesh.tet_fields.assign(kRemeshMark, 3, 1, marks);
+  mesh.tri_fields.assign(kRemeshMark, 3, 1, std::vector<std::uint8_t>(mesh.num_tris(), 0));
+  assign_mesh_size(mesh, comm, nullptr);
+  colour_stage(mesh, comm);
+  return mesh;
+}
+
+std::int64_t invalid_tets(const Mesh& mesh, const Comm& comm) {
+  const Field* marks = mesh.tet_fields.find(kRemeshMark);
+  std::int64_t count = 0;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    count += mesh.tet_ghost[t] == kOwned && (static_cast<int>(marks->value(t)) & kMarkInvalid);
+  return comm.sum(count);
+}
+
+// Nodes whose point less Displacement is off the cube's grid: the last valid mesh moved.
+std::int64_t nodes_off_grid(const Mesh& mesh, const Comm& comm) {
+  const Field* displacement = mesh.node_fields.find(kDisplacement);
+  std::int64_t count = 0;
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n)
+    for (int k = 0; k < 3; ++k) {
+      const double before = (mesh.coords[3 * n + k] - displacement->value(n, k)) * kCubeCells;
+      count += std::abs(before - std::round(before)) > 1e-9;
+    }
+  return comm.sum(count);
 }
 
 // Every owned boundary triangle as its three corners' coordinates, sorted, on rank 0.
@@ -56,11 +113,17 @@ RemeshOptions delaunay_fill() {
 
 }  // namespace
 
-TEST_CASE("a region over the threshold is cut into one part per rank, filled in parts, and the cut remeshed again",
+TEST_CASE("a region over the threshold is cut into one part per rank, through its tangle, filled in parts, and the "
+          "cut remeshed again",
           "[Parallel][split]") {
   Comm comm;
-  Mesh mesh = cube_with_one_region(comm);
+  Mesh mesh = cube_with_tangled_region(comm);
+  REQUIRE(invalid_tets(mesh, comm) > 0);
   const auto walls = walls_on_rank0(mesh, comm);
+  std::int64_t region_tets = 0;
+  const auto region = region_ids(mesh);
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) region_tets += mesh.tet_ghost[t] == kOwned && region[t] >= 0;
+  region_tets = comm.sum(region_tets);
   RepartitionStageOptions options;
   options.margin = 1;
   options.split.split_above = 1.2;
@@ -79,20 +142,10 @@ TEST_CASE("a region over the threshold is cut into one part per rank, filled in 
   // The marked tets are spread over the ranks: work within 30% of the mean.
   CHECK(stats["work_imbalance"].get<double>() <= 1.3);
 
-  // No cut runs next to a tet marked for quality: its face neighbours share its region.
-  Topology topology(mesh, comm);
-  const auto& neighbour = topology.face_neighbours();
-  const auto region = region_ids(mesh);
-  const Field* marks = mesh.tet_fields.find(kRemeshMark);
-  std::int64_t cut_next_to_poor = 0;
-  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
-    if (region[t] < 0 || !(static_cast<int>(marks->value(t)) & kMarkQuality)) continue;
-    for (int f = 0; f < 4; ++f) {
-      const LocalId n = neighbour[4 * t + f];
-      cut_next_to_poor += n >= 0 && region[n] >= 0 && region[n] != region[t];
-    }
-  }
-  CHECK(comm.sum(cut_next_to_poor) == 0);
+  // The cut runs through the tangle: what stays together around tangled tets is a small part
+  // of the region. The cut nodes it moved keep the last valid mesh where it was.
+  CHECK(splits[0]["largest_cluster"].get<std::int64_t>() < region_tets / 10);
+  CHECK(nodes_off_grid(mesh, comm) == 0);
 
   const RemeshOptions fill = delaunay_fill();
   HoleFiller filler(fill.fill);

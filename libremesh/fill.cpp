@@ -371,16 +371,22 @@ bool within_limits_off_walls(const FilledHole& filled, const FillOptions& option
   return filled.max_sliver_off_walls <= options.max_sliver && filled.max_skewness_off_walls <= options.max_skewness;
 }
 
-bool poor_only_at(const FilledHole& filled, std::span<const Point> points, const std::vector<bool>& held,
-                  const FillOptions& options) {
+bool poor_only_near(const FilledHole& filled, std::span<const Point> points, const std::vector<bool>& held,
+                    const FillOptions& options) {
   auto point = [&](std::int32_t i) -> const Point& { return filled.point(i, points); };
+  std::vector<bool> near(points.size() + filled.new_points.size(), false);
+  std::copy(held.begin(), held.end(), near.begin());
+  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+    const auto* v = &filled.tets[4 * t];
+    if (std::any_of(v, v + 4, [&](std::int32_t i) { return static_cast<std::size_t>(i) < held.size() && held[i]; }))
+      for (int k = 0; k < 4; ++k) near[static_cast<std::size_t>(v[k])] = true;
+  }
   for (std::size_t t = 0; t < filled.num_tets(); ++t) {
     const auto* v = &filled.tets[4 * t];
     if (sliver(point(v[0]), point(v[1]), point(v[2]), point(v[3])) <= options.max_sliver &&
         skewness(point(v[0]), point(v[1]), point(v[2]), point(v[3])) <= options.max_skewness)
       continue;
-    if (!std::any_of(v, v + 4, [&](std::int32_t i) { return static_cast<std::size_t>(i) < held.size() && held[i]; }))
-      return false;
+    if (!std::any_of(v, v + 4, [&](std::int32_t i) { return near[static_cast<std::size_t>(i)]; })) return false;
   }
   return true;
 }
@@ -427,8 +433,9 @@ bool worst_forced_by_walls(const FilledHole& filled, const HoleBoundary& boundar
 // "no worse" after its enlargements had only made it worse.
 constexpr double kSameQuality = 1e-9;  // relative
 double target_tets(const FilledHole& filled, const ReplacedQuality& replaced) {
-  return replaced.removed_tets > 0 ? replaced.count_scale * static_cast<double>(replaced.removed_tets)
-                                   : filled.implied_tets;
+  if (replaced.removed_tets <= 0) return filled.implied_tets;
+  return replaced.count_scale * (replaced.removed_per_implied > 0 ? replaced.removed_per_implied * filled.implied_tets
+                                                                  : static_cast<double>(replaced.removed_tets));
 }
 
 double count_error(const FilledHole& filled, const ReplacedQuality& replaced) {

@@ -138,8 +138,9 @@ bool within_limits(const FilledHole& filled, const FillOptions& options);
 // Whether every tet with a corner off the walls is: no enlargement moves a wall node.
 bool within_limits_off_walls(const FilledHole& filled, const FillOptions& options);
 // Whether every tet past the limits has a corner among the boundary nodes `held` (indices
-// into the hole's points, HoleBoundary::on_cut): a second pass remeshes around those anyway.
-bool poor_only_at(const FilledHole& filled, std::span<const Point> points, const std::vector<bool>& held,
+// into the hole's points, HoleBoundary::on_cut) or shares a node with a tet that has: the
+// second pass over a cut remeshes that far (kNearCutLayers) anyway.
+bool poor_only_near(const FilledHole& filled, std::span<const Point> points, const std::vector<bool>& held,
                   const FillOptions& options);
 // Whether the fill's worst tet can no longer get better: some tets past the limits are forced
 // (all four corners on the hole's walls, or standing on a wall triangle whose best tet is past
@@ -162,10 +163,15 @@ struct ReplacedQuality {
   // (fill_stage), so that the fills' own errors, each within its tolerance, do not add up over
   // a run (docs/design.md, "Size").
   double count_scale = 1;
+  // In a part of a split region (CountPerImplied, split.hpp): the fill makes its own implied
+  // count times this (times count_scale) instead of removed_tets, the whole region's count
+  // shared out by spacing; 0 elsewhere.
+  double removed_per_implied = 0;
   bool operator==(const ReplacedQuality&) const = default;
 };
 // The tets a fill is to make: those it removes (times count_scale) where it keeps their count,
-// else those its target implies; and how far off that its count is (relative).
+// or its share of a split region's (removed_per_implied), else those its target implies; and
+// how far off that its count is (relative).
 double target_tets(const FilledHole& filled, const ReplacedQuality& replaced);
 double count_error(const FilledHole& filled, const ReplacedQuality& replaced);
 // A fill within the limits gives way to one past them (no worse than the tets it replaces)

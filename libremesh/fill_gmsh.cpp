@@ -163,7 +163,7 @@ FilledHole GmshFiller::fill(const HoleBoundary& boundary, std::span<const Point>
   // (FillOptions::escalate_up_to), nor one poor only where a second pass remeshes anyway. A small one is: even where HXT's only poor tets have four
   // wall corners, Delaunay's fill may not make those tets at all.
   if (within_limits(first, options_) ||
-      ((first.num_tets() > options_.escalate_up_to || poor_only_at(first, points, boundary.on_cut, options_)) &&
+      ((first.num_tets() > options_.escalate_up_to || poor_only_near(first, points, boundary.on_cut, options_)) &&
        no_worse(first, replaced, options_)))
     return first;
   // HXT's fills vary from run to run and Delaunay's differ from them: a hole whose HXT fill

@@ -354,7 +354,7 @@ struct AttemptOutcome {
   std::string failure;
   bool valid = false;   // a valid fill, in hole.filled
   // ... whose worst tet the walls force (worst_forced_by_walls), or whose tets past the limits
-  // all touch a split region's cut (poor_only_at_cut); no worse either way
+  // are all near a split region's cut (poor_only_near_cut); no worse either way
   bool forced = false;
 };
 
@@ -383,7 +383,8 @@ class HoleFilling {
         hole_of_(hole_of),
         in_hole_(in_hole),
         marks_(c_.mesh.tet_fields.find(kRemeshMark)),
-        cut_(c_.mesh.node_fields.find(kRegionCut)) {}
+        cut_(c_.mesh.node_fields.find(kRegionCut)),
+        share_(c_.mesh.tet_fields.find(kCountPerImplied)) {}
 
   void run(std::size_t index) {
     const auto start = std::chrono::steady_clock::now();
@@ -475,6 +476,9 @@ class HoleFilling {
     if (!c_.spec) {
       hole.replaced.removed_tets = static_cast<std::int64_t>(hole.tets.size());
       hole.replaced.count_scale = c_.options.count_scale;
+      if (share_)
+        for (auto t : hole.tets)
+          hole.replaced.removed_per_implied = std::max(hole.replaced.removed_per_implied, share_->value(static_cast<std::size_t>(t)));
     }
     const bool may_enlarge = hole.enlargements < c_.options.max_enlarge;
     if (hole.finer.empty()) {
@@ -489,7 +493,7 @@ class HoleFilling {
     outcome.forced = !within_limits(hole.filled, limits) &&
                      ((worst_forced_by_walls(hole.filled, hole.boundary, points, limits) &&
                        no_worse(hole.filled, hole.replaced, limits)) ||
-                      poor_only_at_cut(hole, points));
+                      poor_only_near_cut(hole, points));
   }
 
   // What is past the limits is what the walls force, or no worse: no enlargement moves a wall
@@ -504,12 +508,12 @@ class HoleFilling {
     return true;
   }
 
-  // A part of a split region whose only tets past the limits touch the cut, no worse than what
-  // it replaces: the second pass over the cut remeshes those (split.hpp), so enlarging here
-  // would only be undone.
-  bool poor_only_at_cut(const Hole& hole, std::span<const Point> points) const {
+  // A part of a split region whose only tets past the limits are near the cut (poor_only_near),
+  // no worse than what it replaces: the second pass over the cut remeshes those (split.hpp), so
+  // enlarging here would only be undone.
+  bool poor_only_near_cut(const Hole& hole, std::span<const Point> points) const {
     return !hole.boundary.on_cut.empty() && no_worse(hole.filled, hole.replaced, c_.options.fill) &&
-           poor_only_at(hole.filled, points, hole.boundary.on_cut, c_.options.fill);
+           poor_only_near(hole.filled, points, hole.boundary.on_cut, c_.options.fill);
   }
 
   void find_cut(HoleBoundary& boundary) const {
@@ -612,7 +616,8 @@ class HoleFilling {
   std::vector<std::int32_t>& hole_of_;
   std::vector<bool>& in_hole_;
   const Field* marks_;
-  const Field* cut_;  // RegionCut, while a split region's parts are filled
+  const Field* cut_;    // RegionCut, while a split region's parts are filled
+  const Field* share_;  // CountPerImplied, likewise
   bool reached_other_rank_ = false;
 };
 

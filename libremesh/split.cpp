@@ -45,7 +45,9 @@
 #include "mark.hpp"
 #include "partition.hpp"
 #include "predicates.hpp"
+#include "quality.hpp"
 #include "repartition.hpp"
+#include "sizing.hpp"
 #include "union_find.hpp"
 
 namespace remesh {
@@ -57,7 +59,7 @@ constexpr std::int64_t kNone = -1, kOutside = -2;  // across a face: no tet; a t
 constexpr int kMaxUnpinchRounds = 10;
 constexpr int kCoreRoom = 1;
 constexpr std::size_t kRecord = 11;  // planned id, gid, 4 node gids, 4 neighbours, flags
-constexpr std::size_t kNodeRecord = 9;  // planned id, gid, point, point before the motion, movable
+constexpr std::size_t kNodeRecord = 10;  // planned id, gid, point, point before the motion, movable, MeshSize
 constexpr int kMaxCutRounds = 4;
 constexpr int kMaxSolverIterations = 1000;
 constexpr double kSolverTolerance = 1e-6;  // relative residual: the cut needs valid faces, not an exact solution
@@ -82,6 +84,7 @@ struct RegionGraph {
   std::vector<GlobalId> node_ids;  // sorted
   std::vector<Point> now, before;
   std::vector<std::uint8_t> movable;
+  std::vector<double> mesh_size;  // MeshSize, 0 where the mesh has none
   std::size_t size() const { return gid.size(); }
   std::size_t node_index(GlobalId id) const {
     return static_cast<std::size_t>(std::lower_bound(node_ids.begin(), node_ids.end(), id) - node_ids.begin());
@@ -130,6 +133,7 @@ RegionGraph region_graph(std::vector<std::array<std::int64_t, kRecord>> records,
     g.now.push_back(unpack_point(&r[2]));
     g.before.push_back(unpack_point(&r[5]));
     g.movable.push_back(r[8] != 0);
+    g.mesh_size.push_back(std::bit_cast<double>(r[9]));
   }
   for (std::size_t t = 0; t < g.size(); ++t)
     for (int f = 0; f < 4; ++f)
@@ -543,6 +547,31 @@ CutIds ids_of_parts(const RegionGraph& g, const std::vector<int>& part) {
   return ids;
 }
 
+// The region's marked tets per tet its target implies (sizing.hpp implied_tets, each tet at the
+// mean MeshSize of its corners, at `points`), or 0 without MeshSize. Each part's fill makes its
+// own implied count times this (ReplacedQuality::removed_per_implied): together the parts make
+// the whole region's count at one spacing, as its one fill would have, where each part keeping
+// its own count (the old mesh is coarse where the body moved to and fine where it left) needed
+// two or three tries at the spacing.
+double removed_per_implied(const RegionGraph& g, const std::vector<Point>& points) {
+  double implied = 0;
+  std::int64_t removed = 0;
+  for (std::size_t t = 0; t < g.size(); ++t) {
+    if (!g.marked(t)) continue;
+    std::array<Point, 4> p;
+    double h = 0;
+    for (int k = 0; k < 4; ++k) {
+      const auto i = g.node_index(g.node[4 * t + k]);
+      p[k] = points[i];
+      if (g.mesh_size[i] <= 0) return 0;
+      h += g.mesh_size[i] / 4;
+    }
+    implied += implied_tets(signed_volume(p[0], p[1], p[2], p[3]), h);
+    ++removed;
+  }
+  return implied > 0 ? static_cast<double>(removed) / implied : 0.0;
+}
+
 template <std::size_t N>
 void collect_records(std::span<const std::int64_t> from, std::map<GlobalId, std::vector<std::array<std::int64_t, N>>>& by_region) {
   for (std::size_t k = 0; k + N <= from.size(); k += N) {
@@ -594,7 +623,7 @@ int SplitResult::regions_cut() const {
 SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId>& region,
                                     const std::vector<GlobalId>& planned, int parts, const SplitOptions& options,
                                     const Comm& comm, Topology& topology) {
-  SplitResult result{region, planned, std::vector<double>(mesh.num_nodes(), 0.0), {}, {}, 0};
+  SplitResult result{region, planned, std::vector<double>(mesh.num_nodes(), 0.0), {}, std::vector<double>(mesh.num_tets(), 0.0), {}, 0};
   if (parts <= 1 || options.split_above <= 0) return result;
   const auto infos = region_infos(mesh, planned, comm);
   std::int64_t total = 0;
@@ -620,6 +649,7 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
         for (auto n : mesh.tri(s)) on_changed_wall[n] = 1;
   const auto movable_in = movable_nodes(mesh, region, planned);
   const Field* displacement = displacement_field(mesh);
+  const Field* mesh_size = mesh.node_fields.find(kMeshSize);
   std::vector<std::vector<std::int64_t>> send(comm.size()), send_nodes(comm.size());
   std::vector<std::vector<LocalId>> sent(comm.size());
   std::vector<std::vector<std::pair<GlobalId, LocalId>>> nodes_for(comm.size());  // planned id, node
@@ -655,7 +685,8 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
                               {id, mesh.node_gid[n], std::bit_cast<std::int64_t>(now[0]), std::bit_cast<std::int64_t>(now[1]),
                                std::bit_cast<std::int64_t>(now[2]), std::bit_cast<std::int64_t>(before[0]),
                                std::bit_cast<std::int64_t>(before[1]), std::bit_cast<std::int64_t>(before[2]),
-                               movable_in[n] == id ? 1 : 0});
+                               movable_in[n] == id ? 1 : 0,
+                               std::bit_cast<std::int64_t>(mesh_size ? mesh_size->value(static_cast<std::size_t>(n)) : 0.0)});
     }
   }
   const auto gathered = comm.exchange(send);
@@ -674,6 +705,7 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
           collect_records(gathered_nodes.from(r), nodes_by_region);
         }
         std::map<GlobalId, std::unordered_map<GlobalId, std::pair<GlobalId, GlobalId>>> ids_by_gid;
+        std::map<GlobalId, double> ratio_of;  // per cut region: removed_per_implied
         for (auto& [id, records] : by_region) {
           RegionGraph g = region_graph(std::move(records), std::move(nodes_by_region[id]));
           const auto cut = cut_region(g, to_cut.at(id).second);
@@ -684,6 +716,7 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
             continue;
           }
           const auto ids = ids_of_parts(g, cut.part);
+          ratio_of[id] = removed_per_implied(g, cut.points);
           for (int r = 0; r < comm.size(); ++r) {
             outcome[r].insert(outcome[r].end(), {id, ids.parts, ids.cut_faces, kCut, cut.core});
             for (auto n : ids.cut_nodes) {
@@ -698,7 +731,9 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
           const auto from = gathered.from(r);
           for (std::size_t k = 0; k + kRecord <= from.size(); k += kRecord) {
             const auto& [region_id, planned_id] = ids_by_gid.at(from[k]).at(from[k + 1]);
-            answer[r].insert(answer[r].end(), {region_id, planned_id});
+            const auto ratio = ratio_of.find(from[k]);
+            answer[r].insert(answer[r].end(), {region_id, planned_id,
+                                               std::bit_cast<std::int64_t>(ratio == ratio_of.end() || region_id < 0 ? 0.0 : ratio->second)});
           }
         }
       },
@@ -707,13 +742,15 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
   for (int host = 0; host < comm.size(); ++host) {
     const auto from = answered.from(host);
     for (std::size_t k = 0; k < sent[host].size(); ++k) {
-      result.region[sent[host][k]] = from[2 * k];
-      result.planned[sent[host][k]] = from[2 * k + 1];
+      result.region[sent[host][k]] = from[3 * k];
+      result.planned[sent[host][k]] = from[3 * k + 1];
+      result.removed_per_implied[sent[host][k]] = std::bit_cast<double>(from[3 * k + 2]);
     }
   }
   const Halo& halo = topology.tet_halo();
   halo.sync(comm, result.region);
   halo.sync(comm, result.planned);
+  halo.sync(comm, result.removed_per_implied);
 
   const auto nodes = comm.exchange(cut_nodes).data;
   std::unordered_map<GlobalId, Point> cut;

@@ -27,6 +27,8 @@
 namespace remesh {
 
 constexpr const char* kRegionCut = "RegionCut";
+// Float64 cell array: SplitResult::removed_per_implied, for the parts' fills.
+constexpr const char* kCountPerImplied = "CountPerImplied";
 
 struct SplitOptions {
   // Times the mean work per part; 0 (the default): never split. Off by default: where a
@@ -54,6 +56,9 @@ struct SplitResult {
   std::vector<double> cut_node;  // per local node: 1 on a face between two parts, else 0
   // Cut nodes the cut moved (local node, its new point): see the top of this file.
   std::vector<std::pair<LocalId, Point>> moved;
+  // Per local tet: in a part of a cut region, the region's removed tets per tet its target
+  // implies (the cell array CountPerImplied), else 0.
+  std::vector<double> removed_per_implied;
   std::vector<RegionSplit> splits;     // every region that was over the threshold, by id
   std::int64_t cut_faces = 0;
   int regions_cut() const;

@@ -18,11 +18,16 @@ namespace remesh {
 
 namespace {
 
-// Drops RegionCut: the cut it tells of is gone, or was gone over.
-void drop_region_cut(Mesh& mesh) {
-  auto& fields = mesh.node_fields.fields;
-  fields.erase(std::remove_if(fields.begin(), fields.end(), [](const Field& f) { return f.name == kRegionCut; }),
-               fields.end());
+void drop_field(FieldSet& set, const char* name) {
+  auto& fields = set.fields;
+  fields.erase(std::remove_if(fields.begin(), fields.end(), [&](const Field& f) { return f.name == name; }), fields.end());
+}
+
+// Drops RegionCut and CountPerImplied: the cut they tell of is gone, or was gone over.
+void drop_split_arrays(Mesh& mesh) {
+  drop_field(mesh.node_fields, kRegionCut);
+  drop_field(mesh.tet_fields, kCountPerImplied);
+  drop_field(mesh.tri_fields, kCountPerImplied);
 }
 
 // This rank's owned tets in a region: what it will remesh.
@@ -192,9 +197,11 @@ void record_split(Mesh& mesh, const SplitResult& split, StageReport& report) {
   if (split.regions_cut() > 0) {
     store_regions(mesh, split.region);
     mesh.node_fields.assign(kRegionCut, VTK_DOUBLE, 1, split.cut_node);
+    mesh.tet_fields.assign(kCountPerImplied, VTK_DOUBLE, 1, split.removed_per_implied);
+    mesh.tri_fields.assign(kCountPerImplied, VTK_DOUBLE, 1, std::vector<double>(mesh.num_tris(), 0.0));
     move_cut_nodes(mesh, split.moved);
   } else {
-    drop_region_cut(mesh);
+    drop_split_arrays(mesh);
   }
   std::vector<Json> items;
   for (const auto& s : split.splits) {
@@ -352,7 +359,7 @@ StageReport balance_stage(Mesh& mesh, const Comm& comm, const BalanceOptions& op
                           Topology* topology) {
   validate(options);
   phase(clock, "balance");
-  drop_region_cut(mesh);  // the cycle is over, and with it any cut's second pass
+  drop_split_arrays(mesh);  // the cycle is over, and with it any cut's second pass
   std::optional<Topology> own;
   Topology& topo = shared_or_own(topology, own, mesh, comm);
   const MeshBalance before = measure_balance(mesh, comm, &topo);

@@ -52,7 +52,7 @@ StageReport mark_stage(Mesh& mesh, const Comm& comm, const MarkOptions& options,
 
 // The second pass over the cuts of split regions (split.hpp): RemeshMark on the tets within
 // kNearCutLayers node layers of a RegionCut node, and on them alone. Balance drops RegionCut.
-constexpr int kNearCutLayers = 0;
+constexpr int kNearCutLayers = 1;
 StageReport near_cuts_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock = nullptr, Topology* topology = nullptr);
 
 StageReport colour_stage(Mesh& mesh, const Comm& comm, Stopwatch* clock = nullptr, Topology* topology = nullptr);

@@ -58,7 +58,7 @@ constexpr std::uint8_t kMarked = 1, kSafe = 2, kOnChangedWall = 4;
 constexpr std::int64_t kNone = -1, kOutside = -2;  // across a face: no tet; a tet outside the region
 constexpr int kMaxUnpinchRounds = 10;
 constexpr int kCoreRoom = 1;
-constexpr std::size_t kRecord = 11;  // planned id, gid, 4 node gids, 4 neighbours, flags
+constexpr std::size_t kRecord = 12;  // planned id, gid, 4 node gids, 4 neighbours, flags, CountPerImplied
 constexpr std::size_t kNodeRecord = 10;  // planned id, gid, point, point before the motion, movable, MeshSize
 constexpr int kMaxCutRounds = 4;
 constexpr int kMaxSolverIterations = 1000;
@@ -79,6 +79,7 @@ struct RegionGraph {
   std::vector<GlobalId> node;         // 4 per tet
   std::vector<std::int64_t> across;   // 4 per tet: index of the tet across face f, kNone or kOutside
   std::vector<std::uint8_t> flags;
+  std::vector<double> carried_ratio;  // CountPerImplied from an earlier split this cycle, else 0
   // Its nodes, by global id: where they are, where they were in the last valid mesh, and
   // whether only the region's marked tets use them (then the cut may move them).
   std::vector<GlobalId> node_ids;  // sorted
@@ -111,6 +112,7 @@ RegionGraph region_graph(std::vector<std::array<std::int64_t, kRecord>> records,
     g.gid.push_back(r[1]);
     g.node.insert(g.node.end(), r.begin() + 2, r.begin() + 6);
     g.flags.push_back(static_cast<std::uint8_t>(r[10]));
+    g.carried_ratio.push_back(std::bit_cast<double>(r[11]));
   }
   for (const auto& r : records)
     for (int f = 0; f < 4; ++f) {
@@ -548,14 +550,20 @@ CutIds ids_of_parts(const RegionGraph& g, const std::vector<int>& part) {
 }
 
 // The region's marked tets per tet its target implies (sizing.hpp implied_tets, each tet at the
-// mean MeshSize of its corners, at `points`), or 0 without MeshSize. Each part's fill makes its
+// mean MeshSize of its corners, at `points`), or 0 without MeshSize; in the second pass over a
+// cut, the first split's figure its tets carry (the fill passes cell arrays on to its tets),
+// as the first pass's tets at a cut are as coarse as the frozen faces, and keeping their count
+// kept that. Each part's fill makes its
 // own implied count times this (ReplacedQuality::removed_per_implied): together the parts make
 // the whole region's count at one spacing, as its one fill would have, where each part keeping
 // its own count (the old mesh is coarse where the body moved to and fine where it left) needed
 // two or three tries at the spacing.
 double removed_per_implied(const RegionGraph& g, const std::vector<Point>& points) {
-  double implied = 0;
-  std::int64_t removed = 0;
+  double implied = 0, carried = 0;
+  std::int64_t removed = 0, carrying = 0;
+  for (std::size_t t = 0; t < g.size(); ++t)
+    if (g.marked(t) && g.carried_ratio[t] > 0) carried += g.carried_ratio[t], ++carrying;
+  if (carrying > 0) return carried / static_cast<double>(carrying);
   for (std::size_t t = 0; t < g.size(); ++t) {
     if (!g.marked(t)) continue;
     std::array<Point, 4> p;
@@ -650,6 +658,7 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
   const auto movable_in = movable_nodes(mesh, region, planned);
   const Field* displacement = displacement_field(mesh);
   const Field* mesh_size = mesh.node_fields.find(kMeshSize);
+  const Field* carried = mesh.tet_fields.find(kCountPerImplied);
   std::vector<std::vector<std::int64_t>> send(comm.size()), send_nodes(comm.size());
   std::vector<std::vector<LocalId>> sent(comm.size());
   std::vector<std::vector<std::pair<GlobalId, LocalId>>> nodes_for(comm.size());  // planned id, node
@@ -672,6 +681,7 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
       if (on_changed_wall[n]) flags |= kOnChangedWall;
     if (region[t] >= 0) flags |= kMarked;
     out.push_back(flags);
+    out.push_back(std::bit_cast<std::int64_t>(carried ? carried->value(t) : 0.0));
     sent[host].push_back(static_cast<LocalId>(t));
     for (auto n : v) nodes_for[host].emplace_back(planned[t], n);
   }

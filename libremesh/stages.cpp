@@ -191,17 +191,22 @@ void validate(const RepartitionStageOptions& options) {
 
 namespace {
 
-// The split's figures and lines; the regions it cut get their new ids in Region and the cut's
-// nodes RegionCut (the array is dropped when nothing was cut, so it always tells this split).
+// The split's figures and lines; the regions it cut get their new ids in Region, the cut's
+// nodes RegionCut (the array is dropped when nothing was cut, so it always tells this split)
+// and their tets CountPerImplied (the tets of an earlier split keep theirs).
 void record_split(Mesh& mesh, const SplitResult& split, StageReport& report) {
   if (split.regions_cut() > 0) {
     store_regions(mesh, split.region);
     mesh.node_fields.assign(kRegionCut, VTK_DOUBLE, 1, split.cut_node);
-    mesh.tet_fields.assign(kCountPerImplied, VTK_DOUBLE, 1, split.removed_per_implied);
+    auto ratio = split.removed_per_implied;
+    if (const Field* carried = mesh.tet_fields.find(kCountPerImplied))
+      for (std::size_t t = 0; t < ratio.size(); ++t)
+        if (ratio[t] == 0) ratio[t] = carried->value(t);
+    mesh.tet_fields.assign(kCountPerImplied, VTK_DOUBLE, 1, ratio);
     mesh.tri_fields.assign(kCountPerImplied, VTK_DOUBLE, 1, std::vector<double>(mesh.num_tris(), 0.0));
     move_cut_nodes(mesh, split.moved);
   } else {
-    drop_split_arrays(mesh);
+    drop_field(mesh.node_fields, kRegionCut);  // a CountPerImplied stays for the second pass's fills
   }
   std::vector<Json> items;
   for (const auto& s : split.splits) {

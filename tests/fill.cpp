@@ -50,6 +50,33 @@ TEST_CASE("a valid fill past the quality limits comes back, its poor places name
   CHECK(within_limits(filled, FillOptions{}));
 }
 
+TEST_CASE("a part of a split region makes its share of the region's count and lets poor tets at the cut be", "[fill]") {
+  FilledHole filled;
+  filled.implied_tets = 1000;
+  filled.tets.resize(4 * 1100);
+  ReplacedQuality replaced;
+  replaced.removed_tets = 700;
+  replaced.count_scale = 1.05;
+  CHECK(target_tets(filled, replaced) == Approx(1.05 * 700));
+  replaced.removed_per_implied = 0.9;  // the region's: its parts differ from it by spacing alone
+  CHECK(target_tets(filled, replaced) == Approx(1.05 * 0.9 * 1000));
+  CHECK(count_error(filled, replaced) == Approx(1100 / (1.05 * 900.0) - 1));
+
+  // Two tets on one boundary triangle (0 1 2): a good one and a flat one, which is far past the
+  // limits. Poor only near the cut when a corner of the flat one, or of a tet beside it, is on
+  // the cut.
+  const std::vector<Point> boundary{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.3, 0.3, 0.8}, {5, 5, 0}};
+  FilledHole two;
+  two.tets = {0, 1, 2, 3, 1, 0, 2, 4};
+  const FillOptions options;
+  CHECK_FALSE(poor_only_near(two, boundary, {}, options));
+  CHECK_FALSE(poor_only_near(two, boundary, {false, false, false, false, false}, options));
+  CHECK(poor_only_near(two, boundary, {false, false, false, false, true}, options));
+  CHECK(poor_only_near(two, boundary, {false, false, false, true, false}, options));  // beside it
+  two.tets.resize(4);  // the good tet alone: nothing past the limits
+  CHECK(poor_only_near(two, boundary, {}, options));
+}
+
 TEST_CASE("tets with all four corners on the walls are measured apart", "[fill]") {
   const Comm comm;
   if (comm.size() > 1) return;

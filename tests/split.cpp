@@ -146,6 +146,17 @@ TEST_CASE("a region over the threshold is cut into one part per rank, through it
   // of the region. The cut nodes it moved keep the last valid mesh where it was.
   CHECK(splits[0]["largest_cluster"].get<std::int64_t>() < region_tets / 10);
   CHECK(nodes_off_grid(mesh, comm) == 0);
+  // Every part's tets carry the region's count per implied tet, and no other tet does.
+  const Field* share = mesh.tet_fields.find(kCountPerImplied);
+  REQUIRE(share);
+  const auto parts = region_ids(mesh);
+  std::int64_t without = 0, stray = 0;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    without += parts[t] >= 0 && !(share->value(t) > 0.5 && share->value(t) < 2);
+    stray += parts[t] < 0 && share->value(t) != 0;
+  }
+  CHECK(comm.sum(without) == 0);
+  CHECK(comm.sum(stray) == 0);
 
   const RemeshOptions fill = delaunay_fill();
   HoleFiller filler(fill.fill);

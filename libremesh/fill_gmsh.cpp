@@ -160,8 +160,9 @@ FilledHole GmshFiller::fill(const HoleBoundary& boundary, std::span<const Point>
     }
   }
   // A large fill that is no worse than what it replaces is not worth Delaunay's slower one
-  // (FillOptions::escalate_up_to), nor one poor only where a second pass remeshes anyway. A small one is: even where HXT's only poor tets have four
-  // wall corners, Delaunay's fill may not make those tets at all.
+  // (FillOptions::escalate_up_to), nor one poor only where a second pass remeshes anyway
+  // (poor_only_near). A small one is: even where HXT's only poor tets have four wall corners,
+  // Delaunay's fill may not make those tets at all.
   if (within_limits(first, options_) ||
       ((first.num_tets() > options_.escalate_up_to || poor_only_near(first, points, boundary.on_cut, options_)) &&
        no_worse(first, replaced, options_)))

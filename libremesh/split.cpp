@@ -550,14 +550,13 @@ CutIds ids_of_parts(const RegionGraph& g, const std::vector<int>& part) {
 }
 
 // The region's marked tets per tet its target implies (sizing.hpp implied_tets, each tet at the
-// mean MeshSize of its corners, at `points`), or 0 without MeshSize; in the second pass over a
-// cut, the first split's figure its tets carry (the fill passes cell arrays on to its tets),
-// as the first pass's tets at a cut are as coarse as the frozen faces, and keeping their count
-// kept that. Each part's fill makes its
+// mean MeshSize of its corners, at `points`), or 0 without MeshSize. Each part's fill makes its
 // own implied count times this (ReplacedQuality::removed_per_implied): together the parts make
 // the whole region's count at one spacing, as its one fill would have, where each part keeping
 // its own count (the old mesh is coarse where the body moved to and fine where it left) needed
-// two or three tries at the spacing.
+// two or three tries at the spacing. In the second pass over a cut, the first split's figure
+// that its tets carry (the fill passes cell arrays on to its tets): the first pass's tets at a
+// cut are as coarse as the frozen faces, and keeping their count kept that.
 double removed_per_implied(const RegionGraph& g, const std::vector<Point>& points) {
   double implied = 0, carried = 0;
   std::int64_t removed = 0, carrying = 0;

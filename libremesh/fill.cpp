@@ -371,9 +371,8 @@ bool within_limits_off_walls(const FilledHole& filled, const FillOptions& option
   return filled.max_sliver_off_walls <= options.max_sliver && filled.max_skewness_off_walls <= options.max_skewness;
 }
 
-bool poor_only_near(const FilledHole& filled, std::span<const Point> points, const std::vector<bool>& held,
-                    const FillOptions& options) {
-  auto point = [&](std::int32_t i) -> const Point& { return filled.point(i, points); };
+bool poor_only_near(const FilledHole& filled, std::span<const Point> points, const std::vector<bool>& held) {
+  if (filled.poor_tets.empty()) return true;
   std::vector<bool> near(points.size() + filled.new_points.size(), false);
   std::copy(held.begin(), held.end(), near.begin());
   for (std::size_t t = 0; t < filled.num_tets(); ++t) {
@@ -381,11 +380,8 @@ bool poor_only_near(const FilledHole& filled, std::span<const Point> points, con
     if (std::any_of(v, v + 4, [&](std::int32_t i) { return static_cast<std::size_t>(i) < held.size() && held[i]; }))
       for (int k = 0; k < 4; ++k) near[static_cast<std::size_t>(v[k])] = true;
   }
-  for (std::size_t t = 0; t < filled.num_tets(); ++t) {
+  for (auto t : filled.poor_tets) {
     const auto* v = &filled.tets[4 * t];
-    if (sliver(point(v[0]), point(v[1]), point(v[2]), point(v[3])) <= options.max_sliver &&
-        skewness(point(v[0]), point(v[1]), point(v[2]), point(v[3])) <= options.max_skewness)
-      continue;
     if (!std::any_of(v, v + 4, [&](std::int32_t i) { return near[static_cast<std::size_t>(i)]; })) return false;
   }
   return true;
@@ -471,8 +467,9 @@ void finish_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<con
   };
   filled.poor_near.clear();
   filled.poor_spots.clear();
+  filled.poor_tets.clear();
   if (!within_limits(filled, options)) {
-    const auto poor = parallel_reduce(
+    filled.poor_tets = parallel_reduce(
         threads, filled.num_tets(), std::vector<std::size_t>{},
         [&](std::size_t begin, std::size_t end, std::vector<std::size_t>& found) {
           for (std::size_t t = begin; t < end; ++t) {
@@ -485,7 +482,7 @@ void finish_fill(FilledHole& filled, const HoleBoundary& boundary, std::span<con
         [](std::vector<std::size_t>& all, const std::vector<std::size_t>& found) {
           all.insert(all.end(), found.begin(), found.end());
         });
-    for (const auto t : poor) {
+    for (const auto t : filled.poor_tets) {
       const auto* v = &filled.tets[4 * t];
       const auto p = corners(t);
       int on_boundary = 0;

@@ -127,6 +127,7 @@ struct FilledHole {
   // target helps (poor tets with all four corners on the boundary, which no optimiser mends).
   std::vector<std::int32_t> poor_near;
   std::vector<PoorSpot> poor_spots;
+  std::vector<std::size_t> poor_tets;  // the tets past the limits (finish_fill)
   Filler filler = Filler::Gmsh;                  // the backend that made this fill
   FillAlgorithm algorithm = FillAlgorithm::Hxt;  // Gmsh's algorithm, when Gmsh made it
   std::string why;                               // why that backend: the choice, or a fallback's cause
@@ -140,8 +141,7 @@ bool within_limits_off_walls(const FilledHole& filled, const FillOptions& option
 // Whether every tet past the limits has a corner among the boundary nodes `held` (indices
 // into the hole's points, HoleBoundary::on_cut) or shares a node with a tet that has: the
 // second pass over a cut remeshes that far (kNearCutLayers) anyway.
-bool poor_only_near(const FilledHole& filled, std::span<const Point> points, const std::vector<bool>& held,
-                  const FillOptions& options);
+bool poor_only_near(const FilledHole& filled, std::span<const Point> points, const std::vector<bool>& held);
 // Whether the fill's worst tet can no longer get better: some tets past the limits are forced
 // (all four corners on the hole's walls, or standing on a wall triangle whose best tet is past
 // the limits itself, within 10% of that best: best_badness_on; every fill puts one tet on each

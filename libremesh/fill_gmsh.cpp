@@ -164,7 +164,7 @@ FilledHole GmshFiller::fill(const HoleBoundary& boundary, std::span<const Point>
   // (poor_only_near). A small one is: even where HXT's only poor tets have four wall corners,
   // Delaunay's fill may not make those tets at all.
   if (within_limits(first, options_) ||
-      ((first.num_tets() > options_.escalate_up_to || poor_only_near(first, points, boundary.on_cut, options_)) &&
+      ((first.num_tets() > options_.escalate_up_to || poor_only_near(first, points, boundary.on_cut)) &&
        no_worse(first, replaced, options_)))
     return first;
   // HXT's fills vary from run to run and Delaunay's differ from them: a hole whose HXT fill

@@ -513,7 +513,7 @@ class HoleFilling {
   // enlarging here would only be undone.
   bool poor_only_near_cut(const Hole& hole, std::span<const Point> points) const {
     return !hole.boundary.on_cut.empty() && no_worse(hole.filled, hole.replaced, c_.options.fill) &&
-           poor_only_near(hole.filled, points, hole.boundary.on_cut, c_.options.fill);
+           poor_only_near(hole.filled, points, hole.boundary.on_cut);
   }
 
   void find_cut(HoleBoundary& boundary) const {

@@ -45,6 +45,12 @@ TEST_CASE("a valid fill past the quality limits comes back, its poor places name
   CHECK(badness(filled, options) > 1);
   CHECK_FALSE(filled.poor_near.empty());
   for (auto n : filled.poor_near) CHECK(n < static_cast<std::int32_t>(c.points.size()));
+  REQUIRE_FALSE(filled.poor_tets.empty());
+  for (auto t : filled.poor_tets) {
+    std::array<Point, 4> p;
+    for (int k = 0; k < 4; ++k) p[k] = filled.point(filled.tets[4 * t + k], c.points);
+    CHECK(sliver(p[0], p[1], p[2], p[3]) > options.max_sliver);
+  }
   // No wall in this hole: every tet counts off the walls.
   CHECK(filled.max_sliver_off_walls == filled.max_sliver);
   CHECK(within_limits(filled, FillOptions{}));
@@ -62,19 +68,20 @@ TEST_CASE("a part of a split region makes its share of the region's count and le
   CHECK(target_tets(filled, replaced) == Approx(1.05 * 0.9 * 1000));
   CHECK(count_error(filled, replaced) == Approx(1100 / (1.05 * 900.0) - 1));
 
-  // Two tets on one boundary triangle (0 1 2): a good one and a flat one, which is far past the
-  // limits. Poor only near the cut when a corner of the flat one, or of a tet beside it, is on
-  // the cut.
+  // Two tets on one boundary triangle (0 1 2): a good one and a flat one, the one past the
+  // limits (as finish_fill lists it). Poor only near the cut when a corner of the flat one, or
+  // of a tet beside it, is on the cut.
   const std::vector<Point> boundary{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.3, 0.3, 0.8}, {5, 5, 0}};
   FilledHole two;
   two.tets = {0, 1, 2, 3, 1, 0, 2, 4};
-  const FillOptions options;
-  CHECK_FALSE(poor_only_near(two, boundary, {}, options));
-  CHECK_FALSE(poor_only_near(two, boundary, {false, false, false, false, false}, options));
-  CHECK(poor_only_near(two, boundary, {false, false, false, false, true}, options));
-  CHECK(poor_only_near(two, boundary, {false, false, false, true, false}, options));  // beside it
+  two.poor_tets = {1};
+  CHECK_FALSE(poor_only_near(two, boundary, {}));
+  CHECK_FALSE(poor_only_near(two, boundary, {false, false, false, false, false}));
+  CHECK(poor_only_near(two, boundary, {false, false, false, false, true}));
+  CHECK(poor_only_near(two, boundary, {false, false, false, true, false}));  // beside it
   two.tets.resize(4);  // the good tet alone: nothing past the limits
-  CHECK(poor_only_near(two, boundary, {}, options));
+  two.poor_tets.clear();
+  CHECK(poor_only_near(two, boundary, {}));
 }
 
 TEST_CASE("tets with all four corners on the walls are measured apart", "[fill]") {

@@ -32,7 +32,6 @@
 #include <vtkType.h>
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <map>
 #include <numeric>
@@ -58,8 +57,6 @@ constexpr std::uint8_t kMarked = 1, kSafe = 2, kOnChangedWall = 4;
 constexpr std::int64_t kNone = -1, kOutside = -2;  // across a face: no tet; a tet outside the region
 constexpr int kMaxUnpinchRounds = 10;
 constexpr int kCoreRoom = 1;
-constexpr std::size_t kRecord = 12;  // planned id, gid, 4 node gids, 4 neighbours, flags, CountPerImplied
-constexpr std::size_t kNodeRecord = 10;  // planned id, gid, point, point before the motion, movable, MeshSize
 constexpr int kMaxCutRounds = 4;
 constexpr int kMaxSolverIterations = 1000;
 constexpr double kSolverTolerance = 1e-6;  // relative residual: the cut needs valid faces, not an exact solution
@@ -72,6 +69,35 @@ std::string outcome_text(std::int64_t outcome) {
   if (outcome == kWallsChanged) return "its walls are remeshed, and a cut would reach them";
   return "";
 }
+
+// What each rank sends a region's host: its tets of the region, and their nodes.
+struct TetRecord {
+  GlobalId region = -1, gid = -1;  // the planned region
+  std::array<GlobalId, 4> node{};
+  std::array<GlobalId, 4> across{};  // the tet across face f: its gid, kNone or kOutside
+  std::int64_t flags = 0;
+  double carried_ratio = 0;  // CountPerImplied
+};
+struct NodeRecord {
+  GlobalId region = -1, gid = -1;
+  Point now{}, before{};  // before: in the last valid mesh
+  double mesh_size = 0;   // 0 where the mesh has none
+  std::int64_t movable = 0;
+};
+// What the host answers: per tet sent, in the sender's order; and per cut node, to every rank.
+struct TetAnswer {
+  GlobalId region = -1, planned = -1;
+  double removed_per_implied = 0;
+};
+struct CutNode {
+  GlobalId gid = -1;
+  Point at{};
+};
+// A region's outcome, to every rank.
+struct SplitOutcome {
+  GlobalId region = -1;
+  std::int64_t parts = 1, cut_faces = 0, outcome = 0, core = 0;
+};
 
 // One planned region on its host, tets in global id order.
 struct RegionGraph {
@@ -97,26 +123,21 @@ struct RegionGraph {
   }
 };
 
-Point unpack_point(const std::int64_t* values) {
-  return {std::bit_cast<double>(values[0]), std::bit_cast<double>(values[1]), std::bit_cast<double>(values[2])};
-}
-
-RegionGraph region_graph(std::vector<std::array<std::int64_t, kRecord>> records,
-                         std::vector<std::array<std::int64_t, kNodeRecord>> node_records) {
-  std::sort(records.begin(), records.end(), [](const auto& a, const auto& b) { return a[1] < b[1]; });
+RegionGraph region_graph(std::vector<TetRecord> records, std::vector<NodeRecord> node_records) {
+  const auto by_gid = [](const auto& a, const auto& b) { return a.gid < b.gid; };
+  std::sort(records.begin(), records.end(), by_gid);
   RegionGraph g;
   std::unordered_map<GlobalId, std::int64_t> index;
   index.reserve(records.size());
   for (const auto& r : records) {
-    index.emplace(r[1], static_cast<std::int64_t>(g.gid.size()));
-    g.gid.push_back(r[1]);
-    g.node.insert(g.node.end(), r.begin() + 2, r.begin() + 6);
-    g.flags.push_back(static_cast<std::uint8_t>(r[10]));
-    g.carried_ratio.push_back(std::bit_cast<double>(r[11]));
+    index.emplace(r.gid, static_cast<std::int64_t>(g.gid.size()));
+    g.gid.push_back(r.gid);
+    g.node.insert(g.node.end(), r.node.begin(), r.node.end());
+    g.flags.push_back(static_cast<std::uint8_t>(r.flags));
+    g.carried_ratio.push_back(r.carried_ratio);
   }
   for (const auto& r : records)
-    for (int f = 0; f < 4; ++f) {
-      const auto other = r[6 + f];
+    for (const auto other : r.across) {
       if (other < 0) {
         g.across.push_back(other);
         continue;
@@ -125,17 +146,17 @@ RegionGraph region_graph(std::vector<std::array<std::int64_t, kRecord>> records,
       g.across.push_back(it == index.end() ? kOutside : it->second);
     }
   // A node sent by several ranks is movable only if every one of them says so.
-  std::sort(node_records.begin(), node_records.end(), [](const auto& a, const auto& b) { return a[1] < b[1]; });
+  std::sort(node_records.begin(), node_records.end(), by_gid);
   for (const auto& r : node_records) {
-    if (!g.node_ids.empty() && g.node_ids.back() == r[1]) {
-      g.movable.back() = g.movable.back() && r[8] != 0;
+    if (!g.node_ids.empty() && g.node_ids.back() == r.gid) {
+      g.movable.back() = g.movable.back() && r.movable != 0;
       continue;
     }
-    g.node_ids.push_back(r[1]);
-    g.now.push_back(unpack_point(&r[2]));
-    g.before.push_back(unpack_point(&r[5]));
-    g.movable.push_back(r[8] != 0);
-    g.mesh_size.push_back(std::bit_cast<double>(r[9]));
+    g.node_ids.push_back(r.gid);
+    g.now.push_back(r.now);
+    g.before.push_back(r.before);
+    g.movable.push_back(r.movable != 0);
+    g.mesh_size.push_back(r.mesh_size);
   }
   for (std::size_t t = 0; t < g.size(); ++t)
     for (int f = 0; f < 4; ++f)
@@ -248,13 +269,23 @@ std::vector<GlobalId> movable_nodes(const Mesh& mesh, const std::vector<GlobalId
   return in;
 }
 
+// Node -> the marked tets around it.
+using NodeStar = std::unordered_map<GlobalId, std::vector<std::size_t>>;
+
+NodeStar marked_star(const RegionGraph& g) {
+  NodeStar star;
+  for (std::size_t t = 0; t < g.size(); ++t) {
+    if (!g.marked(t)) continue;
+    for (int k = 0; k < 4; ++k) star[g.node[4 * t + k]].push_back(t);
+  }
+  return star;
+}
+
+// Steps 1-3 and 5 on one region, with the tets' safety as it stands (one try of cut_region).
 class RegionCutter {
  public:
-  RegionCutter(const RegionGraph& g, int parts) : g_(g), parts_(parts), vertex_of_(g.size(), -1), part_(g.size(), -1) {
-    for (std::size_t t = 0; t < g_.size(); ++t) {
-      if (!g_.marked(t)) continue;
-      for (int k = 0; k < 4; ++k) star_[g_.node[4 * t + k]].push_back(t);
-    }
+  RegionCutter(const RegionGraph& g, const NodeStar& star, int parts)
+      : g_(g), star_(star), parts_(parts), vertex_of_(g.size(), -1), part_(g.size(), -1) {
     contract();
   }
 
@@ -469,11 +500,11 @@ class RegionCutter {
   }
 
   const RegionGraph& g_;
+  const NodeStar& star_;
   int parts_;
   std::vector<std::int64_t> vertex_of_;  // contracted vertex per marked tet, -1 for margin tets
   std::vector<std::vector<std::size_t>> members_;
   LocalGraph graph_;
-  std::unordered_map<GlobalId, std::vector<std::size_t>> star_;  // node -> marked tets
   std::vector<int> part_;
   std::vector<std::size_t> pinched_;  // the tets around the spots the last round found pinched
 };
@@ -579,15 +610,6 @@ double removed_per_implied(const RegionGraph& g, const std::vector<Point>& point
   return implied > 0 ? static_cast<double>(removed) / implied : 0.0;
 }
 
-template <std::size_t N>
-void collect_records(std::span<const std::int64_t> from, std::map<GlobalId, std::vector<std::array<std::int64_t, N>>>& by_region) {
-  for (std::size_t k = 0; k + N <= from.size(); k += N) {
-    std::array<std::int64_t, N> record{};
-    std::copy(from.begin() + static_cast<std::ptrdiff_t>(k), from.begin() + static_cast<std::ptrdiff_t>(k + N), record.begin());
-    by_region[record[0]].push_back(record);
-  }
-}
-
 struct RegionCut {
   Outcome outcome = kCut;
   std::vector<int> part;      // per tet, when cut
@@ -605,8 +627,9 @@ RegionCut cut_region(RegionGraph& g, int parts) {
   }
   cut.points = relocated_points(g);
   mark_safe(g, cut.points);
+  const auto star = marked_star(g);
   for (int round = 0; round < kMaxCutRounds; ++round) {
-    RegionCutter cutter(g, parts);
+    RegionCutter cutter(g, star, parts);
     cut.core = cutter.largest_cluster();
     cut.part = cutter.cut();
     cut.outcome = cut.part.empty() ? kPinched : kCrossing;
@@ -658,7 +681,8 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
   const Field* displacement = displacement_field(mesh);
   const Field* mesh_size = mesh.node_fields.find(kMeshSize);
   const Field* carried = mesh.tet_fields.find(kCountPerImplied);
-  std::vector<std::vector<std::int64_t>> send(comm.size()), send_nodes(comm.size());
+  std::vector<std::vector<TetRecord>> send(comm.size());
+  std::vector<std::vector<NodeRecord>> send_nodes(comm.size());
   std::vector<std::vector<LocalId>> sent(comm.size());
   std::vector<std::vector<std::pair<GlobalId, LocalId>>> nodes_for(comm.size());  // planned id, node
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
@@ -666,21 +690,17 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
     const auto it = to_cut.find(planned[t]);
     if (it == to_cut.end()) continue;
     const int host = it->second.first;
-    auto& out = send[host];
-    out.push_back(planned[t]);
-    out.push_back(mesh.tet_gid[t]);
+    TetRecord r{planned[t], mesh.tet_gid[t]};
     const auto v = mesh.tet(t);
-    for (auto n : v) out.push_back(mesh.node_gid[n]);
-    for (int f = 0; f < 4; ++f) {
-      const LocalId n = neighbour[4 * t + f];
-      out.push_back(n < 0 ? kNone : planned[n] == planned[t] ? mesh.tet_gid[n] : kOutside);
+    for (int k = 0; k < 4; ++k) {
+      r.node[k] = mesh.node_gid[v[k]];
+      const LocalId n = neighbour[4 * t + k];
+      r.across[k] = n < 0 ? kNone : planned[n] == planned[t] ? mesh.tet_gid[n] : kOutside;
+      if (on_changed_wall[v[k]]) r.flags |= kOnChangedWall;
     }
-    std::uint8_t flags = 0;
-    for (auto n : v)
-      if (on_changed_wall[n]) flags |= kOnChangedWall;
-    if (region[t] >= 0) flags |= kMarked;
-    out.push_back(flags);
-    out.push_back(std::bit_cast<std::int64_t>(carried ? carried->value(t) : 0.0));
+    if (region[t] >= 0) r.flags |= kMarked;
+    r.carried_ratio = carried ? carried->value(t) : 0.0;
+    send[host].push_back(r);
     sent[host].push_back(static_cast<LocalId>(t));
     for (auto n : v) nodes_for[host].emplace_back(planned[t], n);
   }
@@ -688,72 +708,55 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
     auto& nodes = nodes_for[host];
     std::sort(nodes.begin(), nodes.end());
     nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
-    for (const auto& [id, n] : nodes) {
-      const auto now = mesh.point(n), before = old_point(mesh, displacement, n);
-      send_nodes[host].insert(send_nodes[host].end(),
-                              {id, mesh.node_gid[n], std::bit_cast<std::int64_t>(now[0]), std::bit_cast<std::int64_t>(now[1]),
-                               std::bit_cast<std::int64_t>(now[2]), std::bit_cast<std::int64_t>(before[0]),
-                               std::bit_cast<std::int64_t>(before[1]), std::bit_cast<std::int64_t>(before[2]),
-                               movable_in[n] == id ? 1 : 0,
-                               std::bit_cast<std::int64_t>(mesh_size ? mesh_size->value(static_cast<std::size_t>(n)) : 0.0)});
-    }
+    for (const auto& [id, n] : nodes)
+      send_nodes[host].push_back({id, mesh.node_gid[n], mesh.point(n), old_point(mesh, displacement, n),
+                                  mesh_size ? mesh_size->value(static_cast<std::size_t>(n)) : 0.0,
+                                  movable_in[n] == id ? 1 : 0});
   }
   const auto gathered = comm.exchange(send);
   const auto gathered_nodes = comm.exchange(send_nodes);
 
   // Cut on the hosts (the other ranks wait without holding a core); answer every sender in
   // its own order, and tell every rank the cut nodes and where they go.
-  std::vector<std::vector<std::int64_t>> answer(comm.size()), cut_nodes(comm.size());
-  std::vector<std::vector<std::int64_t>> outcome(comm.size());  // id, parts, cut faces, Outcome, core
+  std::vector<std::vector<TetAnswer>> answer(comm.size());
+  std::vector<std::vector<CutNode>> cut_nodes(comm.size());
+  std::vector<std::vector<SplitOutcome>> outcome(comm.size());
   comm.agree(
       [&] {
-        std::map<GlobalId, std::vector<std::array<std::int64_t, kRecord>>> by_region;
-        std::map<GlobalId, std::vector<std::array<std::int64_t, kNodeRecord>>> nodes_by_region;
-        for (int r = 0; r < comm.size(); ++r) {
-          collect_records(gathered.from(r), by_region);
-          collect_records(gathered_nodes.from(r), nodes_by_region);
-        }
-        std::map<GlobalId, std::unordered_map<GlobalId, std::pair<GlobalId, GlobalId>>> ids_by_gid;
-        std::map<GlobalId, double> ratio_of;  // per cut region: removed_per_implied
+        std::map<GlobalId, std::vector<TetRecord>> by_region;
+        std::map<GlobalId, std::vector<NodeRecord>> nodes_by_region;
+        for (const auto& r : gathered.data) by_region[r.region].push_back(r);
+        for (const auto& r : gathered_nodes.data) nodes_by_region[r.region].push_back(r);
+        std::map<GlobalId, std::unordered_map<GlobalId, TetAnswer>> answer_by_gid;
         for (auto& [id, records] : by_region) {
           RegionGraph g = region_graph(std::move(records), std::move(nodes_by_region[id]));
           const auto cut = cut_region(g, to_cut.at(id).second);
-          auto& ids_here = ids_by_gid[id];
+          auto& answers = answer_by_gid[id];
           if (cut.outcome != kCut) {
-            for (int r = 0; r < comm.size(); ++r) outcome[r].insert(outcome[r].end(), {id, 1, 0, cut.outcome, cut.core});
-            for (std::size_t t = 0; t < g.size(); ++t) ids_here[g.gid[t]] = {g.marked(t) ? id : -1, id};
+            for (int r = 0; r < comm.size(); ++r) outcome[r].push_back({id, 1, 0, cut.outcome, cut.core});
+            for (std::size_t t = 0; t < g.size(); ++t) answers[g.gid[t]] = {g.marked(t) ? id : -1, id, 0.0};
             continue;
           }
           const auto ids = ids_of_parts(g, cut.part);
-          ratio_of[id] = removed_per_implied(g, cut.points);
+          const double ratio = removed_per_implied(g, cut.points);
           for (int r = 0; r < comm.size(); ++r) {
-            outcome[r].insert(outcome[r].end(), {id, ids.parts, ids.cut_faces, kCut, cut.core});
-            for (auto n : ids.cut_nodes) {
-              const auto& p = cut.points[g.node_index(n)];
-              cut_nodes[r].insert(cut_nodes[r].end(), {n, std::bit_cast<std::int64_t>(p[0]), std::bit_cast<std::int64_t>(p[1]),
-                                                       std::bit_cast<std::int64_t>(p[2])});
-            }
+            outcome[r].push_back({id, ids.parts, ids.cut_faces, kCut, cut.core});
+            for (auto n : ids.cut_nodes) cut_nodes[r].push_back({n, cut.points[g.node_index(n)]});
           }
-          for (std::size_t t = 0; t < g.size(); ++t) ids_here[g.gid[t]] = {ids.region[t], ids.planned[t]};
+          for (std::size_t t = 0; t < g.size(); ++t)
+            answers[g.gid[t]] = {ids.region[t], ids.planned[t], ids.region[t] >= 0 ? ratio : 0.0};
         }
-        for (int r = 0; r < comm.size(); ++r) {
-          const auto from = gathered.from(r);
-          for (std::size_t k = 0; k + kRecord <= from.size(); k += kRecord) {
-            const auto& [region_id, planned_id] = ids_by_gid.at(from[k]).at(from[k + 1]);
-            const auto ratio = ratio_of.find(from[k]);
-            answer[r].insert(answer[r].end(), {region_id, planned_id,
-                                               std::bit_cast<std::int64_t>(ratio == ratio_of.end() || region_id < 0 ? 0.0 : ratio->second)});
-          }
-        }
+        for (int r = 0; r < comm.size(); ++r)
+          for (const auto& record : gathered.from(r)) answer[r].push_back(answer_by_gid.at(record.region).at(record.gid));
       },
       "splitting a region: ");
   const auto answered = comm.exchange(answer);
   for (int host = 0; host < comm.size(); ++host) {
     const auto from = answered.from(host);
     for (std::size_t k = 0; k < sent[host].size(); ++k) {
-      result.region[sent[host][k]] = from[3 * k];
-      result.planned[sent[host][k]] = from[3 * k + 1];
-      result.removed_per_implied[sent[host][k]] = std::bit_cast<double>(from[3 * k + 2]);
+      result.region[sent[host][k]] = from[k].region;
+      result.planned[sent[host][k]] = from[k].planned;
+      result.removed_per_implied[sent[host][k]] = from[k].removed_per_implied;
     }
   }
   const Halo& halo = topology.tet_halo();
@@ -761,9 +764,8 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
   halo.sync(comm, result.planned);
   halo.sync(comm, result.removed_per_implied);
 
-  const auto nodes = comm.exchange(cut_nodes).data;
   std::unordered_map<GlobalId, Point> cut;
-  for (std::size_t k = 0; k + 3 < nodes.size(); k += 4) cut.emplace(nodes[k], unpack_point(&nodes[k + 1]));
+  for (const auto& c : comm.exchange(cut_nodes).data) cut.emplace(c.gid, c.at);
   for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
     const auto it = cut.find(mesh.node_gid[n]);
     if (it == cut.end()) continue;
@@ -771,14 +773,13 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
     if (it->second != mesh.point(static_cast<LocalId>(n))) result.moved.emplace_back(static_cast<LocalId>(n), it->second);
   }
 
-  const auto outcomes = comm.exchange(outcome).data;
-  for (std::size_t k = 0; k + 4 < outcomes.size(); k += 5) {
+  for (const auto& o : comm.exchange(outcome).data) {
     auto it = std::find_if(result.splits.begin(), result.splits.end(),
-                           [&](const RegionSplit& s) { return s.region == outcomes[k]; });
-    it->parts = static_cast<int>(outcomes[k + 1]);
-    it->why = outcome_text(outcomes[k + 3]);
-    it->largest_cluster = outcomes[k + 4];
-    result.cut_faces += outcomes[k + 2];
+                           [&](const RegionSplit& s) { return s.region == o.region; });
+    it->parts = static_cast<int>(o.parts);
+    it->why = outcome_text(o.outcome);
+    it->largest_cluster = o.core;
+    result.cut_faces += o.cut_faces;
   }
   return result;
 }

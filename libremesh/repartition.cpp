@@ -20,18 +20,23 @@
 // region at all the plan is plain balancing of the tets.
 //
 // Before either, with one part per rank, a plan that costs what is marked, not the mesh:
-// 0. kept: every region goes to the rank owning most of it, the unmarked tets stay, then
-//    layers of unmarked tets along the interfaces pass from ranks with more tets to neighbours
-//    with fewer (diffusion). Taken when tets and nodes are within the tolerance and the work
-//    is within it of what dealing the regions out would reach; PT-Scotch on the whole dual
-//    graph (most of a large cycle's repartition) and the migration of most of the mesh are
-//    then not needed. Otherwise it competes with the two plans below.
+// 0. kept: every region goes to the rank owning most of it unless that rank has a fair share
+//    of the work already (then to the rank with the least: the parts of a split region), the
+//    unmarked tets stay, then layers of unmarked tets along the interfaces pass from parts
+//    with more tets or nodes to neighbours with fewer (diffusion). Taken when tets and nodes
+//    are within the tolerance and the work is within it of what dealing the regions out would
+//    reach; PT-Scotch on the whole dual graph (most of a large cycle's repartition) and the
+//    migration of most of the mesh are then not needed. Otherwise it competes with the two
+//    plans below.
 #include "repartition.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <map>
+#include <numeric>
 #include <optional>
 #include <unordered_map>
+#include <utility>
 
 #include "adjacency.hpp"
 #include "halo.hpp"
@@ -171,32 +176,115 @@ Deal deal_regions(const std::vector<RegionInfo>& regions, int parts) {
   return deal;
 }
 
-// Plan 0 (one part per rank): regions to their keepers, unmarked tets where they are, then
-// first-order diffusion between neighbouring ranks: a rank passes to each neighbour with a
-// lower tet count the difference times 1 / (1 + the largest number of neighbours), taken
-// from its unmarked tets on their common interface, one layer per round.
+// This rank's share of the nodes each part will hold under a tet assignment (a node once in
+// every part with one of its tets), counted at the nodes this rank owns, whose owner sees all
+// their tets; kept up to date as tets change part.
+class NodeTally {
+ public:
+  NodeTally(const Mesh& mesh, Topology& topology, const Comm& comm, const std::vector<int>& part, int parts)
+      : mesh_(mesh), around_(topology.node_tets()), halo_(topology.node_halo()), comm_(comm), counted_(part),
+        held_(parts, 0), seen_(parts, -1), touched_(mesh.num_nodes(), -1) {
+    for (std::size_t n = 0; n < mesh.num_nodes(); ++n)
+      if (halo_.owned(n, comm_)) count(static_cast<LocalId>(n), 1);
+  }
+  // `changed`: the tets whose part may differ from the last count.
+  void update(const std::vector<int>& part, const std::vector<LocalId>& changed) {
+    ++stamp_;
+    nodes_.clear();
+    for (auto t : changed)
+      if (part[t] != counted_[t])
+        for (auto n : mesh_.tet(t))
+          if (touched_[n] != stamp_ && halo_.owned(static_cast<std::size_t>(n), comm_)) {
+            touched_[n] = stamp_;
+            nodes_.push_back(n);
+          }
+    for (auto n : nodes_) count(n, -1);
+    for (auto t : changed) counted_[t] = part[t];
+    for (auto n : nodes_) count(n, 1);
+  }
+  const std::vector<std::int64_t>& held() const { return held_; }
+
+ private:
+  void count(LocalId n, int sign) {
+    ++visit_;
+    for (auto t : around_.row(static_cast<std::size_t>(n))) {
+      const int p = counted_[t];
+      if (seen_[p] == visit_) continue;
+      seen_[p] = visit_;
+      held_[p] += sign;
+    }
+  }
+
+  const Mesh& mesh_;
+  const Csr& around_;
+  const Halo& halo_;
+  const Comm& comm_;
+  std::vector<int> counted_;
+  std::vector<std::int64_t> held_, seen_, touched_;
+  std::vector<LocalId> nodes_;
+  std::int64_t visit_ = 0, stamp_ = 0;
+};
+
+// Regions to their keepers, largest first, unless the keeper's work would pass a fair share
+// (the mean work per part or the largest region, whichever is more, times the tolerance);
+// then to the part with the least work so far. The parts of a split region, each about the
+// mean work, mostly share a keeper: this spreads them, and leaves a dominating region where
+// it is.
+std::unordered_map<GlobalId, int> placed_regions(const std::vector<RegionInfo>& regions, int parts, double tolerance) {
+  std::vector<RegionInfo> by_size = regions;
+  std::sort(by_size.begin(), by_size.end(),
+            [](const RegionInfo& a, const RegionInfo& b) { return a.tets != b.tets ? a.tets > b.tets : a.id < b.id; });
+  std::int64_t total = 0;
+  for (const auto& r : regions) total += r.tets;
+  const double fair =
+      tolerance * std::max(static_cast<double>(total) / parts, by_size.empty() ? 0.0 : static_cast<double>(by_size[0].tets));
+  std::vector<std::int64_t> work(parts, 0);
+  std::unordered_map<GlobalId, int> placed;
+  for (const auto& r : by_size) {
+    int p = r.keeper;
+    if (static_cast<double>(work[p] + r.tets) > fair)
+      p = static_cast<int>(std::min_element(work.begin(), work.end()) - work.begin());
+    work[p] += r.tets;
+    placed[r.id] = p;
+  }
+  return placed;
+}
+
+// Plan 0 (one part per rank): regions placed as above, unmarked tets where they are, then
+// first-order diffusion between neighbouring parts: each part passes to each neighbouring part
+// with a lower load the difference times 1 / (1 + the largest number of neighbours), taken
+// from the unmarked tets on their common interface, one layer per round. A part's load is the
+// larger of its tets and the nodes it holds, each over its mean (on tets alone, the parts a
+// split placed on ranks that held none of the region ended with more nodes per tet than the
+// others, past the tolerance). A rank moves the unmarked tets it owns wherever they are by now,
+// so that tets given to a part that then has too many go on to the next part (it could not
+// pass them on itself), and shares a part's quota with the other ranks owning tets there.
 std::vector<int> kept_plan(const Mesh& mesh, const std::vector<GlobalId>& region, const std::vector<RegionInfo>& regions,
-                           const Halo& halo, const std::vector<LocalId>& neighbour, const Comm& comm, double tolerance) {
-  constexpr int kMaxDiffusionRounds = 64;
+                           Topology& topology, const Comm& comm, double tolerance) {
+  constexpr int kMaxDiffusionRounds = 256, kStuckRounds = 8;
+  constexpr double kProgress = 1e-3;  // of the worst load, over kStuckRounds rounds
   const int parts = comm.size(), me = comm.rank();
-  std::unordered_map<GlobalId, int> keeper;
-  for (const auto& r : regions) keeper[r.id] = r.keeper;
+  const Halo& halo = topology.tet_halo();
+  const auto& neighbour = topology.face_neighbours();
+  const auto placed = placed_regions(regions, parts, tolerance);
   std::vector<int> part(mesh.num_tets(), me);
   std::vector<std::int64_t> mine(parts, 0);
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
     if (mesh.tet_ghost[t] != kOwned) continue;
-    if (region[t] >= 0) part[t] = keeper.at(region[t]);
+    if (region[t] >= 0) part[t] = placed.at(region[t]);
     ++mine[part[t]];
   }
   halo.sync(comm, part);
 
-  const auto movable = [&](LocalId t) { return mesh.tet_ghost[t] == kOwned && region[t] < 0 && part[t] == me; };
+  const auto movable = [&](LocalId t) { return mesh.tet_ghost[t] == kOwned && region[t] < 0; };
   // Round in which a tet was last queued for the next round's frontier, or was given away.
   std::vector<int> queued(mesh.num_tets(), -1), given_in(mesh.num_tets(), -1);
   std::vector<LocalId> frontier;  // movable tets with a face on another part
   std::vector<std::uint8_t> neighbour_part(parts, 0);
+  std::vector<std::int64_t> movable_in(parts, 0);  // this rank's movable tets per part
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
     if (!movable(static_cast<LocalId>(t))) continue;
+    ++movable_in[me];
     bool on_interface = false;
     for (int f = 0; f < 4; ++f) {
       const LocalId n = neighbour[4 * t + f];
@@ -210,16 +298,54 @@ std::vector<int> kept_plan(const Mesh& mesh, const std::vector<GlobalId>& region
   int degree = 0;
   for (auto b : neighbour_part) degree += b;
   const double alpha = 1.0 / (1 + comm.max(degree));
+  std::vector<LocalId> ghosts;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    if (mesh.tet_ghost[t] != kOwned) ghosts.push_back(static_cast<LocalId>(t));
+  std::vector<int> ghost_part(ghosts.size());
+  NodeTally tally(mesh, topology, comm, part, parts);
 
-  // Halfway to perfect, so the node count (which follows the tets only roughly) has room too.
-  const double target = 1 + (tolerance - 1) / 2;
+  const double near = 1 + (tolerance - 1) / 2;
   std::vector<LocalId> next, given;
+  // Per part: tets, held nodes, ranks with movable tets there; and the tets given.
+  std::vector<std::int64_t> counts(3 * static_cast<std::size_t>(parts) + 1);
+  std::int64_t gave = 0;  // in the last round
+  std::vector<double> load(parts);
+  double best = std::numeric_limits<double>::infinity();
+  int since_best = 0;
   for (int round = 0; round < kMaxDiffusionRounds; ++round) {
-    const auto load = comm.sum(mine);
-    if (imbalance(load) <= target) break;
-    std::vector<std::int64_t> quota(parts, 0);
+    for (int q = 0; q < parts; ++q) {
+      counts[q] = mine[q];
+      counts[parts + q] = tally.held()[q];
+      counts[2 * parts + q] = movable_in[q] > 0;
+    }
+    counts.back() = gave;
+    const auto total = comm.sum(counts);
+    if (round > 0 && total.back() == 0) break;
+    const auto mean = [&](int k) {
+      return std::max(1.0, static_cast<double>(std::accumulate(total.begin() + k * parts, total.begin() + (k + 1) * parts,
+                                                               std::int64_t{0})) / parts);
+    };
+    const double mean_tets = mean(0), mean_nodes = mean(1);
     for (int q = 0; q < parts; ++q)
-      if (load[q] < load[me]) quota[q] = static_cast<std::int64_t>(alpha * static_cast<double>(load[me] - load[q]));
+      load[q] = std::max(static_cast<double>(total[q]) / mean_tets, static_cast<double>(total[parts + q]) / mean_nodes) / near;
+    const double worst_load = *std::max_element(load.begin(), load.end());
+    if (worst_load <= 1) break;
+    // Stuck: the loaded parts have no unmarked tets left on their interfaces.
+    if (worst_load < best * (1 - kProgress)) {
+      best = worst_load;
+      since_best = 0;
+    } else if (++since_best == kStuckRounds) {
+      break;
+    }
+    // What part p passes to part q this round, shared by the ranks with movable tets in p.
+    std::unordered_map<std::int64_t, std::int64_t> quota;
+    const auto quota_of = [&](int p, int q) -> std::int64_t& {
+      const auto [it, added] = quota.try_emplace(static_cast<std::int64_t>(p) * parts + q, 0);
+      if (added && load[q] < load[p])
+        it->second = static_cast<std::int64_t>(alpha * (load[p] - load[q]) * mean_tets * near /
+                                               static_cast<double>(std::max<std::int64_t>(1, total[2 * parts + p])));
+      return it->second;
+    };
     next.clear();
     given.clear();
     const auto queue = [&](LocalId t) {
@@ -228,32 +354,48 @@ std::vector<int> kept_plan(const Mesh& mesh, const std::vector<GlobalId>& region
       next.push_back(t);
     };
     for (auto t : frontier) {
-      if (!movable(t)) continue;
+      if (!movable(t) || given_in[t] == round) continue;
+      const int p = part[t];
       bool on_interface = false;
-      for (int f = 0; f < 4 && part[t] == me; ++f) {
+      for (int f = 0; f < 4 && part[t] == p; ++f) {
         const LocalId n = neighbour[4 * t + f];
-        if (n < 0 || part[n] == me || given_in[n] == round) continue;  // given this round: ours until the next
+        if (n < 0 || part[n] == p || given_in[n] == round) continue;  // given this round: where it was until the next
         on_interface = true;
         const int q = part[n];
-        if (quota[q] > 0) {
+        auto& left = quota_of(p, q);
+        if (left > 0) {
           part[t] = q;
           given_in[t] = round;
-          --quota[q];
-          --mine[me];
+          --left;
+          --mine[p];
           ++mine[q];
+          --movable_in[p];
+          ++movable_in[q];
           given.push_back(t);
         }
       }
-      if (part[t] == me && on_interface) queue(t);
+      if (part[t] == p && on_interface) queue(t);
     }
-    if (comm.sum(static_cast<std::int64_t>(given.size())) == 0) break;
-    for (auto t : given)
+    for (auto t : given) {
+      queue(t);
       for (int f = 0; f < 4; ++f) {
         const LocalId n = neighbour[4 * t + f];
         if (n >= 0 && movable(n)) queue(n);
       }
-    std::swap(frontier, next);
+    }
+    for (std::size_t g = 0; g < ghosts.size(); ++g) ghost_part[g] = part[ghosts[g]];
     halo.sync(comm, part);
+    // A ghost another rank gave away puts its part on our interface too.
+    for (std::size_t g = 0; g < ghosts.size(); ++g)
+      if (part[ghosts[g]] != ghost_part[g])
+        for (int f = 0; f < 4; ++f) {
+          const LocalId n = neighbour[4 * static_cast<std::size_t>(ghosts[g]) + f];
+          if (n >= 0 && movable(n)) queue(n);
+        }
+    std::swap(frontier, next);
+    gave = static_cast<std::int64_t>(given.size());
+    given.insert(given.end(), ghosts.begin(), ghosts.end());
+    tally.update(part, given);
   }
   return part;
 }
@@ -358,7 +500,7 @@ std::vector<GlobalId> region_ids(const Mesh& mesh) {
 
 void measure_plan(const Mesh& mesh, const std::vector<GlobalId>& region, const Comm& comm, RepartitionPlan& plan,
                   int parts, Topology& topology) {
-  std::vector<std::int64_t> tets(parts, 0), nodes(parts, 0), work(parts, 0);
+  std::vector<std::int64_t> tets(parts, 0), work(parts, 0);
   std::int64_t moving = 0;
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
     if (mesh.tet_ghost[t] != kOwned) continue;
@@ -366,20 +508,8 @@ void measure_plan(const Mesh& mesh, const std::vector<GlobalId>& region, const C
     if (region[t] >= 0) ++work[plan.part[t]];
     moving += plan.part[t] != comm.rank();
   }
-  // A node counts once in every part that will hold it; its owner sees all its tets.
-  const Halo& node_halo = topology.node_halo();
-  const auto& around = topology.node_tets();
-  std::vector<int> seen(parts, -1);
-  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) {
-    if (!node_halo.owned(n, comm)) continue;
-    for (auto t : around.row(n))
-      if (seen[plan.part[t]] != static_cast<int>(n)) {
-        seen[plan.part[t]] = static_cast<int>(n);
-        ++nodes[plan.part[t]];
-      }
-  }
   plan.tets = comm.sum(tets);
-  plan.nodes = comm.sum(nodes);
+  plan.nodes = comm.sum(NodeTally(mesh, topology, comm, plan.part, parts).held());
   plan.work = comm.sum(work);
   plan.moving = comm.sum(moving);
   plan.tet_imbalance = imbalance(plan.tets);
@@ -406,7 +536,7 @@ RepartitionPlan plan_repartition(const Mesh& mesh, const std::vector<GlobalId>& 
   if (parts == comm.size()) {
     kept.emplace();
     kept->oversized = best.oversized;
-    kept->part = kept_plan(mesh, region, regions, halo, neighbour, comm, options.tolerance);
+    kept->part = kept_plan(mesh, region, regions, topo, comm, options.tolerance);
     kept->method = "kept";
     measure_plan(mesh, region, comm, *kept, parts, topo);
     const double dealt_work = regions.empty() ? 1 : imbalance(deal_regions(regions, parts).work);

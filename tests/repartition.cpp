@@ -2,6 +2,7 @@
 
 #include <limits>
 #include <map>
+#include <numeric>
 
 #include "check.hpp"
 #include "colour.hpp"
@@ -158,6 +159,40 @@ TEST_CASE("an overloaded rank passes layers of unmarked tets to its neighbours, 
   CHECK(plan.node_imbalance <= 1.05);
   CHECK(plan.moving <= 2 * surplus + region_tets);
   if (comm.size() == 1) CHECK(plan.moving == 0);
+  store_regions(mesh, region);
+  migrate(mesh, plan.part, comm);
+  CHECK_NOTHROW(verify_regions_local(mesh, region_ids(mesh), comm));
+  CHECK(check_mesh(mesh, comm).valid());
+}
+
+TEST_CASE("regions one rank holds, each about a fair share of the work, are spread by the kept plan", "[Parallel][repartition]") {
+  Comm comm;
+  Mesh mesh = test::split_cube(10, comm);
+  // Slabs in x, one per rank; two balls in rank 0's slab, as a split leaves the parts of a
+  // region its keeper held.
+  const double width = 1.0 / comm.size();
+  std::vector<int> slab(mesh.num_tets());
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    double x = 0;
+    for (auto n : mesh.tet(t)) x += mesh.coords[3 * n] / 4;
+    slab[t] = std::min(comm.size() - 1, static_cast<int>(x / width));
+  }
+  migrate(mesh, slab, comm);
+  std::vector<GlobalId> region(mesh.num_tets(), -1);
+  for (const double y : {0.25, 0.75}) {
+    const auto ball = test::tets_around(mesh, {width / 2, y, 0.5}, 0, 0.2);
+    GlobalId least = std::numeric_limits<GlobalId>::max();
+    for (auto t : ball) least = std::min(least, mesh.tet_gid[t]);
+    least = comm.min(least);
+    for (auto t : ball) region[t] = least;
+  }
+  const auto plan = plan_repartition(mesh, region, comm);
+  CHECK(plan.method == "kept");
+  CHECK(plan.tet_imbalance <= 1.05);
+  CHECK(plan.node_imbalance <= 1.05);
+  std::vector<std::int64_t> busy(comm.size(), 0);
+  for (int p = 0; p < comm.size(); ++p) busy[p] = plan.work[p] > 0;
+  CHECK(std::accumulate(busy.begin(), busy.end(), std::int64_t{0}) == std::min(2, comm.size()));
   store_regions(mesh, region);
   migrate(mesh, plan.part, comm);
   CHECK_NOTHROW(verify_regions_local(mesh, region_ids(mesh), comm));

@@ -31,9 +31,8 @@ constexpr const char* kRegionCut = "RegionCut";
 constexpr const char* kCountPerImplied = "CountPerImplied";
 
 struct SplitOptions {
-  // Times the mean work per part; 0 (the default): never split. Off by default: the host's
-  // serial cut and the repair plan it forces cost about as much as the fill they spread
-  // (docs/design.md, "Split").
+  // Times the mean work per part; 0 (the default): never split. Off by default: on a large
+  // region the host's serial cut costs more than the fill it spreads (docs/design.md, "Split").
   double split_above = 0;
   // Nor below this many tets with the margin: a fill that small is quicker than the second
   // pass over its cut would be.

@@ -198,3 +198,24 @@ TEST_CASE("regions one rank holds, each about a fair share of the work, are spre
   CHECK_NOTHROW(verify_regions_local(mesh, region_ids(mesh), comm));
   CHECK(check_mesh(mesh, comm).valid());
 }
+
+TEST_CASE("tets an overloaded rank passes on through a thin neighbour reach the rank beyond it", "[Parallel][repartition]") {
+  Comm comm;
+  Mesh mesh = test::split_cube(20, comm);
+  // Slabs in x: rank 0 takes 70% of the cube, rank 1 a slab of 5% (too few tets of its own to
+  // pass on what it receives), the last rank the rest.
+  const std::vector<double> ends = comm.size() == 3 ? std::vector<double>{0.7, 0.75} : std::vector<double>{0.7};
+  std::vector<int> slab(mesh.num_tets(), 0);
+  for (std::size_t t = 0; t < mesh.num_tets() && comm.size() > 1; ++t) {
+    double x = 0;
+    for (auto n : mesh.tet(t)) x += mesh.coords[3 * n] / 4;
+    slab[t] = std::min(comm.size() - 1, static_cast<int>(std::upper_bound(ends.begin(), ends.end(), x) - ends.begin()));
+  }
+  migrate(mesh, slab, comm);
+  const auto plan = plan_repartition(mesh, std::vector<GlobalId>(mesh.num_tets(), -1), comm);
+  CHECK(plan.method == "kept");
+  CHECK(plan.tet_imbalance <= 1.05);
+  CHECK(plan.node_imbalance <= 1.05);
+  migrate(mesh, plan.part, comm);
+  CHECK(check_mesh(mesh, comm).valid());
+}

@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <limits>
 #include <map>
 #include <numeric>
@@ -40,6 +41,43 @@ std::string many_spots() {
              std::to_string(0.2 + 0.3 * j) + ", " + std::to_string(0.2 + 0.3 * k) +
              R"(], "size": 0.01, "inner": 0.12, "outer": 0.13})";
   return s + "]}";
+}
+
+// Every tet to the rank `rank_of` gives its centroid's x.
+template <class RankOf>
+void migrate_to_slabs(Mesh& mesh, const Comm& comm, RankOf&& rank_of) {
+  std::vector<int> slab(mesh.num_tets());
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    double x = 0;
+    for (auto n : mesh.tet(t)) x += mesh.coords[3 * n] / 4;
+    slab[t] = std::clamp(rank_of(x), 0, comm.size() - 1);
+  }
+  migrate(mesh, slab, comm);
+}
+
+// The tets within `radius` of `centre` made one region in `region`, its id the smallest cell
+// id in it (remesh-colour's); returns their local indices.
+std::vector<LocalId> add_ball_region(const Mesh& mesh, const Point& centre, double radius, std::vector<GlobalId>& region,
+                                     const Comm& comm) {
+  const auto ball = test::tets_around(mesh, centre, 0, radius);
+  GlobalId least = std::numeric_limits<GlobalId>::max();
+  for (auto t : ball) least = std::min(least, mesh.tet_gid[t]);
+  least = comm.min(least);
+  for (auto t : ball) region[t] = least;
+  return ball;
+}
+
+// A kept plan within the default tolerance that, applied, leaves every region of `region` on
+// one rank and the mesh valid.
+void check_kept_plan_applies(Mesh& mesh, const RepartitionPlan& plan, const std::vector<GlobalId>& region,
+                             const Comm& comm) {
+  CHECK(plan.method == "kept");
+  CHECK(plan.tet_imbalance <= 1.05);
+  CHECK(plan.node_imbalance <= 1.05);
+  store_regions(mesh, region);
+  migrate(mesh, plan.part, comm);
+  CHECK_NOTHROW(verify_regions_local(mesh, region_ids(mesh), comm));
+  CHECK(check_mesh(mesh, comm).valid());
 }
 
 }  // namespace
@@ -125,28 +163,13 @@ TEST_CASE("an overloaded rank passes layers of unmarked tets to its neighbours, 
   Comm comm;
   Mesh mesh = test::split_cube(10, comm);
   // Slabs in x: rank 0 takes 60% of the cube, the others share the rest in order.
-  const auto centroid_x = [&](std::size_t t) {
-    double x = 0;
-    for (auto n : mesh.tet(t)) x += mesh.coords[3 * n] / 4;
-    return x;
-  };
-  std::vector<int> slab(mesh.num_tets());
-  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
-    const double x = centroid_x(t);
-    slab[t] = x < 0.6 || comm.size() == 1 ? 0 : std::min(comm.size() - 1, 1 + static_cast<int>((x - 0.6) / 0.4 * (comm.size() - 1)));
-  }
-  migrate(mesh, slab, comm);
-  // One region across the first interface: its id the smallest cell id in it, as remesh-colour's.
-  const auto ball = test::tets_around(mesh, {0.6, 0.5, 0.5}, 0, 0.15);
-  GlobalId least = std::numeric_limits<GlobalId>::max();
-  for (auto t : ball) least = std::min(least, mesh.tet_gid[t]);
-  least = comm.min(least);
+  migrate_to_slabs(mesh, comm, [&](double x) {
+    return x < 0.6 || comm.size() == 1 ? 0 : 1 + static_cast<int>((x - 0.6) / 0.4 * (comm.size() - 1));
+  });
+  // One region across the first interface.
   std::vector<GlobalId> region(mesh.num_tets(), -1);
   std::int64_t region_tets = 0;
-  for (auto t : ball) {
-    region[t] = least;
-    region_tets += mesh.tet_ghost[t] == kOwned;
-  }
+  for (auto t : add_ball_region(mesh, {0.6, 0.5, 0.5}, 0.15, region, comm)) region_tets += mesh.tet_ghost[t] == kOwned;
   region_tets = comm.sum(region_tets);
 
   std::int64_t surplus = 0;
@@ -154,15 +177,9 @@ TEST_CASE("an overloaded rank passes layers of unmarked tets to its neighbours, 
   const std::int64_t total = comm.sum(static_cast<std::int64_t>(mesh.num_owned_tets()));
   for (auto tets : before) surplus += std::max<std::int64_t>(0, tets - total / comm.size());
   const auto plan = plan_repartition(mesh, region, comm);
-  CHECK(plan.method == "kept");
-  CHECK(plan.tet_imbalance <= 1.05);
-  CHECK(plan.node_imbalance <= 1.05);
   CHECK(plan.moving <= 2 * surplus + region_tets);
   if (comm.size() == 1) CHECK(plan.moving == 0);
-  store_regions(mesh, region);
-  migrate(mesh, plan.part, comm);
-  CHECK_NOTHROW(verify_regions_local(mesh, region_ids(mesh), comm));
-  CHECK(check_mesh(mesh, comm).valid());
+  check_kept_plan_applies(mesh, plan, region, comm);
 }
 
 TEST_CASE("regions one rank holds, each about a fair share of the work, are spread by the kept plan", "[Parallel][repartition]") {
@@ -171,32 +188,14 @@ TEST_CASE("regions one rank holds, each about a fair share of the work, are spre
   // Slabs in x, one per rank; two balls in rank 0's slab, as a split leaves the parts of a
   // region its keeper held.
   const double width = 1.0 / comm.size();
-  std::vector<int> slab(mesh.num_tets());
-  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
-    double x = 0;
-    for (auto n : mesh.tet(t)) x += mesh.coords[3 * n] / 4;
-    slab[t] = std::min(comm.size() - 1, static_cast<int>(x / width));
-  }
-  migrate(mesh, slab, comm);
+  migrate_to_slabs(mesh, comm, [&](double x) { return static_cast<int>(x / width); });
   std::vector<GlobalId> region(mesh.num_tets(), -1);
-  for (const double y : {0.25, 0.75}) {
-    const auto ball = test::tets_around(mesh, {width / 2, y, 0.5}, 0, 0.2);
-    GlobalId least = std::numeric_limits<GlobalId>::max();
-    for (auto t : ball) least = std::min(least, mesh.tet_gid[t]);
-    least = comm.min(least);
-    for (auto t : ball) region[t] = least;
-  }
+  for (const double y : {0.25, 0.75}) add_ball_region(mesh, {width / 2, y, 0.5}, 0.2, region, comm);
   const auto plan = plan_repartition(mesh, region, comm);
-  CHECK(plan.method == "kept");
-  CHECK(plan.tet_imbalance <= 1.05);
-  CHECK(plan.node_imbalance <= 1.05);
   std::vector<std::int64_t> busy(comm.size(), 0);
   for (int p = 0; p < comm.size(); ++p) busy[p] = plan.work[p] > 0;
   CHECK(std::accumulate(busy.begin(), busy.end(), std::int64_t{0}) == std::min(2, comm.size()));
-  store_regions(mesh, region);
-  migrate(mesh, plan.part, comm);
-  CHECK_NOTHROW(verify_regions_local(mesh, region_ids(mesh), comm));
-  CHECK(check_mesh(mesh, comm).valid());
+  check_kept_plan_applies(mesh, plan, region, comm);
 }
 
 TEST_CASE("tets an overloaded rank passes on through a thin neighbour reach the rank beyond it", "[Parallel][repartition]") {
@@ -205,17 +204,7 @@ TEST_CASE("tets an overloaded rank passes on through a thin neighbour reach the 
   // Slabs in x: rank 0 takes 70% of the cube, rank 1 a slab of 5% (too few tets of its own to
   // pass on what it receives), the last rank the rest.
   const std::vector<double> ends = comm.size() == 3 ? std::vector<double>{0.7, 0.75} : std::vector<double>{0.7};
-  std::vector<int> slab(mesh.num_tets(), 0);
-  for (std::size_t t = 0; t < mesh.num_tets() && comm.size() > 1; ++t) {
-    double x = 0;
-    for (auto n : mesh.tet(t)) x += mesh.coords[3 * n] / 4;
-    slab[t] = std::min(comm.size() - 1, static_cast<int>(std::upper_bound(ends.begin(), ends.end(), x) - ends.begin()));
-  }
-  migrate(mesh, slab, comm);
-  const auto plan = plan_repartition(mesh, std::vector<GlobalId>(mesh.num_tets(), -1), comm);
-  CHECK(plan.method == "kept");
-  CHECK(plan.tet_imbalance <= 1.05);
-  CHECK(plan.node_imbalance <= 1.05);
-  migrate(mesh, plan.part, comm);
-  CHECK(check_mesh(mesh, comm).valid());
+  migrate_to_slabs(mesh, comm, [&](double x) { return static_cast<int>(std::upper_bound(ends.begin(), ends.end(), x) - ends.begin()); });
+  const std::vector<GlobalId> no_region(mesh.num_tets(), -1);
+  check_kept_plan_applies(mesh, plan_repartition(mesh, no_region, comm), no_region, comm);
 }

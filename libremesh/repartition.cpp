@@ -304,7 +304,8 @@ std::vector<int> kept_plan(const Mesh& mesh, const std::vector<GlobalId>& region
   std::vector<int> ghost_part(ghosts.size());
   NodeTally tally(mesh, topology, comm, part, parts);
 
-  const double near = 1 + (tolerance - 1) / 2;
+  // Halfway to the tolerance, so that what the fills then add or remove on a rank leaves room.
+  const double aim = 1 + (tolerance - 1) / 2;
   std::vector<LocalId> next, given;
   // Per part: tets, held nodes, ranks with movable tets there; and the tets given.
   std::vector<std::int64_t> counts(3 * static_cast<std::size_t>(parts) + 1);
@@ -327,10 +328,11 @@ std::vector<int> kept_plan(const Mesh& mesh, const std::vector<GlobalId>& region
     };
     const double mean_tets = mean(0), mean_nodes = mean(1);
     for (int q = 0; q < parts; ++q)
-      load[q] = std::max(static_cast<double>(total[q]) / mean_tets, static_cast<double>(total[parts + q]) / mean_nodes) / near;
+      load[q] = std::max(static_cast<double>(total[q]) / mean_tets, static_cast<double>(total[parts + q]) / mean_nodes) / aim;
     const double worst_load = *std::max_element(load.begin(), load.end());
     if (worst_load <= 1) break;
-    // Stuck: the loaded parts have no unmarked tets left on their interfaces.
+    // Stuck: the loaded parts have no unmarked tets left on their interfaces, or their tets and
+    // nodes pull apart.
     if (worst_load < best * (1 - kProgress)) {
       best = worst_load;
       since_best = 0;
@@ -342,7 +344,7 @@ std::vector<int> kept_plan(const Mesh& mesh, const std::vector<GlobalId>& region
     const auto quota_of = [&](int p, int q) -> std::int64_t& {
       const auto [it, added] = quota.try_emplace(static_cast<std::int64_t>(p) * parts + q, 0);
       if (added && load[q] < load[p])
-        it->second = static_cast<std::int64_t>(alpha * (load[p] - load[q]) * mean_tets * near /
+        it->second = static_cast<std::int64_t>(alpha * (load[p] - load[q]) * mean_tets * aim /
                                                static_cast<double>(std::max<std::int64_t>(1, total[2 * parts + p])));
       return it->second;
     };

@@ -161,15 +161,18 @@ struct Deal {
 };
 
 // Regions dealt to parts by work: largest first to the part with the least so far (LPT, ties
-// by id, so the deal is the same on any rank count).
-Deal deal_regions(const std::vector<RegionInfo>& regions, int parts) {
+// by id, so the deal is the same on any rank count). With `keep_up_to`, a region goes to its
+// keeper instead while the keeper's work stays within it.
+Deal deal_regions(const std::vector<RegionInfo>& regions, int parts, double keep_up_to = 0) {
   std::vector<RegionInfo> by_size = regions;
   std::sort(by_size.begin(), by_size.end(),
             [](const RegionInfo& a, const RegionInfo& b) { return a.tets != b.tets ? a.tets > b.tets : a.id < b.id; });
   Deal deal;
   deal.work.assign(parts, 0);
   for (const auto& r : by_size) {
-    const int p = static_cast<int>(std::min_element(deal.work.begin(), deal.work.end()) - deal.work.begin());
+    const bool kept = r.keeper < parts && static_cast<double>(deal.work[r.keeper] + r.tets) <= keep_up_to;
+    const int p = kept ? r.keeper
+                       : static_cast<int>(std::min_element(deal.work.begin(), deal.work.end()) - deal.work.begin());
     deal.work[p] += r.tets;
     deal.region_part[r.id] = p;
   }
@@ -225,32 +228,11 @@ class NodeTally {
   std::int64_t visit_ = 0, stamp_ = 0;
 };
 
-// Regions to their keepers, largest first, unless the keeper's work would pass a fair share
-// (the mean work per part or the largest region, whichever is more, times the tolerance);
-// then to the part with the least work so far. The parts of a split region, each about the
-// mean work, mostly share a keeper: this spreads them, and leaves a dominating region where
-// it is.
-std::unordered_map<GlobalId, int> placed_regions(const std::vector<RegionInfo>& regions, int parts, double tolerance) {
-  std::vector<RegionInfo> by_size = regions;
-  std::sort(by_size.begin(), by_size.end(),
-            [](const RegionInfo& a, const RegionInfo& b) { return a.tets != b.tets ? a.tets > b.tets : a.id < b.id; });
-  std::int64_t total = 0;
-  for (const auto& r : regions) total += r.tets;
-  const double fair =
-      tolerance * std::max(static_cast<double>(total) / parts, by_size.empty() ? 0.0 : static_cast<double>(by_size[0].tets));
-  std::vector<std::int64_t> work(parts, 0);
-  std::unordered_map<GlobalId, int> placed;
-  for (const auto& r : by_size) {
-    int p = r.keeper;
-    if (static_cast<double>(work[p] + r.tets) > fair)
-      p = static_cast<int>(std::min_element(work.begin(), work.end()) - work.begin());
-    work[p] += r.tets;
-    placed[r.id] = p;
-  }
-  return placed;
-}
-
-// Plan 0 (one part per rank): regions placed as above, unmarked tets where they are, then
+// Plan 0 (one part per rank): regions to their keepers, largest first, unless the keeper's
+// work would pass a fair share (the mean work per part or the largest region, whichever is
+// more, times the tolerance), then to the part with the least work so far: the parts of a
+// split region, each about the mean work, mostly share a keeper, and are spread so, while a
+// dominating region stays where it is. The unmarked tets stay where they are, then
 // first-order diffusion between neighbouring parts: each part passes to each neighbouring part
 // with a lower load the difference times 1 / (1 + the largest number of neighbours), taken
 // from the unmarked tets on their common interface, one layer per round. A part's load is the
@@ -266,7 +248,13 @@ std::vector<int> kept_plan(const Mesh& mesh, const std::vector<GlobalId>& region
   const int parts = comm.size(), me = comm.rank();
   const Halo& halo = topology.tet_halo();
   const auto& neighbour = topology.face_neighbours();
-  const auto placed = placed_regions(regions, parts, tolerance);
+  std::int64_t total_work = 0, largest = 0;
+  for (const auto& r : regions) {
+    total_work += r.tets;
+    largest = std::max(largest, r.tets);
+  }
+  const double fair = tolerance * std::max(static_cast<double>(total_work) / parts, static_cast<double>(largest));
+  const auto placed = deal_regions(regions, parts, fair).region_part;
   std::vector<int> part(mesh.num_tets(), me);
   std::vector<std::int64_t> mine(parts, 0);
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
@@ -356,7 +344,7 @@ std::vector<int> kept_plan(const Mesh& mesh, const std::vector<GlobalId>& region
       next.push_back(t);
     };
     for (auto t : frontier) {
-      if (!movable(t) || given_in[t] == round) continue;
+      if (!movable(t)) continue;
       const int p = part[t];
       bool on_interface = false;
       for (int f = 0; f < 4 && part[t] == p; ++f) {

@@ -1,7 +1,7 @@
-// Each region to be split is gathered on its host (the lowest rank holding part of it) as its
-// tet graph with node ids and points: the rank that would have filled the whole region would
-// have held all of its mesh, so this is less than that rank held before. The host cuts it
-// serially, while the other ranks wait without holding a core:
+// The marked tets of each region to be split are gathered on its host (the lowest rank holding
+// part of it) as their tet graph with node ids and points: the rank that would have filled the
+// whole region would have held all of its mesh, so this is less than that rank held before.
+// The host cuts it serially, while the other ranks wait without holding a core (steps 0-4):
 //
 // 0. Relocate: the motion tangled the region, and a face between tangled tets is no place for
 //    a cut that two fills keep. The nodes only the region's marked tets use (movable: no tet
@@ -23,7 +23,8 @@
 //    another cut face in more than a shared node or edge (where tets left unsafe meet); the tets
 //    at such a face become unsafe and the region is cut again. After kMaxCutRounds cuts that
 //    still pinch or cross, the region stays whole.
-// 5. The margin tets go to the part of the nearest marked tet (breadth first, in id order).
+// 5. Where the tets are, the margin tets go to the part of the nearest marked tet (breadth
+//    first over faces, in id order).
 // The cut's nodes are moved to their relocated points on every rank (their Displacement by as
 // much), so both fills see the same valid faces. A region whose walls are remeshed (a node on a
 // marked wall triangle) is not cut: a wall patch is remeshed by the one fill holding it.
@@ -35,9 +36,10 @@
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <span>
 #include <set>
+#include <tuple>
 #include <unordered_map>
-#include <unordered_set>
 
 #include "halo.hpp"
 #include "intersect.hpp"
@@ -53,8 +55,7 @@ namespace remesh {
 
 namespace {
 
-constexpr std::uint8_t kMarked = 1, kSafe = 2, kOnChangedWall = 4;
-constexpr std::int64_t kNone = -1, kOutside = -2;  // across a face: no tet; a tet outside the region
+constexpr std::int64_t kNone = -1, kOutside = -2;  // across a face: no tet; a tet not marked in the region
 constexpr int kMaxUnpinchRounds = 10;
 constexpr int kCoreRoom = 1;
 constexpr int kMaxCutRounds = 4;
@@ -70,12 +71,11 @@ std::string outcome_text(std::int64_t outcome) {
   return "";
 }
 
-// What each rank sends a region's host: its tets of the region, and their nodes.
+// What each rank sends a region's host: its marked tets of the region, and their nodes.
 struct TetRecord {
   GlobalId region = -1, gid = -1;  // the planned region
   std::array<GlobalId, 4> node{};
-  std::array<GlobalId, 4> across{};  // the tet across face f: its gid, kNone or kOutside
-  std::int64_t flags = 0;
+  std::array<GlobalId, 4> across{};  // the tet across face f: its gid if marked in the region, kNone or kOutside
   double carried_ratio = 0;  // CountPerImplied
 };
 struct NodeRecord {
@@ -85,6 +85,7 @@ struct NodeRecord {
   std::int64_t movable = 0;
 };
 // What the host answers: per tet sent, in the sender's order; and per cut node, to every rank.
+// The margin tets get their parts where they are (spread_parts_to_margins).
 struct TetAnswer {
   GlobalId region = -1, planned = -1;
   double removed_per_implied = 0;
@@ -97,14 +98,17 @@ struct CutNode {
 struct SplitOutcome {
   GlobalId region = -1;
   std::int64_t parts = 1, cut_faces = 0, outcome = 0, core = 0;
+  GlobalId unreached_part = -1;  // when cut: the part of the margin tets no face path reaches
 };
 
-// One planned region on its host, tets in global id order.
+// The marked tets of one planned region on its host, in global id order.
 struct RegionGraph {
   std::vector<GlobalId> gid;
+  std::vector<std::size_t> record;    // per tet: its place among the records gathered here
   std::vector<GlobalId> node;         // 4 per tet
+  std::vector<std::uint32_t> corner;  // 4 per tet: node_index of node
   std::vector<std::int64_t> across;   // 4 per tet: index of the tet across face f, kNone or kOutside
-  std::vector<std::uint8_t> flags;
+  std::vector<std::uint8_t> safe;     // the cut may run next to it (mark_safe)
   std::vector<double> carried_ratio;  // CountPerImplied from an earlier split this cycle, else 0
   // Its nodes, by global id: where they are, where they were in the last valid mesh, and
   // whether only the region's marked tets use them (then the cut may move them).
@@ -116,38 +120,56 @@ struct RegionGraph {
   std::size_t node_index(GlobalId id) const {
     return static_cast<std::size_t>(std::lower_bound(node_ids.begin(), node_ids.end(), id) - node_ids.begin());
   }
-  bool marked(std::size_t t) const { return flags[t] & kMarked; }
-  bool marked_across(std::size_t t, int f) const {
-    const auto a = across[4 * t + f];
-    return a >= 0 && marked(static_cast<std::size_t>(a));
-  }
+  bool inside(std::size_t t, int f) const { return across[4 * t + f] >= 0; }
 };
 
-RegionGraph region_graph(std::vector<TetRecord> records, std::vector<NodeRecord> node_records) {
-  const auto by_gid = [](const auto& a, const auto& b) { return a.gid < b.gid; };
-  std::sort(records.begin(), records.end(), by_gid);
+// A gathered record's planned region, global id and place among the records: sorted, they
+// give each region's records in id order.
+struct RecordKey {
+  GlobalId region = -1, gid = -1;
+  std::size_t index = 0;
+  bool operator<(const RecordKey& o) const { return std::tie(region, gid, index) < std::tie(o.region, o.gid, o.index); }
+};
+
+template <class Record>
+std::vector<RecordKey> keys_by_region(std::span<const Record> records) {
+  std::vector<RecordKey> keys(records.size());
+  for (std::size_t i = 0; i < records.size(); ++i) keys[i] = {records[i].region, records[i].gid, i};
+  std::sort(keys.begin(), keys.end());
+  return keys;
+}
+
+// The records of the region keys[first] belongs to: [first, the end of its run).
+std::span<const RecordKey> run_of(std::span<const RecordKey> keys, std::size_t first) {
+  std::size_t end = first;
+  while (end < keys.size() && keys[end].region == keys[first].region) ++end;
+  return keys.subspan(first, end - first);
+}
+
+// `tets` and `nodes`: one region's keys, from keys_by_region.
+RegionGraph region_graph(std::span<const TetRecord> records, std::span<const RecordKey> tets,
+                         std::span<const NodeRecord> node_records, std::span<const RecordKey> nodes) {
   RegionGraph g;
-  std::unordered_map<GlobalId, std::int64_t> index;
-  index.reserve(records.size());
-  for (const auto& r : records) {
-    index.emplace(r.gid, static_cast<std::int64_t>(g.gid.size()));
+  g.gid.reserve(tets.size());
+  g.record.reserve(tets.size());
+  g.node.reserve(4 * tets.size());
+  for (const auto& key : tets) {
+    const auto& r = records[key.index];
     g.gid.push_back(r.gid);
+    g.record.push_back(key.index);
     g.node.insert(g.node.end(), r.node.begin(), r.node.end());
-    g.flags.push_back(static_cast<std::uint8_t>(r.flags));
     g.carried_ratio.push_back(r.carried_ratio);
   }
-  for (const auto& r : records)
-    for (const auto other : r.across) {
-      if (other < 0) {
-        g.across.push_back(other);
-        continue;
-      }
-      const auto it = index.find(other);
-      g.across.push_back(it == index.end() ? kOutside : it->second);
+  g.safe.assign(g.size(), 0);
+  g.across.reserve(4 * tets.size());
+  for (const auto& key : tets)
+    for (const auto other : records[key.index].across) {
+      const auto it = std::lower_bound(g.gid.begin(), g.gid.end(), other);
+      g.across.push_back(other < 0 ? other : it != g.gid.end() && *it == other ? it - g.gid.begin() : kOutside);
     }
   // A node sent by several ranks is movable only if every one of them says so.
-  std::sort(node_records.begin(), node_records.end(), by_gid);
-  for (const auto& r : node_records) {
+  for (const auto& key : nodes) {
+    const auto& r = node_records[key.index];
     if (!g.node_ids.empty() && g.node_ids.back() == r.gid) {
       g.movable.back() = g.movable.back() && r.movable != 0;
       continue;
@@ -158,10 +180,12 @@ RegionGraph region_graph(std::vector<TetRecord> records, std::vector<NodeRecord>
     g.movable.push_back(r.movable != 0);
     g.mesh_size.push_back(r.mesh_size);
   }
+  g.corner.resize(g.node.size());
+  for (std::size_t c = 0; c < g.node.size(); ++c) g.corner[c] = static_cast<std::uint32_t>(g.node_index(g.node[c]));
   for (std::size_t t = 0; t < g.size(); ++t)
     for (int f = 0; f < 4; ++f)
-      if (!g.marked(t) || !g.marked_across(t, f))
-        for (int k = 0; k < 3; ++k) g.movable[g.node_index(g.node[4 * t + kTetFaces[f][k]])] = 0;
+      if (!g.inside(t, f))
+        for (int k = 0; k < 3; ++k) g.movable[g.corner[4 * t + kTetFaces[f][k]]] = 0;
   return g;
 }
 
@@ -178,22 +202,23 @@ std::vector<Point> relocated_points(const RegionGraph& g) {
     if (g.movable[i]) unknown[i] = static_cast<std::int64_t>(unknowns++);
   std::vector<Point> out = g.now;
   if (unknowns == 0) return out;
-  std::vector<std::pair<std::size_t, std::size_t>> edges;
+  // Each edge once, as (smaller node index << 32 | larger): sorted, the pairs in order.
+  std::vector<std::uint64_t> edge_keys;
   for (std::size_t t = 0; t < g.size(); ++t) {
-    if (!g.marked(t)) continue;
-    std::array<std::size_t, 4> v{};
-    for (int k = 0; k < 4; ++k) v[k] = g.node_index(g.node[4 * t + k]);
+    const auto* v = &g.corner[4 * t];
     for (int a = 0; a < 4; ++a)
       for (int b = a + 1; b < 4; ++b)
-        if (g.movable[v[a]] || g.movable[v[b]]) edges.emplace_back(std::min(v[a], v[b]), std::max(v[a], v[b]));
+        if (g.movable[v[a]] || g.movable[v[b]])
+          edge_keys.push_back(std::uint64_t{std::min(v[a], v[b])} << 32 | std::max(v[a], v[b]));
   }
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  std::sort(edge_keys.begin(), edge_keys.end());
+  edge_keys.erase(std::unique(edge_keys.begin(), edge_keys.end()), edge_keys.end());
   // The system: degree times d_i less the movable neighbours' d_j equals the pinned ones' sum.
   std::vector<double> degree(unknowns, 0.0);
   std::vector<std::array<double, 3>> rhs(unknowns, {0, 0, 0});
   std::vector<std::pair<std::size_t, std::size_t>> coupled;
-  for (const auto& [a, b] : edges) {
+  for (const auto key : edge_keys) {
+    const std::size_t a = key >> 32, b = key & 0xffffffffu;
     for (const auto& [i, j] : {std::pair{a, b}, std::pair{b, a}}) {
       if (!g.movable[i]) continue;
       const auto row = static_cast<std::size_t>(unknown[i]);
@@ -205,44 +230,67 @@ std::vector<Point> relocated_points(const RegionGraph& g) {
       }
     }
   }
-  const auto apply = [&](const std::vector<double>& x, std::vector<double>& y) {
-    for (std::size_t i = 0; i < unknowns; ++i) y[i] = degree[i] * x[i];
-    for (const auto& [i, j] : coupled) y[i] -= x[j];
-  };
-  std::vector<double> x(unknowns), r(unknowns), p(unknowns), q(unknowns);
-  for (int c = 0; c < 3; ++c) {
-    std::fill(x.begin(), x.end(), 0.0);
-    double rr = 0, bb = 0;
-    for (std::size_t i = 0; i < unknowns; ++i) r[i] = p[i] = rhs[i][c], rr += r[i] * r[i];
-    bb = rr;
-    for (int iteration = 0; iteration < kMaxSolverIterations && rr > kSolverTolerance * kSolverTolerance * bb; ++iteration) {
-      apply(p, q);
-      double pq = 0;
-      for (std::size_t i = 0; i < unknowns; ++i) pq += p[i] * q[i];
-      const double alpha = rr / pq;
-      double next = 0;
-      for (std::size_t i = 0; i < unknowns; ++i) {
-        x[i] += alpha * p[i];
-        r[i] -= alpha * q[i];
-        next += r[i] * r[i];
-      }
-      for (std::size_t i = 0; i < unknowns; ++i) p[i] = r[i] + next / rr * p[i];
-      rr = next;
-    }
-    for (std::size_t i = 0; i < n; ++i)
-      if (g.movable[i]) out[i][c] = g.before[i][c] + x[static_cast<std::size_t>(unknown[i])];
+  // Rows of the coupling, each row's entries in the order found.
+  std::vector<std::size_t> row_start(unknowns + 1, 0);
+  for (const auto& [i, j] : coupled) ++row_start[i + 1];
+  std::partial_sum(row_start.begin(), row_start.end(), row_start.begin());
+  std::vector<std::uint32_t> column(coupled.size());
+  {
+    std::vector<std::size_t> at(row_start.begin(), row_start.end() - 1);
+    for (const auto& [i, j] : coupled) column[at[i]++] = static_cast<std::uint32_t>(j);
   }
+  // The three coordinates' systems share the matrix: they are solved side by side, one pass
+  // over it per iteration for all three, each until its own residual is small enough.
+  using Triple = std::array<double, 3>;
+  const auto apply = [&](const std::vector<Triple>& x, std::vector<Triple>& y) {
+    for (std::size_t i = 0; i < unknowns; ++i) {
+      Triple sum;
+      for (int c = 0; c < 3; ++c) sum[c] = degree[i] * x[i][c];
+      for (std::size_t e = row_start[i]; e < row_start[i + 1]; ++e)
+        for (int c = 0; c < 3; ++c) sum[c] -= x[column[e]][c];
+      y[i] = sum;
+    }
+  };
+  std::vector<Triple> x(unknowns, Triple{}), r = rhs, p = rhs, q(unknowns);
+  Triple rr{}, bb{};
+  for (std::size_t i = 0; i < unknowns; ++i)
+    for (int c = 0; c < 3; ++c) rr[c] += r[i][c] * r[i][c];
+  bb = rr;
+  const auto converged = [&](int c) { return rr[c] <= kSolverTolerance * kSolverTolerance * bb[c]; };
+  for (int iteration = 0; iteration < kMaxSolverIterations && !(converged(0) && converged(1) && converged(2));
+       ++iteration) {
+    apply(p, q);
+    Triple pq{}, next{};
+    for (std::size_t i = 0; i < unknowns; ++i)
+      for (int c = 0; c < 3; ++c) pq[c] += p[i][c] * q[i][c];
+    std::array<bool, 3> active{};
+    for (int c = 0; c < 3; ++c) active[c] = !converged(c);
+    for (std::size_t i = 0; i < unknowns; ++i)
+      for (int c = 0; c < 3; ++c) {
+        if (!active[c]) continue;
+        const double alpha = rr[c] / pq[c];
+        x[i][c] += alpha * p[i][c];
+        r[i][c] -= alpha * q[i][c];
+        next[c] += r[i][c] * r[i][c];
+      }
+    for (std::size_t i = 0; i < unknowns; ++i)
+      for (int c = 0; c < 3; ++c)
+        if (active[c]) p[i][c] = r[i][c] + next[c] / rr[c] * p[i][c];
+    for (int c = 0; c < 3; ++c)
+      if (active[c]) rr[c] = next[c];
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    if (g.movable[i])
+      for (int c = 0; c < 3; ++c) out[i][c] = g.before[i][c] + x[static_cast<std::size_t>(unknown[i])][c];
   return out;
 }
 
-// Which marked tets the cut may run next to: those positively oriented at `points`.
+// Which tets the cut may run next to: those positively oriented at `points`.
 void mark_safe(RegionGraph& g, const std::vector<Point>& points) {
   for (std::size_t t = 0; t < g.size(); ++t) {
-    g.flags[t] &= static_cast<std::uint8_t>(~kSafe);
-    if (!g.marked(t)) continue;
     std::array<Point, 4> p;
-    for (int k = 0; k < 4; ++k) p[k] = points[g.node_index(g.node[4 * t + k])];
-    if (orientation(p[0], p[1], p[2], p[3]) > 0) g.flags[t] |= kSafe;
+    for (int k = 0; k < 4; ++k) p[k] = points[g.corner[4 * t + k]];
+    g.safe[t] = orientation(p[0], p[1], p[2], p[3]) > 0;
   }
 }
 
@@ -274,14 +322,12 @@ using NodeStar = std::unordered_map<GlobalId, std::vector<std::size_t>>;
 
 NodeStar marked_star(const RegionGraph& g) {
   NodeStar star;
-  for (std::size_t t = 0; t < g.size(); ++t) {
-    if (!g.marked(t)) continue;
+  for (std::size_t t = 0; t < g.size(); ++t)
     for (int k = 0; k < 4; ++k) star[g.node[4 * t + k]].push_back(t);
-  }
   return star;
 }
 
-// Steps 1-3 and 5 on one region, with the tets' safety as it stands (one try of cut_region).
+// Steps 1-3 on one region, with the tets' safety as it stands (one try of cut_region).
 class RegionCutter {
  public:
   RegionCutter(const RegionGraph& g, const NodeStar& star, int parts)
@@ -296,16 +342,13 @@ class RegionCutter {
     return static_cast<std::int64_t>(most);
   }
 
-  // Part per tet (margin tets included), or empty if a part is still pinched (at the tets of
-  // still_pinched()).
+  // Part per tet, or empty if a part is still pinched (at the tets of still_pinched()).
   std::vector<int> cut() {
     const auto vertex_part = partition_local_graph(graph_, parts_);
-    for (std::size_t t = 0; t < g_.size(); ++t)
-      if (vertex_of_[t] >= 0) part_[t] = vertex_part[static_cast<std::size_t>(vertex_of_[t])];
+    for (std::size_t t = 0; t < g_.size(); ++t) part_[t] = vertex_part[static_cast<std::size_t>(vertex_of_[t])];
     bool pinched = true;
     for (int round = 0; round < kMaxUnpinchRounds && pinched; ++round) pinched = unpinch();
     if (pinched) return {};
-    spread_to_margin();
     return part_;
   }
 
@@ -320,7 +363,7 @@ class RegionCutter {
     std::vector<std::size_t> front;
     std::vector<bool> reached(g_.size(), false);
     for (std::size_t t = 0; t < g_.size(); ++t)
-      if (g_.marked(t) && !(g_.flags[t] & kSafe)) front.push_back(t), reached[t] = true;
+      if (!g_.safe[t]) front.push_back(t), reached[t] = true;
     for (int layer = 0; layer < kCoreRoom && !front.empty(); ++layer) {
       std::vector<std::size_t> next;
       for (auto t : front)
@@ -333,7 +376,6 @@ class RegionCutter {
     }
     std::vector<std::int64_t> root_vertex(g_.size(), -1);
     for (std::size_t t = 0; t < g_.size(); ++t) {
-      if (!g_.marked(t)) continue;
       auto& v = root_vertex[sets.find(t)];
       if (v < 0) {
         v = static_cast<std::int64_t>(members_.size());
@@ -342,31 +384,32 @@ class RegionCutter {
       vertex_of_[t] = v;
       members_[static_cast<std::size_t>(v)].push_back(t);
     }
-    std::vector<std::pair<std::int64_t, std::int64_t>> pairs;
-    for (std::size_t t = 0; t < g_.size(); ++t) {
-      if (!g_.marked(t)) continue;
-      for (int f = 0; f < 4; ++f) {
-        if (!g_.marked_across(t, f)) continue;
-        const auto other = vertex_of_[static_cast<std::size_t>(g_.across[4 * t + f])];
-        if (other != vertex_of_[t]) pairs.emplace_back(vertex_of_[t], other);
-      }
-    }
-    std::sort(pairs.begin(), pairs.end());
+    // Each vertex's neighbours in id order, weighted by the faces between them.
     graph_.offsets.assign(members_.size() + 1, 0);
-    for (std::size_t k = 0; k < pairs.size();) {
-      std::size_t end = k;
-      while (end < pairs.size() && pairs[end] == pairs[k]) ++end;
-      graph_.edges.push_back(pairs[k].second);
-      graph_.edge_weights.push_back(static_cast<std::int64_t>(end - k));
-      ++graph_.offsets[static_cast<std::size_t>(pairs[k].first) + 1];
-      k = end;
+    std::vector<std::int64_t> others;
+    for (std::size_t v = 0; v < members_.size(); ++v) {
+      others.clear();
+      for (auto t : members_[v])
+        for (int f = 0; f < 4; ++f) {
+          if (!g_.inside(t, f)) continue;
+          const auto other = vertex_of_[static_cast<std::size_t>(g_.across[4 * t + f])];
+          if (other != static_cast<std::int64_t>(v)) others.push_back(other);
+        }
+      std::sort(others.begin(), others.end());
+      for (std::size_t k = 0; k < others.size();) {
+        std::size_t end = k;
+        while (end < others.size() && others[end] == others[k]) ++end;
+        graph_.edges.push_back(others[k]);
+        graph_.edge_weights.push_back(static_cast<std::int64_t>(end - k));
+        k = end;
+      }
+      graph_.offsets[v + 1] = static_cast<std::int64_t>(graph_.edges.size());
     }
-    std::partial_sum(graph_.offsets.begin(), graph_.offsets.end(), graph_.offsets.begin());
     for (const auto& m : members_) graph_.vertex_weights.push_back(static_cast<std::int64_t>(m.size()));
   }
 
   bool cut_face(std::size_t t, int f) const {
-    return g_.marked_across(t, f) && part_[static_cast<std::size_t>(g_.across[4 * t + f])] != part_[t];
+    return g_.inside(t, f) && part_[static_cast<std::size_t>(g_.across[4 * t + f])] != part_[t];
   }
 
   // Face-connected pieces of `tets` (all containing the nodes `around`) through faces that
@@ -404,7 +447,7 @@ class RegionCutter {
       for (int f = 0; f < 4; ++f) {
         bool on_face = true;
         for (auto n : around) on_face = on_face && corner(g_, t, n) != f;
-        if (on_face && !g_.marked_across(t, f)) return false;
+        if (on_face && !g_.inside(t, f)) return false;
       }
     return true;
   }
@@ -459,7 +502,6 @@ class RegionCutter {
     std::set<GlobalId> nodes;
     std::set<std::pair<GlobalId, GlobalId>> edges;
     for (std::size_t t = 0; t < g_.size(); ++t) {
-      if (!g_.marked(t)) continue;
       for (int f = 0; f < 4; ++f) {
         if (!cut_face(t, f)) continue;
         std::array<GlobalId, 3> face{};
@@ -478,53 +520,31 @@ class RegionCutter {
     return moved;
   }
 
-  // Step 5.
-  void spread_to_margin() {
-    std::vector<std::size_t> front;
-    for (std::size_t t = 0; t < g_.size(); ++t)
-      if (g_.marked(t)) front.push_back(t);
-    while (!front.empty()) {
-      std::vector<std::size_t> next;
-      for (auto t : front)
-        for (int f = 0; f < 4; ++f) {
-          const auto a = g_.across[4 * t + f];
-          if (a < 0 || part_[static_cast<std::size_t>(a)] >= 0) continue;
-          part_[static_cast<std::size_t>(a)] = part_[t];
-          next.push_back(static_cast<std::size_t>(a));
-        }
-      std::sort(next.begin(), next.end());
-      front = std::move(next);
-    }
-    // Margin tets reached only through a node (no face path inside the region) go with part 0.
-    for (auto& p : part_) p = std::max(p, 0);
-  }
-
   const RegionGraph& g_;
   const NodeStar& star_;
   int parts_;
-  std::vector<std::int64_t> vertex_of_;  // contracted vertex per marked tet, -1 for margin tets
+  std::vector<std::int64_t> vertex_of_;  // contracted vertex per tet
   std::vector<std::vector<std::size_t>> members_;
   LocalGraph graph_;
   std::vector<int> part_;
   std::vector<std::size_t> pinched_;  // the tets around the spots the last round found pinched
 };
 
-// The marked tets on both sides of every cut face that meets the region's surface (its faces
-// to the tets that stay and its walls) or another cut face in more than a shared node or edge,
-// at `points`: a fill could not keep such a face.
+// The tets on both sides of every cut face that meets the region's surface (its faces to the
+// tets that stay, to its margin and its walls) or another cut face in more than a shared node
+// or edge, at `points`: a fill could not keep such a face.
 std::vector<std::size_t> tets_at_crossing_cuts(const RegionGraph& g, const std::vector<int>& part,
                                                const std::vector<Point>& points) {
   std::vector<std::int32_t> triangles;
   std::vector<std::pair<std::size_t, std::size_t>> cut_sides;  // per triangle: the tets of a cut face
   constexpr std::size_t kSurface = static_cast<std::size_t>(-1);
   for (std::size_t t = 0; t < g.size(); ++t) {
-    if (!g.marked(t)) continue;
     for (int f = 0; f < 4; ++f) {
-      const bool inside = g.marked_across(t, f);
+      const bool inside = g.inside(t, f);
       const auto a = g.across[4 * t + f];
       if (inside && (part[static_cast<std::size_t>(a)] == part[t] || static_cast<std::size_t>(a) < t)) continue;
       for (int k = 0; k < 3; ++k)
-        triangles.push_back(static_cast<std::int32_t>(g.node_index(g.node[4 * t + kTetFaces[f][k]])));
+        triangles.push_back(static_cast<std::int32_t>(g.corner[4 * t + kTetFaces[f][k]]));
       cut_sides.emplace_back(t, inside ? static_cast<std::size_t>(a) : kSurface);
     }
   }
@@ -544,6 +564,7 @@ std::vector<std::size_t> tets_at_crossing_cuts(const RegionGraph& g, const std::
 // Region and planned ids of a cut region's tets, and the nodes of its cut faces.
 struct CutIds {
   std::vector<GlobalId> region, planned;  // per tet of the graph
+  GlobalId unreached_part = -1;           // the planned id of part 0, else of the first part
   std::vector<GlobalId> cut_nodes;
   std::int64_t cut_faces = 0;
   int parts = 0;
@@ -556,10 +577,9 @@ CutIds ids_of_parts(const RegionGraph& g, const std::vector<int>& part) {
   UnionFind pieces(g.size());
   std::map<int, GlobalId> part_id;
   for (std::size_t t = 0; t < g.size(); ++t) {
-    if (!g.marked(t)) continue;
     part_id.emplace(part[t], g.gid[t]);  // tets are in id order: the first is the smallest
     for (int f = 0; f < 4; ++f) {
-      if (!g.marked_across(t, f)) continue;
+      if (!g.inside(t, f)) continue;
       const auto a = static_cast<std::size_t>(g.across[4 * t + f]);
       if (part[a] == part[t]) {
         pieces.join(t, a);
@@ -570,10 +590,11 @@ CutIds ids_of_parts(const RegionGraph& g, const std::vector<int>& part) {
     }
   }
   for (std::size_t t = 0; t < g.size(); ++t) {
-    if (g.marked(t)) ids.region[t] = g.gid[pieces.find(t)];
-    const auto it = part_id.find(part[t]);
-    ids.planned[t] = it != part_id.end() ? it->second : part_id.begin()->second;
+    ids.region[t] = g.gid[pieces.find(t)];
+    ids.planned[t] = part_id.at(part[t]);
   }
+  const auto first = part_id.find(0);
+  ids.unreached_part = first != part_id.end() ? first->second : part_id.begin()->second;
   std::sort(ids.cut_nodes.begin(), ids.cut_nodes.end());
   ids.cut_nodes.erase(std::unique(ids.cut_nodes.begin(), ids.cut_nodes.end()), ids.cut_nodes.end());
   ids.parts = static_cast<int>(part_id.size());
@@ -592,14 +613,13 @@ double removed_per_implied(const RegionGraph& g, const std::vector<Point>& point
   double implied = 0, carried = 0;
   std::int64_t removed = 0, carrying = 0;
   for (std::size_t t = 0; t < g.size(); ++t)
-    if (g.marked(t) && g.carried_ratio[t] > 0) carried += g.carried_ratio[t], ++carrying;
+    if (g.carried_ratio[t] > 0) carried += g.carried_ratio[t], ++carrying;
   if (carrying > 0) return carried / static_cast<double>(carrying);
   for (std::size_t t = 0; t < g.size(); ++t) {
-    if (!g.marked(t)) continue;
     std::array<Point, 4> p;
     double h = 0;
     for (int k = 0; k < 4; ++k) {
-      const auto i = g.node_index(g.node[4 * t + k]);
+      const auto i = g.corner[4 * t + k];
       p[k] = points[i];
       if (g.mesh_size[i] <= 0) return 0;
       h += g.mesh_size[i] / 4;
@@ -619,9 +639,10 @@ struct RegionCut {
 
 // Steps 0-4 on one region. The tets at a spot still pinched after the unpinching, or at a
 // crossing cut face, become unsafe (they join a cluster) and the region is cut again.
-RegionCut cut_region(RegionGraph& g, int parts) {
+// `walls_changed`: a tet of the region, margin included, has a node on a marked wall triangle.
+RegionCut cut_region(RegionGraph& g, int parts, bool walls_changed) {
   RegionCut cut;
-  if (std::any_of(g.flags.begin(), g.flags.end(), [](std::uint8_t f) { return f & kOnChangedWall; })) {
+  if (walls_changed) {
     cut.outcome = kWallsChanged;
     return cut;
   }
@@ -638,10 +659,81 @@ RegionCut cut_region(RegionGraph& g, int parts) {
       cut.outcome = kCut;
       return cut;
     }
-    for (auto t : unsafe) g.flags[t] &= static_cast<std::uint8_t>(~kSafe);
+    for (auto t : unsafe) g.safe[t] = 0;
   }
   cut.part.clear();
   return cut;
+}
+
+// The regions of `to_cut` with a tet, margin included, on a marked wall triangle: a marked wall
+// triangle is remeshed with the wall patch around it, by the one fill whose region holds it,
+// so such a region is not cut. Collective.
+std::set<GlobalId> regions_on_changed_walls(const Mesh& mesh, const std::vector<GlobalId>& planned,
+                                            const std::unordered_map<GlobalId, std::pair<int, int>>& to_cut,
+                                            const Comm& comm) {
+  std::vector<GlobalId> ids;
+  for (const auto& [id, host_parts] : to_cut) ids.push_back(id);
+  std::sort(ids.begin(), ids.end());
+  std::vector<std::uint8_t> on_changed_wall(mesh.num_nodes(), 0);
+  if (const Field* wall_marks = mesh.tri_fields.find(kRemeshMark))
+    for (std::size_t s = 0; s < mesh.num_tris(); ++s)
+      if (wall_marks->value(s) != 0)
+        for (auto n : mesh.tri(s)) on_changed_wall[n] = 1;
+  std::vector<std::int64_t> touches(ids.size(), 0);
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    if (mesh.tet_ghost[t] != kOwned || !to_cut.count(planned[t])) continue;
+    const auto v = mesh.tet(t);
+    if (std::none_of(v.begin(), v.end(), [&](LocalId n) { return on_changed_wall[n] != 0; })) continue;
+    touches[static_cast<std::size_t>(std::lower_bound(ids.begin(), ids.end(), planned[t]) - ids.begin())] = 1;
+  }
+  touches = comm.sum(std::move(touches));
+  std::set<GlobalId> out;
+  for (std::size_t i = 0; i < ids.size(); ++i)
+    if (touches[i] > 0) out.insert(ids[i]);
+  return out;
+}
+
+// Step 5, where the tets are: a margin tet of a cut region joins the part of the tet across
+// its face that the parts reached first, the one with the smallest id if several reached it
+// in the same round (as a breadth-first walk over the region's faces in id order would);
+// those no face path inside the region reaches join `unreached_part`'s part. A round reaches
+// at least one tet or is the last. Collective.
+void spread_parts_to_margins(const Mesh& mesh, const std::vector<GlobalId>& planned,
+                             const std::unordered_map<GlobalId, GlobalId>& unreached_part, SplitResult& result,
+                             const Comm& comm, Topology& topology) {
+  const auto& neighbour = topology.face_neighbours();
+  const Halo& halo = topology.tet_halo();
+  std::vector<GlobalId> part(mesh.num_tets(), -1);
+  std::vector<std::size_t> waiting;  // owned margin tets not reached yet
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    if (!unreached_part.count(planned[t])) continue;
+    if (result.region[t] >= 0) {
+      part[t] = result.planned[t];
+    } else if (mesh.tet_ghost[t] == kOwned) {
+      waiting.push_back(t);
+    }
+  }
+  for (std::int64_t reached = 1; comm.sum(reached) > 0;) {
+    std::vector<std::pair<std::size_t, GlobalId>> joins;
+    for (auto t : waiting) {
+      GlobalId from = -1, part_from = -1;
+      for (int k = 0; k < 4; ++k) {
+        const LocalId n = neighbour[4 * t + k];
+        if (n < 0 || planned[n] != planned[t] || part[n] < 0) continue;
+        if (from < 0 || mesh.tet_gid[n] < from) from = mesh.tet_gid[n], part_from = part[n];
+      }
+      if (part_from >= 0) joins.emplace_back(t, part_from);
+    }
+    for (const auto& [t, p] : joins) part[t] = p;
+    waiting.erase(std::remove_if(waiting.begin(), waiting.end(), [&](std::size_t t) { return part[t] >= 0; }),
+                  waiting.end());
+    halo.sync(comm, part);
+    reached = static_cast<std::int64_t>(joins.size());
+  }
+  for (auto t : waiting) part[t] = unreached_part.at(planned[t]);
+  halo.sync(comm, part);
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    if (result.region[t] < 0 && part[t] >= 0) result.planned[t] = part[t];
 }
 
 }  // namespace
@@ -668,15 +760,9 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
     }
   if (to_cut.empty()) return result;
 
-  // Gather each region's graph on its host.
+  // Gather each region's marked tets on its host.
   const auto& neighbour = topology.face_neighbours();
-  // A marked wall triangle is remeshed with the wall patch around it, by the one fill whose
-  // region holds it: such a region is not cut.
-  std::vector<std::uint8_t> on_changed_wall(mesh.num_nodes(), 0);
-  if (const Field* wall_marks = mesh.tri_fields.find(kRemeshMark))
-    for (std::size_t s = 0; s < mesh.num_tris(); ++s)
-      if (wall_marks->value(s) != 0)
-        for (auto n : mesh.tri(s)) on_changed_wall[n] = 1;
+  const auto walls_changed = regions_on_changed_walls(mesh, planned, to_cut, comm);
   const auto movable_in = movable_nodes(mesh, region, planned);
   const Field* displacement = displacement_field(mesh);
   const Field* mesh_size = mesh.node_fields.find(kMeshSize);
@@ -684,9 +770,12 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
   std::vector<std::vector<TetRecord>> send(comm.size());
   std::vector<std::vector<NodeRecord>> send_nodes(comm.size());
   std::vector<std::vector<LocalId>> sent(comm.size());
-  std::vector<std::vector<std::pair<GlobalId, LocalId>>> nodes_for(comm.size());  // planned id, node
+  // The region a node was last sent for: a node between two regions' tets may go twice,
+  // which the host's merge of the copies absorbs.
+  std::vector<GlobalId> sent_for(mesh.num_nodes(), -1);
+  const auto marked_in = [&](LocalId n, GlobalId id) { return region[n] >= 0 && planned[n] == id; };
   for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
-    if (mesh.tet_ghost[t] != kOwned || planned[t] < 0) continue;
+    if (mesh.tet_ghost[t] != kOwned || region[t] < 0) continue;
     const auto it = to_cut.find(planned[t]);
     if (it == to_cut.end()) continue;
     const int host = it->second.first;
@@ -695,23 +784,18 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
     for (int k = 0; k < 4; ++k) {
       r.node[k] = mesh.node_gid[v[k]];
       const LocalId n = neighbour[4 * t + k];
-      r.across[k] = n < 0 ? kNone : planned[n] == planned[t] ? mesh.tet_gid[n] : kOutside;
-      if (on_changed_wall[v[k]]) r.flags |= kOnChangedWall;
+      r.across[k] = n < 0 ? kNone : marked_in(n, planned[t]) ? mesh.tet_gid[n] : kOutside;
     }
-    if (region[t] >= 0) r.flags |= kMarked;
     r.carried_ratio = carried ? carried->value(t) : 0.0;
     send[host].push_back(r);
     sent[host].push_back(static_cast<LocalId>(t));
-    for (auto n : v) nodes_for[host].emplace_back(planned[t], n);
-  }
-  for (int host = 0; host < comm.size(); ++host) {
-    auto& nodes = nodes_for[host];
-    std::sort(nodes.begin(), nodes.end());
-    nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
-    for (const auto& [id, n] : nodes)
-      send_nodes[host].push_back({id, mesh.node_gid[n], mesh.point(n), old_point(mesh, displacement, n),
+    for (auto n : v) {
+      if (sent_for[n] == planned[t]) continue;
+      sent_for[n] = planned[t];
+      send_nodes[host].push_back({planned[t], mesh.node_gid[n], mesh.point(n), old_point(mesh, displacement, n),
                                   mesh_size ? mesh_size->value(static_cast<std::size_t>(n)) : 0.0,
-                                  movable_in[n] == id ? 1 : 0});
+                                  movable_in[n] == planned[t] ? 1 : 0});
+    }
   }
   const auto gathered = comm.exchange(send);
   const auto gathered_nodes = comm.exchange(send_nodes);
@@ -723,31 +807,32 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
   std::vector<std::vector<SplitOutcome>> outcome(comm.size());
   comm.agree(
       [&] {
-        std::map<GlobalId, std::vector<TetRecord>> by_region;
-        std::map<GlobalId, std::vector<NodeRecord>> nodes_by_region;
-        for (const auto& r : gathered.data) by_region[r.region].push_back(r);
-        for (const auto& r : gathered_nodes.data) nodes_by_region[r.region].push_back(r);
-        std::map<GlobalId, std::unordered_map<GlobalId, TetAnswer>> answer_by_gid;
-        for (auto& [id, records] : by_region) {
-          RegionGraph g = region_graph(std::move(records), std::move(nodes_by_region[id]));
-          const auto cut = cut_region(g, to_cut.at(id).second);
-          auto& answers = answer_by_gid[id];
+        const auto tet_keys = keys_by_region(std::span<const TetRecord>(gathered.data));
+        const auto node_keys = keys_by_region(std::span<const NodeRecord>(gathered_nodes.data));
+        std::vector<TetAnswer> answers(gathered.data.size());
+        for (std::size_t first = 0, first_node = 0; first < tet_keys.size();) {
+          const auto tets = run_of(tet_keys, first);
+          const auto nodes = run_of(node_keys, first_node);
+          first += tets.size(), first_node += nodes.size();
+          const GlobalId id = tets.front().region;
+          RegionGraph g = region_graph(gathered.data, tets, gathered_nodes.data, nodes);
+          const auto cut = cut_region(g, to_cut.at(id).second, walls_changed.count(id) > 0);
           if (cut.outcome != kCut) {
             for (int r = 0; r < comm.size(); ++r) outcome[r].push_back({id, 1, 0, cut.outcome, cut.core});
-            for (std::size_t t = 0; t < g.size(); ++t) answers[g.gid[t]] = {g.marked(t) ? id : -1, id, 0.0};
+            for (std::size_t t = 0; t < g.size(); ++t) answers[g.record[t]] = {id, id, 0.0};
             continue;
           }
           const auto ids = ids_of_parts(g, cut.part);
           const double ratio = removed_per_implied(g, cut.points);
           for (int r = 0; r < comm.size(); ++r) {
-            outcome[r].push_back({id, ids.parts, ids.cut_faces, kCut, cut.core});
+            outcome[r].push_back({id, ids.parts, ids.cut_faces, kCut, cut.core, ids.unreached_part});
             for (auto n : ids.cut_nodes) cut_nodes[r].push_back({n, cut.points[g.node_index(n)]});
           }
-          for (std::size_t t = 0; t < g.size(); ++t)
-            answers[g.gid[t]] = {ids.region[t], ids.planned[t], ids.region[t] >= 0 ? ratio : 0.0};
+          for (std::size_t t = 0; t < g.size(); ++t) answers[g.record[t]] = {ids.region[t], ids.planned[t], ratio};
         }
         for (int r = 0; r < comm.size(); ++r)
-          for (const auto& record : gathered.from(r)) answer[r].push_back(answer_by_gid.at(record.region).at(record.gid));
+          answer[r].assign(answers.begin() + static_cast<std::ptrdiff_t>(gathered.offset[r]),
+                           answers.begin() + static_cast<std::ptrdiff_t>(gathered.offset[r + 1]));
       },
       "splitting a region: ");
   const auto answered = comm.exchange(answer);
@@ -773,6 +858,7 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
     if (it->second != mesh.point(static_cast<LocalId>(n))) result.moved.emplace_back(static_cast<LocalId>(n), it->second);
   }
 
+  std::unordered_map<GlobalId, GlobalId> unreached_part;  // per region cut
   for (const auto& o : comm.exchange(outcome).data) {
     auto it = std::find_if(result.splits.begin(), result.splits.end(),
                            [&](const RegionSplit& s) { return s.region == o.region; });
@@ -780,7 +866,9 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
     it->why = outcome_text(o.outcome);
     it->largest_cluster = o.core;
     result.cut_faces += o.cut_faces;
+    if (o.outcome == kCut) unreached_part.emplace(o.region, o.unreached_part);
   }
+  if (!unreached_part.empty()) spread_parts_to_margins(mesh, planned, unreached_part, result, comm, topology);
   return result;
 }
 

@@ -3,6 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <set>
+#include <tuple>
 #include <nlohmann/json.hpp>
 
 #include "adjacency.hpp"
@@ -11,9 +14,11 @@
 #include "fill.hpp"
 #include "mark.hpp"
 #include "predicates.hpp"
+#include "repartition.hpp"
 #include "split.hpp"
 #include "stages.hpp"
 #include "support.hpp"
+#include "topology.hpp"
 
 using namespace remesh;
 
@@ -103,6 +108,68 @@ std::vector<std::vector<double>> walls_on_rank0(const Mesh& mesh, const Comm& co
   for (std::size_t k = 0; k + 9 <= all.size(); k += 9) out.emplace_back(all.begin() + k, all.begin() + k + 9);
   std::sort(out.begin(), out.end());
   return out;
+}
+
+// What split_oversized_regions made of every tet and cut node, by global id, on rank 0.
+struct SplitByIds {
+  struct Tet {
+    GlobalId gid, region, planned;
+    double removed_per_implied;
+  };
+  struct CutNode {
+    GlobalId gid;
+    Point at;
+  };
+  std::vector<Tet> tets;
+  std::vector<CutNode> cut_nodes;
+};
+
+SplitByIds split_by_ids(const Mesh& mesh, const SplitResult& split, const Comm& comm) {
+  std::vector<std::vector<SplitByIds::Tet>> tets(comm.size());
+  std::vector<std::vector<SplitByIds::CutNode>> nodes(comm.size());
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    if (mesh.tet_ghost[t] == kOwned)
+      tets[0].push_back({mesh.tet_gid[t], split.region[t], split.planned[t], split.removed_per_implied[t]});
+  std::map<LocalId, Point> moved(split.moved.begin(), split.moved.end());
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n)
+    if (split.cut_node[n] > 0) {
+      const auto it = moved.find(static_cast<LocalId>(n));
+      nodes[0].push_back({mesh.node_gid[n], it != moved.end() ? it->second : mesh.point(static_cast<LocalId>(n))});
+    }
+  SplitByIds out{comm.exchange(tets).data, comm.exchange(nodes).data};
+  std::sort(out.tets.begin(), out.tets.end(), [](const auto& a, const auto& b) { return a.gid < b.gid; });
+  // Every rank holding a cut node sends it: copies that disagree stay apart.
+  std::sort(out.cut_nodes.begin(), out.cut_nodes.end(),
+            [](const auto& a, const auto& b) { return std::tie(a.gid, a.at) < std::tie(b.gid, b.at); });
+  out.cut_nodes.erase(std::unique(out.cut_nodes.begin(), out.cut_nodes.end(),
+                                  [](const auto& a, const auto& b) { return a.gid == b.gid && a.at == b.at; }),
+                      out.cut_nodes.end());
+  return out;
+}
+
+bool operator==(const SplitByIds::Tet& a, const SplitByIds::Tet& b) {
+  return a.gid == b.gid && a.region == b.region && a.planned == b.planned && a.removed_per_implied == b.removed_per_implied;
+}
+bool operator==(const SplitByIds::CutNode& a, const SplitByIds::CutNode& b) { return a.gid == b.gid && a.at == b.at; }
+
+// The tangled cube's region with a margin of two layers, split into three parts.
+SplitByIds split_in_three(const Comm& comm, std::int64_t* margin_tets_moved = nullptr) {
+  Mesh mesh = cube_with_tangled_region(comm);
+  Topology topology(mesh, comm);
+  const auto region = region_ids(mesh);
+  const auto planned = regions_with_margin(mesh, region, 2, comm, &topology);
+  SplitOptions options;
+  options.split_above = 1.2;
+  options.min_tets = 0;
+  const auto split = split_oversized_regions(mesh, region, planned, 3, options, comm, topology);
+  if (margin_tets_moved) {
+    // Margin tets whose part is not the first part's: the margin was spread, not left whole.
+    std::int64_t moved = 0;
+    for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+      moved += mesh.tet_ghost[t] == kOwned && region[t] < 0 && planned[t] >= 0 && split.planned[t] != planned[t];
+    *margin_tets_moved = comm.sum(moved);
+  }
+  return split_by_ids(mesh, split, comm);
 }
 
 RemeshOptions delaunay_fill() {
@@ -237,4 +304,21 @@ TEST_CASE("regions no larger than the threshold are never split", "[Parallel][sp
   report = repartition_stage(spots, comm, no_margin);
   CHECK(nlohmann::json::parse(report.stats.dump())["split_regions"].empty());
   CHECK_FALSE(spots.node_fields.find(kRegionCut));
+}
+
+TEST_CASE("a region's parts, its margin's and its cut nodes are the same on any rank count", "[Parallel][split]") {
+  Comm comm;
+  Comm self(MPI_COMM_SELF);
+  std::int64_t margin_moved = 0;
+  const auto here = split_in_three(comm, &margin_moved);
+  CHECK(margin_moved > 0);
+  if (comm.rank() != 0) return;
+  std::set<GlobalId> parts;
+  for (const auto& t : here.tets)
+    if (t.region >= 0) parts.insert(t.planned);
+  CHECK(parts.size() == 3);
+  CHECK_FALSE(here.cut_nodes.empty());
+  const auto alone = split_in_three(self);
+  CHECK(here.tets == alone.tets);
+  CHECK(here.cut_nodes == alone.cut_nodes);
 }

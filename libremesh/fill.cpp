@@ -430,7 +430,7 @@ bool worst_forced_by_walls(const FilledHole& filled, const HoleBoundary& boundar
 constexpr double kSameQuality = 1e-9;  // relative
 double target_tets(const FilledHole& filled, const ReplacedQuality& replaced) {
   if (replaced.removed_tets <= 0) return filled.implied_tets;
-  return replaced.count_scale * (replaced.removed_per_implied > 0 ? replaced.removed_per_implied * filled.implied_tets
+  return replaced.count_scale * (replaced.removed_per_implied > 0 ? replaced.removed_per_implied * replaced.removed_implied
                                                                   : static_cast<double>(replaced.removed_tets));
 }
 

@@ -163,14 +163,20 @@ struct ReplacedQuality {
   // (fill_stage), so that the fills' own errors, each within its tolerance, do not add up over
   // a run (docs/design.md, "Size").
   double count_scale = 1;
-  // In a part of a split region (CountPerImplied, split.hpp): the fill makes its own implied
-  // count times this (times count_scale) instead of removed_tets, the whole region's count
-  // shared out by spacing; 0 elsewhere.
+  // In a part of a split region (CountPerImplied, split.hpp): the fill makes removed_implied
+  // times this (times count_scale) instead of removed_tets, the whole region's count shared out
+  // by spacing; 0 elsewhere.
   double removed_per_implied = 0;
+  // The tets MeshSize implies over the removed tets, each at the mean of its corners', as the
+  // split's host measured the region: the parts' counts then add up to the region's. Measured
+  // over each fill's own tets instead, they added up to more, and most parts were filled twice
+  // for size (docs/design.md, "Split").
+  double removed_implied = 0;
   bool operator==(const ReplacedQuality&) const = default;
 };
 // The tets a fill is to make: those it removes (times count_scale) where it keeps their count,
-// or its share of a split region's (removed_per_implied), else those its target implies; and
+// or its share of a split region's (removed_per_implied times removed_implied), else those its
+// target implies; and
 // how far off that its count is (relative).
 double target_tets(const FilledHole& filled, const ReplacedQuality& replaced);
 double count_error(const FilledHole& filled, const ReplacedQuality& replaced);

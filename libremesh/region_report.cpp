@@ -53,7 +53,8 @@ void each_field(T& t, Visit&& visit) {
 template <same_record<ReplacedQuality> T, class Visit>
 void each_field(T& q, Visit&& visit) {
   visit("max_lambda", q.max_sliver), visit("max_kappa", q.max_skewness), visit("removed_tets", q.removed_tets),
-      visit("count_scale", q.count_scale), visit("removed_per_implied", q.removed_per_implied);
+      visit("count_scale", q.count_scale), visit("removed_per_implied", q.removed_per_implied),
+      visit("removed_implied", q.removed_implied);
 }
 
 template <same_record<EdgeLengths> T, class Visit>

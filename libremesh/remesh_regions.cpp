@@ -224,6 +224,19 @@ OldCellsSoon old_cells_soon(const Mesh& mesh, std::vector<LocalId> tets, std::ve
   return built.get_future().share();
 }
 
+// The tets MeshSize implies over `tets`, each at the mean of its corners' (split.cpp's host
+// measures a region so).
+double implied_over(const Mesh& mesh, std::span<const double> node_size, const std::vector<LocalId>& tets) {
+  double implied = 0;
+  for (auto t : tets) {
+    const auto v = mesh.tet(static_cast<std::size_t>(t));
+    double h = 0;
+    for (auto n : v) h += node_size[static_cast<std::size_t>(n)] / 4;
+    implied += implied_tets(signed_volume(mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2]), mesh.point(v[3])), h);
+  }
+  return implied;
+}
+
 // The target edge length inside a hole as remesh-mark will judge it: the spec's, or MeshSize
 // blended like any point data.
 SizeAt plain_target(const SizeSpec* spec, std::span<const double> node_size, const OldCellsSoon& old) {
@@ -479,6 +492,7 @@ class HoleFilling {
       if (share_)
         for (auto t : hole.tets)
           hole.replaced.removed_per_implied = std::max(hole.replaced.removed_per_implied, share_->value(static_cast<std::size_t>(t)));
+      if (hole.replaced.removed_per_implied > 0) hole.replaced.removed_implied = implied_over(c_.mesh, c_.node_size, hole.tets);
     }
     const bool may_enlarge = hole.enlargements < c_.options.max_enlarge;
     if (hole.finer.empty()) {

@@ -65,8 +65,9 @@ TEST_CASE("a part of a split region makes its share of the region's count and le
   replaced.count_scale = 1.05;
   CHECK(target_tets(filled, replaced) == Approx(1.05 * 700));
   replaced.removed_per_implied = 0.9;  // the region's: its parts differ from it by spacing alone
-  CHECK(target_tets(filled, replaced) == Approx(1.05 * 0.9 * 1000));
-  CHECK(count_error(filled, replaced) == Approx(1100 / (1.05 * 900.0) - 1));
+  replaced.removed_implied = 800;      // over the tets it removes, not over the fill's own
+  CHECK(target_tets(filled, replaced) == Approx(1.05 * 0.9 * 800));
+  CHECK(count_error(filled, replaced) == Approx(1100 / (1.05 * 720.0) - 1));
 
   // Two tets on one boundary triangle (0 1 2): a good one and a flat one, the one past the
   // limits (as finish_fill lists it). Poor only near the cut when a corner of the flat one, or

@@ -176,8 +176,7 @@ struct ReplacedQuality {
 };
 // The tets a fill is to make: those it removes (times count_scale) where it keeps their count,
 // or its share of a split region's (removed_per_implied times removed_implied), else those its
-// target implies; and
-// how far off that its count is (relative).
+// target implies; and how far off that its count is (relative).
 double target_tets(const FilledHole& filled, const ReplacedQuality& replaced);
 double count_error(const FilledHole& filled, const ReplacedQuality& replaced);
 // A fill within the limits gives way to one past them (no worse than the tets it replaces)

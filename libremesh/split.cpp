@@ -41,6 +41,7 @@
 #include <tuple>
 #include <unordered_map>
 
+#include "format.hpp"
 #include "halo.hpp"
 #include "intersect.hpp"
 #include "mark.hpp"
@@ -755,6 +756,11 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
   for (const auto& r : infos)
     if (static_cast<double>(r.tets) > options.split_above * mean && r.tets >= options.min_tets) {
       const int k = std::max(2, static_cast<int>(std::lround(static_cast<double>(r.tets) / mean)));
+      if (k < options.min_parts) {
+        result.splits.push_back({r.id, r.tets, 1, format("%d parts would not pay for the cut (--split-min-parts %d)", k,
+                                                         options.min_parts)});
+        continue;
+      }
       to_cut.emplace(r.id, std::make_pair(r.host, k));
       result.splits.push_back({r.id, r.tets, 1, {}});
     }

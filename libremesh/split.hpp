@@ -31,12 +31,15 @@ constexpr const char* kRegionCut = "RegionCut";
 constexpr const char* kCountPerImplied = "CountPerImplied";
 
 struct SplitOptions {
-  // Times the mean work per part; 0 (the default): never split. Off by default: on a large
-  // region the host's serial cut costs more than the fill it spreads (docs/design.md, "Split").
-  double split_above = 0;
+  // Times the mean work per part; 0: never split.
+  double split_above = 1.2;
   // Nor below this many tets with the margin: a fill that small is quicker than the second
   // pass over its cut would be.
   std::int64_t min_tets = 10000;
+  // Nor into fewer parts than this: the host's serial cut costs a third to a half of the
+  // region's fill on one rank, so two parts leave the cycle as long or longer (docs/design.md,
+  // "Split").
+  int min_parts = 3;
 };
 
 struct RegionSplit {

@@ -187,6 +187,7 @@ void validate(const RepartitionStageOptions& options) {
   require_range(ranges::tolerance, options.plan.tolerance);
   require_range(ranges::margin, options.margin);
   require_range(ranges::split_above, options.split.split_above);
+  require_range(ranges::split_min_parts, options.split.min_parts);
 }
 
 namespace {

@@ -218,8 +218,12 @@ void declare_repartition_flags(CLI::App& app, RepartitionStageOptions& options) 
       ->capture_default_str();
   app.add_option("--split-above", options.split.split_above,
                  in_range("a region whose work (its tets with the margin) is more than this many times the mean "
-                          "work per rank is cut into parts that several ranks fill (0: never; try 1.2)",
+                          "work per rank is cut into parts that several ranks fill (0: never)",
                           ranges::split_above))
+      ->capture_default_str();
+  app.add_option("--split-min-parts", options.split.min_parts,
+                 in_range("nor into fewer parts than this (the cut costs a third to a half of the region's fill on one rank)",
+                          ranges::split_min_parts))
       ->capture_default_str();
 }
 

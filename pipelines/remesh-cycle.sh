@@ -7,11 +7,11 @@
 # merge again before balance (cut-* stages), as in remesh-cycle.
 #
 #   remesh-cycle.sh IN.pvtu OUT.pvtu [-n RANKS] [--keep DIR] [--size-spec SPEC]
-#                   [--max-enlarge N] [--margin N] [--split-above F] [--filler gmsh|cgal]
-#                   [--size-factor F] [--fill-threads N]
+#                   [--max-enlarge N] [--margin N] [--split-above F] [--split-min-parts K]
+#                   [--filler gmsh|cgal] [--size-factor F] [--fill-threads N]
 #
-# --max-enlarge, --filler, --size-factor and --fill-threads go to remesh-fill, --margin and
-# --split-above to remesh-repartition
+# --max-enlarge, --filler, --size-factor and --fill-threads go to remesh-fill, --margin,
+# --split-above and --split-min-parts to remesh-repartition
 # (defaults: theirs; a margin below the enlargements can make a fill fail where it reaches
 # another rank).
 # RANKS must equal IN's piece count (default: that count). --keep DIR leaves every stage's
@@ -22,7 +22,7 @@
 set -eu
 usage() {
   echo "usage: remesh-cycle.sh IN.pvtu OUT.pvtu [-n RANKS] [--keep DIR] [--size-spec SPEC] [--max-enlarge N] [--margin N]" \
-    "[--split-above F] [--filler gmsh|cgal] [--size-factor F] [--fill-threads N]" >&2
+    "[--split-above F] [--split-min-parts K] [--filler gmsh|cgal] [--size-factor F] [--fill-threads N]" >&2
   exit 2
 }
 [ $# -ge 2 ] || usage
@@ -35,7 +35,7 @@ while [ $# -gt 0 ]; do
     --keep) [ $# -ge 2 ] || usage; keep=$2; shift 2 ;;
     --size-spec) [ $# -ge 2 ] || usage; spec=$2; shift 2 ;;
     --max-enlarge | --filler | --size-factor | --fill-threads) [ $# -ge 2 ] || usage; fill_options="$fill_options $1 $2"; shift 2 ;;
-    --margin | --split-above) [ $# -ge 2 ] || usage; repartition_options="$repartition_options $1 $2"; shift 2 ;;
+    --margin | --split-above | --split-min-parts) [ $# -ge 2 ] || usage; repartition_options="$repartition_options $1 $2"; shift 2 ;;
     *) usage ;;
   esac
 done

@@ -195,6 +195,7 @@ TEST_CASE("a region over the threshold is cut into one part per rank, through it
   options.margin = 1;
   options.split.split_above = 1.2;
   options.split.min_tets = 0;  // the region is far smaller than what is worth splitting
+  options.split.min_parts = 2;  // and two parts are cut too, to run this at two ranks
   auto report = repartition_stage(mesh, comm, options);
   const auto stats = nlohmann::json::parse(report.stats.dump());
   const auto& splits = stats["split_regions"];
@@ -286,6 +287,23 @@ TEST_CASE("regions no larger than the threshold are never split", "[Parallel][sp
   high_floor.split.min_tets = 1000000;
   report = repartition_stage(small, comm, high_floor);
   CHECK(nlohmann::json::parse(report.stats.dump())["split_regions"].empty());
+
+  // Over the threshold and large enough, but in two parts, which would not pay for the cut:
+  // whole, and said why. Asked for, two parts are cut.
+  Mesh pair = cube_with_one_region(comm);
+  Topology topology(pair, comm);
+  const auto region = region_ids(pair);
+  SplitOptions defaults;
+  defaults.min_tets = 0;
+  const auto whole = split_oversized_regions(pair, region, region, 2, defaults, comm, topology);
+  REQUIRE(whole.splits.size() == 1);
+  CHECK(whole.regions_cut() == 0);
+  CHECK(whole.splits[0].why.find("2 parts would not pay") != std::string::npos);
+  SplitOptions two = defaults;
+  two.min_parts = 2;
+  const auto cut = split_oversized_regions(pair, region, region, 2, two, comm, topology);
+  CHECK(cut.regions_cut() == 1);
+  CHECK(cut.splits[0].parts == 2);
 
   // Many small regions, each with no margin (with the default's, their margins touch and make
   // one): none is above 1.2 times the mean work.

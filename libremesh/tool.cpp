@@ -222,7 +222,8 @@ void declare_repartition_flags(CLI::App& app, RepartitionStageOptions& options) 
                           ranges::split_above))
       ->capture_default_str();
   app.add_option("--split-min-parts", options.split.min_parts,
-                 in_range("nor into fewer parts than this (the cut costs a third to a half of the region's fill on one rank)",
+                 in_range("nor into fewer parts than this (the cut costs a third to a half of the region's fill "
+                          "on one rank)",
                           ranges::split_min_parts))
       ->capture_default_str();
 }

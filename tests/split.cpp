@@ -270,7 +270,7 @@ TEST_CASE("a region over the threshold is cut into one part per rank, through it
   CHECK(check_mesh(mesh, comm).valid());
 }
 
-TEST_CASE("regions no larger than the threshold are never split", "[Parallel][split]") {
+TEST_CASE("regions below the threshold, the size floor or the parts floor are not split", "[Parallel][split]") {
   Comm comm;
   Mesh mesh = cube_with_one_region(comm);
   RepartitionStageOptions options;

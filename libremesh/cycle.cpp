@@ -1,6 +1,8 @@
 #include "cycle.hpp"
 
 #include <chrono>
+#include <iterator>
+#include <string>
 
 namespace remesh {
 
@@ -13,20 +15,41 @@ void validate(const CycleOptions& options) {
 
 namespace {
 
-// The second pass over the cuts of the regions the repartition split: the tets around them
-// remeshed as regions of their own, so that nothing shows where a cut ran. Its own splits
-// are not gone over again (balance drops RegionCut).
+// The passes over the cuts of the regions the repartition split: the tets around them
+// remeshed as regions of their own, so that nothing shows where a cut ran. The first may split
+// again (around many cuts its region is most of the work, on 16 ranks 319k of the 408k-tet
+// region's tets); the last never does: a part's fill accepts poor tets next to its cut
+// because a later pass remeshes them, and after the last there is none.
+constexpr int kCutPasses = 2;
+constexpr const char* kPassStages[] = {"mark", "colour", "repartition", "fill", "merge"};
+
+std::string cut_pass_prefix(int pass) { return pass == 1 ? "cut-" : "cut" + std::to_string(pass) + "-"; }
+
 template <class Stage>
 void remesh_near_cuts(Mesh& mesh, const Comm& comm, const CycleOptions& options, const SizeSpec* spec,
                       HoleFiller& filler, Stopwatch* clock, Topology& topology, Geometry* geometry, Stage&& stage) {
-  stage("cut-mark", [&] { return near_cuts_stage(mesh, comm, clock, &topology); });
-  stage("cut-colour", [&] { return colour_stage(mesh, comm, clock, &topology); });
-  stage("cut-repartition", [&] { return repartition_stage(mesh, comm, options.repartition, clock, &topology); });
-  stage("cut-fill", [&] { return fill_stage(mesh, comm, options.fill, spec, filler, clock, true, &topology, geometry); });
-  stage("cut-merge", [&] { return merge_stage(mesh, comm, clock, &topology, FilledPieces::InMemory); });
+  for (int pass = 1; pass <= kCutPasses && mesh.node_fields.find(kRegionCut); ++pass) {
+    const std::string name = cut_pass_prefix(pass);
+    RepartitionStageOptions repartition = options.repartition;
+    if (pass == kCutPasses) repartition.split.split_above = 0;
+    stage(name + "mark", [&] { return near_cuts_stage(mesh, comm, clock, &topology); });
+    stage(name + "colour", [&] { return colour_stage(mesh, comm, clock, &topology); });
+    stage(name + "repartition", [&] { return repartition_stage(mesh, comm, repartition, clock, &topology); });
+    stage(name + "fill",
+          [&] { return fill_stage(mesh, comm, options.fill, spec, filler, clock, true, &topology, geometry); });
+    stage(name + "merge", [&] { return merge_stage(mesh, comm, clock, &topology, FilledPieces::InMemory); });
+  }
 }
 
 }  // namespace
+
+std::vector<std::string> cycle_stage_names() {
+  std::vector<std::string> names(std::begin(kPassStages), std::end(kPassStages));
+  for (int pass = 1; pass <= kCutPasses; ++pass)
+    for (const char* stage : kPassStages) names.push_back(cut_pass_prefix(pass) + stage);
+  names.push_back("balance");
+  return names;
+}
 
 std::vector<CycleStage> run_cycle(Mesh& mesh, const Comm& comm, const CycleOptions& options, const SizeSpec* spec,
                                   HoleFiller& filler, Stopwatch* clock, const StageDone& done,

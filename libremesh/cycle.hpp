@@ -35,6 +35,10 @@ struct CycleStage {
 // Called after each stage with the mesh as that stage left it. Collective.
 using StageDone = std::function<void(const CycleStage& stage, Mesh& mesh)>;
 
+// Every stage run_cycle may run, in order: the passes over a split region's cuts are
+// "cut-mark" to "cut-merge", then "cut2-mark" to "cut2-merge".
+std::vector<std::string> cycle_stage_names();
+
 // Runs the cycle on `mesh` (a valid distributed mesh with ghosts; `spec` attached to it, or
 // null for the mesh's MeshSize). `filler` is the run's one hole filler, made from
 // options.fill.fill. Returns the stages run, in order. Collective; a stage's failure is a

@@ -13,7 +13,7 @@
 // neighbours are on the cut); the fills accept poor tets touching them without growing (a
 // second pass remeshes there), and after the fill the second pass (mark_near_cuts, then colour,
 // repartition, fill and merge as usual) remeshes the tets around them, so that nothing is left
-// of the cut.
+// of the cut; where that pass split again, a third one, unsplit, goes over its cuts (cycle.cpp).
 #include <cstdint>
 #include <string>
 #include <utility>

@@ -4,7 +4,8 @@
 # touched, and OUT appears only when every stage has succeeded. When mark finds nothing to
 # remesh the cycle goes straight to balance (mesh motion alone). When remesh-repartition split
 # a region across ranks, the tets around its cut go through colour, repartition, fill and
-# merge again before balance (cut-* stages), as in remesh-cycle.
+# merge again before balance (cut-* stages), and if that pass split again, once more without
+# splitting (cut2-* stages), as in remesh-cycle.
 #
 #   remesh-cycle.sh IN.pvtu OUT.pvtu [-n RANKS] [--keep DIR] [--size-spec SPEC]
 #                   [--max-enlarge N] [--margin N] [--split-above F] [--split-min-parts K]
@@ -28,14 +29,15 @@ usage() {
 [ $# -ge 2 ] || usage
 in=$1 out=$2
 shift 2
-ranks= keep= spec= fill_options= repartition_options=
+ranks= keep= spec= fill_options= margin_option= split_options=
 while [ $# -gt 0 ]; do
   case $1 in
     -n) [ $# -ge 2 ] || usage; ranks=$2; shift 2 ;;
     --keep) [ $# -ge 2 ] || usage; keep=$2; shift 2 ;;
     --size-spec) [ $# -ge 2 ] || usage; spec=$2; shift 2 ;;
     --max-enlarge | --filler | --size-factor | --fill-threads) [ $# -ge 2 ] || usage; fill_options="$fill_options $1 $2"; shift 2 ;;
-    --margin | --split-above | --split-min-parts) [ $# -ge 2 ] || usage; repartition_options="$repartition_options $1 $2"; shift 2 ;;
+    --margin) [ $# -ge 2 ] || usage; margin_option="$1 $2"; shift 2 ;;
+    --split-above | --split-min-parts) [ $# -ge 2 ] || usage; split_options="$split_options $1 $2"; shift 2 ;;
     *) usage ;;
   esac
 done
@@ -81,24 +83,28 @@ if grep -q '"marked": 0,' "$work/mark.json"; then
 fi
 stage colour remesh-colour -i "$work/marked.pvtu" -o "$work/coloured.pvtu" --stats "$work/colour.json"
 # shellcheck disable=SC2086
-stage repartition remesh-repartition -i "$work/coloured.pvtu" -o "$work/local.pvtu" $repartition_options \
+stage repartition remesh-repartition -i "$work/coloured.pvtu" -o "$work/local.pvtu" $margin_option $split_options \
   --stats "$work/repartition.json"
 # shellcheck disable=SC2086
 stage fill remesh-fill -i "$work/local.pvtu" -o "$work/filled.pvtu" $spec_option $fill_options --stats "$work/fill.json"
 stage merge remesh-merge -i "$work/filled.pvtu" -o "$work/merged.pvtu" --stats "$work/merge.json"
 merged=$work/merged.pvtu
-if grep -q 'Name="RegionCut"' "$merged"; then
-  # A region was split across ranks: the tets around its cut are remeshed again (remesh-cycle's
-  # second pass).
-  stage cut-mark remesh-mark --near-cuts -i "$merged" -o "$work/cut-marked.pvtu" --stats "$work/cut-mark.json"
-  stage cut-colour remesh-colour -i "$work/cut-marked.pvtu" -o "$work/cut-coloured.pvtu" --stats "$work/cut-colour.json"
+# A region was split across ranks: the tets around its cut are remeshed again (remesh-cycle's
+# passes over the cuts); the last pass splits nothing, so it leaves no cut behind.
+for pass in cut cut2; do
+  grep -q 'Name="RegionCut"' "$merged" || break
+  pass_split=$split_options
+  [ "$pass" = cut2 ] && pass_split="--split-above 0"
+  stage $pass-mark remesh-mark --near-cuts -i "$merged" -o "$work/$pass-marked.pvtu" --stats "$work/$pass-mark.json"
+  stage $pass-colour remesh-colour -i "$work/$pass-marked.pvtu" -o "$work/$pass-coloured.pvtu" \
+    --stats "$work/$pass-colour.json"
   # shellcheck disable=SC2086
-  stage cut-repartition remesh-repartition -i "$work/cut-coloured.pvtu" -o "$work/cut-local.pvtu" $repartition_options \
-    --stats "$work/cut-repartition.json"
+  stage $pass-repartition remesh-repartition -i "$work/$pass-coloured.pvtu" -o "$work/$pass-local.pvtu" \
+    $margin_option $pass_split --stats "$work/$pass-repartition.json"
   # shellcheck disable=SC2086
-  stage cut-fill remesh-fill -i "$work/cut-local.pvtu" -o "$work/cut-filled.pvtu" $spec_option $fill_options \
-    --stats "$work/cut-fill.json"
-  stage cut-merge remesh-merge -i "$work/cut-filled.pvtu" -o "$work/cut-merged.pvtu" --stats "$work/cut-merge.json"
-  merged=$work/cut-merged.pvtu
-fi
+  stage $pass-fill remesh-fill -i "$work/$pass-local.pvtu" -o "$work/$pass-filled.pvtu" $spec_option $fill_options \
+    --stats "$work/$pass-fill.json"
+  stage $pass-merge remesh-merge -i "$work/$pass-filled.pvtu" -o "$work/$pass-merged.pvtu" --stats "$work/$pass-merge.json"
+  merged=$work/$pass-merged.pvtu
+done
 stage balance remesh-balance -i "$merged" -o "$out" --stats "$work/balance.json"

@@ -48,9 +48,7 @@ int main(int argc, char** argv) {
         remesh::validate(options);
 
         auto spec = remesh::load_size_spec(spec_path, comm);
-        const std::vector<std::string> stages{"mark",       "colour",          "repartition", "fill",
-                                              "merge",      "cut-mark",        "cut-colour",  "cut-repartition",
-                                              "cut-fill",   "cut-merge",       "balance"};
+        const auto stages = remesh::cycle_stage_names();
         if (!keep.empty()) {
           comm.agree([&] {
             if (comm.rank() == 0) std::filesystem::create_directories(keep);

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <map>
 
+#include <nlohmann/json.hpp>
+
 #include "check.hpp"
 #include "cycle.hpp"
 #include "vtu_read.hpp"
@@ -54,8 +56,9 @@ TEST_CASE("every stage's mesh in the cycle is the one its tool makes from the la
   run_cycle(mesh, comm, options, nullptr, filler, nullptr, [&](const CycleStage& stage, Mesh& now) {
     in_memory.emplace_back(stage.name, content_digest(now, comm));
   });
-  // Six stages, and five more over the cut where a region was split (on more than one rank).
-  REQUIRE((in_memory.size() == 6 || (comm.size() > 1 && in_memory.size() == 11)));
+  // Six stages, five more over the cut where a region was split (on more than one rank), and
+  // five more again where that pass split too.
+  REQUIRE((in_memory.size() == 6 || (comm.size() > 1 && (in_memory.size() == 11 || in_memory.size() == 16))));
 
   // Through files, as the tools run: each stage reads what the one before wrote.
   std::string previous = folder + "/moved.pvtu";
@@ -69,11 +72,11 @@ TEST_CASE("every stage's mesh in the cycle is the one its tool makes from the la
   MarkOptions marking = options.mark;
   marking.motion = true;
   std::vector<std::pair<std::string, std::uint64_t>> by_files;
-  auto pass = [&](const std::string& prefix) {
+  auto pass = [&](const std::string& prefix, const RepartitionStageOptions& repartition) {
     by_files.emplace_back(prefix + "colour", through_file(prefix + "colour", Validation::Full,
                                                           [&](Mesh& m) { colour_stage(m, comm); }));
     by_files.emplace_back(prefix + "repartition", through_file(prefix + "repartition", Validation::Full, [&](Mesh& m) {
-                            repartition_stage(m, comm, options.repartition);
+                            repartition_stage(m, comm, repartition);
                           }));
     by_files.emplace_back(prefix + "fill", through_file(prefix + "fill", Validation::Full, [&](Mesh& m) {
                             fill_stage(m, comm, options.fill, nullptr, filler_of_the_tool);
@@ -82,11 +85,14 @@ TEST_CASE("every stage's mesh in the cycle is the one its tool makes from the la
                                                          [&](Mesh& m) { merge_stage(m, comm); }));
   };
   by_files.emplace_back("mark", through_file("mark", Validation::Full, [&](Mesh& m) { mark_stage(m, comm, marking, nullptr); }));
-  pass("");
-  if (read_pvtu(previous, comm, PieceCount::OnePerRank).node_fields.find(kRegionCut)) {
-    by_files.emplace_back("cut-mark", through_file("cut-mark", Validation::Full,
-                                                   [&](Mesh& m) { near_cuts_stage(m, comm); }));
-    pass("cut-");
+  pass("", options.repartition);
+  RepartitionStageOptions unsplit = options.repartition;
+  unsplit.split.split_above = 0;
+  for (const auto& [prefix, repartition] : {std::pair{"cut-", options.repartition}, std::pair{"cut2-", unsplit}}) {
+    if (!read_pvtu(previous, comm, PieceCount::OnePerRank).node_fields.find(kRegionCut)) break;
+    const std::string mark = std::string(prefix) + "mark";
+    by_files.emplace_back(mark, through_file(mark, Validation::Full, [&](Mesh& m) { near_cuts_stage(m, comm); }));
+    pass(prefix, repartition);
   }
   by_files.emplace_back("balance", through_file("balance", Validation::Full,
                                                 [&](Mesh& m) { balance_stage(m, comm, options.balance); }));
@@ -126,11 +132,40 @@ TEST_CASE("three motion and cycle steps in memory stay valid; the regions do not
     const std::vector<std::string> one_pass{"mark", "colour", "repartition", "fill", "merge", "balance"};
     const std::vector<std::string> with_cut{"mark",      "colour",     "repartition",     "fill",     "merge", "cut-mark",
                                             "cut-colour", "cut-repartition", "cut-fill", "cut-merge", "balance"};
-    CHECK((names == one_pass || names == with_cut));
+    auto with_two_cuts = with_cut;
+    with_two_cuts.insert(with_two_cuts.end() - 1,
+                         {"cut2-mark", "cut2-colour", "cut2-repartition", "cut2-fill", "cut2-merge"});
+    CHECK((names == one_pass || names == with_cut || names == with_two_cuts));
     CHECK(check_mesh(mesh, comm).valid());
     if (step == 1 && comm.rank() == 0) CHECK(regions == alone);
     // The fill's intermediate state does not escape: every entity numbered, ghosts rebuilt.
     CHECK(std::count(mesh.tet_gid.begin(), mesh.tet_gid.end(), -1) == 0);
     CHECK(std::count(mesh.node_gid.begin(), mesh.node_gid.end(), -1) == 0);
   }
+}
+
+TEST_CASE("where the pass over a cut splits again, a last pass goes over its cuts without splitting",
+          "[Parallel][cycle]") {
+  Comm comm;
+  if (comm.size() == 1) return;  // nothing is split on one rank
+  auto options = deterministic();
+  options.repartition.split.min_tets = 0;  // the demo's regions are far smaller than worth splitting
+  options.repartition.split.min_parts = 2;
+  HoleFiller filler(options.fill.fill);
+  Mesh mesh = demo_mesh(comm);
+  move_patch(mesh, drop(0.0), comm);
+  std::map<std::string, int> regions_cut;
+  run_cycle(mesh, comm, options, nullptr, filler, nullptr, [&](const CycleStage& stage, Mesh&) {
+    const auto stats = nlohmann::json::parse(stage.report.stats.dump());
+    if (!stats.contains("split_regions")) return;
+    int& cut = regions_cut[stage.name];
+    for (const auto& s : stats["split_regions"]) cut += s["parts"].get<int>() > 1;
+  });
+  // The pass over the first cut is most of the first pass's region, so it is split too.
+  REQUIRE(regions_cut["repartition"] > 0);
+  REQUIRE(regions_cut["cut-repartition"] > 0);
+  REQUIRE(regions_cut.count("cut2-repartition") == 1);
+  CHECK(regions_cut["cut2-repartition"] == 0);
+  CHECK(check_mesh(mesh, comm).valid());
+  CHECK_FALSE(mesh.node_fields.find(kRegionCut));
 }

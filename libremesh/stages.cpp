@@ -188,6 +188,7 @@ void validate(const RepartitionStageOptions& options) {
   require_range(ranges::margin, options.margin);
   require_range(ranges::split_above, options.split.split_above);
   require_range(ranges::split_min_parts, options.split.min_parts);
+  require_range(ranges::split_min_tets, static_cast<double>(options.split.min_tets));
 }
 
 namespace {

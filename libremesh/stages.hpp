@@ -43,7 +43,7 @@ inline constexpr OptionRange min_angle{"min-angle", 0, 60}, max_sliver{"max-sliv
     max_volume_change{"max-volume-change", 1e-12, 1e6}, tolerance{"tolerance", 1, 10}, margin{"margin", 0, 20},
     max_enlarge{"max-enlarge", 0, 20}, size_factor{"size-factor", 0.1, 2}, fill_threads{"fill-threads", 0, 1024},
     feature_angle{"feature-angle", 1, 179}, threshold{"threshold", 1, 100}, split_above{"split-above", 0, 100},
-    split_min_parts{"split-min-parts", 2, 1024};
+    split_min_parts{"split-min-parts", 2, 1024}, split_min_tets{"split-min-tets", 0, 1e15};
 }  // namespace ranges
 std::string range_text(const OptionRange& range);  // "[lo, hi]"
 void validate(const MarkOptions& options);

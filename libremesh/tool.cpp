@@ -226,6 +226,11 @@ void declare_repartition_flags(CLI::App& app, RepartitionStageOptions& options) 
                           "on one rank)",
                           ranges::split_min_parts))
       ->capture_default_str();
+  app.add_option("--split-min-tets", options.split.min_tets,
+                 in_range("nor a region of fewer tets than this with its margin (below, the cut and the passes over "
+                          "it cost more than the fill they spread)",
+                          ranges::split_min_tets))
+      ->capture_default_str();
 }
 
 void declare_balance_flags(CLI::App& app, BalanceOptions& options) {

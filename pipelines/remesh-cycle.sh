@@ -9,10 +9,10 @@
 #
 #   remesh-cycle.sh IN.pvtu OUT.pvtu [-n RANKS] [--keep DIR] [--size-spec SPEC]
 #                   [--max-enlarge N] [--margin N] [--split-above F] [--split-min-parts K]
-#                   [--filler gmsh|cgal] [--size-factor F] [--fill-threads N]
+#                   [--split-min-tets N] [--filler gmsh|cgal] [--size-factor F] [--fill-threads N]
 #
-# --max-enlarge, --filler, --size-factor and --fill-threads go to remesh-fill, --margin,
-# --split-above and --split-min-parts to remesh-repartition
+# --max-enlarge, --filler, --size-factor and --fill-threads go to remesh-fill, --margin and
+# the --split-* options to remesh-repartition
 # (defaults: theirs; a margin below the enlargements can make a fill fail where it reaches
 # another rank).
 # RANKS must equal IN's piece count (default: that count). --keep DIR leaves every stage's
@@ -23,7 +23,8 @@
 set -eu
 usage() {
   echo "usage: remesh-cycle.sh IN.pvtu OUT.pvtu [-n RANKS] [--keep DIR] [--size-spec SPEC] [--max-enlarge N] [--margin N]" \
-    "[--split-above F] [--split-min-parts K] [--filler gmsh|cgal] [--size-factor F] [--fill-threads N]" >&2
+    "[--split-above F] [--split-min-parts K] [--split-min-tets N] [--filler gmsh|cgal] [--size-factor F]" \
+    "[--fill-threads N]" >&2
   exit 2
 }
 [ $# -ge 2 ] || usage
@@ -37,7 +38,7 @@ while [ $# -gt 0 ]; do
     --size-spec) [ $# -ge 2 ] || usage; spec=$2; shift 2 ;;
     --max-enlarge | --filler | --size-factor | --fill-threads) [ $# -ge 2 ] || usage; fill_options="$fill_options $1 $2"; shift 2 ;;
     --margin) [ $# -ge 2 ] || usage; margin_option="$1 $2"; shift 2 ;;
-    --split-above | --split-min-parts) [ $# -ge 2 ] || usage; split_options="$split_options $1 $2"; shift 2 ;;
+    --split-above | --split-min-parts | --split-min-tets) [ $# -ge 2 ] || usage; split_options="$split_options $1 $2"; shift 2 ;;
     *) usage ;;
   esac
 done

@@ -300,8 +300,8 @@ JSON
     ;;
   fill-merge-1 | fill-merge-2 | fill-merge-3)
     # The tangled demo through the whole cycle: valid, same volume, quality bounds on every tet.
-    # On more than one rank its large region is split, and the tets around the cut are
-    # remeshed again (remesh-mark --near-cuts), as pipelines/remesh-cycle.sh does.
+    # Where repartition splits a region (the demo's stay whole with the defaults: below
+    # --split-min-tets), the tets around the cut are remeshed again (remesh-mark --near-cuts).
     n=${case_name##*-}
     split_store "$n" s
     run "$n" remesh-move -i s.pvtu -o moved.pvtu --patch 3 --translate 0 0 -0.12 --rotate 6 0 1 0 --about 1.5 0 0 >/dev/null

@@ -17,9 +17,9 @@ namespace {
 
 // The passes over the cuts of the regions the repartition split: the tets around them
 // remeshed as regions of their own, so that nothing shows where a cut ran. The first may split
-// again (around many cuts its region is most of the work, on 16 ranks 319k of the 408k-tet
-// region's tets); the last never does: a part's fill accepts poor tets next to its cut
-// because a later pass remeshes them, and after the last there is none.
+// again (around many cuts its region is most of the split region's, docs/design.md "Split");
+// the last never does: a part's fill accepts poor tets next to its cut because a later pass
+// remeshes them, and after the last there is none.
 constexpr int kCutPasses = 2;
 constexpr const char* kPassStages[] = {"mark", "colour", "repartition", "fill", "merge"};
 

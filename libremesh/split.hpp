@@ -34,8 +34,7 @@ struct SplitOptions {
   // Times the mean work per part; 0: never split.
   double split_above = 1.2;
   // Nor below this many tets with the margin: below, the host's cut and the passes over the
-  // cuts cost more than the fill they spread (the 408k-tet region of bench/split 2.85 and
-  // the demo's 21k-tet one; docs/design.md, "Split").
+  // cuts cost more than the fill they spread (docs/design.md, "Split").
   std::int64_t min_tets = 1000000;
   // Nor into fewer parts than this: the host's serial cut costs a third to a half of the
   // region's fill on one rank, so two parts leave the cycle as long or longer (docs/design.md,

@@ -224,15 +224,18 @@ OldCellsSoon old_cells_soon(const Mesh& mesh, std::vector<LocalId> tets, std::ve
   return built.get_future().share();
 }
 
-// The tets MeshSize implies over `tets`, each at the mean of its corners' (split.cpp's host
-// measures a region so).
+// The tets MeshSize implies over `tets`, as split.cpp's host counts a region.
 double implied_over(const Mesh& mesh, std::span<const double> node_size, const std::vector<LocalId>& tets) {
   double implied = 0;
   for (auto t : tets) {
     const auto v = mesh.tet(static_cast<std::size_t>(t));
-    double h = 0;
-    for (auto n : v) h += node_size[static_cast<std::size_t>(n)] / 4;
-    implied += implied_tets(signed_volume(mesh.point(v[0]), mesh.point(v[1]), mesh.point(v[2]), mesh.point(v[3])), h);
+    std::array<Point, 4> corners;
+    std::array<double, 4> sizes;
+    for (int k = 0; k < 4; ++k) {
+      corners[k] = mesh.point(v[k]);
+      sizes[k] = node_size[static_cast<std::size_t>(v[k])];
+    }
+    implied += implied_tets(corners, sizes);
   }
   return implied;
 }

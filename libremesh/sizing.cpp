@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "error.hpp"
+#include "quality.hpp"
 #include "vtu_read.hpp"
 #include "vtu_write.hpp"
 
@@ -42,6 +43,12 @@ double regular_tet_volume(double edge) { return edge * edge * edge / (6 * std::s
 }  // namespace
 
 double implied_tets(double volume, double h) { return volume / (kFilledTetShape * regular_tet_volume(h)); }
+
+double implied_tets(const std::array<Point, 4>& corners, const std::array<double, 4>& corner_sizes) {
+  double h = 0;
+  for (const double size : corner_sizes) h += size / 4;
+  return implied_tets(signed_volume(corners[0], corners[1], corners[2], corners[3]), h);
+}
 
 double SizeSource::distance(const Point& p, double limit) const {
   switch (shape) {

@@ -52,6 +52,9 @@ inline bool off_size(double ratio, double sigma) { return !(ratio <= sigma && ra
 constexpr double kFilledTetShape = 0.78;
 // The tets a volume implies at spacing h: volume / (kFilledTetShape * regular tet volume).
 double implied_tets(double volume, double h);
+// The tets a tet's signed volume implies at the mean of its corners' sizes: how a split
+// region's host and its parts' fills both count a region, so that the parts add up to it.
+double implied_tets(const std::array<Point, 4>& corners, const std::array<double, 4>& corner_sizes);
 
 struct SizeSource {
   enum class Shape { Spot, Segment, Box, Patch };  // Spot: a point source

@@ -602,8 +602,8 @@ CutIds ids_of_parts(const RegionGraph& g, const std::vector<int>& part) {
   return ids;
 }
 
-// The region's marked tets per tet its target implies (sizing.hpp implied_tets, each tet at the
-// mean MeshSize of its corners, at `points`), or 0 without MeshSize. Each part's fill makes its
+// The region's marked tets per tet its target implies (sizing.hpp implied_tets over each tet's
+// corners at `points`), or 0 without MeshSize. Each part's fill makes its
 // own implied count times this (ReplacedQuality::removed_per_implied): together the parts make
 // the whole region's count at one spacing, as its one fill would have, where each part keeping
 // its own count (the old mesh is coarse where the body moved to and fine where it left) needed
@@ -617,15 +617,15 @@ double removed_per_implied(const RegionGraph& g, const std::vector<Point>& point
     if (g.carried_ratio[t] > 0) carried += g.carried_ratio[t], ++carrying;
   if (carrying > 0) return carried / static_cast<double>(carrying);
   for (std::size_t t = 0; t < g.size(); ++t) {
-    std::array<Point, 4> p;
-    double h = 0;
+    std::array<Point, 4> corners;
+    std::array<double, 4> sizes;
     for (int k = 0; k < 4; ++k) {
       const auto i = g.corner[4 * t + k];
-      p[k] = points[i];
-      if (g.mesh_size[i] <= 0) return 0;
-      h += g.mesh_size[i] / 4;
+      corners[k] = points[i];
+      sizes[k] = g.mesh_size[i];
+      if (sizes[k] <= 0) return 0;
     }
-    implied += implied_tets(signed_volume(p[0], p[1], p[2], p[3]), h);
+    implied += implied_tets(corners, sizes);
     ++removed;
   }
   return implied > 0 ? static_cast<double>(removed) / implied : 0.0;

@@ -36,9 +36,8 @@ struct SplitOptions {
   // Nor below this many tets with the margin: below, the host's cut and the passes over the
   // cuts cost more than the fill they spread (docs/design.md, "Split").
   std::int64_t min_tets = 1000000;
-  // Nor into fewer parts than this: the host's serial cut costs a third to a half of the
-  // region's fill on one rank, so two parts leave the cycle as long or longer (docs/design.md,
-  // "Split").
+  // Nor into fewer parts than this: the host's serial cut costs a large share of the region's
+  // fill on one rank, so two parts leave the cycle as long or longer (docs/design.md, "Split").
   int min_parts = 3;
 };
 

@@ -102,4 +102,12 @@ TEST_CASE("the tets a volume implies: a regular tet at its own edge is 1 / kFill
   CHECK(implied_tets(regular, h) == Approx(1 / kFilledTetShape));
   CHECK(implied_tets(8 * regular, 2 * h) == Approx(1 / kFilledTetShape));  // the same shape, twice the size
   CHECK(implied_tets(regular, h / 2) == Approx(8 / kFilledTetShape));      // half the spacing: 8 times as many
+  // Over a tet's corners: its signed volume at the mean of their sizes.
+  const std::array<Point, 4> corners{Point{0, 0, 0}, Point{h, 0, 0}, Point{h / 2, h * std::sqrt(3.0) / 2, 0},
+                                     Point{h / 2, h * std::sqrt(3.0) / 6, h * std::sqrt(2.0 / 3)}};
+  CHECK(implied_tets(corners, {h, h, h, h}) == Approx(1 / kFilledTetShape));
+  CHECK(implied_tets(corners, {0.5 * h, 1.5 * h, h, h}) == Approx(1 / kFilledTetShape));
+  CHECK(implied_tets(corners, {h / 2, h / 2, h / 2, h / 2}) == Approx(8 / kFilledTetShape));
+  const std::array<Point, 4> inverted{corners[1], corners[0], corners[2], corners[3]};
+  CHECK(implied_tets(inverted, {h, h, h, h}) == Approx(-1 / kFilledTetShape));
 }

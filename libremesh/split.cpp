@@ -72,11 +72,16 @@ std::string outcome_text(std::int64_t outcome) {
   return "";
 }
 
-// What each rank sends a region's host: its marked tets of the region, and their nodes.
+// What each rank sends a region's host: its marked tets of the region, and their nodes. A
+// record names a node or a neighbour by its place among the records that reach the host (its
+// sender's, and its place in the sender's list), which the host reads off directly: looking
+// global ids up took most of the host's time before the cut.
 struct TetRecord {
   GlobalId region = -1, gid = -1;  // the planned region
-  std::array<GlobalId, 4> node{};
-  std::array<GlobalId, 4> across{};  // the tet across face f: its gid if marked in the region, kNone or kOutside
+  std::array<std::int32_t, 4> node{};  // corner k: its place in the sender's node records
+  // The tet across face f, if marked in the region: its owner and its place in the owner's
+  // tet records; else kNone or kOutside (as the place).
+  std::array<std::int32_t, 4> across_rank{}, across{};
   double carried_ratio = 0;  // CountPerImplied
 };
 struct NodeRecord {
@@ -147,42 +152,69 @@ std::span<const RecordKey> run_of(std::span<const RecordKey> keys, std::size_t f
   return keys.subspan(first, end - first);
 }
 
+// The records gathered on a host, and per record its place in the region graph built from it.
+struct Gathered {
+  const Received<TetRecord>& tets;
+  const Received<NodeRecord>& nodes;
+  std::vector<std::int64_t> tet_in_graph, node_in_graph;
+  std::vector<int> sender;  // per tet record
+};
+
+Gathered gathered_records(const Received<TetRecord>& tets, const Received<NodeRecord>& nodes) {
+  Gathered out{tets, nodes, std::vector<std::int64_t>(tets.data.size(), -1),
+               std::vector<std::int64_t>(nodes.data.size(), -1), std::vector<int>(tets.data.size(), 0)};
+  for (std::size_t r = 0; r + 1 < tets.offset.size(); ++r)
+    std::fill(out.sender.begin() + static_cast<std::ptrdiff_t>(tets.offset[r]),
+              out.sender.begin() + static_cast<std::ptrdiff_t>(tets.offset[r + 1]), static_cast<int>(r));
+  return out;
+}
+
 // `tets` and `nodes`: one region's keys, from keys_by_region.
-RegionGraph region_graph(std::span<const TetRecord> records, std::span<const RecordKey> tets,
-                         std::span<const NodeRecord> node_records, std::span<const RecordKey> nodes) {
+RegionGraph region_graph(Gathered& gathered, std::span<const RecordKey> tets, std::span<const RecordKey> nodes) {
   RegionGraph g;
-  g.gid.reserve(tets.size());
-  g.record.reserve(tets.size());
-  g.node.reserve(4 * tets.size());
-  for (const auto& key : tets) {
-    const auto& r = records[key.index];
-    g.gid.push_back(r.gid);
-    g.record.push_back(key.index);
-    g.node.insert(g.node.end(), r.node.begin(), r.node.end());
-    g.carried_ratio.push_back(r.carried_ratio);
-  }
-  g.safe.assign(g.size(), 0);
-  g.across.reserve(4 * tets.size());
-  for (const auto& key : tets)
-    for (const auto other : records[key.index].across) {
-      const auto it = std::lower_bound(g.gid.begin(), g.gid.end(), other);
-      g.across.push_back(other < 0 ? other : it != g.gid.end() && *it == other ? it - g.gid.begin() : kOutside);
-    }
+  const auto& records = gathered.tets.data;
   // A node sent by several ranks is movable only if every one of them says so.
   for (const auto& key : nodes) {
-    const auto& r = node_records[key.index];
-    if (!g.node_ids.empty() && g.node_ids.back() == r.gid) {
+    const auto& r = gathered.nodes.data[key.index];
+    if (g.node_ids.empty() || g.node_ids.back() != r.gid) {
+      g.node_ids.push_back(r.gid);
+      g.now.push_back(r.now);
+      g.before.push_back(r.before);
+      g.movable.push_back(r.movable != 0);
+      g.mesh_size.push_back(r.mesh_size);
+    } else {
       g.movable.back() = g.movable.back() && r.movable != 0;
-      continue;
     }
-    g.node_ids.push_back(r.gid);
-    g.now.push_back(r.now);
-    g.before.push_back(r.before);
-    g.movable.push_back(r.movable != 0);
-    g.mesh_size.push_back(r.mesh_size);
+    gathered.node_in_graph[key.index] = static_cast<std::int64_t>(g.node_ids.size() - 1);
   }
-  g.corner.resize(g.node.size());
-  for (std::size_t c = 0; c < g.node.size(); ++c) g.corner[c] = static_cast<std::uint32_t>(g.node_index(g.node[c]));
+  g.gid.reserve(tets.size());
+  g.record.reserve(tets.size());
+  g.corner.reserve(4 * tets.size());
+  for (const auto& key : tets) {
+    const auto& r = records[key.index];
+    gathered.tet_in_graph[key.index] = static_cast<std::int64_t>(g.gid.size());
+    g.gid.push_back(r.gid);
+    g.record.push_back(key.index);
+    const auto first_node = gathered.nodes.offset[static_cast<std::size_t>(gathered.sender[key.index])];
+    for (const auto place : r.node) {
+      const auto node = gathered.node_in_graph[first_node + static_cast<std::size_t>(place)];
+      g.corner.push_back(static_cast<std::uint32_t>(node));
+    }
+    g.carried_ratio.push_back(r.carried_ratio);
+  }
+  g.node.resize(g.corner.size());
+  for (std::size_t c = 0; c < g.corner.size(); ++c) g.node[c] = g.node_ids[g.corner[c]];
+  g.safe.assign(g.size(), 0);
+  g.across.reserve(4 * tets.size());
+  const auto tet_at = [&](std::int32_t rank, std::int32_t place) {
+    const auto first = gathered.tets.offset[static_cast<std::size_t>(rank)];
+    return gathered.tet_in_graph[first + static_cast<std::size_t>(place)];
+  };
+  for (const auto& key : tets) {
+    const auto& r = records[key.index];
+    for (int f = 0; f < 4; ++f)
+      g.across.push_back(r.across[f] < 0 ? r.across[f] : tet_at(r.across_rank[f], r.across[f]));
+  }
   for (std::size_t t = 0; t < g.size(); ++t)
     for (int f = 0; f < 4; ++f)
       if (!g.inside(t, f))
@@ -318,13 +350,23 @@ std::vector<GlobalId> movable_nodes(const Mesh& mesh, const std::vector<GlobalId
   return in;
 }
 
-// Node -> the marked tets around it.
-using NodeStar = std::unordered_map<GlobalId, std::vector<std::size_t>>;
+// Per node of the graph, the marked tets around it, in tet order.
+struct NodeStar {
+  std::vector<std::size_t> first;  // per node, into tets, and their end
+  std::vector<std::size_t> tets;
+  std::span<const std::size_t> of(std::size_t node) const {
+    return {tets.data() + first[node], first[node + 1] - first[node]};
+  }
+};
 
 NodeStar marked_star(const RegionGraph& g) {
   NodeStar star;
-  for (std::size_t t = 0; t < g.size(); ++t)
-    for (int k = 0; k < 4; ++k) star[g.node[4 * t + k]].push_back(t);
+  star.first.assign(g.node_ids.size() + 1, 0);
+  for (const auto c : g.corner) ++star.first[c + 1];
+  std::partial_sum(star.first.begin(), star.first.end(), star.first.begin());
+  star.tets.resize(g.corner.size());
+  std::vector<std::size_t> at(star.first.begin(), star.first.end() - 1);
+  for (std::size_t c = 0; c < g.corner.size(); ++c) star.tets[at[g.corner[c]]++] = c / 4;
   return star;
 }
 
@@ -369,7 +411,7 @@ class RegionCutter {
       std::vector<std::size_t> next;
       for (auto t : front)
         for (int k = 0; k < 4; ++k)
-          for (auto u : star_.at(g_.node[4 * t + k])) {
+          for (auto u : star_.of(g_.corner[4 * t + k])) {
             sets.join(t, u);
             if (!reached[u]) reached[u] = true, next.push_back(u);
           }
@@ -456,9 +498,7 @@ class RegionCutter {
   // The marked tets around `around` (a node, or an edge's two nodes).
   std::vector<std::size_t> star(std::span<const GlobalId> around) const {
     std::vector<std::size_t> out;
-    const auto it = star_.find(around[0]);
-    if (it == star_.end()) return out;
-    for (auto t : it->second) {
+    for (auto t : star_.of(g_.node_index(around[0]))) {
       bool all = true;
       for (auto n : around) all = all && corner(g_, t, n) >= 0;
       if (all) out.push_back(t);
@@ -776,33 +816,46 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
   std::vector<std::vector<TetRecord>> send(comm.size());
   std::vector<std::vector<NodeRecord>> send_nodes(comm.size());
   std::vector<std::vector<LocalId>> sent(comm.size());
-  // The region a node was last sent for: a node between two regions' tets may go twice,
-  // which the host's merge of the copies absorbs.
-  std::vector<GlobalId> sent_for(mesh.num_nodes(), -1);
-  const auto marked_in = [&](LocalId n, GlobalId id) { return region[n] >= 0 && planned[n] == id; };
-  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
-    if (mesh.tet_ghost[t] != kOwned || region[t] < 0) continue;
+  const Halo& halo = topology.tet_halo();
+  const auto host_of = [&](std::size_t t) {
+    if (mesh.tet_ghost[t] != kOwned || region[t] < 0) return -1;
     const auto it = to_cut.find(planned[t]);
-    if (it == to_cut.end()) continue;
-    const int host = it->second.first;
-    TetRecord r{planned[t], mesh.tet_gid[t]};
-    const auto v = mesh.tet(t);
-    for (int k = 0; k < 4; ++k) {
-      r.node[k] = mesh.node_gid[v[k]];
-      const LocalId n = neighbour[4 * t + k];
-      r.across[k] = n < 0 ? kNone : marked_in(n, planned[t]) ? mesh.tet_gid[n] : kOutside;
+    return it == to_cut.end() ? -1 : it->second.first;
+  };
+  // Each sent tet's place in its owner's list for the host, on its ghosts too.
+  std::vector<std::int32_t> place(mesh.num_tets(), -1);
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+    if (const int host = host_of(t); host >= 0) {
+      place[t] = static_cast<std::int32_t>(sent[host].size());
+      sent[host].push_back(static_cast<LocalId>(t));
     }
-    r.carried_ratio = carried ? carried->value(t) : 0.0;
-    send[host].push_back(r);
-    sent[host].push_back(static_cast<LocalId>(t));
-    for (auto n : v) {
-      if (sent_for[n] == planned[t]) continue;
-      sent_for[n] = planned[t];
-      send_nodes[host].push_back({planned[t], mesh.node_gid[n], mesh.point(n), old_point(mesh, displacement, n),
-                                  mesh_size ? mesh_size->value(static_cast<std::size_t>(n)) : 0.0,
-                                  movable_in[n] == planned[t] ? 1 : 0});
+  halo.sync(comm, place);
+  // The region a node was last sent for, and its place then: a node between two regions' tets
+  // may go twice, which the host's merge of the copies absorbs.
+  std::vector<GlobalId> sent_for(mesh.num_nodes(), -1);
+  std::vector<std::int32_t> node_place(mesh.num_nodes(), -1);
+  const auto marked_in = [&](LocalId n, GlobalId id) { return region[n] >= 0 && planned[n] == id; };
+  for (int host = 0; host < comm.size(); ++host)
+    for (const auto t : sent[host]) {
+      TetRecord r{planned[t], mesh.tet_gid[t]};
+      const auto v = mesh.tet(t);
+      for (int k = 0; k < 4; ++k) {
+        const LocalId n = neighbour[4 * t + k];
+        r.across[k] = n < 0 ? kNone : marked_in(n, planned[t]) && place[n] >= 0 ? place[n] : kOutside;
+        r.across_rank[k] = n >= 0 ? halo.owner[n] : -1;
+        if (sent_for[v[k]] != planned[t]) {
+          sent_for[v[k]] = planned[t];
+          node_place[v[k]] = static_cast<std::int32_t>(send_nodes[host].size());
+          send_nodes[host].push_back({planned[t], mesh.node_gid[v[k]], mesh.point(v[k]),
+                                      old_point(mesh, displacement, v[k]),
+                                      mesh_size ? mesh_size->value(static_cast<std::size_t>(v[k])) : 0.0,
+                                      movable_in[v[k]] == planned[t] ? 1 : 0});
+        }
+        r.node[k] = node_place[v[k]];
+      }
+      r.carried_ratio = carried ? carried->value(static_cast<std::size_t>(t)) : 0.0;
+      send[host].push_back(r);
     }
-  }
   const auto gathered = comm.exchange(send);
   const auto gathered_nodes = comm.exchange(send_nodes);
 
@@ -815,13 +868,14 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
       [&] {
         const auto tet_keys = keys_by_region(std::span<const TetRecord>(gathered.data));
         const auto node_keys = keys_by_region(std::span<const NodeRecord>(gathered_nodes.data));
+        auto records = gathered_records(gathered, gathered_nodes);
         std::vector<TetAnswer> answers(gathered.data.size());
         for (std::size_t first = 0, first_node = 0; first < tet_keys.size();) {
           const auto tets = run_of(tet_keys, first);
           const auto nodes = run_of(node_keys, first_node);
           first += tets.size(), first_node += nodes.size();
           const GlobalId id = tets.front().region;
-          RegionGraph g = region_graph(gathered.data, tets, gathered_nodes.data, nodes);
+          RegionGraph g = region_graph(records, tets, nodes);
           const auto cut = cut_region(g, to_cut.at(id).second, walls_changed.count(id) > 0);
           if (cut.outcome != kCut) {
             for (int r = 0; r < comm.size(); ++r) outcome[r].push_back({id, 1, 0, cut.outcome, cut.core});
@@ -850,7 +904,6 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
       result.removed_per_implied[sent[host][k]] = from[k].removed_per_implied;
     }
   }
-  const Halo& halo = topology.tet_halo();
   halo.sync(comm, result.region);
   halo.sync(comm, result.planned);
   halo.sync(comm, result.removed_per_implied);

@@ -13,7 +13,8 @@
 // 1. Contract: every tet not safe joins the marked tets within kCoreRoom node layers of it;
 //    Scotch sees each such cluster as one vertex, so every face between two vertices has safe
 //    tets on both sides, and the part holding a cluster can enlarge its fill there.
-// 2. Cut the contracted graph into parts of about the mean work (Scotch, vertex weight: tets).
+// 2. Cut the contracted graph into parts of about equal work (Scotch, vertex weight: the tets a
+//    cluster removes and those its fill is to make, set_fill_work).
 // 3. Unpinch: at every node and edge of a cut face, a part's tets around it must be face-
 //    connected around it, and, inside the region, so must the other tets; the fill would
 //    otherwise need tets of another rank to mend its boundary. A pinched spot goes whole to one
@@ -115,6 +116,7 @@ struct RegionGraph {
   std::vector<std::uint32_t> corner;  // 4 per tet: node_index of node
   std::vector<std::int64_t> across;   // 4 per tet: index of the tet across face f, kNone or kOutside
   std::vector<std::uint8_t> safe;     // the cut may run next to it (mark_safe)
+  std::vector<std::int64_t> work;     // Scotch's vertex weight: the fill's predicted work (set_fill_work)
   std::vector<double> carried_ratio;  // CountPerImplied from an earlier split this cycle, else 0
   // Its nodes, by global id: where they are, where they were in the last valid mesh, and
   // whether only the region's marked tets use them (then the cut may move them).
@@ -448,7 +450,11 @@ class RegionCutter {
       }
       graph_.offsets[v + 1] = static_cast<std::int64_t>(graph_.edges.size());
     }
-    for (const auto& m : members_) graph_.vertex_weights.push_back(static_cast<std::int64_t>(m.size()));
+    for (const auto& m : members_) {
+      std::int64_t work = 0;
+      for (auto t : m) work += g_.work[t];
+      graph_.vertex_weights.push_back(work);
+    }
   }
 
   bool cut_face(std::size_t t, int f) const {
@@ -642,20 +648,10 @@ CutIds ids_of_parts(const RegionGraph& g, const std::vector<int>& part) {
   return ids;
 }
 
-// The region's marked tets per tet its target implies (sizing.hpp implied_tets over each tet's
-// corners at `points`), or 0 without MeshSize. Each part's fill makes its
-// own implied count times this (ReplacedQuality::removed_per_implied): together the parts make
-// the whole region's count at one spacing, as its one fill would have, where each part keeping
-// its own count (the old mesh is coarse where the body moved to and fine where it left) needed
-// two or three tries at the spacing. In the second pass over a cut, the first split's figure
-// that its tets carry (the fill passes cell arrays on to its tets): the first pass's tets at a
-// cut are as coarse as the frozen faces, and keeping their count kept that.
-double removed_per_implied(const RegionGraph& g, const std::vector<Point>& points) {
-  double implied = 0, carried = 0;
-  std::int64_t removed = 0, carrying = 0;
-  for (std::size_t t = 0; t < g.size(); ++t)
-    if (g.carried_ratio[t] > 0) carried += g.carried_ratio[t], ++carrying;
-  if (carrying > 0) return carried / static_cast<double>(carrying);
+// Per marked tet, the tets its target implies (sizing.hpp implied_tets over its corners at
+// `points`); empty without MeshSize.
+std::vector<double> implied_per_tet(const RegionGraph& g, const std::vector<Point>& points) {
+  std::vector<double> implied(g.size());
   for (std::size_t t = 0; t < g.size(); ++t) {
     std::array<Point, 4> corners;
     std::array<double, 4> sizes;
@@ -663,12 +659,43 @@ double removed_per_implied(const RegionGraph& g, const std::vector<Point>& point
       const auto i = g.corner[4 * t + k];
       corners[k] = points[i];
       sizes[k] = g.mesh_size[i];
-      if (sizes[k] <= 0) return 0;
+      if (sizes[k] <= 0) return {};
     }
-    implied += implied_tets(corners, sizes);
-    ++removed;
+    implied[t] = implied_tets(corners, sizes);
   }
-  return implied > 0 ? static_cast<double>(removed) / implied : 0.0;
+  return implied;
+}
+
+// The region's marked tets per tet its target implies, or 0 without MeshSize. Each part's fill
+// makes its own implied count times this (ReplacedQuality::removed_per_implied): together the
+// parts make the whole region's count at one spacing, as its one fill would have, where each
+// part keeping its own count (the old mesh is coarse where the body moved to and fine where it
+// left) needed two or three tries at the spacing. In the second pass over a cut, the first
+// split's figure that its tets carry (the fill passes cell arrays on to its tets): the first
+// pass's tets at a cut are as coarse as the frozen faces, and keeping their count kept that.
+double removed_per_implied(const RegionGraph& g, const std::vector<double>& implied) {
+  double carried = 0;
+  std::int64_t carrying = 0;
+  for (std::size_t t = 0; t < g.size(); ++t)
+    if (g.carried_ratio[t] > 0) carried += g.carried_ratio[t], ++carrying;
+  if (carrying > 0) return carried / static_cast<double>(carrying);
+  const double total = std::accumulate(implied.begin(), implied.end(), 0.0);
+  return total > 0 ? static_cast<double>(g.size()) / total : 0.0;
+}
+
+// Each tet's share of its part's fill work: itself, removed, and the tets the fill is to make
+// for it (its implied count times `ratio`). Parts of equal tets made 0.4 to 1.9 times as many
+// tets as they removed where the target spacing differs across the region (16 parts of the 14M
+// case), and the fills' work spread with them (docs/design.md, "Split"). Scotch's weights are
+// 32-bit integers, in units of a sixteenth of a tet's work while the region's total fits.
+void set_fill_work(RegionGraph& g, const std::vector<double>& implied, double ratio) {
+  std::vector<double> work(g.size(), 1.0);
+  if (!implied.empty() && ratio > 0)
+    for (std::size_t t = 0; t < g.size(); ++t) work[t] += implied[t] * ratio;
+  const double total = std::accumulate(work.begin(), work.end(), 0.0);
+  const double unit = std::clamp(std::floor(1e9 / std::max(total, 1.0)), 1.0, 16.0);
+  g.work.resize(g.size());
+  for (std::size_t t = 0; t < g.size(); ++t) g.work[t] = std::max<std::int64_t>(1, std::llround(unit * work[t]));
 }
 
 struct RegionCut {
@@ -676,6 +703,7 @@ struct RegionCut {
   std::vector<int> part;      // per tet, when cut
   std::vector<Point> points;  // per node of the graph: where the cut puts it
   std::int64_t core = 0;      // the largest cluster of the last try
+  double removed_per_implied = 0;
 };
 
 // Steps 0-4 on one region. The tets at a spot still pinched after the unpinching, or at a
@@ -688,6 +716,9 @@ RegionCut cut_region(RegionGraph& g, int parts, bool walls_changed) {
     return cut;
   }
   cut.points = relocated_points(g);
+  const auto implied = implied_per_tet(g, cut.points);
+  cut.removed_per_implied = removed_per_implied(g, implied);
+  set_fill_work(g, implied, cut.removed_per_implied);
   mark_safe(g, cut.points);
   const auto star = marked_star(g);
   for (int round = 0; round < kMaxCutRounds; ++round) {
@@ -883,7 +914,7 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
             continue;
           }
           const auto ids = ids_of_parts(g, cut.part);
-          const double ratio = removed_per_implied(g, cut.points);
+          const double ratio = cut.removed_per_implied;
           for (int r = 0; r < comm.size(); ++r) {
             outcome[r].push_back({id, ids.parts, ids.cut_faces, kCut, cut.core, ids.unreached_part});
             for (auto n : ids.cut_nodes) cut_nodes[r].push_back({n, cut.points[g.node_index(n)]});

@@ -2,8 +2,9 @@
 // Oversized regions cut into parts that several ranks fill. The paper remeshes a region on the
 // one processor holding it, so one large region keeps every other processor waiting. Here a
 // planned region (a region with its margin) whose work exceeds `split_above` times the mean work
-// per part is cut along its own tet graph (Scotch) into parts of about the mean work; each part
-// is then placed like a region. The faces between two parts stay: both fills keep them, so the
+// per part is cut along its own tet graph (Scotch) into as many parts as that mean work gives,
+// of equal fill work (the tets each removes and those its fill is to make); each part is then
+// placed like a region. The faces between two parts stay: both fills keep them, so the
 // two sides meet. Such a face must be valid, which the faces of a tangled region are not: the
 // cut's nodes that only the region uses are first moved where a smooth deformation of the last
 // valid mesh puts them, the cut runs between tets that are positive there, every cut face is

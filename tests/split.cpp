@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numeric>
 #include <set>
 #include <tuple>
 #include <nlohmann/json.hpp>
@@ -15,6 +16,7 @@
 #include "mark.hpp"
 #include "predicates.hpp"
 #include "repartition.hpp"
+#include "sizing.hpp"
 #include "split.hpp"
 #include "stages.hpp"
 #include "support.hpp"
@@ -268,6 +270,54 @@ TEST_CASE("a region over the threshold is cut into one part per rank, through it
   merge_stage(mesh, comm);
   CHECK(walls_on_rank0(mesh, comm) == walls);
   CHECK(check_mesh(mesh, comm).valid());
+}
+
+TEST_CASE("a region's parts share the work of its fill, not its tets, where its target spacing varies", "[Parallel][split]") {
+  Comm comm;
+  Mesh mesh = cube_with_one_region(comm);
+  // The target spacing from half the cells' at x = 0 to 1.5 times at x = 1: the fill makes
+  // about 20 times as many tets per tet it removes at one end as at the other.
+  Field* size = mesh.node_fields.find(kMeshSize);
+  REQUIRE(size);
+  for (std::size_t n = 0; n < mesh.num_nodes(); ++n) size->set(n, 0, size->value(n) * (0.5 + mesh.coords[3 * n]));
+  Topology topology(mesh, comm);
+  const auto region = region_ids(mesh);
+  SplitOptions options;
+  options.min_tets = 0;
+  const auto split = split_oversized_regions(mesh, region, region, 3, options, comm, topology);
+  REQUIRE(split.regions_cut() == 1);
+  // Per part: the tets it removes, and those its fill is to make (its tets' implied count times
+  // the region's removed tets per implied tet).
+  std::map<GlobalId, std::pair<double, double>> parts;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    if (mesh.tet_ghost[t] != kOwned || split.region[t] < 0) continue;
+    std::array<Point, 4> corners;
+    std::array<double, 4> sizes;
+    const auto v = mesh.tet(t);
+    for (int k = 0; k < 4; ++k) corners[k] = mesh.point(v[k]), sizes[k] = size->value(static_cast<std::size_t>(v[k]));
+    auto& [removed, made] = parts[split.planned[t]];
+    removed += 1;
+    made += implied_tets(corners, sizes) * split.removed_per_implied[t];
+  }
+  std::vector<double> removed(3, 0.0), work(3, 0.0);
+  std::vector<std::vector<double>> send(comm.size());
+  for (const auto& [id, counts] : parts) send[0].insert(send[0].end(), {static_cast<double>(id), counts.first, counts.second});
+  const auto all = comm.exchange(send).data;
+  if (comm.rank() != 0) return;
+  std::map<GlobalId, std::pair<double, double>> totals;
+  for (std::size_t k = 0; k + 3 <= all.size(); k += 3) {
+    auto& [r, m] = totals[static_cast<GlobalId>(all[k])];
+    r += all[k + 1], m += all[k + 2];
+  }
+  REQUIRE(totals.size() == 3);
+  std::size_t i = 0;
+  for (const auto& [id, counts] : totals) removed[i] = counts.first, work[i++] = counts.first + counts.second;
+  const auto spread = [](const std::vector<double>& v) {
+    return *std::max_element(v.begin(), v.end()) / (std::accumulate(v.begin(), v.end(), 0.0) / 3);
+  };
+  CHECK(spread(work) < 1.1);
+  // Parts of equal tets would not have shared it: theirs differ.
+  CHECK(spread(removed) > 1.1);
 }
 
 TEST_CASE("regions below the threshold, the size floor or the parts floor are not split", "[Parallel][split]") {

@@ -19,11 +19,13 @@
 //    connected around it, and, inside the region, so must the other tets; the fill would
 //    otherwise need tets of another rank to mend its boundary. A pinched spot goes whole to one
 //    part (settle), round after round, up to kMaxUnpinchRounds; the tets around the spots
-//    still pinched then become unsafe, and the region is cut again from step 1.
+//    still pinched then become unsafe, and the region is cut again: contracted again (step 1),
+//    each cluster goes whole to the part that held most of its work, and the unpinching starts
+//    over from there (Scotch runs once per region).
 // 4. Check, exactly, that no cut face at the relocated points meets the region's surface or
 //    another cut face in more than a shared node or edge (where tets left unsafe meet); the tets
-//    at such a face become unsafe and the region is cut again. After kMaxCutRounds cuts that
-//    still pinch or cross, the region stays whole.
+//    at such a face become unsafe and the region is cut again, as in step 3. After
+//    kMaxCutRounds cuts that still pinch or cross, the region stays whole.
 // 5. Where the tets are, the margin tets go to the part of the nearest marked tet (breadth
 //    first over faces, in id order).
 // The cut's nodes are moved to their relocated points on every rank (their Displacement by as
@@ -104,7 +106,7 @@ struct CutNode {
 // A region's outcome, to every rank.
 struct SplitOutcome {
   GlobalId region = -1;
-  std::int64_t parts = 1, cut_faces = 0, outcome = 0, core = 0;
+  std::int64_t parts = 1, cut_faces = 0, outcome = 0, core = 0, tries = 0;
   GlobalId unreached_part = -1;  // when cut: the part of the margin tets no face path reaches
 };
 
@@ -387,10 +389,27 @@ class RegionCutter {
     return static_cast<std::int64_t>(most);
   }
 
-  // Part per tet, or empty if a part is still pinched (at the tets of still_pinched()).
-  std::vector<int> cut() {
-    const auto vertex_part = partition_local_graph(graph_, parts_);
-    for (std::size_t t = 0; t < g_.size(); ++t) part_[t] = vertex_part[static_cast<std::size_t>(vertex_of_[t])];
+  // Part per tet, or empty if a part is still pinched (at the tets of still_pinched()). From
+  // Scotch's parts of the contracted graph, or, given the parts of the try before (`earlier`),
+  // from those, each cluster whole to the part holding most of its work: the tets that try
+  // left unsafe are few, and cutting the whole region again cost a Scotch run (1.4-2.3 s on the
+  // 14M case's 1.85M marked tets) for each.
+  std::vector<int> cut(const std::vector<int>& earlier) {
+    if (earlier.empty()) {
+      const auto vertex_part = partition_local_graph(contracted_graph(), parts_);
+      for (std::size_t t = 0; t < g_.size(); ++t) part_[t] = vertex_part[static_cast<std::size_t>(vertex_of_[t])];
+    } else {
+      for (const auto& m : members_) {
+        int to = earlier[m.front()];
+        if (m.size() > 1) {
+          std::map<int, std::int64_t> work_in;
+          for (auto t : m) work_in[earlier[t]] += g_.work[t];
+          to = std::max_element(work_in.begin(), work_in.end(),
+                                [](const auto& a, const auto& b) { return a.second < b.second; })->first;
+        }
+        for (auto t : m) part_[t] = to;
+      }
+    }
     bool pinched = true;
     for (int round = 0; round < kMaxUnpinchRounds && pinched; ++round) pinched = unpinch();
     if (pinched) return {};
@@ -398,11 +417,12 @@ class RegionCutter {
   }
 
   const std::vector<std::size_t>& still_pinched() const { return pinched_; }
+  const std::vector<int>& parts() const { return part_; }
 
  private:
-  // Step 1 and the contracted graph for step 2. An unsafe tet takes the marked tets within
-  // kCoreRoom node layers of it into its cluster: the part holding it can then enlarge its
-  // fill that far without reaching the cut (a tangled part cut next to its core failed there).
+  // Step 1. An unsafe tet takes the marked tets within kCoreRoom node layers of it into its
+  // cluster: the part holding it can then enlarge its fill that far without reaching the cut
+  // (a tangled part cut next to its core failed there).
   void contract() {
     UnionFind sets(g_.size());
     std::vector<std::size_t> front;
@@ -429,8 +449,13 @@ class RegionCutter {
       vertex_of_[t] = v;
       members_[static_cast<std::size_t>(v)].push_back(t);
     }
-    // Each vertex's neighbours in id order, weighted by the faces between them.
-    graph_.offsets.assign(members_.size() + 1, 0);
+  }
+
+  // The graph of step 2: a vertex per cluster, each vertex's neighbours in id order, weighted
+  // by the faces between them.
+  LocalGraph contracted_graph() const {
+    LocalGraph graph;
+    graph.offsets.assign(members_.size() + 1, 0);
     std::vector<std::int64_t> others;
     for (std::size_t v = 0; v < members_.size(); ++v) {
       others.clear();
@@ -444,17 +469,18 @@ class RegionCutter {
       for (std::size_t k = 0; k < others.size();) {
         std::size_t end = k;
         while (end < others.size() && others[end] == others[k]) ++end;
-        graph_.edges.push_back(others[k]);
-        graph_.edge_weights.push_back(static_cast<std::int64_t>(end - k));
+        graph.edges.push_back(others[k]);
+        graph.edge_weights.push_back(static_cast<std::int64_t>(end - k));
         k = end;
       }
-      graph_.offsets[v + 1] = static_cast<std::int64_t>(graph_.edges.size());
+      graph.offsets[v + 1] = static_cast<std::int64_t>(graph.edges.size());
     }
     for (const auto& m : members_) {
       std::int64_t work = 0;
       for (auto t : m) work += g_.work[t];
-      graph_.vertex_weights.push_back(work);
+      graph.vertex_weights.push_back(work);
     }
+    return graph;
   }
 
   bool cut_face(std::size_t t, int f) const {
@@ -572,7 +598,6 @@ class RegionCutter {
   int parts_;
   std::vector<std::int64_t> vertex_of_;  // contracted vertex per tet
   std::vector<std::vector<std::size_t>> members_;
-  LocalGraph graph_;
   std::vector<int> part_;
   std::vector<std::size_t> pinched_;  // the tets around the spots the last round found pinched
 };
@@ -703,6 +728,7 @@ struct RegionCut {
   std::vector<int> part;      // per tet, when cut
   std::vector<Point> points;  // per node of the graph: where the cut puts it
   std::int64_t core = 0;      // the largest cluster of the last try
+  int tries = 0;
   double removed_per_implied = 0;
 };
 
@@ -721,10 +747,12 @@ RegionCut cut_region(RegionGraph& g, int parts, bool walls_changed) {
   set_fill_work(g, implied, cut.removed_per_implied);
   mark_safe(g, cut.points);
   const auto star = marked_star(g);
+  std::vector<int> earlier;
   for (int round = 0; round < kMaxCutRounds; ++round) {
     RegionCutter cutter(g, star, parts);
+    cut.tries = round + 1;
     cut.core = cutter.largest_cluster();
-    cut.part = cutter.cut();
+    cut.part = cutter.cut(earlier);
     cut.outcome = cut.part.empty() ? kPinched : kCrossing;
     const auto unsafe = cut.part.empty() ? cutter.still_pinched() : tets_at_crossing_cuts(g, cut.part, cut.points);
     if (unsafe.empty()) {
@@ -732,6 +760,7 @@ RegionCut cut_region(RegionGraph& g, int parts, bool walls_changed) {
       return cut;
     }
     for (auto t : unsafe) g.safe[t] = 0;
+    earlier = cutter.parts();
   }
   cut.part.clear();
   return cut;
@@ -909,14 +938,14 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
           RegionGraph g = region_graph(records, tets, nodes);
           const auto cut = cut_region(g, to_cut.at(id).second, walls_changed.count(id) > 0);
           if (cut.outcome != kCut) {
-            for (int r = 0; r < comm.size(); ++r) outcome[r].push_back({id, 1, 0, cut.outcome, cut.core});
+            for (int r = 0; r < comm.size(); ++r) outcome[r].push_back({id, 1, 0, cut.outcome, cut.core, cut.tries});
             for (std::size_t t = 0; t < g.size(); ++t) answers[g.record[t]] = {id, id, 0.0};
             continue;
           }
           const auto ids = ids_of_parts(g, cut.part);
           const double ratio = cut.removed_per_implied;
           for (int r = 0; r < comm.size(); ++r) {
-            outcome[r].push_back({id, ids.parts, ids.cut_faces, kCut, cut.core, ids.unreached_part});
+            outcome[r].push_back({id, ids.parts, ids.cut_faces, kCut, cut.core, cut.tries, ids.unreached_part});
             for (auto n : ids.cut_nodes) cut_nodes[r].push_back({n, cut.points[g.node_index(n)]});
           }
           for (std::size_t t = 0; t < g.size(); ++t) answers[g.record[t]] = {ids.region[t], ids.planned[t], ratio};
@@ -955,6 +984,7 @@ SplitResult split_oversized_regions(const Mesh& mesh, const std::vector<GlobalId
     it->parts = static_cast<int>(o.parts);
     it->why = outcome_text(o.outcome);
     it->largest_cluster = o.core;
+    it->tries = static_cast<int>(o.tries);
     result.cut_faces += o.cut_faces;
     if (o.outcome == kCut) unreached_part.emplace(o.region, o.unreached_part);
   }

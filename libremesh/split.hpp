@@ -50,6 +50,7 @@ struct RegionSplit {
   // Marked tets of its largest cluster of tets never cut apart (split.cpp): the tangled core
   // around a moving body with its room, which one part takes whole.
   std::int64_t largest_cluster = 0;
+  int tries = 0;  // cuts made: a cut that pinched a part or crossed itself is made again
 };
 
 struct SplitResult {

@@ -217,12 +217,13 @@ void record_split(Mesh& mesh, const SplitResult& split, StageReport& report) {
     item["tets"] = s.tets;
     item["parts"] = s.parts;
     item["largest_cluster"] = s.largest_cluster;
+    item["tries"] = s.tries;
     if (!s.why.empty()) item["not_split_because"] = s.why;
     items.push_back(item);
-    report.notes.push_back(s.parts > 1 ? format("region %lld (%lld tets with its margin) split into %d parts; "
-                                                "%lld tets around tangled or poor ones stay together",
+    report.notes.push_back(s.parts > 1 ? format("region %lld (%lld tets with its margin) split into %d parts "
+                                                "(cut %d time%s); %lld tets around tangled or poor ones stay together",
                                                 static_cast<long long>(s.region), static_cast<long long>(s.tets), s.parts,
-                                                static_cast<long long>(s.largest_cluster))
+                                                s.tries, s.tries == 1 ? "" : "s", static_cast<long long>(s.largest_cluster))
                                        : format("region %lld (%lld tets with its margin) not split: %s",
                                                 static_cast<long long>(s.region), static_cast<long long>(s.tets),
                                                 s.why.c_str()));

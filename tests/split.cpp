@@ -14,6 +14,9 @@
 #include "colour.hpp"
 #include "fill.hpp"
 #include "mark.hpp"
+#include "migrate.hpp"
+#include "move.hpp"
+#include "partition.hpp"
 #include "predicates.hpp"
 #include "repartition.hpp"
 #include "sizing.hpp"
@@ -21,6 +24,7 @@
 #include "stages.hpp"
 #include "support.hpp"
 #include "topology.hpp"
+#include "vtu_read.hpp"
 
 using namespace remesh;
 
@@ -171,6 +175,31 @@ SplitByIds split_in_three(const Comm& comm, std::int64_t* margin_tets_moved = nu
       moved += mesh.tet_ghost[t] == kOwned && region[t] < 0 && planned[t] >= 0 && split.planned[t] != planned[t];
     *margin_tets_moved = comm.sum(moved);
   }
+  return split_by_ids(mesh, split, comm);
+}
+
+// The demo's store dropped one step (as tests/cycle.cpp's drop), marked and coloured, its
+// regions with the default margin (which joins them) cut into four parts: Scotch's first cut
+// fails the checks there, and 19 tets become unsafe.
+SplitByIds demo_split_in_four(const Comm& comm, int* tries) {
+  Mesh mesh = read_serial(std::string(REMESH_DATA_DIR) + "/store.msh", comm);
+  migrate(mesh, parts_by_position(mesh, comm), comm);
+  migrate(mesh, partition_tets(mesh, comm), comm);
+  move_patch(mesh, RigidMotion{3, {0, 0, -0.05}, 1.5, {0, 1, 0}, {1.5, 0, 0}, 0.0, {}}, comm);
+  MarkOptions mark;
+  mark.motion = true;
+  mark_stage(mesh, comm, mark, nullptr);
+  colour_stage(mesh, comm);
+  Topology topology(mesh, comm);
+  const auto region = region_ids(mesh);
+  const auto planned = regions_with_margin(mesh, region, 3, comm, &topology);  // the default margin
+  SplitOptions options;
+  options.min_tets = 0;
+  const auto split = split_oversized_regions(mesh, region, planned, 4, options, comm, topology);
+  REQUIRE(split.regions_cut() == 1);
+  const auto& cut = *std::find_if(split.splits.begin(), split.splits.end(), [](const auto& s) { return s.parts > 1; });
+  CHECK(cut.parts == 4);
+  *tries = cut.tries;
   return split_by_ids(mesh, split, comm);
 }
 
@@ -387,6 +416,19 @@ TEST_CASE("a region's parts, its margin's and its cut nodes are the same on any 
   CHECK(parts.size() == 3);
   CHECK_FALSE(here.cut_nodes.empty());
   const auto alone = split_in_three(self);
+  CHECK(here.tets == alone.tets);
+  CHECK(here.cut_nodes == alone.cut_nodes);
+}
+
+TEST_CASE("a cut that failed its checks is made again from its parts, the same on any rank count", "[Parallel][split]") {
+  Comm comm;
+  Comm self(MPI_COMM_SELF);
+  int tries = 0, tries_alone = 0;
+  const auto here = demo_split_in_four(comm, &tries);
+  CHECK(tries >= 2);
+  if (comm.rank() != 0) return;
+  const auto alone = demo_split_in_four(self, &tries_alone);
+  CHECK(tries_alone == tries);
   CHECK(here.tets == alone.tets);
   CHECK(here.cut_nodes == alone.cut_nodes);
 }

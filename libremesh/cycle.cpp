@@ -31,7 +31,10 @@ void remesh_near_cuts(Mesh& mesh, const Comm& comm, const CycleOptions& options,
   for (int pass = 1; pass <= kCutPasses && mesh.node_fields.find(kRegionCut); ++pass) {
     const std::string name = cut_pass_prefix(pass);
     RepartitionStageOptions repartition = options.repartition;
-    if (pass == kCutPasses) repartition.split.split_above = 0;
+    if (pass == kCutPasses) {
+      repartition.split.split_above = 0;
+      repartition.own_margins = true;  // its regions lie along the cuts, and their margins joined them
+    }
     stage(name + "mark", [&] { return near_cuts_stage(mesh, comm, clock, &topology); });
     stage(name + "colour", [&] { return colour_stage(mesh, comm, clock, &topology); });
     stage(name + "repartition", [&] { return repartition_stage(mesh, comm, repartition, clock, &topology); });

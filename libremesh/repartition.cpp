@@ -480,6 +480,29 @@ std::vector<GlobalId> regions_with_margin(const Mesh& mesh, const std::vector<Gl
   return colour_regions(mesh, std::vector<bool>(marks.begin(), marks.end()), comm, &topo).region;
 }
 
+std::vector<GlobalId> regions_with_own_margins(const Mesh& mesh, const std::vector<GlobalId>& region, int layers,
+                                               const Comm& comm, Topology* topology) {
+  std::optional<Topology> own;
+  Topology& topo = shared_or_own(topology, own, mesh, comm);
+  std::vector<GlobalId> planned = region;
+  for (int layer = 0; layer < layers; ++layer) {
+    // Every tet around an owned tet's node is here, owned or ghost.
+    std::vector<GlobalId> nearest(mesh.num_nodes(), -1);
+    for (std::size_t t = 0; t < mesh.num_tets(); ++t)
+      if (planned[t] >= 0)
+        for (auto n : mesh.tet(t)) nearest[n] = nearest[n] < 0 ? planned[t] : std::min(nearest[n], planned[t]);
+    std::vector<GlobalId> grown = planned;
+    for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+      if (mesh.tet_ghost[t] != kOwned || planned[t] >= 0) continue;
+      for (auto n : mesh.tet(t))
+        if (nearest[n] >= 0) grown[t] = grown[t] < 0 ? nearest[n] : std::min(grown[t], nearest[n]);
+    }
+    planned = std::move(grown);
+    topo.tet_halo().sync(comm, planned);
+  }
+  return planned;
+}
+
 std::vector<GlobalId> region_ids(const Mesh& mesh) {
   const Field* f = mesh.tet_fields.find(kRegion);
   if (!f) throw Error(std::string("no cell array ") + kRegion + " (run remesh-colour first)");

@@ -60,6 +60,15 @@ void verify_regions_local(const Mesh& mesh, const std::vector<GlobalId>& region,
 std::vector<GlobalId> regions_with_margin(const Mesh& mesh, const std::vector<GlobalId>& region, int layers,
                                           const Comm& comm, Topology* topology = nullptr);
 
+// Each region with a margin of its own, `layers` node layers: a tet within reach of several
+// regions goes to the one reaching it in the fewest layers, the smallest id on a tie, so that
+// no margin joins two regions and the plan can put each on a rank of its own. A fill's
+// enlargement then stops where its region's share ends, if the other region is on another
+// rank: for regions whose tets are valid as they are (the last pass over the cuts), which are
+// then kept rather than failing. Planned ids are the regions' own. Collective.
+std::vector<GlobalId> regions_with_own_margins(const Mesh& mesh, const std::vector<GlobalId>& region, int layers,
+                                               const Comm& comm, Topology* topology = nullptr);
+
 // The Region array as ids per local tet; throws if the mesh has none.
 std::vector<GlobalId> region_ids(const Mesh& mesh);
 

@@ -77,8 +77,8 @@ std::string outcome_text(std::int64_t outcome) {
 
 // What each rank sends a region's host: its marked tets of the region, and their nodes. A
 // record names a node or a neighbour by its place among the records that reach the host (its
-// sender's, and its place in the sender's list), which the host reads off directly: looking
-// global ids up took most of the host's time before the cut.
+// sender's, and its place in the sender's list), which the host reads off directly, where
+// looking their global ids up took most of its time before the cut.
 struct TetRecord {
   GlobalId region = -1, gid = -1;  // the planned region
   std::array<std::int32_t, 4> node{};  // corner k: its place in the sender's node records
@@ -392,8 +392,8 @@ class RegionCutter {
   // Part per tet, or empty if a part is still pinched (at the tets of still_pinched()). From
   // Scotch's parts of the contracted graph, or, given the parts of the try before (`earlier`),
   // from those, each cluster whole to the part holding most of its work: the tets that try
-  // left unsafe are few, and cutting the whole region again cost a Scotch run (1.4-2.3 s on the
-  // 14M case's 1.85M marked tets) for each.
+  // left unsafe are few, and a Scotch run of the whole region for each try took most of the
+  // host's time (docs/design.md, "Split").
   std::vector<int> cut(const std::vector<int>& earlier) {
     if (earlier.empty()) {
       const auto vertex_part = partition_local_graph(contracted_graph(), parts_);
@@ -709,10 +709,10 @@ double removed_per_implied(const RegionGraph& g, const std::vector<double>& impl
 }
 
 // Each tet's share of its part's fill work: itself, removed, and the tets the fill is to make
-// for it (its implied count times `ratio`). Parts of equal tets made 0.4 to 1.9 times as many
-// tets as they removed where the target spacing differs across the region (16 parts of the 14M
-// case), and the fills' work spread with them (docs/design.md, "Split"). Scotch's weights are
-// 32-bit integers, in units of a sixteenth of a tet's work while the region's total fits.
+// for it (its implied count times `ratio`). Parts of equal tets make very different counts
+// where the target spacing differs across the region from the old one, and the fills' work
+// spread with them (docs/design.md, "Split"). Scotch's weights are 32-bit integers, in units
+// of a sixteenth of a tet's work while the region's total fits.
 void set_fill_work(RegionGraph& g, const std::vector<double>& implied, double ratio) {
   std::vector<double> work(g.size(), 1.0);
   if (!implied.empty() && ratio > 0)

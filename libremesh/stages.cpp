@@ -248,7 +248,9 @@ StageReport repartition_stage(Mesh& mesh, const Comm& comm, const RepartitionSta
   }
   std::optional<Topology> own;
   Topology& topo = shared_or_own(topology, own, mesh, comm);
-  const auto planned = options.margin > 0 ? regions_with_margin(mesh, region, options.margin, comm, &topo) : region;
+  const auto planned = options.margin == 0 ? region
+                       : options.own_margins ? regions_with_own_margins(mesh, region, options.margin, comm, &topo)
+                                             : regions_with_margin(mesh, region, options.margin, comm, &topo);
   const int parts = options.plan.parts > 0 ? options.plan.parts : comm.size();
   if (options.split.split_above > 0) phase(clock, "split");
   const auto split = split_oversized_regions(mesh, region, planned, parts, options.split, comm, topo);

@@ -62,6 +62,10 @@ struct RepartitionStageOptions {
   RepartitionOptions plan;
   // Node layers kept around each region on its rank, so that the fill's enlargements stay there.
   int margin = 3;
+  // Each region keeps a margin of its own (regions_with_own_margins) instead of regions whose
+  // margins touch going to one rank together: for the last pass over the cuts, whose regions
+  // lie along them close to each other and are valid as they are.
+  bool own_margins = false;
   SplitOptions split;
 };
 void validate(const RepartitionStageOptions& options);

@@ -95,7 +95,7 @@ merged=$work/merged.pvtu
 for pass in cut cut2; do
   grep -q 'Name="RegionCut"' "$merged" || break
   pass_split=$split_options
-  [ "$pass" = cut2 ] && pass_split="--split-above 0"
+  [ "$pass" = cut2 ] && pass_split="--split-above 0 --own-margins"
   stage $pass-mark remesh-mark --near-cuts -i "$merged" -o "$work/$pass-marked.pvtu" --stats "$work/$pass-mark.json"
   stage $pass-colour remesh-colour -i "$work/$pass-marked.pvtu" -o "$work/$pass-coloured.pvtu" \
     --stats "$work/$pass-colour.json"

@@ -86,9 +86,10 @@ TEST_CASE("every stage's mesh in the cycle is the one its tool makes from the la
   };
   by_files.emplace_back("mark", through_file("mark", Validation::Full, [&](Mesh& m) { mark_stage(m, comm, marking, nullptr); }));
   pass("", options.repartition);
-  RepartitionStageOptions unsplit = options.repartition;
-  unsplit.split.split_above = 0;
-  for (const auto& [prefix, repartition] : {std::pair{"cut-", options.repartition}, std::pair{"cut2-", unsplit}}) {
+  RepartitionStageOptions last = options.repartition;  // remesh-repartition --split-above 0 --own-margins
+  last.split.split_above = 0;
+  last.own_margins = true;
+  for (const auto& [prefix, repartition] : {std::pair{"cut-", options.repartition}, std::pair{"cut2-", last}}) {
     if (!read_pvtu(previous, comm, PieceCount::OnePerRank).node_fields.find(kRegionCut)) break;
     const std::string mark = std::string(prefix) + "mark";
     by_files.emplace_back(mark, through_file(mark, Validation::Full, [&](Mesh& m) { near_cuts_stage(m, comm); }));

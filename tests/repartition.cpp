@@ -4,6 +4,7 @@
 #include <limits>
 #include <map>
 #include <numeric>
+#include <set>
 
 #include "check.hpp"
 #include "colour.hpp"
@@ -207,4 +208,57 @@ TEST_CASE("tets an overloaded rank passes on through a thin neighbour reach the 
   migrate_to_slabs(mesh, comm, [&](double x) { return static_cast<int>(std::upper_bound(ends.begin(), ends.end(), x) - ends.begin()); });
   const std::vector<GlobalId> no_region(mesh.num_tets(), -1);
   check_kept_plan_applies(mesh, plan_repartition(mesh, no_region, comm), no_region, comm);
+}
+
+namespace {
+
+// Two balls 0.06 apart in a cube of 0.1 cells, both on rank 0: three node layers around each
+// reach the other.
+struct TwoBalls {
+  Mesh mesh;
+  std::vector<GlobalId> region;
+};
+
+TwoBalls two_balls_close_together(const Comm& comm) {
+  TwoBalls out{test::split_cube(10, comm), {}};
+  migrate_to_slabs(out.mesh, comm, [](double) { return 0; });
+  out.region.assign(out.mesh.num_tets(), -1);
+  for (const double x : {0.35, 0.65}) add_ball_region(out.mesh, {x, 0.5, 0.5}, 0.12, out.region, comm);
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("regions close together keep margins of their own, the same on any rank count, and spread",
+          "[Parallel][repartition]") {
+  Comm comm;
+  Comm self(MPI_COMM_SELF);
+  auto balls = two_balls_close_together(comm);
+  const auto& mesh = balls.mesh;
+  const auto joined = regions_with_margin(mesh, balls.region, 3, comm);
+  const auto own = regions_with_own_margins(mesh, balls.region, 3, comm);
+  std::set<GlobalId> joined_ids, own_ids;
+  std::int64_t reached_differently = 0, off_its_region = 0;
+  for (std::size_t t = 0; t < mesh.num_tets(); ++t) {
+    if (mesh.tet_ghost[t] != kOwned) continue;
+    if (own[t] >= 0) own_ids.insert(own[t]);
+    if (joined[t] >= 0) joined_ids.insert(joined[t]);
+    reached_differently += (own[t] >= 0) != (joined[t] >= 0);
+    off_its_region += balls.region[t] >= 0 && own[t] != balls.region[t];
+  }
+  CHECK(comm.max(static_cast<std::int64_t>(joined_ids.size())) == 1);  // the margins touch: one planned region
+  CHECK(comm.max(static_cast<std::int64_t>(own_ids.size())) == 2);
+  CHECK(comm.sum(reached_differently) == 0);  // the same tets, shared out
+  CHECK(comm.sum(off_its_region) == 0);
+  const auto here = test::by_global_id(mesh, comm, [&](std::size_t t) { return own[t]; });
+  if (comm.rank() == 0) {
+    const auto alone = two_balls_close_together(self);
+    const auto alone_own = regions_with_own_margins(alone.mesh, alone.region, 3, self);
+    CHECK(test::by_global_id(alone.mesh, self, [&](std::size_t t) { return alone_own[t]; }) == here);
+  }
+  // Each on a rank of its own, where there are two.
+  const auto plan = plan_repartition(mesh, own, comm);
+  std::int64_t busy = 0;
+  for (int p = 0; p < comm.size(); ++p) busy += plan.work[p] > 0;
+  CHECK(busy == std::min(2, comm.size()));
 }

@@ -3,7 +3,7 @@
 // repartition.cpp says how, with PT-Scotch). A region larger than a fair share of the work
 // goes to one rank and is reported; a mesh without regions is passed through. Each region is
 // planned with a margin of --margin node layers around it, so that remesh-fill can enlarge it
-// on the same rank (regions whose margins touch go to one rank together).
+// on the same rank (regions whose margins touch go to one rank together, unless --own-margins).
 //
 // Sample run (CI runs it, tests/tools.sh):
 //   mpiexec.mpich -n 2 remesh-repartition -i coloured.pvtu -o local.pvtu --stats repartition.json
@@ -18,6 +18,9 @@ int main(int argc, char** argv) {
       [&](CLI::App& app) {
         files.declare(app, "coloured mesh (.pvtu, with Region), one piece per rank", "repartitioned mesh to write (.pvtu)");
         remesh::declare_repartition_flags(app, options);
+        app.add_flag("--own-margins", options.own_margins,
+                     "each region keeps a margin of its own, nearest region first, instead of regions whose margins "
+                     "touch going to one rank together (the last pass over the cuts, whose tets are valid as they are)");
       },
       [&](remesh::ToolRun& run) {
         remesh::validate(options);
